@@ -1,0 +1,25 @@
+# wavetime — Tian et al., "Car following behavioral stochasticity ... wave travel time".
+# Thin entry point: config + validation + one include per stage. See README for the map
+# paper artefact -> rule -> output path.
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/ingest.smk"
+include: "workflow/rules/newell.smk"
+include: "workflow/rules/wave.smk"
+include: "workflow/rules/stats.smk"
+include: "workflow/rules/tables.smk"
+include: "workflow/rules/figures.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        all_outputs(),

@@ -1,0 +1,72 @@
+# wavetime — full reproduction of Tian et al. on the shipped data.
+# Point it at your own data with `snakemake -c2 --configfile my.yaml` (see README).
+# Which keys rerun which jobs: README, "What reruns when".
+
+results_dir: results
+seed: 20190618            # every random draw derives from this (wavetime.meta.derive_seed)
+dt_s: 0.1                 # declared sampling step of all trajectory data
+
+# Readers and validation (wavetime.io.ReaderLimits)
+reader:
+  dt_tol_s: 0.001
+  max_speed_mps: 70.0
+  max_gap_s: 1.0          # GPS dropouts up to this are linearly filled; longer ones are an error
+  min_duration_s: 30.0
+  min_vehicles: 2
+
+# Data sets: format tidy | pairs | openacc; path = folder; pattern = glob of run files in it.
+# segments: none | oscillation (cut each run into oscillation intervals, paper section 4)
+datasets:
+  hefei:
+    format: pairs
+    path: data/raw/hefei
+    pattern: "dataVehicle*.txt"
+    segments: none
+  vicolungo:
+    format: openacc
+    path: data/raw/openacc/Vicolungo
+    pattern: "JRC-VC_280219_part*.csv.gz"   # the two fully human-driven trips
+    position_method: path
+    segments: oscillation
+
+# Newell calibration by GA (section 3.2, eq. 1-3, 6)
+newell:
+  tau_bounds_s: [0.1, 3.0]
+  w_bounds_mps: [1.0, 10.0]
+  vmax_mps: null          # null: 1.1 x the follower's maximum recorded speed
+  n_starts: 3             # independent GA starts per pair (their spread is recorded)
+  ga:
+    pop_size: 40
+    generations: 40
+    crossover_rate: 0.9
+    mutation_rate: 0.2
+    mutation_scale: 0.1
+    elite: 2
+    tournament: 3
+  landscape:              # RMSPE over a (tau, w) grid, for the identifiability figure
+    tau_s: [0.1, 3.0, 59]
+    w_mps: [1.0, 10.0, 46]
+
+# Oscillation intervals (section 4) for datasets with segments: oscillation
+segments:
+  min_drop_mps: 3.0
+  min_interval_s: 40.0
+
+# ADF tests on xi (statsmodels adfuller, cross-checked with arch.unitroot.ADF)
+adf:
+  regression: c           # constant, no trend
+  maxlag: 20
+  autolag: AIC            # null: use maxlag exactly
+  alpha_level: 0.05
+
+# Tables 1-2: which datasets each table pools
+tables:
+  table1: [hefei]
+  table2: [vicolungo]
+
+# Figures 3-8: which data they show; pairs for Figs. 4-6 are picked by the paper's criteria
+figures:
+  fig03: {dataset: vicolungo, run: JRC-VC_280219_part2}
+  fig08: {dataset: vicolungo, run: JRC-VC_280219_part2}
+  pair_datasets: [hefei, vicolungo]   # candidate pairs for Figs. 4-7
+  window_s: 60.0                      # Figs. 4-6 compare windows of this length

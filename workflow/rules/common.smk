@@ -1,0 +1,77 @@
+# Config validation, run discovery and the input functions every stage uses.
+
+import sys
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from wavetime.config import discover_runs, validate_config
+from wavetime.errors import WavetimeInputError
+from wavetime.meta import config_hash
+
+_CONFIG_SOURCE = "config/config.yaml" + (
+    " + --configfile" if "--configfile" in " ".join(sys.argv) else ""
+)
+
+# a dataset set to null in a --configfile removes a shipped one (see README)
+config["datasets"] = {k: v for k, v in config.get("datasets", {}).items() if v is not None}
+
+try:
+    validate_config(config, workflow.source_path("../../config/schema/config.schema.yaml"), _CONFIG_SOURCE)
+    RUNS = discover_runs(config, workflow.basedir, _CONFIG_SOURCE)
+except WavetimeInputError as exc:
+    raise WorkflowError(f"wavetime: error: {exc}") from None
+
+# the schema is the truth; validate() is kept for the snakemake-workflows convention
+validate(config, workflow.source_path("../../config/schema/config.schema.yaml"))
+
+R = config["results_dir"]
+DATASETS = sorted(RUNS)
+
+
+wildcard_constraints:
+    dataset="|".join(DATASETS),
+    run="[^/]+",
+    table="table[12]",
+
+
+def raw_file(wildcards):
+    """The raw file of one run."""
+    return RUNS[wildcards.dataset][wildcards.run]
+
+
+def runs_of(dataset):
+    return sorted(RUNS[dataset])
+
+
+def per_run(pattern, dataset):
+    """Expand a per-run output pattern over all runs of a dataset."""
+    return [pattern.format(R=R, dataset=dataset, run=r) for r in runs_of(dataset)]
+
+
+def reader_params(dataset):
+    ds = config["datasets"][dataset]
+    limits = dict(config.get("reader", {}))
+    limits["dt_s"] = config["dt_s"]
+    opts = {}
+    if ds["format"] == "openacc":
+        opts["position_method"] = ds.get("position_method", "path")
+    return {"format": ds["format"], "limits": limits, "options": opts}
+
+
+def all_outputs():
+    out = []
+    for ds in DATASETS:
+        out += [
+            f"{R}/{ds}/newell.parquet",
+            f"{R}/{ds}/adf.parquet",
+            f"{R}/{ds}/vasicek.parquet",
+        ]
+        out += per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", ds)
+    for table, names in config["tables"].items():
+        if names:
+            out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
+    out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"])
+    out += [f"{R}/figures/newell_landscape.png"]
+    out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
+    return out

@@ -1,0 +1,14 @@
+# Step 1 — ingest & validate raw files into the canonical tidy table (one job per run).
+
+
+rule ingest:
+    input:
+        raw_file,
+    output:
+        f"{R}/{{dataset}}/canonical/{{run}}.parquet",
+    params:
+        reader=lambda wc: reader_params(wc.dataset),
+    log:
+        f"{R}/logs/ingest/{{dataset}}/{{run}}.log",
+    script:
+        "../scripts/ingest.py"

@@ -1,0 +1,16 @@
+# Step 6 — Tables 1 and 2 in the paper's layout (Parquet + rendered PNG).
+
+
+rule paper_table:
+    input:
+        vasicek=lambda wc: [f"{R}/{d}/vasicek.parquet" for d in config["tables"][wc.table]],
+        adf=lambda wc: [f"{R}/{d}/adf.parquet" for d in config["tables"][wc.table]],
+    output:
+        parquet=f"{R}/tables/{{table}}.parquet",
+        png=f"{R}/tables/{{table}}.png",
+    params:
+        datasets=lambda wc: config["tables"][wc.table],
+    log:
+        f"{R}/logs/paper_table/{{table}}.log",
+    script:
+        "../scripts/paper_table.py"

@@ -1,0 +1,13 @@
+"""Gather per-run tables of one dataset into one, in a fixed row order."""
+
+import pandas as pd
+
+from wavetime.errors import user_errors
+from wavetime.meta import read_metadata, write_parquet
+from wavetime.steps import concat_sorted
+
+with user_errors(snakemake.log[0]):
+    frames = [pd.read_parquet(f) for f in snakemake.input]
+    out = concat_sorted(frames, snakemake.params.sort_by)
+    hashes = sorted({read_metadata(f).get("config_hash", "") for f in snakemake.input})
+    write_parquet(out, snakemake.output[0], params={"inputs": hashes})

@@ -1,0 +1,24 @@
+"""Rule paper_table: Table 1 / Table 2 (statistics of alpha, mu, sigma) as Parquet + PNG."""
+
+import pandas as pd
+
+from wavetime.errors import user_errors
+from wavetime.meta import save_png, write_parquet
+from wavetime.plots import render_table
+from wavetime.steps import paper_table
+
+with user_errors(snakemake.log[0]):
+    vas = pd.concat([pd.read_parquet(f) for f in snakemake.input.vasicek], ignore_index=True)
+    adf = pd.concat([pd.read_parquet(f) for f in snakemake.input.adf], ignore_index=True)
+    table, extra = paper_table(vas, adf)
+    names = ", ".join(snakemake.params.datasets)
+    write_parquet(table, snakemake.output.parquet, params=dict(snakemake.params), extra=extra)
+    excluded = sum(int(r["count"]) for r in extra["excluded"]) if extra["excluded"] else 0
+    notes = (f"ADF: {extra['mean_reverting']['text']} series mean-reverting. "
+             f"{excluded} series excluded from the table"
+             + (": " + "; ".join(f"{r['count']} {r['reason']}" for r in extra["excluded"])
+                if excluded else "."))
+    number = snakemake.wildcards.table.replace("table", "")
+    fig = render_table(table, f"Table {number} — statistics of μ, α and σ ({names})",
+                       notes=notes)
+    save_png(fig, snakemake.output.png)
