@@ -1,0 +1,95 @@
+"""The config is an input too: each bad config gets a one-line error naming the key."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from wavetime.config import discover_runs, run_name, validate_config
+from wavetime.errors import WavetimeInputError
+
+REPO = Path(__file__).resolve().parents[1]
+SCHEMA = REPO / "config/schema/config.schema.yaml"
+
+
+@pytest.fixture()
+def cfg():
+    return yaml.safe_load((REPO / "config/config.yaml").read_text())
+
+
+def test_shipped_configs_are_valid(cfg):
+    validate_config(cfg, SCHEMA)
+    runs = discover_runs(cfg, REPO)
+    assert len(runs["hefei"]) == 10 and len(runs["vicolungo"]) == 2
+    smoke = yaml.safe_load((REPO / "config/smoke.yaml").read_text())
+    validate_config(smoke, SCHEMA)
+    assert discover_runs(smoke, REPO)
+
+
+def _mutate(cfg, path, value):
+    c = copy.deepcopy(cfg)
+    node = c
+    for k in path[:-1]:
+        node = node[k]
+    if value is KeyError:
+        del node[path[-1]]
+    else:
+        node[path[-1]] = value
+    return c
+
+
+@pytest.mark.parametrize("path, value, expected", [
+    (("adf", "regresion"), "c", ["adf.regresion", "did you mean 'regression'", "unknown key"]),
+    (("newell", "n_starts"), "three", ["newell.n_starts", "'three'", "integer"]),
+    (("dt_s",), -0.1, ["dt_s", "-0.1"]),
+    (("datasets", "hefei", "format"), "csv", ["datasets.hefei.format", "'csv'", "pairs"]),
+    (("newell", "tau_bounds_s"), KeyError, ["newell", "tau_bounds_s", "required"]),
+    (("seed",), 1.5, ["seed", "1.5", "integer"]),
+])
+def test_bad_config_values(cfg, path, value, expected):
+    bad = _mutate(cfg, path, value) if value is not KeyError else _mutate(cfg, path, KeyError)
+    if path == ("adf", "regresion"):
+        bad = copy.deepcopy(cfg)
+        bad["adf"]["regresion"] = value
+    with pytest.raises(WavetimeInputError) as err:
+        validate_config(bad, SCHEMA, source="my.yaml")
+    msg = str(err.value)
+    assert msg.startswith("my.yaml: ") and "\n" not in msg
+    for e in expected:
+        assert e in msg, (e, msg)
+
+
+def test_path_that_does_not_exist(cfg):
+    bad = _mutate(cfg, ("datasets", "hefei", "path"), "data/raw/nowhere")
+    with pytest.raises(WavetimeInputError, match=r"datasets\.hefei\.path.*nowhere.*does not exist"):
+        discover_runs(bad, REPO)
+
+
+def test_dataset_with_no_files(cfg):
+    bad = _mutate(cfg, ("datasets", "hefei", "pattern"), "*.parquet")
+    with pytest.raises(WavetimeInputError, match=r"datasets\.hefei\.pattern.*no file matching"):
+        discover_runs(bad, REPO)
+
+
+def test_table_naming_unknown_dataset(cfg):
+    bad = _mutate(cfg, ("tables", "table1"), ["hefie"])
+    with pytest.raises(WavetimeInputError, match=r"tables\.table1.*'hefie'.*expected one of"):
+        discover_runs(bad, REPO)
+
+
+def test_figure_naming_unknown_run(cfg):
+    bad = _mutate(cfg, ("figures", "fig03"), {"dataset": "vicolungo", "run": "nope"})
+    with pytest.raises(WavetimeInputError, match=r"figures\.fig03\.run.*'nope'"):
+        discover_runs(bad, REPO)
+
+
+@pytest.mark.parametrize("name, run", [
+    ("dataVehicle101.txt", "dataVehicle101"),
+    ("JRC-VC_280219_part2.csv.gz", "JRC-VC_280219_part2"),
+    ("my_run.csv", "my_run"),
+])
+def test_run_name(name, run):
+    assert run_name(f"some/dir/{name}") == run

@@ -1,0 +1,57 @@
+"""Deterministic, atomic writers and provenance metadata."""
+
+from __future__ import annotations
+
+import hashlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import pytest
+
+from wavetime.meta import (atomic_path, config_hash, derive_seed, read_metadata, save_png,
+                           write_parquet)
+
+
+def _sha(p):
+    return hashlib.sha256(p.read_bytes()).hexdigest()
+
+
+def test_parquet_same_input_same_bytes_and_metadata(tmp_path):
+    df = pd.DataFrame({"time_s": np.arange(5) * 0.1, "speed_mps": np.linspace(0, 1, 5)})
+    write_parquet(df, tmp_path / "a.parquet", params={"b": 2, "a": [1, 2]})
+    write_parquet(df, tmp_path / "b.parquet", params={"a": [1, 2], "b": 2})
+    assert _sha(tmp_path / "a.parquet") == _sha(tmp_path / "b.parquet")
+    meta = read_metadata(tmp_path / "a.parquet")
+    assert meta["config_hash"] == config_hash({"a": [1, 2], "b": 2})
+    write_parquet(df, tmp_path / "c.parquet", params={"a": [1, 3], "b": 2})
+    assert read_metadata(tmp_path / "c.parquet")["config_hash"] != meta["config_hash"]
+
+
+def test_png_same_figure_same_bytes(tmp_path):
+    for name in ["a.png", "b.png"]:
+        fig, ax = plt.subplots()
+        ax.plot([0, 1], [1, 0])
+        ax.set_xlabel("time (s)")
+        save_png(fig, tmp_path / name)
+    assert _sha(tmp_path / "a.png") == _sha(tmp_path / "b.png")
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out.parquet"
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("killed")
+    assert not target.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_derive_seed_stable_and_distinct():
+    assert derive_seed(1, "hefei", "r1", 2) == derive_seed(1, "hefei", "r1", 2)
+    assert derive_seed(1, "hefei", "r1", 2) != derive_seed(1, "hefei", "r1", 3)
+    assert derive_seed(1, "x") != derive_seed(2, "x")
+    assert 0 <= derive_seed(123, "a") < 2**63

@@ -1,0 +1,145 @@
+"""Integration: the smoke config through the real Snakemake DAG, in a temporary directory.
+
+Checks every output's schema and provenance metadata, that touching one raw file reruns only
+the jobs downstream of it, and (issue 4) that outputs are byte-identical across -c1 / -c2.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from wavetime.meta import read_metadata
+
+REPO = Path(__file__).resolve().parents[1]
+SMOKE = REPO / "config" / "smoke.yaml"
+pytestmark = pytest.mark.integration
+
+
+def _snakemake() -> list[str]:
+    exe = Path(sys.executable).with_name("snakemake")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "snakemake"]
+
+
+def make_workdir(dest: Path) -> Path:
+    """Copy the workflow and only the raw files the smoke config uses into ``dest``."""
+    for item in ["Snakefile", "workflow", "config"]:
+        src = REPO / item
+        (shutil.copytree if src.is_dir() else shutil.copy2)(src, dest / item)
+    cfg = yaml.safe_load(SMOKE.read_text())
+    for ds in cfg["datasets"].values():
+        folder = REPO / ds["path"]
+        for f in sorted(folder.glob(ds["pattern"])):
+            target = dest / ds["path"] / f.name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(f, target)
+    return dest
+
+
+def run_smoke(workdir: Path, *extra: str, cores: int = 2) -> subprocess.CompletedProcess:
+    cmd = [*_snakemake(), f"-c{cores}", "--configfile", "config/smoke.yaml",
+           "--replace-workflow-config", *extra]
+    return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=900)
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    wd = make_workdir(tmp_path_factory.mktemp("smoke"))
+    proc = run_smoke(wd)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    return wd
+
+
+CONTRACT = {
+    "newell.parquet": {"run", "follower", "tau_s", "w_mps", "rmspe", "tau_s_spread",
+                       "w_mps_spread", "rmspe_spread"},
+    "adf.parquet": {"run", "follower", "segment", "adf_stat", "p_value", "mean_reverting",
+                    "adf_stat_arch", "p_value_arch", "status"},
+    "vasicek.parquet": {"run", "follower", "segment", "alpha", "mu", "sigma", "t_alpha",
+                        "t_mu", "t_sigma", "valid", "status"},
+}
+
+
+def test_outputs_follow_the_contract(smoke_run):
+    res = smoke_run / "results-smoke"
+    cfg = yaml.safe_load(SMOKE.read_text())
+    for ds, spec in cfg["datasets"].items():
+        for name, cols in CONTRACT.items():
+            df = pd.read_parquet(res / ds / name)
+            assert cols <= set(df.columns), (ds, name, cols - set(df.columns))
+            assert len(df) > 0
+            meta = read_metadata(res / ds / name)
+            assert meta["version"] and len(meta["config_hash"]) == 16
+        for f in sorted((REPO / spec["path"]).glob(spec["pattern"])):
+            run = re.sub(r"\.(csv\.gz|txt|csv)$", "", f.name)
+            wtt = pd.read_parquet(res / ds / "wave_travel_time" / f"{run}.parquet")
+            assert {"time_s", "follower", "tau_tilde_s", "xi"} <= set(wtt.columns)
+            assert wtt["tau_tilde_s"].notna().any()
+            canon = pd.read_parquet(res / ds / "canonical" / f"{run}.parquet")
+            assert list(canon.columns)[:5] == ["run", "vehicle", "time_s", "position_m",
+                                               "speed_mps"]
+    for t in ["table1", "table2"]:
+        tab = pd.read_parquet(res / "tables" / f"{t}.parquet")
+        assert list(tab["parameter"]) == ["alpha", "mu", "sigma"]
+        assert {"sample_size", "median", "mean", "std", "mean_abs_t"} <= set(tab.columns)
+        assert (res / "tables" / f"{t}.png").stat().st_size > 1000
+    for fig in ["fig03", "fig04", "fig05", "fig06", "fig07", "fig08"]:
+        assert (res / "figures" / f"{fig}.png").read_bytes()[:4] == b"\x89PNG"
+        assert len(pd.read_parquet(res / "figures" / f"{fig}.parquet")) > 0
+
+
+def _job_counts(dry_run_stdout: str) -> dict[str, int]:
+    block = dry_run_stdout.split("Job stats:")[-1]
+    counts = {}
+    for line in block.splitlines():
+        m = re.match(r"^(\w+)\s+(\d+)$", line.strip())
+        if m and m.group(1) != "total":
+            counts[m.group(1)] = int(m.group(2))
+    return counts
+
+
+def test_touching_one_raw_file_reruns_only_its_downstream(smoke_run):
+    proc = run_smoke(smoke_run, "-n")
+    assert proc.returncode == 0
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+    raw = smoke_run / "data/raw/hefei/dataVehicle101.txt"
+    os.utime(raw, None)
+    proc = run_smoke(smoke_run, "-n")
+    counts = _job_counts(proc.stdout)
+    # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
+    for rule in ["ingest", "newell_calibrate", "wave_travel_time", "stationarity",
+                 "newell_landscape"]:
+        assert counts.get(rule) == 1, (rule, counts)
+    for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
+        assert counts.get(rule) == 1, (rule, counts)
+    assert counts.get("paper_table") == 1   # table1 only: table2 is vicolungo
+    assert "fig03_spatiotemporal" not in counts and "fig08_oscillation" not in counts
+    proc = run_smoke(smoke_run)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+
+
+def _hashes(root: Path) -> dict[str, str]:
+    out = {}
+    for p in sorted(root.rglob("*")):
+        if p.suffix in (".parquet", ".png") and "benchmarks" not in p.parts:
+            out[str(p.relative_to(root))] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+def test_same_config_same_bytes_c1_vs_c2(smoke_run, tmp_path):
+    wd = make_workdir(tmp_path)
+    proc = run_smoke(wd, cores=1)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    a, b = _hashes(smoke_run / "results-smoke"), _hashes(wd / "results-smoke")
+    assert a.keys() == b.keys()
+    differ = [k for k in a if a[k] != b[k]]
+    assert not differ, differ
