@@ -1,0 +1,538 @@
+"""Newell's car-following model (eq. 1-3) and its calibration by the spacing RMPSE (eq. 6).
+
+Newell's model (paper section 2) moves the follower ``n`` by
+
+    x_n(t + tau) = x_n(t) + min(v_max * tau, x_{n-1}(t) - x_n(t) - delta),   delta = w * tau
+
+(eq. 1 with the free term eq. 2 and the congested term eq. 3; the wave speed is ``-w`` with
+``w = delta / tau``). Section 3.2 calibrates ``(tau, w)`` of every leader-follower pair with a
+genetic algorithm minimising the spacing error of eq. 6.
+
+Choices made where the paper is silent or ambiguous (each is tested):
+
+* **Eq. 6 as printed.** ``RMPSE = (1/M) * sqrt(sum_{m=0}^{M} ((d_n - d_n^Newell) / d_n)^2)``
+  with the ``1/M`` *outside* the square root, over the ``M + 1`` samples ``m = 0..M``. For
+  ``N`` samples this is ``sqrt(sum e^2) / (N - 1)`` (:func:`rmspe`). It is roughly the
+  conventional ``sqrt(mean e^2)`` (:func:`rmspe_conventional`) divided by ``sqrt(N)``, so the
+  two have the same minimiser on a fixed set of samples, but the printed value shrinks with
+  the record length: values of pairs of different lengths are not comparable. The pipeline
+  uses the printed one; the conventional one is offered for comparison.
+* **Simulation (eq. 1-3) on the sampling grid.** The leader's *recorded* trajectory drives the
+  follower's Newell trajectory, which is built recursively on the constant ``dt`` grid: at
+  ``t_i >= t0 + tau``, ``x_n(t_i) = min(x_n(t_i - tau) + v_max*tau, x_{n-1}(t_i - tau) - w*tau)``
+  (eq. 1 rewritten with the ``x_n(t)`` term inside the ``min``: identical in exact arithmetic,
+  and the congested branch is then exactly ``x_{n-1}(t - tau) - w*tau``). ``tau`` need not be
+  a multiple of ``dt``: values at ``t_i - tau`` are linear interpolations between the two
+  neighbouring grid samples, both already computed because ``tau >= dt`` is required (the
+  calibration bounds enforce it). ``tau`` within ``1e-9`` samples of a multiple of ``dt`` is
+  snapped to it. Before ``t0 + tau`` the Newell trajectory *is* the recorded follower (the
+  initial condition; the model says nothing there).
+* **Common evaluation window.** All candidates of a calibration are scored on the same samples
+  ``t >= t0 + eval_start_s`` with ``eval_start_s`` = the upper ``tau`` bound, so the free
+  initial part (where the Newell trajectory equals the record, error 0) never enters any
+  candidate's score and candidates with a large ``tau`` are not favoured.
+* **v_max is not calibrated** (the paper calibrates ``tau`` and ``w`` only). By default it is
+  ``1.1 x`` the follower's maximum speed over the record, estimated from its positions as the
+  largest 1-s displacement (robust to GPS jitter), so the free branch only caps unrealistic
+  speeds.
+* **Spacing must be positive** on the evaluation window (eq. 6 divides by ``d_n``); a zero or
+  negative observed spacing is an input error.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from .errors import input_error
+from .ga import GAConfig, genetic_algorithm
+from .meta import derive_seed
+
+__all__ = [
+    "rmspe",
+    "rmspe_conventional",
+    "newell_trajectory",
+    "newell_rmspe_population",
+    "calibrate_newell",
+    "rmspe_landscape",
+    "default_vmax_mps",
+]
+
+#: Relative tolerance on the constancy of the sampling step.
+DT_RTOL = 1e-6
+#: A ``tau / dt`` this close to an integer is snapped to it.
+SNAP_SAMPLES = 1e-9
+
+
+# --------------------------------------------------------------------------- eq. 6
+def _error_terms(d_obs: np.ndarray, d_model: np.ndarray) -> np.ndarray:
+    d_obs = np.asarray(d_obs, dtype=float)
+    d_model = np.asarray(d_model, dtype=float)
+    where = "wavetime.newell.rmspe"
+    if d_obs.ndim != 1 or d_obs.shape != d_model.shape:
+        raise input_error(where, "arguments 'd_obs', 'd_model'",
+                          f"shapes {d_obs.shape} and {d_model.shape}",
+                          "two 1-D arrays of the same length")
+    if d_obs.size < 2:
+        raise input_error(where, "argument 'd_obs'", f"{d_obs.size} sample(s)",
+                          "at least 2 samples (eq. 6 divides by M = N - 1)")
+    bad = ~(np.isfinite(d_obs) & np.isfinite(d_model))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise input_error(where, f"sample {i}", f"d_obs={d_obs[i]}, d_model={d_model[i]}",
+                          "finite spacings")
+    if (d_obs == 0).any():
+        i = int(np.flatnonzero(d_obs == 0)[0])
+        raise input_error(where, f"sample {i} of 'd_obs'", "spacing 0",
+                          "a non-zero observed spacing (eq. 6 divides by it)")
+    return (d_obs - d_model) / d_obs
+
+
+def rmspe(d_obs: np.ndarray, d_model: np.ndarray) -> float:
+    """Spacing RMPSE of eq. 6 **exactly as printed**: ``(1/M) sqrt(sum_{m=0}^{M} e_m^2)``.
+
+    Parameters
+    ----------
+    d_obs
+        Observed spacing ``d_n(m dt) = x_{n-1} - x_n`` at the ``N = M + 1`` samples, m.
+    d_model
+        Model spacing ``d_n^Newell(m dt) = x_{n-1} - x_n^Newell``, m.
+
+    Returns
+    -------
+    float
+        ``sqrt(sum(((d_obs - d_model) / d_obs)^2)) / (N - 1)`` (dimensionless). The ``1/M`` is
+        outside the square root as printed in eq. 6; see :func:`rmspe_conventional`.
+
+    Raises
+    ------
+    WavetimeInputError
+        Shapes differ, fewer than 2 samples, non-finite values, or a zero observed spacing.
+    """
+    e = _error_terms(d_obs, d_model)
+    return float(math.sqrt(float(np.dot(e, e))) / (e.size - 1))
+
+
+def rmspe_conventional(d_obs: np.ndarray, d_model: np.ndarray) -> float:
+    """Conventional RMSPE ``sqrt(mean(((d_obs - d_model) / d_obs)^2))``, for comparison with eq. 6.
+
+    Same arguments and errors as :func:`rmspe`; it has the same minimiser on a fixed set of
+    samples, but does not shrink with the record length.
+    """
+    e = _error_terms(d_obs, d_model)
+    return float(math.sqrt(float(np.dot(e, e)) / e.size))
+
+
+# --------------------------------------------------------------------------- kernels
+@njit(cache=True)
+def _lag(tau_s: float, dt_s: float) -> tuple[int, float, int]:
+    """Split ``tau/dt`` into ``(k, r, start)``: ``t_i - tau`` lies between ``i-k-1`` and ``i-k``.
+
+    ``r`` is the weight of sample ``i-k-1`` (0 when ``tau`` is a multiple of ``dt``) and
+    ``start`` the first index with ``t_i >= t0 + tau``.
+    """
+    q = tau_s / dt_s
+    rq = math.floor(q + 0.5)
+    if abs(q - rq) < SNAP_SAMPLES:
+        q = rq
+    k = int(math.floor(q))
+    r = q - k
+    start = k if r == 0.0 else k + 1
+    return k, r, start
+
+
+@njit(cache=True, boundscheck=False)
+def _simulate(buf, x_leader, x_follower, k, r, start, delta_m, free_m):
+    """Fill ``buf`` with the Newell trajectory (eq. 1-3) for lag ``(k, r)``; see module doc.
+
+    Indices are unsigned (they are never negative: ``start >= k + (r > 0)``), which spares
+    numba's negative-index wraparound in this hot loop.
+    """
+    n = x_leader.size
+    for i in range(min(start, n)):
+        buf[i] = x_follower[i]
+    s = 1.0 - r
+    if r == 0.0:
+        for j in range(max(n - start, 0)):
+            i = np.uint64(j + start)
+            ik = np.uint64(j + start - k)
+            a = buf[ik] + free_m
+            b = x_leader[ik] - delta_m
+            buf[i] = a if a < b else b
+    else:
+        for j in range(max(n - start, 0)):
+            i = np.uint64(j + start)
+            ik = np.uint64(j + start - k)
+            ik1 = np.uint64(j + start - k - 1)
+            a = s * buf[ik] + r * buf[ik1] + free_m
+            b = s * x_leader[ik] + r * x_leader[ik1] - delta_m
+            buf[i] = a if a < b else b
+
+
+@njit(cache=True, boundscheck=False)
+def _sum_sq_rel_error(buf, x_follower, inv_d, i0):
+    """``sum_{i >= i0} ((buf_i - x_f,i) / d_i)^2`` with two interleaved accumulators."""
+    n = buf.size
+    acc0 = 0.0
+    acc1 = 0.0
+    i = i0
+    while i + 1 < n:
+        e0 = (buf[i] - x_follower[i]) * inv_d[i]
+        e1 = (buf[i + 1] - x_follower[i + 1]) * inv_d[i + 1]
+        acc0 += e0 * e0
+        acc1 += e1 * e1
+        i += 2
+    if i < n:
+        e0 = (buf[i] - x_follower[i]) * inv_d[i]
+        acc0 += e0 * e0
+    return acc0 + acc1
+
+
+@njit(cache=True)
+def _population_kernel(x_leader, x_follower, inv_d, dt_s, tau_s, w_mps, vmax_mps, i0, out):
+    """Eq. 6 (as printed) on samples ``i >= i0`` for every candidate ``(tau_s[p], w_mps[p])``."""
+    n = x_leader.size
+    buf = np.empty(n)
+    m = n - i0 - 1
+    for p in range(tau_s.size):
+        tau = tau_s[p]
+        w = w_mps[p]
+        if not (math.isfinite(tau) and math.isfinite(w)) or tau < dt_s * (1.0 - 1e-9):
+            out[p] = np.inf
+            continue
+        k, r, start = _lag(tau, dt_s)
+        _simulate(buf, x_leader, x_follower, k, r, start, w * tau, vmax_mps * tau)
+        out[p] = math.sqrt(_sum_sq_rel_error(buf, x_follower, inv_d, i0)) / m
+
+
+# --------------------------------------------------------------------------- validation
+_WHERE = "wavetime.newell"
+
+
+def _check_pair(time_s: Any, x_leader_m: Any, x_follower_m: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Validate a pair on a constant grid; return contiguous float arrays and ``dt``."""
+    t = np.ascontiguousarray(time_s, dtype=float)
+    xl = np.ascontiguousarray(x_leader_m, dtype=float)
+    xf = np.ascontiguousarray(x_follower_m, dtype=float)
+    if t.ndim != 1 or xl.shape != t.shape or xf.shape != t.shape:
+        raise input_error(_WHERE, "arguments 'time_s', 'x_leader_m', 'x_follower_m'",
+                          f"shapes {t.shape}, {xl.shape}, {xf.shape}",
+                          "three 1-D arrays of the same length")
+    if t.size < 3:
+        raise input_error(_WHERE, "argument 'time_s'", f"{t.size} sample(s)", "at least 3 samples")
+    for name, a in (("time_s", t), ("x_leader_m", xl), ("x_follower_m", xf)):
+        bad = ~np.isfinite(a)
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise input_error(_WHERE, f"row {i} of '{name}'", repr(float(a[i])), "a finite value")
+    steps = np.diff(t)
+    dt = float((t[-1] - t[0]) / (t.size - 1))
+    if not dt > 0:
+        raise input_error(_WHERE, "argument 'time_s'", f"mean step {dt}", "increasing times")
+    off = np.abs(steps - dt) > DT_RTOL * dt
+    if off.any():
+        i = int(np.flatnonzero(off)[0])
+        raise input_error(_WHERE, f"row {i + 1} of 'time_s'", f"step {steps[i]!r} s",
+                          f"a constant sampling step of {dt!r} s")
+    return t, xl, xf, dt
+
+
+def _first_eval_index(eval_start_s: float, dt: float, n: int) -> int:
+    if not (math.isfinite(eval_start_s) and eval_start_s >= 0):
+        raise input_error(_WHERE, "argument 'eval_start_s'", repr(eval_start_s),
+                          "a finite, non-negative time offset")
+    i0 = int(math.ceil(eval_start_s / dt - SNAP_SAMPLES))
+    if i0 > n - 2:
+        raise input_error(_WHERE, "argument 'eval_start_s'", f"{eval_start_s} s",
+                          f"at most {(n - 2) * dt} s so that eq. 6 has at least 2 samples")
+    return i0
+
+
+def _inverse_spacing(xl: np.ndarray, xf: np.ndarray, i0: int) -> np.ndarray:
+    d = xl - xf
+    bad = d[i0:] <= 0
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0]) + i0
+        raise input_error(_WHERE, f"row {i}", f"spacing x_leader - x_follower = {d[i]!r} m",
+                          "a positive spacing (eq. 6 divides by it)")
+    inv = np.zeros_like(d)
+    inv[i0:] = 1.0 / d[i0:]
+    return inv
+
+
+def _check_vmax(vmax_mps: float) -> float:
+    v = float(vmax_mps)
+    if not (math.isfinite(v) and v > 0):
+        raise input_error(_WHERE, "argument 'vmax_mps'", repr(vmax_mps), "a finite speed > 0")
+    return v
+
+
+def default_vmax_mps(time_s: np.ndarray, x_follower_m: np.ndarray) -> float:
+    """Default free-flow speed of eq. 2: ``1.1 x`` the follower's largest 1-s mean speed.
+
+    Parameters
+    ----------
+    time_s, x_follower_m
+        The follower's record on a constant grid.
+
+    Returns
+    -------
+    float
+        ``1.1 * max((x(t + L) - x(t)) / L)`` with ``L`` the whole number of samples closest to
+        1 s (at least one); a lower floor of 1 m/s keeps it positive for a standing follower.
+    """
+    t, _, xf, dt = _check_pair(time_s, x_follower_m, x_follower_m)
+    lag = max(1, min(int(round(1.0 / dt)), t.size - 1))
+    v = float(np.max((xf[lag:] - xf[:-lag]) / (lag * dt)))
+    return max(1.1 * v, 1.0)
+
+
+class _Prepared:
+    """A validated pair, ready for repeated scoring by the numba kernel."""
+
+    __slots__ = ("xl", "xf", "inv_d", "dt", "vmax", "i0")
+
+    def __init__(self, time_s, x_leader_m, x_follower_m, vmax_mps, eval_start_s):
+        _, self.xl, self.xf, self.dt = _check_pair(time_s, x_leader_m, x_follower_m)
+        self.vmax = _check_vmax(vmax_mps)
+        self.i0 = _first_eval_index(float(eval_start_s), self.dt, self.xl.size)
+        self.inv_d = _inverse_spacing(self.xl, self.xf, self.i0)
+
+    def score(self, tau_s: np.ndarray, w_mps: np.ndarray) -> np.ndarray:
+        out = np.empty(tau_s.size)
+        _population_kernel(self.xl, self.xf, self.inv_d, self.dt, tau_s, w_mps,
+                           self.vmax, self.i0, out)
+        return out
+
+
+# --------------------------------------------------------------------------- public API
+def newell_trajectory(
+    time_s: np.ndarray,
+    x_leader_m: np.ndarray,
+    x_follower_m: np.ndarray,
+    tau_s: float,
+    w_mps: float,
+    vmax_mps: float,
+) -> np.ndarray:
+    """The follower's Newell trajectory (eq. 1-3) driven by the leader's recorded trajectory.
+
+    Parameters
+    ----------
+    time_s
+        Sample times on a constant grid of step ``dt`` (s).
+    x_leader_m, x_follower_m
+        Recorded positions of the leader ``x_{n-1}`` and of the follower ``x_n`` (m).
+    tau_s
+        Newell's time shift ``tau`` (s), at least ``dt``; need not be a multiple of ``dt``.
+    w_mps
+        Wave speed ``w`` (m/s); the space shift is ``delta = w * tau`` (eq. 3).
+    vmax_mps
+        Free-flow speed ``v_max`` of eq. 2 (m/s).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``x_n^Newell`` on the grid: the recorded follower for ``t < t0 + tau`` (initial
+        condition), then ``min(x_n(t - tau) + v_max tau, x_{n-1}(t - tau) - w tau)`` with values
+        at ``t - tau`` linearly interpolated from already-computed samples (module docstring).
+
+    Raises
+    ------
+    WavetimeInputError
+        Bad shapes, non-finite values, a non-constant grid, ``tau < dt`` or a bad ``vmax``.
+    """
+    _, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
+    tau = float(tau_s)
+    w = float(w_mps)
+    if not (math.isfinite(tau) and tau >= dt * (1.0 - 1e-9)):
+        raise input_error(_WHERE, "argument 'tau_s'", repr(tau_s), f"a finite tau >= dt = {dt} s")
+    if not math.isfinite(w):
+        raise input_error(_WHERE, "argument 'w_mps'", repr(w_mps), "a finite wave speed")
+    vmax = _check_vmax(vmax_mps)
+    k, r, start = _lag(tau, dt)
+    buf = np.empty_like(xl)
+    _simulate(buf, xl, xf, k, r, start, w * tau, vmax * tau)
+    return buf
+
+
+def newell_rmspe_population(
+    time_s: np.ndarray,
+    x_leader_m: np.ndarray,
+    x_follower_m: np.ndarray,
+    tau_s: np.ndarray,
+    w_mps: np.ndarray,
+    vmax_mps: float,
+    eval_start_s: float,
+) -> np.ndarray:
+    """Eq. 6 (as printed) of the Newell trajectory for a whole population of ``(tau, w)``.
+
+    One numba call scores every candidate; all of them on the same samples
+    ``t >= t0 + eval_start_s`` (the calibration passes the upper ``tau`` bound, so the
+    initial-condition part never enters a score).
+
+    Parameters
+    ----------
+    time_s, x_leader_m, x_follower_m
+        The pair on a constant grid (s, m, m).
+    tau_s, w_mps
+        Candidate time shifts (s) and wave speeds (m/s), two 1-D arrays of the same length P.
+    vmax_mps
+        Free-flow speed of eq. 2 (m/s).
+    eval_start_s
+        Offset of the first scored sample from ``t0`` (s); every finite ``tau`` must satisfy
+        ``dt <= tau <= eval_start_s``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(P,)``: the RMPSE of each candidate; ``inf`` where ``tau`` or ``w`` is not finite.
+
+    Raises
+    ------
+    WavetimeInputError
+        Bad pair, bad ``vmax``, a finite ``tau`` outside ``[dt, eval_start_s]``, a window with
+        fewer than 2 samples, or a non-positive observed spacing in the window.
+    """
+    prep = _Prepared(time_s, x_leader_m, x_follower_m, vmax_mps, eval_start_s)
+    tau = np.ascontiguousarray(tau_s, dtype=float)
+    w = np.ascontiguousarray(w_mps, dtype=float)
+    if tau.ndim != 1 or w.shape != tau.shape:
+        raise input_error(_WHERE, "arguments 'tau_s', 'w_mps'", f"shapes {tau.shape}, {w.shape}",
+                          "two 1-D arrays of the same length")
+    fin = np.isfinite(tau)
+    lo, hi = prep.dt * (1.0 - 1e-9), float(eval_start_s) * (1.0 + 1e-12)
+    bad = fin & ((tau < lo) | (tau > hi))
+    if bad.any():
+        p = int(np.flatnonzero(bad)[0])
+        raise input_error(_WHERE, f"candidate {p} of 'tau_s'", f"{tau[p]!r} s",
+                          f"dt = {prep.dt} s <= tau <= eval_start_s = {eval_start_s} s")
+    return prep.score(tau, w)
+
+
+def _check_bounds(name: str, b: Any) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in b)
+    except (TypeError, ValueError):
+        raise input_error(_WHERE, f"argument '{name}'", repr(b), "a pair (low, high)") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise input_error(_WHERE, f"argument '{name}'", repr(b), "finite low < high")
+    return lo, hi
+
+
+def calibrate_newell(
+    time_s: np.ndarray,
+    x_leader_m: np.ndarray,
+    x_follower_m: np.ndarray,
+    *,
+    tau_bounds_s: tuple[float, float] = (0.1, 3.0),
+    w_bounds_mps: tuple[float, float] = (1.0, 10.0),
+    vmax_mps: float | None = None,
+    ga: GAConfig | None = None,
+    seed: int,
+    n_starts: int = 3,
+) -> dict[str, Any]:
+    """Calibrate Newell's ``(tau, w)`` of one pair by minimising eq. 6 with the GA (section 3.2).
+
+    Parameters
+    ----------
+    time_s, x_leader_m, x_follower_m
+        The pair on a constant grid (s, m, m).
+    tau_bounds_s
+        Search bounds of ``tau`` (s); the lower one must be ``>= dt``. The upper one is also
+        the start of the common scoring window (module docstring).
+    w_bounds_mps
+        Search bounds of ``w`` (m/s).
+    vmax_mps
+        Free-flow speed of eq. 2 (not calibrated); ``None`` -> :func:`default_vmax_mps`.
+    ga
+        GA settings; ``None`` -> ``GAConfig()``.
+    seed
+        Base seed; start ``k`` uses ``derive_seed(seed, "newell-start", k)``.
+    n_starts
+        Number of independent GA runs; the best is reported, the spread measures their
+        disagreement (a sign of weak identifiability or of too short a search).
+
+    Returns
+    -------
+    dict
+        ``tau_s, w_mps, rmspe`` (best start), ``tau_s_spread, w_mps_spread, rmspe_spread``
+        (max - min over the starts), ``n_starts``, ``n_evals`` (total objective evaluations),
+        ``collapsed`` (any start ended with a collapsed population, see
+        :class:`wavetime.ga.GAResult`) and ``vmax_mps`` (the value used).
+    """
+    ga = GAConfig() if ga is None else ga
+    if int(n_starts) < 1:
+        raise input_error(_WHERE, "argument 'n_starts'", repr(n_starts), "an integer >= 1")
+    t_lo, t_hi = _check_bounds("tau_bounds_s", tau_bounds_s)
+    w_lo, w_hi = _check_bounds("w_bounds_mps", w_bounds_mps)
+    t, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
+    if t_lo < dt * (1.0 - 1e-9):
+        raise input_error(_WHERE, "argument 'tau_bounds_s'", f"lower bound {t_lo} s",
+                          f"a lower bound >= the sampling step dt = {dt} s (eq. 1 needs tau >= dt)")
+    vmax = default_vmax_mps(t, xf) if vmax_mps is None else _check_vmax(vmax_mps)
+    prep = _Prepared(t, xl, xf, vmax, t_hi)
+    bounds = np.array([[t_lo, t_hi], [w_lo, w_hi]])
+
+    def objective(pop: np.ndarray) -> np.ndarray:
+        return prep.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
+
+    results = [genetic_algorithm(objective, bounds, ga, derive_seed(seed, "newell-start", k))
+               for k in range(int(n_starts))]
+    xs = np.array([r.x for r in results])
+    fs = np.array([r.fun for r in results])
+    best = int(np.argmin(fs))
+    return {
+        "tau_s": float(xs[best, 0]),
+        "w_mps": float(xs[best, 1]),
+        "rmspe": float(fs[best]),
+        "tau_s_spread": float(np.ptp(xs[:, 0])),
+        "w_mps_spread": float(np.ptp(xs[:, 1])),
+        "rmspe_spread": float(np.ptp(fs)),
+        "n_starts": int(n_starts),
+        "n_evals": int(sum(r.n_evals for r in results)),
+        "collapsed": bool(any(r.collapsed for r in results)),
+        "vmax_mps": float(vmax),
+    }
+
+
+def rmspe_landscape(
+    time_s: np.ndarray,
+    x_leader_m: np.ndarray,
+    x_follower_m: np.ndarray,
+    tau_grid_s: np.ndarray,
+    w_grid_mps: np.ndarray,
+    vmax_mps: float,
+    *,
+    eval_start_s: float | None = None,
+) -> np.ndarray:
+    """Eq. 6 (as printed) on a ``tau x w`` grid, for the identifiability study.
+
+    Parameters
+    ----------
+    time_s, x_leader_m, x_follower_m
+        The pair on a constant grid (s, m, m).
+    tau_grid_s, w_grid_mps
+        1-D grids of ``tau`` (s, each ``>= dt``) and ``w`` (m/s).
+    vmax_mps
+        Free-flow speed of eq. 2 (m/s).
+    eval_start_s
+        Start of the common scoring window; ``None`` -> ``max(tau_grid_s)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(len(tau_grid_s), len(w_grid_mps))``.
+    """
+    tau = np.asarray(tau_grid_s, dtype=float).ravel()
+    w = np.asarray(w_grid_mps, dtype=float).ravel()
+    if tau.size == 0 or w.size == 0:
+        raise input_error(_WHERE, "arguments 'tau_grid_s', 'w_grid_mps'",
+                          f"sizes {tau.size}, {w.size}", "non-empty grids")
+    start = float(np.max(tau)) if eval_start_s is None else float(eval_start_s)
+    tt, ww = np.meshgrid(tau, w, indexing="ij")
+    out = newell_rmspe_population(time_s, x_leader_m, x_follower_m, tt.ravel(), ww.ravel(),
+                                  vmax_mps, start)
+    return out.reshape(tau.size, w.size)
