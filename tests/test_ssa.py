@@ -233,7 +233,7 @@ def test_same_seed_identical_other_seed_different():
 
 
 def test_pure_ssa_regime_is_the_printed_equation():
-    """With no bound active: a_m = lambda * dv_{m-k} + zeta_m exactly; zeta is OU(alpha, 0, sigma)."""
+    """With no bound active a_m = lambda dv_{m-k} + zeta_m exactly; zeta is OU(alpha, 0, sigma)."""
     lam, lag, alpha, sigma = 0.4, 1.0, 1.0, 0.15
     t, x, v = _leader(600.0, 2)
     sim = simulate_ssa_pair(x, v, _loose(lam, lag, alpha, sigma), dt_s=DT, seed=2,

@@ -86,10 +86,11 @@ Simulation (:func:`simulate_ssa_pair`), on a grid of step :math:`dt`, :math:`k =
 
 If the initial net gap is at least :math:`s_{\\rm jam}` (checked) and the leader does not move
 backwards, the net gap never falls below :math:`s_{\\rm jam}` (induction: a net gap
-:math:`\\ge s_{\\rm jam} + v_m T` at step :math:`m` implies :math:`v^{\\rm safe}_{m+1} \\ge 0`); with a measured leader that jitters backwards by a few cm
-the gap can dip below :math:`s_{\\rm jam}` by that much, never overlap for ``s_jam_m`` larger
-than the jitter. Parameters are supplied by the caller (e.g. :func:`fit_speed_adaptation_pairs` on
-the Hefei pairs for :math:`\\lambda, \\tau, \\alpha_\\zeta, \\sigma_\\zeta`); none is hard-coded.
+:math:`\\ge s_{\\rm jam} + v_m T` at step :math:`m` implies :math:`v^{\\rm safe}_{m+1} \\ge 0`);
+with a measured leader that jitters backwards by a few cm the gap can dip below
+:math:`s_{\\rm jam}` by that much, never overlap for ``s_jam_m`` larger than the jitter.
+Parameters are supplied by the caller (e.g. :func:`fit_speed_adaptation_pairs` on the Hefei
+pairs for :math:`\\lambda, \\tau, \\alpha_\\zeta, \\sigma_\\zeta`); none is hard-coded.
 
 Wave-travel-time analysis (:func:`ssa_wave_travel_time_analysis`): the spine's own
 :func:`wavetime.wave.wave_travel_time`, :func:`wavetime.wave.wave_travel_time_rate`,
