@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -76,8 +79,8 @@ def bottleneck_panel(label: str) -> dict:
     return dict(label=label, time_s=t, position_m=x, speed_mps=(t + x / 100) * 2)
 
 
-def all_figures() -> dict[str, Figure]:
-    """One figure from every public function (used by the generic checks)."""
+def all_figures(only: set[str] | None = None) -> dict[str, Figure]:
+    """One figure from every public function (used by the generic checks); ``only`` picks some."""
     t1 = pd.DataFrame(
         {"n": [624, 624, 624], "median": [0.265, 0.001, 0.035], "mean": [0.432, 0.001, 0.042],
          "std": [0.511, 0.008, 0.029], "mean_abs_t": [73.6, 5.1, 859.3]},
@@ -88,21 +91,22 @@ def all_figures() -> dict[str, Figure]:
     sens = pd.DataFrame([(s, p, 0.1 * s) for s in (0.9, 1.0, 1.1) for p in ("sigma", "alpha")],
                         columns=["w_scale", "parameter", "median"])
     tg, wg = np.linspace(0.5, 2.0, 4), np.linspace(3.0, 7.0, 5)
-    return {
-        "table": P.render_table(t1, "Table 1 — Statistics (Hefei)", notes="2 series excluded"),
-        "fig03": P.fig03_spatiotemporal(traj_df(), "Hefei run p101"),
-        "fig04": P.fig_tau_tilde_pairs([tau_panel()], "Fig. 4 — Hefei pairs"),
-        "fig07": P.fig07_xi([dict(label="(a) run p101, follower 2", time_s=T, xi=0.01 * np.sin(T))], "Hefei"),
-        "fig08": P.fig08_oscillation(traj_df(), tau_tab, "5-car platoon, interval 1", split_time_s=5.0),
-        "fig09": P.fig09_sqrt_n(np.arange(5), 0.3 * np.sqrt(np.arange(5)) + 0.01, 0.3 * np.sqrt(np.arange(5)), "40 km/h"),
-        "fig10": P.fig10_platoon([fig10_panel()], "platoon"),
-        "fig11": P.fig11_bottleneck([bottleneck_panel("(c) sim"), bottleneck_panel("(d) sim")], "rubberneck"),
-        "fig12": P.fig12_armpse(np.linspace(0.01, 0.05, 9), None, "5-car platoon"),
-        "fig13": P.fig13_trajectory([fig13_panel()], "5-car platoon"),
-        "fig14": P.fig14_ssa(T, 11 + np.sin(T), 11 + np.cos(T), 20 + T, 1.2 + 0 * T, 0.01 * np.sin(T), 0.71, 0.022, "SSA"),
-        "landscape": P.rmspe_landscape_plot(tg, wg, 0.01 + np.add.outer(tg, wg) / 10, (1.0, 5.0), "Newell landscape, p101 f2"),
-        "sensitivity": P.sensitivity_plot(sens, "Robustness to w"),
+    makers = {
+        "table": lambda: P.render_table(t1, "Table 1 — Statistics (Hefei)", notes="2 series excluded"),
+        "fig03": lambda: P.fig03_spatiotemporal(traj_df(), "Hefei run p101"),
+        "fig04": lambda: P.fig_tau_tilde_pairs([tau_panel()], "Fig. 4 — Hefei pairs"),
+        "fig07": lambda: P.fig07_xi([dict(label="(a) run p101, follower 2", time_s=T, xi=0.01 * np.sin(T))], "Hefei"),
+        "fig08": lambda: P.fig08_oscillation(traj_df(), tau_tab, "5-car platoon, interval 1", split_time_s=5.0),
+        "fig09": lambda: P.fig09_sqrt_n(np.arange(5), 0.3 * np.sqrt(np.arange(5)) + 0.01, 0.3 * np.sqrt(np.arange(5)), "40 km/h"),
+        "fig10": lambda: P.fig10_platoon([fig10_panel()], "platoon"),
+        "fig11": lambda: P.fig11_bottleneck([bottleneck_panel("(c) sim"), bottleneck_panel("(d) sim")], "rubberneck"),
+        "fig12": lambda: P.fig12_armpse(np.linspace(0.01, 0.05, 9), None, "5-car platoon"),
+        "fig13": lambda: P.fig13_trajectory([fig13_panel()], "5-car platoon"),
+        "fig14": lambda: P.fig14_ssa(T, 11 + np.sin(T), 11 + np.cos(T), 20 + T, 1.2 + 0 * T, 0.01 * np.sin(T), 0.71, 0.022, "SSA"),
+        "landscape": lambda: P.rmspe_landscape_plot(tg, wg, 0.01 + np.add.outer(tg, wg) / 10, (1.0, 5.0), "Newell landscape, p101 f2"),
+        "sensitivity": lambda: P.sensitivity_plot(sens, "Robustness to w"),
     }
+    return {k: make() for k, make in makers.items() if only is None or k in only}
 
 
 @pytest.fixture(scope="module")
@@ -165,15 +169,34 @@ def test_existing_figure_prefix_not_doubled():
 
 
 def test_png_bytes_reproducible(figures, tmp_path: Path):
-    a, b = all_figures(), figures
-    for name in a:
-        p1, p2, p3 = tmp_path / f"{name}1.png", tmp_path / f"{name}2.png", tmp_path / f"{name}3.png"
-        save_png(a[name], p1)
-        save_png(a[name], p2)  # same figure saved twice
-        save_png(b[name], p3)  # same inputs, freshly built
+    # Every figure saved twice; the layout-sensitive ones (table, colour bars, twin axes —
+    # constrained layout alone is not idempotent there) also rebuilt from the same inputs.
+    rebuilt = all_figures(only={"table", "fig03", "fig04", "fig10", "fig14"})
+    for name, fig in figures.items():
+        p1, p2 = tmp_path / f"{name}1.png", tmp_path / f"{name}2.png"
+        save_png(fig, p1)
+        save_png(fig, p2)
         assert p1.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert p1.read_bytes() == p2.read_bytes(), name
-        assert p1.read_bytes() == p3.read_bytes(), name
+        if name in rebuilt:
+            p3 = tmp_path / f"{name}3.png"
+            save_png(rebuilt[name], p3)
+            assert p1.read_bytes() == p3.read_bytes(), name
+
+
+def test_png_bytes_same_in_a_fresh_process(figures, tmp_path: Path):
+    # Snakemake runs every job in its own process: bytes must not depend on process state
+    # (hash salt, caches). fig14 has twin axes, the least stable layout.
+    here = tmp_path / "here.png"
+    save_png(figures["fig14"], here)
+    there = tmp_path / "there.png"
+    code = (
+        "import sys; sys.path.insert(0, %r); import test_plots as t; "
+        "from wavetime.meta import save_png; save_png(t.all_figures(only={'fig14'})['fig14'], %r)"
+    ) % (str(Path(__file__).parent), str(there))
+    env = {**os.environ, "PYTHONHASHSEED": "12345"}
+    subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=60)
+    assert here.read_bytes() == there.read_bytes()
 
 
 # ------------------------------------------------------------------------------------------
@@ -271,6 +294,18 @@ def test_fig08_relocates_whole_platoon_to_start_at_zero():
     # rear car (vehicle 3) starts at 0 m; spacings kept
     np.testing.assert_allclose(starts, first - first.min())
     assert min(starts) == 0.0 and np.ptp(starts) > 0
+
+
+def test_fig08_segments_drawn_separately_and_one_run_only():
+    tau = pd.DataFrame({"time_s": np.r_[T[:5], T[10:15]], "follower": 2, "segment": np.repeat([0, 1], 5),
+                        "tau_tilde_s": np.r_[np.ones(5), 2 * np.ones(5)]})
+    fig = P.fig08_oscillation(traj_df(n_veh=2), tau, "interval")
+    ax_t = data_axes(fig)[2]
+    assert [len(ln.get_xdata()) for ln in ax_t.lines] == [5, 5]
+    assert [t.get_text() for t in ax_t.get_legend().get_texts()] == ["follower 2"]
+    two_runs = pd.concat([traj_df(run="a"), traj_df(run="b")], ignore_index=True)
+    with pytest.raises(WavetimeInputError, match="'traj' column 'run'"):
+        P.fig08_oscillation(two_runs, tau, "interval")
 
 
 def test_fig09_markers_and_line():

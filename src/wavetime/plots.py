@@ -672,7 +672,8 @@ def fig08_oscillation(
     traj
         Canonical trajectory table of the interval (``vehicle, time_s, position_m, speed_mps``).
     tau
-        ``time_s, follower, tau_tilde_s`` (the wave-travel-time table of the run).
+        ``time_s, follower, tau_tilde_s`` (the wave-travel-time table of the run); with a
+        ``segment`` column each segment is drawn as its own line (no line across gaps).
     title
         Figure title; prefixed with "Fig. 8 — " if it does not start so.
     split_time_s
@@ -686,6 +687,11 @@ def fig08_oscillation(
     title = _artefact_title("Fig. 8", title, who)
     traj = _require_frame(traj, _TRAJ_COLS, who)
     tau = _require_frame(tau, ("time_s", "follower", "tau_tilde_s"), who)
+    for name, frame in (("traj", traj), ("tau", tau)):
+        if "run" in frame.columns and frame["run"].nunique() > 1:
+            raise input_error(
+                who, f"'{name}' column 'run'", f"{frame['run'].nunique()} runs", "one run (one interval)"
+            )
     vehicles = sorted(int(v) for v in pd.unique(traj["vehicle"]))
     followers = sorted(int(v) for v in pd.unique(tau["follower"]))
     colors = dict(zip(sorted(set(vehicles) | set(followers)), _vehicle_colors(len(set(vehicles) | set(followers)))))
@@ -699,8 +705,14 @@ def fig08_oscillation(
         ax_a.plot(g["time_s"], g["position_m"] - origin, color=colors[veh], lw=1.1, label=f"vehicle {veh}")
         ax_v.plot(g["time_s"], g["speed_mps"], color=colors[veh], lw=1.0, label=f"vehicle {veh}")
     for fol in followers:
-        g = tau[tau["follower"] == fol].sort_values("time_s", kind="stable")
-        ax_t.plot(g["time_s"], g["tau_tilde_s"], color=colors[fol], lw=1.0, label=f"follower {fol}")
+        g = tau[tau["follower"] == fol]
+        parts = [g] if "segment" not in g.columns else [s for _, s in g.groupby("segment", sort=True)]
+        for j, part in enumerate(parts):  # one line per segment: no line across the gaps
+            part = part.sort_values("time_s", kind="stable")
+            ax_t.plot(
+                part["time_s"], part["tau_tilde_s"], color=colors[fol], lw=1.0,
+                label=f"follower {fol}" if j == 0 else None,
+            )
     _style(ax_a, None, "relocated position (m)", "(a) trajectories, position relocated to start from 0 m")
     _style(ax_v, None, SPEED_LABEL, "(c) speeds")
     _style(ax_t, TIME_LABEL, TAU_TILDE + " (s)", r"(c) wave travel time $\tilde{\tau}_n(t)$ of the followers")
