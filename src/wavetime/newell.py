@@ -229,7 +229,7 @@ def _check_pair(time_s: Any, x_leader_m: Any, x_follower_m: Any) -> tuple[np.nda
             i = int(np.flatnonzero(bad)[0])
             raise input_error(_WHERE, f"row {i} of '{name}'", repr(float(a[i])), "a finite value")
     steps = np.diff(t)
-    dt = float((t[-1] - t[0]) / (t.size - 1))
+    dt = float(np.median(steps))
     if not dt > 0:
         raise input_error(_WHERE, "argument 'time_s'", f"mean step {dt}", "increasing times")
     off = np.abs(steps - dt) > DT_RTOL * dt
