@@ -236,7 +236,8 @@ def _breed(pop, f, cand, u, z, n_child, crossover_rate, mutation_rate, sigma, lo
                 if cross:
                     low = min(x1, x2)
                     span = abs(x1 - x2)
-                    out[i, d] = low - alpha * span + u[pos + c * dim + d] * span * (1.0 + 2.0 * alpha)
+                    ud = u[pos + c * dim + d]
+                    out[i, d] = low - alpha * span + ud * span * (1.0 + 2.0 * alpha)
                 else:
                     out[i, d] = x1 if c == 0 else x2
         pos += 2 * dim + 1
@@ -272,33 +273,39 @@ def _nelder_mead_run(objective, x0, f0, step, lo, hi, max_evals):
     for d in range(dim):
         h = float(step[d])
         simplex[d + 1, d] += h if x0[d] + h <= hi[d] else -h
-    simplex = np.clip(simplex, lo, hi)
+    simplex = np.minimum(np.maximum(simplex, lo), hi)
     fs = np.empty(dim + 1)
     fs[0] = f0
     fs[1:] = _evaluate(objective, simplex[1:])
     n = dim
     converged = False
+    xtol = POLISH_XTOL * width
+    inv_dim = 1.0 / dim
+    maximum, minimum = np.maximum, np.minimum
 
     def one(x: np.ndarray) -> float:
-        return float(_evaluate(objective, x[None, :])[0])
+        # the objective's shape was validated on the GA populations and the first simplex
+        v = float(objective(x[None, :])[0])
+        return v if math.isfinite(v) else math.inf
 
+    # hot loop: numpy on (D+1, D) arrays; np.clip and .mean are avoided (slow on tiny arrays)
     while n < max_evals:
         order = np.argsort(fs, kind="stable")
         simplex, fs = simplex[order], fs[order]
-        if ((np.abs(simplex[1:] - simplex[0]) <= POLISH_XTOL * width).all()
-                or fs[-1] - fs[0] <= POLISH_FTOL * abs(fs[0])):
+        if (fs[-1] - fs[0] <= POLISH_FTOL * abs(fs[0])
+                or (np.abs(simplex[1:] - simplex[0]) <= xtol).all()):
             converged = True
             break
-        centroid = simplex[:-1].mean(axis=0)
+        centroid = simplex[:-1].sum(axis=0) * inv_dim
         worst = simplex[-1]
-        xr = np.clip(2.0 * centroid - worst, lo, hi)
+        xr = minimum(maximum(2.0 * centroid - worst, lo), hi)
         fr = one(xr)
         n += 1
         if fr < fs[0]:
             if n >= max_evals:
                 simplex[-1], fs[-1] = xr, fr
                 break
-            xe = np.clip(centroid + gamma * (xr - centroid), lo, hi)
+            xe = minimum(maximum(centroid + gamma * (xr - centroid), lo), hi)
             fe = one(xe)
             n += 1
             simplex[-1], fs[-1] = (xe, fe) if fe < fr else (xr, fr)
@@ -309,7 +316,7 @@ def _nelder_mead_run(objective, x0, f0, step, lo, hi, max_evals):
         if n >= max_evals:
             break
         outside = fr < fs[-1]
-        xc = np.clip(centroid + rho * ((xr if outside else worst) - centroid), lo, hi)
+        xc = minimum(maximum(centroid + rho * ((xr if outside else worst) - centroid), lo), hi)
         fc = one(xc)
         n += 1
         if fc < (fr if outside else fs[-1]):
@@ -317,7 +324,7 @@ def _nelder_mead_run(objective, x0, f0, step, lo, hi, max_evals):
             continue
         if n + dim > max_evals:
             break
-        simplex[1:] = np.clip(simplex[0] + sig * (simplex[1:] - simplex[0]), lo, hi)
+        simplex[1:] = minimum(maximum(simplex[0] + sig * (simplex[1:] - simplex[0]), lo), hi)
         fs[1:] = _evaluate(objective, simplex[1:])
         n += dim
     best = int(np.argmin(fs))

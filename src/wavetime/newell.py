@@ -6,7 +6,9 @@ Newell's model (paper section 2) moves the follower ``n`` by
 
 (eq. 1 with the free term eq. 2 and the congested term eq. 3; the wave speed is ``-w`` with
 ``w = delta / tau``). Section 3.2 calibrates ``(tau, w)`` of every leader-follower pair with a
-genetic algorithm minimising the spacing error of eq. 6.
+genetic algorithm minimising the spacing error of eq. 6; here the generic real-coded GA of
+:mod:`wavetime.ga` (with its final Nelder-Mead polish) on a numba objective that scores a
+whole population in one call.
 
 Choices made where the paper is silent or ambiguous (each is tested):
 
@@ -35,6 +37,12 @@ Choices made where the paper is silent or ambiguous (each is tested):
   ``1.1 x`` the follower's maximum speed over the record, estimated from its positions as the
   largest 1-s displacement (robust to GPS jitter), so the free branch only caps unrealistic
   speeds.
+* **Grid.** The sampling step ``dt`` is the median step of ``time_s``; every step must equal
+  it within ``1e-6`` relative (GPS gaps are filled upstream by the readers).
+* **Identifiability.** On the Hefei pairs eq. 6 has a long curved valley in ``(tau, w)``:
+  what the data pin down is ``tau * (v_mean + w)`` (the spacing at the mean speed), not
+  ``w`` nor ``delta = w * tau`` (see :func:`rmspe_landscape`). The spread over independent
+  GA starts measures the optimiser's agreement, not this identifiability.
 * **Spacing must be positive** on the evaluation window (eq. 6 divides by ``d_n``); a zero or
   negative observed spacing is an input error.
 """
@@ -212,7 +220,9 @@ def _population_kernel(x_leader, x_follower, inv_d, dt_s, tau_s, w_mps, vmax_mps
 _WHERE = "wavetime.newell"
 
 
-def _check_pair(time_s: Any, x_leader_m: Any, x_follower_m: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+def _check_pair(
+    time_s: Any, x_leader_m: Any, x_follower_m: Any
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
     """Validate a pair on a constant grid; return contiguous float arrays and ``dt``."""
     t = np.ascontiguousarray(time_s, dtype=float)
     xl = np.ascontiguousarray(x_leader_m, dtype=float)
@@ -435,6 +445,10 @@ def calibrate_newell(
     n_starts: int = 3,
 ) -> dict[str, Any]:
     """Calibrate Newell's ``(tau, w)`` of one pair by minimising eq. 6 with the GA (section 3.2).
+
+    Each start is one :func:`wavetime.ga.genetic_algorithm` run (GA + Nelder-Mead polish) over
+    the box ``tau_bounds_s x w_bounds_mps``, every candidate scored by eq. 6 as printed on the
+    common window ``t >= t0 + tau_bounds_s[1]``.
 
     Parameters
     ----------
