@@ -32,17 +32,21 @@ datasets:
 # Newell calibration by GA (section 3.2, eq. 1-3, 6)
 newell:
   tau_bounds_s: [0.1, 3.0]
-  w_bounds_mps: [1.0, 10.0]
+  # eq. 6 identifies w only weakly (a long curved valley, see README): the bounds carry the
+  # physics. 3-8 m/s = 11-29 km/h, the range of observed congested wave speeds; with
+  # 1 m/s as lower bound half the Hefei pairs sit on it (delta = w tau below a car length).
+  w_bounds_mps: [3.0, 8.0]
   vmax_mps: null          # null: 1.1 x the follower's maximum recorded speed
   n_starts: 3             # independent GA starts per pair (their spread is recorded)
-  ga:
-    pop_size: 40
-    generations: 40
+  ga:                     # wavetime.ga.GAConfig (GA, then a bounded Nelder-Mead polish)
+    pop_size: 16
+    generations: 15
     crossover_rate: 0.9
     mutation_rate: 0.2
     mutation_scale: 0.1
     elite: 2
     tournament: 3
+    polish_evals: 200
   landscape:              # RMSPE over a (tau, w) grid, for the identifiability figure
     tau_s: [0.1, 3.0, 59]
     w_mps: [1.0, 10.0, 46]
@@ -51,6 +55,7 @@ newell:
 segments:
   min_drop_mps: 3.0
   min_interval_s: 40.0
+  onset_fraction: 0.8     # oscillation onset: speed still above v_min + 0.8 (v_peak - v_min)
 
 # ADF tests on xi (statsmodels adfuller, cross-checked with arch.unitroot.ADF)
 adf:

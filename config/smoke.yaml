@@ -23,13 +23,13 @@ datasets:
     segments: oscillation
 newell:
   tau_bounds_s: [0.1, 3.0]
-  w_bounds_mps: [1.0, 10.0]
+  w_bounds_mps: [3.0, 8.0]
   vmax_mps: null
   n_starts: 2
   ga: {pop_size: 16, generations: 12, crossover_rate: 0.9, mutation_rate: 0.2,
-       mutation_scale: 0.1, elite: 2, tournament: 3}
+       mutation_scale: 0.1, elite: 2, tournament: 3, polish_evals: 50}
   landscape: {tau_s: [0.1, 3.0, 12], w_mps: [1.0, 10.0, 10]}
-segments: {min_drop_mps: 3.0, min_interval_s: 40.0}
+segments: {min_drop_mps: 3.0, min_interval_s: 40.0, onset_fraction: 0.8}
 adf: {regression: c, maxlag: 20, autolag: AIC, alpha_level: 0.05}
 tables:
   table1: [hefei]

@@ -28,6 +28,7 @@ $defs:
       tournament: {type: integer, minimum: 1}
       tol: {type: number, minimum: 0}
       patience: {type: integer, minimum: 1}
+      polish_evals: {type: integer, minimum: 0}
   runref:
     type: object
     additionalProperties: false
@@ -66,7 +67,7 @@ properties:
   newell:
     type: object
     additionalProperties: false
-    required: [tau_bounds_s, w_bounds_mps, n_starts, ga]
+    required: [tau_bounds_s, w_bounds_mps, n_starts, ga, landscape]
     properties:
       tau_bounds_s: {$ref: "#/$defs/bounds"}
       w_bounds_mps: {$ref: "#/$defs/bounds"}
@@ -85,6 +86,7 @@ properties:
     properties:
       min_drop_mps: {$ref: "#/$defs/posnum"}
       min_interval_s: {$ref: "#/$defs/posnum"}
+      onset_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
   adf:
     type: object
     additionalProperties: false

@@ -165,7 +165,8 @@ def wave_travel_time_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: flo
             seg = oscillation_intervals(t, lead["speed_mps"].to_numpy(), **segment_params)
         parts.append(wave_travel_time_table(
             t, lead["position_m"].to_numpy(), foll["position_m"].to_numpy(),
-            w_of[follower], dt_s, follower, seg))
+            w_of[follower], dt_s, follower, seg,
+            source=f"run {canon['run'].iloc[0]} follower {follower}"))
     return pd.concat(parts, ignore_index=True)
 
 
@@ -183,8 +184,9 @@ def stationarity_run(wtt: pd.DataFrame, *, run: str, dt_s: float,
 
     rows = []
     for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
+        # leading/trailing NaN (undefined tau~) are stripped by the stats functions; an
+        # interior gap is reported in the status, never silently joined
         xi = g["xi"].to_numpy()
-        xi = xi[np.isfinite(xi)]
         a = adf_test(xi, regression=adf.get("regression", "c"), maxlag=adf.get("maxlag"),
                      autolag=adf.get("autolag"), alpha_level=adf.get("alpha_level", 0.05))
         v = vasicek_mle(xi, dt_s)

@@ -1,6 +1,11 @@
 # Config validation, run discovery and the input functions every stage uses.
 
+import os
 import sys
+
+# statsmodels' adfuller is ~10x slower with multi-threaded OpenBLAS on 2 cores; jobs run in
+# parallel already, so each job's BLAS gets one thread
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate

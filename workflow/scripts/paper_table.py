@@ -13,12 +13,13 @@ with user_errors(snakemake.log[0]):
     table, extra = paper_table(vas, adf)
     names = ", ".join(snakemake.params.datasets)
     write_parquet(table, snakemake.output.parquet, params=dict(snakemake.params), extra=extra)
-    excluded = sum(int(r["count"]) for r in extra["excluded"]) if extra["excluded"] else 0
+    dropped = [r for r in extra["excluded"] if r["excluded_from_table"]]
+    excluded = sum(int(r["n_series"]) for r in dropped)
     notes = (f"ADF: {extra['mean_reverting']['text']} series mean-reverting. "
              f"{excluded} series excluded from the table"
-             + (": " + "; ".join(f"{r['count']} {r['reason']}" for r in extra["excluded"])
+             + (": " + "; ".join(f"{r['n_series']} {r['reason']}" for r in dropped)
                 if excluded else "."))
     number = snakemake.wildcards.table.replace("table", "")
     fig = render_table(table, f"Table {number} — statistics of μ, α and σ ({names})",
-                       notes=notes)
+                       notes=notes, float_format={"mean_abs_t": "{:.1f}"})
     save_png(fig, snakemake.output.png)
