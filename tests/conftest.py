@@ -1,0 +1,145 @@
+"""Shared fixtures: the shipped raw data and writers of small synthetic input files (wavetime.io)."""
+
+from __future__ import annotations
+
+import gzip
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
+
+
+@pytest.fixture(scope="session")
+def raw_dir() -> Path:
+    """The shipped raw data folder (``data/raw``)."""
+    return RAW
+
+
+def _platoon_rows(
+    n_vehicles: int = 3,
+    duration_s: float = 40.0,
+    dt: float = 0.1,
+    spacing_m: float = 20.0,
+    run: str = "r1",
+):
+    """A valid tidy platoon: leader speed 15 + 2 sin(0.2 t) m/s, followers ``spacing_m`` behind.
+
+    Returns a list of ``(run, vehicle, time_s, position_m, speed_mps)`` tuples, vehicle-major.
+    """
+    t = np.round(np.arange(int(round(duration_s / dt)) + 1) * dt, 10)
+    v = 15.0 + 2.0 * np.sin(0.2 * t)
+    x = 15.0 * t + 10.0 * (1.0 - np.cos(0.2 * t))  # integral of v
+    rows = []
+    for n in range(1, n_vehicles + 1):
+        for tk, xk, vk in zip(t, x - spacing_m * (n - 1), v):
+            rows.append((run, n, float(tk), float(xk), float(vk)))
+    return rows
+
+
+def _write_tidy(
+    path: Path, rows, header: str = "run,vehicle,time_s,position_m,speed_mps", fmt=None
+) -> Path:
+    """Write tidy rows as CSV text (``fmt`` formats one row; default: repr of the values)."""
+    fmt = fmt or (lambda r: ",".join(str(x) for x in r))
+    path.write_text(header + "\n" + "\n".join(fmt(r) for r in rows) + "\n", encoding="utf-8")
+    return path
+
+
+def _openacc_text(
+    n_vehicles: int = 3,
+    duration_s: float = 40.0,
+    spacing_m: float = 20.0,
+    speed_mps: float = 15.0,
+    heading_rad: float = 0.5,
+    zalazone_order: bool = False,
+    degrees: bool = False,
+    drop_columns: tuple[str, ...] = (),
+    edit=None,
+    with_drivers: bool = True,
+) -> str:
+    """A synthetic OpenACC file: straight road, constant speed, vehicles ``spacing_m`` apart.
+
+    Five metadata rows (with trailing commas, as in Vicolungo), a header, 10 Hz rows.
+    ``IVS<i>`` = the antenna distance minus 4 m. ``edit(cols: dict[str, ndarray])`` may
+    modify the columns before they are written (values NaN are written as empty cells).
+    """
+    t = np.round(1000.0 + np.arange(int(round(duration_s * 10)) + 1) * 0.1, 6)
+    u = np.array([np.cos(heading_rad), np.sin(heading_rad)])
+    cols: dict[str, np.ndarray] = {"Time": t}
+    for i in range(1, n_vehicles + 1):
+        s = speed_mps * (t - t[0]) - spacing_m * (i - 1)
+        e, n = 100.0 + s * u[0], -50.0 + s * u[1]
+        lat, lon = 0.7966 + n / 6.371e6, 0.1476 + e / (6.371e6 * np.cos(0.7966))
+        if degrees:
+            lat, lon = np.degrees(lat), np.degrees(lon)
+        block = {
+            "Speed": np.full_like(t, speed_mps),
+            "Lat": lat,
+            "Lon": lon,
+            "Alt": np.full_like(t, 300.0),
+            "E": e,
+            "N": n,
+        }
+        order = (
+            ("Speed", "E", "N", "Lon", "Lat", "Alt")
+            if zalazone_order
+            else ("Speed", "Lat", "Lon", "Alt", "E", "N")
+        )
+        for q in order:
+            cols[f"{q}{i}"] = block[q]
+    for i in range(1, n_vehicles):
+        cols[f"IVS{i}"] = np.full_like(t, spacing_m - 4.0)
+    if edit is not None:
+        edit(cols)
+    for c in drop_columns:
+        cols.pop(c)
+    names = list(cols)
+    pad = "," * 8
+    meta = [
+        f"Date,28,2,2019{pad}",
+        "Vehicle_order," + ",".join(f"car{i}" for i in range(1, n_vehicles + 1)) + pad,
+        f"Number_of_vehicles,{n_vehicles}{pad}",
+        "ACC,0",
+        "Distance_setting,min",
+    ]
+    drivers = [f"Driver{i}" for i in range(1, n_vehicles + 1)] if with_drivers else []
+    body = []
+    for k in range(len(t)):
+        cells = ["" if np.isnan(cols[c][k]) else repr(float(cols[c][k])) for c in names]
+        body.append(",".join(cells + ["Human"] * len(drivers)))
+    return "\n".join(meta + [",".join(names + drivers)] + body) + "\n"
+
+
+def _write_openacc(path: Path, text: str, gz: bool = False) -> Path:
+    """Write OpenACC text, gzip-compressed when ``gz``."""
+    if gz:
+        path.write_bytes(gzip.compress(text.encode()))
+    else:
+        path.write_text(text, encoding="utf-8")
+    return path
+
+
+@pytest.fixture
+def platoon_rows():
+    """``platoon_rows(n_vehicles, duration_s, dt, spacing_m, run)`` -> tidy row tuples."""
+    return _platoon_rows
+
+
+@pytest.fixture
+def write_tidy():
+    """``write_tidy(path, rows, header=..., fmt=None)`` -> path."""
+    return _write_tidy
+
+
+@pytest.fixture
+def openacc_text():
+    """``openacc_text(**options)`` -> text of a synthetic OpenACC file."""
+    return _openacc_text
+
+
+@pytest.fixture
+def write_openacc():
+    """``write_openacc(path, text, gz=False)`` -> path."""
+    return _write_openacc
