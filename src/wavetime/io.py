@@ -77,6 +77,7 @@ expected.
 
 from __future__ import annotations
 
+import csv
 import difflib
 import gzip
 import io
@@ -292,7 +293,10 @@ def _where(
     time_s: Any = None,
     column: str | None = None,
 ) -> str:
-    """Location text: ``line 17 (vehicle 2, time_s 3.4), column 'speed_mps'``."""
+    """Location text: ``line 17 (vehicle 2, time_s 3.4), column 'speed_mps'``.
+
+    A ``column`` given as ``"column 3 (follower position)"`` is used verbatim.
+    """
     ctx = []
     if vehicle is not None:
         ctx.append(f"vehicle {vehicle}")
@@ -303,7 +307,7 @@ def _where(
     else:
         out = ", ".join(ctx) if ctx else f"row {i + 1}"
     if column is not None:
-        out += f", column '{column}'"
+        out += f", {column}" if column.startswith("column ") else f", column '{column}'"
     return out
 
 
@@ -350,7 +354,9 @@ def _numeric(
 ) -> np.ndarray:
     """Column as float64; a non-numeric cell is an error naming its line."""
     if pd.api.types.is_bool_dtype(s):
-        raise input_error(path, f"column '{label or column}'", "true/false values", "numbers")
+        name = label or column
+        where = name if name.startswith("column ") else f"column '{name}'"
+        raise input_error(path, where, "true/false values", "numbers")
     if pd.api.types.is_numeric_dtype(s):
         return s.to_numpy(dtype=np.float64, na_value=np.nan)
     text = s.astype(str).str.strip()
@@ -660,16 +666,17 @@ def validate_canonical(
     if bad.any():
         j, k = map(int, np.argwhere(bad)[0])
         follower = j + 2
-        frac = float(bad[j].mean())
+        count, frac = int(bad[j].sum()), float(bad[j].mean())
         line_txt = f", line {line_grid[j + 1, k]}" if line_grid[j + 1, k] > 0 else ""
         hint = " (is the platoon order reversed?)" if frac > 0.5 else ""
         raise input_error(
             source,
             f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
             f"follower (vehicle {follower}) position_m {pos_grid[j + 1, k]:.6g} >= leader (vehicle {follower - 1}) "
-            f"position_m {pos_grid[j, k]:.6g} (spacing {spacing[j, k]:.3g} m; {frac:.0%} of the run){hint}",
-            f"every follower behind its leader: position_m(n) < position_m(n-1) - {-limits.spacing_tol_m:g} "
-            "(vehicle 1 = leader, positions increasing in the direction of travel)",
+            f"position_m {pos_grid[j, k]:.6g} (spacing {spacing[j, k]:.3g} m; at {count} of {n_steps} samples){hint}",
+            f"every follower behind its leader: position_m(n) < position_m(n-1)"
+            + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
+            + " (vehicle 1 = leader, positions increasing in the direction of travel)",
         )
 
     out = pd.DataFrame(
@@ -721,6 +728,8 @@ def read_tidy(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.Da
     n_lead, header = first
     expected_header = f"comma-separated columns {', '.join(CANONICAL_COLUMNS)}"
     _check_delimiter(p, header, n_lead + 1, ",", expected_header)
+    names = [f.strip() for f in next(csv.reader([header]))]
+    _require_columns(p, names, CANONICAL_COLUMNS)  # before pandas renames duplicates
     try:
         df = pd.read_csv(
             io.StringIO(text),
@@ -804,7 +813,7 @@ def read_pairs(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.D
     lines = lines_all[keep]
     cols = []
     for j, name in enumerate(_PAIRS_COLUMNS):
-        label = f"{j + 1} ({name})"
+        label = f"column {j + 1} ({name})"
         values = _numeric(p, df[j], name, lines, label=label)
         _finite(p, values, label, lines, "a finite number (6 fields on every line)")
         cols.append(values)
@@ -1090,16 +1099,6 @@ def _check_latlon(acc: _OpenACC, unit: str) -> None:
             )
 
 
-def _nan_runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Inclusive (start, end) index pairs of the True runs of ``mask``."""
-    if not mask.any():
-        return []
-    d = np.diff(np.r_[0, mask.astype(np.int8), 0])
-    starts = np.flatnonzero(d == 1)
-    ends = np.flatnonzero(d == -1) - 1
-    return list(zip(starts.tolist(), ends.tolist()))
-
-
 def _cumtrapz(t: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Cumulative trapezoidal integral of ``v`` over ``t`` starting at 0."""
     out = np.zeros_like(v, dtype=np.float64)
@@ -1230,7 +1229,7 @@ def _fuse(
             seg = slice(lo, hi + 1)
             if (~np.isfinite(s_proj[seg])).any():
                 kinds.append("no E/N")
-            if (lateral[seg] > _PATH_MAX_LATERAL_M).any():
+            if (np.isfinite(s_proj[seg]) & (lateral[seg] > _PATH_MAX_LATERAL_M)).any():
                 kinds.append(f"fixes more than {_PATH_MAX_LATERAL_M:g} m from the path")
             if (fix[seg]).any():
                 kinds.append(
@@ -1540,13 +1539,17 @@ def read_openacc(
     bad = np.flatnonzero(step <= limits.dt_tol_s)
     if bad.size:
         k = int(bad[0])
-        what = (
-            "a duplicate timestamp" if abs(step[k]) <= limits.dt_tol_s else "time going backwards:"
-        )
+        if abs(step[k]) <= limits.dt_tol_s:
+            what = f"a duplicate timestamp {time_all[k + 1]:.6g} s (also on line {acc.lines[k]})"
+        else:
+            what = (
+                f"time going backwards: {time_all[k + 1]:.6g} s after {time_all[k]:.6g} s "
+                f"(line {acc.lines[k]})"
+            )
         raise input_error(
             p,
             _where(acc.lines, k + 1, column="Time"),
-            f"{what} {time_all[k + 1]:.6g} s after {time_all[k]:.6g} s (line {acc.lines[k]})",
+            what,
             "Time increasing from row to row",
         )
 
@@ -1878,7 +1881,7 @@ def read_ngsim(
             p,
             _where(lines, i, column=src["vvel"][1]),
             f"{values['vvel'][i]:g} ft/s",
-            f"at most max_speed_mps = {limits.max_speed_mps:g} m/s in ft/s",
+            f"v_Vel <= {limits.max_speed_mps / FT_TO_M:.4g} ft/s (max_speed_mps = {limits.max_speed_mps:g} m/s)",
         )
     out = pd.DataFrame(
         {
