@@ -13,9 +13,11 @@ column         dtype     meaning
 ``speed_mps``  float64   speed
 =============  ========  ==============================================================
 
-sorted by ``vehicle`` then ``time_s``; all vehicles share one time grid. The paper samples
-every ``dt = 0.1 s`` (section 3.1, eq. 6 and the definition of xi below eq. 7), which is
-the default :class:`ReaderLimits`.
+sorted by ``vehicle`` then ``time_s``; all vehicles share one time grid. The paper's data
+are sampled every ``dt = 0.1 s`` (section 3.1; ``t = m dt`` below eq. 6; the finite
+difference ``xi_n(t) = (tau_n(t) - tau_n(t - dt)) / dt`` of section 3.3), which is the
+default :class:`ReaderLimits`; the spacing ``d_n(t) = x_{n-1}(t) - x_n(t)`` (below eq. 6)
+is what the platoon order ``vehicle`` and ``position_m`` are defined for.
 
 Formats
 -------
@@ -68,7 +70,11 @@ Choices (documented here because the paper does not fix them)
 * OpenACC ``IVS<i>`` equals the straight-line ENU distance between the antennas of i and
   i+1 minus a per-pair constant (bumper-to-bumper correction) to < 1 cm in every shipped
   file; :func:`openacc_ivs_check` therefore measures how well a position method
-  reproduces the GNSS geometry.
+  reproduces the GNSS geometry. The default position method is ``"path"`` (GNSS fixes
+  projected on the platoon's path, fused with the Doppler speed): its spacing tracks IVS
+  to about 0.1 m (std) on the Vicolungo human runs, where integrating the speed alone
+  (``"speed"``) drifts by 7-34 m (std) and even puts followers ahead of their leaders.
+* The OpenACC vehicle-specification CSVs carry no vehicle lengths, so no length is read.
 
 Every bad input raises :class:`wavetime.errors.WavetimeInputError` whose message names the
 file, the line (1-based, as in a text editor) or column, what was found and what was
@@ -149,7 +155,7 @@ class ReaderLimits:
     Parameters
     ----------
     dt_s
-        Sampling step, 0.1 s in the paper (section 3.1; eq. 7 uses ``dt = 0.1 s``).
+        Sampling step, 0.1 s in the paper (section 3.1; ``t = m dt`` below eq. 6).
     dt_tol_s
         Tolerance on every time step and on the grid alignment.
     max_speed_mps
@@ -1443,32 +1449,38 @@ def read_openacc(
 
     Positions (``position_method``):
 
-    ``"path"`` (default) — arc length along the platoon's path, from the GNSS fixes.
+    ``"path"`` (default) — arc length along the platoon's path, from the GNSS fixes:
 
     1. The path is the leader's own ENU track, extended backwards by the last selected
        vehicle's track up to where that vehicle passes the leader's first position (so
-       the followers' early positions, behind the leader's start, lie on the path too);
-       vertices closer than 0.5 m are merged, so standstill jitter adds no distance; arc
-       length 0 is the leader's first position.
+       the followers' early positions, behind the leader's start, lie on the path too),
+       with a vertex every 2 m of travel by the speed integral (a vehicle at standstill
+       adds none, however much its fix jitters); arc length 0 is the leader's first
+       position.
     2. Each vehicle's (E, N) is projected onto the nearest path segment within
        ``[x_{i-1}(t) - 250 m, x_{i-1}(t) + 10 m]`` of its leader's arc length (this window
        keeps the projection on the right lap of a closed track such as the ZalaZone
        dynamic platform, and on the right leg of a hairpin).
     3. Robust fusion with the Doppler speed: ``r = s_proj - I`` (``I`` the trapezoidal
        integral of ``Speed<i>``) varies slowly for good fixes. Fixes without E/N, more
-       than 10 m from the path, or more than 3 m from the 5 s running median of ``r`` are
-       outliers; ``r`` is interpolated linearly across them, i.e. such gaps are bridged by
-       the speed integral, up to ``max_position_gap_s``. Where GNSS and the speed
-       integral disagree by more than ``max_jump_m`` within 1 s (a position jump, as
-       in vehicle 5 of ``JRC-VC_280219_part3`` at 194 s) it is an error.
-    4. ``x = I + r`` is made non-decreasing by isotonic (least-squares monotone)
-       regression on time, so GPS jitter never moves a vehicle backwards (unlike a
-       running maximum, it does not ratchet up on jitter).
+       than 10 m from the path, or more than 3 m from the 5 s running median of ``r``
+       are outliers; the position is ``x = I + R`` with ``R`` the 5 s running median of
+       ``r`` over the good fixes, interpolated linearly across outliers, so that short
+       time scales come from the speed and long ones from GNSS, and gaps without a good
+       fix are bridged by the speed integral (up to ``max_position_gap_s``). Where GNSS
+       and the speed integral disagree by more than ``max_jump_m`` within 1 s (a
+       position jump) it is an error.
+    4. ``x`` is made non-decreasing by isotonic (least-squares monotone) regression on
+       time, so GPS jitter never moves a vehicle backwards (unlike a running maximum,
+       it does not ratchet up on jitter).
 
-        The spacing then reproduces the recorded ``IVS`` (which is the straight-line
-        distance between the antennas minus a constant) to 0.01-0.13 m (std) on the
-        Vicolungo human runs; in the ZalaZone hairpin the arc length exceeds the chord by
-        up to 3 m, as it should (see :func:`openacc_ivs_check`).
+    The path spacing reproduces the recorded ``IVS`` (the straight-line antenna distance
+    minus a constant) with a std of 0.08-0.12 m on ``JRC-VC_280219_part2``; in the
+    ZalaZone hairpin the arc length exceeds the chord by up to 3 m, as it should (see
+    :func:`openacc_ivs_check`). ``JRC-VC_280219_part3`` has GNSS-vs-Doppler level shifts
+    of 6-77 m in all five cars between 180 and 196 s: the default ``max_jump_m`` rejects
+    it; ``max_jump_m=80`` keeps the GNSS positions as recorded (IVS std 0.06-0.18 m).
+
     ``"speed"`` — ``x_i(t) = x_i(t0) + trapezoidal integral of Speed<i>``; ``x_1(t0) = 0``
         and ``x_i(t0)`` so that ``x_{i-1} - x_i`` equals the ENU (straight-line) distance
         between i-1 and i, as a median over the first second of common samples. Speed
