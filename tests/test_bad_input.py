@@ -134,11 +134,6 @@ def _swap_time(rows, a, b):
     rows[a][2], rows[b][2] = rows[b][2], rows[a][2]
 
 
-def _edit(fn):
-    """An ``edit=`` hook for the synthetic OpenACC writer."""
-    return fn
-
-
 # ----------------------------------------------------------------------------- the corpus
 # id -> builder(h) returning (path, call); expected message substrings
 CASES: dict[str, tuple[Callable, list[str]]] = {}
@@ -451,7 +446,7 @@ def _(h):
     "tidy_platoon_reversed",
     "vehicles 1 -> 2, time_s 0, line 2",
     "at 401 of 401 samples",
-    "is the platoon order reversed?",
+    "is the platoon order reversed, or do positions decrease along the road?",
 )
 def _(h):
     p = h.tidy_rows(lambda r: [[x[0], 3 - x[1]] + x[2:] for x in r])

@@ -674,7 +674,11 @@ def validate_canonical(
         follower = j + 2
         count, frac = int(bad[j].sum()), float(bad[j].mean())
         line_txt = f", line {line_grid[j + 1, k]}" if line_grid[j + 1, k] > 0 else ""
-        hint = " (is the platoon order reversed?)" if frac > 0.5 else ""
+        hint = (
+            " (is the platoon order reversed, or do positions decrease along the road?)"
+            if frac > 0.5
+            else ""
+        )
         raise input_error(
             source,
             f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
@@ -1645,7 +1649,8 @@ def openacc_ivs_check(
     df_canonical
         The canonical table of that file (e.g. :func:`read_openacc`'s result, or the same
         table read back from Parquet). Its time origin is recovered by matching vehicle
-        1's ``speed_mps`` with the file's ``Speed`` column, so no attrs are needed.
+        1's ``speed_mps`` with the file's ``Speed`` column, so no attrs are needed (for a
+        leader at exactly constant speed the match is ambiguous and the first is used).
     vehicles
         The file suffixes of canonical vehicles ``1..N`` (default
         ``df_canonical.attrs["source_vehicles"]`` if set, else ``1..N``).
