@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 import pytest
@@ -371,6 +370,26 @@ def test_armpse_is_zero_at_the_generating_noise_free_parameters():
     assert np.isinf(got[2:]).all()
     pos = m.simulate_followers_population(x_lead, pa, z, 0.1, x_f[0], v0)
     assert np.isnan(pos[2:]).all()
+
+
+def test_platoon_statistics_population_matches_materialised_platoons():
+    t, x_lead, _ = stop_and_go_positions(0.1, 150.0, v_hi=10.0)
+    n_f, runs = 5, 6
+    cands = [T3, dataclasses.replace(T3, tau_s=0.93, sigma_tilde_s=0.08),
+             dataclasses.replace(T3, a_mps2=1.5, s0_m=3.0)]
+    kmax = m.tau_steps(150.0, 0.93, 0.1)
+    z = m.standard_normals(4, (runs, n_f, kmax))
+    sd, lp = m.platoon_statistics_population(x_lead, np.stack([c.as_array() for c in cands]), z,
+                                             t_from_s=20.0)
+    assert sd.shape == (3, n_f + 1) and lp.shape == (3,)
+    for j, c in enumerate(cands):
+        sim = m.simulate_platoon(x_lead, n_f, c, n_runs=runs, seed=0, common_normals=z)
+        w = sim.time_s >= 20.0
+        expect = sim.speed_mps[:, :, w].std(axis=2).mean(axis=0)
+        np.testing.assert_allclose(sd[j], expect, rtol=1e-9, atol=1e-9)
+        assert lp[j] == pytest.approx(sim.platoon_length_m()[:, w].mean(), rel=1e-12)
+    bad = m.platoon_statistics_population(x_lead, [np.nan] * 6, z)
+    assert np.isnan(bad[0]).all() and np.isnan(bad[1]).all()
 
 
 def test_population_input_errors():

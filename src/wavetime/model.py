@@ -74,7 +74,7 @@ from __future__ import annotations
 import math
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterator
+from typing import Any, Iterator
 
 import numba
 import numpy as np
@@ -93,7 +93,9 @@ __all__ = [
     "simulate_bottleneck",
     "simulate_followers_population",
     "trajectory_armpse_population",
+    "platoon_statistics_population",
     "standard_normals",
+    "tau_steps",
     "PARAM_NAMES",
 ]
 
@@ -1007,6 +1009,157 @@ def _population_inputs(leader_position_m: Any, params_array: Any, normals: Any, 
     return xl, pa, z, n_t, k_cap, vl0, (0 if tau_tilde0 == "spacing" else 1)
 
 
+@njit(cache=True, parallel=True)
+def _platoon_stats_kernel(params, xl, vlead, normals, n_t, k_cap, dt_s, l_veh, v0, gap_mode,
+                          i0, out_std, out_len):
+    """Per candidate: time-std of every vehicle's speed per run (samples >= i0), mean over runs;
+    mean platoon length x_0 - x_N over those samples and runs."""
+    n_p = params.shape[0]
+    n_r = normals.shape[0]
+    n_f = normals.shape[1]
+    n_s = n_t - i0
+    # the leader's own speed std (the same for every candidate and run)
+    mu = 0.0
+    for i in range(i0, n_t):
+        mu += vlead[i]
+    mu /= n_s
+    var = 0.0
+    for i in range(i0, n_t):
+        var += (vlead[i] - mu) ** 2
+    std_lead = math.sqrt(var / n_s)
+    for p in prange(n_p):
+        out_std[p, 0] = std_lead
+        if not _valid_candidate(params[p], dt_s, l_veh):
+            out_std[p, :] = np.nan
+            out_len[p] = np.nan
+            continue
+        xa = np.empty(k_cap + 1)
+        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(params[p], xl, n_t, dt_s, l_veh, 0.0, 1,
+                                                        v0, xa)
+        xb = np.empty(n_k + 1)
+        vb = np.empty(n_k + 1)
+        tb = np.empty(n_k + 1)
+        x_lead_nodes = xa[: n_k + 1].copy()
+        vmax, a, tau, sig, ttmax = params[p, 0], params[p, 1], params[p, 2], params[p, 3], params[p, 5]
+        if gap_mode == 0:
+            gap = v0 * tau + w * tt0
+            vf0 = v0
+        else:
+            gap = w * tt0
+            vf0 = 0.0
+        for n in range(1, n_f + 1):
+            out_std[p, n] = 0.0
+        len_acc = 0.0
+        for r in range(n_r):
+            xa[: n_k + 1] = x_lead_nodes
+            for n in range(1, n_f + 1):
+                xb[0] = xl[0] - n * gap
+                vb[0] = vf0
+                tb[0] = tt0
+                _step_model(xa, xb, vb, tb, normals[r, n - 1], n_k, vmax, a, tau, w, tau * sig,
+                            ttmin, ttmax)
+                s1 = 0.0
+                s2 = 0.0
+                for i in range(i0, n_t):
+                    k = kidx[i]
+                    vv = vb[k] if fr[i] == 0.0 else vb[k + 1]
+                    dv = vv - v0
+                    s1 += dv
+                    s2 += dv * dv
+                m1 = s1 / n_s
+                var = s2 / n_s - m1 * m1
+                out_std[p, n] += math.sqrt(var if var > 0.0 else 0.0)
+                xa[: n_k + 1] = xb
+            for i in range(i0, n_t):
+                k = kidx[i]
+                f = fr[i]
+                xs = xb[k] if f == 0.0 else xb[k] + f * (xb[k + 1] - xb[k])
+                len_acc += xl[i] - xs
+        for n in range(1, n_f + 1):
+            out_std[p, n] /= n_r
+        out_len[p] = len_acc / (n_r * n_s)
+
+
+def platoon_statistics_population(
+    leader: Any,
+    params_array: np.ndarray,
+    normals: np.ndarray,
+    *,
+    dt_s: float = 0.1,
+    duration_s: float | None = None,
+    initial: str = "equilibrium",
+    t_from_s: float = 0.0,
+    l_veh_m: float = 5.0,
+    threads: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Speed-std profile and mean platoon length of P candidates, fused (for eq. 27).
+
+    Every candidate simulates the same platoon as :func:`simulate_platoon` (same leader, same
+    initial state, the ``R`` runs driven by the common ``normals``), without materialising the
+    trajectories. For each run, the standard deviation over time (ddof 0) of each vehicle's
+    speed is taken over the samples ``t >= t_from_s`` and then averaged over the runs; the
+    platoon length ``x_0 - x_N`` is averaged over the same samples and runs.
+
+    Parameters
+    ----------
+    leader
+        As in :func:`simulate_platoon`.
+    params_array
+        ``(P, 6)`` candidates (:data:`PARAM_NAMES`); invalid rows give NaN.
+    normals
+        ``(R, N, K)`` common standard normals; ``N`` is the number of followers and ``K >=
+        tau_steps(duration_s, min tau, dt_s)``. Row ``[r]`` gives the same trajectories as
+        ``simulate_platoon(..., n_runs=R, common_normals=normals)``.
+    dt_s, duration_s, initial, l_veh_m, threads
+        As in :func:`simulate_platoon`.
+    t_from_s
+        Start of the evaluation window (e.g. to skip a transient).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``speed_std_mps (P, N+1)`` (index 0 = the leader) and ``platoon_length_m (P,)``.
+    """
+    where = f"{_WHERE}.platoon_statistics_population"
+    if initial not in ("equilibrium", "jam"):
+        raise input_error(where, "argument 'initial'", repr(initial), "'equilibrium' or 'jam'")
+    if not (isinstance(dt_s, (int, float, np.floating)) and math.isfinite(dt_s) and dt_s > 0):
+        raise input_error(where, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
+    ld = _as_leader(leader, dt_s, duration_s)
+    dur = ld.duration_s if duration_s is None else float(duration_s)
+    if not (math.isfinite(dur) and dur > 0) or (ld.kind != "constant" and dur > ld.duration_s + 1e-9):
+        raise input_error(where, "argument 'duration_s'", repr(duration_s),
+                          "a finite duration > 0 within the leader's record")
+    n_t = int(round(dur / dt_s)) + 1
+    xl, vl = ld.on_grid(dt_s, n_t)
+    v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])
+    pa = np.ascontiguousarray(params_array, dtype=float)
+    if pa.ndim == 1:
+        pa = pa[None, :]
+    if pa.ndim != 2 or pa.shape[1] != 6:
+        raise input_error(where, "argument 'params_array'", f"shape {pa.shape}",
+                          f"shape (P, 6) with columns {PARAM_NAMES}")
+    taus = pa[:, 2][np.isfinite(pa[:, 2]) & (pa[:, 2] >= dt_s * (1 - SNAP_SAMPLES))]
+    k_cap = _n_steps((n_t - 1) * dt_s, float(taus.min())) if taus.size else 1
+    z = np.ascontiguousarray(normals, dtype=float)
+    if z.ndim != 3 or z.shape[0] < 1 or z.shape[1] < 1 or z.shape[2] < k_cap:
+        raise input_error(where, "argument 'normals'", f"shape {z.shape}",
+                          f"shape (R, N, >= {k_cap}) (see tau_steps)")
+    if not np.isfinite(z[:, :, :k_cap]).all():
+        raise input_error(where, "argument 'normals'", "non-finite values", "finite normals")
+    i0 = int(math.ceil(t_from_s / dt_s - SNAP_SAMPLES)) if t_from_s > 0 else 0
+    if not (0 <= i0 <= n_t - 2):
+        raise input_error(where, "argument 't_from_s'", repr(t_from_s),
+                          f"a time leaving >= 2 of the {n_t} samples")
+    out_std = np.empty((pa.shape[0], z.shape[1] + 1))
+    out_len = np.empty(pa.shape[0])
+    with _numba_threads(threads):
+        _platoon_stats_kernel(pa, np.ascontiguousarray(xl), np.ascontiguousarray(vl), z, n_t,
+                              k_cap, float(dt_s), float(l_veh_m), float(v0),
+                              0 if initial == "equilibrium" else 1, i0, out_std, out_len)
+    return out_std, out_len
+
+
 def simulate_followers_population(
     leader_position_m: np.ndarray,
     params_array: np.ndarray,
@@ -1378,7 +1531,13 @@ def simulate_bottleneck(
         Probability, deceleration and duration of rubbernecking (Fig. 11c: 0.05, 2.25, 6.0;
         Fig. 11d: 0.5, 0.6, 2.0).
     density_veh_per_km
-        Initial density ``k`` (not printed in the paper).
+        Initial density ``k`` (not printed in the paper). The free-flow capacity of the
+        ``tau~ = tau`` equilibrium is ``v_max/(v_max tau + w tau) = 2546 veh/h`` (critical density
+        31.8 veh/km) with the Fig. 11 parameters; below about 26 veh/km neither Fig. 11 set
+        congests the road, at 29-30 veh/km (demand 2320-2400 veh/h) both do within ~300 s:
+        set (c) (rare, hard braking) sheds wide moving jams (speed 0) separated by faster flow,
+        set (d) (frequent, mild braking) keeps a dense congested region (3-8 m/s) upstream of
+        the zone, with narrower stop-and-go stripes. 30 veh/km is the suggested value.
     duration_s
         Simulated time.
     seed
