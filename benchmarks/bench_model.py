@@ -67,6 +67,19 @@ def main() -> None:
     print(f"normals: numpy Generator {t_np / n * 1e9:.1f} ns each (1 thread); "
           f"model Ziggurat/xoshiro {t_zig / n * 1e9:.1f} ns each (all threads)")
 
+    # fused platoon statistics (eq. 27): P = 50 candidates x R = 20 runs x 24 followers x 6000
+    pa = np.tile(p.as_array(), (50, 1))
+    pa[:, 2] = np.linspace(0.8, 1.4, 50)
+    z = m.standard_normals(3, (20, args.followers, m.tau_steps(dur, 0.8, dt)))
+    for threads in (1, 2):
+        if threads > numba.config.NUMBA_NUM_THREADS:
+            continue
+        t_s = best_of(lambda: m.platoon_statistics_population(40 / 3.6, pa, z, duration_s=dur,
+                                                              threads=threads), args.repeat)
+        n_vs = 50 * 20 * args.followers * args.steps
+        print(f"  platoon stats P=50 x R=20 x {args.followers} x {args.steps}, threads={threads}: "
+              f"{t_s * 1e3:.1f} ms ({n_vs / t_s:.3g} veh-steps/s)")
+
     # fused ARMPSE (eq. 28-29): 1 follower, 3000 samples (300 s), R = 200, P = 50 candidates
     t = np.arange(3001) * dt
     x_lead = 100 + np.cumsum(np.clip(10 + 5 * np.sin(t / 10), 0, None)) * dt
