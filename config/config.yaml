@@ -28,6 +28,16 @@ datasets:
     pattern: "JRC-VC_280219_part*.csv.gz"   # the two fully human-driven trips
     position_method: path
     segments: oscillation
+    time_windows_s:
+      # all five cars' GNSS positions jump by 6-77 m against their Doppler speed at 180-196 s
+      JRC-VC_280219_part3: [0.0, 178.0]
+  zalazone:               # 10-11-car ACC platoons (not human: not in Tables 1-2)
+    format: openacc
+    path: data/raw/openacc/ZalaZone
+    pattern: "dynamic_part*.csv.gz"
+    position_method: path
+    latlon_unit: deg        # the ZalaZone files store degrees although the JRC notes say radians
+    segments: none
 
 # Newell calibration by GA (section 3.2, eq. 1-3, 6)
 newell:

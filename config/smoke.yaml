@@ -21,6 +21,8 @@ datasets:
     pattern: "JRC-VC_280219_part3.csv.gz"
     position_method: path
     segments: oscillation
+    time_windows_s:
+      JRC-VC_280219_part3: [0.0, 178.0]
 newell:
   tau_bounds_s: [0.1, 3.0]
   w_bounds_mps: [3.0, 8.0]

@@ -45,6 +45,14 @@ $defs:
       path: {type: string}
       pattern: {type: string}
       position_method: {type: string, enum: [path, speed]}
+      latlon_unit: {type: string, enum: [rad, deg]}
+      max_jump_m: {$ref: "#/$defs/posnum"}
+      max_position_gap_s: {$ref: "#/$defs/posnum"}
+      vehicles: {type: array, items: {type: integer, minimum: 1}, minItems: 2}
+      time_windows_s:
+        description: "run -> [start, end] (s after the file's first row) to read"
+        type: object
+        additionalProperties: {$ref: "#/$defs/bounds"}
       segments: {type: string, enum: [none, oscillation]}
 properties:
   results_dir: {type: string}

@@ -1442,6 +1442,7 @@ def read_openacc(
     latlon_unit: str = "rad",
     max_position_gap_s: float = 5.0,
     max_jump_m: float = 10.0,
+    time_window_s: Sequence[float] | None = None,
 ) -> pd.DataFrame:
     """Read a JRC OpenACC platoon file into the canonical table.
 
@@ -1521,6 +1522,10 @@ def read_openacc(
     max_jump_m
         Largest disagreement between the GNSS displacement along the path and the speed
         integral within 1 s (``"path"``); every clean shipped file stays below 4.5 m.
+    time_window_s
+        ``(start, end)`` in seconds after the file's first row: read only that stretch
+        (e.g. to leave out a stretch with GNSS jumps); ``time_s`` then starts at 0 at the
+        first kept row.
 
     Returns
     -------
@@ -1575,6 +1580,13 @@ def read_openacc(
         i: (speed_ok[i] & xy_ok[i]) if position_method == "path" else speed_ok[i] for i in sel
     }
     all_ok = np.logical_and.reduce([anchor[i] for i in sel])
+    if time_window_s is not None:
+        lo, hi = (float(v) for v in time_window_s)
+        if not hi > lo:
+            raise input_error(p, "argument 'time_window_s'", f"[{lo}, {hi}]",
+                              "[start, end] with end > start (s after the first row)")
+        rel = time_all - time_all[0]
+        all_ok &= (rel >= lo - 1e-9) & (rel <= hi + 1e-9)
     ok_rows = np.flatnonzero(all_ok)
     if ok_rows.size == 0:
         raise input_error(
@@ -1944,7 +1956,7 @@ _READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
 _READER_OPTIONS = {
     "tidy": (),
     "pairs": (),
-    "openacc": ("position_method", "vehicles", "latlon_unit", "max_position_gap_s", "max_jump_m"),
+    "openacc": ("position_method", "vehicles", "latlon_unit", "max_position_gap_s", "max_jump_m", "time_window_s"),
 }
 
 

@@ -144,8 +144,9 @@ def wave_travel_time_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: flo
     dt_s
         Sampling step.
     segments
-        ``"none"`` (one series per pair) or ``"oscillation"`` (cut at the leader's
-        oscillation intervals, :func:`wavetime.wave.oscillation_intervals`, paper section 4).
+        ``"none"`` (one series per pair) or ``"oscillation"`` (cut at the platoon leader's
+        oscillation intervals, :func:`wavetime.wave.oscillation_intervals`, paper section 4:
+        "each interval includes one oscillation and the following stationary traffic flow").
     segment_params
         Keyword arguments of ``oscillation_intervals``.
 
@@ -157,12 +158,16 @@ def wave_travel_time_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: flo
     from .wave import oscillation_intervals, wave_travel_time_table
 
     w_of = dict(zip(newell["follower"].astype(int), newell["w_mps"].astype(float)))
+    seg = None
+    if segments == "oscillation":
+        # the intervals are the platoon's: cut at the oscillations of the first vehicle
+        # (the experiment's leader), so every follower's series covers the same episodes
+        head = canon[canon["vehicle"] == canon["vehicle"].min()]
+        seg = oscillation_intervals(head["time_s"].to_numpy(), head["speed_mps"].to_numpy(),
+                                    **segment_params)
     parts = []
     for follower, lead, foll in pairs_of(canon):
         t = lead["time_s"].to_numpy()
-        seg = None
-        if segments == "oscillation":
-            seg = oscillation_intervals(t, lead["speed_mps"].to_numpy(), **segment_params)
         parts.append(wave_travel_time_table(
             t, lead["position_m"].to_numpy(), foll["position_m"].to_numpy(),
             w_of[follower], dt_s, follower, seg,

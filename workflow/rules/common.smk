@@ -54,13 +54,20 @@ def per_run(pattern, dataset):
     return [pattern.format(R=R, dataset=dataset, run=r) for r in runs_of(dataset)]
 
 
-def reader_params(dataset):
+OPENACC_OPTIONS = ["position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles"]
+
+
+def reader_params(dataset, run):
+    """Everything the reader of one run needs (so a change reruns exactly that ingest)."""
     ds = config["datasets"][dataset]
     limits = dict(config.get("reader", {}))
     limits["dt_s"] = config["dt_s"]
     opts = {}
     if ds["format"] == "openacc":
-        opts["position_method"] = ds.get("position_method", "path")
+        opts = {k: ds[k] for k in OPENACC_OPTIONS if k in ds}
+        window = ds.get("time_windows_s", {}).get(run)
+        if window is not None:
+            opts["time_window_s"] = window
     return {"format": ds["format"], "limits": limits, "options": opts}
 
 

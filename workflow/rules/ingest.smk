@@ -7,7 +7,7 @@ rule ingest:
     output:
         f"{R}/{{dataset}}/canonical/{{run}}.parquet",
     params:
-        reader=lambda wc: reader_params(wc.dataset),
+        reader=lambda wc: reader_params(wc.dataset, wc.run),
     log:
         f"{R}/logs/ingest/{{dataset}}/{{run}}.log",
     script:

@@ -20,6 +20,6 @@ with user_errors(snakemake.log[0]):
              + (": " + "; ".join(f"{r['n_series']} {r['reason']}" for r in dropped)
                 if excluded else "."))
     number = snakemake.wildcards.table.replace("table", "")
-    fig = render_table(table, f"Table {number} — statistics of μ, α and σ ({names})",
+    fig = render_table(table.set_index("parameter"), f"Table {number} — statistics of μ, α and σ ({names})",
                        notes=notes, float_format={"mean_abs_t": "{:.1f}"})
     save_png(fig, snakemake.output.png)
