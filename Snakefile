@@ -17,6 +17,7 @@ include: "workflow/rules/wave.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/model.smk"
 
 
 rule all:

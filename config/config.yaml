@@ -85,3 +85,53 @@ figures:
   fig08: {dataset: vicolungo, run: JRC-VC_280219_part2}
   pair_datasets: [hefei, vicolungo]   # candidate pairs for Figs. 4-7
   window_s: 60.0                      # Figs. 4-6 compare windows of this length
+
+# ---------------------------------------------------------------- model half (sections 5-7)
+# The stochastic Newell model (wavetime.model); vehicle length L_veh (sec. 6.1)
+model:
+  l_veh_m: 5.0
+  paper_table3:           # the paper's Table 3 (vmax 80 km/h)
+    vmax_mps: 22.2222
+    a_mps2: 0.5
+    tau_s: 1.1
+    sigma_tilde_s: 0.055
+    s0_m: 2.0
+    tau_tilde_max_s: 2.5
+
+# Fig. 9 - the sqrt(n) theorem: 25-car platoon (leader + 24) behind a 40 km/h leader
+sqrt_n:
+  n_followers: 24
+  leader_speed_mps: 11.1111
+  duration_s: 500.0
+  warmup_s: 100.0
+  n_runs: 100
+
+# Fig. 11 - rubbernecking bottleneck (sec. 6.2); the density k is not printed in the paper
+bottleneck:
+  params: {vmax_mps: 22.2222, a_mps2: 1.0, tau_s: 1.1, sigma_tilde_s: 0.055, s0_m: 2.0,
+           tau_tilde_max_s: 2.5}
+  road_length_m: 640.0
+  zone_start_frac: 0.8
+  zone_length_m: 100.0
+  density_veh_per_km: 30.0
+  duration_s: 900.0
+  output_dt_s: 0.5
+  cases:                  # the two parameter sets of the Fig. 11 caption
+    c: {p_rub: 0.05, d_rub_mps2: 2.25, h_rub_s: 6.0}
+    d: {p_rub: 0.5, d_rub_mps2: 0.6, h_rub_s: 2.0}
+  ngsim:                  # panels (a, b): NGSIM US-101 (not shippable); set path to a
+    path: null            # standard NGSIM trajectory CSV to add them
+    lanes: [1, 5]
+
+# Fig. 14 - SSA-type comparison model (sec. 7; reconstructed, see README)
+ssa:
+  fit_datasets: [hefei]           # lambda, delay and OU residual fitted on these pairs
+  leader: {dataset: hefei, run: dataVehicle101}
+  smooth_s: 0.5
+  bounds:
+    vmax_mps: 22.2222
+    a_max_mps2: 2.5
+    b_max_mps2: 3.0
+    s_jam_m: 2.0
+    time_gap_s: 0.5
+    time_gap_max_s: 3.0

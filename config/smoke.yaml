@@ -41,3 +41,28 @@ figures:
   fig08: {dataset: vicolungo, run: JRC-VC_280219_part3}
   pair_datasets: [hefei, vicolungo]
   window_s: 60.0
+model:
+  l_veh_m: 5.0
+  paper_table3: {vmax_mps: 22.2222, a_mps2: 0.5, tau_s: 1.1, sigma_tilde_s: 0.055, s0_m: 2.0,
+                 tau_tilde_max_s: 2.5}
+sqrt_n: {n_followers: 8, leader_speed_mps: 11.1111, duration_s: 200.0, warmup_s: 50.0,
+         n_runs: 20}
+bottleneck:
+  params: {vmax_mps: 22.2222, a_mps2: 1.0, tau_s: 1.1, sigma_tilde_s: 0.055, s0_m: 2.0,
+           tau_tilde_max_s: 2.5}
+  road_length_m: 640.0
+  zone_start_frac: 0.8
+  zone_length_m: 100.0
+  density_veh_per_km: 30.0
+  duration_s: 200.0
+  output_dt_s: 1.0
+  cases:
+    c: {p_rub: 0.05, d_rub_mps2: 2.25, h_rub_s: 6.0}
+    d: {p_rub: 0.5, d_rub_mps2: 0.6, h_rub_s: 2.0}
+  ngsim: {path: null, lanes: [1, 5]}
+ssa:
+  fit_datasets: [hefei]
+  leader: {dataset: hefei, run: dataVehicle101}
+  smooth_s: 0.5
+  bounds: {vmax_mps: 22.2222, a_max_mps2: 2.5, b_max_mps2: 3.0, s_jam_m: 2.0, time_gap_s: 0.5,
+           time_gap_max_s: 3.0}

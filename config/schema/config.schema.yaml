@@ -29,6 +29,18 @@ $defs:
       tol: {type: number, minimum: 0}
       patience: {type: integer, minimum: 1}
       polish_evals: {type: integer, minimum: 0}
+  model_params:
+    description: stochastic Newell parameters in Table 3 order (SI units)
+    type: object
+    additionalProperties: false
+    required: [vmax_mps, a_mps2, tau_s, sigma_tilde_s, s0_m, tau_tilde_max_s]
+    properties:
+      vmax_mps: {$ref: "#/$defs/posnum"}
+      a_mps2: {$ref: "#/$defs/posnum"}
+      tau_s: {$ref: "#/$defs/posnum"}
+      sigma_tilde_s: {type: number, minimum: 0}
+      s0_m: {type: number, minimum: 0}
+      tau_tilde_max_s: {$ref: "#/$defs/posnum"}
   runref:
     type: object
     additionalProperties: false
@@ -117,4 +129,72 @@ properties:
       fig08: {$ref: "#/$defs/runref"}
       pair_datasets: {type: array, items: {type: string}, minItems: 1}
       window_s: {$ref: "#/$defs/posnum"}
-required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures]
+  model:
+    type: object
+    additionalProperties: false
+    required: [l_veh_m, paper_table3]
+    properties:
+      l_veh_m: {$ref: "#/$defs/posnum"}
+      paper_table3: {$ref: "#/$defs/model_params"}
+  sqrt_n:
+    type: object
+    additionalProperties: false
+    required: [n_followers, leader_speed_mps, duration_s, warmup_s, n_runs]
+    properties:
+      n_followers: {type: integer, minimum: 1}
+      leader_speed_mps: {$ref: "#/$defs/posnum"}
+      duration_s: {$ref: "#/$defs/posnum"}
+      warmup_s: {type: number, minimum: 0}
+      n_runs: {type: integer, minimum: 2}
+  bottleneck:
+    type: object
+    additionalProperties: false
+    required: [params, road_length_m, zone_start_frac, zone_length_m, density_veh_per_km,
+               duration_s, output_dt_s, cases]
+    properties:
+      params: {$ref: "#/$defs/model_params"}
+      road_length_m: {$ref: "#/$defs/posnum"}
+      zone_start_frac: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      zone_length_m: {$ref: "#/$defs/posnum"}
+      density_veh_per_km: {$ref: "#/$defs/posnum"}
+      duration_s: {$ref: "#/$defs/posnum"}
+      output_dt_s: {$ref: "#/$defs/posnum"}
+      cases:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [p_rub, d_rub_mps2, h_rub_s]
+          properties:
+            p_rub: {type: number, minimum: 0, maximum: 1}
+            d_rub_mps2: {type: number, minimum: 0}
+            h_rub_s: {type: number, minimum: 0}
+      ngsim:
+        type: object
+        additionalProperties: false
+        properties:
+          path: {type: [string, "null"]}
+          lanes: {type: array, items: {type: integer}}
+  ssa:
+    type: object
+    additionalProperties: false
+    required: [fit_datasets, leader, smooth_s, bounds]
+    properties:
+      fit_datasets: {type: array, items: {type: string}, minItems: 1}
+      leader: {$ref: "#/$defs/runref"}
+      smooth_s: {type: number, minimum: 0}
+      bounds:
+        type: object
+        additionalProperties: false
+        required: [vmax_mps, a_max_mps2, b_max_mps2, s_jam_m, time_gap_s]
+        properties:
+          vmax_mps: {$ref: "#/$defs/posnum"}
+          a_max_mps2: {$ref: "#/$defs/posnum"}
+          b_max_mps2: {$ref: "#/$defs/posnum"}
+          s_jam_m: {$ref: "#/$defs/posnum"}
+          time_gap_s: {type: number, minimum: 0}
+          time_gap_max_s: {$ref: "#/$defs/posnum"}
+required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures, model, sqrt_n,
+           bottleneck, ssa]

@@ -157,19 +157,25 @@ def discover_runs(config: Mapping[str, Any], base_dir: str | os.PathLike[str] = 
                 raise WavetimeInputError(
                     f"{source}: key 'tables.{table}': found dataset '{n}'; expected one of "
                     f"{sorted(out)}")
-    figs = config.get("figures") or {}
-    for fig, ref in figs.items():
+    refs: list[tuple[str, Any]] = [(f"figures.{k}", v) for k, v in
+                                   (config.get("figures") or {}).items()]
+    refs += [(f"{sect}.{k}", v) for sect in ("ssa", "platoon_calibration")
+             for k, v in (config.get(sect) or {}).items()]
+    refs += [("trajectory_calibration.datasets", (config.get("trajectory_calibration") or {})
+              .get("datasets", []))]
+    for key, ref in refs:
         if isinstance(ref, Mapping) and "dataset" in ref:
             if ref["dataset"] not in out:
                 raise WavetimeInputError(
-                    f"{source}: key 'figures.{fig}.dataset': found '{ref['dataset']}'; "
+                    f"{source}: key '{key}.dataset': found '{ref['dataset']}'; "
                     f"expected one of {sorted(out)}")
-            if ref["run"] not in out[ref["dataset"]]:
+            if "run" in ref and ref["run"] not in out[ref["dataset"]]:
                 raise WavetimeInputError(
-                    f"{source}: key 'figures.{fig}.run': found '{ref['run']}'; expected a run "
+                    f"{source}: key '{key}.run': found '{ref['run']}'; expected a run "
                     f"of dataset '{ref['dataset']}': {sorted(out[ref['dataset']])[:5]}…")
-    for n in figs.get("pair_datasets", []):
-        if n not in out:
-            raise WavetimeInputError(
-                f"{source}: key 'figures.pair_datasets': found '{n}'; expected one of {sorted(out)}")
+        elif isinstance(ref, list):
+            for n in ref:
+                if isinstance(n, str) and n not in out:
+                    raise WavetimeInputError(
+                        f"{source}: key '{key}': found '{n}'; expected one of {sorted(out)}")
     return out

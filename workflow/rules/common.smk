@@ -40,6 +40,9 @@ wildcard_constraints:
     table="table[12]",
 
 
+MODEL_FIGURES = ["fig09", "fig11", "fig14"]
+
+
 def raw_file(wildcards):
     """The raw file of one run."""
     return RUNS[wildcards.dataset][wildcards.run]
@@ -85,5 +88,6 @@ def all_outputs():
             out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
     out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"])
     out += [f"{R}/figures/newell_landscape.png"]
+    out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=MODEL_FIGURES, ext=["png", "parquet"])
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     return out

@@ -1,0 +1,141 @@
+"""The paper's simulation experiments (sections 5–7) as table-in / table-out functions.
+
+Each function runs one experiment of the model half with the concept modules
+(:mod:`~wavetime.model`, :mod:`~wavetime.ssa`, :mod:`~wavetime.wave`, :mod:`~wavetime.stats`)
+and returns the tables the workflow writes, so each workflow script is a read–call–write:
+
+* :func:`sqrt_n_experiment` — Fig. 9, the √n theorem (eq. 21–26);
+* :func:`bottleneck_experiment` — Fig. 11 (c, d), the rubbernecking bottleneck (sec. 6.2);
+* :func:`ssa_experiment` — Fig. 14, the SSA-type model's ξ (sec. 7).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+import pandas as pd
+
+from .model import Leader, StochasticNewellParams, simulate_bottleneck, simulate_platoon
+from .model import speed_std_theory
+
+
+def model_params(values: Mapping[str, float], l_veh_m: float = 5.0) -> StochasticNewellParams:
+    """Build :class:`~wavetime.model.StochasticNewellParams` from a config mapping.
+
+    Keys: ``vmax_mps, a_mps2, tau_s, sigma_tilde_s, s0_m, tau_tilde_max_s`` (Table 3 order).
+    """
+    keys = ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tilde_max_s")
+    return StochasticNewellParams(**{k: float(values[k]) for k in keys}, l_veh_m=l_veh_m)
+
+
+def sqrt_n_experiment(params: StochasticNewellParams, *, n_followers: int,
+                      leader_speed_mps: float, duration_s: float, warmup_s: float,
+                      n_runs: int, seed: int, dt_s: float = 0.1) -> pd.DataFrame:
+    """Speed std per car behind a constant-speed leader vs the analytical eq. 25–26 (Fig. 9).
+
+    The platoon (leader = car 0, followers 1..N) starts in equilibrium; after ``warmup_s``
+    the speed std of every car is measured two ways: across the ``n_runs`` independent runs
+    at each time, averaged over time (``std_sim_mps`` — the theorem's STD(vₙ(t))), and over
+    time within each run, averaged over runs (``std_sim_time_mps``, how the empirical
+    σ_vn of Fig. 10 is measured). The analytical curve is STD(vₙ) = √n·w·σ̃ — eq. 25 with
+    its factor w/τ kept (eq. 26 as printed drops it; :func:`wavetime.model.speed_std_theory`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``car, std_sim_mps, std_sim_time_mps, std_theory_mps, ratio`` (ratio = sim/theory).
+    """
+    leader = Leader.constant(leader_speed_mps, duration_s)
+    sim = simulate_platoon(leader, n_followers, params, n_runs=n_runs, seed=seed, dt_s=dt_s,
+                           duration_s=duration_s)
+    keep = sim.time_s >= warmup_s
+    v = sim.speed_mps[:, :, keep]                       # (R, N+1, T)
+    across_runs = v.std(axis=0).mean(axis=1)            # (N+1,)
+    over_time = v.std(axis=2).mean(axis=0)
+    cars = np.arange(n_followers + 1)
+    theory = speed_std_theory(cars, params)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(theory > 0, across_runs / theory, np.nan)
+    return pd.DataFrame({"car": cars, "std_sim_mps": across_runs,
+                         "std_sim_time_mps": over_time, "std_theory_mps": theory,
+                         "ratio": ratio})
+
+
+def bottleneck_experiment(params: StochasticNewellParams, *, case: str,
+                          p_rub: float, d_rub_mps2: float, h_rub_s: float,
+                          road_length_m: float, zone_start_frac: float, zone_length_m: float,
+                          density_veh_per_km: float, duration_s: float, output_dt_s: float,
+                          seed: int, dt_s: float = 0.1) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """The rubbernecking bottleneck of section 6.2 for one parameter set (Fig. 11 c or d).
+
+    Returns the long-form trajectories (``case, vehicle_id, time_s, position_m, speed_mps,
+    rubbernecking``) and a summary dict (vehicles entered/exited, share who rubbernecked,
+    mean speed in and upstream of the zone) for the figure's caption and the scorecard.
+    """
+    sim = simulate_bottleneck(params, road_length_m=road_length_m,
+                              zone_start_frac=zone_start_frac, zone_length_m=zone_length_m,
+                              p_rub=p_rub, d_rub_mps2=d_rub_mps2, h_rub_s=h_rub_s,
+                              density_veh_per_km=density_veh_per_km, duration_s=duration_s,
+                              seed=seed, dt_s=dt_s, output_dt_s=output_dt_s)
+    traj = sim.to_frame()
+    traj.insert(0, "case", case)
+    zone0 = zone_start_frac * road_length_m
+    upstream = traj[(traj["position_m"] < zone0) & (traj["time_s"] > duration_s / 3)]
+    summary = {
+        "case": case, "p_rub": p_rub, "d_rub_mps2": d_rub_mps2, "h_rub_s": h_rub_s,
+        "n_entered": int(sim.n_entered), "n_exited": int(sim.n_exited),
+        "share_rubbernecked": float(np.mean(sim.rubbernecked)) if len(sim.rubbernecked) else 0.0,
+        "mean_speed_upstream_mps": float(upstream["speed_mps"].mean()),
+        "share_stopped_upstream": float((upstream["speed_mps"] < 1.0).mean()),
+    }
+    return traj, summary
+
+
+def ssa_experiment(pairs: Iterable[tuple[np.ndarray, np.ndarray, np.ndarray]],
+                   leader: tuple[np.ndarray, np.ndarray, np.ndarray], *,
+                   x0_m: float, v0_mps: float, bounds: Mapping[str, float],
+                   smooth_s: float, dt_s: float, seed: int,
+                   newell_kwargs: Mapping[str, Any], adf_kwargs: Mapping[str, Any],
+                   ) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Fig. 14: fit the SSA-type model on real pairs, simulate a pair, analyse its ξ.
+
+    1. ``pairs`` = ``(time_s, v_leader_mps, v_follower_mps)`` of real leader–follower pairs:
+       λ and the delay τ by least squares of aₙ(t) = λ·Δvₙ(t − τ), the residual ζ as an OU
+       process (:func:`wavetime.ssa.fit_speed_adaptation_pairs`);
+    2. simulate a follower behind the recorded ``leader = (time_s, position_m, speed_mps)``
+       (:func:`wavetime.ssa.simulate_ssa_pair`, safety and free-flow ``bounds``);
+    3. calibrate Newell's w on the simulated pair and run the spine's own τ̃ → ξ → ADF →
+       Vasicek functions on it (:func:`wavetime.ssa.ssa_wave_travel_time_analysis`).
+
+    Returns
+    -------
+    series
+        ``time_s, v_leader_mps, v_follower_mps, spacing_m, tau_tilde_s, xi``.
+    summary
+        λ, τ, R², ζ's OU parameters, the SSA bounds, w, the ADF result and α, μ, σ of ξ.
+    """
+    from .ssa import (SSAParams, fit_speed_adaptation_pairs, simulate_ssa_pair,
+                      ssa_wave_travel_time_analysis)
+
+    fit = fit_speed_adaptation_pairs(list(pairs), dt_s=dt_s, smooth_s=smooth_s)
+    params = SSAParams.from_fit(fit, **{k: float(v) for k, v in bounds.items()})
+    t, xl, vl = leader
+    sim = simulate_ssa_pair(xl, vl, params, dt_s=dt_s, seed=seed, x0_m=x0_m, v0_mps=v0_mps)
+    res = ssa_wave_travel_time_analysis(sim, xl, t, None, dt_s, dict(adf_kwargs),
+                                        newell_kwargs=dict(newell_kwargs))
+    series = pd.DataFrame({"time_s": t, "v_leader_mps": vl, "v_follower_mps": sim["speed_mps"],
+                           "spacing_m": xl - sim["position_m"],
+                           "tau_tilde_s": res["tau_tilde_s"], "xi": res["xi"]})
+    summary = {
+        "lambda_per_s": float(fit["lambda_per_s"]), "lag_s": float(fit["lag_s"]),
+        "r2": float(fit["r2"]), "zeta_alpha_per_s": float(fit["zeta_alpha_per_s"]),
+        "zeta_sigma": float(fit["zeta_sigma"]), "n_pairs": int(fit.get("n_pairs", 0)),
+        "w_mps": float(res["w_mps"]), "n_obs": int(res["n_obs"]),
+        "adf_stat": float(res["adf_stat"]), "p_value": float(res["p_value"]),
+        "mean_reverting": bool(res["mean_reverting"]),
+        "alpha_per_s": float(res["alpha_per_s"]), "mu": float(res["mu"]),
+        "sigma": float(res["sigma"]), "vasicek_valid": bool(res["vasicek_valid"]),
+        **{f"bound_{k}": float(v) for k, v in bounds.items()},
+    }
+    return series, summary
