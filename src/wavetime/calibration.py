@@ -1,4 +1,4 @@
-"""GA calibrations of the stochastic Newell model: platoon oscillation (eq. 27) and trajectories (eq. 28-29).
+"""GA calibrations of the stochastic Newell model: platoon (eq. 27) and trajectories (eq. 28-29).
 
 Two calibrations of the six parameters of Table 3 (``vmax_mps, a_mps2, tau_s, sigma_tilde_s,
 s0_m, tau_tilde_max_s``; :data:`wavetime.model.PARAM_NAMES` order) by the generic GA of
@@ -21,9 +21,10 @@ Choices made where the paper is silent or ambiguous (each is tested):
 * **Speed std ``sigma_vn``** is the standard deviation over *time* (``ddof = 0``) of vehicle
   ``n``'s speed over the evaluation window (the paper's 25-car runs have a leader at constant
   speed, so this is the oscillation amplitude of Fig. 10 a1-c1). Empirical: the recorded
-  ``speed_mps``. Simulated: the model's speed ``v = (x(t) - x(t - tau))/tau`` (the speed of
-  eq. 17 and of the theorem, eq. 23-26), its time std computed per stochastic run and then
-  **averaged over the runs** (the expected value of the statistic one empirical run gives).
+  ``speed_mps``. Simulated: the model's speed (the speed ``(x(k tau) - x((k-1) tau))/tau`` of
+  the model step containing the sample: the speed of eq. 17 and of the theorem, eq. 23-26),
+  its time std computed per stochastic run and then **averaged over the runs** (the expected
+  value of the statistic one empirical run gives).
 * **Platoon length ``l_p``** is ``x_1(t) - x_N(t)``: from the leader's reference point to the
   last vehicle's reference point, the canonical table carrying one reference point for all
   vehicles of a run (docs/DESIGN.md; the model's positions are likewise one point per
@@ -42,8 +43,8 @@ Choices made where the paper is silent or ambiguous (each is tested):
   recorded speed (clipped at 0), by default with ``tau~0`` the wave travel time implied by
   that state (``tau_tilde0="spacing"`` of :func:`wavetime.model.trajectory_armpse_population`;
   the paper computes ``tau~`` from the data, section 3, and this avoids an artificial start
-  transient). Consequence: with ``sigma~ = 0`` the congested branch is ``x_{n-1}(t - tau) -
-  w tau~0`` with ``w tau~0`` fixed by the data, so ``s0`` then enters only through ``w`` (the
+  transient). Consequence: with ``sigma~ = 0`` the congested branch is ``x_{n-1}(t) -
+  w tau~0`` (eq. 18) with ``w tau~0`` fixed by the data, so ``s0`` then enters only through ``w`` (the
   noise scale ``w sigma~`` and the clipping bounds) and is weakly identified by eq. 29.
   ``tau_tilde0="tau"`` starts from the model's own equilibrium ``tau~0 = tau`` instead
   (jam spacing ``L_veh + s0`` identified by the spacing).
@@ -56,8 +57,10 @@ Choices made where the paper is silent or ambiguous (each is tested):
   ``ARMPSE = mean_r RMPSE_r`` (eq. 29). Values therefore shrink like ``1/sqrt(M)`` with the
   record length.
 * **Common random numbers.** Within one calibration every candidate is simulated with the
-  *same* standard normals (:func:`wavetime.model.standard_normals` seeded by ``seed``), so the
-  objective is a deterministic, smooth function of the parameters and the GA compares
+  *same* standard normals (:func:`wavetime.model.standard_normals` seeded by ``seed``; shape
+  ``(R, T - 1)`` per trajectory and ``(R, N - 1, T - 1)`` per platoon run, of which the model
+  uses one per follower and ``tau`` step, i.e. the first ``tau_steps(...) <= T - 1`` of each
+  row), so the objective is a deterministic function of the parameters and the GA compares
   candidates, not noise. The GA's own seed is ``derive_seed(seed, "trajectory-ga")`` /
   ``derive_seed(seed, "platoon-ga")``. :func:`simulate_trajectory_band` and
   :func:`evaluate_platoon` called with the calibration's ``seed`` and ``n_runs`` reuse exactly
@@ -326,7 +329,8 @@ def platoon_targets(canon: pd.DataFrame, *, window: tuple[float, float] | None =
         try:
             t0, t1 = (float(v) for v in window)
         except (TypeError, ValueError):
-            raise input_error(where, "argument 'window'", repr(window), "a pair (t_start_s, t_end_s)") from None
+            raise input_error(where, "argument 'window'", repr(window),
+                              "a pair (t_start_s, t_end_s)") from None
         if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
             raise input_error(where, "argument 'window'", repr(window), "finite t_start_s < t_end_s")
     tol = 1e-9 * max(1.0, abs(t[-1]))
@@ -638,8 +642,8 @@ def calibrate_platoon(
         ``params`` (:class:`~wavetime.model.StochasticNewellParams`), the six values by name
         plus ``w_mps`` and ``tau_tilde_min_s``, ``objective`` (mean eq. 27 at the optimum,
         recomputed from full trajectories), ``objective_ga`` (the GA's value from the fused
-        kernel; equal to ``objective`` up to rounding), ``rmpse_per_run``, ``std_profile``, ``length_series``, ``simulated_example`` (as
-        :func:`evaluate_platoon`), the GA bookkeeping ``n_evals, n_generations,
+        kernel; equal to ``objective`` up to rounding), ``rmpse_per_run``, ``std_profile``,
+        ``length_series``, ``simulated_example`` (as :func:`evaluate_platoon`), the GA bookkeeping ``n_evals, n_generations,
         n_polish_evals, history, collapsed, free_parameters`` and ``n_runs, seed``.
     """
     where = f"{_WHERE}.calibrate_platoon"
@@ -770,7 +774,8 @@ def pair_trajectory_targets(canon: pd.DataFrame, follower: int, *,
     lead = canon[canon["vehicle"] == f - 1]
     foll = canon[canon["vehicle"] == f]
     if lead.empty or foll.empty:
-        raise input_error(f"run '{runs[0]}'", "column 'vehicle'", f"no vehicle {f - 1 if lead.empty else f}",
+        missing = f - 1 if lead.empty else f
+        raise input_error(f"run '{runs[0]}'", "column 'vehicle'", f"no vehicle {missing}",
                           f"vehicles {f - 1} and {f}")
     tl = np.asarray(lead["time_s"], dtype=float)
     tf = np.asarray(foll["time_s"], dtype=float)
@@ -890,7 +895,8 @@ def calibrate_trajectory(
         Vehicle length (5 m).
     tau_tilde0
         Initial wave travel time of the simulated follower: ``"spacing"`` (default, the wave
-        travel time of the recorded initial state, ``(x_{n-1}(-tau) - x0)/w`` clipped) or
+        travel time of the recorded initial state, ``(x_{n-1}(0) - v_{n-1}(0) tau - x0)/w``
+        clipped) or
         ``"tau"`` (``tau`` clipped, the model's own equilibrium; then ``s0`` is identified by
         the spacing even when ``sigma~ = 0``). See the module docstring.
     threads
@@ -1004,7 +1010,8 @@ def simulate_trajectory_band(
     try:
         qlo, qhi = (float(q) for q in quantiles)
     except (TypeError, ValueError):
-        raise input_error(where, "argument 'quantiles'", repr(quantiles), "a pair (low, high)") from None
+        raise input_error(where, "argument 'quantiles'", repr(quantiles),
+                          "a pair (low, high)") from None
     if not (0.0 <= qlo < qhi <= 1.0):
         raise input_error(where, "argument 'quantiles'", repr(quantiles), "0 <= low < high <= 1")
     p = _as_params(params, float(l_veh_m), where)
