@@ -127,11 +127,13 @@ def bench_platoon(args: argparse.Namespace) -> None:
         label = "+".join(n.split("_")[-1].split(".")[0] for n in names)
         print(f"  {label:24s} {w:6.2f} s  evals {r['n_evals']}  eq.27 {r['objective']:.4f}  "
               f"{fmt_params(r)}", flush=True)
-        prof = r["std_profile"]
-        for run, g in prof.groupby("run", sort=True):
-            print(f"    {run}: std emp {np.round(g['speed_std_emp_mps'].to_numpy(), 2)} "
-                  f"sim {np.round(g['speed_std_sim_mps'].to_numpy(), 2)}; mean length emp "
-                  f"{[t for n, t in runs if n.startswith(run)][0]['platoon_length_mean_m']:.1f} m")
+        emp_length = {t["run"]: t["platoon_length_mean_m"] for t in targets}
+        for run, g in r["std_profile"].groupby("run", sort=True):
+            ls = r["length_series"]
+            sim_length = ls.loc[(ls["run"] == run) & ls["in_window"], "platoon_length_sim_mean_m"]
+            print(f"    {run}: speed std emp {np.round(g['speed_std_emp_mps'].to_numpy(), 2)} "
+                  f"sim {np.round(g['speed_std_sim_mps'].to_numpy(), 2)} m/s; mean platoon "
+                  f"length emp {emp_length[run]:.1f} m, sim {sim_length.mean():.1f} m")
 
 
 def main() -> None:
