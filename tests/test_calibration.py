@@ -289,6 +289,8 @@ def test_pair_trajectory_targets_from_canonical_with_window():
     np.testing.assert_allclose(tg["leader_position_m"], x[1, 20:51])
     with pytest.raises(WavetimeInputError, match="no vehicle 4"):
         C.pair_trajectory_targets(df, 4)
+    with pytest.raises(WavetimeInputError, match="window"):
+        C.pair_trajectory_targets(df, 2, window=(5.0, 2.0))
 
 
 def test_trajectory_calibration_recovers_tau_and_s0_from_model_data():

@@ -761,7 +761,8 @@ def pair_trajectory_targets(canon: pd.DataFrame, follower: int, *,
     Returns
     -------
     dict
-        As :func:`trajectory_targets`, plus ``run`` and ``follower``.
+        As :func:`trajectory_targets` (``time_s`` rebased to the window's start), plus ``run``,
+        ``follower`` and ``t_start_s`` (the window's first sample time in the run).
     """
     where = f"{_WHERE}.pair_trajectory_targets"
     for c in ("run", "vehicle", "time_s", "position_m", "speed_mps"):
@@ -784,8 +785,17 @@ def pair_trajectory_targets(canon: pd.DataFrame, follower: int, *,
                           f"the grid of vehicle {f - 1}")
     m = np.ones(tl.size, dtype=bool)
     if window is not None:
-        t0, t1 = (float(v) for v in window)
+        try:
+            t0, t1 = (float(v) for v in window)
+        except (TypeError, ValueError):
+            raise input_error(where, "argument 'window'", repr(window),
+                              "a pair (t_start_s, t_end_s)") from None
         m = (tl >= t0 - 1e-9) & (tl <= t1 + 1e-9)
+        if not (t0 < t1) or m.sum() < 3:
+            raise input_error(f"run '{runs[0]}'", "argument 'window'",
+                              f"{int(m.sum())} samples in [{t0}, {t1}] s",
+                              f"t_start_s < t_end_s and >= 3 samples of the record "
+                              f"[{tl[0]}, {tl[-1]}] s")
     out = trajectory_targets(tl[m], lead["position_m"].to_numpy(float)[m],
                              lead["speed_mps"].to_numpy(float)[m],
                              foll["position_m"].to_numpy(float)[m],
