@@ -135,3 +135,28 @@ ssa:
     s_jam_m: 2.0
     time_gap_s: 0.5
     time_gap_max_s: 3.0
+
+# Table 3 + Fig. 10 - platoon oscillation calibration by GA (eq. 27). One parameter set per
+# named set of runs; Fig. 10 shows the first set. Bounds per parameter (low == high fixes it).
+platoon_calibration:
+  sets:
+    vicolungo: {dataset: vicolungo}       # 5 human-driven cars (paper: 25 cars, sec. 6.1)
+    zalazone: {dataset: zalazone}         # 10-11 ACC cars: what an ACC platoon looks like
+  window_start_s: 20.0    # targets from here on (skips the start-up transient)
+  n_runs: 50              # stochastic replications per candidate (common random numbers)
+  bounds: &model_bounds
+    vmax_mps: [10.0, 50.0]
+    a_mps2: [0.1, 4.0]
+    tau_s: [0.2, 3.0]
+    sigma_tilde_s: [0.0, 0.15]
+    s0_m: [0.1, 8.0]
+    tau_tilde_max_s: [0.5, 5.0]
+  ga: &model_ga {pop_size: 24, generations: 25, crossover_rate: 0.9, mutation_rate: 0.2,
+                 mutation_scale: 0.1, elite: 2, tournament: 3, polish_evals: 300}
+
+# Figs. 12-13 - stochastic trajectory calibration (eq. 28-29), per leader-follower pair
+trajectory_calibration:
+  datasets: [hefei, vicolungo]
+  n_runs: 200             # R of eq. 29
+  bounds: *model_bounds
+  ga: *model_ga

@@ -66,3 +66,22 @@ ssa:
   smooth_s: 0.5
   bounds: {vmax_mps: 22.2222, a_max_mps2: 2.5, b_max_mps2: 3.0, s_jam_m: 2.0, time_gap_s: 0.5,
            time_gap_max_s: 3.0}
+platoon_calibration:
+  sets:
+    vicolungo: {dataset: vicolungo}
+  window_start_s: 20.0
+  n_runs: 5
+  bounds: &model_bounds
+    vmax_mps: [10.0, 50.0]
+    a_mps2: [0.1, 4.0]
+    tau_s: [0.2, 3.0]
+    sigma_tilde_s: [0.0, 0.15]
+    s0_m: [0.1, 8.0]
+    tau_tilde_max_s: [0.5, 5.0]
+  ga: &model_ga {pop_size: 8, generations: 4, crossover_rate: 0.9, mutation_rate: 0.2,
+                 mutation_scale: 0.1, elite: 2, tournament: 3, polish_evals: 10}
+trajectory_calibration:
+  datasets: [hefei]
+  n_runs: 10
+  bounds: *model_bounds
+  ga: *model_ga

@@ -92,7 +92,16 @@ def test_outputs_follow_the_contract(smoke_run):
         assert list(tab["parameter"]) == ["alpha", "mu", "sigma"]
         assert {"sample_size", "median", "mean", "std", "mean_abs_t"} <= set(tab.columns)
         assert (res / "tables" / f"{t}.png").stat().st_size > 1000
-    for fig in ["fig03", "fig04", "fig05", "fig06", "fig07", "fig08"]:
+    tab3 = pd.read_parquet(res / "tables" / "table3.parquet")
+    assert {"vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tilde_max_s"} <= set(tab3)
+    assert len(tab3) == 2 and tab3["set"].iloc[0].startswith("paper")
+    fig12 = pd.read_parquet(res / "figures" / "fig12.parquet")
+    assert (fig12["armpse"] > 0).all() and len(fig12) == 2
+    fig09 = pd.read_parquet(res / "figures" / "fig09.parquet")
+    assert {"car", "std_sim_mps", "std_theory_mps"} <= set(fig09)
+    ssa = pd.read_parquet(res / "model" / "ssa.parquet")
+    assert {"alpha_per_s", "sigma", "lambda_per_s"} <= set(ssa)
+    for fig in [f"fig{i:02d}" for i in range(3, 15)]:
         assert (res / "figures" / f"{fig}.png").read_bytes()[:4] == b"\x89PNG"
         assert len(pd.read_parquet(res / "figures" / f"{fig}.parquet")) > 0
 

@@ -41,6 +41,24 @@ $defs:
       sigma_tilde_s: {type: number, minimum: 0}
       s0_m: {type: number, minimum: 0}
       tau_tilde_max_s: {$ref: "#/$defs/posnum"}
+  model_bounds:
+    type: object
+    additionalProperties: false
+    required: [vmax_mps, a_mps2, tau_s, sigma_tilde_s, s0_m, tau_tilde_max_s]
+    properties:
+      vmax_mps: {$ref: "#/$defs/bounds"}
+      a_mps2: {$ref: "#/$defs/bounds"}
+      tau_s: {$ref: "#/$defs/bounds"}
+      sigma_tilde_s: {$ref: "#/$defs/bounds"}
+      s0_m: {$ref: "#/$defs/bounds"}
+      tau_tilde_max_s: {$ref: "#/$defs/bounds"}
+  runset:
+    type: object
+    additionalProperties: false
+    required: [dataset]
+    properties:
+      dataset: {type: string}
+      runs: {type: array, items: {type: string}, minItems: 1}
   runref:
     type: object
     additionalProperties: false
@@ -196,5 +214,28 @@ properties:
           s_jam_m: {$ref: "#/$defs/posnum"}
           time_gap_s: {type: number, minimum: 0}
           time_gap_max_s: {$ref: "#/$defs/posnum"}
+  platoon_calibration:
+    type: object
+    additionalProperties: false
+    required: [sets, window_start_s, n_runs, bounds, ga]
+    properties:
+      sets:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+        additionalProperties: {$ref: "#/$defs/runset"}
+      window_start_s: {type: number, minimum: 0}
+      n_runs: {type: integer, minimum: 1}
+      bounds: {$ref: "#/$defs/model_bounds"}
+      ga: {$ref: "#/$defs/ga"}
+  trajectory_calibration:
+    type: object
+    additionalProperties: false
+    required: [datasets, n_runs, bounds, ga]
+    properties:
+      datasets: {type: array, items: {type: string}, minItems: 1}
+      n_runs: {type: integer, minimum: 1}
+      bounds: {$ref: "#/$defs/model_bounds"}
+      ga: {$ref: "#/$defs/ga"}
 required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures, model, sqrt_n,
-           bottleneck, ssa]
+           bottleneck, ssa, platoon_calibration, trajectory_calibration]

@@ -159,8 +159,9 @@ def discover_runs(config: Mapping[str, Any], base_dir: str | os.PathLike[str] = 
                     f"{sorted(out)}")
     refs: list[tuple[str, Any]] = [(f"figures.{k}", v) for k, v in
                                    (config.get("figures") or {}).items()]
-    refs += [(f"{sect}.{k}", v) for sect in ("ssa", "platoon_calibration")
-             for k, v in (config.get(sect) or {}).items()]
+    refs += [(f"ssa.{k}", v) for k, v in (config.get("ssa") or {}).items()]
+    refs += [(f"platoon_calibration.sets.{k}", v) for k, v in
+             ((config.get("platoon_calibration") or {}).get("sets") or {}).items()]
     refs += [("trajectory_calibration.datasets", (config.get("trajectory_calibration") or {})
               .get("datasets", []))]
     for key, ref in refs:
@@ -169,10 +170,12 @@ def discover_runs(config: Mapping[str, Any], base_dir: str | os.PathLike[str] = 
                 raise WavetimeInputError(
                     f"{source}: key '{key}.dataset': found '{ref['dataset']}'; "
                     f"expected one of {sorted(out)}")
-            if "run" in ref and ref["run"] not in out[ref["dataset"]]:
-                raise WavetimeInputError(
-                    f"{source}: key '{key}.run': found '{ref['run']}'; expected a run "
-                    f"of dataset '{ref['dataset']}': {sorted(out[ref['dataset']])[:5]}…")
+            wanted = [ref["run"]] if "run" in ref else list(ref.get("runs", []))
+            for run in wanted:
+                if run not in out[ref["dataset"]]:
+                    raise WavetimeInputError(
+                        f"{source}: key '{key}.run': found '{run}'; expected a run of "
+                        f"dataset '{ref['dataset']}': {sorted(out[ref['dataset']])[:5]}…")
         elif isinstance(ref, list):
             for n in ref:
                 if isinstance(n, str) and n not in out:

@@ -139,3 +139,115 @@ def ssa_experiment(pairs: Iterable[tuple[np.ndarray, np.ndarray, np.ndarray]],
         **{f"bound_{k}": float(v) for k, v in bounds.items()},
     }
     return series, summary
+
+
+# --- calibrations of the stochastic model (Table 3 + Fig. 10, Figs. 12-13) ------------------
+
+def _bounds(bounds: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+    return {k: (float(v[0]), float(v[1])) for k, v in bounds.items()}
+
+
+def platoon_calibration_experiment(canons: list[pd.DataFrame], *, name: str,
+                                   window_start_s: float, bounds: Mapping[str, Any],
+                                   n_runs: int, ga: Mapping[str, Any], seed: int, dt_s: float,
+                                   l_veh_m: float, threads: int | None = None,
+                                   ) -> dict[str, pd.DataFrame]:
+    """Table 3 + Fig. 10: one parameter set for all runs of a platoon data set (eq. 27).
+
+    Each run's targets (speed std per vehicle, mean platoon length) are taken from
+    ``window_start_s`` to the end (:func:`wavetime.calibration.platoon_targets`); the model
+    is driven by the recorded leader (:func:`wavetime.calibration.calibrate_platoon`).
+
+    Returns
+    -------
+    dict
+        ``table3`` (one row: ``set, vmax_mps, a_mps2, tau_s, sigma_tilde_s, s0_m,
+        tau_tilde_max_s, w_mps, objective, n_runs_data, n_vehicles, n_evals``),
+        ``std_profile``, ``length_series``, ``example`` (a simulated run, canonical table).
+    """
+    from .calibration import calibrate_platoon, platoon_targets
+    from .ga import GAConfig
+
+    runs = []
+    for c in canons:
+        t_end = float(c["time_s"].max())
+        runs.append(platoon_targets(c, window=(window_start_s, t_end)))
+    res = calibrate_platoon(runs, bounds=_bounds(bounds), n_runs=n_runs, ga=GAConfig(**ga),
+                            seed=seed, dt_s=dt_s, l_veh_m=l_veh_m, threads=threads)
+    row = {"set": name}
+    row.update({k: float(res[k]) for k in ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s",
+                                            "s0_m", "tau_tilde_max_s", "w_mps")})
+    row.update({"objective": float(res["objective"]), "n_runs_data": len(runs),
+                "n_vehicles": ",".join(str(int(r["n_vehicles"])) for r in runs),
+                "n_evals": int(res["n_evals"])})
+    return {"table3": pd.DataFrame([row]), "std_profile": res["std_profile"],
+            "length_series": res["length_series"], "example": res["simulated_example"]}
+
+
+def trajectory_calibration_run(canon: pd.DataFrame, *, bounds: Mapping[str, Any], n_runs: int,
+                               ga: Mapping[str, Any], seed: int, dt_s: float, l_veh_m: float,
+                               dataset: str, threads: int | None = None) -> pd.DataFrame:
+    """Eq. 28–29 for every pair of one run: the model's parameters minimising the ARMPSE.
+
+    Each pair's seed is ``derive_seed(seed, dataset, run, follower)``; within one pair all
+    GA candidates share the same ``n_runs`` streams of normals (common random numbers).
+
+    Returns one row per follower: ``run, follower, vmax_mps, a_mps2, tau_s, sigma_tilde_s,
+    s0_m, tau_tilde_max_s, armpse, n_samples, n_evals, seed``.
+    """
+    from .calibration import calibrate_trajectory, pair_trajectory_targets
+    from .ga import GAConfig
+    from .meta import derive_seed
+    from .steps import pairs_of
+
+    run = str(canon["run"].iloc[0])
+    rows = []
+    for follower, _, _ in pairs_of(canon):
+        targets = pair_trajectory_targets(canon, follower)
+        s = derive_seed(seed, dataset, run, follower)
+        res = calibrate_trajectory(targets, bounds=_bounds(bounds), n_runs=n_runs,
+                                   ga=GAConfig(**ga), seed=s, dt_s=dt_s, l_veh_m=l_veh_m,
+                                   threads=threads)
+        row = {"run": run, "follower": int(follower)}
+        row.update({k: float(res[k]) for k in ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s",
+                                                "s0_m", "tau_tilde_max_s")})
+        row.update({"armpse": float(res["armpse"]), "n_samples": int(res["n_samples"]),
+                    "n_evals": int(res["n_evals"]), "seed": int(s)})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def pick_trajectory_examples(calib: pd.DataFrame, n: int = 2) -> pd.DataFrame:
+    """The pairs Fig. 13 shows: the lowest-ARMPSE pair and the pair at the median ARMPSE.
+
+    ``calib`` has ``dataset, run, follower, armpse`` (ties broken by dataset, run, follower).
+    """
+    c = calib.sort_values(["armpse", "dataset", "run", "follower"], kind="stable")
+    c = c.reset_index(drop=True)
+    picks = [0] + [len(c) // 2] if n >= 2 and len(c) > 1 else [0]
+    return c.iloc[sorted(set(picks))].reset_index(drop=True)
+
+
+def trajectory_band_frames(picks: pd.DataFrame, canons: Mapping[tuple[str, str], pd.DataFrame],
+                           *, n_runs: int, dt_s: float, l_veh_m: float,
+                           threads: int | None = None) -> pd.DataFrame:
+    """Real vs simulated spacing and speed with the 5–95 % band for the picked pairs (Fig. 13).
+
+    Re-simulates each pair with its calibrated parameters and its calibration seed, so the
+    band is made of exactly the runs the ARMPSE was computed on.
+    """
+    from .calibration import pair_trajectory_targets, simulate_trajectory_band
+
+    parts = []
+    for i, r in enumerate(picks.itertuples(index=False)):
+        targets = pair_trajectory_targets(canons[(r.dataset, r.run)], int(r.follower))
+        params = model_params(r._asdict(), l_veh_m)
+        band = simulate_trajectory_band(targets, params, n_runs, int(r.seed), dt_s,
+                                        l_veh_m=l_veh_m, threads=threads)
+        band.insert(0, "panel", i)
+        band.insert(1, "dataset", r.dataset)
+        band.insert(2, "run", r.run)
+        band.insert(3, "follower", int(r.follower))
+        band["armpse"] = float(r.armpse)
+        parts.append(band)
+    return pd.concat(parts, ignore_index=True)

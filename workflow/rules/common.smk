@@ -40,7 +40,7 @@ wildcard_constraints:
     table="table[12]",
 
 
-MODEL_FIGURES = ["fig09", "fig11", "fig14"]
+MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
 def raw_file(wildcards):
@@ -89,5 +89,6 @@ def all_outputs():
     out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"])
     out += [f"{R}/figures/newell_landscape.png"]
     out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=MODEL_FIGURES, ext=["png", "parquet"])
+    out += [f"{R}/tables/table3.parquet", f"{R}/tables/table3.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     return out

@@ -83,3 +83,115 @@ rule fig14_ssa:
         f"{R}/benchmarks/model/fig14.tsv"
     script:
         "../scripts/fig14_ssa.py"
+
+
+# Table 3 + Fig. 10 - platoon oscillation calibration (eq. 27), one job per set of runs
+
+
+def pset_runs(pset):
+    s = config["platoon_calibration"]["sets"][pset]
+    runs = s.get("runs") or runs_of(s["dataset"])
+    return [f"{R}/{s['dataset']}/canonical/{r}.parquet" for r in runs]
+
+
+PSETS = list(config["platoon_calibration"]["sets"])
+
+
+rule platoon_calibration:
+    input:
+        lambda wc: pset_runs(wc.pset),
+    output:
+        table=f"{R}/model/platoon_calibration/{{pset}}.parquet",
+        std_profile=f"{R}/model/platoon_calibration/{{pset}}_std_profile.parquet",
+        length=f"{R}/model/platoon_calibration/{{pset}}_length.parquet",
+        example=f"{R}/model/platoon_calibration/{{pset}}_example.parquet",
+    params:
+        calib=lambda wc: {
+            k: v for k, v in config["platoon_calibration"].items() if k != "sets"
+        },
+        seed=config["seed"],
+        dt_s=config["dt_s"],
+        l_veh_m=config["model"]["l_veh_m"],
+    wildcard_constraints:
+        pset="|".join(PSETS),
+    threads: 2
+    log:
+        f"{R}/logs/model/platoon_calibration_{{pset}}.log",
+    benchmark:
+        f"{R}/benchmarks/model/platoon_calibration_{{pset}}.tsv"
+    script:
+        "../scripts/platoon_calibration.py"
+
+
+rule table3:
+    input:
+        expand(f"{R}/model/platoon_calibration/{{pset}}.parquet", pset=PSETS),
+    output:
+        parquet=f"{R}/tables/table3.parquet",
+        png=f"{R}/tables/table3.png",
+    params:
+        paper=config["model"]["paper_table3"],
+    log:
+        f"{R}/logs/model/table3.log",
+    script:
+        "../scripts/table3.py"
+
+
+rule fig10_platoon:
+    input:
+        std_profile=f"{R}/model/platoon_calibration/{PSETS[0]}_std_profile.parquet",
+        length=f"{R}/model/platoon_calibration/{PSETS[0]}_length.parquet",
+        example=f"{R}/model/platoon_calibration/{PSETS[0]}_example.parquet",
+    output:
+        png=f"{R}/figures/fig10.png",
+        parquet=f"{R}/figures/fig10.parquet",
+    params:
+        pset=PSETS[0],
+    log:
+        f"{R}/logs/model/fig10.log",
+    script:
+        "../scripts/fig10_platoon.py"
+
+
+# Figs. 12-13 - stochastic trajectory calibration (eq. 28-29), one job per run
+
+
+rule trajectory_calibration:
+    input:
+        f"{R}/{{dataset}}/canonical/{{run}}.parquet",
+    output:
+        f"{R}/{{dataset}}/stochastic_calibration/{{run}}.parquet",
+    params:
+        calib=config["trajectory_calibration"],
+        seed=config["seed"],
+        dt_s=config["dt_s"],
+        l_veh_m=config["model"]["l_veh_m"],
+    log:
+        f"{R}/logs/trajectory_calibration/{{dataset}}/{{run}}.log",
+    benchmark:
+        f"{R}/benchmarks/trajectory_calibration/{{dataset}}/{{run}}.tsv"
+    script:
+        "../scripts/trajectory_calibration.py"
+
+
+TRAJ_KEYS = [[d, r] for d in config["trajectory_calibration"]["datasets"] for r in runs_of(d)]
+
+
+rule figs_trajectory_calibration:
+    input:
+        calib=[f"{R}/{d}/stochastic_calibration/{r}.parquet" for d, r in TRAJ_KEYS],
+        canon=[f"{R}/{d}/canonical/{r}.parquet" for d, r in TRAJ_KEYS],
+    output:
+        fig12_png=f"{R}/figures/fig12.png",
+        fig12_parquet=f"{R}/figures/fig12.parquet",
+        fig13_png=f"{R}/figures/fig13.png",
+        fig13_parquet=f"{R}/figures/fig13.parquet",
+    params:
+        pairs=TRAJ_KEYS,
+        n_runs=config["trajectory_calibration"]["n_runs"],
+        dt_s=config["dt_s"],
+        l_veh_m=config["model"]["l_veh_m"],
+    log:
+        f"{R}/logs/model/fig12-13.log",
+    script:
+        "../scripts/figs_trajectory_calibration.py"
