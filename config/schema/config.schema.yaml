@@ -88,6 +88,10 @@ properties:
   results_dir: {type: string}
   seed: {type: integer, minimum: 0}
   dt_s: {$ref: "#/$defs/posnum"}
+  batch_size:
+    description: runs per cluster job (Snakemake group) for the per-run rules
+    type: integer
+    minimum: 1
   reader:
     type: object
     additionalProperties: false
@@ -237,5 +241,5 @@ properties:
       n_runs: {type: integer, minimum: 1}
       bounds: {$ref: "#/$defs/model_bounds"}
       ga: {$ref: "#/$defs/ga"}
-required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures, model, sqrt_n,
+required: [results_dir, seed, dt_s, batch_size, datasets, newell, adf, tables, figures, model, sqrt_n,
            bottleneck, ssa, platoon_calibration, trajectory_calibration]

@@ -43,6 +43,16 @@ wildcard_constraints:
 MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
+def batch_group(wildcards):
+    """Cluster batching: `batch_size` runs' per-run jobs form one group (one SLURM job).
+
+    Local runs ignore groups; on a cluster `--profile workflow/profiles/slurm` submits each
+    group as one job, so job overhead does not dominate with 1e4-1e5 pairs.
+    """
+    runs = runs_of(wildcards.dataset)
+    return f"{wildcards.dataset}_batch{runs.index(wildcards.run) // config['batch_size']:05d}"
+
+
 def raw_file(wildcards):
     """The raw file of one run."""
     return RUNS[wildcards.dataset][wildcards.run]

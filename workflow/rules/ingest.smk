@@ -8,6 +8,11 @@ rule ingest:
         f"{R}/{{dataset}}/canonical/{{run}}.parquet",
     params:
         reader=lambda wc: reader_params(wc.dataset, wc.run),
+    group:
+        batch_group
+    resources:
+        mem_mb=500,
+        runtime=5,
     log:
         f"{R}/logs/ingest/{{dataset}}/{{run}}.log",
     script:

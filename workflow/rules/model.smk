@@ -10,6 +10,9 @@ rule fig09_sqrt_n:
         sqrt_n=config["sqrt_n"],
         seed=config["seed"],
         dt_s=config["dt_s"],
+    resources:
+        mem_mb=1000,
+        runtime=10,
     log:
         f"{R}/logs/model/fig09.log",
     benchmark:
@@ -115,6 +118,9 @@ rule platoon_calibration:
     wildcard_constraints:
         pset="|".join(PSETS),
     threads: 2
+    resources:
+        mem_mb=1000,
+        runtime=30,
     log:
         f"{R}/logs/model/platoon_calibration_{{pset}}.log",
     benchmark:
@@ -166,6 +172,11 @@ rule trajectory_calibration:
         seed=config["seed"],
         dt_s=config["dt_s"],
         l_veh_m=config["model"]["l_veh_m"],
+    group:
+        batch_group
+    resources:
+        mem_mb=600,
+        runtime=20,
     log:
         f"{R}/logs/trajectory_calibration/{{dataset}}/{{run}}.log",
     benchmark:

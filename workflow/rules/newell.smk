@@ -20,6 +20,11 @@ rule newell_calibrate:
         f"{R}/{{dataset}}/newell/{{run}}.parquet",
     params:
         newell=newell_params(),
+    group:
+        batch_group
+    resources:
+        mem_mb=400,
+        runtime=10,
     log:
         f"{R}/logs/newell_calibrate/{{dataset}}/{{run}}.log",
     benchmark:
@@ -50,6 +55,11 @@ rule newell_landscape:
     params:
         grid=config["newell"].get("landscape", {}),
         vmax_mps=config["newell"].get("vmax_mps"),
+    group:
+        batch_group
+    resources:
+        mem_mb=400,
+        runtime=10,
     log:
         f"{R}/logs/newell_landscape/{{dataset}}/{{run}}.log",
     script:

@@ -9,6 +9,11 @@ rule stationarity:
     params:
         dt_s=config["dt_s"],
         adf=config["adf"],
+    group:
+        batch_group
+    resources:
+        mem_mb=500,
+        runtime=5,
     log:
         f"{R}/logs/stationarity/{{dataset}}/{{run}}.log",
     benchmark:

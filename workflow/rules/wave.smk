@@ -15,6 +15,11 @@ rule wave_travel_time:
             if config["datasets"][wc.dataset].get("segments", "none") != "none"
             else {}
         ),
+    group:
+        batch_group
+    resources:
+        mem_mb=400,
+        runtime=5,
     log:
         f"{R}/logs/wave_travel_time/{{dataset}}/{{run}}.log",
     script:
