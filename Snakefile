@@ -18,6 +18,7 @@ include: "workflow/rules/stats.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/model.smk"
+include: "workflow/rules/sensitivity.smk"
 
 
 rule all:

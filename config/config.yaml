@@ -161,3 +161,12 @@ trajectory_calibration:
   n_runs: 200             # R of eq. 29
   bounds: *model_bounds
   ga: *model_ga
+
+# Robustness of Tables 1-2 (README "Sensitivity"): w scaled (tau held: tau~ depends on w only)
+# and other ADF lag rules
+sensitivity:
+  w_scales: [0.8, 0.9, 1.0, 1.1, 1.2]
+  adf_variants:
+    BIC: {autolag: BIC}
+    fixed_lag_5: {autolag: null, maxlag: 5}
+    fixed_lag_40: {autolag: null, maxlag: 40}

@@ -86,3 +86,7 @@ trajectory_calibration:
   n_runs: 10
   bounds: *model_bounds
   ga: *model_ga
+sensitivity:
+  w_scales: [0.8, 1.0, 1.2]
+  adf_variants:
+    BIC: {autolag: BIC}

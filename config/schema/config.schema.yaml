@@ -241,5 +241,20 @@ properties:
       n_runs: {type: integer, minimum: 1}
       bounds: {$ref: "#/$defs/model_bounds"}
       ga: {$ref: "#/$defs/ga"}
+  sensitivity:
+    type: object
+    additionalProperties: false
+    required: [w_scales, adf_variants]
+    properties:
+      w_scales: {type: array, items: {$ref: "#/$defs/posnum"}, minItems: 1}
+      adf_variants:
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            regression: {type: string, enum: [n, c, ct, ctt]}
+            maxlag: {type: [integer, "null"], minimum: 0}
+            autolag: {type: [string, "null"], enum: [AIC, BIC, t-stat, null]}
 required: [results_dir, seed, dt_s, batch_size, datasets, newell, adf, tables, figures, model, sqrt_n,
-           bottleneck, ssa, platoon_calibration, trajectory_calibration]
+           bottleneck, ssa, platoon_calibration, trajectory_calibration, sensitivity]

@@ -96,6 +96,7 @@ def all_outputs():
     for table, names in config["tables"].items():
         if names:
             out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
+            out += [f"{R}/tables/sensitivity_{table}.parquet", f"{R}/figures/sensitivity_{table}.png"]
     out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"])
     out += [f"{R}/figures/newell_landscape.png"]
     out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=MODEL_FIGURES, ext=["png", "parquet"])

@@ -1,0 +1,45 @@
+# Robustness of Tables 1-2: tau~ -> xi -> ADF -> Vasicek with w scaled and other ADF lag rules.
+
+
+rule sensitivity_run:
+    input:
+        canon=f"{R}/{{dataset}}/canonical/{{run}}.parquet",
+        newell=f"{R}/{{dataset}}/newell/{{run}}.parquet",
+    output:
+        f"{R}/{{dataset}}/sensitivity/{{run}}.parquet",
+    params:
+        dt_s=config["dt_s"],
+        segments=lambda wc: config["datasets"][wc.dataset].get("segments", "none"),
+        segment_params=lambda wc: (
+            config.get("segments", {})
+            if config["datasets"][wc.dataset].get("segments", "none") != "none"
+            else {}
+        ),
+        adf=config["adf"],
+        sensitivity=config["sensitivity"],
+    group:
+        batch_group
+    resources:
+        mem_mb=500,
+        runtime=10,
+    log:
+        f"{R}/logs/sensitivity/{{dataset}}/{{run}}.log",
+    script:
+        "../scripts/sensitivity_run.py"
+
+
+rule sensitivity_table:
+    input:
+        lambda wc: [
+            f for d in config["tables"][wc.table]
+            for f in per_run("{R}/{dataset}/sensitivity/{run}.parquet", d)
+        ],
+    output:
+        parquet=f"{R}/tables/sensitivity_{{table}}.parquet",
+        png=f"{R}/figures/sensitivity_{{table}}.png",
+    params:
+        datasets=lambda wc: config["tables"][wc.table],
+    log:
+        f"{R}/logs/sensitivity/{{table}}.log",
+    script:
+        "../scripts/sensitivity_table.py"

@@ -1,0 +1,16 @@
+"""Rule sensitivity_run: per-series results of one run under a scaled w and other ADF lags."""
+
+import pandas as pd
+
+from wavetime.errors import user_errors
+from wavetime.meta import write_parquet
+from wavetime.steps import sensitivity_run
+
+with user_errors(snakemake.log[0]):
+    p = snakemake.params
+    out = sensitivity_run(pd.read_parquet(snakemake.input.canon),
+                          pd.read_parquet(snakemake.input.newell), dt_s=p.dt_s,
+                          segments=p.segments, segment_params=dict(p.segment_params),
+                          adf=dict(p.adf), w_scales=p.sensitivity["w_scales"],
+                          adf_variants=p.sensitivity["adf_variants"])
+    write_parquet(out, snakemake.output[0], params=dict(p))
