@@ -173,6 +173,58 @@ def test_table3_in_paper_units_and_median_of_several_sets(paper):
     assert "median of 3 calibrated sets" in value(card, "Table 3", "a", "value", "why")
 
 
+def test_table3_rule_output_drops_the_paper_row_and_picks_a_set(paper):
+    cols = {"vmax_mps": 20.0, "a_mps2": 0.6, "tau_s": 1.0, "sigma_tilde_s": 0.05, "s0_m": 2.5,
+            "tau_tilde_max_s": 2.0}
+    t3 = pd.DataFrame([{"set": "paper (Hefei 25-car)", **cols, "a_mps2": 0.5},
+                       {"set": "vicolungo", **cols},
+                       {"set": "zalazone", **cols, "a_mps2": 2.0}])
+    card = sc.build_scorecard(paper, table3=t3)
+    assert value(card, "Table 3", "a", "value", "ours") == pytest.approx(0.6)
+    assert "set 'vicolungo', the first of 2 sets" in value(card, "Table 3", "a", "value", "why")
+    card = sc.build_scorecard(paper, table3=t3, table3_set="zalazone")
+    assert value(card, "Table 3", "a", "value", "ours") == pytest.approx(2.0)
+    card = sc.build_scorecard(paper, table3=t3, table3_set="nowhere")
+    assert value(card, "Table 3", "a", "value", "why").startswith("not computed: table3 has no set 'nowhere'")
+    card = sc.build_scorecard(paper, table3=t3.head(1))
+    assert value(card, "Table 3", "a", "value", "why") == "not computed: table3 has only the paper's row"
+
+
+def test_fig13_parameters_looked_up_in_the_fig12_calibration_table(paper):
+    calib = pd.DataFrame({"dataset": ["hefei", "hefei", "vicolungo"], "run": ["r1", "r2", "r3"],
+                          "follower": [2, 2, 3], "armpse": [0.01, 0.02, 0.03],
+                          "vmax_mps": [10.0, 12.0, 14.0], "a_mps2": [1.0, 2.0, 3.0], "tau_s": [0.7, 0.8, 0.9],
+                          "sigma_tilde_s": [0.01, 0.02, 0.03], "s0_m": [2.0, 2.1, 2.2],
+                          "tau_tilde_max_s": [1.5, 1.6, 1.7]})
+    band = pd.DataFrame({"panel": [0, 0, 1, 1], "dataset": ["hefei", "hefei", "vicolungo", "vicolungo"],
+                         "run": ["r1", "r1", "r3", "r3"], "follower": [2, 2, 3, 3], "time_s": [0, 0.1, 0, 0.1]})
+    card = sc.build_scorecard(paper, fig12=calib, fig13=band)
+    assert value(card, "Fig. 13", "a", "panel_a", "ours") == 1.0
+    assert value(card, "Fig. 13", "v_max", "panel_b", "ours") == pytest.approx(14.0 * 3.6)
+    assert value(card, "Fig. 12", "armpse", "sample_size", "ours") == 3
+    card = sc.build_scorecard(paper, fig13=band)
+    assert value(card, "Fig. 13", "a", "panel_a", "why").startswith("not computed: fig13 has no parameter columns")
+
+
+def test_interval_summary_leader_minimum_per_segment():
+    t = np.round(np.arange(0, 100.01, 0.1), 10)
+    v1 = np.where(t < 50, 10.0 - 0.2 * np.abs(t - 25), 10.0 - 0.1 * np.abs(t - 75))  # min 5.0 at 25, 7.5 at 75
+    v1[250] = 0.0  # the leader stops at t = 25 s
+    canon = pd.concat([pd.DataFrame({"run": "r", "vehicle": k, "time_s": t, "position_m": 0.0,
+                                     "speed_mps": v1 + (k - 1)}) for k in (1, 2)], ignore_index=True)
+    wtt = pd.DataFrame({"time_s": t, "follower": 2, "segment": np.where(t < 50, 0, 1)})
+    out = sc.interval_summary(canon, wtt)
+    assert list(out.columns) == ["run", "segment", "t_start_s", "t_end_s", "leader_min_speed_mps"]
+    assert out["leader_min_speed_mps"].tolist() == pytest.approx([0.0, 7.5])
+    assert out["t_start_s"].tolist() == pytest.approx([0.0, 50.0])
+    paper = sc.load_paper_numbers(PAPER_CSV)
+    card = sc.build_scorecard(paper, intervals=out)
+    assert value(card, "Sec. 4", "oscillation_intervals", "leader_stopped", "ours") == 1
+    assert value(card, "Sec. 4", "oscillation_intervals", "leader_slowed", "ours") == 1
+    with pytest.raises(WavetimeInputError, match="vehicle 1"):
+        sc.interval_summary(canon[canon["vehicle"] == 2], wtt)
+
+
 def test_fig09_relative_error_at_car_25(paper):
     car = np.arange(31)
     theory = 0.1 * np.sqrt(car)

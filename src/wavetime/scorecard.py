@@ -21,7 +21,9 @@ Choices (each is tested)
 * **Not comparable** rows (Fig. 11: the parameters are *inputs* of the bottleneck simulation,
   not estimates; ``note`` starting with ``not comparable``) keep the paper's value, ``ours`` is
   NaN and ``why`` says so.
-* **Several calibrated sets** in ``table3``: ours is their median (``why`` says how many).
+* **Table 3's set**: the ``table3`` rule's output carries the paper's row and one row per
+  calibrated set; ours is the set the caller names (``table3_set``), by default the first one
+  (the set Fig. 10 shows); without a ``set`` column several rows give their median.
 * **Fig. 9 at car 25**: if the Fig. 9 data has no car 25, the largest car number is used and
   ``why`` says which.
 * **Section 4 interval types**: an interval counts as "leader stopped" when the leader's
@@ -67,6 +69,7 @@ __all__ = [
     "STOP_SPEED_MPS",
     "load_paper_numbers",
     "build_scorecard",
+    "interval_summary",
     "read_scorecard_inputs",
     "scorecard_summary",
     "scorecard_html",
@@ -350,17 +353,36 @@ def _table_value(table: pd.DataFrame | None, meta: Mapping[str, Any] | None, nam
     return _finite(rows[statistic].iloc[0], f"{name} {quantity} {statistic}")
 
 
-def _model_value(df: pd.DataFrame | None, name: str, quantity: str) -> tuple[float, str]:
+def _table3_rows(df: pd.DataFrame, table3_set: str | None) -> tuple[pd.DataFrame, str]:
+    """Our calibrated set(s) of ``table3``: rows whose ``set`` starts with "paper" are dropped."""
+    if "set" not in df.columns:
+        return df, ""
+    names = df["set"].astype(str)
+    ours = df[~names.str.lower().str.startswith("paper")]
+    if table3_set is not None:
+        rows = ours[ours["set"].astype(str) == table3_set]
+        if rows.empty:
+            raise _Missing(f"table3 has no set '{table3_set}' (sets: {', '.join(ours['set'].astype(str))})")
+        return rows.head(1), f" (set '{table3_set}')"
+    if ours.empty:
+        raise _Missing("table3 has only the paper's row")
+    note = f" (set '{ours['set'].iloc[0]}'" + (f", the first of {len(ours)} sets)" if len(ours) > 1 else ")")
+    return ours.head(1), note
+
+
+def _model_value(df: pd.DataFrame | None, name: str, quantity: str,
+                 table3_set: str | None = None) -> tuple[float, str]:
     if df is None:
         raise _Missing(f"no {name} input")
     if quantity not in _MODEL_PARAMS:
         raise _Missing(f"unknown parameter '{quantity}'")
+    df, set_note = _table3_rows(df, table3_set)
     col, factor = _MODEL_PARAMS[quantity]
     vals = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
     vals = vals[np.isfinite(vals)]
     if vals.size == 0:
         raise _Missing(f"{name} has no finite '{col}'")
-    note = "" if vals.size == 1 else f" (ours: median of {vals.size} calibrated sets)"
+    note = set_note if vals.size == 1 else f" (ours: median of {vals.size} calibrated sets)"
     return float(np.median(vals)) * factor, note
 
 
@@ -390,14 +412,41 @@ def _fig_pair_value(df: pd.DataFrame | None, name: str, quantity: str, statistic
     return _finite(panels[col].iloc[i], f"{name} {statistic} {col}")
 
 
-def _fig13_value(df: pd.DataFrame | None, quantity: str, statistic: str) -> float:
+_PAIR_KEYS = ["dataset", "run", "follower"]
+
+
+def _panel_letter(label: Any) -> str:
+    """Panel label -> letter: 0, 1, … -> a, b, …; "a", "(a)", "panel_a" -> a."""
+    if isinstance(label, (int, np.integer)) or (isinstance(label, str) and label.strip().isdigit()):
+        return chr(97 + int(label))
+    return str(label).replace("panel_", "").strip("() ").lower()
+
+
+def _fig13_panels(fig13: pd.DataFrame, fig12: pd.DataFrame | None) -> pd.DataFrame:
+    """One row per Fig. 13 panel with the parameter columns (from fig13, or joined from fig12)."""
+    params = [c for c, _ in _MODEL_PARAMS.values()]
+    rows = _panel_rows(fig13).copy()
+    rows["_letter"] = [_panel_letter(v) for v in rows["panel"]]
+    if all(c in rows.columns for c in params):
+        return rows
+    if (fig12 is not None and all(c in fig12.columns for c in params + _PAIR_KEYS)
+            and all(c in rows.columns for c in _PAIR_KEYS)):
+        right = fig12[_PAIR_KEYS + params].drop_duplicates(_PAIR_KEYS)
+        left = rows.drop(columns=[c for c in params if c in rows.columns])
+        return left.merge(right, on=_PAIR_KEYS, how="left")
+    raise _Missing("fig13 has no parameter columns and fig12 cannot supply them "
+                   f"(needs {_PAIR_KEYS} + {params})")
+
+
+def _fig13_value(df: pd.DataFrame | None, fig12: pd.DataFrame | None, quantity: str,
+                 statistic: str) -> float:
     if df is None:
         raise _Missing("no fig13 input")
     if quantity not in _MODEL_PARAMS:
         raise _Missing(f"unknown parameter '{quantity}'")
+    panels = _fig13_panels(df, fig12)
     want = statistic.replace("panel_", "")
-    labels = df["panel"].astype(str).str.replace("panel_", "", regex=False).str.strip("() ").str.lower()
-    rows = df[labels == want]
+    rows = panels[panels["_letter"] == want]
     if rows.empty:
         raise _Missing(f"fig13 has no panel '{want}'")
     col, factor = _MODEL_PARAMS[quantity]
@@ -495,6 +544,7 @@ def build_scorecard(
     fig06: pd.DataFrame | None = None,
     fig13: pd.DataFrame | None = None,
     intervals: pd.DataFrame | None = None,
+    table3_set: str | None = None,
 ) -> pd.DataFrame:
     """Put our value beside every number of the paper (Tables 1-3, Figs. 4-6, 9, 11-14, sec. 4).
 
@@ -513,8 +563,10 @@ def build_scorecard(
         ``mean_reverting: {k, n, ...}`` gives the ADF share (sections 3.2, 4).
     table3
         Calibrated parameter sets of eq. 27 (section 6.1), one row each, with the columns of
-        :data:`wavetime.model.PARAM_NAMES` (``vmax_mps`` is converted to km/h); several rows:
-        their median.
+        :data:`wavetime.model.PARAM_NAMES` (``vmax_mps`` is converted to km/h). With a ``set``
+        column (the ``table3`` rule's output): rows whose set starts with "paper" are dropped
+        and ours is the set ``table3_set`` (default: the first remaining one). Without it:
+        the only row, or the median of several.
     fig09
         Speed std per car (eq. 26, :func:`wavetime.experiments.sqrt_n_experiment`): a car
         column (``car``/``n``/``vehicle``, 0 = leader), simulated (``std_sim_mps``, or
@@ -532,10 +584,13 @@ def build_scorecard(
         Figure data of Figs. 4-6 (:func:`wavetime.steps.window_series` long form with
         ``panel``, or one row per panel): ``leader_speed_std_mps``, ``tau_tilde_std_s``.
     fig13
-        Trajectory calibrations of the Fig. 13 examples: ``panel`` ("a"/"b") and the
-        :data:`wavetime.model.PARAM_NAMES` columns.
+        The Fig. 13 examples: ``panel`` (0/1 or "a"/"b") and either the
+        :data:`wavetime.model.PARAM_NAMES` columns or ``dataset, run, follower`` to look the
+        pair's parameters up in ``fig12`` (the per-pair calibration table).
     intervals
         Section 4 oscillation intervals, one row each, column ``leader_min_speed_mps``.
+    table3_set
+        Which ``set`` of ``table3`` is compared with the paper's Table 3 (see ``table3``).
 
     Returns
     -------
@@ -555,7 +610,7 @@ def build_scorecard(
     t2 = None if table2 is None else _require(table2, "table2", ["parameter", *_TABLE_STATS])
     t3 = None if table3 is None else _require(table3, "table3", [c for c, _ in _MODEL_PARAMS.values()])
     f12 = None if fig12 is None else _require(fig12, "fig12", ["armpse"])
-    f13 = None if fig13 is None else _require(fig13, "fig13", ["panel", *[c for c, _ in _MODEL_PARAMS.values()]])
+    f13 = None if fig13 is None else _require(fig13, "fig13", ["panel"])
     figs = {
         "Fig. 4": None if fig04 is None else _require(fig04, "fig04", list(_FIG_PAIR_COLUMNS.values())),
         "Fig. 5": None if fig05 is None else _require(fig05, "fig05", list(_FIG_PAIR_COLUMNS.values())),
@@ -587,7 +642,7 @@ def build_scorecard(
             elif art == "Table 2":
                 ours = _table_value(t2, table2_meta, "table2", q, s)
             elif art == "Table 3":
-                ours, suffix = _model_value(t3, "table3", q)
+                ours, suffix = _model_value(t3, "table3", q, table3_set)
             elif art in figs:
                 ours = _fig_pair_value(figs[art], "fig0" + art[-1], q, s)
             elif art == "Fig. 9":
@@ -606,7 +661,7 @@ def build_scorecard(
                 else:
                     raise _Missing(f"unknown statistic '{s}' for Fig. 12")
             elif art == "Fig. 13":
-                ours = _fig13_value(f13, q, s)
+                ours = _fig13_value(f13, f12, q, s)
             elif art == "Fig. 14":
                 ours = _ssa_value(ssa, q)
             elif art == "Sec. 4":
@@ -631,6 +686,48 @@ def build_scorecard(
                     "why": why})
     return pd.DataFrame(out, columns=list(SCORECARD_COLUMNS)).astype(
         {"paper": float, "ours": float, "relative_difference": float})
+
+
+# =========================================================================== section 4 intervals
+def interval_summary(canon: pd.DataFrame, wtt: pd.DataFrame) -> pd.DataFrame:
+    """The oscillation intervals of one run and the platoon leader's minimum speed in each (sec. 4).
+
+    Parameters
+    ----------
+    canon
+        The run's canonical table (``run, vehicle, time_s, speed_mps``; vehicle 1 = leader).
+    wtt
+        The run's wave travel time table (``time_s, follower, segment``), whose segments are
+        the oscillation intervals (cut at the platoon leader, the same for every follower).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per segment: ``run, segment, t_start_s, t_end_s, leader_min_speed_mps`` (the
+        leader's minimum recorded speed over ``[t_start_s, t_end_s]``, the segment's first and
+        last sample), the ``intervals`` input of :func:`build_scorecard`.
+
+    Raises
+    ------
+    WavetimeInputError
+        Missing columns, or no vehicle 1 in ``canon``.
+    """
+    _require(canon, "canon", ["run", "vehicle", "time_s", "speed_mps"])
+    _require(wtt, "wtt", ["time_s", "segment"])
+    lead = canon[canon["vehicle"] == 1]
+    if lead.empty:
+        raise input_error(_WHERE, "argument 'canon', column 'vehicle'", "no vehicle 1",
+                          "the platoon leader as vehicle 1")
+    run = str(canon["run"].iloc[0])
+    t = lead["time_s"].to_numpy(dtype=float)
+    v = lead["speed_mps"].to_numpy(dtype=float)
+    rows = []
+    for seg, g in wtt.groupby("segment", sort=True):
+        a, b = float(g["time_s"].min()), float(g["time_s"].max())
+        m = (t >= a - 1e-9) & (t <= b + 1e-9)
+        rows.append({"run": run, "segment": int(seg), "t_start_s": a, "t_end_s": b,
+                     "leader_min_speed_mps": float(np.min(v[m])) if m.any() else math.nan})
+    return pd.DataFrame(rows, columns=["run", "segment", "t_start_s", "t_end_s", "leader_min_speed_mps"])
 
 
 # =========================================================================== reading inputs
