@@ -17,10 +17,12 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import report_check  # noqa: E402
 
-pytestmark = pytest.mark.skipif(
+needs_browser = pytest.mark.skipif(
     not report_check.browser_available(),
     reason="headless browser check needs chromium + chromedriver (.ci/install_browser.sh) and selenium",
 )
+ROOT = Path(__file__).resolve().parents[1]
+CAPTIONS_DIR = ROOT / "workflow" / "report"
 
 SNAKEFILE = '''
 import base64, struct, zlib
@@ -103,6 +105,7 @@ def reports(tmp_path_factory) -> dict[str, Path]:
     return {"good": wd / "good.html", "bad": wd / "bad.html"}
 
 
+@needs_browser
 def test_good_report_has_no_problems_and_captions_are_templated(reports):
     html = reports["good"].read_text()
     # Jinja2 saw snakemake.config / params / rule before docutils turned the RST into HTML
@@ -111,6 +114,7 @@ def test_good_report_has_no_problems_and_captions_are_templated(reports):
     assert report_check.check_report(reports["good"]) == []
 
 
+@needs_browser
 def test_bad_report_names_the_broken_image_and_the_missing_link_target(reports):
     problems = report_check.check_report(reports["bad"])
     assert any("broken image 'bad.png'" in p for p in problems), problems
@@ -124,6 +128,7 @@ PNG_1X1 = base64.b64encode(bytes.fromhex(
     "0000000c4944415408d763f8cfc000000301010018dd8db00000000049454e44ae426082")).decode()
 
 
+@needs_browser
 def test_plain_page_with_broken_image_bad_links_and_a_js_error(tmp_path):
     (tmp_path / "present.txt").write_text("here")
     page = tmp_path / "page.html"
@@ -154,9 +159,82 @@ def test_plain_page_with_broken_image_bad_links_and_a_js_error(tmp_path):
     assert len(problems) == 7, problems
 
 
+@needs_browser
 def test_missing_file_and_non_report_page(tmp_path):
     assert report_check.check_report(tmp_path / "none.html") == [f"{tmp_path / 'none.html'}: no such file"]
     page = tmp_path / "plain.html"
     page.write_text("<!doctype html><html><body><p>no report here</p></body></html>")
     problems = report_check.check_report(page, timeout_s=1)
     assert len(problems) == 1 and "Snakemake report app did not render" in problems[0]
+
+
+# ------------------------------------------------------------------ the pipeline's captions
+class _Names(dict):
+    """Stands in for snakemake's Namedlist / Wildcards: item and attribute access, items()."""
+
+    def __getattr__(self, key):
+        try:
+            return self[key]
+        except KeyError:
+            raise AttributeError(key) from None
+
+
+def _render_caption(path: Path, config: dict, table: str = "table1") -> tuple[str, str, str]:
+    """Render a caption as snakemake --report does (Jinja2, then docutils); StrictUndefined."""
+    import io
+
+    import jinja2
+    from docutils.core import publish_parts
+
+    env = jinja2.Environment(trim_blocks=True, lstrip_blocks=True, undefined=jinja2.StrictUndefined)
+    sm = _Names(config=config, wildcards=_Names(table=table), rule="some_rule", input=[], output=[],
+                params=_Names(dt_s=0.1, newell={"w_bounds_mps": [3.0, 8.0]}, empty="", name=" padded "))
+    rst = env.from_string(path.read_text()).render(snakemake=sm)
+    import warnings as _warnings
+
+    messages = io.StringIO()
+    with _warnings.catch_warnings():  # docutils deprecates writer_name, which snakemake uses
+        _warnings.simplefilter("ignore", PendingDeprecationWarning)
+        body = publish_parts(rst, writer_name="html", settings_overrides={"warning_stream": messages})["body"]
+    return rst, body, messages.getvalue()
+
+
+EXPECTED_CAPTIONS = {"table1", "table2", "paper_table", "table3", "scorecard", "newell_landscape",
+                     "sensitivity", *(f"fig{n:02d}" for n in range(3, 15))}
+
+
+@pytest.mark.parametrize("config_file", ["config.yaml", "smoke.yaml"])
+def test_every_caption_renders_without_template_or_rst_errors(config_file):
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / config_file).read_text())
+    found = {p.stem for p in CAPTIONS_DIR.glob("*.rst")}
+    assert found == EXPECTED_CAPTIONS
+    for path in sorted(CAPTIONS_DIR.glob("*.rst")):
+        for table in ("table1", "table2"):
+            rst, body, warnings = _render_caption(path, config, table)
+            assert warnings == "" and "system-message" not in body, (path.name, warnings)
+            assert "{{" not in body and "{%" not in body, path.name
+            # every caption says what it shows, where it comes from, its data and its settings
+            for label in ("Shows:", "Data:"):
+                assert label in rst, (path.name, label)
+            assert ("paper:" in rst.split("\n")[0]) or ("no paper figure" in rst.split("\n")[0]) or path.stem == "scorecard", path.name
+            assert "Parameters of this job" in rst and "``empty``: ``(empty)``" in rst and "``name``: ``padded``" in rst
+
+
+def test_captions_show_the_config_values():
+    import yaml
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    rst, _, _ = _render_caption(CAPTIONS_DIR / "table1.rst", config)
+    assert f"w in ``{config['newell']['w_bounds_mps']}`` m/s" in rst
+    assert f"``{config['tables']['table1'][0]}`` ({config['datasets'][config['tables']['table1'][0]]['format']} files" in rst
+    rst, _, _ = _render_caption(CAPTIONS_DIR / "fig09.rst", config)
+    assert f"Leader at {config['sqrt_n']['leader_speed_mps'] * 3.6:.0f} km/h" in rst
+    rst, _, _ = _render_caption(CAPTIONS_DIR / "sensitivity.rst", config, table="table2")
+    assert rst.startswith("**Sensitivity of Table 2 to the wave speed w**")
+    # the rule paper_table serves both tables: its caption is table1.rst or table2.rst by wildcard
+    for table in ("table1", "table2"):
+        combined, _, _ = _render_caption(CAPTIONS_DIR / "paper_table.rst", config, table)
+        single, _, _ = _render_caption(CAPTIONS_DIR / f"{table}.rst", config, table)
+        assert combined == single
