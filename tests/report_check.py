@@ -132,7 +132,6 @@ def _driver(user_data_dir: str, timeout_s: float) -> Any:
         opts.add_argument(flag)
     opts.add_argument(f"--user-data-dir={user_data_dir}")
     opts.add_argument("--window-size=1400,1000")
-    opts.add_argument("--allow-file-access-from-files")
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     service = Service(executable_path=shutil.which("chromedriver") or CHROMEDRIVER)
     drv = webdriver.Chrome(options=opts, service=service)
