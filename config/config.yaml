@@ -14,6 +14,7 @@ reader:
   max_gap_s: 1.0          # GPS dropouts up to this are linearly filled; longer ones are an error
   min_duration_s: 30.0
   min_vehicles: 2
+  on_bad_input: stop      # stop | exclude (keep going: the run is left out and counted)
 
 # Data sets: format tidy | pairs | openacc; path = folder; pattern = glob of run files in it.
 # segments: none | oscillation (cut each run into oscillation intervals, paper section 4)

@@ -10,6 +10,7 @@ reader:
   max_gap_s: 1.0
   min_duration_s: 30.0
   min_vehicles: 2
+  on_bad_input: stop      # stop | exclude (keep going: the run is left out and counted)
 datasets:
   hefei:
     format: pairs

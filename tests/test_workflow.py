@@ -32,6 +32,7 @@ def _snakemake() -> list[str]:
 
 def make_workdir(dest: Path) -> Path:
     """Copy the workflow and only the raw files the smoke config uses into ``dest``."""
+    dest.mkdir(parents=True, exist_ok=True)
     for item in ["Snakefile", "workflow", "config"]:
         src = REPO / item
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, dest / item)
@@ -116,12 +117,15 @@ def _job_counts(dry_run_stdout: str) -> dict[str, int]:
     return counts
 
 
-def test_touching_one_raw_file_reruns_only_its_downstream(smoke_run):
+def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
     proc = run_smoke(smoke_run, "-n")
     assert proc.returncode == 0
     assert "Nothing to be done" in proc.stdout + proc.stderr
     raw = smoke_run / "data/raw/hefei/dataVehicle101.txt"
-    os.utime(raw, None)
+    os.utime(raw, None)   # a touch alone: Snakemake compares checksums, nothing reruns
+    assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(run_smoke(smoke_run, "-n"))
+    with open(raw, "a") as fh:   # an edit (a trailing blank line: same data, new content)
+        fh.write("\n")
     proc = run_smoke(smoke_run, "-n")
     counts = _job_counts(proc.stdout)
     # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
@@ -131,7 +135,9 @@ def test_touching_one_raw_file_reruns_only_its_downstream(smoke_run):
     for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)
     assert counts.get("paper_table") == 1   # table1 only: table2 is vicolungo
-    assert "fig03_spatiotemporal" not in counts and "fig08_oscillation" not in counts
+    for rule in ["fig03_spatiotemporal", "fig08_oscillation", "platoon_calibration",
+                 "fig09_sqrt_n", "bottleneck_case"]:
+        assert rule not in counts, (rule, counts)   # they read no Hefei run
     proc = run_smoke(smoke_run)
     assert proc.returncode == 0, proc.stderr[-3000:]
 
@@ -152,3 +158,92 @@ def test_same_config_same_bytes_c1_vs_c2(smoke_run, tmp_path):
     assert a.keys() == b.keys()
     differ = [k for k in a if a[k] != b[k]]
     assert not differ, differ
+
+
+def test_changing_one_config_value_reruns_exactly_its_jobs(smoke_run, tmp_path):
+    cfg = yaml.safe_load((smoke_run / "config/smoke.yaml").read_text())
+    cfg["adf"]["maxlag"] = 15
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(yaml.safe_dump(cfg))
+    cmd = [*_snakemake(), "-n", "--configfile", str(changed), "--replace-workflow-config"]
+    proc = subprocess.run(cmd, cwd=smoke_run, capture_output=True, text=True, timeout=300)
+    counts = _job_counts(proc.stdout)
+    # adf.* reaches stationarity and the sensitivity runs through params; nothing upstream
+    assert counts.get("stationarity") == 3 and counts.get("sensitivity_run") == 3, counts
+    for rule in ["ingest", "newell_calibrate", "wave_travel_time", "trajectory_calibration",
+                 "platoon_calibration", "fig09_sqrt_n", "bottleneck_case"]:
+        assert rule not in counts, (rule, counts)
+
+
+def test_kill_9_then_rerun_incomplete_gives_the_same_bytes(smoke_run, tmp_path):
+    import signal
+    import time
+
+    wd = make_workdir(tmp_path)
+    cmd = [*_snakemake(), "-c2", "--configfile", "config/smoke.yaml",
+           "--replace-workflow-config"]
+    proc = subprocess.Popen(cmd, cwd=wd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 300
+    res = wd / "results-smoke"
+    while time.time() < deadline and len(list(res.rglob("*.parquet"))) < 8:
+        time.sleep(0.5)
+    os.killpg(proc.pid, signal.SIGKILL)            # the Snakemake process and its jobs
+    proc.wait()
+    # writers are atomic: whatever carries a final name after the kill is a complete file
+    import pyarrow.parquet as pq
+    for f in res.rglob("*.parquet"):
+        if not f.name.startswith("."):
+            pq.read_metadata(f)
+    unlock = subprocess.run([*cmd, "--unlock"], cwd=wd, capture_output=True, text=True)
+    assert unlock.returncode == 0, unlock.stderr[-2000:]
+    resumed = run_smoke(wd, "--rerun-incomplete")
+    assert resumed.returncode == 0, resumed.stderr[-3000:]
+    a, b = _hashes(smoke_run / "results-smoke"), _hashes(res)
+    assert a.keys() == b.keys()
+    assert [k for k in a if a[k] != b[k]] == []
+
+
+def _with_bad_run(wd: Path, tmp_path: Path, on_bad_input: str) -> Path:
+    """Add a third Hefei run with a non-numeric cell on line 50; return the config path."""
+    good = (wd / "data/raw/hefei/dataVehicle101.txt").read_text().splitlines()
+    cells = good[49].split()
+    cells[2] = "abc"
+    good[49] = "\t".join(cells)
+    (wd / "data/raw/hefei/dataVehicle109.txt").write_text("\n".join(good) + "\n")
+    cfg = yaml.safe_load(SMOKE.read_text())
+    cfg["datasets"]["hefei"]["pattern"] = "dataVehicle10[129].txt"
+    cfg["reader"]["on_bad_input"] = on_bad_input
+    path = tmp_path / f"bad_{on_bad_input}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
+    wd = make_workdir(tmp_path / "wd")
+    cfg = _with_bad_run(wd, tmp_path, "stop")
+    res = "results-smoke/hefei"
+    targets = [f"{res}/wave_travel_time/dataVehicle{r}.parquet" for r in (101, 102, 109)]
+    proc = subprocess.run([*_snakemake(), "-c2", "--keep-going", "--configfile", str(cfg),
+                           "--replace-workflow-config", *targets],
+                          cwd=wd, capture_output=True, text=True, timeout=600)
+    assert proc.returncode != 0
+    line = [ln for ln in proc.stderr.splitlines() if ln.startswith("wavetime: error:")]
+    assert line and "dataVehicle109.txt: line 50" in line[0] and "abc" in line[0], proc.stderr[-2000:]
+    assert "Traceback" not in proc.stderr
+    assert not (wd / res / "canonical/dataVehicle109.parquet").exists()   # nothing partial
+    for r in (101, 102):
+        assert (wd / res / f"wave_travel_time/dataVehicle{r}.parquet").exists()
+
+
+def test_exclude_mode_counts_the_rejected_run_in_the_table(tmp_path):
+    wd = make_workdir(tmp_path / "wd")
+    cfg = _with_bad_run(wd, tmp_path, "exclude")
+    proc = subprocess.run([*_snakemake(), "-c2", "--configfile", str(cfg),
+                           "--replace-workflow-config", "results-smoke/tables/table1.parquet"],
+                          cwd=wd, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    table = wd / "results-smoke/tables/table1.parquet"
+    meta = read_metadata(table)
+    assert len(meta["rejected_runs"]) == 1 and "dataVehicle109.txt" in meta["rejected_runs"][0]
+    assert pd.read_parquet(table)["sample_size"].iloc[0] == 2

@@ -101,6 +101,7 @@ properties:
       max_gap_s: {type: number, minimum: 0}
       min_duration_s: {type: number, minimum: 0}
       min_vehicles: {type: integer, minimum: 2}
+      on_bad_input: {type: string, enum: [stop, exclude]}
   datasets:
     type: object
     minProperties: 1

@@ -200,7 +200,7 @@ def trajectory_calibration_run(canon: pd.DataFrame, *, bounds: Mapping[str, Any]
     from .meta import derive_seed
     from .steps import pairs_of
 
-    run = str(canon["run"].iloc[0])
+    run = str(canon["run"].iloc[0]) if len(canon) else ""
     rows = []
     for follower, _, _ in pairs_of(canon):
         targets = pair_trajectory_targets(canon, follower)
@@ -214,7 +214,9 @@ def trajectory_calibration_run(canon: pd.DataFrame, *, bounds: Mapping[str, Any]
         row.update({"armpse": float(res["armpse"]), "n_samples": int(res["n_samples"]),
                     "n_evals": int(res["n_evals"]), "seed": int(s)})
         rows.append(row)
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=["run", "follower", "vmax_mps", "a_mps2", "tau_s",
+                                       "sigma_tilde_s", "s0_m", "tau_tilde_max_s", "armpse",
+                                       "n_samples", "n_evals", "seed"])
 
 
 def pick_trajectory_examples(calib: pd.DataFrame, n: int = 2) -> pd.DataFrame:

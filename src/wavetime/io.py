@@ -1986,3 +1986,40 @@ def read_trajectories(
             path, f"format '{fmt}' options", f"unknown option(s) {unknown}", f"options: {allowed}"
         )
     return _READERS[fmt](path, limits, **options)
+
+
+def empty_canonical() -> pd.DataFrame:
+    """A canonical table with no rows (the stand-in for a run rejected on input)."""
+    return pd.DataFrame({"run": pd.Series([], dtype=object),
+                         "vehicle": pd.Series([], dtype="int64"),
+                         "time_s": pd.Series([], dtype="float64"),
+                         "position_m": pd.Series([], dtype="float64"),
+                         "speed_mps": pd.Series([], dtype="float64")})
+
+
+def read_or_reject(path: str | Path, fmt: str, limits: ReaderLimits = _DEFAULT_LIMITS,
+                   on_bad_input: str = "stop", **options: Any) -> tuple[pd.DataFrame, str | None]:
+    """:func:`read_trajectories` with the pipeline's bad-input policy.
+
+    Parameters
+    ----------
+    on_bad_input
+        ``"stop"``: a :class:`~wavetime.errors.WavetimeInputError` propagates (the step fails
+        with its one-line message). ``"exclude"``: the run is kept out of the analysis — an
+        empty canonical table is returned with the message, which downstream steps carry in
+        their metadata so the tables count the run as excluded, and why.
+
+    Returns
+    -------
+    (table, message)
+        ``message`` is None for an accepted run.
+    """
+    if on_bad_input not in ("stop", "exclude"):
+        raise input_error("config", "key 'reader.on_bad_input'", repr(on_bad_input),
+                          "'stop' or 'exclude'")
+    try:
+        return read_trajectories(path, fmt, limits, **options), None
+    except WavetimeInputError as exc:
+        if on_bad_input == "stop":
+            raise
+        return empty_canonical(), str(exc)

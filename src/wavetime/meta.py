@@ -145,3 +145,20 @@ def derive_seed(base: int, *keys: object) -> int:
     """
     text = json.dumps([int(base), *[str(k) for k in keys]])
     return int(hashlib.sha256(text.encode()).hexdigest()[:15], 16)
+
+
+def rejections(paths: Any) -> list[str]:
+    """The input-rejection messages carried by Parquet files (``wavetime.rejected``).
+
+    A run rejected on input (``reader.on_bad_input: exclude``) has an empty canonical table
+    whose metadata holds the reader's message; every per-run step copies it forward, so a
+    gather can say which runs were excluded, and why.
+    """
+    if isinstance(paths, (str, os.PathLike)):
+        paths = [paths]
+    out: list[str] = []
+    for p in paths:
+        msg = read_metadata(p).get("rejected")
+        if msg:
+            out.extend(msg if isinstance(msg, list) else [msg])
+    return out

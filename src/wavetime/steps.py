@@ -16,6 +16,14 @@ import pandas as pd
 from .meta import derive_seed
 
 SERIES_KEYS = ["run", "follower", "segment"]
+NEWELL_COLUMNS = ["run", "follower", "tau_s", "w_mps", "delta_m", "rmspe", "tau_s_spread",
+                  "w_mps_spread", "rmspe_spread", "n_starts", "n_evals", "collapsed",
+                  "n_samples"]
+WTT_COLUMNS = ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
+
+
+def _run_of(canon: pd.DataFrame) -> str:
+    return str(canon["run"].iloc[0]) if len(canon) else ""
 
 
 def pairs_of(canon: pd.DataFrame) -> Iterator[tuple[int, pd.DataFrame, pd.DataFrame]]:
@@ -59,7 +67,7 @@ def calibrate_run(canon: pd.DataFrame, *, tau_bounds_s: Sequence[float],
     from .ga import GAConfig
     from .newell import calibrate_newell
 
-    run = str(canon["run"].iloc[0])
+    run = _run_of(canon)
     rows = []
     for follower, lead, foll in pairs_of(canon):
         res = calibrate_newell(
@@ -81,7 +89,7 @@ def calibrate_run(canon: pd.DataFrame, *, tau_bounds_s: Sequence[float],
             "collapsed": bool(res.get("collapsed", False)),
             "n_samples": int(len(foll)),
         })
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=NEWELL_COLUMNS)
 
 
 def landscape_run(canon: pd.DataFrame, newell: pd.DataFrame, *, tau_grid: Sequence[float],
@@ -95,8 +103,8 @@ def landscape_run(canon: pd.DataFrame, newell: pd.DataFrame, *, tau_grid: Sequen
 
     taus = np.linspace(*tau_grid[:2], int(tau_grid[2]))
     ws = np.linspace(*w_grid[:2], int(w_grid[2]))
-    run = str(canon["run"].iloc[0])
-    parts = []
+    run = _run_of(canon)
+    parts = [pd.DataFrame(columns=["run", "follower", "tau_s", "w_mps", "rmspe"])]
     for follower, lead, foll in pairs_of(canon):
         vmax = vmax_mps if vmax_mps is not None else 1.1 * float(foll["speed_mps"].max())
         z = rmspe_landscape(lead["time_s"].to_numpy(), lead["position_m"].to_numpy(),
@@ -159,7 +167,7 @@ def wave_travel_time_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: flo
 
     w_of = dict(zip(newell["follower"].astype(int), newell["w_mps"].astype(float)))
     seg = None
-    if segments == "oscillation":
+    if segments == "oscillation" and len(canon):
         # the intervals are the platoon's: cut at the oscillations of the first vehicle
         # (the experiment's leader), so every follower's series covers the same episodes
         head = canon[canon["vehicle"] == canon["vehicle"].min()]
@@ -172,6 +180,9 @@ def wave_travel_time_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: flo
             t, lead["position_m"].to_numpy(), foll["position_m"].to_numpy(),
             w_of[follower], dt_s, follower, seg,
             source=f"run {canon['run'].iloc[0]} follower {follower}"))
+    if not parts:
+        return pd.DataFrame({c: pd.Series([], dtype="int64" if c in ("follower", "segment")
+                                          else "float64") for c in WTT_COLUMNS})
     return pd.concat(parts, ignore_index=True)
 
 
@@ -200,6 +211,8 @@ def stationarity_run(wtt: pd.DataFrame, *, run: str, dt_s: float,
         row.update({f"adf_{k}" if k in ("status", "n_obs") else k: a[k] for k in a})
         row.update({f"vasicek_{k}" if k in ("status", "n_obs") else k: v[k] for k in v})
         rows.append(row)
+    if not rows:
+        return pd.DataFrame(columns=sorted(set(ADF_COLUMNS) | set(VASICEK_COLUMNS)))
     return pd.DataFrame(rows)
 
 
@@ -276,7 +289,9 @@ def pair_windows(canon: pd.DataFrame, wtt: pd.DataFrame, *, dataset: str, window
         ``dataset, run, follower, segment, t_start_s, t_end_s, leader_speed_std_mps,
         leader_speed_mean_mps, tau_tilde_std_s, tau_tilde_mean_s``.
     """
-    run = str(canon["run"].iloc[0])
+    run = _run_of(canon)
+    if not len(canon):
+        return pd.DataFrame()
     speeds = canon.pivot(index="time_s", columns="vehicle", values="speed_mps")
     rows = []
     for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
@@ -393,7 +408,11 @@ def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, s
     """
     from .stats import adf_test
 
-    run = str(canon["run"].iloc[0])
+    run = _run_of(canon)
+    keep = ["kind", "variant", "w_scale", "run", "follower", "segment", "alpha", "mu", "sigma",
+            "valid", "mean_reverting"]
+    if not len(canon):
+        return pd.DataFrame(columns=keep)
     rows = []
     base = None
     for scale in w_scales:
@@ -419,8 +438,6 @@ def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, s
                          alpha_level=opts.get("alpha_level", 0.05))
             mr.append(bool(a["mean_reverting"]))
         rows.append(st.assign(kind="adf", variant=str(name), w_scale=1.0, mean_reverting=mr))
-    keep = ["kind", "variant", "w_scale", "run", "follower", "segment", "alpha", "mu", "sigma",
-            "valid", "mean_reverting"]
     return pd.concat(rows, ignore_index=True)[keep]
 
 

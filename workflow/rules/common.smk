@@ -30,6 +30,21 @@ except WavetimeInputError as exc:
 # the schema is the truth; validate() is kept for the snakemake-workflows convention
 validate(config, workflow.source_path("../../config/schema/config.schema.yaml"))
 
+
+def _canonical(obj):
+    """Key-sorted copy: Snakemake compares params by their repr, so the order of keys in a
+    config file must not matter (only values trigger reruns)."""
+    if isinstance(obj, dict):
+        return {k: _canonical(obj[k]) for k in sorted(obj)}
+    if isinstance(obj, list):
+        return [_canonical(v) for v in obj]
+    return obj
+
+
+_sorted_config = _canonical(dict(config))
+config.clear()
+config.update(_sorted_config)
+
 R = config["results_dir"]
 DATASETS = sorted(RUNS)
 
@@ -74,6 +89,7 @@ def reader_params(dataset, run):
     """Everything the reader of one run needs (so a change reruns exactly that ingest)."""
     ds = config["datasets"][dataset]
     limits = dict(config.get("reader", {}))
+    on_bad_input = limits.pop("on_bad_input", "stop")
     limits["dt_s"] = config["dt_s"]
     opts = {}
     if ds["format"] == "openacc":
@@ -81,7 +97,8 @@ def reader_params(dataset, run):
         window = ds.get("time_windows_s", {}).get(run)
         if window is not None:
             opts["time_window_s"] = window
-    return {"format": ds["format"], "limits": limits, "options": opts}
+    return {"format": ds["format"], "limits": limits, "options": opts,
+            "on_bad_input": on_bad_input}
 
 
 def all_outputs():

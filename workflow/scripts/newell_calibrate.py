@@ -3,7 +3,7 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import write_parquet
+from wavetime.meta import rejections, write_parquet
 from wavetime.steps import calibrate_run
 
 with user_errors(snakemake.log[0]):
@@ -11,5 +11,6 @@ with user_errors(snakemake.log[0]):
     canon = pd.read_parquet(snakemake.input[0])
     out = calibrate_run(canon, dataset=snakemake.wildcards.dataset, **p)
     write_parquet(out, snakemake.output[0], params=p,
-                  extra={"units": {"tau_s": "s", "w_mps": "m/s", "delta_m": "m",
+                  extra={"rejected": rejections(snakemake.input[0]),
+                         "units": {"tau_s": "s", "w_mps": "m/s", "delta_m": "m",
                                    "rmspe": "eq. 6 as printed"}})

@@ -3,7 +3,7 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import write_parquet
+from wavetime.meta import rejections, write_parquet
 from wavetime.steps import landscape_run
 
 with user_errors(snakemake.log[0]):
@@ -12,4 +12,5 @@ with user_errors(snakemake.log[0]):
                         pd.read_parquet(snakemake.input.newell),
                         tau_grid=g["tau_s"], w_grid=g["w_mps"],
                         vmax_mps=snakemake.params.vmax_mps)
-    write_parquet(out, snakemake.output[0], params=dict(snakemake.params))
+    write_parquet(out, snakemake.output[0], params=dict(snakemake.params),
+                  extra={"rejected": rejections(snakemake.input.canon)})

@@ -3,7 +3,7 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import write_parquet
+from wavetime.meta import rejections, write_parquet
 from wavetime.steps import sensitivity_run
 
 with user_errors(snakemake.log[0]):
@@ -13,4 +13,5 @@ with user_errors(snakemake.log[0]):
                           segments=p.segments, segment_params=dict(p.segment_params),
                           adf=dict(p.adf), w_scales=p.sensitivity["w_scales"],
                           adf_variants=p.sensitivity["adf_variants"])
-    write_parquet(out, snakemake.output[0], params=dict(p))
+    write_parquet(out, snakemake.output[0], params=dict(p),
+                  extra={"rejected": rejections(snakemake.input.canon)})

@@ -3,13 +3,16 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import read_metadata, write_parquet
+from wavetime.meta import read_metadata, rejections, write_parquet
 from wavetime.steps import SERIES_KEYS, concat_sorted, split_stationarity
 
 with user_errors(snakemake.log[0]):
     stats = concat_sorted([pd.read_parquet(f) for f in snakemake.input], SERIES_KEYS)
     adf, vas = split_stationarity(stats)
     hashes = sorted({read_metadata(f).get("config_hash", "") for f in snakemake.input})
-    write_parquet(adf, snakemake.output.adf, params={"inputs": hashes})
+    rejected = rejections(snakemake.input)
+    write_parquet(adf, snakemake.output.adf, params={"inputs": hashes},
+                  extra={"rejected_runs": rejected})
     write_parquet(vas, snakemake.output.vasicek, params={"inputs": hashes},
-                  extra={"units": {"alpha": "1/s", "mu": "s/s", "sigma": "1/sqrt(s)"}})
+                  extra={"rejected_runs": rejected,
+                         "units": {"alpha": "1/s", "mu": "s/s", "sigma": "1/sqrt(s)"}})

@@ -4,7 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.experiments import trajectory_calibration_run
-from wavetime.meta import write_parquet
+from wavetime.meta import rejections, write_parquet
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
@@ -13,4 +13,5 @@ with user_errors(snakemake.log[0]):
         pd.read_parquet(snakemake.input[0]), bounds=c["bounds"], n_runs=c["n_runs"], ga=c["ga"],
         seed=p.seed, dt_s=p.dt_s, l_veh_m=p.l_veh_m, dataset=snakemake.wildcards.dataset,
         threads=snakemake.threads)
-    write_parquet(out, snakemake.output[0], params=dict(p))
+    write_parquet(out, snakemake.output[0], params=dict(p),
+                  extra={"rejected": rejections(snakemake.input[0])})

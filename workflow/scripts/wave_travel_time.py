@@ -3,7 +3,7 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import write_parquet
+from wavetime.meta import rejections, write_parquet
 from wavetime.steps import wave_travel_time_run
 
 with user_errors(snakemake.log[0]):
@@ -13,4 +13,5 @@ with user_errors(snakemake.log[0]):
                                dt_s=p.dt_s, segments=p.segments,
                                segment_params=dict(p.segment_params))
     write_parquet(out, snakemake.output[0], params=dict(p),
-                  extra={"units": {"time_s": "s", "tau_tilde_s": "s", "xi": "s/s"}})
+                  extra={"rejected": rejections(snakemake.input.canon),
+                         "units": {"time_s": "s", "tau_tilde_s": "s", "xi": "s/s"}})
