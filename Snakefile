@@ -1,10 +1,14 @@
 # wavetime — Tian et al., "Car following behavioral stochasticity ... wave travel time".
 # Thin entry point: config + validation + one include per stage. See README for the map
-# paper artefact -> rule -> output path.
+# paper artefact -> rule -> output path. `snakemake --report results/report.html` assembles
+# every table and figure with its caption (workflow/report/*.rst).
 
 from snakemake.utils import min_version
 
 min_version("9.0")
+
+
+report: "workflow/report/workflow.rst"
 
 
 configfile: "config/config.yaml"
@@ -19,6 +23,7 @@ include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/model.smk"
 include: "workflow/rules/sensitivity.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import os
+
+# statsmodels' adfuller is ~10x slower with multi-threaded OpenBLAS on a 2-core machine;
+# set before numpy is first imported (the workflow sets the same for its jobs)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import gzip
 from pathlib import Path
 

@@ -107,6 +107,19 @@ def test_outputs_follow_the_contract(smoke_run):
         assert len(pd.read_parquet(res / "figures" / f"{fig}.parquet")) > 0
 
 
+def test_report_renders_in_a_headless_browser(smoke_run):
+    sys.path.insert(0, str(REPO / "tests"))
+    from report_check import browser_available, check_report
+
+    report = smoke_run / "results-smoke" / "report.html"
+    proc = run_smoke(smoke_run, "--report", str(report))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert report.stat().st_size > 100_000
+    if not browser_available():
+        pytest.skip("chromium/chromedriver not installed (.ci/install_browser.sh installs them)")
+    assert check_report(report) == []
+
+
 def _job_counts(dry_run_stdout: str) -> dict[str, int]:
     block = dry_run_stdout.split("Job stats:")[-1]
     counts = {}

@@ -19,10 +19,16 @@ _CONFIG_SOURCE = "config/config.yaml" + (
 )
 
 # a dataset set to null in a --configfile removes a shipped one (see README)
-config["datasets"] = {k: v for k, v in config.get("datasets", {}).items() if v is not None}
+config["datasets"] = {
+    k: v for k, v in config.get("datasets", {}).items() if v is not None
+}
 
 try:
-    validate_config(config, workflow.source_path("../../config/schema/config.schema.yaml"), _CONFIG_SOURCE)
+    validate_config(
+        config,
+        workflow.source_path("../../config/schema/config.schema.yaml"),
+        _CONFIG_SOURCE,
+    )
     RUNS = discover_runs(config, workflow.basedir, _CONFIG_SOURCE)
 except WavetimeInputError as exc:
     raise WorkflowError(f"wavetime: error: {exc}") from None
@@ -82,7 +88,13 @@ def per_run(pattern, dataset):
     return [pattern.format(R=R, dataset=dataset, run=r) for r in runs_of(dataset)]
 
 
-OPENACC_OPTIONS = ["position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles"]
+OPENACC_OPTIONS = [
+    "position_method",
+    "latlon_unit",
+    "max_jump_m",
+    "max_position_gap_s",
+    "vehicles",
+]
 
 
 def reader_params(dataset, run):
@@ -97,8 +109,12 @@ def reader_params(dataset, run):
         window = ds.get("time_windows_s", {}).get(run)
         if window is not None:
             opts["time_window_s"] = window
-    return {"format": ds["format"], "limits": limits, "options": opts,
-            "on_bad_input": on_bad_input}
+    return {
+        "format": ds["format"],
+        "limits": limits,
+        "options": opts,
+        "on_bad_input": on_bad_input,
+    }
 
 
 def all_outputs():
@@ -113,10 +129,50 @@ def all_outputs():
     for table, names in config["tables"].items():
         if names:
             out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
-            out += [f"{R}/tables/sensitivity_{table}.parquet", f"{R}/figures/sensitivity_{table}.png"]
-    out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"])
+            out += [
+                f"{R}/tables/sensitivity_{table}.parquet",
+                f"{R}/figures/sensitivity_{table}.png",
+            ]
+    out += expand(
+        f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"]
+    )
     out += [f"{R}/figures/newell_landscape.png"]
-    out += expand(f"{R}/figures/{{fig}}.{{ext}}", fig=MODEL_FIGURES, ext=["png", "parquet"])
+    out += expand(
+        f"{R}/figures/{{fig}}.{{ext}}", fig=MODEL_FIGURES, ext=["png", "parquet"]
+    )
     out += [f"{R}/tables/table3.parquet", f"{R}/tables/table3.png"]
+    if config["tables"].get("table1") and config["tables"].get("table2"):
+        out += [f"{R}/tables/scorecard.parquet", f"{R}/tables/scorecard.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     return out
+
+
+def newell_params():
+    n = config["newell"]
+    return {
+        "tau_bounds_s": n["tau_bounds_s"],
+        "w_bounds_mps": n["w_bounds_mps"],
+        "vmax_mps": n.get("vmax_mps"),
+        "n_starts": n["n_starts"],
+        "ga": n["ga"],
+        "seed": config["seed"],
+    }
+
+
+def fig_run_inputs(fig):
+    ref = config["figures"][fig]
+    return {
+        "canon": f"{R}/{ref['dataset']}/canonical/{ref['run']}.parquet",
+        "wtt": f"{R}/{ref['dataset']}/wave_travel_time/{ref['run']}.parquet",
+    }
+
+
+def ngsim_input():
+    path = (config["bottleneck"].get("ngsim") or {}).get("path")
+    return [path] if path else []
+
+
+def pset_runs(pset):
+    s = config["platoon_calibration"]["sets"][pset]
+    runs = s.get("runs") or runs_of(s["dataset"])
+    return [f"{R}/{s['dataset']}/canonical/{r}.parquet" for r in runs]

@@ -3,41 +3,63 @@
 SPINE_FIGURES = ["fig03", "fig04", "fig05", "fig06", "fig07", "fig08"]
 
 
-def fig_run_inputs(fig):
-    ref = config["figures"][fig]
-    return {
-        "canon": f"{R}/{ref['dataset']}/canonical/{ref['run']}.parquet",
-        "wtt": f"{R}/{ref['dataset']}/wave_travel_time/{ref['run']}.parquet",
-    }
-
-
 rule fig03_spatiotemporal:
     input:
         **fig_run_inputs("fig03"),
     output:
-        png=f"{R}/figures/fig03.png",
+        png=report(
+            f"{R}/figures/fig03.png",
+            caption="../report/fig03.rst",
+            category="Data analysis",
+            labels={"artefact": "Fig. 3", "content": "spatiotemporal diagram"},
+        ),
         parquet=f"{R}/figures/fig03.parquet",
-    params:
-        ref=config["figures"]["fig03"],
     log:
         f"{R}/logs/figures/fig03.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        ref=config["figures"]["fig03"],
     script:
         "../scripts/fig03.py"
 
 
 rule figs_tau_tilde_pairs:
     input:
-        canon=[per_run("{R}/{dataset}/canonical/{run}.parquet", d) for d in config["figures"]["pair_datasets"]],
-        wtt=[per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", d) for d in config["figures"]["pair_datasets"]],
+        canon=[
+            per_run("{R}/{dataset}/canonical/{run}.parquet", d)
+            for d in config["figures"]["pair_datasets"]
+        ],
+        wtt=[
+            per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", d)
+            for d in config["figures"]["pair_datasets"]
+        ],
     output:
         windows=f"{R}/figures/pair_windows.parquet",
-        png=expand(f"{R}/figures/{{fig}}.png", fig=["fig04", "fig05", "fig06", "fig07"]),
-        parquet=expand(f"{R}/figures/{{fig}}.parquet", fig=["fig04", "fig05", "fig06", "fig07"]),
+        png=[
+            report(
+                f"{R}/figures/{f}.png",
+                caption=f"../report/{f}.rst",
+                category="Data analysis",
+                labels={"artefact": f"Fig. {int(f[3:])}", "content": c},
+            )
+            for f, c in [
+                ("fig04", "tau~, strongly fluctuating leader"),
+                ("fig05", "tau~, steady leader"),
+                ("fig06", "constant tau~, fluctuating leader"),
+                ("fig07", "xi series"),
+            ]
+        ],
+        parquet=expand(
+            f"{R}/figures/{{fig}}.parquet", fig=["fig04", "fig05", "fig06", "fig07"]
+        ),
+    log:
+        f"{R}/logs/figures/fig04-07.log",
+    conda:
+        "../../envs/environment.yaml"
     params:
         pairs=[[d, r] for d in config["figures"]["pair_datasets"] for r in runs_of(d)],
         window_s=config["figures"]["window_s"],
-    log:
-        f"{R}/logs/figures/fig04-07.log",
     script:
         "../scripts/figs_tau_tilde.py"
 
@@ -46,12 +68,22 @@ rule fig08_oscillation:
     input:
         **fig_run_inputs("fig08"),
     output:
-        png=f"{R}/figures/fig08.png",
+        png=report(
+            f"{R}/figures/fig08.png",
+            caption="../report/fig08.rst",
+            category="Data analysis",
+            labels={
+                "artefact": "Fig. 8",
+                "content": "trajectories and tau~ through oscillations",
+            },
+        ),
         parquet=f"{R}/figures/fig08.parquet",
-    params:
-        ref=config["figures"]["fig08"],
     log:
         f"{R}/logs/figures/fig08.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        ref=config["figures"]["fig08"],
     script:
         "../scripts/fig08.py"
 
@@ -61,10 +93,17 @@ rule fig_newell_landscape:
         landscape=f"{R}/{DATASETS[0]}/newell_landscape.parquet",
         summary=f"{R}/{DATASETS[0]}/newell_identifiability.parquet",
     output:
-        png=f"{R}/figures/newell_landscape.png",
-    params:
-        dataset=DATASETS[0],
+        png=report(
+            f"{R}/figures/newell_landscape.png",
+            caption="../report/newell_landscape.rst",
+            category="Checks",
+            labels={"artefact": "Newell landscape", "content": "RMSPE over (tau, w)"},
+        ),
     log:
         f"{R}/logs/figures/newell_landscape.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        dataset=DATASETS[0],
     script:
         "../scripts/fig_newell_landscape.py"

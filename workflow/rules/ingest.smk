@@ -6,14 +6,16 @@ rule ingest:
         raw_file,
     output:
         f"{R}/{{dataset}}/canonical/{{run}}.parquet",
-    params:
-        reader=lambda wc: reader_params(wc.dataset, wc.run),
+    log:
+        f"{R}/logs/ingest/{{dataset}}/{{run}}.log",
     group:
         batch_group
+    conda:
+        "../../envs/environment.yaml"
     resources:
         mem_mb=500,
         runtime=5,
-    log:
-        f"{R}/logs/ingest/{{dataset}}/{{run}}.log",
+    params:
+        reader=lambda wc: reader_params(wc.dataset, wc.run),
     script:
         "../scripts/ingest.py"

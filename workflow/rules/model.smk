@@ -3,20 +3,27 @@
 
 rule fig09_sqrt_n:
     output:
-        png=f"{R}/figures/fig09.png",
+        png=report(
+            f"{R}/figures/fig09.png",
+            caption="../report/fig09.rst",
+            category="Model",
+            labels={"artefact": "Fig. 9", "content": "sqrt(n) theorem"},
+        ),
         parquet=f"{R}/figures/fig09.parquet",
+    log:
+        f"{R}/logs/model/fig09.log",
+    benchmark:
+        f"{R}/benchmarks/model/fig09.tsv"
+    conda:
+        "../../envs/environment.yaml"
+    resources:
+        mem_mb=1000,
+        runtime=10,
     params:
         model=config["model"],
         sqrt_n=config["sqrt_n"],
         seed=config["seed"],
         dt_s=config["dt_s"],
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    log:
-        f"{R}/logs/model/fig09.log",
-    benchmark:
-        f"{R}/benchmarks/model/fig09.tsv"
     script:
         "../scripts/fig09_sqrt_n.py"
 
@@ -24,41 +31,50 @@ rule fig09_sqrt_n:
 rule bottleneck_case:
     output:
         f"{R}/model/bottleneck_{{case}}.parquet",
+    log:
+        f"{R}/logs/model/bottleneck_{{case}}.log",
+    benchmark:
+        f"{R}/benchmarks/model/bottleneck_{{case}}.tsv"
+    wildcard_constraints:
+        case="|".join(config["bottleneck"]["cases"]),
+    conda:
+        "../../envs/environment.yaml"
     params:
         bottleneck=lambda wc: {
-            k: v for k, v in config["bottleneck"].items() if k not in ("cases", "ngsim")
+            k: v
+            for k, v in config["bottleneck"].items()
+            if k not in ("cases", "ngsim")
         },
         case=lambda wc: config["bottleneck"]["cases"][wc.case],
         l_veh_m=config["model"]["l_veh_m"],
         seed=config["seed"],
         dt_s=config["dt_s"],
-    wildcard_constraints:
-        case="|".join(config["bottleneck"]["cases"]),
-    log:
-        f"{R}/logs/model/bottleneck_{{case}}.log",
-    benchmark:
-        f"{R}/benchmarks/model/bottleneck_{{case}}.tsv"
     script:
         "../scripts/bottleneck_case.py"
 
 
-def ngsim_input():
-    path = (config["bottleneck"].get("ngsim") or {}).get("path")
-    return [path] if path else []
-
-
 rule fig11_bottleneck:
     input:
-        cases=expand(f"{R}/model/bottleneck_{{case}}.parquet", case=list(config["bottleneck"]["cases"])),
+        cases=expand(
+            f"{R}/model/bottleneck_{{case}}.parquet",
+            case=list(config["bottleneck"]["cases"]),
+        ),
         ngsim=ngsim_input(),
     output:
-        png=f"{R}/figures/fig11.png",
+        png=report(
+            f"{R}/figures/fig11.png",
+            caption="../report/fig11.rst",
+            category="Model",
+            labels={"artefact": "Fig. 11", "content": "rubbernecking bottleneck"},
+        ),
         parquet=f"{R}/figures/fig11.parquet",
+    log:
+        f"{R}/logs/model/fig11.log",
+    conda:
+        "../../envs/environment.yaml"
     params:
         cases=list(config["bottleneck"]["cases"]),
         lanes=(config["bottleneck"].get("ngsim") or {}).get("lanes", [1, 5]),
-    log:
-        f"{R}/logs/model/fig11.log",
     script:
         "../scripts/fig11_bottleneck.py"
 
@@ -66,35 +82,37 @@ rule fig11_bottleneck:
 rule fig14_ssa:
     input:
         fit=lambda wc: [
-            f for d in config["ssa"]["fit_datasets"]
+            f
+            for d in config["ssa"]["fit_datasets"]
             for f in per_run("{R}/{dataset}/canonical/{run}.parquet", d)
         ],
         leader=f"{R}/{config['ssa']['leader']['dataset']}/canonical/{config['ssa']['leader']['run']}.parquet",
     output:
-        png=f"{R}/figures/fig14.png",
+        png=report(
+            f"{R}/figures/fig14.png",
+            caption="../report/fig14.rst",
+            category="Model",
+            labels={"artefact": "Fig. 14", "content": "SSA-type model"},
+        ),
         parquet=f"{R}/figures/fig14.parquet",
         summary=f"{R}/model/ssa.parquet",
+    log:
+        f"{R}/logs/model/fig14.log",
+    benchmark:
+        f"{R}/benchmarks/model/fig14.tsv"
+    conda:
+        "../../envs/environment.yaml"
     params:
         ssa=config["ssa"],
         newell=newell_params(),
         adf=config["adf"],
         dt_s=config["dt_s"],
         l_veh_m=config["model"]["l_veh_m"],
-    log:
-        f"{R}/logs/model/fig14.log",
-    benchmark:
-        f"{R}/benchmarks/model/fig14.tsv"
     script:
         "../scripts/fig14_ssa.py"
 
 
 # Table 3 + Fig. 10 - platoon oscillation calibration (eq. 27), one job per set of runs
-
-
-def pset_runs(pset):
-    s = config["platoon_calibration"]["sets"][pset]
-    runs = s.get("runs") or runs_of(s["dataset"])
-    return [f"{R}/{s['dataset']}/canonical/{r}.parquet" for r in runs]
 
 
 PSETS = list(config["platoon_calibration"]["sets"])
@@ -108,6 +126,18 @@ rule platoon_calibration:
         std_profile=f"{R}/model/platoon_calibration/{{pset}}_std_profile.parquet",
         length=f"{R}/model/platoon_calibration/{{pset}}_length.parquet",
         example=f"{R}/model/platoon_calibration/{{pset}}_example.parquet",
+    log:
+        f"{R}/logs/model/platoon_calibration_{{pset}}.log",
+    benchmark:
+        f"{R}/benchmarks/model/platoon_calibration_{{pset}}.tsv"
+    wildcard_constraints:
+        pset="|".join(PSETS),
+    conda:
+        "../../envs/environment.yaml"
+    threads: 2
+    resources:
+        mem_mb=1000,
+        runtime=30,
     params:
         calib=lambda wc: {
             k: v for k, v in config["platoon_calibration"].items() if k != "sets"
@@ -115,16 +145,6 @@ rule platoon_calibration:
         seed=config["seed"],
         dt_s=config["dt_s"],
         l_veh_m=config["model"]["l_veh_m"],
-    wildcard_constraints:
-        pset="|".join(PSETS),
-    threads: 2
-    resources:
-        mem_mb=1000,
-        runtime=30,
-    log:
-        f"{R}/logs/model/platoon_calibration_{{pset}}.log",
-    benchmark:
-        f"{R}/benchmarks/model/platoon_calibration_{{pset}}.tsv"
     script:
         "../scripts/platoon_calibration.py"
 
@@ -134,11 +154,18 @@ rule table3:
         expand(f"{R}/model/platoon_calibration/{{pset}}.parquet", pset=PSETS),
     output:
         parquet=f"{R}/tables/table3.parquet",
-        png=f"{R}/tables/table3.png",
-    params:
-        paper=config["model"]["paper_table3"],
+        png=report(
+            f"{R}/tables/table3.png",
+            caption="../report/table3.rst",
+            category="Tables",
+            labels={"artefact": "Table 3", "content": "model parameters"},
+        ),
     log:
         f"{R}/logs/model/table3.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        paper=config["model"]["paper_table3"],
     script:
         "../scripts/table3.py"
 
@@ -149,12 +176,22 @@ rule fig10_platoon:
         length=f"{R}/model/platoon_calibration/{PSETS[0]}_length.parquet",
         example=f"{R}/model/platoon_calibration/{PSETS[0]}_example.parquet",
     output:
-        png=f"{R}/figures/fig10.png",
+        png=report(
+            f"{R}/figures/fig10.png",
+            caption="../report/fig10.rst",
+            category="Model",
+            labels={
+                "artefact": "Fig. 10",
+                "content": "platoon oscillation calibration",
+            },
+        ),
         parquet=f"{R}/figures/fig10.parquet",
-    params:
-        pset=PSETS[0],
     log:
         f"{R}/logs/model/fig10.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        pset=PSETS[0],
     script:
         "../scripts/fig10_platoon.py"
 
@@ -167,25 +204,29 @@ rule trajectory_calibration:
         f"{R}/{{dataset}}/canonical/{{run}}.parquet",
     output:
         f"{R}/{{dataset}}/stochastic_calibration/{{run}}.parquet",
+    log:
+        f"{R}/logs/trajectory_calibration/{{dataset}}/{{run}}.log",
+    benchmark:
+        f"{R}/benchmarks/trajectory_calibration/{{dataset}}/{{run}}.tsv"
+    group:
+        batch_group
+    conda:
+        "../../envs/environment.yaml"
+    resources:
+        mem_mb=600,
+        runtime=20,
     params:
         calib=config["trajectory_calibration"],
         seed=config["seed"],
         dt_s=config["dt_s"],
         l_veh_m=config["model"]["l_veh_m"],
-    group:
-        batch_group
-    resources:
-        mem_mb=600,
-        runtime=20,
-    log:
-        f"{R}/logs/trajectory_calibration/{{dataset}}/{{run}}.log",
-    benchmark:
-        f"{R}/benchmarks/trajectory_calibration/{{dataset}}/{{run}}.tsv"
     script:
         "../scripts/trajectory_calibration.py"
 
 
-TRAJ_KEYS = [[d, r] for d in config["trajectory_calibration"]["datasets"] for r in runs_of(d)]
+TRAJ_KEYS = [
+    [d, r] for d in config["trajectory_calibration"]["datasets"] for r in runs_of(d)
+]
 
 
 rule figs_trajectory_calibration:
@@ -193,16 +234,28 @@ rule figs_trajectory_calibration:
         calib=[f"{R}/{d}/stochastic_calibration/{r}.parquet" for d, r in TRAJ_KEYS],
         canon=[f"{R}/{d}/canonical/{r}.parquet" for d, r in TRAJ_KEYS],
     output:
-        fig12_png=f"{R}/figures/fig12.png",
+        fig12_png=report(
+            f"{R}/figures/fig12.png",
+            caption="../report/fig12.rst",
+            category="Model",
+            labels={"artefact": "Fig. 12", "content": "ARMPSE distribution"},
+        ),
         fig12_parquet=f"{R}/figures/fig12.parquet",
-        fig13_png=f"{R}/figures/fig13.png",
+        fig13_png=report(
+            f"{R}/figures/fig13.png",
+            caption="../report/fig13.rst",
+            category="Model",
+            labels={"artefact": "Fig. 13", "content": "trajectory examples"},
+        ),
         fig13_parquet=f"{R}/figures/fig13.parquet",
+    log:
+        f"{R}/logs/model/fig12-13.log",
+    conda:
+        "../../envs/environment.yaml"
     params:
         pairs=TRAJ_KEYS,
         n_runs=config["trajectory_calibration"]["n_runs"],
         dt_s=config["dt_s"],
         l_veh_m=config["model"]["l_veh_m"],
-    log:
-        f"{R}/logs/model/fig12-13.log",
     script:
         "../scripts/figs_trajectory_calibration.py"

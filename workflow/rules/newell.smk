@@ -1,34 +1,24 @@
 # Step 2 — Newell calibration by a genetic algorithm (section 3.2, eq. 1-3 and 6).
 
 
-def newell_params():
-    n = config["newell"]
-    return {
-        "tau_bounds_s": n["tau_bounds_s"],
-        "w_bounds_mps": n["w_bounds_mps"],
-        "vmax_mps": n.get("vmax_mps"),
-        "n_starts": n["n_starts"],
-        "ga": n["ga"],
-        "seed": config["seed"],
-    }
-
-
 rule newell_calibrate:
     input:
         f"{R}/{{dataset}}/canonical/{{run}}.parquet",
     output:
         f"{R}/{{dataset}}/newell/{{run}}.parquet",
-    params:
-        newell=newell_params(),
-    group:
-        batch_group
-    resources:
-        mem_mb=400,
-        runtime=10,
     log:
         f"{R}/logs/newell_calibrate/{{dataset}}/{{run}}.log",
     benchmark:
         f"{R}/benchmarks/newell_calibrate/{{dataset}}/{{run}}.tsv"
+    group:
+        batch_group
+    conda:
+        "../../envs/environment.yaml"
+    resources:
+        mem_mb=400,
+        runtime=10,
+    params:
+        newell=newell_params(),
     script:
         "../scripts/newell_calibrate.py"
 
@@ -38,10 +28,12 @@ rule newell_gather:
         lambda wc: per_run("{R}/{dataset}/newell/{run}.parquet", wc.dataset),
     output:
         f"{R}/{{dataset}}/newell.parquet",
-    params:
-        sort_by=["run", "follower"],
     log:
         f"{R}/logs/newell_gather/{{dataset}}.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        sort_by=["run", "follower"],
     script:
         "../scripts/gather.py"
 
@@ -52,16 +44,18 @@ rule newell_landscape:
         newell=f"{R}/{{dataset}}/newell/{{run}}.parquet",
     output:
         f"{R}/{{dataset}}/newell_landscape/{{run}}.parquet",
-    params:
-        grid=config["newell"].get("landscape", {}),
-        vmax_mps=config["newell"].get("vmax_mps"),
+    log:
+        f"{R}/logs/newell_landscape/{{dataset}}/{{run}}.log",
     group:
         batch_group
+    conda:
+        "../../envs/environment.yaml"
     resources:
         mem_mb=400,
         runtime=10,
-    log:
-        f"{R}/logs/newell_landscape/{{dataset}}/{{run}}.log",
+    params:
+        grid=config["newell"].get("landscape", {}),
+        vmax_mps=config["newell"].get("vmax_mps"),
     script:
         "../scripts/newell_landscape.py"
 
@@ -77,5 +71,7 @@ rule newell_identifiability:
         landscape=f"{R}/{{dataset}}/newell_landscape.parquet",
     log:
         f"{R}/logs/newell_identifiability/{{dataset}}.log",
+    conda:
+        "../../envs/environment.yaml"
     script:
         "../scripts/newell_identifiability.py"

@@ -7,6 +7,15 @@ rule sensitivity_run:
         newell=f"{R}/{{dataset}}/newell/{{run}}.parquet",
     output:
         f"{R}/{{dataset}}/sensitivity/{{run}}.parquet",
+    log:
+        f"{R}/logs/sensitivity/{{dataset}}/{{run}}.log",
+    group:
+        batch_group
+    conda:
+        "../../envs/environment.yaml"
+    resources:
+        mem_mb=500,
+        runtime=10,
     params:
         dt_s=config["dt_s"],
         segments=lambda wc: config["datasets"][wc.dataset].get("segments", "none"),
@@ -17,13 +26,6 @@ rule sensitivity_run:
         ),
         adf=config["adf"],
         sensitivity=config["sensitivity"],
-    group:
-        batch_group
-    resources:
-        mem_mb=500,
-        runtime=10,
-    log:
-        f"{R}/logs/sensitivity/{{dataset}}/{{run}}.log",
     script:
         "../scripts/sensitivity_run.py"
 
@@ -31,15 +33,26 @@ rule sensitivity_run:
 rule sensitivity_table:
     input:
         lambda wc: [
-            f for d in config["tables"][wc.table]
+            f
+            for d in config["tables"][wc.table]
             for f in per_run("{R}/{dataset}/sensitivity/{run}.parquet", d)
         ],
     output:
         parquet=f"{R}/tables/sensitivity_{{table}}.parquet",
-        png=f"{R}/figures/sensitivity_{{table}}.png",
-    params:
-        datasets=lambda wc: config["tables"][wc.table],
+        png=report(
+            f"{R}/figures/sensitivity_{{table}}.png",
+            caption="../report/sensitivity.rst",
+            category="Checks",
+            labels={
+                "artefact": "Sensitivity {table}",
+                "content": "medians vs w scale",
+            },
+        ),
     log:
         f"{R}/logs/sensitivity/{{table}}.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        datasets=lambda wc: config["tables"][wc.table],
     script:
         "../scripts/sensitivity_table.py"

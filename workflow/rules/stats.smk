@@ -6,18 +6,20 @@ rule stationarity:
         f"{R}/{{dataset}}/wave_travel_time/{{run}}.parquet",
     output:
         f"{R}/{{dataset}}/stats/{{run}}.parquet",
-    params:
-        dt_s=config["dt_s"],
-        adf=config["adf"],
-    group:
-        batch_group
-    resources:
-        mem_mb=500,
-        runtime=5,
     log:
         f"{R}/logs/stationarity/{{dataset}}/{{run}}.log",
     benchmark:
         f"{R}/benchmarks/stationarity/{{dataset}}/{{run}}.tsv"
+    group:
+        batch_group
+    conda:
+        "../../envs/environment.yaml"
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        dt_s=config["dt_s"],
+        adf=config["adf"],
     script:
         "../scripts/stationarity.py"
 
@@ -30,5 +32,7 @@ rule stationarity_gather:
         vasicek=f"{R}/{{dataset}}/vasicek.parquet",
     log:
         f"{R}/logs/stationarity_gather/{{dataset}}.log",
+    conda:
+        "../../envs/environment.yaml"
     script:
         "../scripts/stationarity_gather.py"

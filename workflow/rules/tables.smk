@@ -3,14 +3,26 @@
 
 rule paper_table:
     input:
-        vasicek=lambda wc: [f"{R}/{d}/vasicek.parquet" for d in config["tables"][wc.table]],
+        vasicek=lambda wc: [
+            f"{R}/{d}/vasicek.parquet" for d in config["tables"][wc.table]
+        ],
         adf=lambda wc: [f"{R}/{d}/adf.parquet" for d in config["tables"][wc.table]],
     output:
         parquet=f"{R}/tables/{{table}}.parquet",
-        png=f"{R}/tables/{{table}}.png",
-    params:
-        datasets=lambda wc: config["tables"][wc.table],
+        png=report(
+            f"{R}/tables/{{table}}.png",
+            caption="../report/paper_table.rst",
+            category="Tables",
+            labels={
+                "artefact": "{table}",
+                "content": "statistics of alpha, mu, sigma",
+            },
+        ),
     log:
         f"{R}/logs/paper_table/{{table}}.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        datasets=lambda wc: config["tables"][wc.table],
     script:
         "../scripts/paper_table.py"

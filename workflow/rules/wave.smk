@@ -7,6 +7,15 @@ rule wave_travel_time:
         newell=f"{R}/{{dataset}}/newell/{{run}}.parquet",
     output:
         f"{R}/{{dataset}}/wave_travel_time/{{run}}.parquet",
+    log:
+        f"{R}/logs/wave_travel_time/{{dataset}}/{{run}}.log",
+    group:
+        batch_group
+    conda:
+        "../../envs/environment.yaml"
+    resources:
+        mem_mb=400,
+        runtime=5,
     params:
         dt_s=config["dt_s"],
         segments=lambda wc: config["datasets"][wc.dataset].get("segments", "none"),
@@ -15,12 +24,5 @@ rule wave_travel_time:
             if config["datasets"][wc.dataset].get("segments", "none") != "none"
             else {}
         ),
-    group:
-        batch_group
-    resources:
-        mem_mb=400,
-        runtime=5,
-    log:
-        f"{R}/logs/wave_travel_time/{{dataset}}/{{run}}.log",
     script:
         "../scripts/wave_travel_time.py"

@@ -1,0 +1,49 @@
+# Paper-vs-ours scorecard (one row per number the paper reports that we compute).
+
+
+rule scorecard:
+    input:
+        paper="data/paper/paper_numbers.csv",
+        table1=f"{R}/tables/table1.parquet",
+        table2=f"{R}/tables/table2.parquet",
+        table3=f"{R}/tables/table3.parquet",
+        fig04=f"{R}/figures/fig04.parquet",
+        fig05=f"{R}/figures/fig05.parquet",
+        fig06=f"{R}/figures/fig06.parquet",
+        fig09=f"{R}/figures/fig09.parquet",
+        fig12=f"{R}/figures/fig12.parquet",
+        fig13=f"{R}/figures/fig13.parquet",
+        ssa=f"{R}/model/ssa.parquet",
+        interval_canon=[
+            f
+            for d in config["tables"]["table2"]
+            for f in per_run("{R}/{dataset}/canonical/{run}.parquet", d)
+        ],
+        interval_wtt=[
+            f
+            for d in config["tables"]["table2"]
+            for f in per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", d)
+        ],
+    output:
+        parquet=f"{R}/tables/scorecard.parquet",
+        png=report(
+            f"{R}/tables/scorecard.png",
+            caption="../report/scorecard.rst",
+            category="Tables",
+            labels={"artefact": "Scorecard", "content": "paper vs ours"},
+        ),
+        html=f"{R}/tables/scorecard.html",
+    log:
+        f"{R}/logs/scorecard.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        datasets={
+            "Table 1": ", ".join(config["tables"]["table1"]),
+            "Table 2": ", ".join(config["tables"]["table2"]),
+            "Table 3": ", ".join(config["platoon_calibration"]["sets"]),
+            "Fig. 12": ", ".join(config["trajectory_calibration"]["datasets"]),
+            "*": "simulation",
+        },
+    script:
+        "../scripts/scorecard.py"
