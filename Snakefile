@@ -8,7 +8,7 @@ from snakemake.utils import min_version
 min_version("9.0")
 
 
-report: "workflow/report/workflow.rst"
+report: "workflow/report/intro/workflow.rst"
 
 
 configfile: "config/config.yaml"

@@ -166,6 +166,7 @@ trajectory_calibration:
 # Robustness of Tables 1-2 (README "Sensitivity"): w scaled (tau held: tau~ depends on w only)
 # and other ADF lag rules
 sensitivity:
+  position_noise_m: [0.005, 0.01]   # white noise added to positions (GPS-like)
   w_scales: [0.8, 0.9, 1.0, 1.1, 1.2]
   adf_variants:
     BIC: {autolag: BIC}

@@ -88,6 +88,7 @@ trajectory_calibration:
   bounds: *model_bounds
   ga: *model_ga
 sensitivity:
+  position_noise_m: [0.005, 0.01]   # white noise added to positions (GPS-like)
   w_scales: [0.8, 1.0, 1.2]
   adf_variants:
     BIC: {autolag: BIC}

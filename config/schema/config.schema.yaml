@@ -248,6 +248,7 @@ properties:
     required: [w_scales, adf_variants]
     properties:
       w_scales: {type: array, items: {$ref: "#/$defs/posnum"}, minItems: 1}
+      position_noise_m: {type: array, items: {$ref: "#/$defs/posnum"}}
       adf_variants:
         type: object
         additionalProperties:

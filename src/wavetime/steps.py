@@ -390,7 +390,8 @@ def panels_from_series(series: pd.DataFrame) -> list[dict[str, Any]]:
 def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, segments: str,
                     segment_params: Mapping[str, Any], adf: Mapping[str, Any],
                     w_scales: Sequence[float],
-                    adf_variants: Mapping[str, Mapping[str, Any]]) -> pd.DataFrame:
+                    adf_variants: Mapping[str, Mapping[str, Any]],
+                    position_noise_m: Sequence[float] = (), seed: int = 0) -> pd.DataFrame:
     """Recompute the per-series ADF + Vasicek results of one run under perturbed choices.
 
     * **w scaled** by each factor in ``w_scales`` (τ held at its calibrated value — τ̃ of
@@ -399,6 +400,9 @@ def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, s
     * **ADF lag rule** replaced by each entry of ``adf_variants`` (a partial ``adf`` config,
       e.g. ``{"autolag": "BIC"}`` or ``{"autolag": None, "maxlag": 5}``) at w as calibrated;
       the Vasicek fit does not depend on the ADF, so only ``mean_reverting`` moves.
+    * **position noise**: independent N(0, s²) added to every recorded position (each
+      ``s`` in ``position_noise_m``, seeded by ``seed``) at w as calibrated — how much of
+      α and σ is measurement noise / smoothing of the trajectories rather than driving.
 
     Returns
     -------
@@ -438,6 +442,15 @@ def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, s
                          alpha_level=opts.get("alpha_level", 0.05))
             mr.append(bool(a["mean_reverting"]))
         rows.append(st.assign(kind="adf", variant=str(name), w_scale=1.0, mean_reverting=mr))
+    rng = np.random.default_rng(seed)
+    for s in position_noise_m:
+        noisy = canon.assign(position_m=canon["position_m"].to_numpy()
+                             + rng.normal(0.0, float(s), len(canon)))
+        wtt_n = wave_travel_time_run(noisy, newell, dt_s=dt_s, segments=segments,
+                                     segment_params=segment_params)
+        st_n = stationarity_run(wtt_n, run=run, dt_s=dt_s, adf=adf)
+        rows.append(st_n.assign(kind="position_noise", variant=f"noise {float(s):g} m",
+                                w_scale=1.0))
     return pd.concat(rows, ignore_index=True)[keep]
 
 

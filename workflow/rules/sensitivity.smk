@@ -26,6 +26,7 @@ rule sensitivity_run:
         ),
         adf=config["adf"],
         sensitivity=config["sensitivity"],
+        seed=config["seed"],
     script:
         "../scripts/sensitivity_run.py"
 

@@ -3,7 +3,7 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import rejections, write_parquet
+from wavetime.meta import derive_seed, rejections, write_parquet
 from wavetime.steps import sensitivity_run
 
 with user_errors(snakemake.log[0]):
@@ -12,6 +12,9 @@ with user_errors(snakemake.log[0]):
                           pd.read_parquet(snakemake.input.newell), dt_s=p.dt_s,
                           segments=p.segments, segment_params=dict(p.segment_params),
                           adf=dict(p.adf), w_scales=p.sensitivity["w_scales"],
-                          adf_variants=p.sensitivity["adf_variants"])
+                          adf_variants=p.sensitivity["adf_variants"],
+                          position_noise_m=p.sensitivity.get("position_noise_m", []),
+                          seed=derive_seed(p.seed, "sensitivity", snakemake.wildcards.dataset,
+                                           snakemake.wildcards.run))
     write_parquet(out, snakemake.output[0], params=dict(p),
                   extra={"rejected": rejections(snakemake.input.canon)})
