@@ -33,8 +33,9 @@ def _snakemake() -> list[str]:
 def make_workdir(dest: Path) -> Path:
     """Copy the workflow and only the raw files the smoke config uses into ``dest``."""
     dest.mkdir(parents=True, exist_ok=True)
-    for item in ["Snakefile", "workflow", "config"]:
+    for item in ["Snakefile", "workflow", "config", "envs", "data/paper"]:
         src = REPO / item
+        (dest / item).parent.mkdir(parents=True, exist_ok=True)
         (shutil.copytree if src.is_dir() else shutil.copy2)(src, dest / item)
     cfg = yaml.safe_load(SMOKE.read_text())
     for ds in cfg["datasets"].values():
