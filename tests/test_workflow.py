@@ -143,8 +143,7 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
     proc = run_smoke(smoke_run, "-n")
     counts = _job_counts(proc.stdout)
     # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
-    for rule in ["ingest", "newell_calibrate", "wave_travel_time", "stationarity",
-                 "newell_landscape"]:
+    for rule in ["ingest", "newell_calibrate", "wave_travel_time", "stationarity"]:
         assert counts.get(rule) == 1, (rule, counts)
     for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)

@@ -44,7 +44,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy.signal import lfilter
 
 from .errors import input_error
 
@@ -394,6 +393,8 @@ def simulate_vasicek(
     e = np.empty(int(n))
     e[0] = float(x0) - mu
     e[1:] = np.sqrt(v) * rng.standard_normal(int(n) - 1)
+    from scipy.signal import lfilter  # lazy: scipy.signal costs ~0.6 s to import
+
     return mu + lfilter([1.0], [1.0, -b], e)
 
 

@@ -31,7 +31,6 @@ from typing import Sequence
 
 import numpy as np
 import pandas as pd
-from scipy.signal import find_peaks
 
 from .errors import input_error
 
@@ -229,6 +228,8 @@ def oscillation_intervals(
                           f"onset_fraction={onset_fraction}",
                           "min_drop_mps > 0, min_interval_s >= 0, 0 < onset_fraction < 1")
     t0, tend = float(t[0]), float(t[-1])
+    from scipy.signal import find_peaks  # lazy: scipy.signal costs ~0.6 s to import
+
     minima, props = find_peaks(-v, prominence=min_drop_mps)
     if minima.size == 0:
         return [(t0, tend)]

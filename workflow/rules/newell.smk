@@ -38,37 +38,17 @@ rule newell_gather:
         "../scripts/gather.py"
 
 
-rule newell_landscape:
-    input:
-        canon=f"{R}/{{dataset}}/canonical/{{run}}.parquet",
-        newell=f"{R}/{{dataset}}/newell/{{run}}.parquet",
-    output:
-        f"{R}/{{dataset}}/newell_landscape/{{run}}.parquet",
-    log:
-        f"{R}/logs/newell_landscape/{{dataset}}/{{run}}.log",
-    group:
-        batch_group
-    conda:
-        "../../envs/environment.yaml"
-    resources:
-        mem_mb=400,
-        runtime=10,
-    params:
-        grid=config["newell"].get("landscape", {}),
-        vmax_mps=config["newell"].get("vmax_mps"),
-    script:
-        "../scripts/newell_landscape.py"
-
-
+# the eq. 6 landscape is cheap (one numba call per pair): one job per dataset
 rule newell_identifiability:
     input:
-        landscapes=lambda wc: per_run(
-            "{R}/{dataset}/newell_landscape/{run}.parquet", wc.dataset
-        ),
-        newell=f"{R}/{{dataset}}/newell.parquet",
+        canon=lambda wc: per_run("{R}/{dataset}/canonical/{run}.parquet", wc.dataset),
+        newell=lambda wc: per_run("{R}/{dataset}/newell/{run}.parquet", wc.dataset),
     output:
         summary=f"{R}/{{dataset}}/newell_identifiability.parquet",
         landscape=f"{R}/{{dataset}}/newell_landscape.parquet",
+    params:
+        grid=config["newell"]["landscape"],
+        vmax_mps=config["newell"].get("vmax_mps"),
     log:
         f"{R}/logs/newell_identifiability/{{dataset}}.log",
     conda:
