@@ -107,7 +107,7 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .errors import input_error
+from .errors import as_finite_1d, input_error
 from .stats import adf_test, vasicek_mle
 from .wave import wave_travel_time, wave_travel_time_rate
 
@@ -140,15 +140,7 @@ _TOL = 1e-6
 # validation helpers
 # --------------------------------------------------------------------------------------------
 def _as_series(x: Any, name: str, source: str) -> np.ndarray:
-    arr = np.asarray(x, dtype=float)
-    if arr.ndim != 1:
-        raise input_error(source, f"argument '{name}'", f"an array of shape {arr.shape}",
-                          "a 1-D array")
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise input_error(source, f"argument '{name}', sample {bad[0]}", f"{arr[bad[0]]!r}",
-                          "finite values only")
-    return arr
+    return as_finite_1d(x, name, source)
 
 
 def _positive(value: Any, name: str, source: str, *, allow_zero: bool = False) -> float:

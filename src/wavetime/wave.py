@@ -32,7 +32,7 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from .errors import input_error
+from .errors import as_finite_1d, input_error
 
 __all__ = [
     "wave_travel_time",
@@ -43,15 +43,7 @@ __all__ = [
 
 
 def _as_1d(name: str, values: object, source: str) -> np.ndarray:
-    arr = np.asarray(values, dtype=float)
-    if arr.ndim != 1:
-        raise input_error(source, f"argument '{name}'", f"an array of shape {arr.shape}",
-                          "a 1-d array")
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise input_error(source, f"'{name}' sample {bad[0]}", f"{arr[bad[0]]!r}",
-                          "finite values only")
-    return arr
+    return as_finite_1d(values, name, source)
 
 
 def _check_time(time_s: np.ndarray, source: str) -> None:
