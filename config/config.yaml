@@ -5,7 +5,6 @@
 results_dir: results
 seed: 20190618            # every random draw derives from this (wavetime.meta.derive_seed)
 dt_s: 0.1                 # declared sampling step of all trajectory data
-batch_size: 50            # on a cluster, this many runs' per-run jobs share one job (group)
 
 # Readers and validation (wavetime.io.ReaderLimits)
 reader:

@@ -3,7 +3,6 @@
 results_dir: results-smoke
 seed: 7
 dt_s: 0.1
-batch_size: 2
 reader:
   dt_tol_s: 0.001
   max_speed_mps: 70.0

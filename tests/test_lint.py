@@ -34,4 +34,6 @@ def test_slurm_profile_dry_runs():
                 "--forceall", "--configfile", "config/smoke.yaml", "--replace-workflow-config")
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = proc.stdout + proc.stderr
-    assert "Job stats" in out and "Group job hefei_batch00000" in out
+    assert "Job stats" in out
+    # the profile batches runs: the smoke's 3 runs (spine=50) form one group job, not three
+    assert out.count("Group job spine") == 1, out.count("Group job spine")

@@ -88,10 +88,6 @@ properties:
   results_dir: {type: string}
   seed: {type: integer, minimum: 0}
   dt_s: {$ref: "#/$defs/posnum"}
-  batch_size:
-    description: runs per cluster job (Snakemake group) for the per-run rules
-    type: integer
-    minimum: 1
   reader:
     type: object
     additionalProperties: false
@@ -258,5 +254,5 @@ properties:
             regression: {type: string, enum: [n, c, ct, ctt]}
             maxlag: {type: [integer, "null"], minimum: 0}
             autolag: {type: [string, "null"], enum: [AIC, BIC, t-stat, null]}
-required: [results_dir, seed, dt_s, batch_size, datasets, newell, adf, tables, figures, model, sqrt_n,
+required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures, model, sqrt_n,
            bottleneck, ssa, platoon_calibration, trajectory_calibration, sensitivity]

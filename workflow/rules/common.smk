@@ -64,14 +64,12 @@ wildcard_constraints:
 MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
-def batch_group(wildcards):
-    """Cluster batching: `batch_size` runs' per-run jobs form one group (one SLURM job).
-
-    Local runs ignore groups; on a cluster `--profile workflow/profiles/slurm` submits each
-    group as one job, so job overhead does not dominate with 1e4-1e5 pairs.
-    """
-    runs = runs_of(wildcards.dataset)
-    return f"{wildcards.dataset}_batch{runs.index(wildcards.run) // config['batch_size']:05d}"
+# Cluster batching: the per-run rules (ingest, newell_calibrate, wave_travel_time,
+# stationarity, sensitivity_run, trajectory_calibration) share the group "spine"; on a
+# cluster `--group-components spine=N` (set in workflow/profiles/slurm) merges N runs' chains
+# into one job, so job overhead does not dominate with 1e4-1e5 pairs. Local runs ignore
+# groups. (Snakemake reads group components only from the command line or a profile, after
+# the Snakefile is parsed, so the batch size lives in the profile, not in config.yaml.)
 
 
 def raw_file(wildcards):

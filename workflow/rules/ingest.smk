@@ -9,7 +9,7 @@ rule ingest:
     log:
         f"{R}/logs/ingest/{{dataset}}/{{run}}.log",
     group:
-        batch_group
+        "spine"
     conda:
         "../../envs/environment.yaml"
     resources:

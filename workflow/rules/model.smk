@@ -209,7 +209,7 @@ rule trajectory_calibration:
     benchmark:
         f"{R}/benchmarks/trajectory_calibration/{{dataset}}/{{run}}.tsv"
     group:
-        batch_group
+        "spine"
     conda:
         "../../envs/environment.yaml"
     resources:

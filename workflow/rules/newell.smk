@@ -11,7 +11,7 @@ rule newell_calibrate:
     benchmark:
         f"{R}/benchmarks/newell_calibrate/{{dataset}}/{{run}}.tsv"
     group:
-        batch_group
+        "spine"
     conda:
         "../../envs/environment.yaml"
     resources:

@@ -11,7 +11,7 @@ rule stationarity:
     benchmark:
         f"{R}/benchmarks/stationarity/{{dataset}}/{{run}}.tsv"
     group:
-        batch_group
+        "spine"
     conda:
         "../../envs/environment.yaml"
     resources:

@@ -10,7 +10,7 @@ rule wave_travel_time:
     log:
         f"{R}/logs/wave_travel_time/{{dataset}}/{{run}}.log",
     group:
-        batch_group
+        "spine"
     conda:
         "../../envs/environment.yaml"
     resources:
