@@ -46,12 +46,12 @@ rule newell_identifiability:
     output:
         summary=f"{R}/{{dataset}}/newell_identifiability.parquet",
         landscape=f"{R}/{{dataset}}/newell_landscape.parquet",
-    params:
-        grid=config["newell"]["landscape"],
-        vmax_mps=config["newell"].get("vmax_mps"),
     log:
         f"{R}/logs/newell_identifiability/{{dataset}}.log",
     conda:
         "../../envs/environment.yaml"
+    params:
+        grid=config["newell"]["landscape"],
+        vmax_mps=config["newell"].get("vmax_mps"),
     script:
         "../scripts/newell_identifiability.py"
