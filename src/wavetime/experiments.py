@@ -253,3 +253,78 @@ def trajectory_band_frames(picks: pd.DataFrame, canons: Mapping[tuple[str, str],
         band["armpse"] = float(r.armpse)
         parts.append(band)
     return pd.concat(parts, ignore_index=True)
+
+
+# --- assembling the model half's tables and figure panels ----------------------------------
+
+TABLE3_UNITS = {"vmax_mps": "km/h", "a_mps2": "m/s²", "tau_s": "s", "sigma_tilde_s": "s",
+                "s0_m": "m", "tau_tilde_max_s": "s"}
+
+
+def table3_frames(paper: Mapping[str, float], ours: pd.DataFrame
+                  ) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+    """Table 3: the paper's row above ours, as stored (SI) and as shown (the paper's units).
+
+    Returns ``(table, shown, notes)``: ``table`` has ``set`` and the parameters in SI units
+    plus our calibration bookkeeping; ``shown`` is indexed by set with v_max in km/h and a
+    last ``unit`` row; ``notes`` gives eq. 27 per calibrated set.
+    """
+    cols = list(TABLE3_UNITS)
+    table = pd.concat([pd.DataFrame([{"set": "paper (Hefei 25-car)", **paper}]), ours],
+                      ignore_index=True)
+    shown = table.set_index("set")[cols].copy()
+    shown["vmax_mps"] = shown["vmax_mps"] * 3.6          # the paper prints km/h
+    shown.loc["unit"] = [TABLE3_UNITS[c] for c in cols]
+    shown = shown.rename(columns={"vmax_mps": "v_max_kmh"})
+    notes = "; ".join(f"{r.set}: eq. 27 = {r.objective:.4f} on {r.n_runs_data} run(s) "
+                      f"of {r.n_vehicles} cars" for r in ours.itertuples())
+    return table, shown, notes
+
+
+def platoon_panels(std_profile: pd.DataFrame, length: pd.DataFrame, example: pd.DataFrame,
+                   label: str) -> list[dict[str, Any]]:
+    """Fig. 10 panels, one per run: std profile, platoon length, simulated trajectories.
+
+    Inputs are :func:`platoon_calibration_experiment`'s ``std_profile``, ``length_series``
+    and ``example``; the panel keys are those of :func:`wavetime.plots.fig10_platoon`.
+    """
+    panels = []
+    for run, s in std_profile.groupby("run", sort=True):
+        ln = length[length["run"] == run]
+        panels.append({
+            "label": f"{label} {run}",
+            "vehicle": s["vehicle"].to_numpy(),
+            "std_emp_mps": s["speed_std_emp_mps"].to_numpy(),
+            "std_sim_mps": s["speed_std_sim_mps"].to_numpy(),
+            "time_s": ln["time_s"].to_numpy(),
+            "length_emp_m": ln["platoon_length_emp_m"].to_numpy(),
+            "length_sim_m": ln["platoon_length_sim_mean_m"].to_numpy(),
+            "traj": example[example["run"] == run] if "run" in example else example,
+        })
+    return panels
+
+
+BAND_COLUMNS = ("time_s", "spacing_obs_m", "spacing_sim_mean_m", "spacing_q05_m",
+                "spacing_q95_m", "speed_obs_mps", "speed_sim_mean_mps", "speed_q05_mps",
+                "speed_q95_mps")
+
+
+def trajectory_panels(band: pd.DataFrame) -> list[dict[str, Any]]:
+    """Fig. 13 panels from :func:`trajectory_band_frames` (keys of
+    :func:`wavetime.plots.fig13_trajectory`), labelled with the pair and its ARMPSE."""
+    panels = []
+    for _, g in band.groupby("panel", sort=True):
+        r = g.iloc[0]
+        d: dict[str, Any] = {c: g[c].to_numpy() for c in BAND_COLUMNS}
+        d["label"] = (f"{r['dataset']} {r['run']}, follower {r['follower']}, "
+                      f"ARMPSE {r['armpse']:.4f}")
+        panels.append(d)
+    return panels
+
+
+def ssa_start_position(x_leader0_m: float, x_follower0_m: float, l_veh_m: float,
+                       s_jam_m: float) -> float:
+    """The simulated SSA follower's start: the recorded one, moved back if its net gap is
+    below ``s_jam_m`` (the SSA's safety bound must hold at t = 0; a real follower may start
+    closer, e.g. Hefei pair 102 starts 1.2 m behind)."""
+    return min(float(x_follower0_m), float(x_leader0_m) - l_veh_m - s_jam_m)

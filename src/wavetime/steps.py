@@ -43,6 +43,20 @@ def pairs_of(canon: pd.DataFrame) -> Iterator[tuple[int, pd.DataFrame, pd.DataFr
 
 # --- step 2: Newell calibration -----------------------------------------------------------
 
+def newell_calibration_kwargs(*, tau_bounds_s: Sequence[float], w_bounds_mps: Sequence[float],
+                              vmax_mps: float | None, n_starts: int, ga: Mapping[str, Any],
+                              seed: int) -> dict[str, Any]:
+    """Keyword arguments of :func:`wavetime.newell.calibrate_newell` from the ``newell`` config.
+
+    ``ga`` holds :class:`wavetime.ga.GAConfig` fields; ``seed`` is the pair's own seed.
+    """
+    from .ga import GAConfig
+
+    return {"tau_bounds_s": tuple(tau_bounds_s), "w_bounds_mps": tuple(w_bounds_mps),
+            "vmax_mps": vmax_mps, "ga": GAConfig(**ga), "seed": int(seed),
+            "n_starts": int(n_starts)}
+
+
 def calibrate_run(canon: pd.DataFrame, *, tau_bounds_s: Sequence[float],
                   w_bounds_mps: Sequence[float], vmax_mps: float | None, n_starts: int,
                   ga: Mapping[str, Any], seed: int, dataset: str) -> pd.DataFrame:
@@ -64,7 +78,6 @@ def calibrate_run(canon: pd.DataFrame, *, tau_bounds_s: Sequence[float],
         One row per follower: ``run, follower, tau_s, w_mps, delta_m, rmspe, tau_s_spread,
         w_mps_spread, rmspe_spread, n_starts, n_evals, collapsed, n_samples``.
     """
-    from .ga import GAConfig
     from .newell import calibrate_newell
 
     run = _run_of(canon)
@@ -73,9 +86,9 @@ def calibrate_run(canon: pd.DataFrame, *, tau_bounds_s: Sequence[float],
         res = calibrate_newell(
             lead["time_s"].to_numpy(), lead["position_m"].to_numpy(),
             foll["position_m"].to_numpy(),
-            tau_bounds_s=tuple(tau_bounds_s), w_bounds_mps=tuple(w_bounds_mps),
-            vmax_mps=vmax_mps, ga=GAConfig(**ga),
-            seed=derive_seed(seed, dataset, run, follower), n_starts=n_starts,
+            **newell_calibration_kwargs(
+                tau_bounds_s=tau_bounds_s, w_bounds_mps=w_bounds_mps, vmax_mps=vmax_mps,
+                n_starts=n_starts, ga=ga, seed=derive_seed(seed, dataset, run, follower)),
         )
         rows.append({
             "run": run, "follower": follower,
@@ -135,6 +148,16 @@ def identifiability_summary(landscape: pd.DataFrame, rel_tol: float = 0.05) -> p
             "delta_m_range": delta.max() - delta.min(), "rel_tol": rel_tol,
         })
     return pd.DataFrame(rows)
+
+
+def landscape_grid(landscape: pd.DataFrame, run: str, follower: int
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One pair's long-form landscape as ``(tau_grid_s, w_grid_mps, rmspe[i_tau, j_w])``."""
+    g = landscape[(landscape["run"] == run) & (landscape["follower"] == follower)]
+    taus = np.unique(g["tau_s"].to_numpy())
+    ws = np.unique(g["w_mps"].to_numpy())
+    z = g.sort_values(["tau_s", "w_mps"])["rmspe"].to_numpy().reshape(len(taus), len(ws))
+    return taus, ws, z
 
 
 # --- step 3: wave travel time --------------------------------------------------------------
@@ -262,6 +285,23 @@ def paper_table(vasicek: pd.DataFrame, adf: pd.DataFrame) -> tuple[pd.DataFrame,
         "excluded": excl.to_dict(orient="records"),
     }
     return table, extra
+
+
+def table_notes(extra: Mapping[str, Any]) -> str:
+    """The line under Table 1/2: the ADF share, and the series and runs left out and why.
+
+    ``extra`` is :func:`paper_table`'s second output, optionally with ``rejected_runs``.
+    """
+    dropped = [r for r in extra["excluded"] if r["excluded_from_table"]]
+    excluded = sum(int(r["n_series"]) for r in dropped)
+    notes = (f"ADF: {extra['mean_reverting']['text']} series mean-reverting. "
+             f"{excluded} series excluded from the table"
+             + (": " + "; ".join(f"{r['n_series']} {r['reason']}" for r in dropped)
+                if excluded else "."))
+    rejected = extra.get("rejected_runs") or []
+    if rejected:
+        notes += f" {len(rejected)} run(s) rejected on input: " + "; ".join(rejected)
+    return notes
 
 
 def concat_sorted(frames: Iterable[pd.DataFrame], keys: Sequence[str]) -> pd.DataFrame:
@@ -410,8 +450,6 @@ def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, s
         One row per series and variant: ``kind`` (``w_scale`` | ``adf``), ``variant``,
         ``w_scale``, the series keys and ``alpha, mu, sigma, valid, mean_reverting``.
     """
-    from .stats import adf_test
-
     run = _run_of(canon)
     keep = ["kind", "variant", "w_scale", "run", "follower", "segment", "alpha", "mu", "sigma",
             "valid", "mean_reverting"]
@@ -434,14 +472,10 @@ def sensitivity_run(canon: pd.DataFrame, newell: pd.DataFrame, *, dt_s: float, s
         base = (wtt, stationarity_run(wtt, run=run, dt_s=dt_s, adf=adf))
     wtt, st = base
     for name, change in adf_variants.items():
-        opts = {**dict(adf), **dict(change)}
-        mr = []
-        for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
-            a = adf_test(g["xi"].to_numpy(), regression=opts.get("regression", "c"),
-                         maxlag=opts.get("maxlag"), autolag=opts.get("autolag"),
-                         alpha_level=opts.get("alpha_level", 0.05))
-            mr.append(bool(a["mean_reverting"]))
-        rows.append(st.assign(kind="adf", variant=str(name), w_scale=1.0, mean_reverting=mr))
+        # the Vasicek fit does not depend on the ADF: only mean_reverting is taken over
+        alt = stationarity_run(wtt, run=run, dt_s=dt_s, adf={**dict(adf), **dict(change)})
+        rows.append(st.assign(kind="adf", variant=str(name), w_scale=1.0,
+                              mean_reverting=alt["mean_reverting"].to_numpy()))
     rng = np.random.default_rng(seed)
     for s in position_noise_m:
         noisy = canon.assign(position_m=canon["position_m"].to_numpy()

@@ -3,11 +3,10 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.experiments import ssa_experiment
-from wavetime.ga import GAConfig
+from wavetime.experiments import ssa_experiment, ssa_start_position
 from wavetime.meta import derive_seed, save_png, write_parquet
 from wavetime.plots import fig14_ssa
-from wavetime.steps import pairs_of
+from wavetime.steps import newell_calibration_kwargs, pairs_of
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
@@ -19,14 +18,12 @@ with user_errors(snakemake.log[0]):
     canon = pd.read_parquet(snakemake.input.leader)
     _, lead, foll = next(iter(pairs_of(canon)))
     bounds = p.ssa["bounds"]
-    # the SSA needs a net gap >= s_jam at t = 0 (a real follower may start closer)
-    x0 = min(float(foll["position_m"].iloc[0]),
-             float(lead["position_m"].iloc[0]) - p.l_veh_m - bounds["s_jam_m"])
+    x0 = ssa_start_position(lead["position_m"].iloc[0], foll["position_m"].iloc[0], p.l_veh_m,
+                            bounds["s_jam_m"])
     n = dict(p.newell)
-    newell_kwargs = {"tau_bounds_s": tuple(n["tau_bounds_s"]),
-                     "w_bounds_mps": tuple(n["w_bounds_mps"]), "vmax_mps": n["vmax_mps"],
-                     "ga": GAConfig(**n["ga"]), "n_starts": n["n_starts"],
-                     "seed": derive_seed(n["seed"], "ssa-newell")}
+    newell_kwargs = newell_calibration_kwargs(
+        tau_bounds_s=n["tau_bounds_s"], w_bounds_mps=n["w_bounds_mps"], vmax_mps=n["vmax_mps"],
+        n_starts=n["n_starts"], ga=n["ga"], seed=derive_seed(n["seed"], "ssa-newell"))
     series, summary = ssa_experiment(
         pairs, (lead["time_s"].to_numpy(), lead["position_m"].to_numpy(),
                 lead["speed_mps"].to_numpy()),

@@ -1,20 +1,16 @@
 """Rule fig_newell_landscape: eq. 6 RMSPE over (tau, w) for the first pair (identifiability)."""
 
-import numpy as np
 import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png
 from wavetime.plots import rmspe_landscape_plot
+from wavetime.steps import landscape_grid
 
 with user_errors(snakemake.log[0]):
     land = pd.read_parquet(snakemake.input.landscape)
-    summ = pd.read_parquet(snakemake.input.summary)
-    first = summ.iloc[0]
-    g = land[(land["run"] == first["run"]) & (land["follower"] == first["follower"])]
-    taus = np.unique(g["tau_s"].to_numpy())
-    ws = np.unique(g["w_mps"].to_numpy())
-    z = g.sort_values(["tau_s", "w_mps"])["rmspe"].to_numpy().reshape(len(taus), len(ws))
+    first = pd.read_parquet(snakemake.input.summary).iloc[0]
+    taus, ws, z = landscape_grid(land, first["run"], first["follower"])
     title = (f"Newell RMSPE landscape (eq. 6), {snakemake.params.dataset} {first['run']} "
              f"follower {first['follower']}: within 5 % of the minimum, w spans "
              f"{first['w_mps_range']:.1f} m/s, δ spans {first['delta_m_range']:.1f} m")

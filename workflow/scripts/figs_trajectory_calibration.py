@@ -4,7 +4,8 @@ import pandas as pd
 
 from wavetime.calibration import armpse_statistics
 from wavetime.errors import user_errors
-from wavetime.experiments import pick_trajectory_examples, trajectory_band_frames
+from wavetime.experiments import (pick_trajectory_examples, trajectory_band_frames,
+                                  trajectory_panels)
 from wavetime.meta import save_png, write_parquet
 from wavetime.plots import fig12_armpse, fig13_trajectory
 
@@ -25,12 +26,6 @@ with user_errors(snakemake.log[0]):
     band = trajectory_band_frames(pick_trajectory_examples(calib), canons, n_runs=p.n_runs,
                                   dt_s=p.dt_s, l_veh_m=p.l_veh_m)
     write_parquet(band, snakemake.output.fig13_parquet, params=dict(p))
-    panels = []
-    for i, g in band.groupby("panel", sort=True):
-        r = g.iloc[0]
-        d = {c: g[c].to_numpy() for c in g.columns if c.endswith(("_m", "_mps", "_s"))}
-        d["label"] = (f"{r['dataset']} {r['run']}, follower {r['follower']}, "
-                      f"ARMPSE {r['armpse']:.4f}")
-        panels.append(d)
+    panels = trajectory_panels(band)
     save_png(fig13_trajectory(panels, "Fig. 13 — real vs simulated spacing and speed "
                                       "(mean and 5-95 % band of R runs)"), snakemake.output.fig13_png)
