@@ -274,6 +274,7 @@ def table3_frames(paper: Mapping[str, float], ours: pd.DataFrame
                       ignore_index=True)
     shown = table.set_index("set")[cols].copy()
     shown["vmax_mps"] = shown["vmax_mps"] * 3.6          # the paper prints km/h
+    shown = shown.astype(object)                          # numbers above, a text unit row
     shown.loc["unit"] = [TABLE3_UNITS[c] for c in cols]
     shown = shown.rename(columns={"vmax_mps": "v_max_kmh"})
     notes = "; ".join(f"{r.set}: eq. 27 = {r.objective:.4f} on {r.n_runs_data} run(s) "
