@@ -36,9 +36,11 @@ from wavetime.model import KMH, StochasticNewellParams
 
 ROOT = Path(__file__).resolve().parents[1]
 HEFEI = ROOT / "data" / "raw" / "hefei"
-VICOLUNGO = [ROOT / "data" / "raw" / "openacc" / "Vicolungo" / f"JRC-VC_280219_part{k}.csv.gz"
-             for k in (2, 3)]
-PLATOON_WINDOW_S = 20.0   # skip the model platoon's start transient (equilibrium start)
+VICOLUNGO = [
+    ROOT / "data" / "raw" / "openacc" / "Vicolungo" / f"JRC-VC_280219_part{k}.csv.gz"
+    for k in (2, 3)
+]
+PLATOON_WINDOW_S = 20.0  # skip the model platoon's start transient (equilibrium start)
 
 
 def hefei_targets(n: int) -> list[tuple[str, dict]]:
@@ -66,8 +68,10 @@ def vicolungo_runs() -> list[tuple[str, object]]:
 
 
 def fmt_params(r: dict) -> str:
-    return (f"vmax {r['vmax_mps'] / KMH:6.1f} km/h  a {r['a_mps2']:.2f}  tau {r['tau_s']:.2f}  "
-            f"sig~ {r['sigma_tilde_s']:.3f}  s0 {r['s0_m']:.2f}  tt_max {r['tau_tilde_max_s']:.2f}")
+    return (
+        f"vmax {r['vmax_mps'] / KMH:6.1f} km/h  a {r['a_mps2']:.2f}  tau {r['tau_s']:.2f}  "
+        f"sig~ {r['sigma_tilde_s']:.3f}  s0 {r['s0_m']:.2f}  tt_max {r['tau_tilde_max_s']:.2f}"
+    )
 
 
 def bench_trajectories(args: argparse.Namespace) -> None:
@@ -76,11 +80,16 @@ def bench_trajectories(args: argparse.Namespace) -> None:
     vic = vicolungo_runs()
     for name, canon in vic:
         for f in range(2, int(canon["vehicle"].max()) + 1):
-            pairs.append((f"vicolungo/{name.split('_')[-1].split('.')[0]}/veh{f}",
-                          C.pair_trajectory_targets(canon, f)))
+            pairs.append(
+                (
+                    f"vicolungo/{name.split('_')[-1].split('.')[0]}/veh{f}",
+                    C.pair_trajectory_targets(canon, f),
+                )
+            )
     # compile outside the timings
-    C.calibrate_trajectory(pairs[0][1], n_runs=2, ga=GAConfig(pop_size=4, generations=1,
-                                                               polish_evals=0), seed=0)
+    C.calibrate_trajectory(
+        pairs[0][1], n_runs=2, ga=GAConfig(pop_size=4, generations=1, polish_evals=0), seed=0
+    )
     wall = {"hefei": [], "vicolungo": []}
     armpse = []
     for k, (name, tg) in enumerate(pairs):
@@ -89,33 +98,41 @@ def bench_trajectories(args: argparse.Namespace) -> None:
         w, c = time.perf_counter() - w0, time.process_time() - c0
         wall[name.split("/")[0]].append(w)
         armpse.append(r["armpse"])
-        line = (f"  {name:28s} T={tg['n_samples']:5d}  {w:5.2f} s wall {c:5.2f} s cpu  "
-                f"evals {r['n_evals']:4d}  ARMPSE {r['armpse']:.5f}  {fmt_params(r)}")
+        line = (
+            f"  {name:28s} T={tg['n_samples']:5d}  {w:5.2f} s wall {c:5.2f} s cpu  "
+            f"evals {r['n_evals']:4d}  ARMPSE {r['armpse']:.5f}  {fmt_params(r)}"
+        )
         if args.reference and name.startswith("hefei"):
             big = GAConfig(pop_size=48, generations=40, polish_evals=600)
-            ref = C.calibrate_trajectory(tg, n_runs=args.runs, ga=big, seed=1000 + k,
-                                         threads=args.threads)
+            ref = C.calibrate_trajectory(
+                tg, n_runs=args.runs, ga=big, seed=1000 + k, threads=args.threads
+            )
             line += f"  | 3x GA: ARMPSE {ref['armpse']:.5f} ({ref['n_evals']} evals)"
         print(line, flush=True)
     print("  ARMPSE statistics (Fig. 12b):")
     print(C.armpse_statistics(armpse).to_string(index=False, float_format=lambda v: f"{v:.5f}"))
     h = float(np.mean(wall["hefei"])) if wall["hefei"] else float("nan")
     v = float(np.mean(wall["vicolungo"])) if wall["vicolungo"] else h
-    print(f"  mean wall per pair: Hefei {h:.2f} s, Vicolungo {v:.2f} s; "
-          f"implied total for 10 Hefei + 8 Vicolungo pairs: {10 * h + 8 * v:.1f} s")
+    print(
+        f"  mean wall per pair: Hefei {h:.2f} s, Vicolungo {v:.2f} s; "
+        f"implied total for 10 Hefei + 8 Vicolungo pairs: {10 * h + 8 * v:.1f} s"
+    )
 
 
 def bench_platoon(args: argparse.Namespace) -> None:
     print(f"== platoon calibration (eq. 27), R = {args.platoon_runs}, GA {C.DEFAULT_PLATOON_GA}")
-    runs = [(n, C.platoon_targets(c, window=(PLATOON_WINDOW_S, float(c["time_s"].max()))))
-            for n, c in vicolungo_runs()]
+    runs = [
+        (n, C.platoon_targets(c, window=(PLATOON_WINDOW_S, float(c["time_s"].max()))))
+        for n, c in vicolungo_runs()
+    ]
     if not runs:
         print("  no Vicolungo run readable; skipped")
         return
     paper = StochasticNewellParams.from_paper_table3()
     print(f"  paper Table 3:           {fmt_params(C._params_dict(paper))}")
-    ev = C.evaluate_platoon([t for _, t in runs], paper, n_runs=args.platoon_runs, seed=7,
-                            threads=args.threads)
+    ev = C.evaluate_platoon(
+        [t for _, t in runs], paper, n_runs=args.platoon_runs, seed=7, threads=args.threads
+    )
     print(f"  eq. 27 of Table 3 on the runs: {ev['rmpse_per_run']}")
     sets = [([n], [t]) for n, t in runs]
     if len(runs) > 1:
@@ -125,15 +142,20 @@ def bench_platoon(args: argparse.Namespace) -> None:
         r = C.calibrate_platoon(targets, n_runs=args.platoon_runs, seed=7, threads=args.threads)
         w = time.perf_counter() - w0
         label = "+".join(n.split("_")[-1].split(".")[0] for n in names)
-        print(f"  {label:24s} {w:6.2f} s  evals {r['n_evals']}  eq.27 {r['objective']:.4f}  "
-              f"{fmt_params(r)}", flush=True)
+        print(
+            f"  {label:24s} {w:6.2f} s  evals {r['n_evals']}  eq.27 {r['objective']:.4f}  "
+            f"{fmt_params(r)}",
+            flush=True,
+        )
         emp_length = {t["run"]: t["platoon_length_mean_m"] for t in targets}
         for run, g in r["std_profile"].groupby("run", sort=True):
             ls = r["length_series"]
             sim_length = ls.loc[(ls["run"] == run) & ls["in_window"], "platoon_length_sim_mean_m"]
-            print(f"    {run}: speed std emp {np.round(g['speed_std_emp_mps'].to_numpy(), 2)} "
-                  f"sim {np.round(g['speed_std_sim_mps'].to_numpy(), 2)} m/s; mean platoon "
-                  f"length emp {emp_length[run]:.1f} m, sim {sim_length.mean():.1f} m")
+            print(
+                f"    {run}: speed std emp {np.round(g['speed_std_emp_mps'].to_numpy(), 2)} "
+                f"sim {np.round(g['speed_std_sim_mps'].to_numpy(), 2)} m/s; mean platoon "
+                f"length emp {emp_length[run]:.1f} m, sim {sim_length.mean():.1f} m"
+            )
 
 
 def main() -> None:

@@ -42,30 +42,57 @@ def main() -> None:
     dt = 0.1
     dur = args.steps * dt
     vs = args.followers * args.steps * args.runs
-    print(f"nproc={os.cpu_count()} numba={numba.__version__} max_threads={numba.config.NUMBA_NUM_THREADS}"
-          f" load={os.getloadavg()[0]:.2f}")
-    print(f"platoon: {args.followers + 1} vehicles x {args.steps} steps x {args.runs} runs "
-          f"= {vs:.3g} follower-steps (Table 3, leader 40 km/h, tau = {p.tau_s} s -> "
-          f"{m.tau_steps(dur, p.tau_s, dt)} model steps per follower)")
+    print(
+        f"nproc={os.cpu_count()} numba={numba.__version__} max_threads={numba.config.NUMBA_NUM_THREADS}"
+        f" load={os.getloadavg()[0]:.2f}"
+    )
+    print(
+        f"platoon: {args.followers + 1} vehicles x {args.steps} steps x {args.runs} runs "
+        f"= {vs:.3g} follower-steps (Table 3, leader 40 km/h, tau = {p.tau_s} s -> "
+        f"{m.tau_steps(dur, p.tau_s, dt)} model steps per follower)"
+    )
     k = m.tau_steps(dur, p.tau_s, dt)
     for threads in (1, 2):
         if threads > numba.config.NUMBA_NUM_THREADS:
             continue
-        t_rng = best_of(lambda: m.simulate_platoon(40 / 3.6, args.followers, p, n_runs=args.runs,
-                                                   seed=1, duration_s=dur, threads=threads),
-                        args.repeat)
+        t_rng = best_of(
+            lambda: m.simulate_platoon(
+                40 / 3.6,
+                args.followers,
+                p,
+                n_runs=args.runs,
+                seed=1,
+                duration_s=dur,
+                threads=threads,
+            ),
+            args.repeat,
+        )
         z = m.standard_normals(1, (args.runs, args.followers, k))
-        t_cn = best_of(lambda: m.simulate_platoon(40 / 3.6, args.followers, p, n_runs=args.runs,
-                                                  seed=1, duration_s=dur, threads=threads,
-                                                  common_normals=z), args.repeat)
-        print(f"  threads={threads}: in-kernel RNG {vs / t_rng:.3g} veh-steps/s ({t_rng:.3f} s); "
-              f"pre-drawn normals {vs / t_cn:.3g} veh-steps/s ({t_cn:.3f} s)")
+        t_cn = best_of(
+            lambda: m.simulate_platoon(
+                40 / 3.6,
+                args.followers,
+                p,
+                n_runs=args.runs,
+                seed=1,
+                duration_s=dur,
+                threads=threads,
+                common_normals=z,
+            ),
+            args.repeat,
+        )
+        print(
+            f"  threads={threads}: in-kernel RNG {vs / t_rng:.3g} veh-steps/s ({t_rng:.3f} s); "
+            f"pre-drawn normals {vs / t_cn:.3g} veh-steps/s ({t_cn:.3f} s)"
+        )
     g = np.random.default_rng(0)
     n = 10_000_000
     t_np = best_of(lambda: g.standard_normal(n), 1)
     t_zig = best_of(lambda: m.standard_normals(0, (2, n // 2)), 1)
-    print(f"normals: numpy Generator {t_np / n * 1e9:.1f} ns each (1 thread); "
-          f"model Ziggurat/xoshiro {t_zig / n * 1e9:.1f} ns each (all threads)")
+    print(
+        f"normals: numpy Generator {t_np / n * 1e9:.1f} ns each (1 thread); "
+        f"model Ziggurat/xoshiro {t_zig / n * 1e9:.1f} ns each (all threads)"
+    )
 
     # fused platoon statistics (eq. 27): P = 50 candidates x R = 20 runs x 24 followers x 6000
     pa = np.tile(p.as_array(), (50, 1))
@@ -74,11 +101,17 @@ def main() -> None:
     for threads in (1, 2):
         if threads > numba.config.NUMBA_NUM_THREADS:
             continue
-        t_s = best_of(lambda: m.platoon_statistics_population(40 / 3.6, pa, z, duration_s=dur,
-                                                              threads=threads), args.repeat)
+        t_s = best_of(
+            lambda: m.platoon_statistics_population(
+                40 / 3.6, pa, z, duration_s=dur, threads=threads
+            ),
+            args.repeat,
+        )
         n_vs = 50 * 20 * args.followers * args.steps
-        print(f"  platoon stats P=50 x R=20 x {args.followers} x {args.steps}, threads={threads}: "
-              f"{t_s * 1e3:.1f} ms ({n_vs / t_s:.3g} veh-steps/s)")
+        print(
+            f"  platoon stats P=50 x R=20 x {args.followers} x {args.steps}, threads={threads}: "
+            f"{t_s * 1e3:.1f} ms ({n_vs / t_s:.3g} veh-steps/s)"
+        )
 
     # fused ARMPSE (eq. 28-29): 1 follower, 3000 samples (300 s), R = 200, P = 50 candidates
     t = np.arange(3001) * dt
@@ -90,11 +123,15 @@ def main() -> None:
     for threads in (1, 2):
         if threads > numba.config.NUMBA_NUM_THREADS:
             continue
-        t_a = best_of(lambda: m.trajectory_armpse_population(x_lead, x_f, pa, z, dt, threads=threads),
-                      args.repeat)
+        t_a = best_of(
+            lambda: m.trajectory_armpse_population(x_lead, x_f, pa, z, dt, threads=threads),
+            args.repeat,
+        )
         n_vs = 50 * 200 * 3000
-        print(f"  ARMPSE P=50 x R=200 x T=3000, threads={threads}: {t_a * 1e3:.1f} ms "
-              f"({n_vs / t_a:.3g} candidate-run-samples/s)")
+        print(
+            f"  ARMPSE P=50 x R=200 x T=3000, threads={threads}: {t_a * 1e3:.1f} ms "
+            f"({n_vs / t_a:.3g} candidate-run-samples/s)"
+        )
 
 
 if __name__ == "__main__":

@@ -106,8 +106,10 @@ def main() -> None:
 
     pairs = load_pairs(args.max_samples)
     ga = GAConfig()
-    print(f"nproc={os.cpu_count()}  affinity={len(os.sched_getaffinity(0))} cores  "
-          f"threads=1  GAConfig={ga}")
+    print(
+        f"nproc={os.cpu_count()}  affinity={len(os.sched_getaffinity(0))} cores  "
+        f"threads=1  GAConfig={ga}"
+    )
     # warm-up: load/compile the numba kernels outside the timings
     calibrate_newell(*pairs[0][1:], ga=ga, seed=0, n_starts=1)
 
@@ -124,14 +126,31 @@ def main() -> None:
             dp, cp = None, np.nan
         else:
             dp, cp, _ = timed(lambda: de_public(t, xl, xf, vmax, seed % 2**32), 1)
-        rows.append(dict(name=name, m=t.size, ga1=g1, ga3=g3, de=de, dp=dp,
-                         c1=c1, c3=c3, cd=cd, cp=cp, w1=w1, wd=wd))
-        print(f"{name:16s} M={t.size:5d}  GA(1 start) rmspe={g1['rmspe']:.12f} "
-              f"tau={g1['tau_s']:.4f} w={g1['w_mps']:.4f} evals={g1['n_evals']:4d} "
-              f"{c1 * 1e3:6.2f} ms | GA({g3['n_starts']}) rmspe={g3['rmspe']:.12f} "
-              f"{c3 * 1e3:6.2f} ms | DE rmspe={de.fun:.12f} tau={de.x[0]:.4f} w={de.x[1]:.4f} "
-              f"nfev={de.nfev:4d} {cd * 1e3:6.2f} ms"
-              + ("" if dp is None else f" | DE(public API) {cp * 1e3:6.1f} ms"), flush=True)
+        rows.append(
+            dict(
+                name=name,
+                m=t.size,
+                ga1=g1,
+                ga3=g3,
+                de=de,
+                dp=dp,
+                c1=c1,
+                c3=c3,
+                cd=cd,
+                cp=cp,
+                w1=w1,
+                wd=wd,
+            )
+        )
+        print(
+            f"{name:16s} M={t.size:5d}  GA(1 start) rmspe={g1['rmspe']:.12f} "
+            f"tau={g1['tau_s']:.4f} w={g1['w_mps']:.4f} evals={g1['n_evals']:4d} "
+            f"{c1 * 1e3:6.2f} ms | GA({g3['n_starts']}) rmspe={g3['rmspe']:.12f} "
+            f"{c3 * 1e3:6.2f} ms | DE rmspe={de.fun:.12f} tau={de.x[0]:.4f} w={de.x[1]:.4f} "
+            f"nfev={de.nfev:4d} {cd * 1e3:6.2f} ms"
+            + ("" if dp is None else f" | DE(public API) {cp * 1e3:6.1f} ms"),
+            flush=True,
+        )
 
     n = len(rows)
     ga_rm = np.array([r["ga1"]["rmspe"] for r in rows])
@@ -142,22 +161,34 @@ def main() -> None:
     w1, wd = (np.sum([r[k] for r in rows]) for k in ("w1", "wd"))
     print()
     print(f"pairs={n}  mean M={np.mean([r['m'] for r in rows]):.0f} samples")
-    print(f"eq. 6 (as printed), mean over pairs: GA(1 start)={ga_rm.mean():.12f}  "
-          f"GA({rows[0]['ga3']['n_starts']} starts)={ga3_rm.mean():.12f}  DE={de_rm.mean():.12f}")
-    print(f"GA(1 start) <= DE on {(ga_rm <= de_rm * (1 + 1e-12)).sum()}/{n} pairs; "
-          f"(GA - DE)/DE: min={rel.min():.2e} median={np.median(rel):.2e} max={rel.max():.2e}")
-    print(f"throughput (CPU time, 1 core): GA n_starts=1 {n / c1:7.1f} pairs/s/core | "
-          f"GA n_starts={rows[0]['ga3']['n_starts']} {n / c3:7.1f} | DE {n / cd:7.1f}")
-    print(f"throughput (wall time):        GA n_starts=1 {n / w1:7.1f} pairs/s      | "
-          f"DE {n / wd:7.1f}")
-    print(f"speed ratio DE / GA(n_starts=1): {cd / c1:.2f}x (CPU), {wd / w1:.2f}x (wall); "
-          f"evaluations GA={np.mean([r['ga1']['n_evals'] for r in rows]):.0f} "
-          f"DE={np.mean([r['de'].nfev for r in rows]):.0f} per pair")
+    print(
+        f"eq. 6 (as printed), mean over pairs: GA(1 start)={ga_rm.mean():.12f}  "
+        f"GA({rows[0]['ga3']['n_starts']} starts)={ga3_rm.mean():.12f}  DE={de_rm.mean():.12f}"
+    )
+    print(
+        f"GA(1 start) <= DE on {(ga_rm <= de_rm * (1 + 1e-12)).sum()}/{n} pairs; "
+        f"(GA - DE)/DE: min={rel.min():.2e} median={np.median(rel):.2e} max={rel.max():.2e}"
+    )
+    print(
+        f"throughput (CPU time, 1 core): GA n_starts=1 {n / c1:7.1f} pairs/s/core | "
+        f"GA n_starts={rows[0]['ga3']['n_starts']} {n / c3:7.1f} | DE {n / cd:7.1f}"
+    )
+    print(
+        f"throughput (wall time):        GA n_starts=1 {n / w1:7.1f} pairs/s      | "
+        f"DE {n / wd:7.1f}"
+    )
+    print(
+        f"speed ratio DE / GA(n_starts=1): {cd / c1:.2f}x (CPU), {wd / w1:.2f}x (wall); "
+        f"evaluations GA={np.mean([r['ga1']['n_evals'] for r in rows]):.0f} "
+        f"DE={np.mean([r['de'].nfev for r in rows]):.0f} per pair"
+    )
     if not args.no_public:
         cp = np.sum([r["cp"] for r in rows])
         dp_rm = np.array([r["dp"].fun for r in rows])
-        print(f"reference: DE on the public-API scalar objective: {n / cp:7.1f} pairs/s/core, "
-              f"ratio to GA(n_starts=1) {cp / c1:.2f}x, mean eq. 6 {dp_rm.mean():.12f}")
+        print(
+            f"reference: DE on the public-API scalar objective: {n / cp:7.1f} pairs/s/core, "
+            f"ratio to GA(n_starts=1) {cp / c1:.2f}x, mean eq. 6 {dp_rm.mean():.12f}"
+        )
 
 
 if __name__ == "__main__":

@@ -163,9 +163,13 @@ def leader_speed_mps(rng: np.random.Generator, t: np.ndarray) -> np.ndarray:
     span = t[-1] - t[0]
     for lo, hi in ((0.15, 0.35), (0.55, 0.75)):
         depth = rng.uniform(5.0, 9.0)
-        target -= depth * _dip(t, t[0] + rng.uniform(lo, hi) * span,
-                               depth / rng.uniform(0.8, 1.5), rng.uniform(3.0, 10.0),
-                               depth / rng.uniform(0.5, 1.0))
+        target -= depth * _dip(
+            t,
+            t[0] + rng.uniform(lo, hi) * span,
+            depth / rng.uniform(0.8, 1.5),
+            rng.uniform(3.0, 10.0),
+            depth / rng.uniform(0.5, 1.0),
+        )
     wobble = gaussian_filter1d(_ou(rng, n, DT_S, 10.0, 0.6), sigma=1.0 / DT_S, mode="nearest")
     return np.maximum(target + wobble, 0.0)
 
@@ -175,11 +179,18 @@ def _positions(x0_m: float, v_mps: np.ndarray) -> np.ndarray:
     return x0_m + np.concatenate([[0.0], np.cumsum(0.5 * (v_mps[1:] + v_mps[:-1]) * DT_S)])
 
 
-def newell_follower(rng: np.random.Generator, t: np.ndarray, x_lead_m: np.ndarray,
-                    v_lead_mps: np.ndarray, tau_s: float, w_mps: float) -> np.ndarray:
+def newell_follower(
+    rng: np.random.Generator,
+    t: np.ndarray,
+    x_lead_m: np.ndarray,
+    v_lead_mps: np.ndarray,
+    tau_s: float,
+    w_mps: float,
+) -> np.ndarray:
     """Newell's congested branch (eq. 1-3) with a mean-reverting time shift tau_n(t)."""
-    shift = tau_s + gaussian_filter1d(_ou(rng, t.size, DT_S, 10.0, 0.08), sigma=1.0 / DT_S,
-                                      mode="nearest")
+    shift = tau_s + gaussian_filter1d(
+        _ou(rng, t.size, DT_S, 10.0, 0.08), sigma=1.0 / DT_S, mode="nearest"
+    )
     tq = t - np.maximum(shift, 0.3)
     x = np.interp(tq, t, x_lead_m)
     before = tq < t[0]
@@ -187,8 +198,9 @@ def newell_follower(rng: np.random.Generator, t: np.ndarray, x_lead_m: np.ndarra
     return x - w_mps * tau_s
 
 
-def synthetic_run(seed: int, run: str, n_vehicles: int, duration_s: float,
-                  noise_m: float = 0.0) -> tuple[pd.DataFrame, list[dict]]:
+def synthetic_run(
+    seed: int, run: str, n_vehicles: int, duration_s: float, noise_m: float = 0.0
+) -> tuple[pd.DataFrame, list[dict]]:
     """One platoon run as a tidy table, and the generating (tau, w) of its pairs."""
     rng = np.random.default_rng(derive_seed(seed, "bench_scaling", run))
     t = np.round(np.arange(int(round(duration_s / DT_S)) + 1) * DT_S, 10)
@@ -201,11 +213,17 @@ def synthetic_run(seed: int, run: str, n_vehicles: int, duration_s: float,
             x = newell_follower(rng, t, x, v, tau, w)
             v = np.maximum(np.gradient(x, DT_S), 0.0)
             truth.append({"run": run, "follower": veh, "tau_true_s": tau, "w_true_mps": w})
-        frames.append(pd.DataFrame({
-            "run": run, "vehicle": veh, "time_s": t,
-            "position_m": x + rng.normal(0.0, noise_m, t.size),
-            "speed_mps": np.maximum(v + rng.normal(0.0, 0.05, t.size), 0.0),
-        }))
+        frames.append(
+            pd.DataFrame(
+                {
+                    "run": run,
+                    "vehicle": veh,
+                    "time_s": t,
+                    "position_m": x + rng.normal(0.0, noise_m, t.size),
+                    "speed_mps": np.maximum(v + rng.normal(0.0, 0.05, t.size), 0.0),
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True), truth
 
 
@@ -220,8 +238,9 @@ def run_names(n_pairs: int, platoon: int) -> list[tuple[str, int]]:
     return out
 
 
-def write_dataset(folder: Path, n_pairs: int, platoon: int, seed: int,
-                  duration_s: float, noise_m: float = 0.0) -> list[dict]:
+def write_dataset(
+    folder: Path, n_pairs: int, platoon: int, seed: int, duration_s: float, noise_m: float = 0.0
+) -> list[dict]:
     folder.mkdir(parents=True, exist_ok=True)
     truth: list[dict] = []
     for run, n_veh in run_names(n_pairs, platoon):
@@ -242,8 +261,14 @@ def build_config(runs: list[str], segments: str, batch_size: int | None = None) 
     cfg["results_dir"] = RESULTS
     if batch_size is not None and "batch_size" in cfg:  # groups: ignored by local runs
         cfg["batch_size"] = int(batch_size)
-    cfg["datasets"] = {DATASET: {"format": "tidy", "path": f"data/{DATASET}",
-                                 "pattern": "*.csv", "segments": segments}}
+    cfg["datasets"] = {
+        DATASET: {
+            "format": "tidy",
+            "path": f"data/{DATASET}",
+            "pattern": "*.csv",
+            "segments": segments,
+        }
+    }
     cfg["newell"] = copy.deepcopy(full["newell"])
     cfg["tables"] = {"table1": [DATASET], "table2": []}
     ref = {"dataset": DATASET, "run": runs[0]}
@@ -259,15 +284,18 @@ def build_config(runs: list[str], segments: str, batch_size: int | None = None) 
 
 
 def targets() -> list[str]:
-    return [f"{RESULTS}/{DATASET}/newell.parquet", f"{RESULTS}/{DATASET}/adf.parquet",
-            f"{RESULTS}/{DATASET}/vasicek.parquet", f"{RESULTS}/tables/table1.parquet"]
+    return [
+        f"{RESULTS}/{DATASET}/newell.parquet",
+        f"{RESULTS}/{DATASET}/adf.parquet",
+        f"{RESULTS}/{DATASET}/vasicek.parquet",
+        f"{RESULTS}/tables/table1.parquet",
+    ]
 
 
 WORKFLOW_ITEMS = ("Snakefile", "workflow", "config", "envs", "data/paper")
 
 
-def make_workdir(root: Path, runs: list[str], segments: str,
-                 batch_size: int | None = None) -> Path:
+def make_workdir(root: Path, runs: list[str], segments: str, batch_size: int | None = None) -> Path:
     """A working directory with the workflow (what the integration tests copy) and cfg.yaml."""
     wd = root / "wd"
     wd.mkdir()
@@ -294,18 +322,24 @@ def snakemake_exe() -> str:
 
 def snakemake_base(args: argparse.Namespace) -> list[str]:
     """The Snakemake command line without targets (``--snakemake-args`` appended)."""
-    return [snakemake_exe(), f"-c{args.cores}", "--configfile", "cfg.yaml",
-            "--replace-workflow-config", *shlex.split(args.snakemake_args)]
+    return [
+        snakemake_exe(),
+        f"-c{args.cores}",
+        "--configfile",
+        "cfg.yaml",
+        "--replace-workflow-config",
+        *shlex.split(args.snakemake_args),
+    ]
 
 
 @dataclass
 class Proc:
     rc: int
     wall_s: float
-    tree_cpu_s: float          # user+sys of Snakemake and every job (RUSAGE_CHILDREN diff)
-    own_cpu_s: float           # Snakemake's own user+sys (psutil, last sample)
-    own_rss_mib: float         # Snakemake's own peak RSS (psutil samples)
-    tree_rss_mib: float        # peak of the summed RSS of the process tree (psutil samples)
+    tree_cpu_s: float  # user+sys of Snakemake and every job (RUSAGE_CHILDREN diff)
+    own_cpu_s: float  # Snakemake's own user+sys (psutil, last sample)
+    own_rss_mib: float  # Snakemake's own peak RSS (psutil samples)
+    tree_rss_mib: float  # peak of the summed RSS of the process tree (psutil samples)
     children_maxrss_mib: float  # ru_maxrss of RUSAGE_CHILDREN (largest descendant so far)
     log: str
     load: tuple[float, float, float]
@@ -358,10 +392,17 @@ def run_cmd(cmd: list[str], cwd: Path, log_path: Path) -> Proc:
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return Proc(rc=rc, wall_s=wall, tree_cpu_s=cpu, own_cpu_s=peak["cpu"],
-                own_rss_mib=peak["own"] / 2**20, tree_rss_mib=peak["tree"] / 2**20,
-                children_maxrss_mib=after.ru_maxrss / 1024.0,
-                log=log_path.read_text(errors="replace"), load=os.getloadavg())
+    return Proc(
+        rc=rc,
+        wall_s=wall,
+        tree_cpu_s=cpu,
+        own_cpu_s=peak["cpu"],
+        own_rss_mib=peak["own"] / 2**20,
+        tree_rss_mib=peak["tree"] / 2**20,
+        children_maxrss_mib=after.ru_maxrss / 1024.0,
+        log=log_path.read_text(errors="replace"),
+        load=os.getloadavg(),
+    )
 
 
 _TS = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
@@ -386,8 +427,11 @@ def job_times(log: str) -> pd.DataFrame:
             pending = None
         elif m := _FINISHED.match(line):
             end[int(m.group(1))] = ts
-    rows = [{"rule": r, "wall_s": (end[j] - s).total_seconds()}
-            for j, (r, s) in start.items() if j in end and s is not None]
+    rows = [
+        {"rule": r, "wall_s": (end[j] - s).total_seconds()}
+        for j, (r, s) in start.items()
+        if j in end and s is not None
+    ]
     return pd.DataFrame(rows, columns=["rule", "wall_s"])
 
 
@@ -437,21 +481,28 @@ class Result:
     accuracy: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        d = {k: getattr(self, k) for k in ("pairs", "runs", "jobs", "dry_s", "gather_s",
-                                            "accuracy")}
+        d = {
+            k: getattr(self, k) for k in ("pairs", "runs", "jobs", "dry_s", "gather_s", "accuracy")
+        }
         d["proc"] = {k: v for k, v in vars(self.proc).items() if k != "log"}
         d["bench"] = self.bench.to_dict(orient="list")
         d["jobs_df"] = self.jobs_df.to_dict(orient="list")
         return d
 
     @classmethod
-    def from_json(cls, d: dict) -> "Result":
-        proc = Proc(log="", **{k: (tuple(v) if k == "load" else v)
-                               for k, v in d["proc"].items()})
-        return cls(pairs=d["pairs"], runs=d["runs"], jobs=d["jobs"], proc=proc,
-                   dry_s=d["dry_s"], gather_s=d["gather_s"],
-                   bench=pd.DataFrame(d["bench"]), jobs_df=pd.DataFrame(d["jobs_df"]),
-                   accuracy=d["accuracy"])
+    def from_json(cls, d: dict) -> Result:
+        proc = Proc(log="", **{k: (tuple(v) if k == "load" else v) for k, v in d["proc"].items()})
+        return cls(
+            pairs=d["pairs"],
+            runs=d["runs"],
+            jobs=d["jobs"],
+            proc=proc,
+            dry_s=d["dry_s"],
+            gather_s=d["gather_s"],
+            bench=pd.DataFrame(d["bench"]),
+            jobs_df=pd.DataFrame(d["jobs_df"]),
+            accuracy=d["accuracy"],
+        )
 
 
 def accuracy(wd: Path, truth: list[dict]) -> dict:
@@ -464,8 +515,9 @@ def accuracy(wd: Path, truth: list[dict]) -> dict:
     return {
         "tau_abs_err_median_s": float((m["tau_s"] - m["tau_true_s"]).abs().median()),
         "w_abs_err_median_mps": float((m["w_mps"] - m["w_true_mps"]).abs().median()),
-        "delta_rel_err_median": float(((m["tau_s"] * m["w_mps"]) /
-                                       (m["tau_true_s"] * m["w_true_mps"]) - 1).abs().median()),
+        "delta_rel_err_median": float(
+            ((m["tau_s"] * m["w_mps"]) / (m["tau_true_s"] * m["w_true_mps"]) - 1).abs().median()
+        ),
         "rmspe_median": float(m["rmspe"].median()),
         "adf_mean_reverting": float(adf["mean_reverting"].astype(float).mean()),
         "vasicek_valid": float(vas["valid"].astype(float).mean()),
@@ -476,22 +528,37 @@ def accuracy(wd: Path, truth: list[dict]) -> dict:
 def measure(n_pairs: int, args: argparse.Namespace, root: Path) -> Result:
     runs = run_names(n_pairs, args.platoon)
     wd = make_workdir(root, [r for r, _ in runs], args.segments, args.batch_size)
-    truth = write_dataset(wd / "data" / DATASET, n_pairs, args.platoon, args.seed,
-                          args.duration_s, args.position_noise_m)
+    truth = write_dataset(
+        wd / "data" / DATASET,
+        n_pairs,
+        args.platoon,
+        args.seed,
+        args.duration_s,
+        args.position_noise_m,
+    )
     base = snakemake_base(args)
     dry = run_cmd([*base, *targets(), "-n", "-q", "rules"], wd, root / "dry.log")
     if dry.rc != 0:
         raise RuntimeError(f"dry run failed for {n_pairs} pairs\n{failure_report(wd, dry.log)}")
     proc = run_cmd([*base, *targets()], wd, root / "run.log")
     if proc.rc != 0:
-        raise RuntimeError(f"snakemake failed (exit {proc.rc}) on {n_pairs} synthetic pairs\n"
-                           f"{failure_report(wd, proc.log)}")
+        raise RuntimeError(
+            f"snakemake failed (exit {proc.rc}) on {n_pairs} synthetic pairs\n"
+            f"{failure_report(wd, proc.log)}"
+        )
     again = run_cmd([*base, *targets(), "--forcerun", *GATHER_RULES], wd, root / "gather.log")
     if again.rc != 0 or n_jobs(again.log) != len(GATHER_RULES):
         raise RuntimeError(f"re-running the gathers failed\n{failure_report(wd, again.log)}")
-    res = Result(pairs=n_pairs, runs=len(runs), jobs=n_jobs(proc.log), proc=proc,
-                 dry_s=dry.wall_s, gather_s=again.wall_s - dry.wall_s,
-                 bench=bench_tsvs(wd / RESULTS), jobs_df=job_times(proc.log))
+    res = Result(
+        pairs=n_pairs,
+        runs=len(runs),
+        jobs=n_jobs(proc.log),
+        proc=proc,
+        dry_s=dry.wall_s,
+        gather_s=again.wall_s - dry.wall_s,
+        bench=bench_tsvs(wd / RESULTS),
+        jobs_df=job_times(proc.log),
+    )
     res.accuracy = accuracy(wd, truth)
     return res
 
@@ -529,10 +596,16 @@ def linfit(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
     return float(a), float(b)
 
 
-
-
-def cluster_wall_s(n_pairs: int, pairs_per_run: int, cpu_per_pair_s: float, dag_s: float,
-                   gather_s: float, slots: int, batch_size: int, overhead_s: float) -> float:
+def cluster_wall_s(
+    n_pairs: int,
+    pairs_per_run: int,
+    cpu_per_pair_s: float,
+    dag_s: float,
+    gather_s: float,
+    slots: int,
+    batch_size: int,
+    overhead_s: float,
+) -> float:
     """Wall time on a cluster of ``slots`` 1-core job slots (model in the module docstring)."""
     runs = math.ceil(n_pairs / pairs_per_run)
     cluster_jobs = math.ceil(runs / batch_size)
@@ -540,29 +613,59 @@ def cluster_wall_s(n_pairs: int, pairs_per_run: int, cpu_per_pair_s: float, dag_
     return dag_s + math.ceil(cluster_jobs / slots) * per_job + gather_s
 
 
-def report(results: list[Result], args: argparse.Namespace,
-           dag: tuple[int, float, int, float] | None) -> None:
+def report(
+    results: list[Result], args: argparse.Namespace, dag: tuple[int, float, int, float] | None
+) -> None:
     per = args.platoon - 1
     rows = []
     for r in results:
         b = r.bench
-        rows.append([
-            r.pairs, r.runs, r.jobs, f"{r.proc.wall_s:.1f}", f"{r.dry_s:.1f}",
-            f"{r.gather_s:.1f}",
-            f"{r.proc.wall_s / r.pairs:.3f}",
-            f"{b['s'].sum() / r.pairs:.3f}", f"{b['cpu_time'].sum() / r.pairs:.3f}",
-            f"{r.proc.tree_cpu_s / r.pairs:.3f}", f"{r.proc.own_cpu_s:.1f}",
-            f"{b['max_rss'].max():.0f}", f"{r.proc.own_rss_mib:.0f}",
-            f"{r.proc.tree_rss_mib:.0f}",
-            " ".join(f"{x:.2f}" for x in r.proc.load),
-        ])
-    print(f"\nSpine on synthetic data: {args.platoon}-vehicle platoons ({per} pairs/run), "
-          f"{args.duration_s:g} s at {DT_S} s, {args.cores} cores, newell GA of "
-          "config/config.yaml\n")
-    print(fmt_table(rows, [
-        "pairs", "runs", "jobs", "wall s", "dry-run s", "gathers s", "s/pair",
-        "bench s/pair", "bench cpu/pair", "tree CPU s/pair", "smk CPU s",
-        "peak job RSS MiB", "smk RSS MiB", "tree RSS MiB", "load 1/5/15 after"]))
+        rows.append(
+            [
+                r.pairs,
+                r.runs,
+                r.jobs,
+                f"{r.proc.wall_s:.1f}",
+                f"{r.dry_s:.1f}",
+                f"{r.gather_s:.1f}",
+                f"{r.proc.wall_s / r.pairs:.3f}",
+                f"{b['s'].sum() / r.pairs:.3f}",
+                f"{b['cpu_time'].sum() / r.pairs:.3f}",
+                f"{r.proc.tree_cpu_s / r.pairs:.3f}",
+                f"{r.proc.own_cpu_s:.1f}",
+                f"{b['max_rss'].max():.0f}",
+                f"{r.proc.own_rss_mib:.0f}",
+                f"{r.proc.tree_rss_mib:.0f}",
+                " ".join(f"{x:.2f}" for x in r.proc.load),
+            ]
+        )
+    print(
+        f"\nSpine on synthetic data: {args.platoon}-vehicle platoons ({per} pairs/run), "
+        f"{args.duration_s:g} s at {DT_S} s, {args.cores} cores, newell GA of "
+        "config/config.yaml\n"
+    )
+    print(
+        fmt_table(
+            rows,
+            [
+                "pairs",
+                "runs",
+                "jobs",
+                "wall s",
+                "dry-run s",
+                "gathers s",
+                "s/pair",
+                "bench s/pair",
+                "bench cpu/pair",
+                "tree CPU s/pair",
+                "smk CPU s",
+                "peak job RSS MiB",
+                "smk RSS MiB",
+                "tree RSS MiB",
+                "load 1/5/15 after",
+            ],
+        )
+    )
     print("""
   wall s            Snakemake run, start to exit (includes start-up and DAG build)
   dry-run s         `snakemake -n -q rules` on the same data (parse + DAG only)
@@ -581,38 +684,57 @@ def report(results: list[Result], args: argparse.Namespace,
         brows = []
         for rule, g in jt.groupby("rule", sort=False):
             bt = last.bench[last.bench["rule"] == rule]
-            brows.append([rule, len(g), f"{g['wall_s'].mean():.2f}", f"{g['wall_s'].sum():.0f}",
-                          f"{bt['cpu_time'].mean():.2f}" if len(bt) else "-",
-                          f"{bt['max_rss'].max():.0f}" if len(bt) else "-"])
-        print(f"\nPer rule at {last.pairs} pairs (wall from Snakemake's log, 1 s resolution; "
-              "cpu/RSS where the rule has benchmark:)\n")
-        print(fmt_table(brows, ["rule", "jobs", "mean wall s/job", "sum wall s",
-                                "mean cpu s/job", "max RSS MiB"]))
+            brows.append(
+                [
+                    rule,
+                    len(g),
+                    f"{g['wall_s'].mean():.2f}",
+                    f"{g['wall_s'].sum():.0f}",
+                    f"{bt['cpu_time'].mean():.2f}" if len(bt) else "-",
+                    f"{bt['max_rss'].max():.0f}" if len(bt) else "-",
+                ]
+            )
+        print(
+            f"\nPer rule at {last.pairs} pairs (wall from Snakemake's log, 1 s resolution; "
+            "cpu/RSS where the rule has benchmark:)\n"
+        )
+        print(
+            fmt_table(
+                brows,
+                ["rule", "jobs", "mean wall s/job", "sum wall s", "mean cpu s/job", "max RSS MiB"],
+            )
+        )
 
     print("\nSanity (calibrated vs generating values, stationarity verdicts):")
     for r in results:
         a = r.accuracy
-        print(f"  {r.pairs:>6} pairs: median |tau - tau_true| = {a['tau_abs_err_median_s']:.3f} s,"
-              f" |w - w_true| = {a['w_abs_err_median_mps']:.2f} m/s, "
-              f"|delta/delta_true - 1| = {a['delta_rel_err_median']:.3f}, "
-              f"median RMSPE {a['rmspe_median']:.4f}; ADF mean-reverting "
-              f"{a['adf_mean_reverting']:.0%}, Vasicek valid {a['vasicek_valid']:.0%} "
-              f"of {a['series']} series")
+        print(
+            f"  {r.pairs:>6} pairs: median |tau - tau_true| = {a['tau_abs_err_median_s']:.3f} s,"
+            f" |w - w_true| = {a['w_abs_err_median_mps']:.2f} m/s, "
+            f"|delta/delta_true - 1| = {a['delta_rel_err_median']:.3f}, "
+            f"median RMSPE {a['rmspe_median']:.4f}; ADF mean-reverting "
+            f"{a['adf_mean_reverting']:.0%}, Vasicek valid {a['vasicek_valid']:.0%} "
+            f"of {a['series']} series"
+        )
 
     n = np.array([r.pairs for r in results], float)
     wall = np.array([r.proc.wall_s for r in results])
     if len(results) < 2:
         print("\n(one size only: no fit, no prediction)")
         if dag is not None:
-            print(f"dry run (DAG only) on {dag[0]:,} pairs of empty files: {dag[1]:,.1f} s, "
-                  f"{dag[2]:,} jobs, Snakemake peak RSS {dag[3]:,.0f} MiB")
+            print(
+                f"dry run (DAG only) on {dag[0]:,} pairs of empty files: {dag[1]:,.1f} s, "
+                f"{dag[2]:,} jobs, Snakemake peak RSS {dag[3]:,.0f} MiB"
+            )
         return
     slope, intercept = np.polyfit(n, wall, 1)
     fit = intercept + slope * n
     ss = float(((wall - wall.mean()) ** 2).sum())
     r2 = 1.0 - float(((wall - fit) ** 2).sum()) / ss if ss > 0 else float("nan")
-    print(f"\nLinear fit wall = a + b * pairs ({len(n)} points): a = {intercept:.1f} s "
-          f"(fixed overhead), b = {slope:.3f} s/pair on {args.cores} cores, R^2 = {r2:.4f}")
+    print(
+        f"\nLinear fit wall = a + b * pairs ({len(n)} points): a = {intercept:.1f} s "
+        f"(fixed overhead), b = {slope:.3f} s/pair on {args.cores} cores, R^2 = {r2:.4f}"
+    )
 
     P = args.predict
     runs_p = math.ceil(P / per)
@@ -635,7 +757,7 @@ def report(results: list[Result], args: argparse.Namespace,
         expo = 1.0
         growth = "too small to fit a power: taken linear"
     sched_p = float(sched[-1] * (jobs_p / jobs[-1]) ** expo)
-    dag_p = dry_a + dry_pj * jobs_p                       # parse + DAG, before any job
+    dag_p = dry_a + dry_pj * jobs_p  # parse + DAG, before any job
     gather_p = gat_a + gat_pr * runs_p
     local_fit = intercept + slope * P
     job_cpu_p = cpu_a + cpu_pp * P
@@ -648,9 +770,11 @@ Marginal costs (least-squares lines over the {len(n)} sizes):
 {sched[-1]:.1f} s at {jobs[-1]:.0f} jobs: {growth}""")
     if dag is not None:
         dp, ds, dj, drss = dag
-        print(f"  measured dry run on {dp:,} pairs of empty files: {ds:,.1f} s for {dj:,} jobs, "
-              f"Snakemake peak RSS {drss:,.0f} MiB (the dry-run line predicts "
-              f"{dry_a + dry_pj * dj:,.1f} s)")
+        print(
+            f"  measured dry run on {dp:,} pairs of empty files: {ds:,.1f} s for {dj:,} jobs, "
+            f"Snakemake peak RSS {drss:,.0f} MiB (the dry-run line predicts "
+            f"{dry_a + dry_pj * dj:,.1f} s)"
+        )
         # the large dry run fixes the DAG slope better than the small sizes do
         dag_p = dry_a + max(ds - dry_a, 0.0) * jobs_p / max(dj, 1)
     t_light = dag_p + job_cpu_p / args.cores + gather_p
@@ -662,8 +786,10 @@ Prediction for {P:,} pairs ({runs_p:,} runs, {jobs_p:,} jobs):
   Snakemake's scheduling CPU extrapolated (jobs^{expo:.2f}): {sched_p:,.3g} s""")
     if args.cores > 1 and sched_p > t_light:
         t_sat = dag_p + job_cpu_p / (args.cores - 1) + gather_p
-        print(f"  -> more than the run lasts: Snakemake would keep one core busy, leaving "
-              f"{args.cores - 1} to the jobs: {t_sat:,.0f} s = {t_sat / 3600:.1f} h")
+        print(
+            f"  -> more than the run lasts: Snakemake would keep one core busy, leaving "
+            f"{args.cores - 1} to the jobs: {t_sat:,.0f} s = {t_sat / 3600:.1f} h"
+        )
     print(f"""  cluster: {args.slots} concurrent 1-core slots. A cluster job = the per-run jobs
   (ingest, newell_calibrate, wave_travel_time, stationarity) of batch_size runs, one after
   another on one core: {args.job_overhead_s:g} s (queue + start-up) + batch_size x {per} pairs
@@ -674,12 +800,24 @@ Prediction for {P:,} pairs ({runs_p:,} runs, {jobs_p:,} jobs):
     for bs in sorted({1, 10, args.batch_size, 1000}):
         cj = math.ceil(runs_p / bs)
         per_job = args.job_overhead_s + min(bs, runs_p) * per * cpu_pp
-        w = cluster_wall_s(P, per, cpu_pp, dag_p, gather_p, args.slots, bs,
-                           args.job_overhead_s)
-        crows.append([bs, f"{cj:,}", f"{math.ceil(cj / args.slots):,}", f"{per_job:,.0f}",
-                      f"{w:,.0f}", f"{w / 3600:.2f}", f"{cj * per_job / 3600:,.0f}"])
-    print(fmt_table(crows, ["batch_size", "cluster jobs", "waves", "s/cluster job",
-                            "wall s", "wall h", "core-h"]))
+        w = cluster_wall_s(P, per, cpu_pp, dag_p, gather_p, args.slots, bs, args.job_overhead_s)
+        crows.append(
+            [
+                bs,
+                f"{cj:,}",
+                f"{math.ceil(cj / args.slots):,}",
+                f"{per_job:,.0f}",
+                f"{w:,.0f}",
+                f"{w / 3600:.2f}",
+                f"{cj * per_job / 3600:,.0f}",
+            ]
+        )
+    print(
+        fmt_table(
+            crows,
+            ["batch_size", "cluster jobs", "waves", "s/cluster job", "wall s", "wall h", "core-h"],
+        )
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -688,25 +826,41 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="pairs 10 and 50")
     ap.add_argument("--platoon", type=int, default=11, help="vehicles per run (>= 2)")
     ap.add_argument("--duration-s", type=float, default=250.0)
-    ap.add_argument("--position-noise-m", type=float, default=0.0,
-                    help="white noise s.d. added to positions (default 0: smoothed data)")
+    ap.add_argument(
+        "--position-noise-m",
+        type=float,
+        default=0.0,
+        help="white noise s.d. added to positions (default 0: smoothed data)",
+    )
     ap.add_argument("--segments", choices=["none", "oscillation"], default="none")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--predict", type=int, default=100_000)
-    ap.add_argument("--dag-pairs", type=int, default=0,
-                    help="also time a dry run on this many pairs of empty files (0: skip)")
+    ap.add_argument(
+        "--dag-pairs",
+        type=int,
+        default=0,
+        help="also time a dry run on this many pairs of empty files (0: skip)",
+    )
     ap.add_argument("--slots", type=int, default=200)
     ap.add_argument("--batch-size", type=int, default=100)
     ap.add_argument("--job-overhead-s", type=float, default=30.0)
-    ap.add_argument("--snakemake-args", default="",
-                    help="extra Snakemake options, e.g. '--max-jobs-per-timespan 1000/10s'")
+    ap.add_argument(
+        "--snakemake-args",
+        default="",
+        help="extra Snakemake options, e.g. '--max-jobs-per-timespan 1000/10s'",
+    )
     ap.add_argument("--keep", action="store_true", help="keep the temporary directories")
-    ap.add_argument("--json", type=Path, default=None,
-                    help="also write the raw measurements to this JSON file")
-    ap.add_argument("--from-json", type=Path, default=None,
-                    help="print the report of a --json file again (runs nothing; the model "
-                         "options --predict --slots --batch-size --job-overhead-s apply)")
+    ap.add_argument(
+        "--json", type=Path, default=None, help="also write the raw measurements to this JSON file"
+    )
+    ap.add_argument(
+        "--from-json",
+        type=Path,
+        default=None,
+        help="print the report of a --json file again (runs nothing; the model "
+        "options --predict --slots --batch-size --job-overhead-s apply)",
+    )
     args = ap.parse_args(argv)
     if args.platoon < 2:
         ap.error("--platoon must be at least 2 (a leader and a follower)")
@@ -718,8 +872,11 @@ def main(argv: list[str] | None = None) -> int:
         report([Result.from_json(d) for d in saved["results"]], args, dag)
         return 0
     sizes = [10, 50] if args.quick else sorted(set(args.pairs))
-    print(f"cores: {os.cpu_count()}, load average at start: "
-          + " ".join(f"{x:.2f}" for x in os.getloadavg()), flush=True)
+    print(
+        f"cores: {os.cpu_count()}, load average at start: "
+        + " ".join(f"{x:.2f}" for x in os.getloadavg()),
+        flush=True,
+    )
     results: list[Result] = []
     dag = None
     tmp_dirs: list[str] = []
@@ -729,8 +886,11 @@ def main(argv: list[str] | None = None) -> int:
             tmp_dirs.append(str(root))
             print(f"running {n} pairs in {root} ...", flush=True)
             r = measure(n, args, root)
-            print(f"  {r.proc.wall_s:.1f} s wall, {r.jobs} jobs, load "
-                  + " ".join(f"{x:.2f}" for x in r.proc.load), flush=True)
+            print(
+                f"  {r.proc.wall_s:.1f} s wall, {r.jobs} jobs, load "
+                + " ".join(f"{x:.2f}" for x in r.proc.load),
+                flush=True,
+            )
             results.append(r)
             if not args.keep:
                 shutil.rmtree(root, ignore_errors=True)
@@ -750,9 +910,18 @@ def main(argv: list[str] | None = None) -> int:
         else:
             print("kept: " + " ".join(tmp_dirs))
     if args.json is not None:
-        args.json.write_text(json.dumps({
-            "args": {k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
-            "dag": dag, "results": [r.to_json() for r in results]}, indent=1))
+        args.json.write_text(
+            json.dumps(
+                {
+                    "args": {
+                        k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()
+                    },
+                    "dag": dag,
+                    "results": [r.to_json() for r in results],
+                },
+                indent=1,
+            )
+        )
     report(results, args, dag)
     return 0
 

@@ -40,8 +40,10 @@ def main() -> None:
     r_both = _rate(lambda x: (adf(x), vas(x)), series)
     ncpu = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
     blas = os.environ.get("OPENBLAS_NUM_THREADS", "unset")
-    print(f"series: {n} x {length} samples; nproc: {ncpu} (single process used); "
-          f"OPENBLAS_NUM_THREADS={blas}")
+    print(
+        f"series: {n} x {length} samples; nproc: {ncpu} (single process used); "
+        f"OPENBLAS_NUM_THREADS={blas}"
+    )
     print(f"ADF (statsmodels + arch) : {r_adf:9.1f} series/s")
     print(f"Vasicek MLE + t-stats    : {r_vas:9.1f} series/s")
     print(f"ADF + Vasicek            : {r_both:9.1f} series/s")

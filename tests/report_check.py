@@ -197,24 +197,45 @@ def _link_problem(drv: Any, link: dict[str, str]) -> str | None:
     if raw.startswith("#"):
         ident = unquote(raw[1:])
         found = drv.execute_script(
-            "return !!(document.getElementById(arguments[0]) || document.getElementsByName(arguments[0]).length);", ident)
+            "return !!(document.getElementById(arguments[0]) || document.getElementsByName(arguments[0]).length);",
+            ident,
+        )
         return None if found else f"link to missing anchor {raw!r}"
     if low.startswith("javascript:"):
         m = _JS_CALL.match(raw)
         if not m:
-            return None if low.strip() in ("javascript:", "javascript:void(0)", "javascript:void(0);") else f"unparsed javascript link {raw[:80]!r}"
+            return (
+                None
+                if low.strip() in ("javascript:", "javascript:void(0)", "javascript:void(0);")
+                else f"unparsed javascript link {raw[:80]!r}"
+            )
         func, arg = m.group(1), m.group(2)
         defined = drv.execute_script(
-            "try { return typeof (eval(arguments[0])) === 'function'; } catch (e) { return false; }", func)
+            "try { return typeof (eval(arguments[0])) === 'function'; } catch (e) { return false; }",
+            func,
+        )
         if not defined:
             return f"javascript link calls undefined function {func} ({raw[:80]!r})"
         sm = _JS_STR.match(arg)
         if sm and func.endswith("showResultInfo"):
-            ok = drv.execute_script("return typeof results !== 'undefined' && arguments[0] in results;", sm.group(2))
-            return None if ok else f"javascript link to a result the report does not have: {sm.group(2)!r}"
+            ok = drv.execute_script(
+                "return typeof results !== 'undefined' && arguments[0] in results;", sm.group(2)
+            )
+            return (
+                None
+                if ok
+                else f"javascript link to a result the report does not have: {sm.group(2)!r}"
+            )
         if sm and func.endswith("showCategory"):
-            ok = drv.execute_script("return typeof categories !== 'undefined' && arguments[0] in categories;", sm.group(2))
-            return None if ok else f"javascript link to a category the report does not have: {sm.group(2)!r}"
+            ok = drv.execute_script(
+                "return typeof categories !== 'undefined' && arguments[0] in categories;",
+                sm.group(2),
+            )
+            return (
+                None
+                if ok
+                else f"javascript link to a category the report does not have: {sm.group(2)!r}"
+            )
         return None
     if low.startswith("data:"):
         why = _check_data_uri(raw)
@@ -240,9 +261,13 @@ def _caption_messages(caption_html: str) -> list[str]:
     out = []
     for block in re.findall(r'<div class="system-message"[^>]*>(.*?)</div>', caption_html, re.S):
         title = re.search(r'<p class="system-message-title"[^>]*>(.*?)</p>', block, re.S)
-        body = block[title.end():] if title else block
-        out.append(_docutils_message(html.unescape(re.sub(r"<[^>]+>", "", title.group(1))) if title else "",
-                                     html.unescape(re.sub(r"<[^>]+>", " ", body))))
+        body = block[title.end() :] if title else block
+        out.append(
+            _docutils_message(
+                html.unescape(re.sub(r"<[^>]+>", "", title.group(1))) if title else "",
+                html.unescape(re.sub(r"<[^>]+>", " ", body)),
+            )
+        )
     return out
 
 
@@ -252,7 +277,9 @@ def _image_label(im: dict[str, Any]) -> str:
     return im.get("alt") or (m.group(1) if m else (src[:80] + ("…" if len(src) > 80 else "")))
 
 
-def _collect(drv: Any, where: str, problems: list[str], seen: set[str], broken_srcs: set[str]) -> None:
+def _collect(
+    drv: Any, where: str, problems: list[str], seen: set[str], broken_srcs: set[str]
+) -> None:
     state = drv.execute_script(_SCAN)
     for im in state["images"]:
         label = _image_label(im)
@@ -301,8 +328,9 @@ def _js_errors(drv: Any, broken_srcs: set[str]) -> list[str]:
     return out
 
 
-def check_report(html_path: str | os.PathLike[str], *, timeout_s: float = 60.0,
-                 snakemake_report: bool = True) -> list[str]:
+def check_report(
+    html_path: str | os.PathLike[str], *, timeout_s: float = 60.0, snakemake_report: bool = True
+) -> list[str]:
     """Open ``html_path`` in headless Chromium, walk every result, and list what is broken.
 
     Parameters
@@ -333,12 +361,16 @@ def check_report(html_path: str | os.PathLike[str], *, timeout_s: float = 60.0,
         try:
             drv = _driver(profile, timeout_s)
         except Exception as exc:
-            return [f"cannot start headless Chromium: {exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"]
+            return [
+                f"cannot start headless Chromium: {exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+            ]
         drv.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": _ERROR_HOOK})
         try:
             drv.get(path.as_uri())
         except Exception as exc:
-            return [f"{path.name}: page failed to load: {exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"]
+            return [
+                f"{path.name}: page failed to load: {exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+            ]
         if not _wait(drv, "return document.readyState === 'complete';", timeout_s):
             problems.append(f"{path.name}: page failed to load within {timeout_s:g} s")
         if not snakemake_report:
@@ -347,13 +379,18 @@ def check_report(html_path: str | os.PathLike[str], *, timeout_s: float = 60.0,
             problems.extend(f"page: {e}" for e in _js_errors(drv, broken))
             return problems
 
-        ready = _wait(drv, "return typeof results !== 'undefined' && typeof categories !== 'undefined'"
-                           " && typeof app !== 'undefined' && !!app &&"
-                           " document.querySelector('#app') && document.querySelector('#app').children.length > 0;",
-                      timeout_s)
+        ready = _wait(
+            drv,
+            "return typeof results !== 'undefined' && typeof categories !== 'undefined'"
+            " && typeof app !== 'undefined' && !!app &&"
+            " document.querySelector('#app') && document.querySelector('#app').children.length > 0;",
+            timeout_s,
+        )
         if not ready:
-            problems.append(f"{path.name}: page failed to load: the Snakemake report app did not render "
-                            f"within {timeout_s:g} s (no results/categories/app)")
+            problems.append(
+                f"{path.name}: page failed to load: the Snakemake report app did not render "
+                f"within {timeout_s:g} s (no results/categories/app)"
+            )
             problems.extend(f"load: {e}" for e in _js_errors(drv, broken))
             return problems
         _settle(drv, timeout_s)
@@ -361,9 +398,13 @@ def check_report(html_path: str | os.PathLike[str], *, timeout_s: float = 60.0,
         problems.extend(f"start page: {e}" for e in _js_errors(drv, broken))
 
         cats = drv.execute_script("return categories;") or {}
-        results = drv.execute_script(
-            "var o = {}; for (var k in results) o[k] = {mime: results[k].mime_type || '', name: results[k].name || k,"
-            " caption: results[k].caption || '', has_uri: !!results[k].data_uri}; return o;") or {}
+        results = (
+            drv.execute_script(
+                "var o = {}; for (var k in results) o[k] = {mime: results[k].mime_type || '', name: results[k].name || k,"
+                " caption: results[k].caption || '', has_uri: !!results[k].data_uri}; return o;"
+            )
+            or {}
+        )
         listed: set[str] = set()
         for cat in sorted(cats):
             subcats = cats[cat] or {}
@@ -373,8 +414,11 @@ def check_report(html_path: str | os.PathLike[str], *, timeout_s: float = 60.0,
             problems.extend(f"category {cat!r}: {e}" for e in _js_errors(drv, broken))
             for sub in sorted(subcats):
                 where = f"{cat} / {sub}"
-                drv.execute_script("app.setView({navbarMode: 'subcategory', category: arguments[0], subcategory: arguments[1]});",
-                                   cat, sub)
+                drv.execute_script(
+                    "app.setView({navbarMode: 'subcategory', category: arguments[0], subcategory: arguments[1]});",
+                    cat,
+                    sub,
+                )
                 _settle(drv, timeout_s)
                 _collect(drv, where, problems, seen_links, broken)
                 problems.extend(f"{where}: {e}" for e in _js_errors(drv, broken))
@@ -392,20 +436,32 @@ def check_report(html_path: str | os.PathLike[str], *, timeout_s: float = 60.0,
                     for m in _caption_messages(info["caption"]):
                         problems.append(f"{rwhere}: {m}")
                     mime = info["mime"]
-                    content = ("img" if mime.startswith("image/") else
-                               "html" if mime == "text/html" else
-                               "pdf" if mime == "application/pdf" else None)
+                    content = (
+                        "img"
+                        if mime.startswith("image/")
+                        else "html"
+                        if mime == "text/html"
+                        else "pdf"
+                        if mime == "application/pdf"
+                        else None
+                    )
                     if content is not None:
                         drv.execute_script(
                             "app.setView({content: arguments[0], contentPath: results[arguments[1]].data_uri, resultPath: arguments[1]});",
-                            content, res)
+                            content,
+                            res,
+                        )
                         if not _settle(drv, timeout_s):
-                            problems.append(f"{rwhere}: content did not finish loading within {timeout_s:g} s")
+                            problems.append(
+                                f"{rwhere}: content did not finish loading within {timeout_s:g} s"
+                            )
                         if content == "img":  # a broken one is reported by the image scan below
                             shown = drv.execute_script(
                                 "var im = document.querySelectorAll('img'); for (var i = 0; i < im.length; i++)"
                                 " if (im[i].src === results[arguments[0]].data_uri) return true;"
-                                " return false;", res)
+                                " return false;",
+                                res,
+                            )
                             if not shown:
                                 problems.append(f"{rwhere}: image result is not displayed")
                     _collect(drv, rwhere, problems, seen_links, broken)

@@ -8,8 +8,8 @@ deviations a reader tolerates (extra columns, BOM, CRLF, blank lines, short gaps
 from __future__ import annotations
 
 import gzip
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import pandas as pd

@@ -41,8 +41,9 @@ def synthetic_pair(params: M.StochasticNewellParams, seed: int = 99) -> dict:
     v0 = float(vl[0])
     x0 = float(xl[0] - (v0 * params.tau_s + params.l_veh_m + params.s0_m))  # equilibrium
     z = M.standard_normals(seed, (1, t.size - 1))
-    x, v = M.simulate_followers_population(xl, params.as_array()[None, :], z, 0.1, x0, v0,
-                                           tau_tilde0="tau", return_speed=True)
+    x, v = M.simulate_followers_population(
+        xl, params.as_array()[None, :], z, 0.1, x0, v0, tau_tilde0="tau", return_speed=True
+    )
     return C.trajectory_targets(t, xl, vl, x[0, 0], v[0, 0])
 
 
@@ -60,12 +61,15 @@ def test_platoon_rmpse_hand_computed():
     assert C.platoon_rmpse([0.0, np.nan], [0.0, 2.0], 10.0, 10.0) == math.inf
 
 
-@pytest.mark.parametrize("sim, emp, ls, le, match", [
-    ([1.0, 2.0], [1.0, 2.0, 3.0], 1.0, 1.0, "same length"),
-    ([1.0], [1.0], 1.0, 1.0, "N >= 2"),
-    ([1.0, 2.0, 3.0], [1.0, 0.0, 3.0], 1.0, 1.0, "vehicle 2"),
-    ([1.0, 2.0], [1.0, 2.0], 1.0, 0.0, "emp_length"),
-])
+@pytest.mark.parametrize(
+    "sim, emp, ls, le, match",
+    [
+        ([1.0, 2.0], [1.0, 2.0, 3.0], 1.0, 1.0, "same length"),
+        ([1.0], [1.0], 1.0, 1.0, "N >= 2"),
+        ([1.0, 2.0, 3.0], [1.0, 0.0, 3.0], 1.0, 1.0, "vehicle 2"),
+        ([1.0, 2.0], [1.0, 2.0], 1.0, 0.0, "emp_length"),
+    ],
+)
 def test_platoon_rmpse_bad_input(sim, emp, ls, le, match):
     with pytest.raises(WavetimeInputError, match=match):
         C.platoon_rmpse(sim, emp, ls, le)
@@ -73,34 +77,40 @@ def test_platoon_rmpse_bad_input(sim, emp, ls, le, match):
 
 def canonical(run: str, t: np.ndarray, x: np.ndarray, v: np.ndarray) -> pd.DataFrame:
     n, T = x.shape
-    return pd.DataFrame({
-        "run": pd.array([run] * (n * T), dtype="string"),
-        "vehicle": np.repeat(np.arange(1, n + 1, dtype=np.int64), T),
-        "time_s": np.tile(t, n),
-        "position_m": x.reshape(-1),
-        "speed_mps": v.reshape(-1),
-    })
+    return pd.DataFrame(
+        {
+            "run": pd.array([run] * (n * T), dtype="string"),
+            "vehicle": np.repeat(np.arange(1, n + 1, dtype=np.int64), T),
+            "time_s": np.tile(t, n),
+            "position_m": x.reshape(-1),
+            "speed_mps": v.reshape(-1),
+        }
+    )
 
 
 def test_platoon_targets_known_values_and_window():
     t = np.arange(11) * 0.1
-    v = np.array([np.full(11, 10.0),
-                  np.where(np.arange(11) % 2 == 0, 9.0, 11.0),   # std 0.99... over 11 samples
-                  np.arange(11, dtype=float)])
+    v = np.array(
+        [
+            np.full(11, 10.0),
+            np.where(np.arange(11) % 2 == 0, 9.0, 11.0),  # std 0.99... over 11 samples
+            np.arange(11, dtype=float),
+        ]
+    )
     x = np.array([100.0 + 10 * t, 80.0 + 10 * t, 50.0 + 5 * t])
     tg = C.platoon_targets(canonical("r1", t, x, v))
     assert tg["run"] == "r1" and tg["n_vehicles"] == 3 and tg["dt_s"] == pytest.approx(0.1)
     np.testing.assert_allclose(tg["speed_std_mps"], [np.std(v[0]), np.std(v[1]), np.std(v[2])])
-    np.testing.assert_allclose(tg["platoon_length_m"], 50.0 + 5 * t)       # x_1 - x_N
+    np.testing.assert_allclose(tg["platoon_length_m"], 50.0 + 5 * t)  # x_1 - x_N
     assert tg["platoon_length_mean_m"] == pytest.approx(52.5)
     np.testing.assert_array_equal(tg["leader_position_m"], x[0])
     # window [0.2, 0.5] s: samples 2..5
     tw = C.platoon_targets(canonical("r1", t, x, v), window=(0.2, 0.5))
     assert tw["window_mask"].sum() == 4
-    assert tw["speed_std_mps"][1] == pytest.approx(1.0)                     # 9, 11, 9, 11
+    assert tw["speed_std_mps"][1] == pytest.approx(1.0)  # 9, 11, 9, 11
     assert tw["speed_std_mps"][2] == pytest.approx(np.std([2.0, 3, 4, 5]))
     assert tw["platoon_length_mean_m"] == pytest.approx(50.0 + 5 * 0.35)
-    assert tw["platoon_length_m"].size == 11                               # series kept whole
+    assert tw["platoon_length_m"].size == 11  # series kept whole
 
 
 def test_platoon_targets_bad_input():
@@ -147,8 +157,9 @@ def test_platoon_calibration_recovers_sigma_tilde(synthetic_platoon):
         assert r[name] == getattr(true, name)
     # markedly better than a wrong sigma~ on the same common random numbers
     for wrong in (0.01, 0.12):
-        p = M.StochasticNewellParams(**{**{n: getattr(true, n) for n in C.PARAM_NAMES},
-                                        "sigma_tilde_s": wrong})
+        p = M.StochasticNewellParams(
+            **{**{n: getattr(true, n) for n in C.PARAM_NAMES}, "sigma_tilde_s": wrong}
+        )
         ev = C.evaluate_platoon(runs, p, n_runs=20, seed=3)
         assert ev["objective"] > 3 * r["objective"]
     # the fused GA kernel and the full trajectories of simulate_platoon agree
@@ -186,8 +197,11 @@ def test_platoon_calibration_deterministic_and_table3_evaluation(synthetic_plato
         prof = ev["std_profile"][ev["std_profile"]["run"] == tg["run"]]
         ls = ev["length_series"][ev["length_series"]["run"] == tg["run"]]
         sim_len = ls.loc[ls["in_window"], "platoon_length_sim_mean_m"].mean()
-        vals.append(C.platoon_rmpse(prof["speed_std_sim_mps"], tg["speed_std_mps"], sim_len,
-                                    tg["platoon_length_mean_m"]))
+        vals.append(
+            C.platoon_rmpse(
+                prof["speed_std_sim_mps"], tg["speed_std_mps"], sim_len, tg["platoon_length_mean_m"]
+            )
+        )
     assert ev["objective"] == pytest.approx(np.mean(vals), rel=1e-10)
 
 
@@ -197,8 +211,13 @@ def test_platoon_window_end_before_record_end(synthetic_platoon):
     tg = C.platoon_targets(sim.to_frame("w"), window=(30.05, 200.0))
     assert tg["window_mask"].sum() == 1700  # samples 301..2000
     bounds = fixed_bounds(true, sigma_tilde_s=(0.0, 0.15))
-    r = C.calibrate_platoon([tg], bounds=bounds, n_runs=4,
-                            ga=GAConfig(pop_size=6, generations=2, polish_evals=0), seed=2)
+    r = C.calibrate_platoon(
+        [tg],
+        bounds=bounds,
+        n_runs=4,
+        ga=GAConfig(pop_size=6, generations=2, polish_evals=0),
+        seed=2,
+    )
     # the GA scores a simulation cut at the window's end; the outputs use the full record
     assert r["objective_ga"] == pytest.approx(r["objective"], rel=1e-9)
     assert len(r["length_series"]) == tg["time_s"].size
@@ -209,11 +228,17 @@ def test_platoon_infeasible_box_and_bad_arguments(synthetic_platoon):
     # tau~min = L tau/(L + s0) = 5 * 1.1 / 7 = 0.786 s > tau~max everywhere in the box
     bounds = fixed_bounds(true, tau_tilde_max_s=(0.3, 0.6))
     with pytest.raises(WavetimeInputError, match="no feasible candidate"):
-        C.calibrate_platoon(runs[:1], bounds=bounds, n_runs=2,
-                            ga=GAConfig(pop_size=4, generations=1, polish_evals=0), seed=1)
+        C.calibrate_platoon(
+            runs[:1],
+            bounds=bounds,
+            n_runs=2,
+            ga=GAConfig(pop_size=4, generations=1, polish_evals=0),
+            seed=1,
+        )
     with pytest.raises(WavetimeInputError, match="dt_s"):
-        C.calibrate_platoon(runs[:1], bounds=fixed_bounds(true, tau_s=(1.0, 1.2)), n_runs=2,
-                            seed=1, dt_s=0.2)
+        C.calibrate_platoon(
+            runs[:1], bounds=fixed_bounds(true, tau_s=(1.0, 1.2)), n_runs=2, seed=1, dt_s=0.2
+        )
     with pytest.raises(WavetimeInputError, match="non-empty sequence"):
         C.calibrate_platoon([], n_runs=2, seed=1)
     with pytest.raises(WavetimeInputError, match="platoon_targets"):
@@ -221,14 +246,17 @@ def test_platoon_infeasible_box_and_bad_arguments(synthetic_platoon):
 
 
 # =========================================================================== bounds
-@pytest.mark.parametrize("edit, match", [
-    (lambda b: b.pop("s0_m"), "no entry for 's0_m'"),
-    (lambda b: b.update(foo=(0, 1)), "key 'foo'"),
-    (lambda b: b.update(tau_s=(0.05, 2.0)), "tau_s"),
-    (lambda b: b.update(a_mps2=(2.0, 1.0)), "a_mps2"),
-    (lambda b: b.update(sigma_tilde_s=(-0.1, 0.1)), "sigma_tilde_s"),
-    (lambda b: b.update(vmax_mps="fast"), "vmax_mps"),
-])
+@pytest.mark.parametrize(
+    "edit, match",
+    [
+        (lambda b: b.pop("s0_m"), "no entry for 's0_m'"),
+        (lambda b: b.update(foo=(0, 1)), "key 'foo'"),
+        (lambda b: b.update(tau_s=(0.05, 2.0)), "tau_s"),
+        (lambda b: b.update(a_mps2=(2.0, 1.0)), "a_mps2"),
+        (lambda b: b.update(sigma_tilde_s=(-0.1, 0.1)), "sigma_tilde_s"),
+        (lambda b: b.update(vmax_mps="fast"), "vmax_mps"),
+    ],
+)
 def test_bounds_validation(edit, match):
     tg = synthetic_pair(TRUE)
     b = dict(C.DEFAULT_BOUNDS)
@@ -299,11 +327,20 @@ def test_trajectory_calibration_recovers_tau_and_s0_from_model_data():
     # the well-identified parameters: the delay tau and the jam gap s0 (L + s0 = w tau~0)
     assert r["tau_s"] == pytest.approx(TRUE.tau_s, abs=0.1)
     assert r["s0_m"] == pytest.approx(TRUE.s0_m, abs=0.5)
-    assert r["armpse"] < 0.2 * C.calibrate_trajectory(
-        tg, bounds=fixed_bounds(M.StochasticNewellParams(15.0, 1.0, 0.6, 0.01, 5.0, 2.5),
-                                vmax_mps=(14.0, 16.0)),
-        n_runs=10, ga=GAConfig(pop_size=4, generations=1, polish_evals=0), seed=4,
-        tau_tilde0="tau")["armpse"]
+    assert (
+        r["armpse"]
+        < 0.2
+        * C.calibrate_trajectory(
+            tg,
+            bounds=fixed_bounds(
+                M.StochasticNewellParams(15.0, 1.0, 0.6, 0.01, 5.0, 2.5), vmax_mps=(14.0, 16.0)
+            ),
+            n_runs=10,
+            ga=GAConfig(pop_size=4, generations=1, polish_evals=0),
+            seed=4,
+            tau_tilde0="tau",
+        )["armpse"]
+    )
     # eq. 29 of the fused kernel equals the mean of eq. 28 recomputed from the public model API
     assert r["rmpse_runs"].shape == (10,)
     assert r["armpse"] == pytest.approx(r["rmpse_runs"].mean(), rel=1e-12)
@@ -341,8 +378,16 @@ def test_trajectory_band_columns_and_consistency():
     tg = synthetic_pair(TRUE)
     band = C.simulate_trajectory_band(tg, TRUE, n_runs=30, seed=5, tau_tilde0="tau")
     assert list(band.columns) == [
-        "time_s", "spacing_obs_m", "spacing_sim_mean_m", "spacing_q05_m", "spacing_q95_m",
-        "speed_obs_mps", "speed_sim_mean_mps", "speed_q05_mps", "speed_q95_mps"]
+        "time_s",
+        "spacing_obs_m",
+        "spacing_sim_mean_m",
+        "spacing_q05_m",
+        "spacing_q95_m",
+        "speed_obs_mps",
+        "speed_sim_mean_mps",
+        "speed_q05_mps",
+        "speed_q95_mps",
+    ]
     assert len(band) == tg["n_samples"]
     np.testing.assert_array_equal(band["spacing_obs_m"], tg["spacing_m"])
     np.testing.assert_array_equal(band["speed_obs_mps"], tg["follower_speed_mps"])
@@ -352,10 +397,18 @@ def test_trajectory_band_columns_and_consistency():
     assert width[0] == pytest.approx(0.0, abs=1e-9) and width[-1] > 0.05  # noise accumulates
     # the band's mean spacing is the mean of the simulations that the calibration scores
     z = M.standard_normals(5, (30, tg["n_samples"] - 1))
-    x = M.simulate_followers_population(tg["leader_position_m"], TRUE.as_array()[None, :], z, 0.1,
-                                        tg["x0_m"], tg["v0_mps"], tau_tilde0="tau")[0]
-    np.testing.assert_allclose(band["spacing_sim_mean_m"], (tg["leader_position_m"] - x).mean(0),
-                               rtol=1e-12)
+    x = M.simulate_followers_population(
+        tg["leader_position_m"],
+        TRUE.as_array()[None, :],
+        z,
+        0.1,
+        tg["x0_m"],
+        tg["v0_mps"],
+        tau_tilde0="tau",
+    )[0]
+    np.testing.assert_allclose(
+        band["spacing_sim_mean_m"], (tg["leader_position_m"] - x).mean(0), rtol=1e-12
+    )
     # deterministic model: a zero-width band
     det = M.StochasticNewellParams(15.0, 1.0, 1.2, 0.0, 2.5, 2.5)
     b0 = C.simulate_trajectory_band(tg, det.as_array(), n_runs=4, seed=5, quantiles=(0.1, 0.9))
@@ -368,9 +421,13 @@ def test_trajectory_band_columns_and_consistency():
 def test_trajectory_infeasible_box_and_dt_mismatch():
     tg = synthetic_pair(TRUE)
     with pytest.raises(WavetimeInputError, match="no feasible candidate"):
-        C.calibrate_trajectory(tg, bounds=fixed_bounds(TRUE, tau_tilde_max_s=(0.2, 0.5)),
-                               n_runs=2, ga=GAConfig(pop_size=4, generations=1, polish_evals=0),
-                               seed=1)
+        C.calibrate_trajectory(
+            tg,
+            bounds=fixed_bounds(TRUE, tau_tilde_max_s=(0.2, 0.5)),
+            n_runs=2,
+            ga=GAConfig(pop_size=4, generations=1, polish_evals=0),
+            seed=1,
+        )
     with pytest.raises(WavetimeInputError, match="dt_s"):
         C.calibrate_trajectory(tg, n_runs=2, seed=1, dt_s=0.04)
     with pytest.raises(WavetimeInputError, match="tau_tilde0"):

@@ -41,14 +41,17 @@ def _mutate(cfg, path, value):
     return c
 
 
-@pytest.mark.parametrize("path, value, expected", [
-    (("adf", "regresion"), "c", ["adf.regresion", "did you mean 'regression'", "unknown key"]),
-    (("newell", "n_starts"), "three", ["newell.n_starts", "'three'", "integer"]),
-    (("dt_s",), -0.1, ["dt_s", "-0.1"]),
-    (("datasets", "hefei", "format"), "csv", ["datasets.hefei.format", "'csv'", "pairs"]),
-    (("newell", "tau_bounds_s"), KeyError, ["newell", "tau_bounds_s", "required"]),
-    (("seed",), 1.5, ["seed", "1.5", "integer"]),
-])
+@pytest.mark.parametrize(
+    "path, value, expected",
+    [
+        (("adf", "regresion"), "c", ["adf.regresion", "did you mean 'regression'", "unknown key"]),
+        (("newell", "n_starts"), "three", ["newell.n_starts", "'three'", "integer"]),
+        (("dt_s",), -0.1, ["dt_s", "-0.1"]),
+        (("datasets", "hefei", "format"), "csv", ["datasets.hefei.format", "'csv'", "pairs"]),
+        (("newell", "tau_bounds_s"), KeyError, ["newell", "tau_bounds_s", "required"]),
+        (("seed",), 1.5, ["seed", "1.5", "integer"]),
+    ],
+)
 def test_bad_config_values(cfg, path, value, expected):
     bad = _mutate(cfg, path, value) if value is not KeyError else _mutate(cfg, path, KeyError)
     if path == ("adf", "regresion"):
@@ -86,10 +89,13 @@ def test_figure_naming_unknown_run(cfg):
         discover_runs(bad, REPO)
 
 
-@pytest.mark.parametrize("name, run", [
-    ("dataVehicle101.txt", "dataVehicle101"),
-    ("JRC-VC_280219_part2.csv.gz", "JRC-VC_280219_part2"),
-    ("my_run.csv", "my_run"),
-])
+@pytest.mark.parametrize(
+    "name, run",
+    [
+        ("dataVehicle101.txt", "dataVehicle101"),
+        ("JRC-VC_280219_part2.csv.gz", "JRC-VC_280219_part2"),
+        ("my_run.csv", "my_run"),
+    ],
+)
 def test_run_name(name, run):
     assert run_name(f"some/dir/{name}") == run

@@ -36,9 +36,13 @@ class Recorder:
         return self.f(X)
 
 
-@pytest.mark.parametrize("dim, cfg", [(2, GAConfig()),  # the defaults are tuned for 2-D Newell
-                                      (6, GAConfig(pop_size=40, generations=40,
-                                                   polish_evals=1500))])
+@pytest.mark.parametrize(
+    "dim, cfg",
+    [
+        (2, GAConfig()),  # the defaults are tuned for 2-D Newell
+        (6, GAConfig(pop_size=40, generations=40, polish_evals=1500)),
+    ],
+)
 def test_sphere_minimum_found(dim, cfg):
     rng = np.random.default_rng(1)
     c = rng.uniform(-3, 3, dim)
@@ -52,8 +56,9 @@ def test_sphere_minimum_found(dim, cfg):
 def test_ga_alone_converges_without_polish():
     c = np.array([1.3, -0.7])
     bounds = np.array([[-5.0, 5.0], [-5.0, 5.0]])
-    res = genetic_algorithm(sphere(c), bounds, GAConfig(pop_size=40, generations=60,
-                                                        polish_evals=0), seed=11)
+    res = genetic_algorithm(
+        sphere(c), bounds, GAConfig(pop_size=40, generations=60, polish_evals=0), seed=11
+    )
     assert res.n_polish_evals == 0
     np.testing.assert_allclose(res.x, c, atol=2e-2)
     # the GA itself made progress: last best far below the initial population's best
@@ -124,15 +129,17 @@ def test_collapse_flag_on_flat_objective():
 
 
 def test_all_nonfinite_objective_is_a_collapse_with_inf():
-    res = genetic_algorithm(lambda X: np.full(X.shape[0], np.nan), np.array([[0.0, 1.0]]),
-                            GAConfig(), seed=1)
+    res = genetic_algorithm(
+        lambda X: np.full(X.shape[0], np.nan), np.array([[0.0, 1.0]]), GAConfig(), seed=1
+    )
     assert res.collapsed and res.fun == np.inf
 
 
 def test_parameter_space_collapse_without_variation_operators():
     # no crossover, no mutation: tournaments copy the best until the population is clones
-    cfg = GAConfig(pop_size=8, generations=200, crossover_rate=0.0, mutation_rate=0.0,
-                   polish_evals=0)
+    cfg = GAConfig(
+        pop_size=8, generations=200, crossover_rate=0.0, mutation_rate=0.0, polish_evals=0
+    )
     rec = Recorder(sphere([0.3]))
     res = genetic_algorithm(rec, np.array([[0.0, 1.0]]), cfg, seed=9)
     assert res.collapsed and res.n_generations < 200
@@ -174,15 +181,30 @@ def test_tol_early_stop():
 
 def test_nelder_mead_polish_follows_a_curved_valley():
     f = rosenbrock([0.0, 0.0])
-    x, fx, n = nelder_mead_polish(f, np.array([-1.0, 1.5]), float(f(np.array([[-1.0, 1.5]]))[0]),
-                                  np.array([0.1, 0.1]), np.tile([-2.0, 2.0], (2, 1)), 2000)
+    x, fx, n = nelder_mead_polish(
+        f,
+        np.array([-1.0, 1.5]),
+        float(f(np.array([[-1.0, 1.5]]))[0]),
+        np.array([0.1, 0.1]),
+        np.tile([-2.0, 2.0], (2, 1)),
+        2000,
+    )
     np.testing.assert_allclose(x, [0.0, 0.0], atol=1e-4)
     assert n <= 2000 and fx < 1e-8
 
 
-@pytest.mark.parametrize("kwargs", [dict(elite=40), dict(pop_size=1), dict(mutation_rate=1.5),
-                                    dict(mutation_scale=-0.1), dict(tournament=0),
-                                    dict(polish_evals=-1), dict(generations=2.5)])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(elite=40),
+        dict(pop_size=1),
+        dict(mutation_rate=1.5),
+        dict(mutation_scale=-0.1),
+        dict(tournament=0),
+        dict(polish_evals=-1),
+        dict(generations=2.5),
+    ],
+)
 def test_bad_config_raises(kwargs):
     with pytest.raises(WavetimeInputError, match="GAConfig"):
         GAConfig(**kwargs)
@@ -194,8 +216,9 @@ def test_from_mapping():
         GAConfig.from_mapping({"popsize": 30})
 
 
-@pytest.mark.parametrize("bounds", [np.array([0.0, 1.0]), np.array([[1.0, 0.0]]),
-                                    np.array([[0.0, np.inf]])])
+@pytest.mark.parametrize(
+    "bounds", [np.array([0.0, 1.0]), np.array([[1.0, 0.0]]), np.array([[0.0, np.inf]])]
+)
 def test_bad_bounds_raise(bounds):
     with pytest.raises(WavetimeInputError, match="bounds"):
         genetic_algorithm(sphere([0.0]), bounds, GAConfig(), seed=0)

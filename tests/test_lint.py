@@ -30,8 +30,16 @@ def test_snakefmt_check_passes():
 
 def test_slurm_profile_dry_runs():
     pytest.importorskip("snakemake_executor_plugin_slurm")
-    proc = _run(str(BIN / "snakemake"), "--profile", "workflow/profiles/slurm", "-n",
-                "--forceall", "--configfile", "config/smoke.yaml", "--replace-workflow-config")
+    proc = _run(
+        str(BIN / "snakemake"),
+        "--profile",
+        "workflow/profiles/slurm",
+        "-n",
+        "--forceall",
+        "--configfile",
+        "config/smoke.yaml",
+        "--replace-workflow-config",
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = proc.stdout + proc.stderr
     assert "Job stats" in out

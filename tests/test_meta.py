@@ -12,8 +12,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from wavetime.meta import (atomic_path, config_hash, derive_seed, read_metadata, save_png,
-                           write_parquet)
+from wavetime.meta import (
+    atomic_path,
+    config_hash,
+    derive_seed,
+    read_metadata,
+    save_png,
+    write_parquet,
+)
 
 
 def _sha(p):
@@ -42,10 +48,9 @@ def test_png_same_figure_same_bytes(tmp_path):
 
 def test_atomic_write_leaves_nothing_on_failure(tmp_path):
     target = tmp_path / "out.parquet"
-    with pytest.raises(RuntimeError):
-        with atomic_path(target) as tmp:
-            tmp.write_text("half")
-            raise RuntimeError("killed")
+    with pytest.raises(RuntimeError), atomic_path(target) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("killed")
     assert not target.exists()
     assert list(tmp_path.iterdir()) == []
 

@@ -63,15 +63,29 @@ def test_table3_params_and_derived_quantities():
     p = T3
     assert p.vmax_mps == pytest.approx(80 / 3.6)
     assert (p.a_mps2, p.tau_s, p.sigma_tilde_s, p.s0_m, p.tau_tilde_max_s, p.l_veh_m) == (
-        0.5, 1.1, 0.055, 2.0, 2.5, 5.0)
+        0.5,
+        1.1,
+        0.055,
+        2.0,
+        2.5,
+        5.0,
+    )
     assert p.w_mps == pytest.approx(7.0 / 1.1)
     assert p.tau_tilde_min_s == pytest.approx(5.0 / (7.0 / 1.1))
     assert m.StochasticNewellParams.from_paper_fig11().a_mps2 == 1.0
     assert m.StochasticNewellParams.from_array(p.as_array()) == p
 
 
-@pytest.mark.parametrize("field,value", [("tau_s", 0.0), ("vmax_mps", -1.0), ("sigma_tilde_s", -0.1),
-                                         ("a_mps2", float("nan")), ("tau_tilde_max_s", 0.1)])
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("tau_s", 0.0),
+        ("vmax_mps", -1.0),
+        ("sigma_tilde_s", -0.1),
+        ("a_mps2", float("nan")),
+        ("tau_tilde_max_s", 0.1),
+    ],
+)
 def test_bad_params_raise_input_error(field, value):
     kw = dataclasses.asdict(T3)
     kw[field] = value
@@ -133,8 +147,9 @@ def test_positions_are_continuous_in_tau():
 
     def gap(d):
         p = dataclasses.replace(T3, tau_s=1.1 + d)
-        return np.abs(m.simulate_platoon(x, 4, p, n_runs=3, seed=0, common_normals=z).position_m
-                      - base).max()
+        return np.abs(
+            m.simulate_platoon(x, 4, p, n_runs=3, seed=0, common_normals=z).position_m - base
+        ).max()
 
     g7, g8, g9 = gap(1e-7), gap(1e-8), gap(1e-9)
     assert g9 < 1e-4
@@ -150,25 +165,27 @@ def test_reduces_to_eq_17_19_on_the_tau_grid():
     duration = 220.0
     n_f = 6
     t = np.arange(int(round(duration / dt)) + 1) * dt
-    v_lead = np.clip(9.0 + 6.0 * np.sin(2 * np.pi * t / 40.0) + 2.0 * np.sin(2 * np.pi * t / 7.0), 0, None)
+    v_lead = np.clip(
+        9.0 + 6.0 * np.sin(2 * np.pi * t / 40.0) + 2.0 * np.sin(2 * np.pi * t / 7.0), 0, None
+    )
     leader = m.Leader.profile(t, v_lead)
     kk = m.tau_steps(duration, p.tau_s, dt)
     assert kk == 200
     z = m.standard_normals(5, (1, n_f, kk))
     sim = m.simulate_platoon(leader, n_f, p, n_runs=1, seed=0, common_normals=z)
     assert sim.n_tau_steps == kk
-    eps = p.tau_s * p.sigma_tilde_s * z[0]          # eq. 19 with A11: std tau sigma~
-    xl_tau = sim.position_m[0, 0, :: mm]
+    eps = p.tau_s * p.sigma_tilde_s * z[0]  # eq. 19 with A11: std tau sigma~
+    xl_tau = sim.position_m[0, 0, ::mm]
     v0 = v_lead[0]
     gap = v0 * p.tau_s + p.w_mps * p.tau_s
     x, v, tt, ev = step_tau_reference(xl_tau, n_f, p, gap, v0, eps)
     # every branch of eq. 18-19 was exercised, including both clips
     assert ev["free"] > 50 and ev["cong"] > 50 and ev["clip_tt"] > 20 and ev["no_reverse"] > 0
-    np.testing.assert_allclose(sim.position_m[0, :, :: mm], x, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(sim.speed_mps[0, 1:, :: mm], v[1:], rtol=0, atol=1e-9)
-    np.testing.assert_allclose(sim.tau_tilde_s[0, :, :: mm], tt, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(sim.position_m[0, :, ::mm], x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(sim.speed_mps[0, 1:, ::mm], v[1:], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(sim.tau_tilde_s[0, :, ::mm], tt, rtol=0, atol=1e-12)
     # between the nodes: linear in time, so the 0.1 s finite difference is the model's speed
-    xi = np.stack([np.interp(t, t[:: mm], x[n]) for n in range(n_f + 1)])
+    xi = np.stack([np.interp(t, t[::mm], x[n]) for n in range(n_f + 1)])
     np.testing.assert_allclose(sim.position_m[0, 1:], xi[1:], rtol=0, atol=1e-9)
     fd = np.diff(sim.position_m[0, 1:], axis=1) / dt
     np.testing.assert_allclose(fd, sim.speed_mps[0, 1:, 1:], rtol=0, atol=1e-8)
@@ -191,8 +208,9 @@ def test_equals_step_tau_model_exactly_when_dt_equals_tau_including_clipping():
 def test_speed_std_grows_like_sqrt_n_as_the_theorem_says():
     # regime of the theorem: followers stay on the congested branch and tau~ stays inside
     # its bounds (strong a, short horizon), so eq. 23-25 hold exactly
-    p = dataclasses.replace(T3, a_mps2=3.0, vmax_mps=40.0, sigma_tilde_s=0.02, s0_m=6.0,
-                            tau_tilde_max_s=5.0)
+    p = dataclasses.replace(
+        T3, a_mps2=3.0, vmax_mps=40.0, sigma_tilde_s=0.02, s0_m=6.0, tau_tilde_max_s=5.0
+    )
     n_f, runs = 30, 600
     sim = m.simulate_platoon(40 * KMH, n_f, p, n_runs=runs, seed=4, duration_s=40.0)
     assert (sim.tau_tilde_s <= p.tau_tilde_min_s).mean() < 1e-4
@@ -291,16 +309,21 @@ def test_leader_kinds_and_canonical_frame():
     np.testing.assert_allclose(lead.position_m, 5.0 * lead.time_s)
 
 
-@pytest.mark.parametrize("kwargs,match", [
-    (dict(leader=5.0, n_followers=2, duration_s=None), "duration_s"),
-    (dict(leader=5.0, n_followers=0, duration_s=5.0), "n_followers"),
-    (dict(leader=5.0, n_followers=2, duration_s=5.0, dt_s=2.0), "tau"),
-    (dict(leader=np.zeros((3, 3)), n_followers=2), "leader"),
-    (dict(leader=np.arange(20.0), n_followers=2, duration_s=50.0), "duration_s"),
-    (dict(leader=5.0, n_followers=2, duration_s=5.0, common_normals=np.zeros((1, 2, 3))),
-     "common_normals"),
-    (dict(leader=5.0, n_followers=2, duration_s=5.0, initial="random"), "initial"),
-])
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        (dict(leader=5.0, n_followers=2, duration_s=None), "duration_s"),
+        (dict(leader=5.0, n_followers=0, duration_s=5.0), "n_followers"),
+        (dict(leader=5.0, n_followers=2, duration_s=5.0, dt_s=2.0), "tau"),
+        (dict(leader=np.zeros((3, 3)), n_followers=2), "leader"),
+        (dict(leader=np.arange(20.0), n_followers=2, duration_s=50.0), "duration_s"),
+        (
+            dict(leader=5.0, n_followers=2, duration_s=5.0, common_normals=np.zeros((1, 2, 3))),
+            "common_normals",
+        ),
+        (dict(leader=5.0, n_followers=2, duration_s=5.0, initial="random"), "initial"),
+    ],
+)
 def test_simulate_platoon_input_errors(kwargs, match):
     kw = dict(n_runs=1, seed=0)
     kw.update(kwargs)
@@ -327,8 +350,9 @@ def test_population_matches_simulate_platoon_single_follower():
     pa = np.stack([p.as_array(), dataclasses.replace(p, tau_s=1.23).as_array()])
     x0 = sim.position_m[0, 1, 0]
     v0 = sim.speed_mps[0, 1, 0]
-    pos, spd = m.simulate_followers_population(x_lead, pa, z[:, 0, :], 0.1, x0, v0,
-                                               tau_tilde0="tau", return_speed=True)
+    pos, spd = m.simulate_followers_population(
+        x_lead, pa, z[:, 0, :], 0.1, x0, v0, tau_tilde0="tau", return_speed=True
+    )
     assert pos.shape == (2, 4, len(t))
     np.testing.assert_allclose(pos[0], sim.position_m[:, 1, :], atol=1e-9)
     np.testing.assert_allclose(spd[0], sim.speed_mps[:, 1, :], atol=1e-9)
@@ -342,7 +366,9 @@ def test_armpse_fused_equals_eq_28_29_on_the_materialised_runs():
     rng = np.random.default_rng(0)
     x_obs = x_f + rng.normal(0, 0.2, x_f.size).cumsum() * 0.01
     z = m.standard_normals(2, (5, len(t) - 1))
-    pa = np.stack([truth.as_array(), T3.as_array(), dataclasses.replace(truth, sigma_tilde_s=0.03).as_array()])
+    pa = np.stack(
+        [truth.as_array(), T3.as_array(), dataclasses.replace(truth, sigma_tilde_s=0.03).as_array()]
+    )
     got = m.trajectory_armpse_population(x_lead, x_obs, pa, z, 0.1)
     pos = m.simulate_followers_population(x_lead, pa, z, 0.1, x_obs[0], (x_obs[1] - x_obs[0]) / 0.1)
     d = x_lead - x_obs
@@ -361,8 +387,9 @@ def test_armpse_is_zero_at_the_generating_noise_free_parameters():
     t, x_lead, x_f, truth = _recorded_pair()
     z = m.standard_normals(2, (3, len(t) - 1))
     wrong = dataclasses.replace(truth, tau_s=1.0)
-    pa = np.stack([truth.as_array(), wrong.as_array(),
-                   [np.nan, 1, 1, 0, 2, 2], [10, 1, 0.05, 0, 2, 2]])  # invalid: NaN, tau < dt
+    pa = np.stack(
+        [truth.as_array(), wrong.as_array(), [np.nan, 1, 1, 0, 2, 2], [10, 1, 0.05, 0, 2, 2]]
+    )  # invalid: NaN, tau < dt
     v0 = (x_f[1] - x_f[0]) / 0.1
     got = m.trajectory_armpse_population(x_lead, x_f, pa, z, 0.1, v0_mps=v0, threads=1)
     assert got[0] < 1e-12
@@ -375,12 +402,16 @@ def test_armpse_is_zero_at_the_generating_noise_free_parameters():
 def test_platoon_statistics_population_matches_materialised_platoons():
     t, x_lead, _ = stop_and_go_positions(0.1, 150.0, v_hi=10.0)
     n_f, runs = 5, 6
-    cands = [T3, dataclasses.replace(T3, tau_s=0.93, sigma_tilde_s=0.08),
-             dataclasses.replace(T3, a_mps2=1.5, s0_m=3.0)]
+    cands = [
+        T3,
+        dataclasses.replace(T3, tau_s=0.93, sigma_tilde_s=0.08),
+        dataclasses.replace(T3, a_mps2=1.5, s0_m=3.0),
+    ]
     kmax = m.tau_steps(150.0, 0.93, 0.1)
     z = m.standard_normals(4, (runs, n_f, kmax))
-    sd, lp = m.platoon_statistics_population(x_lead, np.stack([c.as_array() for c in cands]), z,
-                                             t_from_s=20.0)
+    sd, lp = m.platoon_statistics_population(
+        x_lead, np.stack([c.as_array() for c in cands]), z, t_from_s=20.0
+    )
     assert sd.shape == (3, n_f + 1) and lp.shape == (3,)
     for j, c in enumerate(cands):
         sim = m.simulate_platoon(x_lead, n_f, c, n_runs=runs, seed=0, common_normals=z)
@@ -399,8 +430,9 @@ def test_population_input_errors():
     with pytest.raises(WavetimeInputError, match="normals"):
         m.trajectory_armpse_population(x, x - 10, T3.as_array(), np.zeros((2, 0)), 0.1)
     with pytest.raises(WavetimeInputError, match="normals"):
-        m.trajectory_armpse_population(np.arange(100.0) + 50, np.arange(100.0) + 40,
-                                       T3.as_array(), np.zeros((2, 5)), 0.1)
+        m.trajectory_armpse_population(
+            np.arange(100.0) + 50, np.arange(100.0) + 40, T3.as_array(), np.zeros((2, 5)), 0.1
+        )
     with pytest.raises(WavetimeInputError, match="spacing"):
         m.trajectory_armpse_population(x, x + 1, T3.as_array(), np.zeros((2, 9)), 0.1)
 
@@ -422,8 +454,15 @@ def _per_vehicle_checks(b, p):
 
 
 def test_bottleneck_without_rubbernecking_carries_free_flow():
-    b = m.simulate_bottleneck(FIG11, p_rub=0.0, d_rub_mps2=2.25, h_rub_s=6.0,
-                              density_veh_per_km=20.0, duration_s=300.0, seed=1)
+    b = m.simulate_bottleneck(
+        FIG11,
+        p_rub=0.0,
+        d_rub_mps2=2.25,
+        h_rub_s=6.0,
+        density_veh_per_km=20.0,
+        duration_s=300.0,
+        seed=1,
+    )
     df = _per_vehicle_checks(b, FIG11)
     late = df[df.time_s > 60]
     assert late.speed_mps.min() > 0.99 * FIG11.vmax_mps
@@ -437,9 +476,16 @@ def test_bottleneck_without_rubbernecking_carries_free_flow():
 
 def test_rubbernecking_brakes_at_d_rub_for_h_rub_once():
     d, h = 2.25, 6.0
-    b = m.simulate_bottleneck(FIG11, p_rub=1.0, d_rub_mps2=d, h_rub_s=h,
-                              density_veh_per_km=4.0, duration_s=400.0, seed=2,
-                              output_dt_s=0.1)
+    b = m.simulate_bottleneck(
+        FIG11,
+        p_rub=1.0,
+        d_rub_mps2=d,
+        h_rub_s=h,
+        density_veh_per_km=4.0,
+        duration_s=400.0,
+        seed=2,
+        output_dt_s=0.1,
+    )
     df = _per_vehicle_checks(b, FIG11)
     crossed = df.groupby("vehicle_id").position_m.agg(["min", "max"])
     crossed = crossed[(crossed["min"] < b.zone_start_m) & (crossed["max"] >= b.zone_start_m)].index
@@ -453,15 +499,17 @@ def test_rubbernecking_brakes_at_d_rub_for_h_rub_once():
     # flagged from the step of the crossing to the end of the braking: h <= span <= h + tau
     braking = df[df.rubbernecking].groupby("vehicle_id").time_s.agg(lambda s: s.max() - s.min())
     assert braking.between(h - 1e-9, h + FIG11.tau_s).all()
-    none = m.simulate_bottleneck(FIG11, p_rub=0.0, d_rub_mps2=d, h_rub_s=h,
-                                 density_veh_per_km=4.0, duration_s=100.0, seed=2)
+    none = m.simulate_bottleneck(
+        FIG11, p_rub=0.0, d_rub_mps2=d, h_rub_s=h, density_veh_per_km=4.0, duration_s=100.0, seed=2
+    )
     assert none.speed_mps.min() > 0.99 * FIG11.vmax_mps
 
 
 @pytest.mark.parametrize("p_rub,d_rub,h_rub", [(0.05, 2.25, 6.0), (0.5, 0.6, 2.0)])
 def test_fig11_parameter_sets_run_deterministically(p_rub, d_rub, h_rub):
-    kw = dict(p_rub=p_rub, d_rub_mps2=d_rub, h_rub_s=h_rub, density_veh_per_km=30.0,
-              duration_s=600.0)
+    kw = dict(
+        p_rub=p_rub, d_rub_mps2=d_rub, h_rub_s=h_rub, density_veh_per_km=30.0, duration_s=600.0
+    )
     a = m.simulate_bottleneck(FIG11, seed=5, **kw)
     b = m.simulate_bottleneck(FIG11, seed=5, **kw)
     c = m.simulate_bottleneck(FIG11, seed=6, **kw)
@@ -477,16 +525,46 @@ def test_fig11_parameter_sets_run_deterministically(p_rub, d_rub, h_rub):
 
 
 def test_bottleneck_inflow_none_drains_and_errors():
-    b = m.simulate_bottleneck(FIG11, p_rub=0.0, d_rub_mps2=1.0, h_rub_s=1.0,
-                              density_veh_per_km=20.0, duration_s=60.0, seed=0, inflow="none")
+    b = m.simulate_bottleneck(
+        FIG11,
+        p_rub=0.0,
+        d_rub_mps2=1.0,
+        h_rub_s=1.0,
+        density_veh_per_km=20.0,
+        duration_s=60.0,
+        seed=0,
+        inflow="none",
+    )
     assert b.n_entered == 0 and b.n_exited == b.rubbernecked.size
     assert b.time_s.max() < 40
     with pytest.raises(WavetimeInputError, match="density"):
-        m.simulate_bottleneck(FIG11, p_rub=0.1, d_rub_mps2=1.0, h_rub_s=1.0,
-                              density_veh_per_km=200.0, duration_s=10.0, seed=0)
+        m.simulate_bottleneck(
+            FIG11,
+            p_rub=0.1,
+            d_rub_mps2=1.0,
+            h_rub_s=1.0,
+            density_veh_per_km=200.0,
+            duration_s=10.0,
+            seed=0,
+        )
     with pytest.raises(WavetimeInputError, match="inflow"):
-        m.simulate_bottleneck(FIG11, p_rub=0.1, d_rub_mps2=1.0, h_rub_s=1.0,
-                              density_veh_per_km=20.0, duration_s=10.0, seed=0, inflow="x")
+        m.simulate_bottleneck(
+            FIG11,
+            p_rub=0.1,
+            d_rub_mps2=1.0,
+            h_rub_s=1.0,
+            density_veh_per_km=20.0,
+            duration_s=10.0,
+            seed=0,
+            inflow="x",
+        )
     with pytest.raises(WavetimeInputError, match="p_rub"):
-        m.simulate_bottleneck(FIG11, p_rub=1.5, d_rub_mps2=1.0, h_rub_s=1.0,
-                              density_veh_per_km=20.0, duration_s=10.0, seed=0)
+        m.simulate_bottleneck(
+            FIG11,
+            p_rub=1.5,
+            d_rub_mps2=1.0,
+            h_rub_s=1.0,
+            density_veh_per_km=20.0,
+            duration_s=10.0,
+            seed=0,
+        )

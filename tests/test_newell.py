@@ -55,15 +55,19 @@ def test_rmspe_printed_shrinks_with_length_conventional_does_not():
     short = rmspe(d, d * (1 - e))
     assert long < short / 1.9  # ~ 1/sqrt(N)
     assert rmspe_conventional(np.tile(d, 4), np.tile(d * (1 - e), 4)) == pytest.approx(
-        rmspe_conventional(d, d * (1 - e)), rel=1e-12)
+        rmspe_conventional(d, d * (1 - e)), rel=1e-12
+    )
 
 
-@pytest.mark.parametrize("d_obs, d_mod, match", [
-    (np.array([1.0, 0.0, 2.0]), np.array([1.0, 1.0, 2.0]), "sample 1"),
-    (np.array([1.0]), np.array([1.0]), "at least 2"),
-    (np.array([1.0, 2.0]), np.array([1.0, 2.0, 3.0]), "same length"),
-    (np.array([1.0, np.nan]), np.array([1.0, 2.0]), "finite"),
-])
+@pytest.mark.parametrize(
+    "d_obs, d_mod, match",
+    [
+        (np.array([1.0, 0.0, 2.0]), np.array([1.0, 1.0, 2.0]), "sample 1"),
+        (np.array([1.0]), np.array([1.0]), "at least 2"),
+        (np.array([1.0, 2.0]), np.array([1.0, 2.0, 3.0]), "same length"),
+        (np.array([1.0, np.nan]), np.array([1.0, 2.0]), "finite"),
+    ],
+)
 def test_rmspe_bad_input(d_obs, d_mod, match):
     with pytest.raises(WavetimeInputError, match=match):
         rmspe(d_obs, d_mod)
@@ -152,8 +156,9 @@ def test_population_objective_matches_public_functions(pair101):
 
 def test_population_objective_edge_cases(pair101):
     t, xl, xf = pair101
-    out = newell_rmspe_population(t, xl, xf, np.array([np.nan, 1.0]), np.array([2.0, np.inf]),
-                                  20.0, 3.0)
+    out = newell_rmspe_population(
+        t, xl, xf, np.array([np.nan, 1.0]), np.array([2.0, np.inf]), 20.0, 3.0
+    )
     assert np.isinf(out).all()
     with pytest.raises(WavetimeInputError, match="eval_start_s"):
         newell_rmspe_population(t, xl, xf, np.array([3.5]), np.array([2.0]), 20.0, 3.0)
@@ -190,8 +195,17 @@ def test_tau_w_recovered_from_a_deterministic_newell_follower(synthetic101):
     assert abs(res["tau_s"] - 1.2) < 0.05
     assert abs(res["w_mps"] - 5.5) < 0.2
     assert res["rmspe"] < 1e-6
-    assert set(res) >= {"tau_s", "w_mps", "rmspe", "tau_s_spread", "w_mps_spread",
-                        "rmspe_spread", "n_starts", "n_evals", "collapsed"}
+    assert set(res) >= {
+        "tau_s",
+        "w_mps",
+        "rmspe",
+        "tau_s_spread",
+        "w_mps_spread",
+        "rmspe_spread",
+        "n_starts",
+        "n_evals",
+        "collapsed",
+    }
     assert res["n_starts"] == 3 and not res["collapsed"] and res["vmax_mps"] == vmax
     assert res["tau_s_spread"] >= 0 and res["rmspe_spread"] >= 0
 

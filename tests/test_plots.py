@@ -27,7 +27,9 @@ UNIT = re.compile(r"\(.+\)\s*$")
 # ------------------------------------------------------------------------------------------
 
 
-def traj_df(n_veh: int = 3, n_t: int = 21, dt: float = 0.5, v0: float = 10.0, run: str | None = None) -> pd.DataFrame:
+def traj_df(
+    n_veh: int = 3, n_t: int = 21, dt: float = 0.5, v0: float = 10.0, run: str | None = None
+) -> pd.DataFrame:
     t = np.arange(n_t) * dt
     frames = []
     for k in range(1, n_veh + 1):
@@ -59,17 +61,30 @@ def fig13_panel(label: str = "run r1, follower 2") -> dict:
     base = 20 + np.sin(T)
     spd = 10 + np.cos(T)
     return dict(
-        label=label, time_s=T,
-        spacing_obs_m=base, spacing_sim_mean_m=base + 0.1, spacing_q05_m=base - 1, spacing_q95_m=base + 1,
-        speed_obs_mps=spd, speed_sim_mean_mps=spd + 0.1, speed_q05_mps=spd - 0.5, speed_q95_mps=spd + 0.5,
+        label=label,
+        time_s=T,
+        spacing_obs_m=base,
+        spacing_sim_mean_m=base + 0.1,
+        spacing_q05_m=base - 1,
+        spacing_q95_m=base + 1,
+        speed_obs_mps=spd,
+        speed_sim_mean_mps=spd + 0.1,
+        speed_q05_mps=spd - 0.5,
+        speed_q95_mps=spd + 0.5,
     )
 
 
 def fig10_panel(label: str = "v_leading = 50 km/h") -> dict:
     veh = np.arange(1, 4)
     return dict(
-        label=label, vehicle=veh, std_sim_mps=0.2 * np.sqrt(veh), std_emp_mps=0.25 * np.sqrt(veh),
-        time_s=T, length_sim_m=50 + T, length_emp_m=52 + T, traj=traj_df(),
+        label=label,
+        vehicle=veh,
+        std_sim_mps=0.2 * np.sqrt(veh),
+        std_emp_mps=0.25 * np.sqrt(veh),
+        time_s=T,
+        length_sim_m=50 + T,
+        length_emp_m=52 + T,
+        traj=traj_df(),
     )
 
 
@@ -82,28 +97,62 @@ def bottleneck_panel(label: str) -> dict:
 def all_figures(only: set[str] | None = None) -> dict[str, Figure]:
     """One figure from every public function (used by the generic checks); ``only`` picks some."""
     t1 = pd.DataFrame(
-        {"n": [624, 624, 624], "median": [0.265, 0.001, 0.035], "mean": [0.432, 0.001, 0.042],
-         "std": [0.511, 0.008, 0.029], "mean_abs_t": [73.6, 5.1, 859.3]},
+        {
+            "n": [624, 624, 624],
+            "median": [0.265, 0.001, 0.035],
+            "mean": [0.432, 0.001, 0.042],
+            "std": [0.511, 0.008, 0.029],
+            "mean_abs_t": [73.6, 5.1, 859.3],
+        },
         index=["alpha", "mu", "sigma"],
     )
-    tau_tab = pd.DataFrame({"time_s": np.tile(np.arange(21) * 0.5, 2), "follower": np.repeat([2, 3], 21),
-                            "tau_tilde_s": np.linspace(1, 1.5, 42)})
-    sens = pd.DataFrame([(s, p, 0.1 * s) for s in (0.9, 1.0, 1.1) for p in ("sigma", "alpha")],
-                        columns=["w_scale", "parameter", "median"])
+    tau_tab = pd.DataFrame(
+        {
+            "time_s": np.tile(np.arange(21) * 0.5, 2),
+            "follower": np.repeat([2, 3], 21),
+            "tau_tilde_s": np.linspace(1, 1.5, 42),
+        }
+    )
+    sens = pd.DataFrame(
+        [(s, p, 0.1 * s) for s in (0.9, 1.0, 1.1) for p in ("sigma", "alpha")],
+        columns=["w_scale", "parameter", "median"],
+    )
     tg, wg = np.linspace(0.5, 2.0, 4), np.linspace(3.0, 7.0, 5)
     makers = {
-        "table": lambda: P.render_table(t1, "Table 1 — Statistics (Hefei)", notes="2 series excluded"),
+        "table": lambda: P.render_table(
+            t1, "Table 1 — Statistics (Hefei)", notes="2 series excluded"
+        ),
         "fig03": lambda: P.fig03_spatiotemporal(traj_df(), "Hefei run p101"),
         "fig04": lambda: P.fig_tau_tilde_pairs([tau_panel()], "Fig. 4 — Hefei pairs"),
-        "fig07": lambda: P.fig07_xi([dict(label="(a) run p101, follower 2", time_s=T, xi=0.01 * np.sin(T))], "Hefei"),
-        "fig08": lambda: P.fig08_oscillation(traj_df(), tau_tab, "5-car platoon, interval 1", split_time_s=5.0),
-        "fig09": lambda: P.fig09_sqrt_n(np.arange(5), 0.3 * np.sqrt(np.arange(5)) + 0.01, 0.3 * np.sqrt(np.arange(5)), "40 km/h"),
+        "fig07": lambda: P.fig07_xi(
+            [dict(label="(a) run p101, follower 2", time_s=T, xi=0.01 * np.sin(T))], "Hefei"
+        ),
+        "fig08": lambda: P.fig08_oscillation(
+            traj_df(), tau_tab, "5-car platoon, interval 1", split_time_s=5.0
+        ),
+        "fig09": lambda: P.fig09_sqrt_n(
+            np.arange(5), 0.3 * np.sqrt(np.arange(5)) + 0.01, 0.3 * np.sqrt(np.arange(5)), "40 km/h"
+        ),
         "fig10": lambda: P.fig10_platoon([fig10_panel()], "platoon"),
-        "fig11": lambda: P.fig11_bottleneck([bottleneck_panel("(c) sim"), bottleneck_panel("(d) sim")], "rubberneck"),
+        "fig11": lambda: P.fig11_bottleneck(
+            [bottleneck_panel("(c) sim"), bottleneck_panel("(d) sim")], "rubberneck"
+        ),
         "fig12": lambda: P.fig12_armpse(np.linspace(0.01, 0.05, 9), None, "5-car platoon"),
         "fig13": lambda: P.fig13_trajectory([fig13_panel()], "5-car platoon"),
-        "fig14": lambda: P.fig14_ssa(T, 11 + np.sin(T), 11 + np.cos(T), 20 + T, 1.2 + 0 * T, 0.01 * np.sin(T), 0.71, 0.022, "SSA"),
-        "landscape": lambda: P.rmspe_landscape_plot(tg, wg, 0.01 + np.add.outer(tg, wg) / 10, (1.0, 5.0), "Newell landscape, p101 f2"),
+        "fig14": lambda: P.fig14_ssa(
+            T,
+            11 + np.sin(T),
+            11 + np.cos(T),
+            20 + T,
+            1.2 + 0 * T,
+            0.01 * np.sin(T),
+            0.71,
+            0.022,
+            "SSA",
+        ),
+        "landscape": lambda: P.rmspe_landscape_plot(
+            tg, wg, 0.01 + np.add.outer(tg, wg) / 10, (1.0, 5.0), "Newell landscape, p101 f2"
+        ),
         "sensitivity": lambda: P.sensitivity_plot(sens, "Robustness to w"),
     }
     return {k: make() for k, make in makers.items() if only is None or k in only}
@@ -131,10 +180,23 @@ def suptitle(fig: Figure) -> str:
 # ------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("name", [
-    "fig03", "fig04", "fig07", "fig08", "fig09", "fig10", "fig11", "fig12", "fig13", "fig14",
-    "landscape", "sensitivity",
-])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "fig03",
+        "fig04",
+        "fig07",
+        "fig08",
+        "fig09",
+        "fig10",
+        "fig11",
+        "fig12",
+        "fig13",
+        "fig14",
+        "landscape",
+        "sensitivity",
+    ],
+)
 def test_every_axis_labelled_with_unit_and_titled(figures, name):
     fig = figures[name]
     assert isinstance(fig, Figure)
@@ -154,11 +216,21 @@ def test_every_axis_labelled_with_unit_and_titled(figures, name):
     assert w <= 12 and h <= 8 and fig.dpi == 120
 
 
-@pytest.mark.parametrize("name,prefix", [
-    ("fig03", "Fig. 3 — "), ("fig04", "Fig. 4 — Hefei"), ("fig07", "Fig. 7 — "), ("fig08", "Fig. 8 — "),
-    ("fig09", "Fig. 9 — "), ("fig10", "Fig. 10 — "), ("fig11", "Fig. 11 — "), ("fig12", "Fig. 12 — "),
-    ("fig13", "Fig. 13 — "), ("fig14", "Fig. 14 — "),
-])
+@pytest.mark.parametrize(
+    "name,prefix",
+    [
+        ("fig03", "Fig. 3 — "),
+        ("fig04", "Fig. 4 — Hefei"),
+        ("fig07", "Fig. 7 — "),
+        ("fig08", "Fig. 8 — "),
+        ("fig09", "Fig. 9 — "),
+        ("fig10", "Fig. 10 — "),
+        ("fig11", "Fig. 11 — "),
+        ("fig12", "Fig. 12 — "),
+        ("fig13", "Fig. 13 — "),
+        ("fig14", "Fig. 14 — "),
+    ],
+)
 def test_titles_name_the_paper_artefact(figures, name, prefix):
     assert suptitle(figures[name]).startswith(prefix)
 
@@ -212,14 +284,30 @@ def table_texts(fig: Figure) -> dict[tuple[int, int], str]:
 
 def test_render_table_table1_layout_and_every_cell():
     df = pd.DataFrame(
-        {"n": [624, 624, 624], "median": [0.265, 0.001, 0.035], "mean": [0.432, 0.0012, 0.042],
-         "std": [0.511, 0.008, np.nan], "mean_abs_t": [73.6, 5.1, 859.3]},
+        {
+            "n": [624, 624, 624],
+            "median": [0.265, 0.001, 0.035],
+            "mean": [0.432, 0.0012, 0.042],
+            "std": [0.511, 0.008, np.nan],
+            "mean_abs_t": [73.6, 5.1, 859.3],
+        },
         index=["alpha", "mu", "sigma"],
     )
-    fig = P.render_table(df, "Table 1 — Statistics of μ, α and σ (Hefei)",
-                         float_format={"mean_abs_t": "{:.1f}"}, notes="2 series excluded: eta1 outside (0,1)")
+    fig = P.render_table(
+        df,
+        "Table 1 — Statistics of μ, α and σ (Hefei)",
+        float_format={"mean_abs_t": "{:.1f}"},
+        notes="2 series excluded: eta1 outside (0,1)",
+    )
     cells = table_texts(fig)
-    assert [cells[(0, j)] for j in range(6)] == ["", "Sample size", "Median", "Mean", "Std", "Mean (|t|-statistic)"]
+    assert [cells[(0, j)] for j in range(6)] == [
+        "",
+        "Sample size",
+        "Median",
+        "Mean",
+        "Std",
+        "Mean (|t|-statistic)",
+    ]
     assert [cells[(i, 0)] for i in (1, 2, 3)] == [r"$\alpha$", r"$\mu$", r"$\sigma$"]
     assert [cells[(1, j)] for j in range(1, 6)] == ["624", "0.265", "0.432", "0.511", "73.6"]
     assert [cells[(2, j)] for j in range(1, 6)] == ["624", "0.001", "0.001", "0.008", "5.1"]
@@ -231,10 +319,19 @@ def test_render_table_table1_layout_and_every_cell():
 
 
 def test_render_table_table3_units_row_and_custom_names():
-    df = pd.DataFrame([[80, 0.5, 1.1], ["km/h", "m/s²", "s"]], columns=["v_max", "a", "speed"],
-                      index=["value", "unit"])
-    fig = P.render_table(df, "Table 3 — Parameter values", float_format="{:g}",
-                         columns={"speed": "my speed"}, rows={"value": "Value (calibrated)"}, index_header="Parameter")
+    df = pd.DataFrame(
+        [[80, 0.5, 1.1], ["km/h", "m/s²", "s"]],
+        columns=["v_max", "a", "speed"],
+        index=["value", "unit"],
+    )
+    fig = P.render_table(
+        df,
+        "Table 3 — Parameter values",
+        float_format="{:g}",
+        columns={"speed": "my speed"},
+        rows={"value": "Value (calibrated)"},
+        index_header="Parameter",
+    )
     cells = table_texts(fig)
     assert [cells[(0, j)] for j in range(4)] == ["Parameter", r"$v_{\max}$", r"$a$", "my speed"]
     assert [cells[(1, j)] for j in range(4)] == ["Value (calibrated)", "80", "0.5", "1.1"]
@@ -262,7 +359,9 @@ def test_fig03_colours_segments_by_mean_speed_and_one_panel_per_run():
     np.testing.assert_allclose(lc.get_array(), np.concatenate([(r[:-1] + r[1:]) / 2 for r in v]))
     assert len(lc.get_segments()) == 2 * 3
     assert ax.get_xlabel() == "time (s)" and ax.get_ylabel() == "position (m)"
-    multi = pd.concat([traj_df(run="p50"), traj_df(run="p40"), traj_df(run="p30")], ignore_index=True)
+    multi = pd.concat(
+        [traj_df(run="p50"), traj_df(run="p40"), traj_df(run="p30")], ignore_index=True
+    )
     fig = P.fig03_spatiotemporal(multi, "three runs")
     assert [a.get_title() for a in data_axes(fig)] == ["(a) run p50", "(b) run p40", "(c) run p30"]
     assert len(colorbar_axes(fig)) == 1
@@ -297,8 +396,14 @@ def test_fig08_relocates_whole_platoon_to_start_at_zero():
 
 
 def test_fig08_segments_drawn_separately_and_one_run_only():
-    tau = pd.DataFrame({"time_s": np.r_[T[:5], T[10:15]], "follower": 2, "segment": np.repeat([0, 1], 5),
-                        "tau_tilde_s": np.r_[np.ones(5), 2 * np.ones(5)]})
+    tau = pd.DataFrame(
+        {
+            "time_s": np.r_[T[:5], T[10:15]],
+            "follower": 2,
+            "segment": np.repeat([0, 1], 5),
+            "tau_tilde_s": np.r_[np.ones(5), 2 * np.ones(5)],
+        }
+    )
     fig = P.fig08_oscillation(traj_df(n_veh=2), tau, "interval")
     ax_t = data_axes(fig)[2]
     assert [len(ln.get_xdata()) for ln in ax_t.lines] == [5, 5]
@@ -320,7 +425,11 @@ def test_fig09_markers_and_line():
 def test_fig10_three_rows_per_case():
     fig = P.fig10_platoon([fig10_panel(), fig10_panel("b"), fig10_panel("c")], "x")
     titles = [a.get_title() for a in data_axes(fig)]
-    assert titles[0].startswith("(a1)") and titles[3].startswith("(a2)") and titles[8].startswith("(c3)")
+    assert (
+        titles[0].startswith("(a1)")
+        and titles[3].startswith("(a2)")
+        and titles[8].startswith("(c3)")
+    )
     with pytest.raises(WavetimeInputError, match="length_emp_m"):
         bad = fig10_panel()
         del bad["length_emp_m"]
@@ -360,11 +469,20 @@ def test_fig12_statistics_table_computed_and_given():
     fig = P.fig12_armpse(a, None, "x")
     cells = table_texts(fig)
     got = {cells[(i, 0)]: cells[(i, 1)] for i in range(1, 7)}
-    assert got == {"mean": "0.0250", "median": "0.0250", "std": f"{np.std(a[:4], ddof=1):.4f}",
-                   "min": "0.0100", "max": "0.0400", "n": "4"}
+    assert got == {
+        "mean": "0.0250",
+        "median": "0.0250",
+        "std": f"{np.std(a[:4], ddof=1):.4f}",
+        "min": "0.0100",
+        "max": "0.0400",
+        "n": "4",
+    }
     given = pd.DataFrame({"statistic": ["mean", "n"], "value": [0.5, 7]})
     cells = table_texts(P.fig12_armpse(a, given, "x"))
-    assert {cells[(1, 0)]: cells[(1, 1)], cells[(2, 0)]: cells[(2, 1)]} == {"mean": "0.5000", "n": "7"}
+    assert {cells[(1, 0)]: cells[(1, 1)], cells[(2, 0)]: cells[(2, 1)]} == {
+        "mean": "0.5000",
+        "n": "7",
+    }
     (ax_h,) = data_axes(fig)
     assert sum(p.get_height() for p in ax_h.patches) == 4
 
@@ -399,11 +517,16 @@ def test_landscape_marks_optimum_and_checks_shape():
 
 
 def test_sensitivity_panel_order_and_units():
-    df = pd.DataFrame([(s, p, s) for s in (0.9, 1.0) for p in ("sigma", "mu", "alpha")],
-                      columns=["w_scale", "parameter", "median"])
+    df = pd.DataFrame(
+        [(s, p, s) for s in (0.9, 1.0) for p in ("sigma", "mu", "alpha")],
+        columns=["w_scale", "parameter", "median"],
+    )
     axes = data_axes(P.sensitivity_plot(df, "x"))
-    assert [a.get_ylabel() for a in axes] == [r"median $\alpha$ (1/s)", r"median $\mu$ (s/s)",
-                                             r"median $\sigma$ (s$^{-1/2}$)"]
+    assert [a.get_ylabel() for a in axes] == [
+        r"median $\alpha$ (1/s)",
+        r"median $\mu$ (s/s)",
+        r"median $\sigma$ (s$^{-1/2}$)",
+    ]
 
 
 # ------------------------------------------------------------------------------------------

@@ -77,16 +77,21 @@ rule bad_png:
 CAPTIONS = {
     # the caption mechanism the pipeline's captions use: RST through Jinja2 with snakemake.*
     "good.rst": 'A red square. Bounds {{ snakemake.config["check"]["w_bounds_mps"] }} m/s '
-                "(rule ``{{ snakemake.rule }}``); see also Tables_.\n",
+    "(rule ``{{ snakemake.rule }}``); see also Tables_.\n",
     "table.rst": "A table; ADF level {{ snakemake.params.alpha }} "
-                 "(config {{ snakemake.config.check.alpha_level }}); see Figures_.\n",
+    "(config {{ snakemake.config.check.alpha_level }}); see Figures_.\n",
     "bad.rst": "Not a PNG; see nosuch_.\n",
 }
 
 
 def _snakemake(cwd: Path, *args: str) -> None:
-    res = subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, capture_output=True,
-                         text=True, timeout=240)
+    res = subprocess.run(
+        [sys.executable, "-m", "snakemake", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=240,
+    )
     assert res.returncode == 0, res.stdout[-2000:] + res.stderr[-2000:]
 
 
@@ -123,27 +128,32 @@ def test_bad_report_names_the_broken_image_and_the_missing_link_target(reports):
     assert len(problems) == 2, problems
 
 
-PNG_1X1 = base64.b64encode(bytes.fromhex(
-    "89504e470d0a1a0a0000000d4948445200000001000000010802000000907753de"
-    "0000000c4944415408d763f8cfc000000301010018dd8db00000000049454e44ae426082")).decode()
+PNG_1X1 = base64.b64encode(
+    bytes.fromhex(
+        "89504e470d0a1a0a0000000d4948445200000001000000010802000000907753de"
+        "0000000c4944415408d763f8cfc000000301010018dd8db00000000049454e44ae426082"
+    )
+).decode()
 
 
 @needs_browser
 def test_plain_page_with_broken_image_bad_links_and_a_js_error(tmp_path):
     (tmp_path / "present.txt").write_text("here")
     page = tmp_path / "page.html"
-    page.write_text(textwrap.dedent(f"""\
+    page.write_text(
+        textwrap.dedent(f"""\
         <!doctype html><html><head><meta charset="utf-8"><title>t</title></head><body>
         <h1 id="top">page</h1>
         <img alt="fine" src="data:image/png;base64,{PNG_1X1}">
         <img alt="missing-file" src="nothere.png">
-        <img alt="not-a-png" src="data:image/png;base64,{base64.b64encode(b'garbage').decode()}">
+        <img alt="not-a-png" src="data:image/png;base64,{base64.b64encode(b"garbage").decode()}">
         <a href="#top">ok anchor</a> <a href="present.txt">ok file</a> <a href="https://example.org/">external</a>
         <a href="#nowhere">bad anchor</a> <a href="absent.csv">bad file</a>
         <a href="javascript:noSuchFunction('x')">bad js</a> <a href="data:text/csv;base64,">empty data</a>
         <script>undefinedVariable.prop = 1;</script>
         </body></html>
-        """))
+        """)
+    )
     problems = report_check.check_report(page, snakemake_report=False)
     text = "\n".join(problems)
     assert "broken image 'missing-file'" in text
@@ -161,7 +171,9 @@ def test_plain_page_with_broken_image_bad_links_and_a_js_error(tmp_path):
 
 @needs_browser
 def test_missing_file_and_non_report_page(tmp_path):
-    assert report_check.check_report(tmp_path / "none.html") == [f"{tmp_path / 'none.html'}: no such file"]
+    assert report_check.check_report(tmp_path / "none.html") == [
+        f"{tmp_path / 'none.html'}: no such file"
+    ]
     page = tmp_path / "plain.html"
     page.write_text("<!doctype html><html><body><p>no report here</p></body></html>")
     problems = report_check.check_report(page, timeout_s=1)
@@ -187,20 +199,36 @@ def _render_caption(path: Path, config: dict, table: str = "table1") -> tuple[st
     from docutils.core import publish_parts
 
     env = jinja2.Environment(trim_blocks=True, lstrip_blocks=True, undefined=jinja2.StrictUndefined)
-    sm = _Names(config=config, wildcards=_Names(table=table), rule="some_rule", input=[], output=[],
-                params=_Names(dt_s=0.1, newell={"w_bounds_mps": [3.0, 8.0]}, empty="", name=" padded "))
+    sm = _Names(
+        config=config,
+        wildcards=_Names(table=table),
+        rule="some_rule",
+        input=[],
+        output=[],
+        params=_Names(dt_s=0.1, newell={"w_bounds_mps": [3.0, 8.0]}, empty="", name=" padded "),
+    )
     rst = env.from_string(path.read_text()).render(snakemake=sm)
     import warnings as _warnings
 
     messages = io.StringIO()
     with _warnings.catch_warnings():  # docutils deprecates writer_name, which snakemake uses
         _warnings.simplefilter("ignore", PendingDeprecationWarning)
-        body = publish_parts(rst, writer_name="html", settings_overrides={"warning_stream": messages})["body"]
+        body = publish_parts(
+            rst, writer_name="html", settings_overrides={"warning_stream": messages}
+        )["body"]
     return rst, body, messages.getvalue()
 
 
-EXPECTED_CAPTIONS = {"table1", "table2", "paper_table", "table3", "scorecard", "newell_landscape",
-                     "sensitivity", *(f"fig{n:02d}" for n in range(3, 15))}
+EXPECTED_CAPTIONS = {
+    "table1",
+    "table2",
+    "paper_table",
+    "table3",
+    "scorecard",
+    "newell_landscape",
+    "sensitivity",
+    *(f"fig{n:02d}" for n in range(3, 15)),
+}
 
 
 @pytest.mark.parametrize("config_file", ["config.yaml", "smoke.yaml"])
@@ -218,8 +246,16 @@ def test_every_caption_renders_without_template_or_rst_errors(config_file):
             # every caption says what it shows, where it comes from, its data and its settings
             for label in ("Shows:", "Data:"):
                 assert label in rst, (path.name, label)
-            assert ("paper:" in rst.split("\n")[0]) or ("no paper figure" in rst.split("\n")[0]) or path.stem == "scorecard", path.name
-            assert "Parameters of this job" in rst and "``empty``: ``(empty)``" in rst and "``name``: ``padded``" in rst
+            assert (
+                ("paper:" in rst.split("\n")[0])
+                or ("no paper figure" in rst.split("\n")[0])
+                or path.stem == "scorecard"
+            ), path.name
+            assert (
+                "Parameters of this job" in rst
+                and "``empty``: ``(empty)``" in rst
+                and "``name``: ``padded``" in rst
+            )
 
 
 def test_captions_show_the_config_values():
@@ -228,7 +264,10 @@ def test_captions_show_the_config_values():
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     rst, _, _ = _render_caption(CAPTIONS_DIR / "table1.rst", config)
     assert f"w in ``{config['newell']['w_bounds_mps']}`` m/s" in rst
-    assert f"``{config['tables']['table1'][0]}`` ({config['datasets'][config['tables']['table1'][0]]['format']} files" in rst
+    assert (
+        f"``{config['tables']['table1'][0]}`` ({config['datasets'][config['tables']['table1'][0]]['format']} files"
+        in rst
+    )
     rst, _, _ = _render_caption(CAPTIONS_DIR / "fig09.rst", config)
     assert f"Leader at {config['sqrt_n']['leader_speed_mps'] * 3.6:.0f} km/h" in rst
     rst, _, _ = _render_caption(CAPTIONS_DIR / "sensitivity.rst", config, table="table2")

@@ -42,16 +42,26 @@ def _leader(duration_s: float, seed: int, *, wiggle: float = 0.5) -> tuple[np.nd
 
 def _loose(lam: float, lag: float, alpha: float, sigma: float) -> SSAParams:
     """Parameters whose bounds never bind for the test leader (pure SSA regime)."""
-    return SSAParams(lambda_per_s=lam, lag_s=lag, zeta_alpha_per_s=alpha, zeta_sigma=sigma,
-                     vmax_mps=40.0, a_max_mps2=6.0, b_max_mps2=9.0, s_jam_m=2.0,
-                     time_gap_s=0.3)
+    return SSAParams(
+        lambda_per_s=lam,
+        lag_s=lag,
+        zeta_alpha_per_s=alpha,
+        zeta_sigma=sigma,
+        vmax_mps=40.0,
+        a_max_mps2=6.0,
+        b_max_mps2=9.0,
+        s_jam_m=2.0,
+        time_gap_s=0.3,
+    )
 
 
-def _synthetic_pair(lam: float, lag: float, alpha: float, sigma: float, seed: int,
-                    duration_s: float = 600.0) -> tuple[np.ndarray, ...]:
+def _synthetic_pair(
+    lam: float, lag: float, alpha: float, sigma: float, seed: int, duration_s: float = 600.0
+) -> tuple[np.ndarray, ...]:
     t, x, v = _leader(duration_s, 100 + seed)
-    sim = simulate_ssa_pair(x, v, _loose(lam, lag, alpha, sigma), dt_s=DT, seed=seed,
-                            x0_m=x[0] - 45.0, v0_mps=v[0])
+    sim = simulate_ssa_pair(
+        x, v, _loose(lam, lag, alpha, sigma), dt_s=DT, seed=seed, x0_m=x[0] - 45.0, v0_mps=v[0]
+    )
     assert np.all(sim["bound"][1:] == 0), "the test pair must stay in the pure SSA regime"
     return t, v, sim["speed_mps"]
 
@@ -136,8 +146,9 @@ def test_smoothing_is_a_centred_odd_moving_average():
 
 def test_pooled_fit_over_pairs():
     pairs = [_synthetic_pair(0.5, 1.2, 1.0, 0.12, s, duration_s=300.0) for s in (4, 5, 6)]
-    pooled = fit_speed_adaptation_pairs(pairs, smooth_s=0.0, difference="forward",
-                                        names=["a", "b", "c"])
+    pooled = fit_speed_adaptation_pairs(
+        pairs, smooth_s=0.0, difference="forward", names=["a", "b", "c"]
+    )
     assert pooled["lag_s"] == pytest.approx(1.2)
     assert pooled["lambda_per_s"] == pytest.approx(0.5, rel=0.05)
     assert pooled["n_pairs"] == 3 and pooled["n_valid_zeta"] == 3
@@ -162,21 +173,26 @@ def test_pooled_fit_over_pairs():
         ({"lag_s": -0.1}, "multiple of dt_s"),
         ({"difference": "backward"}, "'central' or 'forward'"),
         ({"smooth_s": -1.0}, ">= 0"),
-        ({"v_follower_mps": np.r_[np.full(50, 10.0), np.nan, np.full(49, 10.0)]},
-         "sample 50"),
-        ({"v_leader_mps": np.full(100, 10.0), "v_follower_mps": np.full(100, 10.0)},
-         "constant acceleration"),
+        ({"v_follower_mps": np.r_[np.full(50, 10.0), np.nan, np.full(49, 10.0)]}, "sample 50"),
+        (
+            {"v_leader_mps": np.full(100, 10.0), "v_follower_mps": np.full(100, 10.0)},
+            "constant acceleration",
+        ),
     ],
 )
 def test_fit_input_errors(kwargs, match):
     rng = np.random.default_rng(0)
-    args = {"time_s": np.arange(100) * DT, "v_leader_mps": 10 + rng.normal(0, 0.1, 100),
-            "v_follower_mps": 10 + rng.normal(0, 0.1, 100)}
+    args = {
+        "time_s": np.arange(100) * DT,
+        "v_leader_mps": 10 + rng.normal(0, 0.1, 100),
+        "v_follower_mps": 10 + rng.normal(0, 0.1, 100),
+    }
     args.update(kwargs)
     opts = {k: args.pop(k) for k in ("lag_s", "difference", "smooth_s") if k in args}
     with pytest.raises(WavetimeInputError, match=match):
-        fit_speed_adaptation(args["time_s"], args["v_leader_mps"], args["v_follower_mps"],
-                             source="pairX.txt", **opts)
+        fit_speed_adaptation(
+            args["time_s"], args["v_leader_mps"], args["v_follower_mps"], source="pairX.txt", **opts
+        )
 
 
 def test_too_short_pair_is_named():
@@ -190,8 +206,12 @@ def _stop_and_go_leader() -> tuple[np.ndarray, np.ndarray]:
     """Cruise at 15 m/s, brake at 6 m/s² to a full stop, wait, accelerate, repeat."""
     seg = []
     for _ in range(3):
-        seg += [np.full(300, 15.0), np.linspace(15.0, 0.0, 26), np.zeros(80),
-                np.linspace(0.0, 15.0, 100)]
+        seg += [
+            np.full(300, 15.0),
+            np.linspace(15.0, 0.0, 26),
+            np.zeros(80),
+            np.linspace(0.0, 15.0, 100),
+        ]
     v = np.concatenate(seg)
     x = 500.0 + np.concatenate([[0.0], np.cumsum(v[1:] * DT)])
     return x, v
@@ -199,9 +219,18 @@ def _stop_and_go_leader() -> tuple[np.ndarray, np.ndarray]:
 
 def test_simulated_follower_never_overlaps_reverses_or_speeds():
     x, v = _stop_and_go_leader()
-    p = SSAParams(lambda_per_s=0.3, lag_s=1.2, zeta_alpha_per_s=0.2, zeta_sigma=0.4,
-                  vmax_mps=16.0, a_max_mps2=2.0, b_max_mps2=3.0, s_jam_m=2.0,
-                  time_gap_s=0.8, time_gap_max_s=2.0)
+    p = SSAParams(
+        lambda_per_s=0.3,
+        lag_s=1.2,
+        zeta_alpha_per_s=0.2,
+        zeta_sigma=0.4,
+        vmax_mps=16.0,
+        a_max_mps2=2.0,
+        b_max_mps2=3.0,
+        s_jam_m=2.0,
+        time_gap_s=0.8,
+        time_gap_max_s=2.0,
+    )
     seen: set[int] = set()
     for seed in range(5):
         sim = simulate_ssa_pair(x, v, p, dt_s=DT, seed=seed, x0_m=x[0] - 21.0, v0_mps=15.0)
@@ -236,8 +265,9 @@ def test_pure_ssa_regime_is_the_printed_equation():
     """With no bound active a_m = lambda dv_{m-k} + zeta_m exactly; zeta is OU(alpha, 0, sigma)."""
     lam, lag, alpha, sigma = 0.4, 1.0, 1.0, 0.15
     t, x, v = _leader(600.0, 2)
-    sim = simulate_ssa_pair(x, v, _loose(lam, lag, alpha, sigma), dt_s=DT, seed=2,
-                            x0_m=x[0] - 45, v0_mps=v[0])
+    sim = simulate_ssa_pair(
+        x, v, _loose(lam, lag, alpha, sigma), dt_s=DT, seed=2, x0_m=x[0] - 45, v0_mps=v[0]
+    )
     assert np.all(sim["bound"][1:] == 0)
     k = 10
     dv = v - sim["speed_mps"]
@@ -251,12 +281,22 @@ def test_pure_ssa_regime_is_the_printed_equation():
 
 def test_upper_spacing_bound_pulls_a_distant_follower_in():
     t, x, v = _leader(200.0, 3, wiggle=0.0)
-    base = dict(lambda_per_s=0.4, lag_s=1.0, zeta_alpha_per_s=1.0, zeta_sigma=0.05,
-                vmax_mps=25.0, a_max_mps2=1.5, b_max_mps2=3.0, s_jam_m=2.0, time_gap_s=0.5)
+    base = dict(
+        lambda_per_s=0.4,
+        lag_s=1.0,
+        zeta_alpha_per_s=1.0,
+        zeta_sigma=0.05,
+        vmax_mps=25.0,
+        a_max_mps2=1.5,
+        b_max_mps2=3.0,
+        s_jam_m=2.0,
+        time_gap_s=0.5,
+    )
     far = x[0] - 150.0
     free = simulate_ssa_pair(x, v, SSAParams(**base), dt_s=DT, seed=0, x0_m=far, v0_mps=v[0])
-    band = simulate_ssa_pair(x, v, SSAParams(**base, time_gap_max_s=3.0), dt_s=DT, seed=0,
-                             x0_m=far, v0_mps=v[0])
+    band = simulate_ssa_pair(
+        x, v, SSAParams(**base, time_gap_max_s=3.0), dt_s=DT, seed=0, x0_m=far, v0_mps=v[0]
+    )
     assert 6 not in free["bound"]
     assert 6 in band["bound"]
     assert band["gap_m"][-1] < 0.5 * free["gap_m"][-1]
@@ -264,8 +304,17 @@ def test_upper_spacing_bound_pulls_a_distant_follower_in():
 
 
 def test_params_validation_and_from_fit():
-    good = dict(lambda_per_s=0.3, lag_s=1.0, zeta_alpha_per_s=0.5, zeta_sigma=0.1,
-                vmax_mps=20.0, a_max_mps2=2.0, b_max_mps2=3.0, s_jam_m=2.0, time_gap_s=0.5)
+    good = dict(
+        lambda_per_s=0.3,
+        lag_s=1.0,
+        zeta_alpha_per_s=0.5,
+        zeta_sigma=0.1,
+        vmax_mps=20.0,
+        a_max_mps2=2.0,
+        b_max_mps2=3.0,
+        s_jam_m=2.0,
+        time_gap_s=0.5,
+    )
     p = SSAParams(**good)
     assert p.l_veh_m == 5.0 and p.time_gap_max_s == np.inf
     with pytest.raises(dataclasses.FrozenInstanceError):
@@ -276,11 +325,17 @@ def test_params_validation_and_from_fit():
         SSAParams(**{**good, "zeta_alpha_per_s": 0.0})
     with pytest.raises(WavetimeInputError, match="time_gap_max_s"):
         SSAParams(**good, time_gap_max_s=0.4)
-    fit = {"lambda_per_s": 0.28, "lag_s": 1.2000000000000002, "zeta_alpha_per_s": 0.09,
-           "zeta_sigma": 0.15, "zeta_mu": -0.01}
-    q = SSAParams.from_fit(fit, **{k: good[k] for k in ("vmax_mps", "a_max_mps2",
-                                                          "b_max_mps2", "s_jam_m",
-                                                          "time_gap_s")})
+    fit = {
+        "lambda_per_s": 0.28,
+        "lag_s": 1.2000000000000002,
+        "zeta_alpha_per_s": 0.09,
+        "zeta_sigma": 0.15,
+        "zeta_mu": -0.01,
+    }
+    q = SSAParams.from_fit(
+        fit,
+        **{k: good[k] for k in ("vmax_mps", "a_max_mps2", "b_max_mps2", "s_jam_m", "time_gap_s")},
+    )
     assert (q.lambda_per_s, q.zeta_sigma) == (0.28, 0.15)
     with pytest.raises(WavetimeInputError, match="no keys"):
         SSAParams.from_fit({"lambda_per_s": 0.3}, **good)
@@ -341,8 +396,15 @@ def test_ssa_xi_end_to_end(hefei_pairs, hefei_fit):
     from wavetime.newell import calibrate_newell
 
     t, xl, xf, vl, vf = hefei_pairs["dataVehicle101"]
-    params = SSAParams.from_fit(hefei_fit, vmax_mps=80 / 3.6, a_max_mps2=2.5, b_max_mps2=3.0,
-                                s_jam_m=2.0, time_gap_s=0.5, time_gap_max_s=3.0)
+    params = SSAParams.from_fit(
+        hefei_fit,
+        vmax_mps=80 / 3.6,
+        a_max_mps2=2.5,
+        b_max_mps2=3.0,
+        s_jam_m=2.0,
+        time_gap_s=0.5,
+        time_gap_max_s=3.0,
+    )
     sim = simulate_ssa_pair(xl, vl, params, dt_s=DT, seed=0, x0_m=xf[0], v0_mps=vf[0])
     nw = calibrate_newell(t, xl, sim["position_m"], seed=1, n_starts=1)
     out = ssa_wave_travel_time_analysis(sim, xl, t, nw["w_mps"], DT, {"regression": "c"})
@@ -351,10 +413,11 @@ def test_ssa_xi_end_to_end(hefei_pairs, hefei_fit):
     assert out["adf"]["status"] == "ok" and np.isfinite(out["adf_stat"])
     assert np.isfinite(out["p_value"])
     assert out["vasicek_valid"] and out["alpha_per_s"] > 0 and out["sigma"] > 0
-    xi = out["xi"][out["xi_start"]:out["xi_stop"]]
+    xi = out["xi"][out["xi_start"] : out["xi_stop"]]
     assert np.all(np.isfinite(xi)) and np.isnan(out["xi"][0])
     # w = None calibrates inside (same seed -> same w)
-    again = ssa_wave_travel_time_analysis(sim, xl, t, None, DT, {"regression": "c"},
-                                          newell_kwargs={"seed": 1, "n_starts": 1})
+    again = ssa_wave_travel_time_analysis(
+        sim, xl, t, None, DT, {"regression": "c"}, newell_kwargs={"seed": 1, "n_starts": 1}
+    )
     assert again["w_mps"] == pytest.approx(nw["w_mps"])
     assert again["alpha_per_s"] == pytest.approx(out["alpha_per_s"])

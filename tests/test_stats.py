@@ -30,11 +30,15 @@ def _numeric_mle(x: np.ndarray, start: np.ndarray, include_initial: bool = False
         return -vasicek_loglik((np.exp(p[0]), p[1], np.exp(p[2])), x, DT, include_initial)
 
     p0 = np.array([np.log(start[0]), start[1], np.log(start[2])])
-    res = optimize.minimize(nll, p0, method="Nelder-Mead",
-                            options={"xatol": 1e-12, "fatol": 1e-12, "maxiter": 20000,
-                                     "maxfev": 40000})
-    res = optimize.minimize(nll, res.x, method="Nelder-Mead",
-                            options={"xatol": 1e-13, "fatol": 1e-13, "maxiter": 20000})
+    res = optimize.minimize(
+        nll,
+        p0,
+        method="Nelder-Mead",
+        options={"xatol": 1e-12, "fatol": 1e-12, "maxiter": 20000, "maxfev": 40000},
+    )
+    res = optimize.minimize(
+        nll, res.x, method="Nelder-Mead", options={"xatol": 1e-13, "fatol": 1e-13, "maxiter": 20000}
+    )
     return np.array([np.exp(res.x[0]), res.x[1], np.exp(res.x[2])])
 
 
@@ -74,7 +78,8 @@ def test_loglik_matches_gaussian_densities_of_eq11_12() -> None:
     init = norm.logpdf(x[0], mu, s / np.sqrt(2 * a))
     assert vasicek_loglik((a, mu, s), x, DT) == pytest.approx(cond, rel=1e-12)
     assert vasicek_loglik((a, mu, s), x, DT, include_initial=True) == pytest.approx(
-        cond + init, rel=1e-12)
+        cond + init, rel=1e-12
+    )
     assert vasicek_loglik((-0.1, mu, s), x, DT) == -np.inf
     assert vasicek_loglik((a, mu, 0.0), x, DT) == -np.inf
 
@@ -86,7 +91,8 @@ def test_printed_eq13_without_jacobian_is_unbounded_in_sigma() -> None:
     def literal(s: float) -> float:
         a, mu = TRUE[0], TRUE[1]
         z = (x[1:] - x[:-1] * np.exp(-a * DT) - mu * (1 - np.exp(-a * DT))) / np.sqrt(
-            s**2 / (2 * a) * (1 - np.exp(-2 * a * DT)))
+            s**2 / (2 * a) * (1 - np.exp(-2 * a * DT))
+        )
         return float(norm.logpdf(z).sum())
 
     vals = [literal(s) for s in (0.03, 0.3, 3.0, 30.0)]
@@ -110,8 +116,9 @@ def _fd_hessian(theta: np.ndarray, x: np.ndarray, h: np.ndarray) -> np.ndarray:
     for i in range(3):
         for j in range(3):
             ei, ej = np.eye(3)[i] * h[i], np.eye(3)[j] * h[j]
-            out[i, j] = (f(theta + ei + ej) - f(theta + ei - ej) - f(theta - ei + ej)
-                         + f(theta - ei - ej)) / (4 * h[i] * h[j])
+            out[i, j] = (
+                f(theta + ei + ej) - f(theta + ei - ej) - f(theta - ei + ej) + f(theta - ei - ej)
+            ) / (4 * h[i] * h[j])
     return out
 
 
@@ -214,22 +221,23 @@ def test_simulate_vasicek_exact_discretisation() -> None:
 
 
 def _vasicek_rows() -> pd.DataFrame:
-    return pd.DataFrame({
-        "alpha": [0.1, 0.2, 0.6, np.nan, 5.0],
-        "mu": [0.001, -0.002, 0.004, np.nan, 9.0],
-        "sigma": [0.03, 0.04, 0.05, np.nan, 9.0],
-        "t_alpha": [10.0, -20.0, 30.0, np.nan, 1.0],
-        "t_mu": [1.0, -2.0, 6.0, np.nan, 1.0],
-        "t_sigma": [100.0, 200.0, 600.0, np.nan, 1.0],
-        "valid": [True, True, True, False, False],
-        "status": ["ok", "ok", "ok", "eta1 outside (0,1): -0.3", "eta1 outside (0,1): 1.2"],
-    })
+    return pd.DataFrame(
+        {
+            "alpha": [0.1, 0.2, 0.6, np.nan, 5.0],
+            "mu": [0.001, -0.002, 0.004, np.nan, 9.0],
+            "sigma": [0.03, 0.04, 0.05, np.nan, 9.0],
+            "t_alpha": [10.0, -20.0, 30.0, np.nan, 1.0],
+            "t_mu": [1.0, -2.0, 6.0, np.nan, 1.0],
+            "t_sigma": [100.0, 200.0, 600.0, np.nan, 1.0],
+            "valid": [True, True, True, False, False],
+            "status": ["ok", "ok", "ok", "eta1 outside (0,1): -0.3", "eta1 outside (0,1): 1.2"],
+        }
+    )
 
 
 def test_summary_table_layout_and_values() -> None:
     tab = summary_table(_vasicek_rows())
-    assert list(tab.columns) == ["parameter", "sample_size", "median", "mean", "std",
-                                 "mean_abs_t"]
+    assert list(tab.columns) == ["parameter", "sample_size", "median", "mean", "std", "mean_abs_t"]
     assert list(tab.parameter) == ["alpha", "mu", "sigma"]
     assert (tab.sample_size == 3).all()
     row = tab.set_index("parameter")
@@ -251,10 +259,12 @@ def test_mean_reverting_share_text_like_paper() -> None:
 
 
 def test_exclusion_summary_counts_by_reason() -> None:
-    adf = pd.DataFrame({
-        "status": ["ok", "ok", "ok", "constant series", "too short: n < 50"],
-        "mean_reverting": [True, True, False, False, False],
-    })
+    adf = pd.DataFrame(
+        {
+            "status": ["ok", "ok", "ok", "constant series", "too short: n < 50"],
+            "mean_reverting": [True, True, False, False, False],
+        }
+    )
     out = exclusion_summary(adf, _vasicek_rows())
     got = {(r.stage, r.reason): (r.n_series, r.excluded_from_table) for r in out.itertuples()}
     assert got == {

@@ -8,19 +8,42 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from wavetime.experiments import (model_params, pick_trajectory_examples, ssa_start_position,
-                                  sqrt_n_experiment, table3_frames)
-from wavetime.steps import (identifiability_summary, landscape_grid, newell_calibration_kwargs,
-                            select_figure_windows, sensitivity_summary, table_notes)
+from wavetime.experiments import (
+    model_params,
+    pick_trajectory_examples,
+    sqrt_n_experiment,
+    ssa_start_position,
+    table3_frames,
+)
+from wavetime.steps import (
+    identifiability_summary,
+    landscape_grid,
+    newell_calibration_kwargs,
+    select_figure_windows,
+    sensitivity_summary,
+    table_notes,
+)
 
 
 def _landscape():
     taus = np.array([1.0, 1.5, 2.0])
     ws = np.array([3.0, 4.0, 5.0, 6.0])
     tt, ww = np.meshgrid(taus, ws, indexing="ij")
-    z = 1.0 + (tt - 1.5) ** 2 + 0.001 * (ww - 4.0) ** 2      # w almost flat, tau sharp
-    return pd.DataFrame({"run": "r", "follower": 2, "tau_s": tt.ravel(), "w_mps": ww.ravel(),
-                         "rmspe": z.ravel()}), taus, ws, z
+    z = 1.0 + (tt - 1.5) ** 2 + 0.001 * (ww - 4.0) ** 2  # w almost flat, tau sharp
+    return (
+        pd.DataFrame(
+            {
+                "run": "r",
+                "follower": 2,
+                "tau_s": tt.ravel(),
+                "w_mps": ww.ravel(),
+                "rmspe": z.ravel(),
+            }
+        ),
+        taus,
+        ws,
+        z,
+    )
 
 
 def test_landscape_grid_round_trips_the_long_form():
@@ -35,29 +58,46 @@ def test_identifiability_ranges_of_a_flat_w_valley():
     land, *_ = _landscape()
     s = identifiability_summary(land, rel_tol=0.05).iloc[0]
     assert (s["tau_s_best"], s["w_mps_best"], s["rmspe_min"]) == (1.5, 4.0, 1.0)
-    assert s["tau_s_range"] == 0.0          # tau = 1.0, 2.0 cost 25 %: outside 5 %
-    assert s["w_mps_range"] == 3.0          # every w within 5 %
+    assert s["tau_s_range"] == 0.0  # tau = 1.0, 2.0 cost 25 %: outside 5 %
+    assert s["w_mps_range"] == 3.0  # every w within 5 %
     assert s["delta_m_range"] == pytest.approx(1.5 * 6.0 - 1.5 * 3.0)
 
 
 def _windows():
     rows = []
-    stds = {("a", 1): (3.0, 0.50), ("a", 2): (2.5, 0.05), ("b", 1): (0.1, 0.30),
-            ("b", 2): (0.2, 0.20), ("c", 1): (0.3, 0.10), ("c", 2): (0.4, 0.40),
-            ("d", 1): (2.8, 0.60), ("d", 2): (1.0, 0.01)}
+    stds = {
+        ("a", 1): (3.0, 0.50),
+        ("a", 2): (2.5, 0.05),
+        ("b", 1): (0.1, 0.30),
+        ("b", 2): (0.2, 0.20),
+        ("c", 1): (0.3, 0.10),
+        ("c", 2): (0.4, 0.40),
+        ("d", 1): (2.8, 0.60),
+        ("d", 2): (1.0, 0.01),
+    }
     for (run, follower), (lead_std, tau_std) in stds.items():
-        rows.append({"dataset": "x", "run": run, "follower": follower, "segment": 0,
-                     "t_start_s": 0.0, "t_end_s": 60.0, "leader_speed_std_mps": lead_std,
-                     "leader_speed_mean_mps": 10.0, "tau_tilde_std_s": tau_std,
-                     "tau_tilde_mean_s": 1.5})
+        rows.append(
+            {
+                "dataset": "x",
+                "run": run,
+                "follower": follower,
+                "segment": 0,
+                "t_start_s": 0.0,
+                "t_end_s": 60.0,
+                "leader_speed_std_mps": lead_std,
+                "leader_speed_mean_mps": 10.0,
+                "tau_tilde_std_s": tau_std,
+                "tau_tilde_mean_s": 1.5,
+            }
+        )
     return pd.DataFrame(rows)
 
 
 def test_figure_windows_follow_the_paper_criteria():
     picks = select_figure_windows(_windows())
     key = lambda df: list(zip(df["run"], df["follower"]))  # noqa: E731
-    assert key(picks["fig04"]) == [("a", 1), ("d", 1)]              # most fluctuating leaders
-    assert key(picks["fig05"]) == [("b", 1), ("b", 2), ("c", 1), ("c", 2)]   # steadiest
+    assert key(picks["fig04"]) == [("a", 1), ("d", 1)]  # most fluctuating leaders
+    assert key(picks["fig05"]) == [("b", 1), ("b", 2), ("c", 1), ("c", 2)]  # steadiest
     # top quartile of leader std = {3.0, 2.8}; steadiest tau~ among them first
     assert key(picks["fig06"]) == [("a", 1), ("d", 1)]
     assert key(picks["fig07"]) == [("a", 1), ("b", 1), ("a", 1)]
@@ -65,12 +105,26 @@ def test_figure_windows_follow_the_paper_criteria():
 
 def test_sensitivity_summary_medians_and_relative_moves():
     rows = []
-    for kind, variant, scale, alphas in [("w_scale", "w x 1", 1.0, [0.1, 0.2, 0.3]),
-                                         ("w_scale", "w x 1.2", 1.2, [0.2, 0.4, 0.6])]:
+    for kind, variant, scale, alphas in [
+        ("w_scale", "w x 1", 1.0, [0.1, 0.2, 0.3]),
+        ("w_scale", "w x 1.2", 1.2, [0.2, 0.4, 0.6]),
+    ]:
         for i, a in enumerate(alphas):
-            rows.append({"kind": kind, "variant": variant, "w_scale": scale, "run": "r",
-                         "follower": i + 2, "segment": 0, "alpha": a, "mu": 0.001,
-                         "sigma": 0.02, "valid": True, "mean_reverting": i < 2})
+            rows.append(
+                {
+                    "kind": kind,
+                    "variant": variant,
+                    "w_scale": scale,
+                    "run": "r",
+                    "follower": i + 2,
+                    "segment": 0,
+                    "alpha": a,
+                    "mu": 0.001,
+                    "sigma": 0.02,
+                    "valid": True,
+                    "mean_reverting": i < 2,
+                }
+            )
     s = sensitivity_summary(pd.DataFrame(rows))
     a = s[s["parameter"] == "alpha"].set_index("variant")
     assert a.loc["w x 1", "median"] == pytest.approx(0.2)
@@ -81,37 +135,72 @@ def test_sensitivity_summary_medians_and_relative_moves():
 
 
 def test_table_notes_count_exclusions_and_rejected_runs():
-    extra = {"mean_reverting": {"text": "9 of 10, 90.00 %"},
-             "excluded": [{"excluded_from_table": False, "n_series": 9, "reason": "valid"},
-                          {"excluded_from_table": True, "n_series": 1,
-                           "reason": "eta1 outside (0,1)"}],
-             "rejected_runs": ["a.csv: line 3: found x; expected y"]}
+    extra = {
+        "mean_reverting": {"text": "9 of 10, 90.00 %"},
+        "excluded": [
+            {"excluded_from_table": False, "n_series": 9, "reason": "valid"},
+            {"excluded_from_table": True, "n_series": 1, "reason": "eta1 outside (0,1)"},
+        ],
+        "rejected_runs": ["a.csv: line 3: found x; expected y"],
+    }
     assert table_notes(extra) == (
         "ADF: 9 of 10, 90.00 % series mean-reverting. 1 series excluded from the table: "
-        "1 eta1 outside (0,1) 1 run(s) rejected on input: a.csv: line 3: found x; expected y")
+        "1 eta1 outside (0,1) 1 run(s) rejected on input: a.csv: line 3: found x; expected y"
+    )
     extra["excluded"] = extra["excluded"][:1]
     extra["rejected_runs"] = []
     assert table_notes(extra).endswith("0 series excluded from the table.")
 
 
 def test_pick_trajectory_examples_lowest_and_median():
-    calib = pd.DataFrame({"dataset": "h", "run": list("abcde"), "follower": 2,
-                          "armpse": [0.5, 0.1, 0.4, 0.2, 0.3]})
+    calib = pd.DataFrame(
+        {"dataset": "h", "run": list("abcde"), "follower": 2, "armpse": [0.5, 0.1, 0.4, 0.2, 0.3]}
+    )
     picks = pick_trajectory_examples(calib)
-    assert list(picks["run"]) == ["b", "e"]          # minimum, then the median (0.3)
+    assert list(picks["run"]) == ["b", "e"]  # minimum, then the median (0.3)
 
 
 def test_sqrt_n_experiment_without_noise_is_flat_and_with_noise_grows():
-    quiet = model_params({"vmax_mps": 22.2, "a_mps2": 0.5, "tau_s": 1.0, "sigma_tilde_s": 0.0,
-                          "s0_m": 2.0, "tau_tilde_max_s": 2.5})
-    df = sqrt_n_experiment(quiet, n_followers=4, leader_speed_mps=11.1, duration_s=100.0,
-                           warmup_s=20.0, n_runs=4, seed=1)
+    quiet = model_params(
+        {
+            "vmax_mps": 22.2,
+            "a_mps2": 0.5,
+            "tau_s": 1.0,
+            "sigma_tilde_s": 0.0,
+            "s0_m": 2.0,
+            "tau_tilde_max_s": 2.5,
+        }
+    )
+    df = sqrt_n_experiment(
+        quiet,
+        n_followers=4,
+        leader_speed_mps=11.1,
+        duration_s=100.0,
+        warmup_s=20.0,
+        n_runs=4,
+        seed=1,
+    )
     assert list(df["car"]) == [0, 1, 2, 3, 4]
     np.testing.assert_allclose(df["std_sim_mps"], 0.0, atol=1e-9)
-    noisy = model_params({"vmax_mps": 22.2, "a_mps2": 0.5, "tau_s": 1.0,
-                          "sigma_tilde_s": 0.05, "s0_m": 2.0, "tau_tilde_max_s": 2.5})
-    df = sqrt_n_experiment(noisy, n_followers=6, leader_speed_mps=11.1, duration_s=300.0,
-                           warmup_s=50.0, n_runs=40, seed=1)
+    noisy = model_params(
+        {
+            "vmax_mps": 22.2,
+            "a_mps2": 0.5,
+            "tau_s": 1.0,
+            "sigma_tilde_s": 0.05,
+            "s0_m": 2.0,
+            "tau_tilde_max_s": 2.5,
+        }
+    )
+    df = sqrt_n_experiment(
+        noisy,
+        n_followers=6,
+        leader_speed_mps=11.1,
+        duration_s=300.0,
+        warmup_s=50.0,
+        n_runs=40,
+        seed=1,
+    )
     cars = df[df["car"] > 0]
     np.testing.assert_allclose(cars["std_theory_mps"], np.sqrt(cars["car"]) * 7.0 * 0.05)
     assert (np.diff(cars["std_sim_mps"]) > 0).all()
@@ -124,10 +213,27 @@ def test_ssa_start_position_keeps_or_moves_back_the_follower():
 
 
 def test_table3_frames_put_the_paper_first_in_its_units():
-    paper = {"vmax_mps": 22.2222, "a_mps2": 0.5, "tau_s": 1.1, "sigma_tilde_s": 0.055,
-             "s0_m": 2.0, "tau_tilde_max_s": 2.5}
-    ours = pd.DataFrame([{"set": "v", **paper, "w_mps": 6.4, "objective": 0.01,
-                          "n_runs_data": 2, "n_vehicles": "5,5", "n_evals": 10}])
+    paper = {
+        "vmax_mps": 22.2222,
+        "a_mps2": 0.5,
+        "tau_s": 1.1,
+        "sigma_tilde_s": 0.055,
+        "s0_m": 2.0,
+        "tau_tilde_max_s": 2.5,
+    }
+    ours = pd.DataFrame(
+        [
+            {
+                "set": "v",
+                **paper,
+                "w_mps": 6.4,
+                "objective": 0.01,
+                "n_runs_data": 2,
+                "n_vehicles": "5,5",
+                "n_evals": 10,
+            }
+        ]
+    )
     table, shown, notes = table3_frames(paper, ours)
     assert list(table["set"]) == ["paper (Hefei 25-car)", "v"]
     assert shown.loc["v", "v_max_kmh"] == pytest.approx(80.0, abs=1e-3)
@@ -136,7 +242,13 @@ def test_table3_frames_put_the_paper_first_in_its_units():
 
 
 def test_newell_calibration_kwargs():
-    kw = newell_calibration_kwargs(tau_bounds_s=[0.1, 3.0], w_bounds_mps=[3, 8], vmax_mps=None,
-                                   n_starts=2, ga={"pop_size": 8, "generations": 3}, seed=5)
+    kw = newell_calibration_kwargs(
+        tau_bounds_s=[0.1, 3.0],
+        w_bounds_mps=[3, 8],
+        vmax_mps=None,
+        n_starts=2,
+        ga={"pop_size": 8, "generations": 3},
+        seed=5,
+    )
     assert kw["tau_bounds_s"] == (0.1, 3.0) and kw["w_bounds_mps"] == (3, 8)
     assert kw["ga"].pop_size == 8 and kw["seed"] == 5 and kw["n_starts"] == 2

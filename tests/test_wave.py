@@ -134,8 +134,9 @@ def test_rate_of_linear_tau_is_its_slope() -> None:
     assert np.isnan(xi[20]) and np.isnan(xi[21]) and np.isfinite(xi[22])
 
 
-def _speed_profile(dips: list[tuple[float, float]], t_end: float, seed: int = 0,
-                   noise: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+def _speed_profile(
+    dips: list[tuple[float, float]], t_end: float, seed: int = 0, noise: float = 0.05
+) -> tuple[np.ndarray, np.ndarray]:
     """Cruise at 11.1 m/s; each dip (start, v_low): 8 s linear braking, 6 s hold, 10 s
     acceleration back. Returns (t, v)."""
     t = np.arange(0.0, t_end + DT / 2, DT)
@@ -185,9 +186,13 @@ def test_table_segments_and_xi_within_segments() -> None:
     segs = [(0.0, 100.0), (100.0, 300.0), (300.0, float(t[-1]))]
     df = wave_travel_time_table(t, xl, xf, W, DT, follower=2, segments=segs)
     assert list(df.columns) == ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
-    assert df.dtypes.to_dict() == {"time_s": np.float64, "follower": np.int64,
-                                   "segment": np.int64, "tau_tilde_s": np.float64,
-                                   "xi": np.float64}
+    assert df.dtypes.to_dict() == {
+        "time_s": np.float64,
+        "follower": np.int64,
+        "segment": np.int64,
+        "tau_tilde_s": np.float64,
+        "xi": np.float64,
+    }
     assert len(df) == t.size and (df["follower"] == 2).all()
     assert df.loc[df.time_s < 100.0 - 1e-9, "segment"].eq(0).all()
     assert df.loc[np.isclose(df.time_s, 100.0), "segment"].eq(1).all()

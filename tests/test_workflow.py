@@ -48,8 +48,14 @@ def make_workdir(dest: Path) -> Path:
 
 
 def run_smoke(workdir: Path, *extra: str, cores: int = 2) -> subprocess.CompletedProcess:
-    cmd = [*_snakemake(), f"-c{cores}", "--configfile", "config/smoke.yaml",
-           "--replace-workflow-config", *extra]
+    cmd = [
+        *_snakemake(),
+        f"-c{cores}",
+        "--configfile",
+        "config/smoke.yaml",
+        "--replace-workflow-config",
+        *extra,
+    ]
     return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=900)
 
 
@@ -62,12 +68,40 @@ def smoke_run(tmp_path_factory):
 
 
 CONTRACT = {
-    "newell.parquet": {"run", "follower", "tau_s", "w_mps", "rmspe", "tau_s_spread",
-                       "w_mps_spread", "rmspe_spread"},
-    "adf.parquet": {"run", "follower", "segment", "adf_stat", "p_value", "mean_reverting",
-                    "adf_stat_arch", "p_value_arch", "status"},
-    "vasicek.parquet": {"run", "follower", "segment", "alpha", "mu", "sigma", "t_alpha",
-                        "t_mu", "t_sigma", "valid", "status"},
+    "newell.parquet": {
+        "run",
+        "follower",
+        "tau_s",
+        "w_mps",
+        "rmspe",
+        "tau_s_spread",
+        "w_mps_spread",
+        "rmspe_spread",
+    },
+    "adf.parquet": {
+        "run",
+        "follower",
+        "segment",
+        "adf_stat",
+        "p_value",
+        "mean_reverting",
+        "adf_stat_arch",
+        "p_value_arch",
+        "status",
+    },
+    "vasicek.parquet": {
+        "run",
+        "follower",
+        "segment",
+        "alpha",
+        "mu",
+        "sigma",
+        "t_alpha",
+        "t_mu",
+        "t_sigma",
+        "valid",
+        "status",
+    },
 }
 
 
@@ -87,8 +121,13 @@ def test_outputs_follow_the_contract(smoke_run):
             assert {"time_s", "follower", "tau_tilde_s", "xi"} <= set(wtt.columns)
             assert wtt["tau_tilde_s"].notna().any()
             canon = pd.read_parquet(res / ds / "canonical" / f"{run}.parquet")
-            assert list(canon.columns)[:5] == ["run", "vehicle", "time_s", "position_m",
-                                               "speed_mps"]
+            assert list(canon.columns)[:5] == [
+                "run",
+                "vehicle",
+                "time_s",
+                "position_m",
+                "speed_mps",
+            ]
     for t in ["table1", "table2"]:
         tab = pd.read_parquet(res / "tables" / f"{t}.parquet")
         assert list(tab["parameter"]) == ["alpha", "mu", "sigma"]
@@ -136,9 +175,9 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
     assert proc.returncode == 0
     assert "Nothing to be done" in proc.stdout + proc.stderr
     raw = smoke_run / "data/raw/hefei/dataVehicle101.txt"
-    os.utime(raw, None)   # a touch alone: Snakemake compares checksums, nothing reruns
+    os.utime(raw, None)  # a touch alone: Snakemake compares checksums, nothing reruns
     assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(run_smoke(smoke_run, "-n"))
-    with open(raw, "a") as fh:   # an edit (a trailing blank line: same data, new content)
+    with open(raw, "a") as fh:  # an edit (a trailing blank line: same data, new content)
         fh.write("\n")
     proc = run_smoke(smoke_run, "-n")
     counts = _job_counts(proc.stdout)
@@ -147,10 +186,15 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
         assert counts.get(rule) == 1, (rule, counts)
     for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)
-    assert counts.get("paper_table") == 1   # table1 only: table2 is vicolungo
-    for rule in ["fig03_spatiotemporal", "fig08_oscillation", "platoon_calibration",
-                 "fig09_sqrt_n", "bottleneck_case"]:
-        assert rule not in counts, (rule, counts)   # they read no Hefei run
+    assert counts.get("paper_table") == 1  # table1 only: table2 is vicolungo
+    for rule in [
+        "fig03_spatiotemporal",
+        "fig08_oscillation",
+        "platoon_calibration",
+        "fig09_sqrt_n",
+        "bottleneck_case",
+    ]:
+        assert rule not in counts, (rule, counts)  # they read no Hefei run
     proc = run_smoke(smoke_run)
     assert proc.returncode == 0, proc.stderr[-3000:]
 
@@ -183,8 +227,15 @@ def test_changing_one_config_value_reruns_exactly_its_jobs(smoke_run, tmp_path):
     counts = _job_counts(proc.stdout)
     # adf.* reaches stationarity and the sensitivity runs through params; nothing upstream
     assert counts.get("stationarity") == 3 and counts.get("sensitivity_run") == 3, counts
-    for rule in ["ingest", "newell_calibrate", "wave_travel_time", "trajectory_calibration",
-                 "platoon_calibration", "fig09_sqrt_n", "bottleneck_case"]:
+    for rule in [
+        "ingest",
+        "newell_calibrate",
+        "wave_travel_time",
+        "trajectory_calibration",
+        "platoon_calibration",
+        "fig09_sqrt_n",
+        "bottleneck_case",
+    ]:
         assert rule not in counts, (rule, counts)
 
 
@@ -193,18 +244,19 @@ def test_kill_9_then_rerun_incomplete_gives_the_same_bytes(smoke_run, tmp_path):
     import time
 
     wd = make_workdir(tmp_path)
-    cmd = [*_snakemake(), "-c2", "--configfile", "config/smoke.yaml",
-           "--replace-workflow-config"]
-    proc = subprocess.Popen(cmd, cwd=wd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    cmd = [*_snakemake(), "-c2", "--configfile", "config/smoke.yaml", "--replace-workflow-config"]
+    proc = subprocess.Popen(
+        cmd, cwd=wd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+    )
     deadline = time.time() + 300
     res = wd / "results-smoke"
     while time.time() < deadline and len(list(res.rglob("*.parquet"))) < 8:
         time.sleep(0.5)
-    os.killpg(proc.pid, signal.SIGKILL)            # the Snakemake process and its jobs
+    os.killpg(proc.pid, signal.SIGKILL)  # the Snakemake process and its jobs
     proc.wait()
     # writers are atomic: whatever carries a final name after the kill is a complete file
     import pyarrow.parquet as pq
+
     for f in res.rglob("*.parquet"):
         if not f.name.startswith("."):
             pq.read_metadata(f)
@@ -237,14 +289,28 @@ def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
     cfg = _with_bad_run(wd, tmp_path, "stop")
     res = "results-smoke/hefei"
     targets = [f"{res}/wave_travel_time/dataVehicle{r}.parquet" for r in (101, 102, 109)]
-    proc = subprocess.run([*_snakemake(), "-c2", "--keep-going", "--configfile", str(cfg),
-                           "--replace-workflow-config", *targets],
-                          cwd=wd, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [
+            *_snakemake(),
+            "-c2",
+            "--keep-going",
+            "--configfile",
+            str(cfg),
+            "--replace-workflow-config",
+            *targets,
+        ],
+        cwd=wd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode != 0
     line = [ln for ln in proc.stderr.splitlines() if ln.startswith("wavetime: error:")]
-    assert line and "dataVehicle109.txt: line 50" in line[0] and "abc" in line[0], proc.stderr[-2000:]
+    assert line and "dataVehicle109.txt: line 50" in line[0] and "abc" in line[0], proc.stderr[
+        -2000:
+    ]
     assert "Traceback" not in proc.stderr
-    assert not (wd / res / "canonical/dataVehicle109.parquet").exists()   # nothing partial
+    assert not (wd / res / "canonical/dataVehicle109.parquet").exists()  # nothing partial
     for r in (101, 102):
         assert (wd / res / f"wave_travel_time/dataVehicle{r}.parquet").exists()
 
@@ -252,9 +318,20 @@ def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
 def test_exclude_mode_counts_the_rejected_run_in_the_table(tmp_path):
     wd = make_workdir(tmp_path / "wd")
     cfg = _with_bad_run(wd, tmp_path, "exclude")
-    proc = subprocess.run([*_snakemake(), "-c2", "--configfile", str(cfg),
-                           "--replace-workflow-config", "results-smoke/tables/table1.parquet"],
-                          cwd=wd, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [
+            *_snakemake(),
+            "-c2",
+            "--configfile",
+            str(cfg),
+            "--replace-workflow-config",
+            "results-smoke/tables/table1.parquet",
+        ],
+        cwd=wd,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     table = wd / "results-smoke/tables/table1.parquet"
     meta = read_metadata(table)

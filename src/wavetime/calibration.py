@@ -76,7 +76,8 @@ Choices made where the paper is silent or ambiguous (each is tested):
 from __future__ import annotations
 
 import math
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -145,13 +146,20 @@ def _check_count(name: str, value: Any, where: str, low: int = 1) -> int:
 
 
 def _check_dt_arg(dt_s: Any, data_dt_s: float, where: str) -> float:
-    if isinstance(dt_s, bool) or not isinstance(dt_s, (int, float, np.floating)) \
-            or not math.isfinite(dt_s) or dt_s <= 0:
+    if (
+        isinstance(dt_s, bool)
+        or not isinstance(dt_s, (int, float, np.floating))
+        or not math.isfinite(dt_s)
+        or dt_s <= 0
+    ):
         raise input_error(where, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
     if abs(float(dt_s) - data_dt_s) > DT_RTOL * data_dt_s:
-        raise input_error(where, "argument 'dt_s'", repr(dt_s),
-                          f"the sampling step of the targets, {data_dt_s} s (the model runs on "
-                          "the data's grid)")
+        raise input_error(
+            where,
+            "argument 'dt_s'",
+            repr(dt_s),
+            f"the sampling step of the targets, {data_dt_s} s (the model runs on the data's grid)",
+        )
     return float(data_dt_s)
 
 
@@ -160,55 +168,88 @@ def _grid_step(time_s: np.ndarray, source: str, where: str) -> float:
     steps = np.diff(time_s)
     if (steps <= 0).any():
         i = int(np.flatnonzero(steps <= 0)[0]) + 1
-        raise input_error(source, f"{where}sample {i} of 'time_s'",
-                          f"{time_s[i]} after {time_s[i - 1]}", "strictly increasing times")
+        raise input_error(
+            source,
+            f"{where}sample {i} of 'time_s'",
+            f"{time_s[i]} after {time_s[i - 1]}",
+            "strictly increasing times",
+        )
     dt = float(np.median(steps))
     bad = np.abs(steps - dt) > DT_RTOL * dt
     if bad.any():
         i = int(np.flatnonzero(bad)[0]) + 1
-        raise input_error(source, f"{where}sample {i} of 'time_s'", f"a step of {steps[i - 1]} s",
-                          f"the constant step {dt} s")
+        raise input_error(
+            source,
+            f"{where}sample {i} of 'time_s'",
+            f"a step of {steps[i - 1]} s",
+            f"the constant step {dt} s",
+        )
     return dt
 
 
-def _parse_bounds(bounds: Mapping[str, Any] | None, dt_s: float, where: str
-                  ) -> tuple[np.ndarray, np.ndarray]:
+def _parse_bounds(
+    bounds: Mapping[str, Any] | None, dt_s: float, where: str
+) -> tuple[np.ndarray, np.ndarray]:
     """``(box (6, 2), free (6,) bool)`` from a name -> (low, high) mapping."""
     if bounds is None:
         bounds = DEFAULT_BOUNDS
     if not isinstance(bounds, Mapping):
-        raise input_error(where, "argument 'bounds'", type(bounds).__name__,
-                          f"a mapping of {list(PARAM_NAMES)} to (low, high)")
+        raise input_error(
+            where,
+            "argument 'bounds'",
+            type(bounds).__name__,
+            f"a mapping of {list(PARAM_NAMES)} to (low, high)",
+        )
     unknown = sorted(set(map(str, bounds)) - set(PARAM_NAMES))
     if unknown:
-        raise input_error(where, f"key '{unknown[0]}' of 'bounds'", "an unknown parameter",
-                          f"one of {list(PARAM_NAMES)}")
+        raise input_error(
+            where,
+            f"key '{unknown[0]}' of 'bounds'",
+            "an unknown parameter",
+            f"one of {list(PARAM_NAMES)}",
+        )
     box = np.empty((6, 2))
     for j, name in enumerate(PARAM_NAMES):
         if name not in bounds:
-            raise input_error(where, "argument 'bounds'", f"no entry for '{name}'",
-                              f"(low, high) for every one of {list(PARAM_NAMES)} "
-                              "(low == high fixes a parameter)")
+            raise input_error(
+                where,
+                "argument 'bounds'",
+                f"no entry for '{name}'",
+                f"(low, high) for every one of {list(PARAM_NAMES)} (low == high fixes a parameter)",
+            )
         try:
             lo, hi = (float(v) for v in bounds[name])
         except (TypeError, ValueError):
-            raise input_error(where, f"key '{name}' of 'bounds'", repr(bounds[name]),
-                              "a pair (low, high)") from None
+            raise input_error(
+                where, f"key '{name}' of 'bounds'", repr(bounds[name]), "a pair (low, high)"
+            ) from None
         floor = 0.0 if name == "sigma_tilde_s" else None
         ok = math.isfinite(lo) and math.isfinite(hi) and lo <= hi
         ok = ok and (lo >= 0.0 if floor is not None else lo > 0.0)
         if not ok:
             need = ">= 0" if floor is not None else "> 0"
-            raise input_error(where, f"key '{name}' of 'bounds'", repr(bounds[name]),
-                              f"finite low <= high with low {need}")
+            raise input_error(
+                where,
+                f"key '{name}' of 'bounds'",
+                repr(bounds[name]),
+                f"finite low <= high with low {need}",
+            )
         box[j] = lo, hi
     if box[2, 0] < dt_s * (1.0 - 1e-9):
-        raise input_error(where, "key 'tau_s' of 'bounds'", f"lower bound {box[2, 0]} s",
-                          f"a lower bound >= the grid step dt_s = {dt_s} s (the model needs tau >= dt)")
+        raise input_error(
+            where,
+            "key 'tau_s' of 'bounds'",
+            f"lower bound {box[2, 0]} s",
+            f"a lower bound >= the grid step dt_s = {dt_s} s (the model needs tau >= dt)",
+        )
     free = box[:, 1] > box[:, 0]
     if not free.any():
-        raise input_error(where, "argument 'bounds'", "every parameter fixed (low == high)",
-                          "at least one parameter with low < high")
+        raise input_error(
+            where,
+            "argument 'bounds'",
+            "every parameter fixed (low == high)",
+            "at least one parameter with low < high",
+        )
     return box, free
 
 
@@ -225,8 +266,12 @@ def _as_params(params: Any, l_veh_m: float, where: str) -> StochasticNewellParam
     if isinstance(params, Mapping):
         missing = [n for n in PARAM_NAMES if n not in params]
         if missing:
-            raise input_error(where, "argument 'params'", f"no entry for '{missing[0]}'",
-                              f"values for {list(PARAM_NAMES)}")
+            raise input_error(
+                where,
+                "argument 'params'",
+                f"no entry for '{missing[0]}'",
+                f"values for {list(PARAM_NAMES)}",
+            )
         return StochasticNewellParams(*(float(params[n]) for n in PARAM_NAMES), l_veh_m=l_veh_m)
     return StochasticNewellParams.from_array(params, l_veh_m=l_veh_m)
 
@@ -300,8 +345,12 @@ def platoon_targets(canon: pd.DataFrame, *, window: tuple[float, float] | None =
     vehicles = np.unique(veh)
     n = vehicles.size
     if n < 2 or not np.array_equal(vehicles, np.arange(1, n + 1)):
-        raise input_error(src, "column 'vehicle'", repr(vehicles.tolist()[:10]),
-                          "vehicles 1..N without holes, N >= 2 (1 = leader)")
+        raise input_error(
+            src,
+            "column 'vehicle'",
+            repr(vehicles.tolist()[:10]),
+            "vehicles 1..N without holes, N >= 2 (1 = leader)",
+        )
     for c in ("time_s", "position_m", "speed_mps"):
         v = np.asarray(canon[c], dtype=float)
         if not np.isfinite(v).all():
@@ -318,9 +367,12 @@ def platoon_targets(canon: pd.DataFrame, *, window: tuple[float, float] | None =
         g = by[k]
         tk = np.asarray(g["time_s"], dtype=float)
         if tk.shape != t.shape or np.abs(tk - t).max() > DT_RTOL * dt * max(1.0, t.size):
-            raise input_error(src, f"vehicle {k}, column 'time_s'", f"{tk.size} samples from "
-                              f"{tk[0] if tk.size else 'none'}",
-                              f"the leader's grid ({t.size} samples from {t[0]} s, step {dt} s)")
+            raise input_error(
+                src,
+                f"vehicle {k}, column 'time_s'",
+                f"{tk.size} samples from {tk[0] if tk.size else 'none'}",
+                f"the leader's grid ({t.size} samples from {t[0]} s, step {dt} s)",
+            )
         pos[k - 1] = np.asarray(g["position_m"], dtype=float)
         spd[k - 1] = np.asarray(g["speed_mps"], dtype=float)
     if window is None:
@@ -329,26 +381,41 @@ def platoon_targets(canon: pd.DataFrame, *, window: tuple[float, float] | None =
         try:
             t0, t1 = (float(v) for v in window)
         except (TypeError, ValueError):
-            raise input_error(where, "argument 'window'", repr(window),
-                              "a pair (t_start_s, t_end_s)") from None
+            raise input_error(
+                where, "argument 'window'", repr(window), "a pair (t_start_s, t_end_s)"
+            ) from None
         if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
-            raise input_error(where, "argument 'window'", repr(window), "finite t_start_s < t_end_s")
+            raise input_error(
+                where, "argument 'window'", repr(window), "finite t_start_s < t_end_s"
+            )
     tol = 1e-9 * max(1.0, abs(t[-1]))
     mask = (t >= t0 - tol) & (t <= t1 + tol)
     if mask.sum() < 2:
-        raise input_error(src, "argument 'window'", f"{int(mask.sum())} samples in [{t0}, {t1}] s",
-                          f"at least 2 samples of the record [{t[0]}, {t[-1]}] s")
+        raise input_error(
+            src,
+            "argument 'window'",
+            f"{int(mask.sum())} samples in [{t0}, {t1}] s",
+            f"at least 2 samples of the record [{t[0]}, {t[-1]}] s",
+        )
     std = spd[:, mask].std(axis=1)
     zero = np.flatnonzero(std[1:] <= 0.0)
     if zero.size:
         k = int(zero[0]) + 2
-        raise input_error(src, f"vehicle {k}, column 'speed_mps'", "a constant speed in the window",
-                          "a speed that varies (eq. 27 divides by its standard deviation)")
+        raise input_error(
+            src,
+            f"vehicle {k}, column 'speed_mps'",
+            "a constant speed in the window",
+            "a speed that varies (eq. 27 divides by its standard deviation)",
+        )
     length = pos[0] - pos[-1]
     mean_len = float(length[mask].mean())
     if not mean_len > 0:
-        raise input_error(src, "column 'position_m'", f"mean platoon length {mean_len} m",
-                          f"a positive x_1 - x_{n} (leader ahead of the last vehicle)")
+        raise input_error(
+            src,
+            "column 'position_m'",
+            f"mean platoon length {mean_len} m",
+            f"a positive x_1 - x_{n} (leader ahead of the last vehicle)",
+        )
     return {
         "run": run,
         "vehicles": vehicles,
@@ -397,13 +464,21 @@ def platoon_rmpse(sim_std: Any, emp_std: Any, sim_length: float, emp_length: flo
     s = np.asarray(sim_std, dtype=float)
     e = np.asarray(emp_std, dtype=float)
     if s.ndim != 1 or s.shape != e.shape or s.size < 2:
-        raise input_error(where, "arguments 'sim_std', 'emp_std'", f"shapes {s.shape} and {e.shape}",
-                          "two 1-D arrays of the same length N >= 2 (vehicles 1..N)")
+        raise input_error(
+            where,
+            "arguments 'sim_std', 'emp_std'",
+            f"shapes {s.shape} and {e.shape}",
+            "two 1-D arrays of the same length N >= 2 (vehicles 1..N)",
+        )
     bad = ~(np.isfinite(e[1:]) & (e[1:] > 0))
     if bad.any():
         k = int(np.flatnonzero(bad)[0]) + 2
-        raise input_error(where, f"vehicle {k} of 'emp_std'", repr(e[k - 1]),
-                          "a finite standard deviation > 0 (eq. 27 divides by it)")
+        raise input_error(
+            where,
+            f"vehicle {k} of 'emp_std'",
+            repr(e[k - 1]),
+            "a finite standard deviation > 0 (eq. 27 divides by it)",
+        )
     le = float(emp_length)
     if not (math.isfinite(le) and le > 0):
         raise input_error(where, "argument 'emp_length'", repr(emp_length), "a finite length > 0")
@@ -415,8 +490,17 @@ def platoon_rmpse(sim_std: Any, emp_std: Any, sim_length: float, emp_length: flo
     return float(math.sqrt(float(np.dot(rel, rel))) / (2.0 * n_f) + 0.5 * abs((ls - le) / le))
 
 
-_PLATOON_KEYS = ("run", "n_vehicles", "time_s", "dt_s", "window_mask", "leader_position_m",
-                 "speed_std_mps", "platoon_length_m", "platoon_length_mean_m")
+_PLATOON_KEYS = (
+    "run",
+    "n_vehicles",
+    "time_s",
+    "dt_s",
+    "window_mask",
+    "leader_position_m",
+    "speed_std_mps",
+    "platoon_length_m",
+    "platoon_length_mean_m",
+)
 
 
 @njit(cache=True)
@@ -445,15 +529,21 @@ def _window_stats(speed, position, i0, i1):
 class _PlatoonRun:
     """One run's targets with its leader and its common random numbers."""
 
-    def __init__(self, targets: Mapping[str, Any], k: int, n_runs: int, seed: int, dt_s: float,
-                 where: str) -> None:
+    def __init__(
+        self, targets: Mapping[str, Any], k: int, n_runs: int, seed: int, dt_s: float, where: str
+    ) -> None:
         if not isinstance(targets, Mapping):
-            raise input_error(where, f"runs[{k}]", type(targets).__name__,
-                              "a dict returned by platoon_targets")
+            raise input_error(
+                where, f"runs[{k}]", type(targets).__name__, "a dict returned by platoon_targets"
+            )
         for key in _PLATOON_KEYS:
             if key not in targets:
-                raise input_error(where, f"key '{key}' of runs[{k}]", "missing",
-                                  "a dict returned by platoon_targets")
+                raise input_error(
+                    where,
+                    f"key '{key}' of runs[{k}]",
+                    "missing",
+                    "a dict returned by platoon_targets",
+                )
         self.targets = targets
         self.run = str(targets["run"])
         self.dt = _check_dt_arg(dt_s, float(targets["dt_s"]), where)
@@ -461,21 +551,36 @@ class _PlatoonRun:
         self.mask = np.asarray(targets["window_mask"], dtype=bool)
         idx = np.flatnonzero(self.mask)
         if idx.size < 2 or self.mask.shape != self.time.shape or idx[-1] - idx[0] + 1 != idx.size:
-            raise input_error(where, f"key 'window_mask' of runs[{k}]", f"{idx.size} samples",
-                              "a contiguous window of >= 2 samples on the run's grid")
+            raise input_error(
+                where,
+                f"key 'window_mask' of runs[{k}]",
+                f"{idx.size} samples",
+                "a contiguous window of >= 2 samples on the run's grid",
+            )
         self.i0, self.i1 = int(idx[0]), int(idx[-1]) + 1
         self.n_f = int(targets["n_vehicles"]) - 1
-        self.leader = Leader.recorded(self.time, np.asarray(targets["leader_position_m"], dtype=float))
+        self.leader = Leader.recorded(
+            self.time, np.asarray(targets["leader_position_m"], dtype=float)
+        )
         self.n_t = self.time.size
         self.emp_std = np.asarray(targets["speed_std_mps"], dtype=float)
         self.emp_len = float(targets["platoon_length_mean_m"])
         self.n_runs = n_runs
-        self.normals = standard_normals(derive_seed(seed, "platoon-normals", k),
-                                        (n_runs, self.n_f, self.n_t - 1))
+        self.normals = standard_normals(
+            derive_seed(seed, "platoon-normals", k), (n_runs, self.n_f, self.n_t - 1)
+        )
 
     def simulate(self, p: StochasticNewellParams, threads: int | None):
-        return simulate_platoon(self.leader, self.n_f, p, n_runs=self.n_runs, seed=0, dt_s=self.dt,
-                                common_normals=self.normals, threads=threads)
+        return simulate_platoon(
+            self.leader,
+            self.n_f,
+            p,
+            n_runs=self.n_runs,
+            seed=0,
+            dt_s=self.dt,
+            common_normals=self.normals,
+            threads=threads,
+        )
 
     def window_statistics(self, sim: Any) -> tuple[np.ndarray, float]:
         """``(std (N,), window-mean length)``: per-run time std (ddof 0) averaged over runs."""
@@ -493,54 +598,85 @@ class _PlatoonRun:
         the window are those of the full-length simulation) and scored from its start.
         """
         std, length = platoon_statistics_population(
-            self.leader, full, self.normals, dt_s=self.dt, duration_s=(self.i1 - 1) * self.dt,
-            t_from_s=self.i0 * self.dt, l_veh_m=l_veh_m, threads=threads)
-        return np.array([platoon_rmpse(std[i], self.emp_std, length[i], self.emp_len)
-                         for i in range(full.shape[0])])
+            self.leader,
+            full,
+            self.normals,
+            dt_s=self.dt,
+            duration_s=(self.i1 - 1) * self.dt,
+            t_from_s=self.i0 * self.dt,
+            l_veh_m=l_veh_m,
+            threads=threads,
+        )
+        return np.array(
+            [
+                platoon_rmpse(std[i], self.emp_std, length[i], self.emp_len)
+                for i in range(full.shape[0])
+            ]
+        )
 
 
-def _platoon_runs(runs: Sequence[Mapping[str, Any]], n_runs: int, seed: int, dt_s: float,
-                  where: str) -> list[_PlatoonRun]:
+def _platoon_runs(
+    runs: Sequence[Mapping[str, Any]], n_runs: int, seed: int, dt_s: float, where: str
+) -> list[_PlatoonRun]:
     if isinstance(runs, Mapping) or not isinstance(runs, Sequence) or len(runs) == 0:
-        raise input_error(where, "argument 'runs'", type(runs).__name__,
-                          "a non-empty sequence of platoon_targets dicts")
+        raise input_error(
+            where,
+            "argument 'runs'",
+            type(runs).__name__,
+            "a non-empty sequence of platoon_targets dicts",
+        )
     return [_PlatoonRun(r, k, n_runs, seed, dt_s, where) for k, r in enumerate(runs)]
 
 
-def _platoon_outputs(prs: list[_PlatoonRun], p: StochasticNewellParams, threads: int | None
-                     ) -> tuple[list[float], pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+def _platoon_outputs(
+    prs: list[_PlatoonRun], p: StochasticNewellParams, threads: int | None
+) -> tuple[list[float], pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     values, profiles, series, examples = [], [], [], []
     for pr in prs:
         sim = pr.simulate(p, threads)
         std, len_series, mean_len = pr.statistics(sim)
         values.append(platoon_rmpse(std, pr.emp_std, mean_len, pr.emp_len))
         n = pr.n_f + 1
-        profiles.append(pd.DataFrame({
-            "run": pd.array([pr.run] * n, dtype="string"),
-            "vehicle": np.arange(1, n + 1, dtype=np.int64),
-            "speed_std_emp_mps": pr.emp_std,
-            "speed_std_sim_mps": std,
-        }))
+        profiles.append(
+            pd.DataFrame(
+                {
+                    "run": pd.array([pr.run] * n, dtype="string"),
+                    "vehicle": np.arange(1, n + 1, dtype=np.int64),
+                    "speed_std_emp_mps": pr.emp_std,
+                    "speed_std_sim_mps": std,
+                }
+            )
+        )
         lengths = sim.platoon_length_m()
-        series.append(pd.DataFrame({
-            "run": pd.array([pr.run] * pr.n_t, dtype="string"),
-            "time_s": pr.time,
-            "in_window": pr.mask,
-            "platoon_length_emp_m": np.asarray(pr.targets["platoon_length_m"], dtype=float),
-            "platoon_length_sim_mean_m": len_series,
-            "platoon_length_sim_q05_m": np.quantile(lengths, 0.05, axis=0),
-            "platoon_length_sim_q95_m": np.quantile(lengths, 0.95, axis=0),
-        }))
-        ex = pd.DataFrame({
-            "run": pd.array([pr.run] * (n * pr.n_t), dtype="string"),
-            "vehicle": np.repeat(np.arange(1, n + 1, dtype=np.int64), pr.n_t),
-            "time_s": np.tile(pr.time, n),
-            "position_m": sim.position_m[0].reshape(-1),
-            "speed_mps": sim.speed_mps[0].reshape(-1),
-        })
+        series.append(
+            pd.DataFrame(
+                {
+                    "run": pd.array([pr.run] * pr.n_t, dtype="string"),
+                    "time_s": pr.time,
+                    "in_window": pr.mask,
+                    "platoon_length_emp_m": np.asarray(pr.targets["platoon_length_m"], dtype=float),
+                    "platoon_length_sim_mean_m": len_series,
+                    "platoon_length_sim_q05_m": np.quantile(lengths, 0.05, axis=0),
+                    "platoon_length_sim_q95_m": np.quantile(lengths, 0.95, axis=0),
+                }
+            )
+        )
+        ex = pd.DataFrame(
+            {
+                "run": pd.array([pr.run] * (n * pr.n_t), dtype="string"),
+                "vehicle": np.repeat(np.arange(1, n + 1, dtype=np.int64), pr.n_t),
+                "time_s": np.tile(pr.time, n),
+                "position_m": sim.position_m[0].reshape(-1),
+                "speed_mps": sim.speed_mps[0].reshape(-1),
+            }
+        )
         examples.append(ex)
-    return values, pd.concat(profiles, ignore_index=True), pd.concat(series, ignore_index=True), \
-        pd.concat(examples, ignore_index=True)
+    return (
+        values,
+        pd.concat(profiles, ignore_index=True),
+        pd.concat(series, ignore_index=True),
+        pd.concat(examples, ignore_index=True),
+    )
 
 
 def evaluate_platoon(
@@ -663,29 +799,36 @@ def calibrate_platoon(
 
     res = genetic_algorithm(objective, box[free], ga, derive_seed(seed, "platoon-ga"))
     if not math.isfinite(res.fun):
-        raise input_error(where, "argument 'bounds'", "no feasible candidate found",
-                          "a box containing parameters with tau_tilde_max >= L_veh tau/(L_veh + s0)")
+        raise input_error(
+            where,
+            "argument 'bounds'",
+            "no feasible candidate found",
+            "a box containing parameters with tau_tilde_max >= L_veh tau/(L_veh + s0)",
+        )
     best = _expand(res.x[None, :], box, free)[0]
     p = StochasticNewellParams.from_array(best, l_veh_m=l_veh)
     values, prof, series, ex = _platoon_outputs(prs, p, threads)
     out: dict[str, Any] = {"params": p, **_params_dict(p)}
-    out.update({
-        "objective": float(np.mean(values)),
-        "objective_ga": float(res.fun),
-        "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values)},
-        "std_profile": prof,
-        "length_series": series,
-        "simulated_example": ex,
-        **_ga_bookkeeping(res, free),
-        "n_runs": n_runs,
-        "seed": seed,
-    })
+    out.update(
+        {
+            "objective": float(np.mean(values)),
+            "objective_ga": float(res.fun),
+            "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values)},
+            "std_profile": prof,
+            "length_series": series,
+            "simulated_example": ex,
+            **_ga_bookkeeping(res, free),
+            "n_runs": n_runs,
+            "seed": seed,
+        }
+    )
     return out
 
 
 # =========================================================================== eq. 28-29
-def trajectory_targets(time_s: Any, x_leader: Any, v_leader: Any, x_follower: Any,
-                       v_follower: Any) -> dict:
+def trajectory_targets(
+    time_s: Any, x_leader: Any, v_leader: Any, x_follower: Any, v_follower: Any
+) -> dict:
     """Targets of the trajectory calibration (eq. 28-29) for one leader-follower pair.
 
     Parameters
@@ -713,10 +856,14 @@ def trajectory_targets(time_s: Any, x_leader: Any, v_leader: Any, x_follower: An
     """
     where = f"{_WHERE}.trajectory_targets"
     names = ("time_s", "x_leader", "v_leader", "x_follower", "v_follower")
-    arrs = [np.asarray(a, dtype=float) for a in (time_s, x_leader, v_leader, x_follower, v_follower)]
+    arrs = [
+        np.asarray(a, dtype=float) for a in (time_s, x_leader, v_leader, x_follower, v_follower)
+    ]
     t = arrs[0]
     if t.ndim != 1 or t.size < 3:
-        raise input_error(where, "argument 'time_s'", f"shape {t.shape}", "a 1-D array of >= 3 samples")
+        raise input_error(
+            where, "argument 'time_s'", f"shape {t.shape}", "a 1-D array of >= 3 samples"
+        )
     for name, a in zip(names, arrs):
         if a.shape != t.shape:
             raise input_error(where, f"argument '{name}'", f"shape {a.shape}", f"shape {t.shape}")
@@ -728,8 +875,12 @@ def trajectory_targets(time_s: Any, x_leader: Any, v_leader: Any, x_follower: An
     d = xl - xf
     if (d <= 0).any():
         i = int(np.flatnonzero(d <= 0)[0])
-        raise input_error(where, f"sample {i} (time {t[i]} s)", f"spacing {d[i]} m",
-                          "a positive spacing x_leader - x_follower (eq. 28 divides by it)")
+        raise input_error(
+            where,
+            f"sample {i} (time {t[i]} s)",
+            f"spacing {d[i]} m",
+            "a positive spacing x_leader - x_follower (eq. 28 divides by it)",
+        )
     return {
         "time_s": t - t[0],
         "dt_s": dt,
@@ -744,8 +895,9 @@ def trajectory_targets(time_s: Any, x_leader: Any, v_leader: Any, x_follower: An
     }
 
 
-def pair_trajectory_targets(canon: pd.DataFrame, follower: int, *,
-                            window: tuple[float, float] | None = None) -> dict:
+def pair_trajectory_targets(
+    canon: pd.DataFrame, follower: int, *, window: tuple[float, float] | None = None
+) -> dict:
     """:func:`trajectory_targets` of the pair ``(follower - 1, follower)`` of a canonical run.
 
     Parameters
@@ -776,48 +928,78 @@ def pair_trajectory_targets(canon: pd.DataFrame, follower: int, *,
     foll = canon[canon["vehicle"] == f]
     if lead.empty or foll.empty:
         missing = f - 1 if lead.empty else f
-        raise input_error(f"run '{runs[0]}'", "column 'vehicle'", f"no vehicle {missing}",
-                          f"vehicles {f - 1} and {f}")
+        raise input_error(
+            f"run '{runs[0]}'",
+            "column 'vehicle'",
+            f"no vehicle {missing}",
+            f"vehicles {f - 1} and {f}",
+        )
     tl = np.asarray(lead["time_s"], dtype=float)
     tf = np.asarray(foll["time_s"], dtype=float)
     if tl.shape != tf.shape or not np.allclose(tl, tf, rtol=0, atol=1e-6):
-        raise input_error(f"run '{runs[0]}'", f"vehicle {f}, column 'time_s'", "a different grid",
-                          f"the grid of vehicle {f - 1}")
+        raise input_error(
+            f"run '{runs[0]}'",
+            f"vehicle {f}, column 'time_s'",
+            "a different grid",
+            f"the grid of vehicle {f - 1}",
+        )
     m = np.ones(tl.size, dtype=bool)
     if window is not None:
         try:
             t0, t1 = (float(v) for v in window)
         except (TypeError, ValueError):
-            raise input_error(where, "argument 'window'", repr(window),
-                              "a pair (t_start_s, t_end_s)") from None
+            raise input_error(
+                where, "argument 'window'", repr(window), "a pair (t_start_s, t_end_s)"
+            ) from None
         m = (tl >= t0 - 1e-9) & (tl <= t1 + 1e-9)
         if not (t0 < t1) or m.sum() < 3:
-            raise input_error(f"run '{runs[0]}'", "argument 'window'",
-                              f"{int(m.sum())} samples in [{t0}, {t1}] s",
-                              f"t_start_s < t_end_s and >= 3 samples of the record "
-                              f"[{tl[0]}, {tl[-1]}] s")
-    out = trajectory_targets(tl[m], lead["position_m"].to_numpy(float)[m],
-                             lead["speed_mps"].to_numpy(float)[m],
-                             foll["position_m"].to_numpy(float)[m],
-                             foll["speed_mps"].to_numpy(float)[m])
+            raise input_error(
+                f"run '{runs[0]}'",
+                "argument 'window'",
+                f"{int(m.sum())} samples in [{t0}, {t1}] s",
+                f"t_start_s < t_end_s and >= 3 samples of the record [{tl[0]}, {tl[-1]}] s",
+            )
+    out = trajectory_targets(
+        tl[m],
+        lead["position_m"].to_numpy(float)[m],
+        lead["speed_mps"].to_numpy(float)[m],
+        foll["position_m"].to_numpy(float)[m],
+        foll["speed_mps"].to_numpy(float)[m],
+    )
     out["run"] = str(runs[0])
     out["follower"] = f
     out["t_start_s"] = float(tl[m][0])
     return out
 
 
-_TRAJ_KEYS = ("time_s", "dt_s", "leader_position_m", "follower_position_m", "follower_speed_mps",
-              "spacing_m", "x0_m", "v0_mps")
+_TRAJ_KEYS = (
+    "time_s",
+    "dt_s",
+    "leader_position_m",
+    "follower_position_m",
+    "follower_speed_mps",
+    "spacing_m",
+    "x0_m",
+    "v0_mps",
+)
 
 
 def _check_traj_targets(targets: Any, where: str) -> None:
     if not isinstance(targets, Mapping):
-        raise input_error(where, "argument 'targets'", type(targets).__name__,
-                          "a dict returned by trajectory_targets")
+        raise input_error(
+            where,
+            "argument 'targets'",
+            type(targets).__name__,
+            "a dict returned by trajectory_targets",
+        )
     for key in _TRAJ_KEYS:
         if key not in targets:
-            raise input_error(where, f"key '{key}' of 'targets'", "missing",
-                              "a dict returned by trajectory_targets")
+            raise input_error(
+                where,
+                f"key '{key}' of 'targets'",
+                "missing",
+                "a dict returned by trajectory_targets",
+            )
 
 
 def _check_tau_tilde0(tau_tilde0: Any, where: str) -> str:
@@ -826,13 +1008,26 @@ def _check_tau_tilde0(tau_tilde0: Any, where: str) -> str:
     return str(tau_tilde0)
 
 
-def _simulate_follower(targets: Mapping[str, Any], params: StochasticNewellParams, normals: np.ndarray,
-                       dt: float, tau_tilde0: str, threads: int | None
-                       ) -> tuple[np.ndarray, np.ndarray]:
+def _simulate_follower(
+    targets: Mapping[str, Any],
+    params: StochasticNewellParams,
+    normals: np.ndarray,
+    dt: float,
+    tau_tilde0: str,
+    threads: int | None,
+) -> tuple[np.ndarray, np.ndarray]:
     x, v = simulate_followers_population(
-        targets["leader_position_m"], params.as_array()[None, :], normals, dt,
-        float(targets["x0_m"]), float(targets["v0_mps"]), l_veh_m=params.l_veh_m,
-        tau_tilde0=tau_tilde0, return_speed=True, threads=threads)
+        targets["leader_position_m"],
+        params.as_array()[None, :],
+        normals,
+        dt,
+        float(targets["x0_m"]),
+        float(targets["v0_mps"]),
+        l_veh_m=params.l_veh_m,
+        tau_tilde0=tau_tilde0,
+        return_speed=True,
+        threads=threads,
+    )
     return x[0], v[0]
 
 
@@ -856,12 +1051,20 @@ def trajectory_rmpse_runs(spacing_obs_m: Any, spacing_sim_m: Any) -> np.ndarray:
     d = np.asarray(spacing_obs_m, dtype=float)
     s = np.atleast_2d(np.asarray(spacing_sim_m, dtype=float))
     if d.ndim != 1 or d.size < 2 or s.ndim != 2 or s.shape[1] != d.size:
-        raise input_error(where, "arguments 'spacing_obs_m', 'spacing_sim_m'",
-                          f"shapes {d.shape} and {s.shape}", "(T,) and (R, T) with T >= 2")
+        raise input_error(
+            where,
+            "arguments 'spacing_obs_m', 'spacing_sim_m'",
+            f"shapes {d.shape} and {s.shape}",
+            "(T,) and (R, T) with T >= 2",
+        )
     if not np.isfinite(d).all() or (d == 0).any():
         i = int(np.flatnonzero(~np.isfinite(d) | (d == 0))[0])
-        raise input_error(where, f"sample {i} of 'spacing_obs_m'", repr(d[i]),
-                          "a finite non-zero spacing (eq. 28 divides by it)")
+        raise input_error(
+            where,
+            f"sample {i} of 'spacing_obs_m'",
+            repr(d[i]),
+            "a finite non-zero spacing (eq. 28 divides by it)",
+        )
     e = (d[None, :] - s) / d[None, :]
     return np.sqrt(np.sum(e * e, axis=1)) / (d.size - 1)
 
@@ -939,28 +1142,43 @@ def calibrate_trajectory(
     l_veh = float(l_veh_m)
 
     def objective(pop: np.ndarray) -> np.ndarray:
-        return trajectory_armpse_population(xl, xf, _expand(pop, box, free), normals, dt,
-                                            x0_m=x0, v0_mps=v0, l_veh_m=l_veh,
-                                            tau_tilde0=tau_tilde0, threads=threads)
+        return trajectory_armpse_population(
+            xl,
+            xf,
+            _expand(pop, box, free),
+            normals,
+            dt,
+            x0_m=x0,
+            v0_mps=v0,
+            l_veh_m=l_veh,
+            tau_tilde0=tau_tilde0,
+            threads=threads,
+        )
 
     res = genetic_algorithm(objective, box[free], ga, derive_seed(seed, "trajectory-ga"))
     if not math.isfinite(res.fun):
-        raise input_error(where, "argument 'bounds'", "no feasible candidate found",
-                          "a box containing parameters with tau_tilde_max >= L_veh tau/(L_veh + s0)")
+        raise input_error(
+            where,
+            "argument 'bounds'",
+            "no feasible candidate found",
+            "a box containing parameters with tau_tilde_max >= L_veh tau/(L_veh + s0)",
+        )
     best = _expand(res.x[None, :], box, free)[0]
     p = StochasticNewellParams.from_array(best, l_veh_m=l_veh)
     x_sim, _ = _simulate_follower(targets, p, normals, dt, tau_tilde0, threads)
     rmpse_runs = trajectory_rmpse_runs(targets["spacing_m"], xl[None, :] - x_sim)
     out: dict[str, Any] = {"params": p, **_params_dict(p)}
-    out.update({
-        "armpse": float(res.fun),
-        "rmpse_runs": rmpse_runs,
-        **_ga_bookkeeping(res, free),
-        "n_runs": n_runs,
-        "seed": seed,
-        "tau_tilde0": tau_tilde0,
-        "n_samples": int(xl.size),
-    })
+    out.update(
+        {
+            "armpse": float(res.fun),
+            "rmpse_runs": rmpse_runs,
+            **_ga_bookkeeping(res, free),
+            "n_runs": n_runs,
+            "seed": seed,
+            "tau_tilde0": tau_tilde0,
+            "n_samples": int(xl.size),
+        }
+    )
     return out
 
 
@@ -1020,8 +1238,9 @@ def simulate_trajectory_band(
     try:
         qlo, qhi = (float(q) for q in quantiles)
     except (TypeError, ValueError):
-        raise input_error(where, "argument 'quantiles'", repr(quantiles),
-                          "a pair (low, high)") from None
+        raise input_error(
+            where, "argument 'quantiles'", repr(quantiles), "a pair (low, high)"
+        ) from None
     if not (0.0 <= qlo < qhi <= 1.0):
         raise input_error(where, "argument 'quantiles'", repr(quantiles), "0 <= low < high <= 1")
     p = _as_params(params, float(l_veh_m), where)
@@ -1032,17 +1251,19 @@ def simulate_trajectory_band(
     x_sim, v_sim = _simulate_follower(targets, p, normals, dt, tau_tilde0, threads)
     d_sim = xl[None, :] - x_sim
     lo, hi = _quantile_label(qlo), _quantile_label(qhi)
-    return pd.DataFrame({
-        "time_s": np.asarray(targets["time_s"], dtype=float),
-        "spacing_obs_m": np.asarray(targets["spacing_m"], dtype=float),
-        "spacing_sim_mean_m": d_sim.mean(axis=0),
-        f"spacing_{lo}_m": np.quantile(d_sim, qlo, axis=0),
-        f"spacing_{hi}_m": np.quantile(d_sim, qhi, axis=0),
-        "speed_obs_mps": np.asarray(targets["follower_speed_mps"], dtype=float),
-        "speed_sim_mean_mps": v_sim.mean(axis=0),
-        f"speed_{lo}_mps": np.quantile(v_sim, qlo, axis=0),
-        f"speed_{hi}_mps": np.quantile(v_sim, qhi, axis=0),
-    })
+    return pd.DataFrame(
+        {
+            "time_s": np.asarray(targets["time_s"], dtype=float),
+            "spacing_obs_m": np.asarray(targets["spacing_m"], dtype=float),
+            "spacing_sim_mean_m": d_sim.mean(axis=0),
+            f"spacing_{lo}_m": np.quantile(d_sim, qlo, axis=0),
+            f"spacing_{hi}_m": np.quantile(d_sim, qhi, axis=0),
+            "speed_obs_mps": np.asarray(targets["follower_speed_mps"], dtype=float),
+            "speed_sim_mean_mps": v_sim.mean(axis=0),
+            f"speed_{lo}_mps": np.quantile(v_sim, qlo, axis=0),
+            f"speed_{hi}_mps": np.quantile(v_sim, qhi, axis=0),
+        }
+    )
 
 
 def armpse_statistics(values: Any) -> pd.DataFrame:
@@ -1072,13 +1293,15 @@ def armpse_statistics(values: Any) -> pd.DataFrame:
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
         raise input_error(where, f"value {i}", repr(v[i]), "a finite ARMPSE >= 0")
-    return pd.DataFrame({
-        "n": [int(v.size)],
-        "mean": [float(v.mean())],
-        "median": [float(np.median(v))],
-        "std": [float(v.std(ddof=1)) if v.size > 1 else math.nan],
-        "min": [float(v.min())],
-        "max": [float(v.max())],
-        "q05": [float(np.quantile(v, 0.05))],
-        "q95": [float(np.quantile(v, 0.95))],
-    })
+    return pd.DataFrame(
+        {
+            "n": [int(v.size)],
+            "mean": [float(v.mean())],
+            "median": [float(np.median(v))],
+            "std": [float(v.std(ddof=1)) if v.size > 1 else math.nan],
+            "min": [float(v.min())],
+            "max": [float(v.max())],
+            "q05": [float(np.quantile(v, 0.05))],
+            "q95": [float(np.quantile(v, 0.95))],
+        }
+    )

@@ -13,8 +13,9 @@ import difflib
 import glob
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import jsonschema
 import yaml
@@ -38,8 +39,9 @@ def _schema_at(schema: Mapping[str, Any], root: Mapping[str, Any]) -> Mapping[st
     return schema
 
 
-def validate_config(config: Mapping[str, Any], schema_path: str | os.PathLike[str],
-                    source: str = "config") -> None:
+def validate_config(
+    config: Mapping[str, Any], schema_path: str | os.PathLike[str], source: str = "config"
+) -> None:
     """Validate ``config`` against the JSON schema, with one-line messages.
 
     Parameters
@@ -73,19 +75,23 @@ def validate_config(config: Mapping[str, Any], schema_path: str | os.PathLike[st
         hint = f" (did you mean '{close[0]}'?)" if close else ""
         full = _key_path([*err.path, bad])
         raise WavetimeInputError(
-            f"{source}: key '{full}': found an unknown key{hint}; expected one of {allowed}")
+            f"{source}: key '{full}': found an unknown key{hint}; expected one of {allowed}"
+        )
     if err.validator == "required":
         missing = re.findall(r"'([^']+)' is a required property", err.message)
         name = missing[0] if missing else err.message
         raise WavetimeInputError(
-            f"{source}: {where}: found no '{name}'; expected the required key '{name}'")
+            f"{source}: {where}: found no '{name}'; expected the required key '{name}'"
+        )
     if err.validator == "type":
         raise WavetimeInputError(
             f"{source}: {where}: found {err.instance!r} ({type(err.instance).__name__}); "
-            f"expected type {err.validator_value}")
+            f"expected type {err.validator_value}"
+        )
     if err.validator == "enum":
         raise WavetimeInputError(
-            f"{source}: {where}: found {err.instance!r}; expected one of {err.validator_value}")
+            f"{source}: {where}: found {err.instance!r}; expected one of {err.validator_value}"
+        )
     raise WavetimeInputError(f"{source}: {where}: found {err.instance!r}; expected {err.message}")
 
 
@@ -102,8 +108,9 @@ def run_name(path: str | os.PathLike[str]) -> str:
     return Path(name).stem
 
 
-def discover_runs(config: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".",
-                  source: str = "config") -> dict[str, dict[str, str]]:
+def discover_runs(
+    config: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".", source: str = "config"
+) -> dict[str, dict[str, str]]:
     """Enumerate the raw run files of every configured dataset.
 
     Parameters
@@ -135,20 +142,23 @@ def discover_runs(config: Mapping[str, Any], base_dir: str | os.PathLike[str] = 
         if not resolved.is_dir():
             raise WavetimeInputError(
                 f"{source}: key 'datasets.{name}.path': found '{ds['path']}', which does not "
-                f"exist or is not a folder; expected a folder of run files")
+                f"exist or is not a folder; expected a folder of run files"
+            )
         files = sorted(glob.glob(str(resolved / ds["pattern"])))
         files = [f for f in files if os.path.isfile(f)]
         if not files:
             raise WavetimeInputError(
                 f"{source}: key 'datasets.{name}.pattern': found no file matching "
-                f"'{ds['pattern']}' in '{ds['path']}'; expected at least one run file")
+                f"'{ds['pattern']}' in '{ds['path']}'; expected at least one run file"
+            )
         runs: dict[str, str] = {}
         for f in files:
             run = run_name(f)
             if run in runs:
                 raise WavetimeInputError(
                     f"{source}: dataset '{name}': found two files for run '{run}' "
-                    f"({runs[run]}, {f}); expected one file per run")
+                    f"({runs[run]}, {f}); expected one file per run"
+                )
             runs[run] = str(folder / Path(f).name)
         out[name] = runs
     for table, names in (config.get("tables") or {}).items():
@@ -156,29 +166,40 @@ def discover_runs(config: Mapping[str, Any], base_dir: str | os.PathLike[str] = 
             if n not in out:
                 raise WavetimeInputError(
                     f"{source}: key 'tables.{table}': found dataset '{n}'; expected one of "
-                    f"{sorted(out)}")
-    refs: list[tuple[str, Any]] = [(f"figures.{k}", v) for k, v in
-                                   (config.get("figures") or {}).items()]
+                    f"{sorted(out)}"
+                )
+    refs: list[tuple[str, Any]] = [
+        (f"figures.{k}", v) for k, v in (config.get("figures") or {}).items()
+    ]
     refs += [(f"ssa.{k}", v) for k, v in (config.get("ssa") or {}).items()]
-    refs += [(f"platoon_calibration.sets.{k}", v) for k, v in
-             ((config.get("platoon_calibration") or {}).get("sets") or {}).items()]
-    refs += [("trajectory_calibration.datasets", (config.get("trajectory_calibration") or {})
-              .get("datasets", []))]
+    refs += [
+        (f"platoon_calibration.sets.{k}", v)
+        for k, v in ((config.get("platoon_calibration") or {}).get("sets") or {}).items()
+    ]
+    refs += [
+        (
+            "trajectory_calibration.datasets",
+            (config.get("trajectory_calibration") or {}).get("datasets", []),
+        )
+    ]
     for key, ref in refs:
         if isinstance(ref, Mapping) and "dataset" in ref:
             if ref["dataset"] not in out:
                 raise WavetimeInputError(
                     f"{source}: key '{key}.dataset': found '{ref['dataset']}'; "
-                    f"expected one of {sorted(out)}")
+                    f"expected one of {sorted(out)}"
+                )
             wanted = [ref["run"]] if "run" in ref else list(ref.get("runs", []))
             for run in wanted:
                 if run not in out[ref["dataset"]]:
                     raise WavetimeInputError(
                         f"{source}: key '{key}.run': found '{run}'; expected a run of "
-                        f"dataset '{ref['dataset']}': {sorted(out[ref['dataset']])[:5]}…")
+                        f"dataset '{ref['dataset']}': {sorted(out[ref['dataset']])[:5]}…"
+                    )
         elif isinstance(ref, list):
             for n in ref:
                 if isinstance(n, str) and n not in out:
                     raise WavetimeInputError(
-                        f"{source}: key '{key}': found '{n}'; expected one of {sorted(out)}")
+                        f"{source}: key '{key}': found '{n}'; expected one of {sorted(out)}"
+                    )
     return out

@@ -5,8 +5,8 @@ from __future__ import annotations
 import logging
 import sys
 import warnings
+from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Iterator
 
 
 class WavetimeInputError(ValueError):
@@ -74,7 +74,7 @@ def user_errors(log_path: str | None = None) -> Iterator[None]:
             log.close()
 
 
-def as_finite_1d(values: object, name: str, source: str) -> "np.ndarray":
+def as_finite_1d(values: object, name: str, source: str) -> np.ndarray:
     """``values`` as a 1-D float array, or a :class:`WavetimeInputError` naming the sample.
 
     Parameters
@@ -88,10 +88,12 @@ def as_finite_1d(values: object, name: str, source: str) -> "np.ndarray":
 
     arr = np.asarray(values, dtype=float)
     if arr.ndim != 1:
-        raise input_error(source, f"argument '{name}'", f"an array of shape {arr.shape}",
-                          "a 1-D array")
+        raise input_error(
+            source, f"argument '{name}'", f"an array of shape {arr.shape}", "a 1-D array"
+        )
     bad = np.flatnonzero(~np.isfinite(arr))
     if bad.size:
-        raise input_error(source, f"argument '{name}', sample {bad[0]}", f"{arr[bad[0]]!r}",
-                          "finite values only")
+        raise input_error(
+            source, f"argument '{name}', sample {bad[0]}", f"{arr[bad[0]]!r}", "finite values only"
+        )
     return arr

@@ -11,13 +11,19 @@ and returns the tables the workflow writes, so each workflow script is a read–
 
 from __future__ import annotations
 
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from .model import Leader, StochasticNewellParams, simulate_bottleneck, simulate_platoon
-from .model import speed_std_theory
+from .model import (
+    Leader,
+    StochasticNewellParams,
+    simulate_bottleneck,
+    simulate_platoon,
+    speed_std_theory,
+)
 
 
 def model_params(values: Mapping[str, float], l_veh_m: float = 5.0) -> StochasticNewellParams:
@@ -29,9 +35,17 @@ def model_params(values: Mapping[str, float], l_veh_m: float = 5.0) -> Stochasti
     return StochasticNewellParams(**{k: float(values[k]) for k in keys}, l_veh_m=l_veh_m)
 
 
-def sqrt_n_experiment(params: StochasticNewellParams, *, n_followers: int,
-                      leader_speed_mps: float, duration_s: float, warmup_s: float,
-                      n_runs: int, seed: int, dt_s: float = 0.1) -> pd.DataFrame:
+def sqrt_n_experiment(
+    params: StochasticNewellParams,
+    *,
+    n_followers: int,
+    leader_speed_mps: float,
+    duration_s: float,
+    warmup_s: float,
+    n_runs: int,
+    seed: int,
+    dt_s: float = 0.1,
+) -> pd.DataFrame:
     """Speed std per car behind a constant-speed leader vs the analytical eq. 25–26 (Fig. 9).
 
     The platoon (leader = car 0, followers 1..N) starts in equilibrium; after ``warmup_s``
@@ -47,44 +61,75 @@ def sqrt_n_experiment(params: StochasticNewellParams, *, n_followers: int,
         ``car, std_sim_mps, std_sim_time_mps, std_theory_mps, ratio`` (ratio = sim/theory).
     """
     leader = Leader.constant(leader_speed_mps, duration_s)
-    sim = simulate_platoon(leader, n_followers, params, n_runs=n_runs, seed=seed, dt_s=dt_s,
-                           duration_s=duration_s)
+    sim = simulate_platoon(
+        leader, n_followers, params, n_runs=n_runs, seed=seed, dt_s=dt_s, duration_s=duration_s
+    )
     keep = sim.time_s >= warmup_s
-    v = sim.speed_mps[:, :, keep]                       # (R, N+1, T)
-    across_runs = v.std(axis=0).mean(axis=1)            # (N+1,)
+    v = sim.speed_mps[:, :, keep]  # (R, N+1, T)
+    across_runs = v.std(axis=0).mean(axis=1)  # (N+1,)
     over_time = v.std(axis=2).mean(axis=0)
     cars = np.arange(n_followers + 1)
     theory = speed_std_theory(cars, params)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(theory > 0, across_runs / theory, np.nan)
-    return pd.DataFrame({"car": cars, "std_sim_mps": across_runs,
-                         "std_sim_time_mps": over_time, "std_theory_mps": theory,
-                         "ratio": ratio})
+    return pd.DataFrame(
+        {
+            "car": cars,
+            "std_sim_mps": across_runs,
+            "std_sim_time_mps": over_time,
+            "std_theory_mps": theory,
+            "ratio": ratio,
+        }
+    )
 
 
-def bottleneck_experiment(params: StochasticNewellParams, *, case: str,
-                          p_rub: float, d_rub_mps2: float, h_rub_s: float,
-                          road_length_m: float, zone_start_frac: float, zone_length_m: float,
-                          density_veh_per_km: float, duration_s: float, output_dt_s: float,
-                          seed: int, dt_s: float = 0.1) -> tuple[pd.DataFrame, dict[str, Any]]:
+def bottleneck_experiment(
+    params: StochasticNewellParams,
+    *,
+    case: str,
+    p_rub: float,
+    d_rub_mps2: float,
+    h_rub_s: float,
+    road_length_m: float,
+    zone_start_frac: float,
+    zone_length_m: float,
+    density_veh_per_km: float,
+    duration_s: float,
+    output_dt_s: float,
+    seed: int,
+    dt_s: float = 0.1,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
     """The rubbernecking bottleneck of section 6.2 for one parameter set (Fig. 11 c or d).
 
     Returns the long-form trajectories (``case, vehicle_id, time_s, position_m, speed_mps,
     rubbernecking``) and a summary dict (vehicles entered/exited, share who rubbernecked,
     mean speed in and upstream of the zone) for the figure's caption and the scorecard.
     """
-    sim = simulate_bottleneck(params, road_length_m=road_length_m,
-                              zone_start_frac=zone_start_frac, zone_length_m=zone_length_m,
-                              p_rub=p_rub, d_rub_mps2=d_rub_mps2, h_rub_s=h_rub_s,
-                              density_veh_per_km=density_veh_per_km, duration_s=duration_s,
-                              seed=seed, dt_s=dt_s, output_dt_s=output_dt_s)
+    sim = simulate_bottleneck(
+        params,
+        road_length_m=road_length_m,
+        zone_start_frac=zone_start_frac,
+        zone_length_m=zone_length_m,
+        p_rub=p_rub,
+        d_rub_mps2=d_rub_mps2,
+        h_rub_s=h_rub_s,
+        density_veh_per_km=density_veh_per_km,
+        duration_s=duration_s,
+        seed=seed,
+        dt_s=dt_s,
+        output_dt_s=output_dt_s,
+    )
     traj = sim.to_frame()
     traj.insert(0, "case", case)
     zone0 = zone_start_frac * road_length_m
     upstream = traj[(traj["position_m"] < zone0) & (traj["time_s"] > duration_s / 3)]
     summary = {
-        "case": case, "p_rub": p_rub, "d_rub_mps2": d_rub_mps2, "h_rub_s": h_rub_s,
-        "n_entered": int(sim.n_entered), "n_exited": int(sim.n_exited),
+        "case": case,
+        "p_rub": p_rub,
+        "d_rub_mps2": d_rub_mps2,
+        "h_rub_s": h_rub_s,
+        "n_entered": int(sim.n_entered),
+        "n_exited": int(sim.n_exited),
         "share_rubbernecked": float(np.mean(sim.rubbernecked)) if len(sim.rubbernecked) else 0.0,
         "mean_speed_upstream_mps": float(upstream["speed_mps"].mean()),
         "share_stopped_upstream": float((upstream["speed_mps"] < 1.0).mean()),
@@ -92,12 +137,19 @@ def bottleneck_experiment(params: StochasticNewellParams, *, case: str,
     return traj, summary
 
 
-def ssa_experiment(pairs: Iterable[tuple[np.ndarray, np.ndarray, np.ndarray]],
-                   leader: tuple[np.ndarray, np.ndarray, np.ndarray], *,
-                   x0_m: float, v0_mps: float, bounds: Mapping[str, float],
-                   smooth_s: float, dt_s: float, seed: int,
-                   newell_kwargs: Mapping[str, Any], adf_kwargs: Mapping[str, Any],
-                   ) -> tuple[pd.DataFrame, dict[str, Any]]:
+def ssa_experiment(
+    pairs: Iterable[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    leader: tuple[np.ndarray, np.ndarray, np.ndarray],
+    *,
+    x0_m: float,
+    v0_mps: float,
+    bounds: Mapping[str, float],
+    smooth_s: float,
+    dt_s: float,
+    seed: int,
+    newell_kwargs: Mapping[str, Any],
+    adf_kwargs: Mapping[str, Any],
+) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Fig. 14: fit the SSA-type model on real pairs, simulate a pair, analyse its ξ.
 
     1. ``pairs`` = ``(time_s, v_leader_mps, v_follower_mps)`` of real leader–follower pairs:
@@ -115,27 +167,46 @@ def ssa_experiment(pairs: Iterable[tuple[np.ndarray, np.ndarray, np.ndarray]],
     summary
         λ, τ, R², ζ's OU parameters, the SSA bounds, w, the ADF result and α, μ, σ of ξ.
     """
-    from .ssa import (SSAParams, fit_speed_adaptation_pairs, simulate_ssa_pair,
-                      ssa_wave_travel_time_analysis)
+    from .ssa import (
+        SSAParams,
+        fit_speed_adaptation_pairs,
+        simulate_ssa_pair,
+        ssa_wave_travel_time_analysis,
+    )
 
     fit = fit_speed_adaptation_pairs(list(pairs), dt_s=dt_s, smooth_s=smooth_s)
     params = SSAParams.from_fit(fit, **{k: float(v) for k, v in bounds.items()})
     t, xl, vl = leader
     sim = simulate_ssa_pair(xl, vl, params, dt_s=dt_s, seed=seed, x0_m=x0_m, v0_mps=v0_mps)
-    res = ssa_wave_travel_time_analysis(sim, xl, t, None, dt_s, dict(adf_kwargs),
-                                        newell_kwargs=dict(newell_kwargs))
-    series = pd.DataFrame({"time_s": t, "v_leader_mps": vl, "v_follower_mps": sim["speed_mps"],
-                           "spacing_m": xl - sim["position_m"],
-                           "tau_tilde_s": res["tau_tilde_s"], "xi": res["xi"]})
+    res = ssa_wave_travel_time_analysis(
+        sim, xl, t, None, dt_s, dict(adf_kwargs), newell_kwargs=dict(newell_kwargs)
+    )
+    series = pd.DataFrame(
+        {
+            "time_s": t,
+            "v_leader_mps": vl,
+            "v_follower_mps": sim["speed_mps"],
+            "spacing_m": xl - sim["position_m"],
+            "tau_tilde_s": res["tau_tilde_s"],
+            "xi": res["xi"],
+        }
+    )
     summary = {
-        "lambda_per_s": float(fit["lambda_per_s"]), "lag_s": float(fit["lag_s"]),
-        "r2": float(fit["r2"]), "zeta_alpha_per_s": float(fit["zeta_alpha_per_s"]),
-        "zeta_sigma": float(fit["zeta_sigma"]), "n_pairs": int(fit.get("n_pairs", 0)),
-        "w_mps": float(res["w_mps"]), "n_obs": int(res["n_obs"]),
-        "adf_stat": float(res["adf_stat"]), "p_value": float(res["p_value"]),
+        "lambda_per_s": float(fit["lambda_per_s"]),
+        "lag_s": float(fit["lag_s"]),
+        "r2": float(fit["r2"]),
+        "zeta_alpha_per_s": float(fit["zeta_alpha_per_s"]),
+        "zeta_sigma": float(fit["zeta_sigma"]),
+        "n_pairs": int(fit.get("n_pairs", 0)),
+        "w_mps": float(res["w_mps"]),
+        "n_obs": int(res["n_obs"]),
+        "adf_stat": float(res["adf_stat"]),
+        "p_value": float(res["p_value"]),
         "mean_reverting": bool(res["mean_reverting"]),
-        "alpha_per_s": float(res["alpha_per_s"]), "mu": float(res["mu"]),
-        "sigma": float(res["sigma"]), "vasicek_valid": bool(res["vasicek_valid"]),
+        "alpha_per_s": float(res["alpha_per_s"]),
+        "mu": float(res["mu"]),
+        "sigma": float(res["sigma"]),
+        "vasicek_valid": bool(res["vasicek_valid"]),
         **{f"bound_{k}": float(v) for k, v in bounds.items()},
     }
     return series, summary
@@ -143,15 +214,24 @@ def ssa_experiment(pairs: Iterable[tuple[np.ndarray, np.ndarray, np.ndarray]],
 
 # --- calibrations of the stochastic model (Table 3 + Fig. 10, Figs. 12-13) ------------------
 
+
 def _bounds(bounds: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
     return {k: (float(v[0]), float(v[1])) for k, v in bounds.items()}
 
 
-def platoon_calibration_experiment(canons: list[pd.DataFrame], *, name: str,
-                                   window_start_s: float, bounds: Mapping[str, Any],
-                                   n_runs: int, ga: Mapping[str, Any], seed: int, dt_s: float,
-                                   l_veh_m: float, threads: int | None = None,
-                                   ) -> dict[str, pd.DataFrame]:
+def platoon_calibration_experiment(
+    canons: list[pd.DataFrame],
+    *,
+    name: str,
+    window_start_s: float,
+    bounds: Mapping[str, Any],
+    n_runs: int,
+    ga: Mapping[str, Any],
+    seed: int,
+    dt_s: float,
+    l_veh_m: float,
+    threads: int | None = None,
+) -> dict[str, pd.DataFrame]:
     """Table 3 + Fig. 10: one parameter set for all runs of a platoon data set (eq. 27).
 
     Each run's targets (speed std per vehicle, mean platoon length) are taken from
@@ -172,21 +252,59 @@ def platoon_calibration_experiment(canons: list[pd.DataFrame], *, name: str,
     for c in canons:
         t_end = float(c["time_s"].max())
         runs.append(platoon_targets(c, window=(window_start_s, t_end)))
-    res = calibrate_platoon(runs, bounds=_bounds(bounds), n_runs=n_runs, ga=GAConfig(**ga),
-                            seed=seed, dt_s=dt_s, l_veh_m=l_veh_m, threads=threads)
+    res = calibrate_platoon(
+        runs,
+        bounds=_bounds(bounds),
+        n_runs=n_runs,
+        ga=GAConfig(**ga),
+        seed=seed,
+        dt_s=dt_s,
+        l_veh_m=l_veh_m,
+        threads=threads,
+    )
     row = {"set": name}
-    row.update({k: float(res[k]) for k in ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s",
-                                            "s0_m", "tau_tilde_max_s", "w_mps")})
-    row.update({"objective": float(res["objective"]), "n_runs_data": len(runs),
-                "n_vehicles": ",".join(str(int(r["n_vehicles"])) for r in runs),
-                "n_evals": int(res["n_evals"])})
-    return {"table3": pd.DataFrame([row]), "std_profile": res["std_profile"],
-            "length_series": res["length_series"], "example": res["simulated_example"]}
+    row.update(
+        {
+            k: float(res[k])
+            for k in (
+                "vmax_mps",
+                "a_mps2",
+                "tau_s",
+                "sigma_tilde_s",
+                "s0_m",
+                "tau_tilde_max_s",
+                "w_mps",
+            )
+        }
+    )
+    row.update(
+        {
+            "objective": float(res["objective"]),
+            "n_runs_data": len(runs),
+            "n_vehicles": ",".join(str(int(r["n_vehicles"])) for r in runs),
+            "n_evals": int(res["n_evals"]),
+        }
+    )
+    return {
+        "table3": pd.DataFrame([row]),
+        "std_profile": res["std_profile"],
+        "length_series": res["length_series"],
+        "example": res["simulated_example"],
+    }
 
 
-def trajectory_calibration_run(canon: pd.DataFrame, *, bounds: Mapping[str, Any], n_runs: int,
-                               ga: Mapping[str, Any], seed: int, dt_s: float, l_veh_m: float,
-                               dataset: str, threads: int | None = None) -> pd.DataFrame:
+def trajectory_calibration_run(
+    canon: pd.DataFrame,
+    *,
+    bounds: Mapping[str, Any],
+    n_runs: int,
+    ga: Mapping[str, Any],
+    seed: int,
+    dt_s: float,
+    l_veh_m: float,
+    dataset: str,
+    threads: int | None = None,
+) -> pd.DataFrame:
     """Eq. 28–29 for every pair of one run: the model's parameters minimising the ARMPSE.
 
     Each pair's seed is ``derive_seed(seed, dataset, run, follower)``; within one pair all
@@ -205,18 +323,49 @@ def trajectory_calibration_run(canon: pd.DataFrame, *, bounds: Mapping[str, Any]
     for follower, _, _ in pairs_of(canon):
         targets = pair_trajectory_targets(canon, follower)
         s = derive_seed(seed, dataset, run, follower)
-        res = calibrate_trajectory(targets, bounds=_bounds(bounds), n_runs=n_runs,
-                                   ga=GAConfig(**ga), seed=s, dt_s=dt_s, l_veh_m=l_veh_m,
-                                   threads=threads)
+        res = calibrate_trajectory(
+            targets,
+            bounds=_bounds(bounds),
+            n_runs=n_runs,
+            ga=GAConfig(**ga),
+            seed=s,
+            dt_s=dt_s,
+            l_veh_m=l_veh_m,
+            threads=threads,
+        )
         row = {"run": run, "follower": int(follower)}
-        row.update({k: float(res[k]) for k in ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s",
-                                                "s0_m", "tau_tilde_max_s")})
-        row.update({"armpse": float(res["armpse"]), "n_samples": int(res["n_samples"]),
-                    "n_evals": int(res["n_evals"]), "seed": int(s)})
+        row.update(
+            {
+                k: float(res[k])
+                for k in ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tilde_max_s")
+            }
+        )
+        row.update(
+            {
+                "armpse": float(res["armpse"]),
+                "n_samples": int(res["n_samples"]),
+                "n_evals": int(res["n_evals"]),
+                "seed": int(s),
+            }
+        )
         rows.append(row)
-    return pd.DataFrame(rows, columns=["run", "follower", "vmax_mps", "a_mps2", "tau_s",
-                                       "sigma_tilde_s", "s0_m", "tau_tilde_max_s", "armpse",
-                                       "n_samples", "n_evals", "seed"])
+    return pd.DataFrame(
+        rows,
+        columns=[
+            "run",
+            "follower",
+            "vmax_mps",
+            "a_mps2",
+            "tau_s",
+            "sigma_tilde_s",
+            "s0_m",
+            "tau_tilde_max_s",
+            "armpse",
+            "n_samples",
+            "n_evals",
+            "seed",
+        ],
+    )
 
 
 def pick_trajectory_examples(calib: pd.DataFrame, n: int = 2) -> pd.DataFrame:
@@ -230,9 +379,15 @@ def pick_trajectory_examples(calib: pd.DataFrame, n: int = 2) -> pd.DataFrame:
     return c.iloc[sorted(set(picks))].reset_index(drop=True)
 
 
-def trajectory_band_frames(picks: pd.DataFrame, canons: Mapping[tuple[str, str], pd.DataFrame],
-                           *, n_runs: int, dt_s: float, l_veh_m: float,
-                           threads: int | None = None) -> pd.DataFrame:
+def trajectory_band_frames(
+    picks: pd.DataFrame,
+    canons: Mapping[tuple[str, str], pd.DataFrame],
+    *,
+    n_runs: int,
+    dt_s: float,
+    l_veh_m: float,
+    threads: int | None = None,
+) -> pd.DataFrame:
     """Real vs simulated spacing and speed with the 5–95 % band for the picked pairs (Fig. 13).
 
     Re-simulates each pair with its calibrated parameters and its calibration seed, so the
@@ -244,8 +399,9 @@ def trajectory_band_frames(picks: pd.DataFrame, canons: Mapping[tuple[str, str],
     for i, r in enumerate(picks.itertuples(index=False)):
         targets = pair_trajectory_targets(canons[(r.dataset, r.run)], int(r.follower))
         params = model_params(r._asdict(), l_veh_m)
-        band = simulate_trajectory_band(targets, params, n_runs, int(r.seed), dt_s,
-                                        l_veh_m=l_veh_m, threads=threads)
+        band = simulate_trajectory_band(
+            targets, params, n_runs, int(r.seed), dt_s, l_veh_m=l_veh_m, threads=threads
+        )
         band.insert(0, "panel", i)
         band.insert(1, "dataset", r.dataset)
         band.insert(2, "run", r.run)
@@ -257,12 +413,19 @@ def trajectory_band_frames(picks: pd.DataFrame, canons: Mapping[tuple[str, str],
 
 # --- assembling the model half's tables and figure panels ----------------------------------
 
-TABLE3_UNITS = {"vmax_mps": "km/h", "a_mps2": "m/s²", "tau_s": "s", "sigma_tilde_s": "s",
-                "s0_m": "m", "tau_tilde_max_s": "s"}
+TABLE3_UNITS = {
+    "vmax_mps": "km/h",
+    "a_mps2": "m/s²",
+    "tau_s": "s",
+    "sigma_tilde_s": "s",
+    "s0_m": "m",
+    "tau_tilde_max_s": "s",
+}
 
 
-def table3_frames(paper: Mapping[str, float], ours: pd.DataFrame
-                  ) -> tuple[pd.DataFrame, pd.DataFrame, str]:
+def table3_frames(
+    paper: Mapping[str, float], ours: pd.DataFrame
+) -> tuple[pd.DataFrame, pd.DataFrame, str]:
     """Table 3: the paper's row above ours, as stored (SI) and as shown (the paper's units).
 
     Returns ``(table, shown, notes)``: ``table`` has ``set`` and the parameters in SI units
@@ -270,20 +433,24 @@ def table3_frames(paper: Mapping[str, float], ours: pd.DataFrame
     last ``unit`` row; ``notes`` gives eq. 27 per calibrated set.
     """
     cols = list(TABLE3_UNITS)
-    table = pd.concat([pd.DataFrame([{"set": "paper (Hefei 25-car)", **paper}]), ours],
-                      ignore_index=True)
+    table = pd.concat(
+        [pd.DataFrame([{"set": "paper (Hefei 25-car)", **paper}]), ours], ignore_index=True
+    )
     shown = table.set_index("set")[cols].copy()
-    shown["vmax_mps"] = shown["vmax_mps"] * 3.6          # the paper prints km/h
-    shown = shown.astype(object)                          # numbers above, a text unit row
+    shown["vmax_mps"] = shown["vmax_mps"] * 3.6  # the paper prints km/h
+    shown = shown.astype(object)  # numbers above, a text unit row
     shown.loc["unit"] = [TABLE3_UNITS[c] for c in cols]
     shown = shown.rename(columns={"vmax_mps": "v_max_kmh"})
-    notes = "; ".join(f"{r.set}: eq. 27 = {r.objective:.4f} on {r.n_runs_data} run(s) "
-                      f"of {r.n_vehicles} cars" for r in ours.itertuples())
+    notes = "; ".join(
+        f"{r.set}: eq. 27 = {r.objective:.4f} on {r.n_runs_data} run(s) of {r.n_vehicles} cars"
+        for r in ours.itertuples()
+    )
     return table, shown, notes
 
 
-def platoon_panels(std_profile: pd.DataFrame, length: pd.DataFrame, example: pd.DataFrame,
-                   label: str) -> list[dict[str, Any]]:
+def platoon_panels(
+    std_profile: pd.DataFrame, length: pd.DataFrame, example: pd.DataFrame, label: str
+) -> list[dict[str, Any]]:
     """Fig. 10 panels, one per run: std profile, platoon length, simulated trajectories.
 
     Inputs are :func:`platoon_calibration_experiment`'s ``std_profile``, ``length_series``
@@ -292,22 +459,32 @@ def platoon_panels(std_profile: pd.DataFrame, length: pd.DataFrame, example: pd.
     panels = []
     for run, s in std_profile.groupby("run", sort=True):
         ln = length[length["run"] == run]
-        panels.append({
-            "label": f"{label} {run}",
-            "vehicle": s["vehicle"].to_numpy(),
-            "std_emp_mps": s["speed_std_emp_mps"].to_numpy(),
-            "std_sim_mps": s["speed_std_sim_mps"].to_numpy(),
-            "time_s": ln["time_s"].to_numpy(),
-            "length_emp_m": ln["platoon_length_emp_m"].to_numpy(),
-            "length_sim_m": ln["platoon_length_sim_mean_m"].to_numpy(),
-            "traj": example[example["run"] == run] if "run" in example else example,
-        })
+        panels.append(
+            {
+                "label": f"{label} {run}",
+                "vehicle": s["vehicle"].to_numpy(),
+                "std_emp_mps": s["speed_std_emp_mps"].to_numpy(),
+                "std_sim_mps": s["speed_std_sim_mps"].to_numpy(),
+                "time_s": ln["time_s"].to_numpy(),
+                "length_emp_m": ln["platoon_length_emp_m"].to_numpy(),
+                "length_sim_m": ln["platoon_length_sim_mean_m"].to_numpy(),
+                "traj": example[example["run"] == run] if "run" in example else example,
+            }
+        )
     return panels
 
 
-BAND_COLUMNS = ("time_s", "spacing_obs_m", "spacing_sim_mean_m", "spacing_q05_m",
-                "spacing_q95_m", "speed_obs_mps", "speed_sim_mean_mps", "speed_q05_mps",
-                "speed_q95_mps")
+BAND_COLUMNS = (
+    "time_s",
+    "spacing_obs_m",
+    "spacing_sim_mean_m",
+    "spacing_q05_m",
+    "spacing_q95_m",
+    "speed_obs_mps",
+    "speed_sim_mean_mps",
+    "speed_q05_mps",
+    "speed_q95_mps",
+)
 
 
 def trajectory_panels(band: pd.DataFrame) -> list[dict[str, Any]]:
@@ -317,14 +494,16 @@ def trajectory_panels(band: pd.DataFrame) -> list[dict[str, Any]]:
     for _, g in band.groupby("panel", sort=True):
         r = g.iloc[0]
         d: dict[str, Any] = {c: g[c].to_numpy() for c in BAND_COLUMNS}
-        d["label"] = (f"{r['dataset']} {r['run']}, follower {r['follower']}, "
-                      f"ARMPSE {r['armpse']:.4f}")
+        d["label"] = (
+            f"{r['dataset']} {r['run']}, follower {r['follower']}, ARMPSE {r['armpse']:.4f}"
+        )
         panels.append(d)
     return panels
 
 
-def ssa_start_position(x_leader0_m: float, x_follower0_m: float, l_veh_m: float,
-                       s_jam_m: float) -> float:
+def ssa_start_position(
+    x_leader0_m: float, x_follower0_m: float, l_veh_m: float, s_jam_m: float
+) -> float:
     """The simulated SSA follower's start: the recorded one, moved back if its net gap is
     below ``s_jam_m`` (the SSA's safety bound must hold at t = 0; a real follower may start
     closer, e.g. Hefei pair 102 starts 1.2 m behind)."""

@@ -45,8 +45,8 @@ seed gives an identical result (the polish is deterministic).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
-from typing import Callable
 
 import numpy as np
 from numba import njit
@@ -117,33 +117,48 @@ class GAConfig:
 
     def __post_init__(self) -> None:
         where = "GAConfig"
-        ints = {"pop_size": 2, "generations": 0, "elite": 0, "tournament": 1, "patience": 1,
-                "polish_evals": 0}
+        ints = {
+            "pop_size": 2,
+            "generations": 0,
+            "elite": 0,
+            "tournament": 1,
+            "patience": 1,
+            "polish_evals": 0,
+        }
         for name, low in ints.items():
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
                 raise input_error(where, f"field '{name}'", repr(v), f"an integer >= {low}")
         if self.elite >= self.pop_size:
-            raise input_error(where, "field 'elite'", repr(self.elite),
-                              f"fewer elites than pop_size = {self.pop_size}")
+            raise input_error(
+                where,
+                "field 'elite'",
+                repr(self.elite),
+                f"fewer elites than pop_size = {self.pop_size}",
+            )
         for name in ("crossover_rate", "mutation_rate"):
             v = getattr(self, name)
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and 0.0 <= v <= 1.0):
                 raise input_error(where, f"field '{name}'", repr(v), "a probability in [0, 1]")
         for name in ("mutation_scale", "tol"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v)
-                                           and v >= 0.0):
+            if isinstance(v, bool) or not (
+                isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0
+            ):
                 raise input_error(where, f"field '{name}'", repr(v), "a finite number >= 0")
 
     @classmethod
-    def from_mapping(cls, mapping: dict) -> "GAConfig":
+    def from_mapping(cls, mapping: dict) -> GAConfig:
         """Build from a config mapping (e.g. ``config['ga']``); unknown keys are an error."""
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(mapping) - names)
         if unknown:
-            raise input_error("config", f"key 'ga.{unknown[0]}'", "an unknown GA setting",
-                              f"one of {sorted(names)}")
+            raise input_error(
+                "config",
+                f"key 'ga.{unknown[0]}'",
+                "an unknown GA setting",
+                f"one of {sorted(names)}",
+            )
         return cls(**dict(mapping))
 
 
@@ -195,8 +210,12 @@ def _check_bounds(bounds: np.ndarray) -> np.ndarray:
 def _evaluate(objective: Callable[[np.ndarray], np.ndarray], pop: np.ndarray) -> np.ndarray:
     f = np.asarray(objective(pop), dtype=float)
     if f.shape != (pop.shape[0],):
-        raise input_error("wavetime.ga.genetic_algorithm", "return value of 'objective'",
-                          f"shape {f.shape}", f"shape ({pop.shape[0]},): one value per individual")
+        raise input_error(
+            "wavetime.ga.genetic_algorithm",
+            "return value of 'objective'",
+            f"shape {f.shape}",
+            f"shape ({pop.shape[0]},): one value per individual",
+        )
     f = f.copy()
     f[~np.isfinite(f)] = np.inf
     return f
@@ -292,8 +311,10 @@ def _nelder_mead_run(objective, x0, f0, step, lo, hi, max_evals):
     while n < max_evals:
         order = np.argsort(fs, kind="stable")
         simplex, fs = simplex[order], fs[order]
-        if (fs[-1] - fs[0] <= POLISH_FTOL * abs(fs[0])
-                or (np.abs(simplex[1:] - simplex[0]) <= xtol).all()):
+        if (
+            fs[-1] - fs[0] <= POLISH_FTOL * abs(fs[0])
+            or (np.abs(simplex[1:] - simplex[0]) <= xtol).all()
+        ):
             converged = True
             break
         centroid = simplex[:-1].sum(axis=0) * inv_dim
@@ -440,14 +461,29 @@ def genetic_algorithm(
         kind = _collapse_kind(pop, f, width)
         if kind:
             break
-        if (config.tol > 0 and len(history) > config.patience
-                and history[-1 - config.patience] - history[-1] < config.tol):
+        if (
+            config.tol > 0
+            and len(history) > config.patience
+            and history[-1 - config.patience] - history[-1] < config.tol
+        ):
             break
         cand = rng.integers(0, P, size=(2 * n_pair, config.tournament))
         u = rng.random(n_u)
         z = rng.standard_normal((n_child, dim))
-        children = _breed(pop, f, cand, u, z, n_child, config.crossover_rate,
-                          config.mutation_rate, sigma, lo, hi, BLX_ALPHA)
+        children = _breed(
+            pop,
+            f,
+            cand,
+            u,
+            z,
+            n_child,
+            config.crossover_rate,
+            config.mutation_rate,
+            sigma,
+            lo,
+            hi,
+            BLX_ALPHA,
+        )
         f_child = _evaluate(objective, children)
         n_evals += n_child
         elite_idx = np.argsort(f, kind="stable")[:E]

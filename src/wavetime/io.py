@@ -90,9 +90,10 @@ import io
 import math
 import re
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -684,7 +685,7 @@ def validate_canonical(
             f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
             f"follower (vehicle {follower}) position_m {pos_grid[j + 1, k]:.6g} >= leader (vehicle {follower - 1}) "
             f"position_m {pos_grid[j, k]:.6g} (spacing {spacing[j, k]:.3g} m; at {count} of {n_steps} samples){hint}",
-            f"every follower behind its leader: position_m(n) < position_m(n-1)"
+            "every follower behind its leader: position_m(n) < position_m(n-1)"
             + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
             + " (vehicle 1 = leader, positions increasing in the direction of travel)",
         )
@@ -1583,8 +1584,12 @@ def read_openacc(
     if time_window_s is not None:
         lo, hi = (float(v) for v in time_window_s)
         if not hi > lo:
-            raise input_error(p, "argument 'time_window_s'", f"[{lo}, {hi}]",
-                              "[start, end] with end > start (s after the first row)")
+            raise input_error(
+                p,
+                "argument 'time_window_s'",
+                f"[{lo}, {hi}]",
+                "[start, end] with end > start (s after the first row)",
+            )
         rel = time_all - time_all[0]
         all_ok &= (rel >= lo - 1e-9) & (rel <= hi + 1e-9)
     ok_rows = np.flatnonzero(all_ok)
@@ -1956,7 +1961,14 @@ _READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
 _READER_OPTIONS = {
     "tidy": (),
     "pairs": (),
-    "openacc": ("position_method", "vehicles", "latlon_unit", "max_position_gap_s", "max_jump_m", "time_window_s"),
+    "openacc": (
+        "position_method",
+        "vehicles",
+        "latlon_unit",
+        "max_position_gap_s",
+        "max_jump_m",
+        "time_window_s",
+    ),
 }
 
 
@@ -1990,15 +2002,24 @@ def read_trajectories(
 
 def empty_canonical() -> pd.DataFrame:
     """A canonical table with no rows (the stand-in for a run rejected on input)."""
-    return pd.DataFrame({"run": pd.Series([], dtype=object),
-                         "vehicle": pd.Series([], dtype="int64"),
-                         "time_s": pd.Series([], dtype="float64"),
-                         "position_m": pd.Series([], dtype="float64"),
-                         "speed_mps": pd.Series([], dtype="float64")})
+    return pd.DataFrame(
+        {
+            "run": pd.Series([], dtype=object),
+            "vehicle": pd.Series([], dtype="int64"),
+            "time_s": pd.Series([], dtype="float64"),
+            "position_m": pd.Series([], dtype="float64"),
+            "speed_mps": pd.Series([], dtype="float64"),
+        }
+    )
 
 
-def read_or_reject(path: str | Path, fmt: str, limits: ReaderLimits = _DEFAULT_LIMITS,
-                   on_bad_input: str = "stop", **options: Any) -> tuple[pd.DataFrame, str | None]:
+def read_or_reject(
+    path: str | Path,
+    fmt: str,
+    limits: ReaderLimits = _DEFAULT_LIMITS,
+    on_bad_input: str = "stop",
+    **options: Any,
+) -> tuple[pd.DataFrame, str | None]:
     """:func:`read_trajectories` with the pipeline's bad-input policy.
 
     Parameters
@@ -2015,8 +2036,9 @@ def read_or_reject(path: str | Path, fmt: str, limits: ReaderLimits = _DEFAULT_L
         ``message`` is None for an accepted run.
     """
     if on_bad_input not in ("stop", "exclude"):
-        raise input_error("config", "key 'reader.on_bad_input'", repr(on_bad_input),
-                          "'stop' or 'exclude'")
+        raise input_error(
+            "config", "key 'reader.on_bad_input'", repr(on_bad_input), "'stop' or 'exclude'"
+        )
     try:
         return read_trajectories(path, fmt, limits, **options), None
     except WavetimeInputError as exc:

@@ -72,9 +72,10 @@ the number of threads. ``common_normals`` replaces them by caller-given normals.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import Any
 
 import numba
 import numpy as np
@@ -142,14 +143,22 @@ class StochasticNewellParams:
         where = f"{_WHERE}.StochasticNewellParams"
         for name in ("vmax_mps", "a_mps2", "tau_s", "s0_m", "tau_tilde_max_s", "l_veh_m"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float, np.floating, np.integer)) and math.isfinite(v) and v > 0):
+            if not (
+                isinstance(v, (int, float, np.floating, np.integer)) and math.isfinite(v) and v > 0
+            ):
                 raise input_error(where, f"field '{name}'", repr(v), "a finite number > 0")
         s = self.sigma_tilde_s
-        if not (isinstance(s, (int, float, np.floating, np.integer)) and math.isfinite(s) and s >= 0):
+        if not (
+            isinstance(s, (int, float, np.floating, np.integer)) and math.isfinite(s) and s >= 0
+        ):
             raise input_error(where, "field 'sigma_tilde_s'", repr(s), "a finite number >= 0")
         if self.tau_tilde_max_s < self.tau_tilde_min_s:
-            raise input_error(where, "field 'tau_tilde_max_s'", repr(self.tau_tilde_max_s),
-                              f"a value >= tau_tilde_min_s = L_veh/w = {self.tau_tilde_min_s:.6g} s")
+            raise input_error(
+                where,
+                "field 'tau_tilde_max_s'",
+                repr(self.tau_tilde_max_s),
+                f"a value >= tau_tilde_min_s = L_veh/w = {self.tau_tilde_min_s:.6g} s",
+            )
 
     @property
     def w_mps(self) -> float:
@@ -167,27 +176,40 @@ class StochasticNewellParams:
         return min(max(self.tau_s, self.tau_tilde_min_s), self.tau_tilde_max_s)
 
     @classmethod
-    def from_paper_table3(cls) -> "StochasticNewellParams":
+    def from_paper_table3(cls) -> StochasticNewellParams:
         """Table 3: v_max 80 km/h, a 0.5 m/s^2, tau 1.1 s, sigma~ 0.055 s, s0 2 m, tau~_max 2.5 s."""
         return cls(80.0 * KMH, 0.5, 1.1, 0.055, 2.0, 2.5)
 
     @classmethod
-    def from_paper_fig11(cls) -> "StochasticNewellParams":
+    def from_paper_fig11(cls) -> StochasticNewellParams:
         """Fig. 11 caption: as Table 3 but a = 1.0 m/s^2."""
         return cls(80.0 * KMH, 1.0, 1.1, 0.055, 2.0, 2.5)
 
     def as_array(self) -> np.ndarray:
         """``[vmax, a, tau, sigma_tilde, s0, tau_tilde_max]`` (the :data:`PARAM_NAMES` order)."""
-        return np.array([self.vmax_mps, self.a_mps2, self.tau_s, self.sigma_tilde_s,
-                         self.s0_m, self.tau_tilde_max_s], dtype=float)
+        return np.array(
+            [
+                self.vmax_mps,
+                self.a_mps2,
+                self.tau_s,
+                self.sigma_tilde_s,
+                self.s0_m,
+                self.tau_tilde_max_s,
+            ],
+            dtype=float,
+        )
 
     @classmethod
-    def from_array(cls, values: Any, l_veh_m: float = 5.0) -> "StochasticNewellParams":
+    def from_array(cls, values: Any, l_veh_m: float = 5.0) -> StochasticNewellParams:
         """Inverse of :meth:`as_array`."""
         v = np.asarray(values, dtype=float).ravel()
         if v.size != 6:
-            raise input_error(f"{_WHERE}.StochasticNewellParams.from_array", "argument 'values'",
-                              f"{v.size} values", f"6 values in the order {PARAM_NAMES}")
+            raise input_error(
+                f"{_WHERE}.StochasticNewellParams.from_array",
+                "argument 'values'",
+                f"{v.size} values",
+                f"6 values in the order {PARAM_NAMES}",
+            )
         return cls(*(float(x) for x in v), l_veh_m=float(l_veh_m))
 
 
@@ -377,7 +399,9 @@ def standard_normals(seed: int, shape: tuple[int, ...]) -> np.ndarray:
     """
     shape = tuple(int(s) for s in shape)
     if len(shape) < 1 or any(s < 0 for s in shape):
-        raise input_error(_WHERE, "argument 'shape'", repr(shape), "a non-empty tuple of sizes >= 0")
+        raise input_error(
+            _WHERE, "argument 'shape'", repr(shape), "a non-empty tuple of sizes >= 0"
+        )
     st = _rng_states(seed, max(shape[0], 1))
     out = np.empty((shape[0], int(np.prod(shape[1:], dtype=np.int64))))
     _fill_rows(st, out, _KI, _WI, _FI)
@@ -396,10 +420,17 @@ def _numba_threads(threads: int | None) -> Iterator[None]:
     if threads is None:
         yield
         return
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or not (
-            1 <= threads <= numba.config.NUMBA_NUM_THREADS):
-        raise input_error(_WHERE, "argument 'threads'", repr(threads),
-                          f"an integer in [1, {numba.config.NUMBA_NUM_THREADS}]")
+    if (
+        isinstance(threads, bool)
+        or not isinstance(threads, (int, np.integer))
+        or not (1 <= threads <= numba.config.NUMBA_NUM_THREADS)
+    ):
+        raise input_error(
+            _WHERE,
+            "argument 'threads'",
+            repr(threads),
+            f"an integer in [1, {numba.config.NUMBA_NUM_THREADS}]",
+        )
     old = numba.get_num_threads()
     numba.set_num_threads(int(threads))
     try:
@@ -493,17 +524,17 @@ def _step_model(xl_nodes, x, v, tt, z, n_k, vmax, a, tau, w, eps_sd, ttmin, ttma
     tp = tt[0]
     noisy = eps_sd != 0.0
     for k in range(n_k):
-        vf = vp + a * (1.0 - vp / vmax) * tau          # eq. 17, 20
+        vf = vp + a * (1.0 - vp / vmax) * tau  # eq. 17, 20
         if vf > vmax:
             vf = vmax
         xf = xp + vf * tau
-        xc = xl_nodes[k] - w * tp                       # eq. 18
+        xc = xl_nodes[k] - w * tp  # eq. 18
         xn = xf if xf < xc else xc
-        if xn < xp:                                     # never backwards
+        if xn < xp:  # never backwards
             xn = xp
         vp = (xn - xp) / tau
         xp = xn
-        if noisy:                                       # eq. 19
+        if noisy:  # eq. 19
             tn = tp + eps_sd * z[k]
             if tn < ttmin:
                 tn = ttmin
@@ -526,14 +557,39 @@ def _expand(xn_, vn_, ttn_, kidx, fr, out_x, out_v, out_tt):
             out_v[i] = vn_[k]
             out_tt[i] = ttn_[k]
         else:
-            out_x[i] = xn_[k] + f * (xn_[k + 1] - xn_[k])   # exact where the vehicle stands
+            out_x[i] = xn_[k] + f * (xn_[k + 1] - xn_[k])  # exact where the vehicle stands
             out_v[i] = vn_[k + 1]
             out_tt[i] = ttn_[k] + f * (ttn_[k + 1] - ttn_[k])
 
 
 @njit(cache=True, parallel=True)
-def _platoon_kernel(out_x, out_v, out_tt, xl, vlead, xl_nodes, kidx, fr, n_k, gap, vf0, tt0,
-                    states, normals, use_common, vmax, a, tau, w, eps_sd, ttmin, ttmax, ki, wi, fi):
+def _platoon_kernel(
+    out_x,
+    out_v,
+    out_tt,
+    xl,
+    vlead,
+    xl_nodes,
+    kidx,
+    fr,
+    n_k,
+    gap,
+    vf0,
+    tt0,
+    states,
+    normals,
+    use_common,
+    vmax,
+    a,
+    tau,
+    w,
+    eps_sd,
+    ttmin,
+    ttmax,
+    ki,
+    wi,
+    fi,
+):
     """All runs (prange): vehicle-major step-tau recursion, then expansion onto the dt grid."""
     n_runs = out_x.shape[0]
     n_f = out_tt.shape[1]
@@ -576,39 +632,55 @@ class Leader:
     speed0_mps: float = 0.0
 
     @classmethod
-    def constant(cls, speed_mps: float, duration_s: float) -> "Leader":
+    def constant(cls, speed_mps: float, duration_s: float) -> Leader:
         """Leader at constant ``speed_mps`` from ``x = 0`` for ``duration_s`` seconds."""
         where = f"{_WHERE}.Leader.constant"
         if not (math.isfinite(speed_mps) and speed_mps >= 0):
             raise input_error(where, "argument 'speed_mps'", repr(speed_mps), "a finite speed >= 0")
         if not (math.isfinite(duration_s) and duration_s > 0):
-            raise input_error(where, "argument 'duration_s'", repr(duration_s), "a finite duration > 0")
-        return cls("constant", np.array([0.0, float(duration_s)]),
-                   np.array([float(speed_mps)] * 2), float(speed_mps))
+            raise input_error(
+                where, "argument 'duration_s'", repr(duration_s), "a finite duration > 0"
+            )
+        return cls(
+            "constant",
+            np.array([0.0, float(duration_s)]),
+            np.array([float(speed_mps)] * 2),
+            float(speed_mps),
+        )
 
     @classmethod
-    def recorded(cls, time_s: Any, position_m: Any) -> "Leader":
+    def recorded(cls, time_s: Any, position_m: Any) -> Leader:
         """Leader following recorded positions (resampled linearly onto the grid from ``time_s[0]``)."""
         where = f"{_WHERE}.Leader.recorded"
         t = np.asarray(time_s, dtype=float)
         x = np.asarray(position_m, dtype=float)
         if t.ndim != 1 or x.shape != t.shape or t.size < 2:
-            raise input_error(where, "arguments 'time_s', 'position_m'",
-                              f"shapes {t.shape} and {x.shape}", "two 1-D arrays of >= 2 samples")
+            raise input_error(
+                where,
+                "arguments 'time_s', 'position_m'",
+                f"shapes {t.shape} and {x.shape}",
+                "two 1-D arrays of >= 2 samples",
+            )
         bad = ~(np.isfinite(t) & np.isfinite(x))
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise input_error(where, f"sample {i}", f"time {t[i]}, position {x[i]}", "finite values")
+            raise input_error(
+                where, f"sample {i}", f"time {t[i]}, position {x[i]}", "finite values"
+            )
         if (np.diff(t) <= 0).any():
             i = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-            raise input_error(where, f"sample {i} of 'time_s'", f"{t[i]} after {t[i - 1]}",
-                              "strictly increasing times")
+            raise input_error(
+                where,
+                f"sample {i} of 'time_s'",
+                f"{t[i]} after {t[i - 1]}",
+                "strictly increasing times",
+            )
         t = t - t[0]
         v0 = float((x[1] - x[0]) / (t[1] - t[0]))
         return cls("recorded", t, x.copy(), v0)
 
     @classmethod
-    def profile(cls, time_s: Any, speed_mps: Any) -> "Leader":
+    def profile(cls, time_s: Any, speed_mps: Any) -> Leader:
         """Leader driving a speed profile from ``x = 0``.
 
         ``speed_mps`` is an array on ``time_s`` or a callable ``f(time_s) -> speeds``; the
@@ -617,15 +689,21 @@ class Leader:
         where = f"{_WHERE}.Leader.profile"
         t = np.asarray(time_s, dtype=float)
         if t.ndim != 1 or t.size < 2 or not np.isfinite(t).all() or (np.diff(t) <= 0).any():
-            raise input_error(where, "argument 'time_s'", f"shape {t.shape}",
-                              "a 1-D array of >= 2 finite, strictly increasing times")
+            raise input_error(
+                where,
+                "argument 'time_s'",
+                f"shape {t.shape}",
+                "a 1-D array of >= 2 finite, strictly increasing times",
+            )
         s = np.asarray(speed_mps(t) if callable(speed_mps) else speed_mps, dtype=float)
         if s.shape != t.shape:
             raise input_error(where, "argument 'speed_mps'", f"shape {s.shape}", f"shape {t.shape}")
         bad = ~np.isfinite(s) | (s < 0)
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
-            raise input_error(where, f"sample {i} of 'speed_mps'", repr(s[i]), "a finite speed >= 0")
+            raise input_error(
+                where, f"sample {i} of 'speed_mps'", repr(s[i]), "a finite speed >= 0"
+            )
         return cls("profile", t - t[0], s.copy(), float(s[0]))
 
     @property
@@ -656,21 +734,33 @@ def _as_leader(leader: Any, dt_s: float, duration_s: float | None) -> Leader:
         return leader
     if isinstance(leader, (int, float, np.floating, np.integer)) and not isinstance(leader, bool):
         if duration_s is None:
-            raise input_error(where, "argument 'duration_s'", "None",
-                              "a duration when 'leader' is a constant speed")
+            raise input_error(
+                where,
+                "argument 'duration_s'",
+                "None",
+                "a duration when 'leader' is a constant speed",
+            )
         return Leader.constant(float(leader), float(duration_s))
     if callable(leader):
         if duration_s is None:
-            raise input_error(where, "argument 'duration_s'", "None",
-                              "a duration when 'leader' is a speed-profile callable")
+            raise input_error(
+                where,
+                "argument 'duration_s'",
+                "None",
+                "a duration when 'leader' is a speed-profile callable",
+            )
         t = np.arange(int(round(duration_s / dt_s)) + 1) * dt_s
         return Leader.profile(t, leader)
     arr = np.asarray(leader, dtype=float)
     if arr.ndim == 1:
         return Leader.recorded(np.arange(arr.size) * dt_s, arr)
-    raise input_error(where, "argument 'leader'", f"{type(leader).__name__} {getattr(arr, 'shape', '')}",
-                      "a Leader, a constant speed (float), a 1-D array of positions on the dt grid, "
-                      "or a speed-profile callable")
+    raise input_error(
+        where,
+        "argument 'leader'",
+        f"{type(leader).__name__} {getattr(arr, 'shape', '')}",
+        "a Leader, a constant speed (float), a 1-D array of positions on the dt grid, "
+        "or a speed-profile callable",
+    )
 
 
 # =========================================================================== platoon
@@ -717,13 +807,15 @@ class PlatoonSimulation:
         position_m, speed_mps``, sorted by run, vehicle, time; runs named ``{run_prefix}{r:04d}``."""
         r, n, t = self.position_m.shape
         runs = np.array([f"{run_prefix}{i:04d}" for i in range(r)], dtype=object)
-        return pd.DataFrame({
-            "run": pd.array(np.repeat(runs, n * t), dtype="string"),
-            "vehicle": np.tile(np.repeat(np.arange(1, n + 1, dtype=np.int64), t), r),
-            "time_s": np.tile(self.time_s, r * n),
-            "position_m": self.position_m.reshape(-1),
-            "speed_mps": self.speed_mps.reshape(-1),
-        })
+        return pd.DataFrame(
+            {
+                "run": pd.array(np.repeat(runs, n * t), dtype="string"),
+                "vehicle": np.tile(np.repeat(np.arange(1, n + 1, dtype=np.int64), t), r),
+                "time_s": np.tile(self.time_s, r * n),
+                "position_m": self.position_m.reshape(-1),
+                "speed_mps": self.speed_mps.reshape(-1),
+            }
+        )
 
 
 def _check_dt(dt_s: float, tau_s: float, where: str) -> None:
@@ -786,7 +878,9 @@ def simulate_platoon(
     """
     where = f"{_WHERE}.simulate_platoon"
     if not isinstance(params, StochasticNewellParams):
-        raise input_error(where, "argument 'params'", type(params).__name__, "StochasticNewellParams")
+        raise input_error(
+            where, "argument 'params'", type(params).__name__, "StochasticNewellParams"
+        )
     _check_dt(dt_s, params.tau_s, where)
     for name, val in (("n_followers", n_followers), ("n_runs", n_runs)):
         if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 1:
@@ -798,11 +892,17 @@ def simulate_platoon(
     if not (math.isfinite(dur) and dur > 0):
         raise input_error(where, "argument 'duration_s'", repr(duration_s), "a finite duration > 0")
     if ld.kind != "constant" and dur > ld.duration_s + 1e-9:
-        raise input_error(where, "argument 'duration_s'", repr(duration_s),
-                          f"at most the leader's record length {ld.duration_s} s")
+        raise input_error(
+            where,
+            "argument 'duration_s'",
+            repr(duration_s),
+            f"at most the leader's record length {ld.duration_s} s",
+        )
     n_t = int(round(dur / dt_s)) + 1
     if n_t < 2:
-        raise input_error(where, "argument 'duration_s'", repr(dur), f"at least one step dt_s = {dt_s}")
+        raise input_error(
+            where, "argument 'duration_s'", repr(dur), f"at least one step dt_s = {dt_s}"
+        )
     n_runs = int(n_runs)
     n_f = int(n_followers)
 
@@ -812,13 +912,23 @@ def simulate_platoon(
     use_common = common_normals is not None
     if use_common:
         normals = np.ascontiguousarray(common_normals, dtype=float)
-        if normals.ndim != 3 or normals.shape[0] != n_runs or normals.shape[1] != n_f \
-                or normals.shape[2] < n_k:
-            raise input_error(where, "argument 'common_normals'", f"shape {normals.shape}",
-                              f"shape ({n_runs}, {n_f}, >= {n_k}) (one normal per follower and "
-                              "tau step, see tau_steps)")
+        if (
+            normals.ndim != 3
+            or normals.shape[0] != n_runs
+            or normals.shape[1] != n_f
+            or normals.shape[2] < n_k
+        ):
+            raise input_error(
+                where,
+                "argument 'common_normals'",
+                f"shape {normals.shape}",
+                f"shape ({n_runs}, {n_f}, >= {n_k}) (one normal per follower and "
+                "tau step, see tau_steps)",
+            )
         if not np.isfinite(normals[:, :, :n_k]).all():
-            raise input_error(where, "argument 'common_normals'", "non-finite values", "finite normals")
+            raise input_error(
+                where, "argument 'common_normals'", "non-finite values", "finite normals"
+            )
 
     xl, vl = ld.on_grid(dt_s, n_t)
     v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])
@@ -838,10 +948,33 @@ def simulate_platoon(
     out_tt = np.empty((n_runs, n_f, n_t))
     states = _rng_states(seed, n_runs)
     with _numba_threads(threads):
-        _platoon_kernel(out_x, out_v, out_tt, xl, np.ascontiguousarray(vl), xl_nodes, kidx, fr,
-                        n_k, float(gap), float(vf0), float(tt0), states, normals, use_common,
-                        p.vmax_mps, p.a_mps2, p.tau_s, p.w_mps, p.tau_s * p.sigma_tilde_s,
-                        p.tau_tilde_min_s, p.tau_tilde_max_s, _KI, _WI, _FI)
+        _platoon_kernel(
+            out_x,
+            out_v,
+            out_tt,
+            xl,
+            np.ascontiguousarray(vl),
+            xl_nodes,
+            kidx,
+            fr,
+            n_k,
+            float(gap),
+            float(vf0),
+            float(tt0),
+            states,
+            normals,
+            use_common,
+            p.vmax_mps,
+            p.a_mps2,
+            p.tau_s,
+            p.w_mps,
+            p.tau_s * p.sigma_tilde_s,
+            p.tau_tilde_min_s,
+            p.tau_tilde_max_s,
+            _KI,
+            _WI,
+            _FI,
+        )
     return PlatoonSimulation(
         time_s=np.arange(n_t) * dt_s,
         position_m=out_x,
@@ -876,8 +1009,9 @@ def speed_std_theory(n: Any, params: StochasticNewellParams) -> np.ndarray:
     """
     arr = np.asarray(n, dtype=float)
     if not np.isfinite(arr).all() or (arr < 0).any():
-        raise input_error(f"{_WHERE}.speed_std_theory", "argument 'n'", repr(n),
-                          "finite follower numbers >= 0")
+        raise input_error(
+            f"{_WHERE}.speed_std_theory", "argument 'n'", repr(n), "finite follower numbers >= 0"
+        )
     return np.sqrt(arr) * params.w_mps * params.sigma_tilde_s
 
 
@@ -917,8 +1051,9 @@ def _candidate_setup(p_row, xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes):
 
 
 @njit(cache=True, parallel=True)
-def _population_positions(params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0_mode, vl0,
-                          out_x, out_v):
+def _population_positions(
+    params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0_mode, vl0, out_x, out_v
+):
     n_p = params.shape[0]
     n_r = normals.shape[0]
     for p in prange(n_p):
@@ -927,24 +1062,34 @@ def _population_positions(params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, 
             out_v[p, :, :] = np.nan
             continue
         xl_nodes = np.empty(k_cap + 1)
-        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(params[p], xl, n_t, dt_s, l_veh, x0,
-                                                        tt0_mode, vl0, xl_nodes)
+        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(
+            params[p], xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes
+        )
         x = np.empty(n_k + 1)
         v = np.empty(n_k + 1)
         tt = np.empty(n_k + 1)
         tt_out = np.empty(n_t)
-        vmax, a, tau, sig, ttmax = params[p, 0], params[p, 1], params[p, 2], params[p, 3], params[p, 5]
+        vmax, a, tau, sig, ttmax = (
+            params[p, 0],
+            params[p, 1],
+            params[p, 2],
+            params[p, 3],
+            params[p, 5],
+        )
         for r in range(n_r):
             x[0] = x0
             v[0] = v0
             tt[0] = tt0
-            _step_model(xl_nodes, x, v, tt, normals[r], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax)
+            _step_model(
+                xl_nodes, x, v, tt, normals[r], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax
+            )
             _expand(x, v, tt, kidx, fr, out_x[p, r], out_v[p, r], tt_out)
 
 
 @njit(cache=True, parallel=True)
-def _population_armpse(params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0_mode, vl0,
-                       x_obs, inv_d, i0, out):
+def _population_armpse(
+    params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0_mode, vl0, x_obs, inv_d, i0, out
+):
     n_p = params.shape[0]
     n_r = normals.shape[0]
     m = n_t - i0 - 1
@@ -953,18 +1098,27 @@ def _population_armpse(params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0
             out[p] = np.inf
             continue
         xl_nodes = np.empty(k_cap + 1)
-        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(params[p], xl, n_t, dt_s, l_veh, x0,
-                                                        tt0_mode, vl0, xl_nodes)
+        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(
+            params[p], xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes
+        )
         x = np.empty(n_k + 1)
         v = np.empty(n_k + 1)
         tt = np.empty(n_k + 1)
-        vmax, a, tau, sig, ttmax = params[p, 0], params[p, 1], params[p, 2], params[p, 3], params[p, 5]
+        vmax, a, tau, sig, ttmax = (
+            params[p, 0],
+            params[p, 1],
+            params[p, 2],
+            params[p, 3],
+            params[p, 5],
+        )
         tot = 0.0
         for r in range(n_r):
             x[0] = x0
             v[0] = v0
             tt[0] = tt0
-            _step_model(xl_nodes, x, v, tt, normals[r], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax)
+            _step_model(
+                xl_nodes, x, v, tt, normals[r], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax
+            )
             acc = 0.0
             for i in range(i0, n_t):
                 k = kidx[i]
@@ -976,18 +1130,34 @@ def _population_armpse(params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0
         out[p] = tot / n_r
 
 
-def _population_inputs(leader_position_m: Any, params_array: Any, normals: Any, dt_s: float,
-                       x0_m: float, v0_mps: float, tau_tilde0: str, where: str):
+def _population_inputs(
+    leader_position_m: Any,
+    params_array: Any,
+    normals: Any,
+    dt_s: float,
+    x0_m: float,
+    v0_mps: float,
+    tau_tilde0: str,
+    where: str,
+):
     xl = np.ascontiguousarray(leader_position_m, dtype=float)
     if xl.ndim != 1 or xl.size < 2 or not np.isfinite(xl).all():
-        raise input_error(where, "argument 'leader_position_m'", f"shape {xl.shape}",
-                          "a 1-D array of >= 2 finite positions on the dt grid")
+        raise input_error(
+            where,
+            "argument 'leader_position_m'",
+            f"shape {xl.shape}",
+            "a 1-D array of >= 2 finite positions on the dt grid",
+        )
     pa = np.ascontiguousarray(params_array, dtype=float)
     if pa.ndim == 1:
         pa = pa[None, :]
     if pa.ndim != 2 or pa.shape[1] != 6:
-        raise input_error(where, "argument 'params_array'", f"shape {pa.shape}",
-                          f"shape (P, 6) with columns {PARAM_NAMES}")
+        raise input_error(
+            where,
+            "argument 'params_array'",
+            f"shape {pa.shape}",
+            f"shape (P, 6) with columns {PARAM_NAMES}",
+        )
     if not (isinstance(dt_s, (int, float, np.floating)) and math.isfinite(dt_s) and dt_s > 0):
         raise input_error(where, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
     n_t = xl.size
@@ -995,14 +1165,21 @@ def _population_inputs(leader_position_m: Any, params_array: Any, normals: Any, 
     k_cap = _n_steps((n_t - 1) * dt_s, float(taus.min())) if taus.size else 1
     z = np.ascontiguousarray(normals, dtype=float)
     if z.ndim != 2 or z.shape[0] < 1 or z.shape[1] < k_cap:
-        raise input_error(where, "argument 'normals'", f"shape {z.shape}",
-                          f"shape (R, >= {k_cap}) (one normal per tau step of the smallest tau, "
-                          "see tau_steps)")
+        raise input_error(
+            where,
+            "argument 'normals'",
+            f"shape {z.shape}",
+            f"shape (R, >= {k_cap}) (one normal per tau step of the smallest tau, see tau_steps)",
+        )
     if not np.isfinite(z[:, :k_cap]).all():
         raise input_error(where, "argument 'normals'", "non-finite values", "finite normals")
     if not (math.isfinite(x0_m) and math.isfinite(v0_mps) and v0_mps >= 0):
-        raise input_error(where, "arguments 'x0_m', 'v0_mps'", f"{x0_m}, {v0_mps}",
-                          "a finite position and a finite speed >= 0")
+        raise input_error(
+            where,
+            "arguments 'x0_m', 'v0_mps'",
+            f"{x0_m}, {v0_mps}",
+            "a finite position and a finite speed >= 0",
+        )
     if tau_tilde0 not in ("spacing", "tau"):
         raise input_error(where, "argument 'tau_tilde0'", repr(tau_tilde0), "'spacing' or 'tau'")
     vl0 = float((xl[1] - xl[0]) / dt_s)
@@ -1010,8 +1187,9 @@ def _population_inputs(leader_position_m: Any, params_array: Any, normals: Any, 
 
 
 @njit(cache=True, parallel=True)
-def _platoon_stats_kernel(params, xl, vlead, normals, n_t, k_cap, dt_s, l_veh, v0, gap_mode,
-                          i0, out_std, out_len):
+def _platoon_stats_kernel(
+    params, xl, vlead, normals, n_t, k_cap, dt_s, l_veh, v0, gap_mode, i0, out_std, out_len
+):
     """Per candidate: time-std of every vehicle's speed per run (samples >= i0), mean over runs;
     mean platoon length x_0 - x_N over those samples and runs."""
     n_p = params.shape[0]
@@ -1034,13 +1212,20 @@ def _platoon_stats_kernel(params, xl, vlead, normals, n_t, k_cap, dt_s, l_veh, v
             out_len[p] = np.nan
             continue
         xa = np.empty(k_cap + 1)
-        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(params[p], xl, n_t, dt_s, l_veh, 0.0, 1,
-                                                        v0, xa)
+        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(
+            params[p], xl, n_t, dt_s, l_veh, 0.0, 1, v0, xa
+        )
         xb = np.empty(n_k + 1)
         vb = np.empty(n_k + 1)
         tb = np.empty(n_k + 1)
         x_lead_nodes = xa[: n_k + 1].copy()
-        vmax, a, tau, sig, ttmax = params[p, 0], params[p, 1], params[p, 2], params[p, 3], params[p, 5]
+        vmax, a, tau, sig, ttmax = (
+            params[p, 0],
+            params[p, 1],
+            params[p, 2],
+            params[p, 3],
+            params[p, 5],
+        )
         if gap_mode == 0:
             gap = v0 * tau + w * tt0
             vf0 = v0
@@ -1056,8 +1241,9 @@ def _platoon_stats_kernel(params, xl, vlead, normals, n_t, k_cap, dt_s, l_veh, v
                 xb[0] = xl[0] - n * gap
                 vb[0] = vf0
                 tb[0] = tt0
-                _step_model(xa, xb, vb, tb, normals[r, n - 1], n_k, vmax, a, tau, w, tau * sig,
-                            ttmin, ttmax)
+                _step_model(
+                    xa, xb, vb, tb, normals[r, n - 1], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax
+                )
                 s1 = 0.0
                 s2 = 0.0
                 for i in range(i0, n_t):
@@ -1127,9 +1313,15 @@ def platoon_statistics_population(
         raise input_error(where, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
     ld = _as_leader(leader, dt_s, duration_s)
     dur = ld.duration_s if duration_s is None else float(duration_s)
-    if not (math.isfinite(dur) and dur > 0) or (ld.kind != "constant" and dur > ld.duration_s + 1e-9):
-        raise input_error(where, "argument 'duration_s'", repr(duration_s),
-                          "a finite duration > 0 within the leader's record")
+    if not (math.isfinite(dur) and dur > 0) or (
+        ld.kind != "constant" and dur > ld.duration_s + 1e-9
+    ):
+        raise input_error(
+            where,
+            "argument 'duration_s'",
+            repr(duration_s),
+            "a finite duration > 0 within the leader's record",
+        )
     n_t = int(round(dur / dt_s)) + 1
     xl, vl = ld.on_grid(dt_s, n_t)
     v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])
@@ -1137,26 +1329,50 @@ def platoon_statistics_population(
     if pa.ndim == 1:
         pa = pa[None, :]
     if pa.ndim != 2 or pa.shape[1] != 6:
-        raise input_error(where, "argument 'params_array'", f"shape {pa.shape}",
-                          f"shape (P, 6) with columns {PARAM_NAMES}")
+        raise input_error(
+            where,
+            "argument 'params_array'",
+            f"shape {pa.shape}",
+            f"shape (P, 6) with columns {PARAM_NAMES}",
+        )
     taus = pa[:, 2][np.isfinite(pa[:, 2]) & (pa[:, 2] >= dt_s * (1 - SNAP_SAMPLES))]
     k_cap = _n_steps((n_t - 1) * dt_s, float(taus.min())) if taus.size else 1
     z = np.ascontiguousarray(normals, dtype=float)
     if z.ndim != 3 or z.shape[0] < 1 or z.shape[1] < 1 or z.shape[2] < k_cap:
-        raise input_error(where, "argument 'normals'", f"shape {z.shape}",
-                          f"shape (R, N, >= {k_cap}) (see tau_steps)")
+        raise input_error(
+            where,
+            "argument 'normals'",
+            f"shape {z.shape}",
+            f"shape (R, N, >= {k_cap}) (see tau_steps)",
+        )
     if not np.isfinite(z[:, :, :k_cap]).all():
         raise input_error(where, "argument 'normals'", "non-finite values", "finite normals")
     i0 = int(math.ceil(t_from_s / dt_s - SNAP_SAMPLES)) if t_from_s > 0 else 0
     if not (0 <= i0 <= n_t - 2):
-        raise input_error(where, "argument 't_from_s'", repr(t_from_s),
-                          f"a time leaving >= 2 of the {n_t} samples")
+        raise input_error(
+            where,
+            "argument 't_from_s'",
+            repr(t_from_s),
+            f"a time leaving >= 2 of the {n_t} samples",
+        )
     out_std = np.empty((pa.shape[0], z.shape[1] + 1))
     out_len = np.empty(pa.shape[0])
     with _numba_threads(threads):
-        _platoon_stats_kernel(pa, np.ascontiguousarray(xl), np.ascontiguousarray(vl), z, n_t,
-                              k_cap, float(dt_s), float(l_veh_m), float(v0),
-                              0 if initial == "equilibrium" else 1, i0, out_std, out_len)
+        _platoon_stats_kernel(
+            pa,
+            np.ascontiguousarray(xl),
+            np.ascontiguousarray(vl),
+            z,
+            n_t,
+            k_cap,
+            float(dt_s),
+            float(l_veh_m),
+            float(v0),
+            0 if initial == "equilibrium" else 1,
+            i0,
+            out_std,
+            out_len,
+        )
     return out_std, out_len
 
 
@@ -1209,12 +1425,26 @@ def simulate_followers_population(
     """
     where = f"{_WHERE}.simulate_followers_population"
     xl, pa, z, n_t, k_cap, vl0, mode = _population_inputs(
-        leader_position_m, params_array, normals, dt_s, x0_m, v0_mps, tau_tilde0, where)
+        leader_position_m, params_array, normals, dt_s, x0_m, v0_mps, tau_tilde0, where
+    )
     out_x = np.empty((pa.shape[0], z.shape[0], n_t))
     out_v = np.empty((pa.shape[0], z.shape[0], n_t))
     with _numba_threads(threads):
-        _population_positions(pa, xl, z, n_t, k_cap, float(dt_s), float(l_veh_m), float(x0_m),
-                              float(v0_mps), mode, vl0, out_x, out_v)
+        _population_positions(
+            pa,
+            xl,
+            z,
+            n_t,
+            k_cap,
+            float(dt_s),
+            float(l_veh_m),
+            float(x0_m),
+            float(v0_mps),
+            mode,
+            vl0,
+            out_x,
+            out_v,
+        )
     return (out_x, out_v) if return_speed else out_x
 
 
@@ -1266,27 +1496,55 @@ def trajectory_armpse_population(
     xf = np.ascontiguousarray(follower_position_m, dtype=float)
     xl_in = np.asarray(leader_position_m, dtype=float)
     if xf.shape != xl_in.shape or xf.ndim != 1 or not np.isfinite(xf).all():
-        raise input_error(where, "argument 'follower_position_m'", f"shape {xf.shape}",
-                          f"finite positions of the leader's shape {xl_in.shape}")
+        raise input_error(
+            where,
+            "argument 'follower_position_m'",
+            f"shape {xf.shape}",
+            f"finite positions of the leader's shape {xl_in.shape}",
+        )
     if x0_m is None:
         x0_m = float(xf[0])
     if v0_mps is None:
         v0_mps = max(0.0, float((xf[1] - xf[0]) / dt_s)) if xf.size > 1 else 0.0
     xl, pa, z, n_t, k_cap, vl0, mode = _population_inputs(
-        leader_position_m, params_array, normals, dt_s, x0_m, v0_mps, tau_tilde0, where)
+        leader_position_m, params_array, normals, dt_s, x0_m, v0_mps, tau_tilde0, where
+    )
     d = xl - xf
     if (d <= 0).any():
         i = int(np.flatnonzero(d <= 0)[0])
-        raise input_error(where, f"sample {i}", f"spacing {d[i]} m",
-                          "a positive observed spacing (eq. 28 divides by it)")
+        raise input_error(
+            where,
+            f"sample {i}",
+            f"spacing {d[i]} m",
+            "a positive observed spacing (eq. 28 divides by it)",
+        )
     i0 = int(math.ceil(eval_from_s / dt_s - SNAP_SAMPLES)) if eval_from_s > 0 else 0
     if not (0 <= i0 <= n_t - 2):
-        raise input_error(where, "argument 'eval_from_s'", repr(eval_from_s),
-                          f"a time leaving >= 2 samples of the {n_t}-sample record")
+        raise input_error(
+            where,
+            "argument 'eval_from_s'",
+            repr(eval_from_s),
+            f"a time leaving >= 2 samples of the {n_t}-sample record",
+        )
     out = np.empty(pa.shape[0])
     with _numba_threads(threads):
-        _population_armpse(pa, xl, z, n_t, k_cap, float(dt_s), float(l_veh_m), float(x0_m),
-                           float(v0_mps), mode, vl0, xf, 1.0 / d, i0, out)
+        _population_armpse(
+            pa,
+            xl,
+            z,
+            n_t,
+            k_cap,
+            float(dt_s),
+            float(l_veh_m),
+            float(x0_m),
+            float(v0_mps),
+            mode,
+            vl0,
+            xf,
+            1.0 / d,
+            i0,
+            out,
+        )
     return out
 
 
@@ -1324,26 +1582,57 @@ class BottleneckSimulation:
 
     def to_frame(self) -> pd.DataFrame:
         """Long table ``vehicle_id, time_s, position_m, speed_mps, rubbernecking`` (by vehicle, time)."""
-        df = pd.DataFrame({
-            "vehicle_id": self.vehicle_id.astype(np.int64),
-            "time_s": self.time_s,
-            "position_m": self.position_m,
-            "speed_mps": self.speed_mps,
-            "rubbernecking": self.rubbernecking.astype(bool),
-        })
+        df = pd.DataFrame(
+            {
+                "vehicle_id": self.vehicle_id.astype(np.int64),
+                "time_s": self.time_s,
+                "position_m": self.position_m,
+                "speed_mps": self.speed_mps,
+                "rubbernecking": self.rubbernecking.astype(bool),
+            }
+        )
         return df.sort_values(["vehicle_id", "time_s"], kind="stable").reset_index(drop=True)
 
 
 @njit(cache=True)
-def _bottleneck_kernel(n_k, tau, vmax, a, w, eps_sd, ttmin, ttmax, tt0, road_l, zs, p_rub, d_rub,
-                       h_rub, init_x, q_in, feed, out_times, cap, max_ids, state, ki, wi, fi,
-                       o_id, o_t, o_x, o_v, o_rub, rubbed):
+def _bottleneck_kernel(
+    n_k,
+    tau,
+    vmax,
+    a,
+    w,
+    eps_sd,
+    ttmin,
+    ttmax,
+    tt0,
+    road_l,
+    zs,
+    p_rub,
+    d_rub,
+    h_rub,
+    init_x,
+    q_in,
+    feed,
+    out_times,
+    cap,
+    max_ids,
+    state,
+    ki,
+    wi,
+    fi,
+    o_id,
+    o_t,
+    o_x,
+    o_v,
+    o_rub,
+    rubbed,
+):
     """Step-tau open-road simulation with rubbernecking (see :func:`simulate_bottleneck`)."""
     xs = np.empty(cap)
     vs = np.empty(cap)
     ts = np.empty(cap)
     xo = np.empty(cap)
-    rub_state = np.zeros(cap, dtype=np.int64)   # 0 not yet in zone, 1 braking, 2 done
+    rub_state = np.zeros(cap, dtype=np.int64)  # 0 not yet in zone, 1 braking, 2 done
     rub_rem = np.zeros(cap)
     z = np.empty(1)
     n0 = init_x.size
@@ -1361,7 +1650,7 @@ def _bottleneck_kernel(n_k, tau, vmax, a, w, eps_sd, ttmin, ttmax, tt0, road_l, 
     err = 0
     j_out = 0
     n_ot = out_times.size
-    while j_out < n_ot and out_times[j_out] <= 1e-12:   # t = 0
+    while j_out < n_ot and out_times[j_out] <= 1e-12:  # t = 0
         for i in range(first, last + 1):
             s = i % cap
             o_id[n_out] = i
@@ -1556,21 +1845,34 @@ def simulate_bottleneck(
     """
     where = f"{_WHERE}.simulate_bottleneck"
     if not isinstance(params, StochasticNewellParams):
-        raise input_error(where, "argument 'params'", type(params).__name__, "StochasticNewellParams")
+        raise input_error(
+            where, "argument 'params'", type(params).__name__, "StochasticNewellParams"
+        )
     _check_dt(dt_s, params.tau_s, where)
 
     def _pos(name: str, v: Any, allow_zero: bool = False) -> float:
-        if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) \
-                or not math.isfinite(v) or v < 0 or (v == 0 and not allow_zero):
-            raise input_error(where, f"argument '{name}'", repr(v),
-                              "a finite number >= 0" if allow_zero else "a finite number > 0")
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, (int, float, np.floating, np.integer))
+            or not math.isfinite(v)
+            or v < 0
+            or (v == 0 and not allow_zero)
+        ):
+            raise input_error(
+                where,
+                f"argument '{name}'",
+                repr(v),
+                "a finite number >= 0" if allow_zero else "a finite number > 0",
+            )
         return float(v)
 
     road_l = _pos("road_length_m", road_length_m)
     zl = _pos("zone_length_m", zone_length_m)
     zf = _pos("zone_start_frac", zone_start_frac, True)
     if zf >= 1.0:
-        raise input_error(where, "argument 'zone_start_frac'", repr(zone_start_frac), "a fraction in [0, 1)")
+        raise input_error(
+            where, "argument 'zone_start_frac'", repr(zone_start_frac), "a fraction in [0, 1)"
+        )
     p = _pos("p_rub", p_rub, True)
     if p > 1.0:
         raise input_error(where, "argument 'p_rub'", repr(p_rub), "a probability in [0, 1]")
@@ -1582,14 +1884,22 @@ def simulate_bottleneck(
     spacing = 1000.0 / k_dens
     jam = params.l_veh_m + params.s0_m
     if spacing < jam - 1e-9:
-        raise input_error(where, "argument 'density_veh_per_km'", repr(density_veh_per_km),
-                          f"at most the jam density 1000/(L_veh + s0) = {1000.0 / jam:.4g} veh/km")
+        raise input_error(
+            where,
+            "argument 'density_veh_per_km'",
+            repr(density_veh_per_km),
+            f"at most the jam density 1000/(L_veh + s0) = {1000.0 / jam:.4g} veh/km",
+        )
     if inflow not in ("demand", "none"):
         raise input_error(where, "argument 'inflow'", repr(inflow), "'demand' or 'none'")
     out_every = int(round(out_dt / dt_s))
     if out_every < 1 or abs(out_every * dt_s - out_dt) > 1e-9 * max(1.0, out_dt):
-        raise input_error(where, "argument 'output_dt_s'", repr(output_dt_s),
-                          f"a positive multiple of dt_s = {dt_s}")
+        raise input_error(
+            where,
+            "argument 'output_dt_s'",
+            repr(output_dt_s),
+            f"a positive multiple of dt_s = {dt_s}",
+        )
     n_t = int(round(dur / dt_s)) + 1
     t_last = (n_t - 1) * dt_s
     n_k = _n_steps(t_last, params.tau_s)
@@ -1609,10 +1919,37 @@ def simulate_bottleneck(
     rubbed = np.zeros(max_ids, dtype=np.bool_)
     state = _rng_states(seed, 1)[0].copy()
     n_out, entered, exited, queue, n_ids, err = _bottleneck_kernel(
-        n_k, params.tau_s, params.vmax_mps, params.a_mps2, params.w_mps,
-        params.tau_s * params.sigma_tilde_s, params.tau_tilde_min_s, params.tau_tilde_max_s,
-        params.tau_tilde0_s, road_l, zs, p, d_rub, h_rub, init_x, q_in, feed, out_times, cap,
-        max_ids, state, _KI, _WI, _FI, o_id, o_t, o_x, o_v, o_rub, rubbed)
+        n_k,
+        params.tau_s,
+        params.vmax_mps,
+        params.a_mps2,
+        params.w_mps,
+        params.tau_s * params.sigma_tilde_s,
+        params.tau_tilde_min_s,
+        params.tau_tilde_max_s,
+        params.tau_tilde0_s,
+        road_l,
+        zs,
+        p,
+        d_rub,
+        h_rub,
+        init_x,
+        q_in,
+        feed,
+        out_times,
+        cap,
+        max_ids,
+        state,
+        _KI,
+        _WI,
+        _FI,
+        o_id,
+        o_t,
+        o_x,
+        o_v,
+        o_rub,
+        rubbed,
+    )
     if err:  # pragma: no cover - guarded by construction (spacing >= L_veh)
         raise RuntimeError("simulate_bottleneck: vehicle capacity exceeded")
     return BottleneckSimulation(

@@ -81,21 +81,33 @@ def _error_terms(d_obs: np.ndarray, d_model: np.ndarray) -> np.ndarray:
     d_model = np.asarray(d_model, dtype=float)
     where = "wavetime.newell.rmspe"
     if d_obs.ndim != 1 or d_obs.shape != d_model.shape:
-        raise input_error(where, "arguments 'd_obs', 'd_model'",
-                          f"shapes {d_obs.shape} and {d_model.shape}",
-                          "two 1-D arrays of the same length")
+        raise input_error(
+            where,
+            "arguments 'd_obs', 'd_model'",
+            f"shapes {d_obs.shape} and {d_model.shape}",
+            "two 1-D arrays of the same length",
+        )
     if d_obs.size < 2:
-        raise input_error(where, "argument 'd_obs'", f"{d_obs.size} sample(s)",
-                          "at least 2 samples (eq. 6 divides by M = N - 1)")
+        raise input_error(
+            where,
+            "argument 'd_obs'",
+            f"{d_obs.size} sample(s)",
+            "at least 2 samples (eq. 6 divides by M = N - 1)",
+        )
     bad = ~(np.isfinite(d_obs) & np.isfinite(d_model))
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise input_error(where, f"sample {i}", f"d_obs={d_obs[i]}, d_model={d_model[i]}",
-                          "finite spacings")
+        raise input_error(
+            where, f"sample {i}", f"d_obs={d_obs[i]}, d_model={d_model[i]}", "finite spacings"
+        )
     if (d_obs == 0).any():
         i = int(np.flatnonzero(d_obs == 0)[0])
-        raise input_error(where, f"sample {i} of 'd_obs'", "spacing 0",
-                          "a non-zero observed spacing (eq. 6 divides by it)")
+        raise input_error(
+            where,
+            f"sample {i} of 'd_obs'",
+            "spacing 0",
+            "a non-zero observed spacing (eq. 6 divides by it)",
+        )
     return (d_obs - d_model) / d_obs
 
 
@@ -228,9 +240,12 @@ def _check_pair(
     xl = np.ascontiguousarray(x_leader_m, dtype=float)
     xf = np.ascontiguousarray(x_follower_m, dtype=float)
     if t.ndim != 1 or xl.shape != t.shape or xf.shape != t.shape:
-        raise input_error(_WHERE, "arguments 'time_s', 'x_leader_m', 'x_follower_m'",
-                          f"shapes {t.shape}, {xl.shape}, {xf.shape}",
-                          "three 1-D arrays of the same length")
+        raise input_error(
+            _WHERE,
+            "arguments 'time_s', 'x_leader_m', 'x_follower_m'",
+            f"shapes {t.shape}, {xl.shape}, {xf.shape}",
+            "three 1-D arrays of the same length",
+        )
     if t.size < 3:
         raise input_error(_WHERE, "argument 'time_s'", f"{t.size} sample(s)", "at least 3 samples")
     for name, a in (("time_s", t), ("x_leader_m", xl), ("x_follower_m", xf)):
@@ -245,19 +260,31 @@ def _check_pair(
     off = np.abs(steps - dt) > DT_RTOL * dt
     if off.any():
         i = int(np.flatnonzero(off)[0])
-        raise input_error(_WHERE, f"row {i + 1} of 'time_s'", f"step {steps[i]!r} s",
-                          f"a constant sampling step of {dt!r} s")
+        raise input_error(
+            _WHERE,
+            f"row {i + 1} of 'time_s'",
+            f"step {steps[i]!r} s",
+            f"a constant sampling step of {dt!r} s",
+        )
     return t, xl, xf, dt
 
 
 def _first_eval_index(eval_start_s: float, dt: float, n: int) -> int:
     if not (math.isfinite(eval_start_s) and eval_start_s >= 0):
-        raise input_error(_WHERE, "argument 'eval_start_s'", repr(eval_start_s),
-                          "a finite, non-negative time offset")
+        raise input_error(
+            _WHERE,
+            "argument 'eval_start_s'",
+            repr(eval_start_s),
+            "a finite, non-negative time offset",
+        )
     i0 = int(math.ceil(eval_start_s / dt - SNAP_SAMPLES))
     if i0 > n - 2:
-        raise input_error(_WHERE, "argument 'eval_start_s'", f"{eval_start_s} s",
-                          f"at most {(n - 2) * dt} s so that eq. 6 has at least 2 samples")
+        raise input_error(
+            _WHERE,
+            "argument 'eval_start_s'",
+            f"{eval_start_s} s",
+            f"at most {(n - 2) * dt} s so that eq. 6 has at least 2 samples",
+        )
     return i0
 
 
@@ -266,8 +293,12 @@ def _inverse_spacing(xl: np.ndarray, xf: np.ndarray, i0: int) -> np.ndarray:
     bad = d[i0:] <= 0
     if bad.any():
         i = int(np.flatnonzero(bad)[0]) + i0
-        raise input_error(_WHERE, f"row {i}", f"spacing x_leader - x_follower = {d[i]!r} m",
-                          "a positive spacing (eq. 6 divides by it)")
+        raise input_error(
+            _WHERE,
+            f"row {i}",
+            f"spacing x_leader - x_follower = {d[i]!r} m",
+            "a positive spacing (eq. 6 divides by it)",
+        )
     inv = np.zeros_like(d)
     inv[i0:] = 1.0 / d[i0:]
     return inv
@@ -313,8 +344,9 @@ class _Prepared:
 
     def score(self, tau_s: np.ndarray, w_mps: np.ndarray) -> np.ndarray:
         out = np.empty(tau_s.size)
-        _population_kernel(self.xl, self.xf, self.inv_d, self.dt, tau_s, w_mps,
-                           self.vmax, self.i0, out)
+        _population_kernel(
+            self.xl, self.xf, self.inv_d, self.dt, tau_s, w_mps, self.vmax, self.i0, out
+        )
         return out
 
 
@@ -410,15 +442,23 @@ def newell_rmspe_population(
     tau = np.ascontiguousarray(tau_s, dtype=float)
     w = np.ascontiguousarray(w_mps, dtype=float)
     if tau.ndim != 1 or w.shape != tau.shape:
-        raise input_error(_WHERE, "arguments 'tau_s', 'w_mps'", f"shapes {tau.shape}, {w.shape}",
-                          "two 1-D arrays of the same length")
+        raise input_error(
+            _WHERE,
+            "arguments 'tau_s', 'w_mps'",
+            f"shapes {tau.shape}, {w.shape}",
+            "two 1-D arrays of the same length",
+        )
     fin = np.isfinite(tau)
     lo, hi = prep.dt * (1.0 - 1e-9), float(eval_start_s) * (1.0 + 1e-12)
     bad = fin & ((tau < lo) | (tau > hi))
     if bad.any():
         p = int(np.flatnonzero(bad)[0])
-        raise input_error(_WHERE, f"candidate {p} of 'tau_s'", f"{tau[p]!r} s",
-                          f"dt = {prep.dt} s <= tau <= eval_start_s = {eval_start_s} s")
+        raise input_error(
+            _WHERE,
+            f"candidate {p} of 'tau_s'",
+            f"{tau[p]!r} s",
+            f"dt = {prep.dt} s <= tau <= eval_start_s = {eval_start_s} s",
+        )
     return prep.score(tau, w)
 
 
@@ -484,8 +524,12 @@ def calibrate_newell(
     w_lo, w_hi = _check_bounds("w_bounds_mps", w_bounds_mps)
     t, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
     if t_lo < dt * (1.0 - 1e-9):
-        raise input_error(_WHERE, "argument 'tau_bounds_s'", f"lower bound {t_lo} s",
-                          f"a lower bound >= the sampling step dt = {dt} s (eq. 1 needs tau >= dt)")
+        raise input_error(
+            _WHERE,
+            "argument 'tau_bounds_s'",
+            f"lower bound {t_lo} s",
+            f"a lower bound >= the sampling step dt = {dt} s (eq. 1 needs tau >= dt)",
+        )
     vmax = default_vmax_mps(t, xf) if vmax_mps is None else _check_vmax(vmax_mps)
     prep = _Prepared(t, xl, xf, vmax, t_hi)
     bounds = np.array([[t_lo, t_hi], [w_lo, w_hi]])
@@ -493,8 +537,10 @@ def calibrate_newell(
     def objective(pop: np.ndarray) -> np.ndarray:
         return prep.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
 
-    results = [genetic_algorithm(objective, bounds, ga, derive_seed(seed, "newell-start", k))
-               for k in range(int(n_starts))]
+    results = [
+        genetic_algorithm(objective, bounds, ga, derive_seed(seed, "newell-start", k))
+        for k in range(int(n_starts))
+    ]
     xs = np.array([r.x for r in results])
     fs = np.array([r.fun for r in results])
     best = int(np.argmin(fs))
@@ -543,10 +589,15 @@ def rmspe_landscape(
     tau = np.asarray(tau_grid_s, dtype=float).ravel()
     w = np.asarray(w_grid_mps, dtype=float).ravel()
     if tau.size == 0 or w.size == 0:
-        raise input_error(_WHERE, "arguments 'tau_grid_s', 'w_grid_mps'",
-                          f"sizes {tau.size}, {w.size}", "non-empty grids")
+        raise input_error(
+            _WHERE,
+            "arguments 'tau_grid_s', 'w_grid_mps'",
+            f"sizes {tau.size}, {w.size}",
+            "non-empty grids",
+        )
     start = float(np.max(tau)) if eval_start_s is None else float(eval_start_s)
     tt, ww = np.meshgrid(tau, w, indexing="ij")
-    out = newell_rmspe_population(time_s, x_leader_m, x_follower_m, tt.ravel(), ww.ravel(),
-                                  vmax_mps, start)
+    out = newell_rmspe_population(
+        time_s, x_leader_m, x_follower_m, tt.ravel(), ww.ravel(), vmax_mps, start
+    )
     return out.reshape(tau.size, w.size)

@@ -42,7 +42,8 @@ import math
 import re
 import sys
 import textwrap
-from typing import Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 import matplotlib
 
@@ -195,7 +196,9 @@ def _wrap(text: str, width_in: float, fontsize: float) -> str:
 
 def _check_title(title: Any, who: str) -> str:
     if not isinstance(title, str) or not title.strip():
-        raise input_error(who, "argument 'title'", repr(title), "a non-empty title naming the artefact")
+        raise input_error(
+            who, "argument 'title'", repr(title), "a non-empty title naming the artefact"
+        )
     return title.strip()
 
 
@@ -286,13 +289,17 @@ def _same_length(who: str, **arrays: np.ndarray) -> None:
         raise input_error(who, "array lengths", found, "equal lengths")
 
 
-def _panel_list(panels: Any, who: str, *, min_n: int = 1, max_n: int = 12) -> list[Mapping[str, Any]]:
+def _panel_list(
+    panels: Any, who: str, *, min_n: int = 1, max_n: int = 12
+) -> list[Mapping[str, Any]]:
     if isinstance(panels, Mapping):
         panels = [panels]
     if not isinstance(panels, (list, tuple)) or not all(isinstance(p, Mapping) for p in panels):
         raise input_error(who, "argument 'panels'", type(panels).__name__, "a list of dicts")
     if not (min_n <= len(panels) <= max_n):
-        raise input_error(who, "argument 'panels'", f"{len(panels)} panels", f"{min_n} to {max_n} panels")
+        raise input_error(
+            who, "argument 'panels'", f"{len(panels)} panels", f"{min_n} to {max_n} panels"
+        )
     return list(panels)
 
 
@@ -459,7 +466,9 @@ def render_table(
 _TRAJ_COLS = ("vehicle", "time_s", "position_m", "speed_mps")
 
 
-def _draw_spatiotemporal(ax: Axes, traj: pd.DataFrame, norm: Normalize, cmap: str) -> LineCollection:
+def _draw_spatiotemporal(
+    ax: Axes, traj: pd.DataFrame, norm: Normalize, cmap: str
+) -> LineCollection:
     """Draw every vehicle's x(t) as a line whose segments are coloured by speed."""
     segs: list[np.ndarray] = []
     vals: list[np.ndarray] = []
@@ -483,7 +492,10 @@ def _draw_spatiotemporal(ax: Axes, traj: pd.DataFrame, norm: Normalize, cmap: st
     ax.add_collection(lc)
     t_all = traj["time_s"].to_numpy(float)
     x_all = traj["position_m"].to_numpy(float)
-    ax.set_xlim(np.nanmin(t_all), np.nanmax(t_all) if np.nanmax(t_all) > np.nanmin(t_all) else np.nanmin(t_all) + 1)
+    ax.set_xlim(
+        np.nanmin(t_all),
+        np.nanmax(t_all) if np.nanmax(t_all) > np.nanmin(t_all) else np.nanmin(t_all) + 1,
+    )
     lo, hi = np.nanmin(x_all), np.nanmax(x_all)
     pad = 0.02 * (hi - lo) if hi > lo else 1.0
     ax.set_ylim(lo - pad, hi + pad)
@@ -530,7 +542,9 @@ def fig03_spatiotemporal(
     else:
         runs = [None]
     if len(runs) > 6:
-        raise input_error(who, "column 'run'", f"{len(runs)} runs", "at most 6 runs (one panel each)")
+        raise input_error(
+            who, "column 'run'", f"{len(runs)} runs", "at most 6 runs (one panel each)"
+        )
     norm = _speed_norm(traj["speed_mps"].to_numpy(float), speed_range_mps)
     nrows, ncols = _grid(len(runs), 3)
     fig = _new_figure(4.0 * ncols + 1.2, 3.4 * nrows + 0.8)
@@ -542,7 +556,7 @@ def fig03_spatiotemporal(
         lc = _draw_spatiotemporal(ax, sub, norm, _SPEED_CMAP)
         label = None if run is None else f"({chr(97 + i)}) run {run}"
         _style(ax, TIME_LABEL, "position (m)", label)
-    for ax in list(axes.flat)[len(runs):]:
+    for ax in list(axes.flat)[len(runs) :]:
         ax.set_axis_off()
     cb = fig.colorbar(ScalarMappable(norm=norm, cmap=_SPEED_CMAP), ax=list(axes.flat), shrink=0.9)
     cb.set_label(SPEED_LABEL, fontsize=FS_LABEL)
@@ -604,7 +618,9 @@ def fig_tau_tilde_pairs(panels: list[dict], title: str) -> Figure:
         ax = axes.flat[i]
         h1 = ax.plot(t, tau, color=OKABE_ITO["black"], lw=1.3, label=TAU_TILDE)[0]
         ax2 = ax.twinx()
-        h2 = ax2.plot(t, vl, color=OKABE_ITO["orange"], lw=1.1, ls="--", label=r"$v_{n-1}(t)$ leader")[0]
+        h2 = ax2.plot(
+            t, vl, color=OKABE_ITO["orange"], lw=1.1, ls="--", label=r"$v_{n-1}(t)$ leader"
+        )[0]
         h3 = ax2.plot(t, vf, color=OKABE_ITO["blue"], lw=1.1, label=r"$v_n(t)$ follower")[0]
         std_txt = (
             f"std($v_{{n-1}}$) = {float(p['leader_speed_std_mps']):.2f} m/s, "
@@ -614,7 +630,7 @@ def fig_tau_tilde_pairs(panels: list[dict], title: str) -> Figure:
         ax2.set_ylabel(SPEED_LABEL, fontsize=FS_LABEL)
         ax2.tick_params(labelsize=FS_TICK)
         _legend(ax2, [h1, h2, h3], loc="best")  # on the twin: it is drawn last, so on top
-    for ax in list(axes.flat)[len(panels):]:
+    for ax in list(axes.flat)[len(panels) :]:
         ax.set_axis_off()
     _suptitle(fig, title)
     return _freeze_layout(fig)
@@ -690,11 +706,19 @@ def fig08_oscillation(
     for name, frame in (("traj", traj), ("tau", tau)):
         if "run" in frame.columns and frame["run"].nunique() > 1:
             raise input_error(
-                who, f"'{name}' column 'run'", f"{frame['run'].nunique()} runs", "one run (one interval)"
+                who,
+                f"'{name}' column 'run'",
+                f"{frame['run'].nunique()} runs",
+                "one run (one interval)",
             )
     vehicles = sorted(int(v) for v in pd.unique(traj["vehicle"]))
     followers = sorted(int(v) for v in pd.unique(tau["follower"]))
-    colors = dict(zip(sorted(set(vehicles) | set(followers)), _vehicle_colors(len(set(vehicles) | set(followers)))))
+    colors = dict(
+        zip(
+            sorted(set(vehicles) | set(followers)),
+            _vehicle_colors(len(set(vehicles) | set(followers))),
+        )
+    )
     t0 = traj["time_s"].min()
     origin = float(traj.loc[traj["time_s"] == t0, "position_m"].min())
 
@@ -702,20 +726,37 @@ def fig08_oscillation(
     ax_a, ax_v, ax_t = fig.subplots(3, 1, sharex=True, height_ratios=[1.3, 1.0, 1.0])
     for veh in vehicles:
         g = traj[traj["vehicle"] == veh].sort_values("time_s", kind="stable")
-        ax_a.plot(g["time_s"], g["position_m"] - origin, color=colors[veh], lw=1.1, label=f"vehicle {veh}")
+        ax_a.plot(
+            g["time_s"], g["position_m"] - origin, color=colors[veh], lw=1.1, label=f"vehicle {veh}"
+        )
         ax_v.plot(g["time_s"], g["speed_mps"], color=colors[veh], lw=1.0, label=f"vehicle {veh}")
     for fol in followers:
         g = tau[tau["follower"] == fol]
-        parts = [g] if "segment" not in g.columns else [s for _, s in g.groupby("segment", sort=True)]
+        parts = (
+            [g] if "segment" not in g.columns else [s for _, s in g.groupby("segment", sort=True)]
+        )
         for j, part in enumerate(parts):  # one line per segment: no line across the gaps
             part = part.sort_values("time_s", kind="stable")
             ax_t.plot(
-                part["time_s"], part["tau_tilde_s"], color=colors[fol], lw=1.0,
+                part["time_s"],
+                part["tau_tilde_s"],
+                color=colors[fol],
+                lw=1.0,
                 label=f"follower {fol}" if j == 0 else None,
             )
-    _style(ax_a, None, "relocated position (m)", "(a) trajectories, position relocated to start from 0 m")
+    _style(
+        ax_a,
+        None,
+        "relocated position (m)",
+        "(a) trajectories, position relocated to start from 0 m",
+    )
     _style(ax_v, None, SPEED_LABEL, "(c) speeds")
-    _style(ax_t, TIME_LABEL, TAU_TILDE + " (s)", r"(c) wave travel time $\tilde{\tau}_n(t)$ of the followers")
+    _style(
+        ax_t,
+        TIME_LABEL,
+        TAU_TILDE + " (s)",
+        r"(c) wave travel time $\tilde{\tau}_n(t)$ of the followers",
+    )
     for ax in (ax_a, ax_v, ax_t):
         if split_time_s is not None:
             ax.axvline(float(split_time_s), color=OKABE_ITO["black"], ls="--", lw=1.0)
@@ -824,7 +865,17 @@ def fig09_sqrt_n(n: Any, sim_std_mps: Any, theory_std_mps: Any, title: str) -> F
     fig = _new_figure(6.5, 4.5)
     ax = fig.subplots()
     ax.plot(nn[order], th[order], color=OKABE_ITO["black"], lw=1.4, label="analytical, Eq. (26)")
-    ax.plot(nn[order], sim[order], ls="none", marker="o", ms=5, mfc="none", mew=1.3, color=OKABE_ITO["vermillion"], label="simulation")
+    ax.plot(
+        nn[order],
+        sim[order],
+        ls="none",
+        marker="o",
+        ms=5,
+        mfc="none",
+        mew=1.3,
+        color=OKABE_ITO["vermillion"],
+        label="simulation",
+    )
     _style(ax, "car number n (–)", "speed standard deviation (m/s)", None)
     _legend(ax, loc="upper left")
     _suptitle(fig, title)
@@ -864,7 +915,16 @@ def fig10_platoon(
     who = "fig10_platoon input"
     title = _artefact_title("Fig. 10", title, who)
     panels = _panel_list(panels, who, max_n=4)
-    keys = ("label", "vehicle", "std_sim_mps", "std_emp_mps", "time_s", "length_sim_m", "length_emp_m", "traj")
+    keys = (
+        "label",
+        "vehicle",
+        "std_sim_mps",
+        "std_emp_mps",
+        "time_s",
+        "length_sim_m",
+        "length_emp_m",
+        "traj",
+    )
     for i, p in enumerate(panels):
         _require_keys(p, keys, who, i)
         _require_frame(p["traj"], _TRAJ_COLS, f"{who} (panel {i} 'traj')")
@@ -887,7 +947,17 @@ def fig10_platoon(
         _same_length(who, time_emp_s=t_emp, length_emp_m=l_emp)
         a1, a2, a3 = axes[0, j], axes[1, j], axes[2, j]
         a1.plot(veh, s_emp, color=OKABE_ITO["blue"], marker="s", ms=4, lw=1.0, label="empirical")
-        a1.plot(veh, s_sim, color=OKABE_ITO["vermillion"], marker="o", ms=4, mfc="none", lw=1.0, ls="--", label="simulation")
+        a1.plot(
+            veh,
+            s_sim,
+            color=OKABE_ITO["vermillion"],
+            marker="o",
+            ms=4,
+            mfc="none",
+            lw=1.0,
+            ls="--",
+            label="simulation",
+        )
         _style(a1, "car number (–)", "speed std (m/s)", f"({tag}1) {p['label']}")
         _legend(a1, loc="upper left")
         a2.plot(t_emp, l_emp, color=OKABE_ITO["blue"], lw=1.1, label="empirical")
@@ -950,8 +1020,12 @@ def fig11_bottleneck(
     for i, p in enumerate(panels):
         _require_keys(p, ("label",), who, i)
         if "traj" in p:
-            df = _require_frame(p["traj"], ("time_s", "position_m", "speed_mps"), f"{who} (panel {i} 'traj')")
-            src: Mapping[str, Any] = {c: df[c].to_numpy(float) for c in ("time_s", "position_m", "speed_mps")}
+            df = _require_frame(
+                p["traj"], ("time_s", "position_m", "speed_mps"), f"{who} (panel {i} 'traj')"
+            )
+            src: Mapping[str, Any] = {
+                c: df[c].to_numpy(float) for c in ("time_s", "position_m", "speed_mps")
+            }
         else:
             _require_keys(p, ("time_s", "position_m", "speed_mps"), who, i)
             src = p
@@ -976,7 +1050,9 @@ def fig11_bottleneck(
 _ARMPSE_STATS = ("mean", "median", "std", "min", "max", "n")
 
 
-def _armpse_stats_rows(armpse: np.ndarray, stats: pd.DataFrame | None, who: str) -> list[tuple[str, str]]:
+def _armpse_stats_rows(
+    armpse: np.ndarray, stats: pd.DataFrame | None, who: str
+) -> list[tuple[str, str]]:
     if stats is None:
         a = armpse[np.isfinite(armpse)]
         values: dict[str, Any] = {
@@ -988,7 +1064,9 @@ def _armpse_stats_rows(armpse: np.ndarray, stats: pd.DataFrame | None, who: str)
             "n": int(a.size),
         }
     elif not isinstance(stats, pd.DataFrame):
-        raise input_error(who, "argument 'stats'", type(stats).__name__, "a pandas DataFrame or None")
+        raise input_error(
+            who, "argument 'stats'", type(stats).__name__, "a pandas DataFrame or None"
+        )
     elif {"statistic", "value"} <= set(stats.columns):
         values = dict(zip(stats["statistic"].astype(str), stats["value"]))
     elif len(stats) == 1:
@@ -1038,7 +1116,12 @@ def fig12_armpse(armpse: Any, stats: pd.DataFrame | None, title: str) -> Figure:
     fig = _new_figure(9.0, 4.2)
     ax_h, ax_t = fig.subplots(1, 2, width_ratios=[2.2, 1.0])
     ax_h.hist(finite, bins=nbins, color=OKABE_ITO["blue"], edgecolor="white", linewidth=0.6)
-    _style(ax_h, "ARMPSE (–)", "number of pairs (count)", f"(a) distribution of ARMPSE (n = {finite.size})")
+    _style(
+        ax_h,
+        "ARMPSE (–)",
+        "number of pairs (count)",
+        f"(a) distribution of ARMPSE (n = {finite.size})",
+    )
     ax_t.set_axis_off()
     ax_t.set_title("(b) statistics of ARMPSE", fontsize=FS_TITLE)
     tab = ax_t.table(
@@ -1102,14 +1185,28 @@ def fig13_trajectory(panels: list[dict], title: str) -> Figure:
         arr = {key: _array(p[key], key, who) for key in _FIG13_KEYS[1:]}
         _same_length(who, **arr)
         t = arr["time_s"]
-        for r, (qty, unit, name) in enumerate((("spacing", "m", "spacing"), ("speed", "mps", "speed"))):
+        for r, (qty, unit, name) in enumerate(
+            (("spacing", "m", "spacing"), ("speed", "mps", "speed"))
+        ):
             ax = axes[r, j]
             ax.fill_between(
-                t, arr[f"{qty}_q05_{unit}"], arr[f"{qty}_q95_{unit}"],
-                color=_GREY_BAND, alpha=0.8, linewidth=0, label="simulation 5–95 % band",
+                t,
+                arr[f"{qty}_q05_{unit}"],
+                arr[f"{qty}_q95_{unit}"],
+                color=_GREY_BAND,
+                alpha=0.8,
+                linewidth=0,
+                label="simulation 5–95 % band",
             )
             ax.plot(t, arr[f"{qty}_obs_{unit}"], color=OKABE_ITO["blue"], lw=1.3, label="real data")
-            ax.plot(t, arr[f"{qty}_sim_mean_{unit}"], color=OKABE_ITO["vermillion"], lw=1.2, ls="--", label="simulation mean")
+            ax.plot(
+                t,
+                arr[f"{qty}_sim_mean_{unit}"],
+                color=OKABE_ITO["vermillion"],
+                lw=1.2,
+                ls="--",
+                label="simulation mean",
+            )
             ylabel = "spacing (m)" if qty == "spacing" else SPEED_LABEL
             ptitle = f"({chr(97 + j)}) {p['label']}" if r == 0 else None
             _style(ax, TIME_LABEL if r == 1 else None, ylabel, ptitle)
@@ -1159,18 +1256,32 @@ def rmspe_landscape_plot(
     wg = _array(w_grid_mps, "w_grid_mps", who)
     for name, g in (("tau_grid_s", tg), ("w_grid_mps", wg)):
         if g.size < 2 or not np.all(np.diff(g) > 0):
-            raise input_error(who, f"'{name}'", f"{g.size} values, not strictly increasing", "a strictly increasing grid of at least 2 values")
+            raise input_error(
+                who,
+                f"'{name}'",
+                f"{g.size} values, not strictly increasing",
+                "a strictly increasing grid of at least 2 values",
+            )
     r = np.asarray(rmspe, dtype=float)
     if r.shape != (tg.size, wg.size):
-        raise input_error(who, "'rmspe'", f"shape {r.shape}", f"shape (len(tau_grid_s), len(w_grid_mps)) = {(tg.size, wg.size)}")
+        raise input_error(
+            who,
+            "'rmspe'",
+            f"shape {r.shape}",
+            f"shape (len(tau_grid_s), len(w_grid_mps)) = {(tg.size, wg.size)}",
+        )
     with np.errstate(divide="ignore", invalid="ignore"):
         logr = np.where(np.isfinite(r) & (r > 0), np.log10(np.where(r > 0, r, 1.0)), np.nan)
     if not np.isfinite(logr).any():
-        raise input_error(who, "'rmspe'", "no positive finite value", "at least one positive finite RMSPE")
+        raise input_error(
+            who, "'rmspe'", "no positive finite value", "at least one positive finite RMSPE"
+        )
     try:
         b_tau, b_w = float(best[0]), float(best[1])
     except (TypeError, ValueError, IndexError):
-        raise input_error(who, "argument 'best'", repr(best), "a tuple (tau_s, w_mps[, rmspe])") from None
+        raise input_error(
+            who, "argument 'best'", repr(best), "a tuple (tau_s, w_mps[, rmspe])"
+        ) from None
     fig = _new_figure(7.0, 5.2)
     ax = fig.subplots()
     ax.set_facecolor("#DDDDDD")
@@ -1178,11 +1289,23 @@ def rmspe_landscape_plot(
     if np.isfinite(logr).sum() >= 4 and min(tg.size, wg.size) >= 2:
         levels = np.linspace(np.nanmin(logr), np.nanmax(logr), 8)
         if np.ptp(levels) > 0:
-            ax.contour(tg, wg, np.ma.masked_invalid(logr.T), levels=levels, colors="white", linewidths=0.5)
+            ax.contour(
+                tg, wg, np.ma.masked_invalid(logr.T), levels=levels, colors="white", linewidths=0.5
+            )
     best_txt = f"optimum τ = {b_tau:.2f} s, w = {b_w:.2f} m/s"
     if len(best) > 2:
         best_txt += f", RMSPE = {float(best[2]):.4f}"
-    ax.plot([b_tau], [b_w], marker="X", ms=11, color=OKABE_ITO["vermillion"], mec="white", mew=1.2, ls="none", label=best_txt)
+    ax.plot(
+        [b_tau],
+        [b_w],
+        marker="X",
+        ms=11,
+        color=OKABE_ITO["vermillion"],
+        mec="white",
+        mew=1.2,
+        ls="none",
+        label=best_txt,
+    )
     _style(ax, r"$\tau$ (s)", r"$w$ (m/s)", r"$\log_{10}$ RMSPE of Newell's model, Eq. (6)")
     ax.grid(False)
     _legend(ax, loc="upper right")
@@ -1217,9 +1340,13 @@ def sensitivity_plot(df: pd.DataFrame, title: str) -> Figure:
     title = _check_title(title, who)
     df = _require_frame(df, ("w_scale", "parameter", "median"), who)
     present = [str(p) for p in pd.unique(df["parameter"])]
-    order = [p for p in ("alpha", "mu", "sigma") if p in present] + [p for p in present if p not in ("alpha", "mu", "sigma")]
+    order = [p for p in ("alpha", "mu", "sigma") if p in present] + [
+        p for p in present if p not in ("alpha", "mu", "sigma")
+    ]
     if len(order) > 6:
-        raise input_error(who, "column 'parameter'", f"{len(order)} parameters", "at most 6 parameters")
+        raise input_error(
+            who, "column 'parameter'", f"{len(order)} parameters", "at most 6 parameters"
+        )
     fig = _new_figure(3.6 * len(order) + 0.4, 3.6)
     axes = fig.subplots(1, len(order), squeeze=False)[0]
     for i, (ax, par) in enumerate(zip(axes, order)):

@@ -54,8 +54,9 @@ import json
 import math
 import os
 import string
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -80,8 +81,17 @@ _WHERE = "wavetime.scorecard"
 #: Columns of ``data/paper/paper_numbers.csv``, in this order.
 PAPER_COLUMNS = ("artefact", "quantity", "statistic", "paper", "unit", "page_ref", "note")
 #: Columns of the scorecard, in this order.
-SCORECARD_COLUMNS = ("artefact", "quantity", "statistic", "paper", "ours", "unit", "dataset",
-                     "relative_difference", "why")
+SCORECARD_COLUMNS = (
+    "artefact",
+    "quantity",
+    "statistic",
+    "paper",
+    "ours",
+    "unit",
+    "dataset",
+    "relative_difference",
+    "why",
+)
 #: A section 4 interval whose leader's minimum speed is below this counts as "leader stopped".
 STOP_SPEED_MPS = 1.0
 #: The paper's sampling step (s), for the series length a t-statistic implies.
@@ -113,16 +123,22 @@ _FIG_CRITERIA = {
     "Fig. 6": "the smallest tau~ std among the top quartile of leader speed std",
 }
 
-_T_SIGMA = ("not reproducible at these series lengths: with observed-information SEs an "
-            "exact-likelihood fit has SE(sigma) ~ sigma/sqrt(2M), i.e. t_sigma ~ sqrt(2M) whatever "
-            "the data, so the paper's mean |t| = {paper:.1f} needs M ~ {m_paper:.1e} samples per "
-            "series ({h_paper:.1f} h at dt = 0.1 s); ours, {ours:.1f}, corresponds to M ~ {m_ours:.1e} (our series length)")
-_T_ALPHA = ("not reproducible at these series lengths: t_alpha ~ sqrt(alpha M dt/2) for an "
-            "exact-likelihood fit (SE(alpha) ~ sqrt(2 alpha/(M dt))), so mean |t| = {paper:.1f} at "
-            "the paper's mean alpha = {alpha_paper:.3g} /s needs M ~ {m_paper:.1e} samples per series "
-            "({h_paper:.1f} h at dt = 0.1 s); see the sigma row")
-_T_MU = ("not reproducible at these series lengths: like every t-statistic of the fit, t_mu grows "
-         "like sqrt(M); the alpha and sigma rows show the series length the paper's values imply")
+_T_SIGMA = (
+    "not reproducible at these series lengths: with observed-information SEs an "
+    "exact-likelihood fit has SE(sigma) ~ sigma/sqrt(2M), i.e. t_sigma ~ sqrt(2M) whatever "
+    "the data, so the paper's mean |t| = {paper:.1f} needs M ~ {m_paper:.1e} samples per "
+    "series ({h_paper:.1f} h at dt = 0.1 s); ours, {ours:.1f}, corresponds to M ~ {m_ours:.1e} (our series length)"
+)
+_T_ALPHA = (
+    "not reproducible at these series lengths: t_alpha ~ sqrt(alpha M dt/2) for an "
+    "exact-likelihood fit (SE(alpha) ~ sqrt(2 alpha/(M dt))), so mean |t| = {paper:.1f} at "
+    "the paper's mean alpha = {alpha_paper:.3g} /s needs M ~ {m_paper:.1e} samples per series "
+    "({h_paper:.1f} h at dt = 0.1 s); see the sigma row"
+)
+_T_MU = (
+    "not reproducible at these series lengths: like every t-statistic of the fit, t_mu grows "
+    "like sqrt(M); the alpha and sigma rows show the series length the paper's values imply"
+)
 
 #: The reasons why our numbers differ from the paper's by design, keyed by
 #: ``(artefact, quantity, statistic)``; ``"*"`` matches anything, the most specific key wins.
@@ -131,66 +147,84 @@ _T_MU = ("not reproducible at these series lengths: like every t-statistic of th
 WHY: dict[tuple[str, str, str], str] = {
     ("Table 1", "*", "*"): (
         "different data: ours is {dataset}, not the paper's 624 stationary-state xi series of the "
-        "25-car Hefei platoon runs"),
+        "25-car Hefei platoon runs"
+    ),
     ("Table 1", "sigma", "mean_abs_t"): _T_SIGMA,
     ("Table 1", "alpha", "mean_abs_t"): _T_ALPHA,
     ("Table 1", "mu", "mean_abs_t"): _T_MU,
     ("Table 1", "mean_reverting", "*"): (
         "different data: ADF on {dataset}, not on the paper's 624 series; the paper does not "
-        "state its ADF settings (lags, deterministic terms)"),
+        "state its ADF settings (lags, deterministic terms)"
+    ),
     ("Table 2", "*", "*"): (
         "different data: ours is {dataset}, not the paper's 4 km suburban 5-car experiment "
-        "(160 xi series: 4 followers x 40 oscillation intervals)"),
+        "(160 xi series: 4 followers x 40 oscillation intervals)"
+    ),
     ("Table 2", "sigma", "mean_abs_t"): _T_SIGMA,
     ("Table 2", "alpha", "mean_abs_t"): _T_ALPHA,
     ("Table 2", "mu", "mean_abs_t"): _T_MU,
     ("Table 2", "mean_reverting", "*"): (
         "different data: ADF on {dataset}, not on the paper's 160 series; the paper does not "
-        "state its ADF settings (lags, deterministic terms)"),
+        "state its ADF settings (lags, deterministic terms)"
+    ),
     ("Sec. 4", "*", "*"): (
         "different data: the oscillation intervals found in {dataset}, not the paper's 40 "
-        "intervals (2 per round) of its 4 km suburban 5-car experiment"),
+        "intervals (2 per round) of its 4 km suburban 5-car experiment"
+    ),
     ("Sec. 4", "oscillation_intervals", "leader_stopped"): (
         "different data: intervals of {dataset} whose leader's minimum speed is below "
-        "{stop_mps} m/s, not the paper's 19 stops"),
+        "{stop_mps} m/s, not the paper's 19 stops"
+    ),
     ("Sec. 4", "oscillation_intervals", "leader_slowed"): (
         "different data: intervals of {dataset} whose leader's minimum speed is at least "
-        "{stop_mps} m/s, not the paper's 21 decelerations to 10 km/h"),
+        "{stop_mps} m/s, not the paper's 21 decelerations to 10 km/h"
+    ),
     ("Fig. 4", "*", "*"): (
         "different pair by design: ours is the window with {criterion} among the {dataset} "
-        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"),
+        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"
+    ),
     ("Fig. 5", "*", "*"): (
         "different pair by design: ours is the window with {criterion} among the {dataset} "
-        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"),
+        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"
+    ),
     ("Fig. 6", "*", "*"): (
         "different pair by design: ours is the window with {criterion} among the {dataset} "
-        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"),
+        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"
+    ),
     ("Fig. 9", "*", "*"): (
         "qualitative in the paper ('predicts quite well', no number): ours compares our "
         "simulation ({dataset}) with eq. 26 in its dimensionally consistent form sqrt(n) w "
-        "sigma~ (eq. 25 drops the w/tau of eq. 23)"),
+        "sigma~ (eq. 25 drops the w/tau of eq. 23)"
+    ),
     ("Table 3", "*", "*"): (
         "different data: eq. 27 calibrated on {dataset}, not on the paper's 25-car Hefei platoon "
-        "runs (leader at 50/40/30 km/h, Fig. 10)"),
+        "runs (leader at 50/40/30 km/h, Fig. 10)"
+    ),
     ("Fig. 11", "*", "*"): (
-        "not comparable: an input of the bottleneck simulation (section 6.2), not an estimate"),
+        "not comparable: an input of the bottleneck simulation (section 6.2), not an estimate"
+    ),
     ("Fig. 11", "a", "*"): (
         "not comparable: an input of the bottleneck simulation (section 6.2), not an estimate; "
-        "the paper's a = 1.0 m/s^2 here differs from Table 3's 0.5"),
+        "the paper's a = 1.0 m/s^2 here differs from Table 3's 0.5"
+    ),
     ("Fig. 12", "*", "*"): (
         "different data: ours are the {dataset} pairs, not the paper's 160 trajectories "
-        "(4 followers x 40 intervals)"),
+        "(4 followers x 40 intervals)"
+    ),
     ("Fig. 12", "armpse", "median"): (
         "qualitative in the paper ('the errors are rather small', values only in the figure "
         "image): ours is the median ARMPSE (eq. 29) over the {dataset} pairs; eq. 28 as printed "
-        "shrinks like 1/sqrt(M) with the record length"),
+        "shrinks like 1/sqrt(M) with the record length"
+    ),
     ("Fig. 13", "*", "*"): (
         "different pair: ours is our example pair ({statistic}) calibrated by eq. 28-29 on "
-        "{dataset}; the paper's examples are two of its 160 trajectories"),
+        "{dataset}; the paper's examples are two of its 160 trajectories"
+    ),
     ("Fig. 14", "*", "*"): (
         "reconstructed SSA: the SSA model's equations and parameters (Tian et al. 2019) are not "
         "available; ours is the SSA-type model of wavetime.ssa ({dataset}), so its xi statistics "
-        "differ by construction"),
+        "differ by construction"
+    ),
     ("*", "*", "*"): "",
 }
 
@@ -228,17 +262,25 @@ def load_paper_numbers(path: str | os.PathLike[str]) -> pd.DataFrame:
     """
     p = Path(path)
     if not p.is_file():
-        raise input_error(p, "file", "no such file", "the paper numbers CSV (data/paper/paper_numbers.csv)")
+        raise input_error(
+            p, "file", "no such file", "the paper numbers CSV (data/paper/paper_numbers.csv)"
+        )
     try:
         raw = pd.read_csv(p, dtype=str, keep_default_na=False)
     except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError) as exc:
-        raise input_error(p, "file", f"unreadable CSV ({exc})", f"a CSV with columns {list(PAPER_COLUMNS)}") from None
+        raise input_error(
+            p, "file", f"unreadable CSV ({exc})", f"a CSV with columns {list(PAPER_COLUMNS)}"
+        ) from None
     cols = [str(c).strip() for c in raw.columns]
     if sorted(cols) != sorted(PAPER_COLUMNS):
         missing = [c for c in PAPER_COLUMNS if c not in cols]
         extra = [c for c in cols if c not in PAPER_COLUMNS]
-        raise input_error(p, "header", f"columns {cols} (missing {missing}, unexpected {extra})",
-                          f"exactly the columns {list(PAPER_COLUMNS)}")
+        raise input_error(
+            p,
+            "header",
+            f"columns {cols} (missing {missing}, unexpected {extra})",
+            f"exactly the columns {list(PAPER_COLUMNS)}",
+        )
     raw.columns = cols
     df = raw[list(PAPER_COLUMNS)].apply(lambda s: s.str.strip())
     values = []
@@ -246,12 +288,18 @@ def load_paper_numbers(path: str | os.PathLike[str]) -> pd.DataFrame:
         line = f"row {i + 1} (line {i + 2})"
         for name in ("artefact", "quantity", "statistic", "unit", "page_ref"):
             if not getattr(row, name):
-                raise input_error(p, f"{line}, column '{name}'", "an empty value", "a non-empty text")
+                raise input_error(
+                    p, f"{line}, column '{name}'", "an empty value", "a non-empty text"
+                )
         text = row.paper
         if text == "":
             if not _is_qualitative(row.note):
-                raise input_error(p, f"{line}, column 'paper'", "an empty value",
-                                  "a finite number (blank only when 'note' starts with 'qualitative')")
+                raise input_error(
+                    p,
+                    f"{line}, column 'paper'",
+                    "an empty value",
+                    "a finite number (blank only when 'note' starts with 'qualitative')",
+                )
             values.append(math.nan)
             continue
         try:
@@ -266,9 +314,12 @@ def load_paper_numbers(path: str | os.PathLike[str]) -> pd.DataFrame:
     if dup.any():
         i = int(np.flatnonzero(dup.to_numpy())[0])
         r = df.iloc[i]
-        raise input_error(p, f"row {i + 1} (line {i + 2})",
-                          f"a second row for ({r['artefact']}, {r['quantity']}, {r['statistic']})",
-                          "one row per (artefact, quantity, statistic)")
+        raise input_error(
+            p,
+            f"row {i + 1} (line {i + 2})",
+            f"a second row for ({r['artefact']}, {r['quantity']}, {r['statistic']})",
+            "one row per (artefact, quantity, statistic)",
+        )
     return df.reset_index(drop=True)
 
 
@@ -301,11 +352,17 @@ def _fill(template: str, fields: Mapping[str, Any]) -> str:
 
 def _require(df: Any, name: str, columns: tuple[str, ...] | list[str]) -> pd.DataFrame:
     if not isinstance(df, pd.DataFrame):
-        raise input_error(_WHERE, f"argument '{name}'", type(df).__name__, "a pandas DataFrame or None")
+        raise input_error(
+            _WHERE, f"argument '{name}'", type(df).__name__, "a pandas DataFrame or None"
+        )
     missing = [c for c in columns if c not in df.columns]
     if missing:
-        raise input_error(_WHERE, f"argument '{name}'", f"columns {list(df.columns)} (missing {missing})",
-                          f"columns {list(columns)}")
+        raise input_error(
+            _WHERE,
+            f"argument '{name}'",
+            f"columns {list(df.columns)} (missing {missing})",
+            f"columns {list(columns)}",
+        )
     return df
 
 
@@ -313,8 +370,12 @@ def _pick_column(df: pd.DataFrame, name: str, options: tuple[str, ...]) -> str:
     for c in options:
         if c in df.columns:
             return c
-    raise input_error(_WHERE, f"argument '{name}'", f"columns {list(df.columns)}",
-                      f"one of the columns {list(options)}")
+    raise input_error(
+        _WHERE,
+        f"argument '{name}'",
+        f"columns {list(df.columns)}",
+        f"one of the columns {list(options)}",
+    )
 
 
 def _finite(value: Any, what: str) -> float:
@@ -327,8 +388,13 @@ def _finite(value: Any, what: str) -> float:
     return v
 
 
-def _table_value(table: pd.DataFrame | None, meta: Mapping[str, Any] | None, name: str,
-                 quantity: str, statistic: str) -> float:
+def _table_value(
+    table: pd.DataFrame | None,
+    meta: Mapping[str, Any] | None,
+    name: str,
+    quantity: str,
+    statistic: str,
+) -> float:
     if quantity == "mean_reverting":
         if meta is None:
             raise _Missing(f"no {name}_meta input")
@@ -362,16 +428,21 @@ def _table3_rows(df: pd.DataFrame, table3_set: str | None) -> tuple[pd.DataFrame
     if table3_set is not None:
         rows = ours[ours["set"].astype(str) == table3_set]
         if rows.empty:
-            raise _Missing(f"table3 has no set '{table3_set}' (sets: {', '.join(ours['set'].astype(str))})")
+            raise _Missing(
+                f"table3 has no set '{table3_set}' (sets: {', '.join(ours['set'].astype(str))})"
+            )
         return rows.head(1), f" (set '{table3_set}')"
     if ours.empty:
         raise _Missing("table3 has only the paper's row")
-    note = f" (set '{ours['set'].iloc[0]}'" + (f", the first of {len(ours)} sets)" if len(ours) > 1 else ")")
+    note = f" (set '{ours['set'].iloc[0]}'" + (
+        f", the first of {len(ours)} sets)" if len(ours) > 1 else ")"
+    )
     return ours.head(1), note
 
 
-def _model_value(df: pd.DataFrame | None, name: str, quantity: str,
-                 table3_set: str | None = None) -> tuple[float, str]:
+def _model_value(
+    df: pd.DataFrame | None, name: str, quantity: str, table3_set: str | None = None
+) -> tuple[float, str]:
     if df is None:
         raise _Missing(f"no {name} input")
     if quantity not in _MODEL_PARAMS:
@@ -429,17 +500,23 @@ def _fig13_panels(fig13: pd.DataFrame, fig12: pd.DataFrame | None) -> pd.DataFra
     rows["_letter"] = [_panel_letter(v) for v in rows["panel"]]
     if all(c in rows.columns for c in params):
         return rows
-    if (fig12 is not None and all(c in fig12.columns for c in params + _PAIR_KEYS)
-            and all(c in rows.columns for c in _PAIR_KEYS)):
+    if (
+        fig12 is not None
+        and all(c in fig12.columns for c in params + _PAIR_KEYS)
+        and all(c in rows.columns for c in _PAIR_KEYS)
+    ):
         right = fig12[_PAIR_KEYS + params].drop_duplicates(_PAIR_KEYS)
         left = rows.drop(columns=[c for c in params if c in rows.columns])
         return left.merge(right, on=_PAIR_KEYS, how="left")
-    raise _Missing("fig13 has no parameter columns and fig12 cannot supply them "
-                   f"(needs {_PAIR_KEYS} + {params})")
+    raise _Missing(
+        "fig13 has no parameter columns and fig12 cannot supply them "
+        f"(needs {_PAIR_KEYS} + {params})"
+    )
 
 
-def _fig13_value(df: pd.DataFrame | None, fig12: pd.DataFrame | None, quantity: str,
-                 statistic: str) -> float:
+def _fig13_value(
+    df: pd.DataFrame | None, fig12: pd.DataFrame | None, quantity: str, statistic: str
+) -> float:
     if df is None:
         raise _Missing("no fig13 input")
     if quantity not in _MODEL_PARAMS:
@@ -483,9 +560,17 @@ def _ssa_value(ssa: Mapping[str, Any] | None, quantity: str) -> float:
     if ssa is None:
         raise _Missing("no ssa input")
     if not isinstance(ssa, Mapping):
-        raise input_error(_WHERE, "argument 'ssa'", type(ssa).__name__,
-                          "a mapping with alpha_per_s (or alpha), sigma, mean_reverting")
-    keys = {"alpha": ("alpha_per_s", "alpha"), "sigma": ("sigma",), "mean_reverting": ("mean_reverting",)}
+        raise input_error(
+            _WHERE,
+            "argument 'ssa'",
+            type(ssa).__name__,
+            "a mapping with alpha_per_s (or alpha), sigma, mean_reverting",
+        )
+    keys = {
+        "alpha": ("alpha_per_s", "alpha"),
+        "sigma": ("sigma",),
+        "mean_reverting": ("mean_reverting",),
+    }
     for k in keys.get(quantity, ()):
         if k in ssa and ssa[k] is not None:
             v = ssa[k]
@@ -510,18 +595,22 @@ def _intervals_value(df: pd.DataFrame | None, statistic: str) -> float:
     raise _Missing(f"unknown statistic '{statistic}' for the intervals")
 
 
-def _t_fields(artefact: str, quantity: str, paper_value: float, ours: float,
-              paper: pd.DataFrame) -> dict[str, Any]:
+def _t_fields(
+    artefact: str, quantity: str, paper_value: float, ours: float, paper: pd.DataFrame
+) -> dict[str, Any]:
     """Series lengths implied by a mean |t| (module docstring): t_sigma ~ sqrt(2M), t_alpha ~ sqrt(alpha M dt / 2)."""
     f: dict[str, Any] = {}
     if quantity == "sigma":
-        m = paper_value ** 2 / 2.0
-        f.update(m_paper=m, h_paper=m * PAPER_DT_S / 3600.0, m_ours=ours ** 2 / 2.0)
+        m = paper_value**2 / 2.0
+        f.update(m_paper=m, h_paper=m * PAPER_DT_S / 3600.0, m_ours=ours**2 / 2.0)
     elif quantity == "alpha":
-        sel = paper[(paper["artefact"] == artefact) & (paper["quantity"] == "alpha")
-                    & (paper["statistic"] == "mean")]
+        sel = paper[
+            (paper["artefact"] == artefact)
+            & (paper["quantity"] == "alpha")
+            & (paper["statistic"] == "mean")
+        ]
         alpha = float(sel["paper"].iloc[0]) if len(sel) else math.nan
-        m = 2.0 * paper_value ** 2 / (alpha * PAPER_DT_S) if alpha > 0 else math.nan
+        m = 2.0 * paper_value**2 / (alpha * PAPER_DT_S) if alpha > 0 else math.nan
         f.update(alpha_paper=alpha, m_paper=m, h_paper=m * PAPER_DT_S / 3600.0)
     return f
 
@@ -608,21 +697,35 @@ def build_scorecard(
     _require(paper, "paper", list(PAPER_COLUMNS))
     t1 = None if table1 is None else _require(table1, "table1", ["parameter", *_TABLE_STATS])
     t2 = None if table2 is None else _require(table2, "table2", ["parameter", *_TABLE_STATS])
-    t3 = None if table3 is None else _require(table3, "table3", [c for c, _ in _MODEL_PARAMS.values()])
+    t3 = (
+        None
+        if table3 is None
+        else _require(table3, "table3", [c for c, _ in _MODEL_PARAMS.values()])
+    )
     f12 = None if fig12 is None else _require(fig12, "fig12", ["armpse"])
     f13 = None if fig13 is None else _require(fig13, "fig13", ["panel"])
     figs = {
-        "Fig. 4": None if fig04 is None else _require(fig04, "fig04", list(_FIG_PAIR_COLUMNS.values())),
-        "Fig. 5": None if fig05 is None else _require(fig05, "fig05", list(_FIG_PAIR_COLUMNS.values())),
-        "Fig. 6": None if fig06 is None else _require(fig06, "fig06", list(_FIG_PAIR_COLUMNS.values())),
+        "Fig. 4": None
+        if fig04 is None
+        else _require(fig04, "fig04", list(_FIG_PAIR_COLUMNS.values())),
+        "Fig. 5": None
+        if fig05 is None
+        else _require(fig05, "fig05", list(_FIG_PAIR_COLUMNS.values())),
+        "Fig. 6": None
+        if fig06 is None
+        else _require(fig06, "fig06", list(_FIG_PAIR_COLUMNS.values())),
     }
     iv = None if intervals is None else _require(intervals, "intervals", ["leader_min_speed_mps"])
     if fig09 is not None:
         _require(fig09, "fig09", [])
     for name, meta in (("table1_meta", table1_meta), ("table2_meta", table2_meta)):
         if meta is not None and not isinstance(meta, Mapping):
-            raise input_error(_WHERE, f"argument '{name}'", type(meta).__name__,
-                              "the table's wavetime metadata (a mapping) or None")
+            raise input_error(
+                _WHERE,
+                f"argument '{name}'",
+                type(meta).__name__,
+                "the table's wavetime metadata (a mapping) or None",
+            )
     ds = dict(datasets or {})
 
     out = []
@@ -674,18 +777,39 @@ def build_scorecard(
         if missing is not None:
             why = f"{_NOT_COMPUTED}: {missing}"
         else:
-            fields: dict[str, Any] = {"dataset": dataset or "our data", "paper": pv, "ours": ours,
-                                      "statistic": s, "quantity": q, "stop_mps": f"{STOP_SPEED_MPS:g}",
-                                      "criterion": _FIG_CRITERIA.get(art, "")}
+            fields: dict[str, Any] = {
+                "dataset": dataset or "our data",
+                "paper": pv,
+                "ours": ours,
+                "statistic": s,
+                "quantity": q,
+                "stop_mps": f"{STOP_SPEED_MPS:g}",
+                "criterion": _FIG_CRITERIA.get(art, ""),
+            }
             if s == "mean_abs_t":
                 fields.update(_t_fields(art, q, pv, ours, paper))
             why = _fill(_why_template(art, q, s), fields) + suffix
-        rd = (ours - pv) / abs(pv) if (math.isfinite(pv) and pv != 0 and math.isfinite(ours)) else math.nan
-        out.append({"artefact": art, "quantity": q, "statistic": s, "paper": pv, "ours": ours,
-                    "unit": str(row.unit), "dataset": dataset, "relative_difference": rd,
-                    "why": why})
+        rd = (
+            (ours - pv) / abs(pv)
+            if (math.isfinite(pv) and pv != 0 and math.isfinite(ours))
+            else math.nan
+        )
+        out.append(
+            {
+                "artefact": art,
+                "quantity": q,
+                "statistic": s,
+                "paper": pv,
+                "ours": ours,
+                "unit": str(row.unit),
+                "dataset": dataset,
+                "relative_difference": rd,
+                "why": why,
+            }
+        )
     return pd.DataFrame(out, columns=list(SCORECARD_COLUMNS)).astype(
-        {"paper": float, "ours": float, "relative_difference": float})
+        {"paper": float, "ours": float, "relative_difference": float}
+    )
 
 
 # =========================================================================== section 4 intervals
@@ -716,8 +840,12 @@ def interval_summary(canon: pd.DataFrame, wtt: pd.DataFrame) -> pd.DataFrame:
     _require(wtt, "wtt", ["time_s", "segment"])
     lead = canon[canon["vehicle"] == 1]
     if lead.empty:
-        raise input_error(_WHERE, "argument 'canon', column 'vehicle'", "no vehicle 1",
-                          "the platoon leader as vehicle 1")
+        raise input_error(
+            _WHERE,
+            "argument 'canon', column 'vehicle'",
+            "no vehicle 1",
+            "the platoon leader as vehicle 1",
+        )
     run = str(canon["run"].iloc[0])
     t = lead["time_s"].to_numpy(dtype=float)
     v = lead["speed_mps"].to_numpy(dtype=float)
@@ -725,14 +853,33 @@ def interval_summary(canon: pd.DataFrame, wtt: pd.DataFrame) -> pd.DataFrame:
     for seg, g in wtt.groupby("segment", sort=True):
         a, b = float(g["time_s"].min()), float(g["time_s"].max())
         m = (t >= a - 1e-9) & (t <= b + 1e-9)
-        rows.append({"run": run, "segment": int(seg), "t_start_s": a, "t_end_s": b,
-                     "leader_min_speed_mps": float(np.min(v[m])) if m.any() else math.nan})
-    return pd.DataFrame(rows, columns=["run", "segment", "t_start_s", "t_end_s", "leader_min_speed_mps"])
+        rows.append(
+            {
+                "run": run,
+                "segment": int(seg),
+                "t_start_s": a,
+                "t_end_s": b,
+                "leader_min_speed_mps": float(np.min(v[m])) if m.any() else math.nan,
+            }
+        )
+    return pd.DataFrame(
+        rows, columns=["run", "segment", "t_start_s", "t_end_s", "leader_min_speed_mps"]
+    )
 
 
 # =========================================================================== reading inputs
-_FRAME_INPUTS = ("table1", "table2", "table3", "fig04", "fig05", "fig06", "fig09", "fig12",
-                 "fig13", "intervals")
+_FRAME_INPUTS = (
+    "table1",
+    "table2",
+    "table3",
+    "fig04",
+    "fig05",
+    "fig06",
+    "fig09",
+    "fig12",
+    "fig13",
+    "intervals",
+)
 
 
 def _read_ssa(path: Path) -> dict[str, Any] | None:
@@ -740,7 +887,9 @@ def _read_ssa(path: Path) -> dict[str, Any] | None:
         try:
             data = json.loads(path.read_text())
         except json.JSONDecodeError as exc:
-            raise input_error(path, "file", f"invalid JSON ({exc})", "a JSON object with alpha_per_s, sigma") from None
+            raise input_error(
+                path, "file", f"invalid JSON ({exc})", "a JSON object with alpha_per_s, sigma"
+            ) from None
         return data if isinstance(data, dict) else None
     from .meta import read_metadata
 
@@ -750,7 +899,11 @@ def _read_ssa(path: Path) -> dict[str, Any] | None:
             return dict(cand)
     df = pd.read_parquet(path)
     if len(df) and ("alpha_per_s" in df.columns or "alpha" in df.columns):
-        return {k: df[k].iloc[0] for k in ("alpha_per_s", "alpha", "sigma", "mean_reverting") if k in df.columns}
+        return {
+            k: df[k].iloc[0]
+            for k in ("alpha_per_s", "alpha", "sigma", "mean_reverting")
+            if k in df.columns
+        }
     return None
 
 
@@ -783,7 +936,9 @@ def read_scorecard_inputs(paths: Mapping[str, str | os.PathLike[str] | None]) ->
     out: dict[str, Any] = {}
     for key, value in paths.items():
         if key not in known:
-            raise input_error(_WHERE, f"key '{key}' of argument 'paths'", repr(key), f"one of {sorted(known)}")
+            raise input_error(
+                _WHERE, f"key '{key}' of argument 'paths'", repr(key), f"one of {sorted(known)}"
+            )
         p = None if value is None else Path(value)
         exists = p is not None and p.is_file()
         if key == "ssa":
@@ -838,8 +993,10 @@ def scorecard_summary(df: pd.DataFrame) -> str:
     for art, g in df.groupby("artefact", sort=False):
         r = g["relative_difference"].abs().dropna()
         comp = g["ours"].notna() & ~g["why"].astype(str).str.startswith(_NOT_COMPUTED)
-        lines.append(f"| {art} | {len(g)} | {int(comp.sum())} | {int((r <= 0.1).sum())} | "
-                     f"{_fmt(float(r.median()) if len(r) else math.nan)} |")
+        lines.append(
+            f"| {art} | {len(g)} | {int(comp.sum())} | {int((r <= 0.1).sum())} | "
+            f"{_fmt(float(r.median()) if len(r) else math.nan)} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -863,15 +1020,18 @@ def scorecard_html(df: pd.DataFrame, title: str = "Paper vs ours") -> str:
     show["paper"] = show["paper"].map(lambda v: "–" if not math.isfinite(v) else f"{v:.4g}")
     show["ours"] = show["ours"].map(lambda v: "–" if not math.isfinite(v) else f"{v:.4g}")
     show["relative_difference"] = show["relative_difference"].map(
-        lambda v: "–" if not math.isfinite(v) else f"{100.0 * v:+.1f} %")
+        lambda v: "–" if not math.isfinite(v) else f"{100.0 * v:+.1f} %"
+    )
     table = show.to_html(index=False, escape=True, border=0, classes="scorecard")
     import html
 
-    return ("<!doctype html>\n<html><head><meta charset=\"utf-8\">"
-            f"<title>{html.escape(title)}</title><style>"
-            "body{font-family:sans-serif;font-size:13px;margin:1em}"
-            "table.scorecard{border-collapse:collapse}"
-            "table.scorecard th,table.scorecard td{border-bottom:1px solid #ccc;padding:2px 6px;"
-            "text-align:left;vertical-align:top}"
-            "</style></head><body>"
-            f"<h1>{html.escape(title)}</h1>\n{table}\n</body></html>\n")
+    return (
+        '<!doctype html>\n<html><head><meta charset="utf-8">'
+        f"<title>{html.escape(title)}</title><style>"
+        "body{font-family:sans-serif;font-size:13px;margin:1em}"
+        "table.scorecard{border-collapse:collapse}"
+        "table.scorecard th,table.scorecard td{border-bottom:1px solid #ccc;padding:2px 6px;"
+        "text-align:left;vertical-align:top}"
+        "</style></head><body>"
+        f"<h1>{html.escape(title)}</h1>\n{table}\n</body></html>\n"
+    )

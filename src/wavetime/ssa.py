@@ -101,8 +101,9 @@ pair; :math:`w` is given, or calibrated with :func:`wavetime.newell.calibrate_ne
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, fields
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -150,8 +151,12 @@ def _positive(value: Any, name: str, source: str, *, allow_zero: bool = False) -
         raise input_error(source, f"argument '{name}'", repr(value), "a number") from None
     ok = np.isfinite(val) and (val >= 0 if allow_zero else val > 0)
     if not ok:
-        raise input_error(source, f"argument '{name}'", repr(value),
-                          "a finite number >= 0" if allow_zero else "a finite number > 0")
+        raise input_error(
+            source,
+            f"argument '{name}'",
+            repr(value),
+            "a finite number >= 0" if allow_zero else "a finite number > 0",
+        )
     return val
 
 
@@ -159,26 +164,36 @@ def _lag_steps(lag_s: float, dt_s: float, name: str, source: str) -> int:
     lag = float(lag_s)
     k = int(round(lag / dt_s))
     if not np.isfinite(lag) or lag < 0 or abs(k * dt_s - lag) > _TOL * max(1.0, lag):
-        raise input_error(source, f"argument '{name}'", repr(lag_s),
-                          f"a non-negative multiple of dt_s = {dt_s}")
+        raise input_error(
+            source, f"argument '{name}'", repr(lag_s), f"a non-negative multiple of dt_s = {dt_s}"
+        )
     return k
 
 
-def _check_pair(time_s: Any, v_leader_mps: Any, v_follower_mps: Any, dt_s: float,
-                source: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _check_pair(
+    time_s: Any, v_leader_mps: Any, v_follower_mps: Any, dt_s: float, source: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     t = _as_series(time_s, "time_s", source)
     vl = _as_series(v_leader_mps, "v_leader_mps", source)
     vf = _as_series(v_follower_mps, "v_follower_mps", source)
     if not (t.size == vl.size == vf.size):
-        raise input_error(source, "arguments 'time_s', 'v_leader_mps', 'v_follower_mps'",
-                          f"lengths {t.size}, {vl.size}, {vf.size}", "equal lengths")
+        raise input_error(
+            source,
+            "arguments 'time_s', 'v_leader_mps', 'v_follower_mps'",
+            f"lengths {t.size}, {vl.size}, {vf.size}",
+            "equal lengths",
+        )
     if t.size >= 2:
         step = np.diff(t)
         off = np.flatnonzero(np.abs(step - dt_s) > _TOL * max(1.0, dt_s) + 1e-9 * np.abs(t[1:]))
         if off.size:
             i = off[0]
-            raise input_error(source, f"argument 'time_s', samples {i}-{i + 1}",
-                              f"a step of {step[i]!r} s", f"a constant step dt_s = {dt_s} s")
+            raise input_error(
+                source,
+                f"argument 'time_s', samples {i}-{i + 1}",
+                f"a step of {step[i]!r} s",
+                f"a constant step dt_s = {dt_s} s",
+            )
     return t, vl, vf
 
 
@@ -187,8 +202,9 @@ def _smooth_window(smooth_s: float, dt_s: float) -> int:
     return n if n % 2 == 1 else n + 1  # 0 -> 1 (no smoothing), 4 -> 5, 5 -> 5
 
 
-def _follower_acceleration(v_follower_mps: np.ndarray, dt_s: float, smooth_s: float,
-                           difference: str = "central") -> np.ndarray:
+def _follower_acceleration(
+    v_follower_mps: np.ndarray, dt_s: float, smooth_s: float, difference: str = "central"
+) -> np.ndarray:
     """Acceleration of the (optionally smoothed) follower speed; NaN where undefined.
 
     ``central``: (v[m+1] - v[m-1]) / (2 dt); ``forward``: (v[m+1] - v[m]) / dt.
@@ -199,7 +215,7 @@ def _follower_acceleration(v_follower_mps: np.ndarray, dt_s: float, smooth_s: fl
         vs = np.full_like(v, np.nan)
         if v.size >= win:
             half = win // 2
-            vs[half:v.size - half] = np.convolve(v, np.ones(win) / win, mode="valid")
+            vs[half : v.size - half] = np.convolve(v, np.ones(win) / win, mode="valid")
         v = vs
     a = np.full_like(v, np.nan)
     if difference == "forward":
@@ -215,14 +231,19 @@ def _regression_samples(a: np.ndarray, k_max: int) -> np.ndarray:
     return idx[idx >= k_max]
 
 
-def _lag_grid(lag_s: float | None, lag_grid_s: Sequence[float] | np.ndarray, dt_s: float,
-              source: str) -> np.ndarray:
+def _lag_grid(
+    lag_s: float | None, lag_grid_s: Sequence[float] | np.ndarray, dt_s: float, source: str
+) -> np.ndarray:
     if lag_s is not None:
         return np.array([_lag_steps(lag_s, dt_s, "lag_s", source)])
     grid = np.atleast_1d(np.asarray(lag_grid_s, dtype=float))
     if grid.ndim != 1 or grid.size == 0:
-        raise input_error(source, "argument 'lag_grid_s'", f"shape {grid.shape}",
-                          "a non-empty 1-D grid of lags in s")
+        raise input_error(
+            source,
+            "argument 'lag_grid_s'",
+            f"shape {grid.shape}",
+            "a non-empty 1-D grid of lags in s",
+        )
     return np.array([_lag_steps(g, dt_s, "lag_grid_s", source) for g in grid])
 
 
@@ -233,36 +254,53 @@ def _ou_fit(zeta: np.ndarray, dt_s: float) -> dict[str, Any]:
 # --------------------------------------------------------------------------------------------
 # estimation
 # --------------------------------------------------------------------------------------------
-def _pair_design(time_s: Any, v_leader_mps: Any, v_follower_mps: Any, dt_s: float,
-                 smooth_s: float, difference: str, source: str) -> tuple[np.ndarray, np.ndarray]:
+def _pair_design(
+    time_s: Any,
+    v_leader_mps: Any,
+    v_follower_mps: Any,
+    dt_s: float,
+    smooth_s: float,
+    difference: str,
+    source: str,
+) -> tuple[np.ndarray, np.ndarray]:
     _, vl, vf = _check_pair(time_s, v_leader_mps, v_follower_mps, dt_s, source)
     return _follower_acceleration(vf, dt_s, smooth_s, difference), vl - vf
 
 
 def _check_difference(difference: str, source: str) -> str:
     if difference not in ("central", "forward"):
-        raise input_error(source, "argument 'difference'", repr(difference),
-                          "'central' or 'forward'")
+        raise input_error(
+            source, "argument 'difference'", repr(difference), "'central' or 'forward'"
+        )
     return difference
 
 
-def _pooled_regression(designs: list[tuple[np.ndarray, np.ndarray]], steps: np.ndarray,
-                       sources: list[str]) -> dict[str, Any]:
+def _pooled_regression(
+    designs: list[tuple[np.ndarray, np.ndarray]], steps: np.ndarray, sources: list[str]
+) -> dict[str, Any]:
     """Pooled no-intercept LS of a(t) on dv(t - k dt) for every k in ``steps``; best k by R²."""
     k_max = int(steps.max())
     idxs = []
     for (a, _), src in zip(designs, sources):
         idx = _regression_samples(a, k_max)
         if idx.size < _MIN_OBS:
-            raise input_error(src, "the series", f"{idx.size} usable samples after smoothing, "
-                              f"differencing and a lag of {k_max} steps",
-                              f"at least {_MIN_OBS}")
+            raise input_error(
+                src,
+                "the series",
+                f"{idx.size} usable samples after smoothing, "
+                f"differencing and a lag of {k_max} steps",
+                f"at least {_MIN_OBS}",
+            )
         idxs.append(idx)
     y = np.concatenate([a[idx] for (a, _), idx in zip(designs, idxs)])
     sst = float(np.sum((y - y.mean()) ** 2))
     if not sst > 0:
-        raise input_error(", ".join(sources), "the follower speed", "a constant acceleration",
-                          "a varying follower speed")
+        raise input_error(
+            ", ".join(sources),
+            "the follower speed",
+            "a constant acceleration",
+            "a varying follower speed",
+        )
     r2 = np.empty(steps.size)
     lam = np.empty(steps.size)
     for j, k in enumerate(steps):
@@ -274,11 +312,22 @@ def _pooled_regression(designs: list[tuple[np.ndarray, np.ndarray]], steps: np.n
         lam[j] = float(x @ y) / sxx
         r2[j] = 1.0 - float(np.sum((y - lam[j] * x) ** 2)) / sst
     if not np.isfinite(r2).any():
-        raise input_error(", ".join(sources), "the speed difference v_leader - v_follower",
-                          "zero everywhere", "a speed difference that varies")
+        raise input_error(
+            ", ".join(sources),
+            "the speed difference v_leader - v_follower",
+            "zero everywhere",
+            "a speed difference that varies",
+        )
     best = int(np.argmax(r2))  # first maximum -> smallest lag on ties
-    return {"best": best, "k": int(steps[best]), "lambda": float(lam[best]),
-            "r2": float(r2[best]), "r2_by_lag": r2, "lambda_by_lag": lam, "idxs": idxs}
+    return {
+        "best": best,
+        "k": int(steps[best]),
+        "lambda": float(lam[best]),
+        "r2": float(r2[best]),
+        "r2_by_lag": r2,
+        "lambda_by_lag": lam,
+        "idxs": idxs,
+    }
 
 
 def fit_speed_adaptation(
@@ -335,8 +384,7 @@ def fit_speed_adaptation(
     smooth_s = _positive(smooth_s, "smooth_s", source, allow_zero=True)
     steps = _lag_grid(lag_s, lag_grid_s, dt_s, source)
     difference = _check_difference(difference, source)
-    a, dv = _pair_design(time_s, v_leader_mps, v_follower_mps, dt_s, smooth_s, difference,
-                         source)
+    a, dv = _pair_design(time_s, v_leader_mps, v_follower_mps, dt_s, smooth_s, difference, source)
     reg = _pooled_regression([(a, dv)], steps, [source])
     idx = reg["idxs"][0]
     zeta = a[idx] - reg["lambda"] * dv[idx - reg["k"]]
@@ -403,8 +451,12 @@ def fit_speed_adaptation_pairs(
         names = [f"pair {i}" for i in range(len(pairs))]
     names = [str(n) for n in names]
     if len(names) != len(pairs):
-        raise input_error("<pairs>", "argument 'names'", f"{len(names)} names",
-                          f"one name per pair ({len(pairs)})")
+        raise input_error(
+            "<pairs>",
+            "argument 'names'",
+            f"{len(names)} names",
+            f"one name per pair ({len(pairs)})",
+        )
     dt_s = _positive(dt_s, "dt_s", "<pairs>")
     smooth_s = _positive(smooth_s, "smooth_s", "<pairs>", allow_zero=True)
     steps = _lag_grid(lag_s, lag_grid_s, dt_s, "<pairs>")
@@ -414,8 +466,12 @@ def fit_speed_adaptation_pairs(
         try:
             t, vl, vf = pair
         except (TypeError, ValueError):
-            raise input_error(name, "the pair", f"{type(pair).__name__}",
-                              "a (time_s, v_leader_mps, v_follower_mps) tuple") from None
+            raise input_error(
+                name,
+                "the pair",
+                f"{type(pair).__name__}",
+                "a (time_s, v_leader_mps, v_follower_mps) tuple",
+            ) from None
         designs.append(_pair_design(t, vl, vf, dt_s, smooth_s, difference, name))
     reg = _pooled_regression(designs, steps, names)
     lam, k = reg["lambda"], reg["k"]
@@ -425,16 +481,18 @@ def fit_speed_adaptation_pairs(
         zeta = y - lam * dv[idx - k]
         sst = float(np.sum((y - y.mean()) ** 2))
         ou = _ou_fit(zeta, dt_s)
-        rows.append({
-            "pair": name,
-            "n_obs": int(idx.size),
-            "r2": 1.0 - float(zeta @ zeta) / sst if sst > 0 else np.nan,
-            "zeta_alpha_per_s": float(ou["alpha"]),
-            "zeta_mu": float(ou["mu"]),
-            "zeta_sigma": float(ou["sigma"]),
-            "zeta_valid": bool(ou.get("valid", True)),
-            "zeta_status": str(ou.get("status", "")),
-        })
+        rows.append(
+            {
+                "pair": name,
+                "n_obs": int(idx.size),
+                "r2": 1.0 - float(zeta @ zeta) / sst if sst > 0 else np.nan,
+                "zeta_alpha_per_s": float(ou["alpha"]),
+                "zeta_mu": float(ou["mu"]),
+                "zeta_sigma": float(ou["sigma"]),
+                "zeta_valid": bool(ou.get("valid", True)),
+                "zeta_status": str(ou.get("status", "")),
+            }
+        )
     per_pair = pd.DataFrame(rows)
     ok = per_pair[per_pair["zeta_valid"]]
 
@@ -513,24 +571,32 @@ class SSAParams:
                 except (TypeError, ValueError):
                     val = float("nan")
                 if not (val > float(self.time_gap_s)):  # inf allowed, NaN rejected
-                    raise input_error("SSAParams", "field 'time_gap_max_s'", repr(value),
-                                      f"a number > time_gap_s = {self.time_gap_s} (or inf)")
+                    raise input_error(
+                        "SSAParams",
+                        "field 'time_gap_max_s'",
+                        repr(value),
+                        f"a number > time_gap_s = {self.time_gap_s} (or inf)",
+                    )
                 object.__setattr__(self, f.name, val)
                 continue
             try:
                 val = float(value)
             except (TypeError, ValueError):
-                raise input_error("SSAParams", f"field '{f.name}'", repr(value),
-                                  "a number") from None
+                raise input_error(
+                    "SSAParams", f"field '{f.name}'", repr(value), "a number"
+                ) from None
             ok = np.isfinite(val) and (val >= 0 if f.name in non_negative else val > 0)
             if not ok:
-                raise input_error("SSAParams", f"field '{f.name}'", repr(value),
-                                  "a finite number >= 0" if f.name in non_negative
-                                  else "a finite number > 0")
+                raise input_error(
+                    "SSAParams",
+                    f"field '{f.name}'",
+                    repr(value),
+                    "a finite number >= 0" if f.name in non_negative else "a finite number > 0",
+                )
             object.__setattr__(self, f.name, val)
 
     @classmethod
-    def from_fit(cls, fit: Mapping[str, Any], **bounds: float) -> "SSAParams":
+    def from_fit(cls, fit: Mapping[str, Any], **bounds: float) -> SSAParams:
         """Build the parameters from a :func:`fit_speed_adaptation` (``_pairs``) result.
 
         ``lambda_per_s``, ``lag_s``, ``zeta_alpha_per_s`` and ``zeta_sigma`` come from
@@ -538,14 +604,23 @@ class SSAParams:
         ``bounds`` gives the other fields (``vmax_mps``, ``a_max_mps2``, ``b_max_mps2``,
         ``s_jam_m``, ``time_gap_s``, optionally ``l_veh_m``, ``time_gap_max_s``).
         """
-        missing = [k for k in ("lambda_per_s", "lag_s", "zeta_alpha_per_s", "zeta_sigma")
-                   if k not in fit]
+        missing = [
+            k for k in ("lambda_per_s", "lag_s", "zeta_alpha_per_s", "zeta_sigma") if k not in fit
+        ]
         if missing:
-            raise input_error("SSAParams.from_fit", "argument 'fit'", f"no keys {missing}",
-                              "the output of fit_speed_adaptation(_pairs)")
-        return cls(lambda_per_s=fit["lambda_per_s"], lag_s=fit["lag_s"],
-                   zeta_alpha_per_s=fit["zeta_alpha_per_s"], zeta_sigma=fit["zeta_sigma"],
-                   **bounds)
+            raise input_error(
+                "SSAParams.from_fit",
+                "argument 'fit'",
+                f"no keys {missing}",
+                "the output of fit_speed_adaptation(_pairs)",
+            )
+        return cls(
+            lambda_per_s=fit["lambda_per_s"],
+            lag_s=fit["lag_s"],
+            zeta_alpha_per_s=fit["zeta_alpha_per_s"],
+            zeta_sigma=fit["zeta_sigma"],
+            **bounds,
+        )
 
     def as_dict(self) -> dict[str, float]:
         """The parameters as a plain dict (for provenance metadata)."""
@@ -597,19 +672,28 @@ def simulate_ssa_pair(
     xl = _as_series(leader_position_m, "leader_position_m", src)
     vl = _as_series(leader_speed_mps, "leader_speed_mps", src)
     if xl.size != vl.size or xl.size < 2:
-        raise input_error(src, "arguments 'leader_position_m', 'leader_speed_mps'",
-                          f"lengths {xl.size}, {vl.size}", "equal lengths >= 2")
+        raise input_error(
+            src,
+            "arguments 'leader_position_m', 'leader_speed_mps'",
+            f"lengths {xl.size}, {vl.size}",
+            "equal lengths >= 2",
+        )
     dt = _positive(dt_s, "dt_s", src)
     k = _lag_steps(params.lag_s, dt, "params.lag_s", src)
     x0 = float(x0_m)
     v0 = float(v0_mps)
     if not (np.isfinite(v0) and 0.0 <= v0 <= params.vmax_mps):
-        raise input_error(src, "argument 'v0_mps'", repr(v0_mps),
-                          f"a speed in [0, vmax_mps = {params.vmax_mps}]")
+        raise input_error(
+            src, "argument 'v0_mps'", repr(v0_mps), f"a speed in [0, vmax_mps = {params.vmax_mps}]"
+        )
     gap0 = xl[0] - x0 - params.l_veh_m
     if not (np.isfinite(x0) and gap0 >= params.s_jam_m):
-        raise input_error(src, "argument 'x0_m'", f"{x0_m!r} (initial net gap {gap0:.3f} m)",
-                          f"a net gap to the leader >= s_jam_m = {params.s_jam_m} m")
+        raise input_error(
+            src,
+            "argument 'x0_m'",
+            f"{x0_m!r} (initial net gap {gap0:.3f} m)",
+            f"a net gap to the leader >= s_jam_m = {params.s_jam_m} m",
+        )
 
     n = xl.size
     rng = np.random.default_rng(seed)
@@ -734,12 +818,20 @@ def ssa_wave_travel_time_analysis(
     t = _as_series(time_s, "time_s", src)
     xl = _as_series(leader_position_m, "leader_position_m", src)
     if "position_m" not in sim:
-        raise input_error(src, "argument 'sim'", f"keys {sorted(sim)}",
-                          "the output of simulate_ssa_pair (with 'position_m')")
+        raise input_error(
+            src,
+            "argument 'sim'",
+            f"keys {sorted(sim)}",
+            "the output of simulate_ssa_pair (with 'position_m')",
+        )
     xf = _as_series(sim["position_m"], "sim['position_m']", src)
     if not (t.size == xl.size == xf.size):
-        raise input_error(src, "arguments 'time_s', 'leader_position_m', sim['position_m']",
-                          f"lengths {t.size}, {xl.size}, {xf.size}", "equal lengths")
+        raise input_error(
+            src,
+            "arguments 'time_s', 'leader_position_m', sim['position_m']",
+            f"lengths {t.size}, {xl.size}, {xf.size}",
+            "equal lengths",
+        )
     dt = _positive(dt_s, "dt_s", src)
     newell = None
     if w_mps is None:
@@ -754,8 +846,12 @@ def ssa_wave_travel_time_analysis(
     start, stop = _longest_finite_run(xi)
     seg = xi[start:stop]
     if seg.size < _MIN_OBS:
-        raise input_error(src, "the simulated pair", f"{seg.size} consecutive finite xi values",
-                          f"at least {_MIN_OBS} (is w_mps = {w} sensible for this pair?)")
+        raise input_error(
+            src,
+            "the simulated pair",
+            f"{seg.size} consecutive finite xi values",
+            f"at least {_MIN_OBS} (is w_mps = {w} sensible for this pair?)",
+        )
     adf = dict(adf_test(seg, **dict(adf_kwargs or {})))
     ou = dict(vasicek_mle(seg, dt))
     return {

@@ -67,7 +67,7 @@ def _series(xi: object, min_obs: int) -> tuple[np.ndarray, str]:
     keep = np.flatnonzero(~np.isnan(x))
     if keep.size == 0:
         return x[:0], f"too short: n < {min_obs}"
-    x = x[keep[0]:keep[-1] + 1]
+    x = x[keep[0] : keep[-1] + 1]
     n_bad = int(np.count_nonzero(~np.isfinite(x)))
     if n_bad:
         return x, f"non-finite: {n_bad} interior values"
@@ -122,15 +122,20 @@ def adf_test(
 
     x, status = _series(xi, min_obs)
     out: dict[str, Any] = {
-        "n_obs": int(x.size), "adf_stat": np.nan, "p_value": np.nan, "used_lag": -1,
-        "adf_stat_arch": np.nan, "p_value_arch": np.nan, "crit_5pct": np.nan,
-        "mean_reverting": False, "status": status,
+        "n_obs": int(x.size),
+        "adf_stat": np.nan,
+        "p_value": np.nan,
+        "used_lag": -1,
+        "adf_stat_arch": np.nan,
+        "p_value_arch": np.nan,
+        "crit_5pct": np.nan,
+        "mean_reverting": False,
+        "status": status,
     }
     if status != "ok":
         return out
     try:
-        res = adfuller(x, maxlag=maxlag, regression=regression, autolag=autolag,
-                       result_object=True)
+        res = adfuller(x, maxlag=maxlag, regression=regression, autolag=autolag, result_object=True)
         lag = int(res.lags)
         arch_res = ADF(x, lags=lag, trend=regression)
         stat_arch, p_arch = float(arch_res.stat), float(arch_res.pvalue)
@@ -138,8 +143,11 @@ def adf_test(
         out["status"] = f"adf failed: {exc}"
         return out
     out.update(
-        adf_stat=float(res.statistic), p_value=float(res.pvalue), used_lag=lag,
-        adf_stat_arch=stat_arch, p_value_arch=p_arch,
+        adf_stat=float(res.statistic),
+        p_value=float(res.pvalue),
+        used_lag=lag,
+        adf_stat_arch=stat_arch,
+        p_value_arch=p_arch,
         crit_5pct=float(res.critical_values["5%"]),
         mean_reverting=bool(res.pvalue < alpha_level),
     )
@@ -152,14 +160,18 @@ def adf_test(
 def _check_xi(xi: object, where: str) -> np.ndarray:
     x = np.asarray(xi, dtype=float).ravel()
     if x.size < 2 or not np.all(np.isfinite(x)):
-        raise input_error(where, "argument 'xi'",
-                          f"{x.size} samples, {int(np.count_nonzero(~np.isfinite(x)))} non-finite",
-                          "at least 2 finite samples")
+        raise input_error(
+            where,
+            "argument 'xi'",
+            f"{x.size} samples, {int(np.count_nonzero(~np.isfinite(x)))} non-finite",
+            "at least 2 finite samples",
+        )
     return x
 
 
-def _regression_params(alpha: float, mu: float, sigma: float, dt_s: float
-                       ) -> tuple[float, float, float, float]:
+def _regression_params(
+    alpha: float, mu: float, sigma: float, dt_s: float
+) -> tuple[float, float, float, float]:
     """a = μ(1−η), b = η = e^{−α dt}, v = σ² g(α) with g = (1−e^{−2α dt})/(2α) (eq. 11-12)."""
     b = float(np.exp(-alpha * dt_s))
     g = float(-np.expm1(-2.0 * alpha * dt_s) / (2.0 * alpha))
@@ -198,8 +210,11 @@ def vasicek_loglik(
     """
     alpha, mu, sigma = (float(p) for p in params)
     x = _check_xi(xi, "vasicek_loglik")
-    if not (np.isfinite(alpha) and np.isfinite(mu) and np.isfinite(sigma)) or alpha <= 0 \
-            or sigma <= 0:
+    if (
+        not (np.isfinite(alpha) and np.isfinite(mu) and np.isfinite(sigma))
+        or alpha <= 0
+        or sigma <= 0
+    ):
         return -np.inf
     a, b, v, _ = _regression_params(alpha, mu, sigma, dt_s)
     r = x[1:] - a - b * x[:-1]
@@ -236,8 +251,9 @@ def vasicek_hessian(
     alpha, mu, sigma = (float(p) for p in params)
     x = _check_xi(xi, "vasicek_hessian")
     if not (alpha > 0 and sigma > 0):
-        raise input_error("vasicek_hessian", "argument 'params'", f"{tuple(params)}",
-                          "alpha > 0 and sigma > 0")
+        raise input_error(
+            "vasicek_hessian", "argument 'params'", f"{tuple(params)}", "alpha > 0 and sigma > 0"
+        )
     x0, x1 = x[:-1], x[1:]
     m = x0.size
     a, b, v, g = _regression_params(alpha, mu, sigma, dt_s)
@@ -246,25 +262,30 @@ def vasicek_hessian(
     s_x, s_xx = float(x0.sum()), float(x0 @ x0)
     # gradient and Hessian of NLL = m/2 log(2πv) + Σr²/(2v) in φ = (a, b, v)
     grad_phi = np.array([-s_r / v, -s_rx / v, m / (2 * v) - s_rr / (2 * v * v)])
-    h_phi = np.array([
-        [m / v, s_x / v, s_r / v**2],
-        [s_x / v, s_xx / v, s_rx / v**2],
-        [s_r / v**2, s_rx / v**2, -m / (2 * v * v) + s_rr / v**3],
-    ])
+    h_phi = np.array(
+        [
+            [m / v, s_x / v, s_r / v**2],
+            [s_x / v, s_xx / v, s_rx / v**2],
+            [s_r / v**2, s_rx / v**2, -m / (2 * v * v) + s_rr / v**3],
+        ]
+    )
     # derivatives of φ(θ)
     dt = dt_s
     q = np.exp(-2.0 * alpha * dt)
     g1 = dt * q / alpha - (1.0 - q) / (2.0 * alpha**2)
     g2 = -2.0 * dt**2 * q / alpha - 2.0 * dt * q / alpha**2 + (1.0 - q) / alpha**3
-    jac = np.array([
-        [mu * dt * b, 1.0 - b, 0.0],          # a
-        [-dt * b, 0.0, 0.0],                  # b
-        [sigma**2 * g1, 0.0, 2.0 * sigma * g],  # v
-    ])
+    jac = np.array(
+        [
+            [mu * dt * b, 1.0 - b, 0.0],  # a
+            [-dt * b, 0.0, 0.0],  # b
+            [sigma**2 * g1, 0.0, 2.0 * sigma * g],  # v
+        ]
+    )
     d2a = np.array([[-mu * dt**2 * b, dt * b, 0.0], [dt * b, 0.0, 0.0], [0.0, 0.0, 0.0]])
     d2b = np.array([[dt**2 * b, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-    d2v = np.array([[sigma**2 * g2, 0.0, 2.0 * sigma * g1], [0.0, 0.0, 0.0],
-                    [2.0 * sigma * g1, 0.0, 2.0 * g]])
+    d2v = np.array(
+        [[sigma**2 * g2, 0.0, 2.0 * sigma * g1], [0.0, 0.0, 0.0], [2.0 * sigma * g1, 0.0, 2.0 * g]]
+    )
     return jac.T @ h_phi @ jac + grad_phi[0] * d2a + grad_phi[1] * d2b + grad_phi[2] * d2v
 
 
@@ -303,9 +324,21 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
     x, status = _series(xi, max(int(min_obs), 3))
     nan = np.nan
     out: dict[str, Any] = {
-        "n_obs": int(x.size), "alpha": nan, "mu": nan, "sigma": nan, "eta1": nan,
-        "eta2": nan, "t_alpha": nan, "t_mu": nan, "t_sigma": nan, "se_alpha": nan,
-        "se_mu": nan, "se_sigma": nan, "loglik": nan, "valid": False, "status": status,
+        "n_obs": int(x.size),
+        "alpha": nan,
+        "mu": nan,
+        "sigma": nan,
+        "eta1": nan,
+        "eta2": nan,
+        "t_alpha": nan,
+        "t_mu": nan,
+        "t_sigma": nan,
+        "se_alpha": nan,
+        "se_mu": nan,
+        "se_sigma": nan,
+        "loglik": nan,
+        "valid": False,
+        "status": status,
     }
     if status != "ok":
         return out
@@ -315,20 +348,20 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
     if den == 0.0:
         out["status"] = "constant series"
         return out
-    eta1 = float(c0 @ (x1 - x1.mean())) / den                      # eq. 15
+    eta1 = float(c0 @ (x1 - x1.mean())) / den  # eq. 15
     out["eta1"] = eta1
     if not (0.0 < eta1 < 1.0):
         out["status"] = f"eta1 outside (0,1): {eta1:.6g}"
         return out
-    mu = float(np.mean(x1 - eta1 * x0)) / (1.0 - eta1)               # eq. 14
+    mu = float(np.mean(x1 - eta1 * x0)) / (1.0 - eta1)  # eq. 14
     res = x1 - eta1 * x0 - mu * (1.0 - eta1)
-    eta2 = float(res @ res) / res.size                              # eq. 16
+    eta2 = float(res @ res) / res.size  # eq. 16
     out["eta2"] = eta2
     if not eta2 > 0.0:
         out["status"] = f"eta2 not positive: {eta2:.6g}"
         return out
-    alpha = -np.log(eta1) / dt_s                                    # eq. 14
-    sigma = float(np.sqrt(2.0 * alpha * eta2 / (1.0 - eta1**2)))     # eq. 14
+    alpha = -np.log(eta1) / dt_s  # eq. 14
+    sigma = float(np.sqrt(2.0 * alpha * eta2 / (1.0 - eta1**2)))  # eq. 14
     theta = np.array([alpha, mu, sigma])
     hess = vasicek_hessian(theta, x, dt_s)
     try:
@@ -337,16 +370,25 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
         var = np.full(3, np.nan)
     if not np.all(np.isfinite(var) & (var > 0)):
         # estimates kept (they are the closed form) but not usable for t-statistics
-        out.update(alpha=alpha, mu=mu, sigma=sigma,
-                   status="observed information not positive definite")
+        out.update(
+            alpha=alpha, mu=mu, sigma=sigma, status="observed information not positive definite"
+        )
         return out
     se = np.sqrt(var)
     t = theta / se
     out.update(
-        alpha=float(alpha), mu=mu, sigma=sigma,
-        se_alpha=float(se[0]), se_mu=float(se[1]), se_sigma=float(se[2]),
-        t_alpha=float(t[0]), t_mu=float(t[1]), t_sigma=float(t[2]),
-        loglik=vasicek_loglik(theta, x, dt_s), valid=True, status="ok",
+        alpha=float(alpha),
+        mu=mu,
+        sigma=sigma,
+        se_alpha=float(se[0]),
+        se_mu=float(se[1]),
+        se_sigma=float(se[2]),
+        t_alpha=float(t[0]),
+        t_mu=float(t[1]),
+        t_sigma=float(t[2]),
+        loglik=vasicek_loglik(theta, x, dt_s),
+        valid=True,
+        status="ok",
     )
     return out
 
@@ -383,9 +425,12 @@ def simulate_vasicek(
         The n samples.
     """
     if not (alpha > 0 and sigma >= 0 and dt_s > 0 and int(n) >= 1):
-        raise input_error("simulate_vasicek", "arguments",
-                          f"alpha={alpha}, sigma={sigma}, dt_s={dt_s}, n={n}",
-                          "alpha > 0, sigma >= 0, dt_s > 0, n >= 1")
+        raise input_error(
+            "simulate_vasicek",
+            "arguments",
+            f"alpha={alpha}, sigma={sigma}, dt_s={dt_s}, n={n}",
+            "alpha > 0, sigma >= 0, dt_s > 0, n >= 1",
+        )
     rng = np.random.default_rng(seed)
     _, b, v, _ = _regression_params(alpha, mu, sigma, dt_s)
     if x0 is None:
@@ -426,14 +471,16 @@ def summary_table(vasicek_df: pd.DataFrame) -> pd.DataFrame:
         vals = ok[p].to_numpy(dtype=float)
         tabs = np.abs(ok[f"t_{p}"].to_numpy(dtype=float))
         n = int(vals.size)
-        rows.append({
-            "parameter": p,
-            "sample_size": n,
-            "median": float(np.median(vals)) if n else np.nan,
-            "mean": float(np.mean(vals)) if n else np.nan,
-            "std": float(np.std(vals, ddof=1)) if n > 1 else np.nan,
-            "mean_abs_t": float(np.mean(tabs)) if n else np.nan,
-        })
+        rows.append(
+            {
+                "parameter": p,
+                "sample_size": n,
+                "median": float(np.median(vals)) if n else np.nan,
+                "mean": float(np.mean(vals)) if n else np.nan,
+                "std": float(np.std(vals, ddof=1)) if n > 1 else np.nan,
+                "mean_abs_t": float(np.mean(tabs)) if n else np.nan,
+            }
+        )
     return pd.DataFrame(rows).astype({"sample_size": "int64"})
 
 
@@ -466,21 +513,47 @@ def exclusion_summary(adf_df: pd.DataFrame, vasicek_df: pd.DataFrame) -> pd.Data
     rows: list[dict[str, Any]] = []
     adf_ok = adf_df["status"] == "ok"
     mr = adf_df["mean_reverting"].astype(bool)
-    rows.append({"stage": "adf", "reason": "mean-reverting", "n_series": int((adf_ok & mr).sum()),
-                 "excluded_from_table": False})
-    rows.append({"stage": "adf", "reason": "unit root not rejected",
-                 "n_series": int((adf_ok & ~mr).sum()), "excluded_from_table": False})
+    rows.append(
+        {
+            "stage": "adf",
+            "reason": "mean-reverting",
+            "n_series": int((adf_ok & mr).sum()),
+            "excluded_from_table": False,
+        }
+    )
+    rows.append(
+        {
+            "stage": "adf",
+            "reason": "unit root not rejected",
+            "n_series": int((adf_ok & ~mr).sum()),
+            "excluded_from_table": False,
+        }
+    )
     for reason, n in sorted(adf_df.loc[~adf_ok, "status"].map(_reason).value_counts().items()):
-        rows.append({"stage": "adf", "reason": f"not tested: {reason}", "n_series": int(n),
-                     "excluded_from_table": False})
+        rows.append(
+            {
+                "stage": "adf",
+                "reason": f"not tested: {reason}",
+                "n_series": int(n),
+                "excluded_from_table": False,
+            }
+        )
     valid = vasicek_df["valid"].astype(bool)
-    rows.append({"stage": "vasicek", "reason": "valid", "n_series": int(valid.sum()),
-                 "excluded_from_table": False})
+    rows.append(
+        {
+            "stage": "vasicek",
+            "reason": "valid",
+            "n_series": int(valid.sum()),
+            "excluded_from_table": False,
+        }
+    )
     for reason, n in sorted(vasicek_df.loc[~valid, "status"].map(_reason).value_counts().items()):
-        rows.append({"stage": "vasicek", "reason": reason, "n_series": int(n),
-                     "excluded_from_table": True})
-    return pd.DataFrame(rows, columns=["stage", "reason", "n_series", "excluded_from_table"]
-                        ).astype({"n_series": "int64", "excluded_from_table": bool})
+        rows.append(
+            {"stage": "vasicek", "reason": reason, "n_series": int(n), "excluded_from_table": True}
+        )
+    return pd.DataFrame(
+        rows, columns=["stage", "reason", "n_series", "excluded_from_table"]
+    ).astype({"n_series": "int64", "excluded_from_table": bool})
 
 
 def mean_reverting_share(adf_df: pd.DataFrame) -> dict[str, Any]:

@@ -27,7 +27,7 @@ Definitions and the choices made where the paper leaves room
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -53,8 +53,12 @@ def _check_time(time_s: np.ndarray, source: str) -> None:
     bad = np.flatnonzero(steps <= 0)
     if bad.size:
         k = bad[0]
-        raise input_error(source, f"'time_s' at t = {time_s[k + 1]:.6g} s (sample {k + 1})",
-                          f"a step of {steps[k]:.6g} s", "strictly increasing times")
+        raise input_error(
+            source,
+            f"'time_s' at t = {time_s[k + 1]:.6g} s (sample {k + 1})",
+            f"a step of {steps[k]:.6g} s",
+            "strictly increasing times",
+        )
 
 
 def wave_travel_time(
@@ -98,8 +102,12 @@ def wave_travel_time(
     xl = _as_1d("x_leader_m", x_leader_m, source)
     xf = _as_1d("x_follower_m", x_follower_m, source)
     if not (xl.size == t.size and xf.size == t.size):
-        raise input_error(source, "arguments", f"lengths time={t.size}, leader={xl.size}, "
-                          f"follower={xf.size}", "equal lengths")
+        raise input_error(
+            source,
+            "arguments",
+            f"lengths time={t.size}, leader={xl.size}, follower={xf.size}",
+            "equal lengths",
+        )
     if not (np.isfinite(w_mps) and w_mps > 0):
         raise input_error(source, "argument 'w_mps'", f"{w_mps!r}", "a finite wave speed > 0")
     _check_time(t, source)
@@ -109,7 +117,8 @@ def wave_travel_time(
     if bad.size:
         k = bad[0]
         raise input_error(
-            source, f"leader position at t = {t[k + 1]:.6g} s (sample {k + 1})",
+            source,
+            f"leader position at t = {t[k + 1]:.6g} s (sample {k + 1})",
             f"a backward move of {xl[k] - xl[k + 1]:.6g} m in {t[k + 1] - t[k]:.6g} s",
             f"less than w·dt = {w_mps * (t[k + 1] - t[k]):.6g} m, so that the wave equation "
             "has a unique root",
@@ -117,9 +126,12 @@ def wave_travel_time(
     ahead = np.flatnonzero(xf >= xl)
     if ahead.size:
         k = ahead[0]
-        raise input_error(source, f"follower position at t = {t[k]:.6g} s (sample {k})",
-                          f"follower at {xf[k]:.6g} m, leader at {xl[k]:.6g} m",
-                          "the follower strictly behind its leader")
+        raise input_error(
+            source,
+            f"follower position at t = {t[k]:.6g} s (sample {k})",
+            f"follower at {xf[k]:.6g} m, leader at {xl[k]:.6g} m",
+            "the follower strictly behind its leader",
+        )
     c = xf + w_mps * t
     s = np.interp(c, h, t)  # exact inverse of the piecewise linear h
     tau = t - s
@@ -145,11 +157,16 @@ def wave_travel_time_rate(tau_tilde_s: np.ndarray, dt_s: float) -> np.ndarray:
     """
     tau = np.asarray(tau_tilde_s, dtype=float)
     if tau.ndim != 1:
-        raise input_error("wave_travel_time_rate", "argument 'tau_tilde_s'",
-                          f"an array of shape {tau.shape}", "a 1-d array")
+        raise input_error(
+            "wave_travel_time_rate",
+            "argument 'tau_tilde_s'",
+            f"an array of shape {tau.shape}",
+            "a 1-d array",
+        )
     if not (np.isfinite(dt_s) and dt_s > 0):
-        raise input_error("wave_travel_time_rate", "argument 'dt_s'", f"{dt_s!r}",
-                          "a finite step > 0")
+        raise input_error(
+            "wave_travel_time_rate", "argument 'dt_s'", f"{dt_s!r}", "a finite step > 0"
+        )
     xi = np.full(tau.shape, np.nan)
     if tau.size > 1:
         xi[1:] = (tau[1:] - tau[:-1]) / dt_s
@@ -211,14 +228,18 @@ def oscillation_intervals(
     t = _as_1d("time_s", time_s, source)
     v = _as_1d("v_leader_mps", v_leader_mps, source)
     if v.size != t.size:
-        raise input_error(source, "arguments", f"lengths time={t.size}, speed={v.size}",
-                          "equal lengths")
+        raise input_error(
+            source, "arguments", f"lengths time={t.size}, speed={v.size}", "equal lengths"
+        )
     _check_time(t, source)
     if not (min_drop_mps > 0 and min_interval_s >= 0 and 0 < onset_fraction < 1):
-        raise input_error(source, "oscillation parameters",
-                          f"min_drop_mps={min_drop_mps}, min_interval_s={min_interval_s}, "
-                          f"onset_fraction={onset_fraction}",
-                          "min_drop_mps > 0, min_interval_s >= 0, 0 < onset_fraction < 1")
+        raise input_error(
+            source,
+            "oscillation parameters",
+            f"min_drop_mps={min_drop_mps}, min_interval_s={min_interval_s}, "
+            f"onset_fraction={onset_fraction}",
+            "min_drop_mps > 0, min_interval_s >= 0, 0 < onset_fraction < 1",
+        )
     t0, tend = float(t[0]), float(t[-1])
     from scipy.signal import find_peaks  # lazy: scipy.signal costs ~0.6 s to import
 
@@ -236,9 +257,9 @@ def oscillation_intervals(
     prev = 0
     for i in idx:
         v_min = v[i]
-        v_peak = v[prev:i + 1].max()
+        v_peak = v[prev : i + 1].max()
         thresh = v_min + onset_fraction * (v_peak - v_min)
-        above = np.flatnonzero(v[prev:i + 1] >= thresh)
+        above = np.flatnonzero(v[prev : i + 1] >= thresh)
         onsets.append(float(t[prev + above[-1]]))
         prev = i
     bounds = [t0]
@@ -298,9 +319,12 @@ def wave_travel_time_table(
     off = np.flatnonzero(np.abs(steps - dt_s) > dt_tol_s)
     if off.size:
         k = off[0]
-        raise input_error(source, f"'time_s' at t = {t[k + 1]:.6g} s (sample {k + 1})",
-                          f"a step of {steps[k]:.6g} s",
-                          f"the declared step dt_s = {dt_s} s (± {dt_tol_s} s)")
+        raise input_error(
+            source,
+            f"'time_s' at t = {t[k + 1]:.6g} s (sample {k + 1})",
+            f"a step of {steps[k]:.6g} s",
+            f"the declared step dt_s = {dt_s} s (± {dt_tol_s} s)",
+        )
     if segments is None:
         segments = [(float(t[0]), float(t[-1]))]
     seg = np.full(t.size, -1, dtype=np.int64)

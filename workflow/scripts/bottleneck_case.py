@@ -9,6 +9,11 @@ with user_errors(snakemake.log[0]):
     b = dict(p.bottleneck)
     params = model_params(b.pop("params"), p.l_veh_m)
     traj, summary = bottleneck_experiment(
-        params, case=snakemake.wildcards.case, **p.case, **b,
-        seed=derive_seed(p.seed, "bottleneck", snakemake.wildcards.case), dt_s=p.dt_s)
+        params,
+        case=snakemake.wildcards.case,
+        **p.case,
+        **b,
+        seed=derive_seed(p.seed, "bottleneck", snakemake.wildcards.case),
+        dt_s=p.dt_s,
+    )
     write_parquet(traj, snakemake.output[0], params=dict(p), extra={"summary": summary})

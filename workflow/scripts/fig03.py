@@ -10,5 +10,7 @@ with user_errors(snakemake.log[0]):
     ref = snakemake.params.ref
     traj = pd.read_parquet(snakemake.input.canon)
     write_parquet(traj, snakemake.output.parquet, params=dict(ref))
-    fig = fig03_spatiotemporal(traj, f"Fig. 3 — spatiotemporal diagram, {ref['dataset']} run {ref['run']}")
+    fig = fig03_spatiotemporal(
+        traj, f"Fig. 3 — spatiotemporal diagram, {ref['dataset']} run {ref['run']}"
+    )
     save_png(fig, snakemake.output.png)

@@ -10,8 +10,11 @@ with user_errors(snakemake.log[0]):
     ref = snakemake.params.ref
     traj = pd.read_parquet(snakemake.input.canon)
     tau = pd.read_parquet(snakemake.input.wtt)
-    data = traj.merge(tau.rename(columns={"follower": "vehicle"}), on=["time_s", "vehicle"],
-                      how="left").sort_values(["vehicle", "time_s"], kind="stable")
+    data = traj.merge(
+        tau.rename(columns={"follower": "vehicle"}), on=["time_s", "vehicle"], how="left"
+    ).sort_values(["vehicle", "time_s"], kind="stable")
     write_parquet(data, snakemake.output.parquet, params=dict(ref))
-    fig = fig08_oscillation(traj, tau, f"Fig. 8 — trajectories and τ̃, {ref['dataset']} run {ref['run']}")
+    fig = fig08_oscillation(
+        traj, tau, f"Fig. 8 — trajectories and τ̃, {ref['dataset']} run {ref['run']}"
+    )
     save_png(fig, snakemake.output.png)

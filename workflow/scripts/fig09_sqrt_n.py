@@ -9,14 +9,30 @@ with user_errors(snakemake.log[0]):
     p = snakemake.params
     params = model_params(p.model["paper_table3"], p.model["l_veh_m"])
     s = p.sqrt_n
-    df = sqrt_n_experiment(params, n_followers=s["n_followers"],
-                           leader_speed_mps=s["leader_speed_mps"], duration_s=s["duration_s"],
-                           warmup_s=s["warmup_s"], n_runs=s["n_runs"],
-                           seed=derive_seed(p.seed, "fig09"), dt_s=p.dt_s)
-    write_parquet(df, snakemake.output.parquet, params=dict(p),
-                  extra={"units": {"std_sim_mps": "m/s", "std_theory_mps": "m/s"}})
+    df = sqrt_n_experiment(
+        params,
+        n_followers=s["n_followers"],
+        leader_speed_mps=s["leader_speed_mps"],
+        duration_s=s["duration_s"],
+        warmup_s=s["warmup_s"],
+        n_runs=s["n_runs"],
+        seed=derive_seed(p.seed, "fig09"),
+        dt_s=p.dt_s,
+    )
+    write_parquet(
+        df,
+        snakemake.output.parquet,
+        params=dict(p),
+        extra={"units": {"std_sim_mps": "m/s", "std_theory_mps": "m/s"}},
+    )
     followers = df[df["car"] > 0]
-    title = (f"Fig. 9 — speed std along a platoon behind a {s['leader_speed_mps'] * 3.6:.0f} km/h "
-             f"leader (Table 3 parameters, {s['n_runs']} runs)")
-    save_png(fig09_sqrt_n(followers["car"], followers["std_sim_mps"],
-                          followers["std_theory_mps"], title), snakemake.output.png)
+    title = (
+        f"Fig. 9 — speed std along a platoon behind a {s['leader_speed_mps'] * 3.6:.0f} km/h "
+        f"leader (Table 3 parameters, {s['n_runs']} runs)"
+    )
+    save_png(
+        fig09_sqrt_n(
+            followers["car"], followers["std_sim_mps"], followers["std_theory_mps"], title
+        ),
+        snakemake.output.png,
+    )

@@ -18,10 +18,21 @@ with user_errors(snakemake.log[0]):
     for f in snakemake.input.cases:
         traj = pd.read_parquet(f)
         s = read_metadata(f)["summary"]
-        panels.append({"label": (f"({s['case']}) p_rub = {s['p_rub']}, d_rub = {s['d_rub_mps2']} "
-                                 f"m/s², h_rub = {s['h_rub_s']} s"), "traj": traj})
+        panels.append(
+            {
+                "label": (
+                    f"({s['case']}) p_rub = {s['p_rub']}, d_rub = {s['d_rub_mps2']} "
+                    f"m/s², h_rub = {s['h_rub_s']} s"
+                ),
+                "traj": traj,
+            }
+        )
         frames.append(traj)
     write_parquet(pd.concat(frames, ignore_index=True), snakemake.output.parquet)
-    save_png(fig11_bottleneck(panels, "Fig. 11 — congested patterns at a rubbernecking "
-                                      "bottleneck (stochastic Newell model)"),
-             snakemake.output.png)
+    save_png(
+        fig11_bottleneck(
+            panels,
+            "Fig. 11 — congested patterns at a rubbernecking bottleneck (stochastic Newell model)",
+        ),
+        snakemake.output.png,
+    )

@@ -5,8 +5,13 @@ import pandas as pd
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
 from wavetime.plots import fig07_xi, fig_tau_tilde_pairs
-from wavetime.steps import (concat_sorted, pair_windows, panels_from_series,
-                            select_figure_windows, window_series)
+from wavetime.steps import (
+    concat_sorted,
+    pair_windows,
+    panels_from_series,
+    select_figure_windows,
+    window_series,
+)
 
 TITLES = {
     "fig04": "Fig. 4 — τ̃, vₙ and vₙ₋₁ where the leader's speed fluctuates strongly",
@@ -20,12 +25,15 @@ with user_errors(snakemake.log[0]):
     keys = [tuple(k) for k in p.pairs]
     canon = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.canon)}
     wtt = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.wtt)}
-    windows = concat_sorted([pair_windows(canon[k], wtt[k], dataset=k[0], window_s=p.window_s)
-                             for k in keys], ["dataset", "run", "follower", "t_start_s"])
+    windows = concat_sorted(
+        [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=p.window_s) for k in keys],
+        ["dataset", "run", "follower", "t_start_s"],
+    )
     write_parquet(windows, snakemake.output.windows, params=dict(p))
     picks = select_figure_windows(windows)
-    for fig, png, pq in zip(["fig04", "fig05", "fig06", "fig07"], snakemake.output.png,
-                            snakemake.output.parquet):
+    for fig, png, pq in zip(
+        ["fig04", "fig05", "fig06", "fig07"], snakemake.output.png, snakemake.output.parquet
+    ):
         series = window_series(picks[fig], canon, wtt)
         write_parquet(series, pq, params=dict(p))
         panels = panels_from_series(series)

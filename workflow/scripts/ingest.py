@@ -8,11 +8,25 @@ from wavetime.meta import write_parquet
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params.reader
-    df, rejected = read_or_reject(snakemake.input[0], p["format"], ReaderLimits(**p["limits"]),
-                                  p["on_bad_input"], **p["options"])
+    df, rejected = read_or_reject(
+        snakemake.input[0],
+        p["format"],
+        ReaderLimits(**p["limits"]),
+        p["on_bad_input"],
+        **p["options"],
+    )
     if rejected:
-        print(f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
-              file=sys.__stderr__)
-    write_parquet(df, snakemake.output[0], params=p,
-                  extra={"source": str(snakemake.input[0]), "rejected": rejected,
-                         "units": {"time_s": "s", "position_m": "m", "speed_mps": "m/s"}})
+        print(
+            f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
+            file=sys.__stderr__,
+        )
+    write_parquet(
+        df,
+        snakemake.output[0],
+        params=p,
+        extra={
+            "source": str(snakemake.input[0]),
+            "rejected": rejected,
+            "units": {"time_s": "s", "position_m": "m", "speed_mps": "m/s"},
+        },
+    )

@@ -10,7 +10,12 @@ with user_errors(snakemake.log[0]):
     p = dict(snakemake.params.newell)
     canon = pd.read_parquet(snakemake.input[0])
     out = calibrate_run(canon, dataset=snakemake.wildcards.dataset, **p)
-    write_parquet(out, snakemake.output[0], params=p,
-                  extra={"rejected": rejections(snakemake.input[0]),
-                         "units": {"tau_s": "s", "w_mps": "m/s", "delta_m": "m",
-                                   "rmspe": "eq. 6 as printed"}})
+    write_parquet(
+        out,
+        snakemake.output[0],
+        params=p,
+        extra={
+            "rejected": rejections(snakemake.input[0]),
+            "units": {"tau_s": "s", "w_mps": "m/s", "delta_m": "m", "rmspe": "eq. 6 as printed"},
+        },
+    )

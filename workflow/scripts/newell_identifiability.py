@@ -10,10 +10,19 @@ from wavetime.steps import concat_sorted, identifiability_summary, landscape_run
 with user_errors(snakemake.log[0]):
     g = snakemake.params.grid
     land = concat_sorted(
-        [landscape_run(pd.read_parquet(c), pd.read_parquet(n), tau_grid=g["tau_s"],
-                       w_grid=g["w_mps"], vmax_mps=snakemake.params.vmax_mps)
-         for c, n in zip(snakemake.input.canon, snakemake.input.newell)],
-        ["run", "follower", "tau_s", "w_mps"])
-    write_parquet(identifiability_summary(land), snakemake.output.summary,
-                  params=dict(snakemake.params))
+        [
+            landscape_run(
+                pd.read_parquet(c),
+                pd.read_parquet(n),
+                tau_grid=g["tau_s"],
+                w_grid=g["w_mps"],
+                vmax_mps=snakemake.params.vmax_mps,
+            )
+            for c, n in zip(snakemake.input.canon, snakemake.input.newell)
+        ],
+        ["run", "follower", "tau_s", "w_mps"],
+    )
+    write_parquet(
+        identifiability_summary(land), snakemake.output.summary, params=dict(snakemake.params)
+    )
     write_parquet(land, snakemake.output.landscape, params=dict(snakemake.params))

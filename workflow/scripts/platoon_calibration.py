@@ -11,10 +11,21 @@ with user_errors(snakemake.log[0]):
     c = p.calib
     pset = snakemake.wildcards.pset
     out = platoon_calibration_experiment(
-        [pd.read_parquet(f) for f in snakemake.input], name=pset,
-        window_start_s=c["window_start_s"], bounds=c["bounds"], n_runs=c["n_runs"], ga=c["ga"],
-        seed=derive_seed(p.seed, "platoon_calibration", pset), dt_s=p.dt_s,
-        l_veh_m=p.l_veh_m, threads=snakemake.threads)
-    for key, path in [("table3", snakemake.output.table), ("std_profile", snakemake.output.std_profile),
-                      ("length_series", snakemake.output.length), ("example", snakemake.output.example)]:
+        [pd.read_parquet(f) for f in snakemake.input],
+        name=pset,
+        window_start_s=c["window_start_s"],
+        bounds=c["bounds"],
+        n_runs=c["n_runs"],
+        ga=c["ga"],
+        seed=derive_seed(p.seed, "platoon_calibration", pset),
+        dt_s=p.dt_s,
+        l_veh_m=p.l_veh_m,
+        threads=snakemake.threads,
+    )
+    for key, path in [
+        ("table3", snakemake.output.table),
+        ("std_profile", snakemake.output.std_profile),
+        ("length_series", snakemake.output.length),
+        ("example", snakemake.output.example),
+    ]:
         write_parquet(out[key], path, params=dict(p))

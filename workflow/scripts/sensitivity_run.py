@@ -8,13 +8,23 @@ from wavetime.steps import sensitivity_run
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
-    out = sensitivity_run(pd.read_parquet(snakemake.input.canon),
-                          pd.read_parquet(snakemake.input.newell), dt_s=p.dt_s,
-                          segments=p.segments, segment_params=dict(p.segment_params),
-                          adf=dict(p.adf), w_scales=p.sensitivity["w_scales"],
-                          adf_variants=p.sensitivity["adf_variants"],
-                          position_noise_m=p.sensitivity.get("position_noise_m", []),
-                          seed=derive_seed(p.seed, "sensitivity", snakemake.wildcards.dataset,
-                                           snakemake.wildcards.run))
-    write_parquet(out, snakemake.output[0], params=dict(p),
-                  extra={"rejected": rejections(snakemake.input.canon)})
+    out = sensitivity_run(
+        pd.read_parquet(snakemake.input.canon),
+        pd.read_parquet(snakemake.input.newell),
+        dt_s=p.dt_s,
+        segments=p.segments,
+        segment_params=dict(p.segment_params),
+        adf=dict(p.adf),
+        w_scales=p.sensitivity["w_scales"],
+        adf_variants=p.sensitivity["adf_variants"],
+        position_noise_m=p.sensitivity.get("position_noise_m", []),
+        seed=derive_seed(
+            p.seed, "sensitivity", snakemake.wildcards.dataset, snakemake.wildcards.run
+        ),
+    )
+    write_parquet(
+        out,
+        snakemake.output[0],
+        params=dict(p),
+        extra={"rejected": rejections(snakemake.input.canon)},
+    )

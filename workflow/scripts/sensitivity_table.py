@@ -14,5 +14,7 @@ with user_errors(snakemake.log[0]):
     w = summary[summary["kind"] == "w_scale"]
     number = snakemake.wildcards.table.replace("table", "")
     names = ", ".join(snakemake.params.datasets)
-    save_png(sensitivity_plot(w, f"Sensitivity of Table {number} ({names}) to the wave speed w"),
-             snakemake.output.png)
+    save_png(
+        sensitivity_plot(w, f"Sensitivity of Table {number} ({names}) to the wave speed w"),
+        snakemake.output.png,
+    )

@@ -8,7 +8,12 @@ from wavetime.steps import stationarity_run
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
-    out = stationarity_run(pd.read_parquet(snakemake.input[0]), run=snakemake.wildcards.run,
-                           dt_s=p.dt_s, adf=dict(p.adf))
-    write_parquet(out, snakemake.output[0], params=dict(p),
-                  extra={"rejected": rejections(snakemake.input[0])})
+    out = stationarity_run(
+        pd.read_parquet(snakemake.input[0]),
+        run=snakemake.wildcards.run,
+        dt_s=p.dt_s,
+        adf=dict(p.adf),
+    )
+    write_parquet(
+        out, snakemake.output[0], params=dict(p), extra={"rejected": rejections(snakemake.input[0])}
+    )

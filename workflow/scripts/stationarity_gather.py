@@ -11,8 +11,15 @@ with user_errors(snakemake.log[0]):
     adf, vas = split_stationarity(stats)
     hashes = sorted({read_metadata(f).get("config_hash", "") for f in snakemake.input})
     rejected = rejections(snakemake.input)
-    write_parquet(adf, snakemake.output.adf, params={"inputs": hashes},
-                  extra={"rejected_runs": rejected})
-    write_parquet(vas, snakemake.output.vasicek, params={"inputs": hashes},
-                  extra={"rejected_runs": rejected,
-                         "units": {"alpha": "1/s", "mu": "s/s", "sigma": "1/sqrt(s)"}})
+    write_parquet(
+        adf, snakemake.output.adf, params={"inputs": hashes}, extra={"rejected_runs": rejected}
+    )
+    write_parquet(
+        vas,
+        snakemake.output.vasicek,
+        params={"inputs": hashes},
+        extra={
+            "rejected_runs": rejected,
+            "units": {"alpha": "1/s", "mu": "s/s", "sigma": "1/sqrt(s)"},
+        },
+    )

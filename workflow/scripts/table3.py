@@ -11,6 +11,13 @@ with user_errors(snakemake.log[0]):
     ours = pd.concat([pd.read_parquet(f) for f in snakemake.input], ignore_index=True)
     table, shown, notes = table3_frames(snakemake.params.paper, ours)
     write_parquet(table, snakemake.output.parquet, params=dict(snakemake.params))
-    save_png(render_table(shown, "Table 3 — parameter values of the stochastic Newell model",
-                          float_format="{:.3g}", index_header="Parameter", notes=notes),
-             snakemake.output.png)
+    save_png(
+        render_table(
+            shown,
+            "Table 3 — parameter values of the stochastic Newell model",
+            float_format="{:.3g}",
+            index_header="Parameter",
+            notes=notes,
+        ),
+        snakemake.output.png,
+    )

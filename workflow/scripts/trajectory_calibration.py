@@ -10,8 +10,16 @@ with user_errors(snakemake.log[0]):
     p = snakemake.params
     c = p.calib
     out = trajectory_calibration_run(
-        pd.read_parquet(snakemake.input[0]), bounds=c["bounds"], n_runs=c["n_runs"], ga=c["ga"],
-        seed=p.seed, dt_s=p.dt_s, l_veh_m=p.l_veh_m, dataset=snakemake.wildcards.dataset,
-        threads=snakemake.threads)
-    write_parquet(out, snakemake.output[0], params=dict(p),
-                  extra={"rejected": rejections(snakemake.input[0])})
+        pd.read_parquet(snakemake.input[0]),
+        bounds=c["bounds"],
+        n_runs=c["n_runs"],
+        ga=c["ga"],
+        seed=p.seed,
+        dt_s=p.dt_s,
+        l_veh_m=p.l_veh_m,
+        dataset=snakemake.wildcards.dataset,
+        threads=snakemake.threads,
+    )
+    write_parquet(
+        out, snakemake.output[0], params=dict(p), extra={"rejected": rejections(snakemake.input[0])}
+    )
