@@ -134,6 +134,60 @@ def test_analytic_hessian_matches_finite_differences(offset: tuple[float, float,
     np.testing.assert_allclose(ana / scale, num / scale, atol=2e-4)
 
 
+def _g(alpha: float, dt: float) -> float:
+    """g(α) = (1 − e^{−2αΔ})/(2α), evaluated stably with expm1 (defined for α < 0 too)."""
+    return float(-np.expm1(-2.0 * alpha * dt) / (2.0 * alpha))
+
+
+@pytest.mark.parametrize("alpha", [1e-7, 1e-6, 1e-5, 1e-3, 0.49, 0.51, 3.0])
+def test_variance_factor_derivatives_at_small_alpha(alpha: float) -> None:
+    """g', g'' against central differences of the stable g (step 1e-3, g is analytic through
+    α = 0), and their α → 0 limits −Δ², 4Δ³/3 (from g = Δ(1 − u/2 + u²/6 − …), u = 2αΔ).
+    The naive closed form gave g'' = −0.0093 at α = 1e-5 (true 0.00133)."""
+    from wavetime.stats.vasicek import _g_derivatives
+
+    g1, g2 = _g_derivatives(alpha, DT)
+    h = 7e-4
+    fd1 = (_g(alpha + h, DT) - _g(alpha - h, DT)) / (2 * h)
+    fd2 = (_g(alpha + h, DT) - 2 * _g(alpha, DT) + _g(alpha - h, DT)) / h**2
+    assert g1 == pytest.approx(fd1, rel=1e-6)
+    assert g2 == pytest.approx(fd2, rel=1e-5)
+    if alpha < 1e-4:
+        assert g1 == pytest.approx(-(DT**2), rel=1e-3)
+        assert g2 == pytest.approx(4 * DT**3 / 3, rel=1e-3)
+
+
+def _nll_through_zero(theta: np.ndarray, x: np.ndarray) -> float:
+    """Conditional NLL of eq. 11-12 written independently, analytic through α = 0 (and for
+    α < 0), so that central differences can straddle the unit root."""
+    alpha, mu, sigma = theta
+    b = np.exp(-alpha * DT)
+    v = sigma**2 * _g(alpha, DT)
+    r = x[1:] - mu * (1 - b) - b * x[:-1]
+    return float(0.5 * r.size * np.log(2 * np.pi * v) + 0.5 * (r @ r) / v)
+
+
+@pytest.mark.parametrize("alpha", [1e-7, 1e-6, 1e-5])
+def test_analytic_hessian_at_small_alpha_matches_finite_differences(alpha: float) -> None:
+    """Near the unit root the α-α curvature stays positive (it had the wrong sign at α = 1e-7)
+    and every entry equals central differences (step 3e-4 in α) of an independent NLL."""
+    x = simulate_vasicek(0.6, 0.01, 0.04, DT, 2000, seed=5)
+    theta = np.array([alpha, 0.01, 0.04])
+    h = np.array([3e-4, 1e-4, 1e-4])
+    num = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            ei, ej = np.eye(3)[i] * h[i], np.eye(3)[j] * h[j]
+            f = [
+                _nll_through_zero(theta + si * ei + sj * ej, x)
+                for si, sj in ((1, 1), (1, -1), (-1, 1), (-1, -1))
+            ]
+            num[i, j] = (f[0] - f[1] - f[2] + f[3]) / (4 * h[i] * h[j])
+    ana = vasicek_hessian(theta, x, DT)
+    assert ana[0, 0] > 0
+    np.testing.assert_allclose(ana, num, rtol=2e-3, atol=1e-5 * np.abs(num).max())
+
+
 def test_recovers_parameters_and_se_are_calibrated() -> None:
     """α=0.3, μ=0.001, σ=0.03, dt=0.1, n=50 000: each replicate within 3 SE, and over
     50 replicates the z-scores (estimate − truth)/SE have mean ≈ 0 and std ≈ 1."""

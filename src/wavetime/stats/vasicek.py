@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -29,6 +30,39 @@ def _regression_params(
     b = float(np.exp(-alpha * dt_s))
     g = float(-np.expm1(-2.0 * alpha * dt_s) / (2.0 * alpha))
     return mu * (1.0 - b), b, sigma * sigma * g, g
+
+
+# below this u = 2αΔ the closed forms of g', g'' cancel catastrophically; the Taylor series
+# (12 terms, truncation error < u^12/13! < 1e-21 relative) is used instead
+_SERIES_U = 0.1
+
+
+def _g_derivatives(alpha: float, dt_s: float) -> tuple[float, float]:
+    """dg/dα and d²g/dα² of g(α) = (1 − e^{−2αΔ})/(2α), the variance factor of eq. 12.
+
+    With u = 2αΔ, g = Δ·φ(u), φ(u) = (1 − e^{−u})/u = Σₖ (−u)ᵏ/(k+1)!, so g' = 2Δ²φ'(u) and
+    g'' = 4Δ³φ''(u). The closed forms φ' = (u e^{−u} − (1 − e^{−u}))/u² and
+    φ'' = 2(1 − e^{−u})/u³ − e^{−u}/u − 2e^{−u}/u² lose all digits as u → 0 (at α = 1e-5,
+    Δ = 0.1 the naive g'' had the wrong sign), so for u < 0.1 the series
+    φ' = Σₖ (−1)ᵏ k u^{k−1}/(k+1)!, φ'' = Σₖ (−1)ᵏ k(k−1) u^{k−2}/(k+1)! is summed. Limits:
+    g' → −Δ², g'' → 4Δ³/3 as α → 0.
+    """
+    u = 2.0 * alpha * dt_s
+    if u < _SERIES_U:
+        d1 = d2 = 0.0
+        fact = 1.0  # (k+1)!
+        for k in range(1, 14):
+            fact *= k + 1
+            sign = -1.0 if k % 2 else 1.0
+            d1 += sign * k * u ** (k - 1) / fact
+            if k >= 2:
+                d2 += sign * k * (k - 1) * u ** (k - 2) / fact
+    else:
+        m = -math.expm1(-u)  # 1 − e^{−u}, exact for small u
+        e = 1.0 - m
+        d1 = (u * e - m) / (u * u)
+        d2 = 2.0 * m / u**3 - e / u - 2.0 * e / (u * u)
+    return 2.0 * dt_s**2 * d1, 4.0 * dt_s**3 * d2
 
 
 def vasicek_loglik(
@@ -84,8 +118,8 @@ def vasicek_hessian(
 ) -> np.ndarray:
     """Analytic Hessian of the conditional negative log-likelihood in (α, μ, σ) (eq. 11-13).
 
-    Exact at any point (not only at the optimum): with φ = (a, b, v) the regression
-    parameters, ``H_θ = Jᵀ H_φ J + Σ_k (∂NLL/∂φ_k) ∇²φ_k``.
+    Exact at any point, not only at the optimum, and down to α → 0 (:func:`_g_derivatives`):
+    with φ = (a, b, v) the regression parameters, ``H_θ = Jᵀ H_φ J + Σ_k (∂NLL/∂φ_k) ∇²φ_k``.
 
     Parameters
     ----------
@@ -124,9 +158,7 @@ def vasicek_hessian(
     )
     # derivatives of φ(θ)
     dt = dt_s
-    q = np.exp(-2.0 * alpha * dt)
-    g1 = dt * q / alpha - (1.0 - q) / (2.0 * alpha**2)
-    g2 = -2.0 * dt**2 * q / alpha - 2.0 * dt * q / alpha**2 + (1.0 - q) / alpha**3
+    g1, g2 = _g_derivatives(alpha, dt)
     jac = np.array(
         [
             [mu * dt * b, 1.0 - b, 0.0],  # a
