@@ -50,6 +50,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
+from scipy.optimize import minimize
 
 from .errors import input_error
 
@@ -282,74 +283,51 @@ def _collapse_kind(pop: np.ndarray, f: np.ndarray, width: np.ndarray) -> str:
 
 
 def _nelder_mead_run(objective, x0, f0, step, lo, hi, max_evals):
-    """One bounded Nelder-Mead run; returns (x, f, n_evals, converged)."""
+    """One bounded adaptive Nelder-Mead run by scipy; returns (x, f, n_evals, converged).
+
+    The search runs in box-normalised coordinates u = (x - lo)/(hi - lo), so scipy's absolute
+    ``xatol`` is ``POLISH_XTOL`` of the bound width on every axis; ``fatol`` is
+    ``POLISH_FTOL`` relative to the start value. The first simplex is ``x0`` plus ``step``
+    along each axis, towards the interior where ``x0 + step`` would leave the box.
+    """
     width = hi - lo
     dim = lo.size
-    gamma, rho, sig = 1.0 + 2.0 / dim, 0.75 - 0.5 / dim, 1.0 - 1.0 / dim
-    if dim == 1:
-        sig = 0.5
     simplex = np.repeat(x0[None, :], dim + 1, axis=0)
     for d in range(dim):
         h = float(step[d])
         simplex[d + 1, d] += h if x0[d] + h <= hi[d] else -h
-    simplex = np.minimum(np.maximum(simplex, lo), hi)
-    fs = np.empty(dim + 1)
-    fs[0] = f0
-    fs[1:] = _evaluate(objective, simplex[1:])
-    n = dim
-    converged = False
-    xtol = POLISH_XTOL * width
-    inv_dim = 1.0 / dim
-    maximum, minimum = np.maximum, np.minimum
+    simplex = (np.minimum(np.maximum(simplex, lo), hi) - lo) / width
+    n_evals = 0
+    best = [float(f0), simplex[0].copy()]
 
-    def one(x: np.ndarray) -> float:
-        # the objective's shape was validated on the GA populations and the first simplex
-        v = float(objective(x[None, :])[0])
-        return v if math.isfinite(v) else math.inf
+    def one(u: np.ndarray) -> float:
+        nonlocal n_evals
+        if n_evals == 0 and best[0] == f0 and np.array_equal(u, simplex[0]):
+            return float(f0)  # the start vertex's value is known: not re-evaluated
+        if n_evals >= max_evals:
+            return math.inf  # budget spent: scipy stops at maxfev, nothing more is evaluated
+        n_evals += 1
+        v = float(objective((lo + u * width)[None, :])[0])
+        v = v if math.isfinite(v) else math.inf
+        if v < best[0]:
+            best[0], best[1] = v, u.copy()
+        return v
 
-    # hot loop: numpy on (D+1, D) arrays; np.clip and .mean are avoided (slow on tiny arrays)
-    while n < max_evals:
-        order = np.argsort(fs, kind="stable")
-        simplex, fs = simplex[order], fs[order]
-        if (
-            fs[-1] - fs[0] <= POLISH_FTOL * abs(fs[0])
-            or (np.abs(simplex[1:] - simplex[0]) <= xtol).all()
-        ):
-            converged = True
-            break
-        centroid = simplex[:-1].sum(axis=0) * inv_dim
-        worst = simplex[-1]
-        xr = minimum(maximum(2.0 * centroid - worst, lo), hi)
-        fr = one(xr)
-        n += 1
-        if fr < fs[0]:
-            if n >= max_evals:
-                simplex[-1], fs[-1] = xr, fr
-                break
-            xe = minimum(maximum(centroid + gamma * (xr - centroid), lo), hi)
-            fe = one(xe)
-            n += 1
-            simplex[-1], fs[-1] = (xe, fe) if fe < fr else (xr, fr)
-            continue
-        if fr < fs[-2]:
-            simplex[-1], fs[-1] = xr, fr
-            continue
-        if n >= max_evals:
-            break
-        outside = fr < fs[-1]
-        xc = minimum(maximum(centroid + rho * ((xr if outside else worst) - centroid), lo), hi)
-        fc = one(xc)
-        n += 1
-        if fc < (fr if outside else fs[-1]):
-            simplex[-1], fs[-1] = xc, fc
-            continue
-        if n + dim > max_evals:
-            break
-        simplex[1:] = minimum(maximum(simplex[0] + sig * (simplex[1:] - simplex[0]), lo), hi)
-        fs[1:] = _evaluate(objective, simplex[1:])
-        n += dim
-    best = int(np.argmin(fs))
-    return simplex[best].copy(), float(fs[best]), n, converged
+    res = minimize(
+        one,
+        simplex[0],
+        method="Nelder-Mead",
+        bounds=[(0.0, 1.0)] * dim,
+        options={
+            "adaptive": True,
+            "initial_simplex": simplex,
+            "maxfev": int(max_evals) + 1,
+            "xatol": POLISH_XTOL,
+            "fatol": POLISH_FTOL * max(abs(float(f0)), 1e-300),
+        },
+    )
+    x = np.minimum(np.maximum(lo + best[1] * width, lo), hi)
+    return x, float(best[0]), n_evals, bool(res.status == 0)
 
 
 def nelder_mead_polish(
@@ -382,8 +360,10 @@ def nelder_mead_polish(
 
     Notes
     -----
-    Adaptive coefficients (Gao & Han 2012): reflection 1, expansion ``1 + 2/D``, contraction
-    ``3/4 - 1/(2D)``, shrink ``1 - 1/D``. A run stops when all vertices are within
+    ``scipy.optimize.minimize(method="Nelder-Mead", bounds=..., options={"adaptive": True,
+    "initial_simplex": ...})``: adaptive coefficients (Gao & Han 2012), reflection 1,
+    expansion ``1 + 2/D``, contraction ``3/4 - 1/(2D)``, shrink ``1 - 1/D``, trial points
+    clipped into the box. A run stops when all vertices are within
     ``POLISH_XTOL`` (fraction of the bound width) of the best, when their values agree to
     ``POLISH_FTOL`` (relative), or on budget. Clipping can
     flatten the simplex against a bound and stall it short of the optimum, so a converged run
