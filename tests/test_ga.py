@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wavetime.errors import WavetimeInputError
-from wavetime.ga import GAConfig, GAResult, genetic_algorithm, nelder_mead_polish
+from wavetime.ga import GAConfig, genetic_algorithm, nelder_mead_polish
 
 
 def sphere(center):
@@ -48,9 +48,11 @@ def test_sphere_minimum_found(dim, cfg):
     c = rng.uniform(-3, 3, dim)
     bounds = np.tile([-5.0, 5.0], (dim, 1))
     res = genetic_algorithm(sphere(c), bounds, cfg, seed=3)
-    assert isinstance(res, GAResult)
     np.testing.assert_allclose(res.x, c, atol=1e-4)
     assert res.fun < 1e-8
+    # the reported value is the objective at the reported point
+    assert res.fun == pytest.approx(float(sphere(c)(res.x[None, :])[0]), abs=1e-15)
+    assert res.history.shape == (res.n_generations + 1,) and res.fun <= res.history[-1]
 
 
 def test_ga_alone_converges_without_polish():

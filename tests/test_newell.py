@@ -149,7 +149,7 @@ def test_population_objective_matches_public_functions(pair101):
     ws = np.array([9.0, 3.3, 5.5, 2.1853, 1.0])
     got = newell_rmspe_population(t, xl, xf, taus, ws, vmax, eval_start_s=3.0)
     i0 = 30  # t >= t0 + 3.0 s: the same samples for every candidate
-    for g, tau, w in zip(got, taus, ws):
+    for g, tau, w in zip(got, taus, ws, strict=True):
         xn = newell_trajectory(t, xl, xf, tau, w, vmax)
         assert g == pytest.approx(rmspe((xl - xf)[i0:], (xl - xn)[i0:]), rel=1e-12)
 
@@ -207,7 +207,9 @@ def test_tau_w_recovered_from_a_deterministic_newell_follower(synthetic101):
         "collapsed",
     }
     assert res["n_starts"] == 3 and not res["collapsed"] and res["vmax_mps"] == vmax
-    assert res["tau_s_spread"] >= 0 and res["rmspe_spread"] >= 0
+    # an exact Newell follower has one minimum: the three starts all find it
+    assert res["tau_s_spread"] < 0.01 and res["w_mps_spread"] < 0.05
+    assert res["rmspe_spread"] < 1e-6
 
 
 def test_calibration_deterministic_and_spread_over_starts(pair101):
@@ -225,10 +227,22 @@ def test_calibration_deterministic_and_spread_over_starts(pair101):
 def test_calibration_real_pair_101_is_on_the_w_tau_valley(pair101):
     t, xl, xf = pair101
     res = calibrate_newell(t, xl, xf, seed=0)
-    # reference minimum of eq. 6 for this pair (vmax default), found by long GA and DE runs
-    assert res["rmspe"] == pytest.approx(0.0059664185504, rel=1e-9)
-    assert res["tau_s"] == pytest.approx(1.4284, abs=0.01)
-    assert res["w_mps"] == pytest.approx(2.185, abs=0.05)
+    # an independent optimiser on the same eq. 6 objective: scipy's differential evolution
+    # (tight tolerances, its own L-BFGS-B polish) over the same box and vmax, scored from
+    # t0 + 3 s (the upper tau bound, as calibrate_newell does)
+    from scipy.optimize import differential_evolution
+
+    vmax = default_vmax_mps(t, xf)
+
+    def eq6(p: np.ndarray) -> float:
+        return float(newell_rmspe_population(t, xl, xf, [p[0]], [p[1]], vmax, 3.0)[0])
+
+    de = differential_evolution(
+        eq6, [(0.1, 3.0), (1.0, 10.0)], seed=1, tol=1e-10, atol=0, maxiter=300, popsize=30
+    )
+    assert res["rmspe"] <= de.fun * (1 + 1e-6)
+    assert res["tau_s"] == pytest.approx(de.x[0], abs=0.01)
+    assert res["w_mps"] == pytest.approx(de.x[1], abs=0.05)
 
 
 def test_calibration_bad_bounds(pair101):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from wavetime.errors import WavetimeInputError
@@ -159,10 +158,10 @@ def test_oscillation_intervals_boundaries_at_onsets() -> None:
     assert iv[0][0] == t[0] and iv[-1][1] == t[-1]
     assert all(iv[k][1] == iv[k + 1][0] for k in range(2))
     # onset: speed still >= v_low + 0.8 (11.1 - v_low), i.e. 20 % of the 8-s braking ramp in
-    for (t0, _), (start, _) in zip(dips[1:], iv[1:]):
+    for (t0, _), (start, _) in zip(dips[1:], iv[1:], strict=True):
         assert abs(start - (t0 + 0.2 * 8)) < 0.5
     # each interval holds exactly one minimum
-    for (a, b), (t0, _) in zip(iv, dips):
+    for (a, b), (t0, _) in zip(iv, dips, strict=True):
         assert a <= t0 + 10 < b
 
 
@@ -197,7 +196,7 @@ def test_table_segments_and_xi_within_segments() -> None:
     assert df.loc[df.time_s < 100.0 - 1e-9, "segment"].eq(0).all()
     assert df.loc[np.isclose(df.time_s, 100.0), "segment"].eq(1).all()
     assert df.segment.iloc[-1] == 2
-    for seg, g in df.groupby("segment"):
+    for _seg, g in df.groupby("segment"):
         first = g["tau_tilde_s"].first_valid_index()
         assert np.isnan(g.loc[:first, "xi"]).all()  # NaN up to the first defined sample
         expect = wave_travel_time_rate(g["tau_tilde_s"].to_numpy(), DT)
@@ -223,4 +222,7 @@ def test_table_drops_samples_outside_segments() -> None:
     df = wave_travel_time_table(t, xl, xl - 20.0, W, DT, follower=3, segments=[(10.0, 20.0)])
     assert df.time_s.min() == pytest.approx(10.0) and df.time_s.max() == pytest.approx(20.0)
     np.testing.assert_allclose(df.tau_tilde_s, 20.0 / (10.0 + W), atol=1e-9)
-    assert isinstance(df, pd.DataFrame) and np.isnan(df.xi.iloc[0])
+    # xi is recomputed inside the segment: undefined at its first sample, 0 after (constant tau~)
+    assert np.isnan(df.xi.iloc[0])
+    np.testing.assert_allclose(df.xi.iloc[1:], 0.0, atol=1e-9)
+    assert list(df.columns) == ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
