@@ -60,3 +60,8 @@ def test_derive_seed_stable_and_distinct():
     assert derive_seed(1, "hefei", "r1", 2) != derive_seed(1, "hefei", "r1", 3)
     assert derive_seed(1, "x") != derive_seed(2, "x")
     assert 0 <= derive_seed(123, "a") < 2**63
+    # all 63 bits are used (a 60-bit seed would never reach 2**62 in 200 draws: p = 2**-400)
+    seeds = [derive_seed(7, "run", k) for k in range(200)]
+    assert max(seeds) >= 2**62 and len(set(seeds)) == 200
+    # string keys that differ only by concatenation point name different jobs
+    assert derive_seed(1, "ab", "c") != derive_seed(1, "a", "bc")

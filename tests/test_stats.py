@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -96,7 +98,7 @@ def test_printed_eq13_without_jacobian_is_unbounded_in_sigma() -> None:
         return float(norm.logpdf(z).sum())
 
     vals = [literal(s) for s in (0.03, 0.3, 3.0, 30.0)]
-    assert all(b > a for a, b in zip(vals, vals[1:]))
+    assert all(b > a for a, b in itertools.pairwise(vals))
 
 
 def test_initial_term_moves_optimum_by_small_fraction_of_se() -> None:

@@ -110,7 +110,7 @@ def write_parquet(
 
 
 def read_metadata(path: str | os.PathLike[str]) -> dict[str, Any]:
-    """Return the decoded ``wavetime`` metadata of a Parquet file written by :func:`write_parquet`."""
+    """The decoded ``wavetime`` metadata of a Parquet file written by :func:`write_parquet`."""
     schema = pq.read_schema(path)
     raw = (schema.metadata or {}).get(METADATA_KEY.encode())
     return json.loads(raw) if raw else {}
@@ -135,17 +135,28 @@ def derive_seed(base: int, *keys: object) -> int:
     Parameters
     ----------
     base
-        The config's seed.
+        The config's seed (a non-negative integer).
     *keys
-        Identity of the job (dataset, run, follower, start index, …).
+        Identity of the job (dataset, run, follower, start index, …); each is taken as its
+        ``str``, so ``3`` and ``"3"`` name the same job.
 
     Returns
     -------
     int
-        A seed that is the same on every machine and in every process (unlike ``hash``).
+        A seed in ``[0, 2**63)``, the same on every machine and in every process (unlike
+        ``hash``, which is salted per process).
+
+    Notes
+    -----
+    numpy's :class:`~numpy.random.SeedSequence` does the mixing: the config seed is its
+    entropy and the job identity its ``spawn_key`` (each key's UTF-8 bytes read as one
+    integer, so distinct strings give distinct keys), the idiom numpy documents for
+    independent child streams. The seed is the first 64-bit word of its state, shifted to
+    63 bits so it is a non-negative ``int64`` wherever it is stored.
     """
-    text = json.dumps([int(base), *[str(k) for k in keys]])
-    return int(hashlib.sha256(text.encode()).hexdigest()[:15], 16)
+    key = tuple(int.from_bytes(str(k).encode("utf-8"), "little") for k in keys)
+    ss = np.random.SeedSequence(int(base), spawn_key=key)
+    return int(ss.generate_state(1, np.uint64)[0]) >> 1
 
 
 def rejections(paths: Any) -> list[str]:
