@@ -54,7 +54,8 @@ def user_errors(log_path: str | None = None) -> Iterator[None]:
         A file that receives the step's log.
     """
     terminal = sys.stderr
-    log = open(log_path, "w") if log_path else None
+    # the log stays open for the whole block and is closed in ``finally``
+    log = open(log_path, "w") if log_path else None  # noqa: SIM115 - closed in the finally below
     if log is not None:
         sys.stderr = log
         logging.basicConfig(stream=log, level=logging.INFO, force=True)
@@ -72,28 +73,3 @@ def user_errors(log_path: str | None = None) -> Iterator[None]:
         if log is not None:
             sys.stderr = terminal
             log.close()
-
-
-def as_finite_1d(values: object, name: str, source: str) -> np.ndarray:
-    """``values`` as a 1-D float array, or a :class:`WavetimeInputError` naming the sample.
-
-    Parameters
-    ----------
-    values
-        Anything ``numpy.asarray`` accepts.
-    name, source
-        The argument's name and who checks it, for the message.
-    """
-    import numpy as np
-
-    arr = np.asarray(values, dtype=float)
-    if arr.ndim != 1:
-        raise input_error(
-            source, f"argument '{name}'", f"an array of shape {arr.shape}", "a 1-D array"
-        )
-    bad = np.flatnonzero(~np.isfinite(arr))
-    if bad.size:
-        raise input_error(
-            source, f"argument '{name}', sample {bad[0]}", f"{arr[bad[0]]!r}", "finite values only"
-        )
-    return arr

@@ -108,7 +108,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .errors import as_finite_1d, input_error
+from .arrays import as_finite_1d
+from .errors import input_error
 from .stats import adf_test, vasicek_mle
 from .wave import wave_travel_time, wave_travel_time_rate
 
@@ -281,7 +282,7 @@ def _pooled_regression(
     """Pooled no-intercept LS of a(t) on dv(t - k dt) for every k in ``steps``; best k by R²."""
     k_max = int(steps.max())
     idxs = []
-    for (a, _), src in zip(designs, sources):
+    for (a, _), src in zip(designs, sources, strict=True):
         idx = _regression_samples(a, k_max)
         if idx.size < _MIN_OBS:
             raise input_error(
@@ -292,7 +293,7 @@ def _pooled_regression(
                 f"at least {_MIN_OBS}",
             )
         idxs.append(idx)
-    y = np.concatenate([a[idx] for (a, _), idx in zip(designs, idxs)])
+    y = np.concatenate([a[idx] for (a, _), idx in zip(designs, idxs, strict=True)])
     sst = float(np.sum((y - y.mean()) ** 2))
     if not sst > 0:
         raise input_error(
@@ -304,7 +305,7 @@ def _pooled_regression(
     r2 = np.empty(steps.size)
     lam = np.empty(steps.size)
     for j, k in enumerate(steps):
-        x = np.concatenate([dv[idx - k] for (_, dv), idx in zip(designs, idxs)])
+        x = np.concatenate([dv[idx - k] for (_, dv), idx in zip(designs, idxs, strict=True)])
         sxx = float(x @ x)
         if not sxx > 0:
             lam[j], r2[j] = np.nan, -np.inf
@@ -462,7 +463,7 @@ def fit_speed_adaptation_pairs(
     steps = _lag_grid(lag_s, lag_grid_s, dt_s, "<pairs>")
     difference = _check_difference(difference, "<pairs>")
     designs = []
-    for pair, name in zip(pairs, names):
+    for pair, name in zip(pairs, names, strict=True):
         try:
             t, vl, vf = pair
         except (TypeError, ValueError):
@@ -476,7 +477,7 @@ def fit_speed_adaptation_pairs(
     reg = _pooled_regression(designs, steps, names)
     lam, k = reg["lambda"], reg["k"]
     rows = []
-    for (a, dv), idx, name in zip(designs, reg["idxs"], names):
+    for (a, dv), idx, name in zip(designs, reg["idxs"], names, strict=True):
         y = a[idx]
         zeta = y - lam * dv[idx - k]
         sst = float(np.sum((y - y.mean()) ** 2))
@@ -621,10 +622,6 @@ class SSAParams:
             zeta_sigma=fit["zeta_sigma"],
             **bounds,
         )
-
-    def as_dict(self) -> dict[str, float]:
-        """The parameters as a plain dict (for provenance metadata)."""
-        return {f.name: float(getattr(self, f.name)) for f in fields(self)}
 
 
 def simulate_ssa_pair(

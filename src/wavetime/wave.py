@@ -32,7 +32,8 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from .errors import as_finite_1d, input_error
+from .arrays import as_finite_1d
+from .errors import input_error
 
 __all__ = [
     "wave_travel_time",
