@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -12,7 +12,7 @@ from ._shared import _series
 def adf_test(
     xi: np.ndarray,
     *,
-    regression: str = "c",
+    regression: Literal["n", "c", "ct", "ctt"] = "c",
     maxlag: int | None = None,
     autolag: str | None = "AIC",
     alpha_level: float = 0.05,
