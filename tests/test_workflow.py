@@ -337,3 +337,31 @@ def test_exclude_mode_counts_the_rejected_run_in_the_table(tmp_path):
     meta = read_metadata(table)
     assert len(meta["rejected_runs"]) == 1 and "dataVehicle109.txt" in meta["rejected_runs"][0]
     assert pd.read_parquet(table)["sample_size"].iloc[0] == 2
+
+
+def test_config_error_names_the_config_files_and_is_reported_once(tmp_path):
+    """One validation (not two), and the message names the files Snakemake merged — taken from
+    Snakemake's own record of --configfile, not guessed from sys.argv."""
+    bad = tmp_path / "mine.yaml"
+    bad.write_text("adf:\n  regresion: c\n")
+    proc = subprocess.run(
+        [*_snakemake(), "-n", "--configfile", str(bad)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    lines = [ln for ln in out.splitlines() if ln.startswith("wavetime: error:")]
+    assert len(lines) == 1, out[-2000:]
+    assert f"config/config.yaml + {bad}: key 'adf.regresion'" in lines[0]
+    assert "did you mean 'regression'" in lines[0]
+    replaced = subprocess.run(
+        [*_snakemake(), "-n", "--configfile", str(bad), "--replace-workflow-config"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert f"wavetime: error: {bad}: " in replaced.stdout + replaced.stderr

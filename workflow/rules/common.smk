@@ -1,21 +1,31 @@
 # Config validation, run discovery and the input functions every stage uses.
 
 import os
-import sys
 
 # statsmodels' adfuller is ~10x slower with multi-threaded OpenBLAS on 2 cores; jobs run in
 # parallel already, so each job's BLAS gets one thread
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from wavetime.config import discover_runs, validate_config
 from wavetime.errors import WavetimeInputError
 from wavetime.meta import config_hash
 
-_CONFIG_SOURCE = "config/config.yaml" + (
-    " + --configfile" if "--configfile" in " ".join(sys.argv) else ""
+
+# where the config came from, for error messages: Snakemake's own record of the config files
+# (config/config.yaml, then every --configfile merged over it, or only those with
+# --replace-workflow-config)
+def _shown(path):
+    rel = os.path.relpath(path)
+    return path if rel.startswith("..") else rel
+
+
+_given = [_shown(str(p)) for p in workflow.overwrite_configfiles]
+_CONFIG_SOURCE = " + ".join(
+    _given
+    if workflow.config_settings.replace_workflow_config and _given
+    else ["config/config.yaml", *_given]
 )
 
 # a dataset set to null in a --configfile removes a shipped one (see README)
@@ -23,6 +33,8 @@ config["datasets"] = {
     k: v for k, v in config.get("datasets", {}).items() if v is not None
 }
 
+# one validation, against config/schema/config.schema.yaml (JSON schema, draft 2020-12), with
+# messages that name the key and the config file
 try:
     validate_config(
         config,
@@ -32,9 +44,6 @@ try:
     RUNS = discover_runs(config, workflow.basedir, _CONFIG_SOURCE)
 except WavetimeInputError as exc:
     raise WorkflowError(f"wavetime: error: {exc}") from None
-
-# the schema is the truth; validate() is kept for the snakemake-workflows convention
-validate(config, workflow.source_path("../../config/schema/config.schema.yaml"))
 
 
 def _canonical(obj):
