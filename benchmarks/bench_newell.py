@@ -30,16 +30,16 @@ import os
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-import argparse  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
+import argparse  # noqa: E402 - thread variables are set before numpy/numba load
+import time  # noqa: E402 - thread variables are set before numpy/numba load
+from pathlib import Path  # noqa: E402 - thread variables are set before numpy/numba load
 
-import numpy as np  # noqa: E402
-from scipy.optimize import differential_evolution  # noqa: E402
+import numpy as np  # noqa: E402 - thread variables are set before numpy/numba load
+from scipy.optimize import differential_evolution  # noqa: E402 - thread variables are set before numpy/numba load
 
-from wavetime.ga import GAConfig  # noqa: E402
-from wavetime.meta import derive_seed  # noqa: E402
-from wavetime.newell import (  # noqa: E402
+from wavetime.ga import GAConfig  # noqa: E402 - thread variables are set before numpy/numba load
+from wavetime.meta import derive_seed  # noqa: E402 - thread variables are set before numpy/numba load
+from wavetime.newell import (  # noqa: E402 - thread variables are set before numpy/numba load
     _Prepared,
     calibrate_newell,
     default_vmax_mps,

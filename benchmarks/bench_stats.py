@@ -32,8 +32,13 @@ def main() -> None:
     n = int(sys.argv[1]) if len(sys.argv) > 1 else 200
     length = int(sys.argv[2]) if len(sys.argv) > 2 else 3000
     series = [simulate_vasicek(0.3, 0.001, 0.03, 0.1, length, seed=s) for s in range(n)]
-    adf = lambda x: adf_test(x, regression="c", maxlag=20, autolag="AIC")  # noqa: E731
-    vas = lambda x: vasicek_mle(x, 0.1)  # noqa: E731
+
+    def adf(x):
+        return adf_test(x, regression="c", maxlag=20, autolag="AIC")
+
+    def vas(x):
+        return vasicek_mle(x, 0.1)
+
     adf(series[0]), vas(series[0])  # warm-up (imports)
     r_adf = _rate(adf, series)
     r_vas = _rate(vas, series)

@@ -116,7 +116,7 @@ def browser_available() -> bool:
     if not (shutil.which("chromedriver") or os.path.exists(CHROMEDRIVER)):
         return False
     try:
-        import selenium  # noqa: F401
+        import selenium  # noqa: F401 - only probes that selenium is installed
     except ImportError:
         return False
     return True

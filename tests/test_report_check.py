@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import report_check  # noqa: E402
+import report_check  # noqa: E402 - importable only after the sys.path insert above
 
 needs_browser = pytest.mark.skipif(
     not report_check.browser_available(),

@@ -318,7 +318,7 @@ def test_params_validation_and_from_fit():
     p = SSAParams(**good)
     assert p.l_veh_m == 5.0 and p.time_gap_max_s == np.inf
     with pytest.raises(dataclasses.FrozenInstanceError):
-        p.lambda_per_s = 1.0  # type: ignore[misc]
+        p.lambda_per_s = 1.0  # type: ignore[misc] - the test asserts the frozen dataclass refuses it
     with pytest.raises(WavetimeInputError, match="field 'lambda_per_s'"):
         SSAParams(**{**good, "lambda_per_s": -0.1})
     with pytest.raises(WavetimeInputError, match="field 'zeta_alpha_per_s'"):

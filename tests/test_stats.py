@@ -113,7 +113,9 @@ def test_initial_term_moves_optimum_by_small_fraction_of_se() -> None:
 
 
 def _fd_hessian(theta: np.ndarray, x: np.ndarray, h: np.ndarray) -> np.ndarray:
-    f = lambda p: -vasicek_loglik(p, x, DT)  # noqa: E731
+    def f(p: np.ndarray) -> float:
+        return -vasicek_loglik(p, x, DT)
+
     out = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
