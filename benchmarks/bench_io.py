@@ -19,6 +19,7 @@ Times are wall-clock best-of-``R`` on the machine as it is (other jobs disturb t
 from __future__ import annotations
 
 import argparse
+import functools
 import time
 from pathlib import Path
 
@@ -55,7 +56,8 @@ def main() -> None:
             label = f"{f.parent.name}/{f.name} [{method}]"
             try:
                 sec, df = _best(
-                    lambda: wio.read_openacc(f, position_method=method, **opts), args.repeat
+                    functools.partial(wio.read_openacc, f, position_method=method, **opts),
+                    args.repeat,
                 )
             except WavetimeInputError as exc:
                 print(f"{label}: rejected: {str(exc).replace(str(f), f.name)}")
@@ -63,7 +65,8 @@ def main() -> None:
                     continue
                 opts_j = dict(opts, max_jump_m=80.0)
                 sec, df = _best(
-                    lambda: wio.read_openacc(f, position_method=method, **opts_j), args.repeat
+                    functools.partial(wio.read_openacc, f, position_method=method, **opts_j),
+                    args.repeat,
                 )
                 label += " max_jump_m=80"
             total += sec

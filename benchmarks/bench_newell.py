@@ -31,6 +31,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402 - thread variables are set before numpy/numba load
+import functools  # noqa: E402 - thread variables are set before numpy/numba load
 import time  # noqa: E402 - thread variables are set before numpy/numba load
 from pathlib import Path  # noqa: E402 - thread variables are set before numpy/numba load
 
@@ -119,13 +120,15 @@ def main() -> None:
         seed = derive_seed(2024, name, j)
         vmax = default_vmax_mps(t, xf)
         kw = dict(tau_bounds_s=TAU_BOUNDS, w_bounds_mps=W_BOUNDS, vmax_mps=vmax, ga=ga, seed=seed)
-        g1, c1, w1 = timed(lambda: calibrate_newell(t, xl, xf, n_starts=1, **kw), args.repeat)
-        g3, c3, w3 = timed(lambda: calibrate_newell(t, xl, xf, **kw), args.repeat)
-        de, cd, wd = timed(lambda: de_lean(t, xl, xf, vmax, seed % 2**32), args.repeat)
+        g1, c1, w1 = timed(
+            functools.partial(calibrate_newell, t, xl, xf, n_starts=1, **kw), args.repeat
+        )
+        g3, c3, w3 = timed(functools.partial(calibrate_newell, t, xl, xf, **kw), args.repeat)
+        de, cd, wd = timed(functools.partial(de_lean, t, xl, xf, vmax, seed % 2**32), args.repeat)
         if args.no_public:
             dp, cp = None, np.nan
         else:
-            dp, cp, _ = timed(lambda: de_public(t, xl, xf, vmax, seed % 2**32), 1)
+            dp, cp, _ = timed(functools.partial(de_public, t, xl, xf, vmax, seed % 2**32), 1)
         rows.append(
             dict(
                 name=name,

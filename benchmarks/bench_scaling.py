@@ -96,6 +96,7 @@ Temporary directories are removed at the end (also on error or Ctrl-C) unless ``
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
 import json
 import math
@@ -368,10 +369,8 @@ def run_cmd(cmd: list[str], cwd: Path, log_path: Path) -> Proc:
                     c = sp.cpu_times()
                     tree = own
                     for ch in sp.children(recursive=True):
-                        try:
+                        with contextlib.suppress(psutil.Error):
                             tree += ch.memory_info().rss
-                        except psutil.Error:
-                            pass
                 except psutil.Error:
                     return
                 peak["own"] = max(peak["own"], own)
@@ -581,7 +580,7 @@ def dry_run_at(n_pairs: int, args: argparse.Namespace, root: Path) -> tuple[floa
 def fmt_table(rows: list[list], header: list[str]) -> str:
     cells = [header] + [[str(c) for c in r] for r in rows]
     widths = [max(len(r[i]) for r in cells) for i in range(len(header))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
 

@@ -1,4 +1,4 @@
-"""Shared fixtures: the shipped raw data and writers of small synthetic input files (wavetime.io)."""
+"""Shared fixtures: the shipped raw data and writers of small synthetic inputs (wavetime.io)."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def _platoon_rows(
     x = 15.0 * t + 10.0 * (1.0 - np.cos(0.2 * t))  # integral of v
     rows = []
     for n in range(1, n_vehicles + 1):
-        for tk, xk, vk in zip(t, x - spacing_m * (n - 1), v):
+        for tk, xk, vk in zip(t, x - spacing_m * (n - 1), v, strict=True):
             rows.append((run, n, float(tk), float(xk), float(vk)))
     return rows
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import base64
 import binascii
+import contextlib
 import html
 import json
 import os
@@ -53,18 +54,23 @@ CHROMIUM_FLAGS = (
 )
 
 # Installed before any page script: records errors the page raises or logs.
-_ERROR_HOOK = r"""
+# (This literal and _SCAN are split mid-line only to keep within 100 columns; the pieces
+# concatenate to the script unchanged.)
+_ERROR_HOOK = (
+    r"""
 (function () {
   window.__reportErrors = [];
   function text(x) {
-    try { return (x && x.stack) ? String(x.stack).split('\n')[0] : (typeof x === 'string' ? x : JSON.stringify(x)); }
+    try { return (x && x.stack) ? String(x.stack).split('\n')[0] : """
+    r"""(typeof x === 'string' ? x : JSON.stringify(x)); }
     catch (e) { return String(x); }
   }
   window.addEventListener('error', function (ev) {
     if (ev.target && ev.target !== window && ev.target.tagName) {
       // broken <img> are reported by the image scan, with their name
       if (ev.target.tagName.toLowerCase() !== 'img') {
-        window.__reportErrors.push('resource failed to load: <' + ev.target.tagName.toLowerCase() + '> ' +
+        window.__reportErrors.push('resource failed to load: <' + """
+    r"""ev.target.tagName.toLowerCase() + '> ' +
           String(ev.target.src || ev.target.href || '').slice(0, 120));
       }
     } else {
@@ -84,9 +90,11 @@ _ERROR_HOOK = r"""
   };
 })();
 """
+)
 
 # Collects the state of the page: images, links, captions shown.
-_SCAN = r"""
+_SCAN = (
+    r"""
 var out = {images: [], links: [], messages: []};
 var imgs = document.querySelectorAll('img');
 for (var i = 0; i < imgs.length; i++) {
@@ -97,7 +105,8 @@ for (var i = 0; i < imgs.length; i++) {
 var as = document.querySelectorAll('a[href]');
 for (var j = 0; j < as.length; j++) {
   var a = as[j];
-  out.links.push({raw: a.getAttribute('href'), resolved: a.href, text: (a.textContent || '').trim().slice(0, 60)});
+  out.links.push({raw: a.getAttribute('href'), resolved: a.href, """
+    r"""text: (a.textContent || '').trim().slice(0, 60)});
 }
 var sys = document.querySelectorAll('.system-message');
 for (var k = 0; k < sys.length; k++) {
@@ -107,6 +116,7 @@ for (var k = 0; k < sys.length; k++) {
 }
 return out;
 """
+)
 
 
 def browser_available() -> bool:
@@ -158,8 +168,10 @@ def _settle(drv: Any, timeout_s: float) -> bool:
     """Wait for React to commit the last view change and for every <img> to finish loading."""
     return _wait(
         drv,
-        "return new Promise(function (r) { requestAnimationFrame(function () { setTimeout(function () {"
-        " var im = document.images; for (var i = 0; i < im.length; i++) if (!im[i].complete) { r(false); return; }"
+        "return new Promise(function (r) { requestAnimationFrame(function () {"
+        " setTimeout(function () {"
+        " var im = document.images; for (var i = 0; i < im.length; i++)"
+        " if (!im[i].complete) { r(false); return; }"
         " r(true); }, 0); }); });",
         timeout_s,
     )
@@ -197,7 +209,8 @@ def _link_problem(drv: Any, link: dict[str, str]) -> str | None:
     if raw.startswith("#"):
         ident = unquote(raw[1:])
         found = drv.execute_script(
-            "return !!(document.getElementById(arguments[0]) || document.getElementsByName(arguments[0]).length);",
+            "return !!(document.getElementById(arguments[0])"
+            " || document.getElementsByName(arguments[0]).length);",
             ident,
         )
         return None if found else f"link to missing anchor {raw!r}"
@@ -211,7 +224,8 @@ def _link_problem(drv: Any, link: dict[str, str]) -> str | None:
             )
         func, arg = m.group(1), m.group(2)
         defined = drv.execute_script(
-            "try { return typeof (eval(arguments[0])) === 'function'; } catch (e) { return false; }",
+            "try { return typeof (eval(arguments[0])) === 'function'; }"
+            " catch (e) { return false; }",
             func,
         )
         if not defined:
@@ -362,14 +376,16 @@ def check_report(
             drv = _driver(profile, timeout_s)
         except Exception as exc:
             return [
-                f"cannot start headless Chromium: {exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+                f"cannot start headless Chromium: {exc.__class__.__name__}: "
+                f"{str(exc).splitlines()[0] if str(exc) else ''}"
             ]
         drv.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": _ERROR_HOOK})
         try:
             drv.get(path.as_uri())
         except Exception as exc:
             return [
-                f"{path.name}: page failed to load: {exc.__class__.__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
+                f"{path.name}: page failed to load: {exc.__class__.__name__}: "
+                f"{str(exc).splitlines()[0] if str(exc) else ''}"
             ]
         if not _wait(drv, "return document.readyState === 'complete';", timeout_s):
             problems.append(f"{path.name}: page failed to load within {timeout_s:g} s")
@@ -383,7 +399,8 @@ def check_report(
             drv,
             "return typeof results !== 'undefined' && typeof categories !== 'undefined'"
             " && typeof app !== 'undefined' && !!app &&"
-            " document.querySelector('#app') && document.querySelector('#app').children.length > 0;",
+            " document.querySelector('#app')"
+            " && document.querySelector('#app').children.length > 0;",
             timeout_s,
         )
         if not ready:
@@ -400,7 +417,8 @@ def check_report(
         cats = drv.execute_script("return categories;") or {}
         results = (
             drv.execute_script(
-                "var o = {}; for (var k in results) o[k] = {mime: results[k].mime_type || '', name: results[k].name || k,"
+                "var o = {}; for (var k in results) o[k] = {mime: results[k].mime_type || '',"
+                " name: results[k].name || k,"
                 " caption: results[k].caption || '', has_uri: !!results[k].data_uri}; return o;"
             )
             or {}
@@ -415,7 +433,8 @@ def check_report(
             for sub in sorted(subcats):
                 where = f"{cat} / {sub}"
                 drv.execute_script(
-                    "app.setView({navbarMode: 'subcategory', category: arguments[0], subcategory: arguments[1]});",
+                    "app.setView({navbarMode: 'subcategory', category: arguments[0],"
+                    " subcategory: arguments[1]});",
                     cat,
                     sub,
                 )
@@ -447,7 +466,9 @@ def check_report(
                     )
                     if content is not None:
                         drv.execute_script(
-                            "app.setView({content: arguments[0], contentPath: results[arguments[1]].data_uri, resultPath: arguments[1]});",
+                            "app.setView({content: arguments[0],"
+                            " contentPath: results[arguments[1]].data_uri,"
+                            " resultPath: arguments[1]});",
                             content,
                             res,
                         )
@@ -457,7 +478,8 @@ def check_report(
                             )
                         if content == "img":  # a broken one is reported by the image scan below
                             shown = drv.execute_script(
-                                "var im = document.querySelectorAll('img'); for (var i = 0; i < im.length; i++)"
+                                "var im = document.querySelectorAll('img');"
+                                " for (var i = 0; i < im.length; i++)"
                                 " if (im[i].src === results[arguments[0]].data_uri) return true;"
                                 " return false;",
                                 res,
@@ -472,10 +494,8 @@ def check_report(
         return list(dict.fromkeys(problems))
     finally:
         if drv is not None:
-            try:
+            with contextlib.suppress(Exception):
                 drv.quit()
-            except Exception:
-                pass
         shutil.rmtree(profile, ignore_errors=True)
 
 

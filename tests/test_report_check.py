@@ -1,7 +1,7 @@
-"""tests/report_check.py: the headless-browser check of a Snakemake report, on a throwaway workflow.
+"""tests/report_check.py: headless-browser check of a Snakemake report on a throwaway workflow.
 
-Skipped (with the reason) when Chromium, chromedriver or selenium is missing; ``.ci/install_browser.sh``
-installs the browser and the test extras install selenium.
+Skipped (with the reason) when Chromium, chromedriver or selenium is missing;
+``.ci/install_browser.sh`` installs the browser and the test extras install selenium.
 """
 
 from __future__ import annotations
@@ -19,7 +19,9 @@ import report_check  # noqa: E402 - importable only after the sys.path insert ab
 
 needs_browser = pytest.mark.skipif(
     not report_check.browser_available(),
-    reason="headless browser check needs chromium + chromedriver (.ci/install_browser.sh) and selenium",
+    reason=(
+        "headless browser check needs chromium + chromedriver (.ci/install_browser.sh) and selenium"
+    ),
 )
 ROOT = Path(__file__).resolve().parents[1]
 CAPTIONS_DIR = ROOT / "workflow" / "report"
@@ -149,7 +151,8 @@ def test_plain_page_with_broken_image_bad_links_and_a_js_error(tmp_path):
         <img alt="not-a-png" src="data:image/png;base64,{base64.b64encode(b"garbage").decode()}">
         <a href="#top">ok anchor</a> <a href="present.txt">ok file</a> <a href="https://example.org/">external</a>
         <a href="#nowhere">bad anchor</a> <a href="absent.csv">bad file</a>
-        <a href="javascript:noSuchFunction('x')">bad js</a> <a href="data:text/csv;base64,">empty data</a>
+        <a href="javascript:noSuchFunction('x')">bad js</a>
+        <a href="data:text/csv;base64,">empty data</a>
         <script>undefinedVariable.prop = 1;</script>
         </body></html>
         """)
@@ -264,10 +267,8 @@ def test_captions_show_the_config_values():
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     rst, _, _ = _render_caption(CAPTIONS_DIR / "table1.rst", config)
     assert f"w in ``{config['newell']['w_bounds_mps']}`` m/s" in rst
-    assert (
-        f"``{config['tables']['table1'][0]}`` ({config['datasets'][config['tables']['table1'][0]]['format']} files"
-        in rst
-    )
+    table1_first = config["tables"]["table1"][0]
+    assert f"``{table1_first}`` ({config['datasets'][table1_first]['format']} files" in rst
     rst, _, _ = _render_caption(CAPTIONS_DIR / "fig09.rst", config)
     assert f"Leader at {config['sqrt_n']['leader_speed_mps'] * 3.6:.0f} km/h" in rst
     rst, _, _ = _render_caption(CAPTIONS_DIR / "sensitivity.rst", config, table="table2")
