@@ -1,0 +1,544 @@
+"""Processing-robust estimate of the OU parameters of ξ from τ̃ (eq. 7 integrated; eq. 4-5).
+
+The paper fits eq. 7 to ξ = Δτ̃/dt at dt = 0.1 s with eq. 14-16. At that step ξ is dominated
+by data processing (GPS noise pushes α̂ up, smoothing pulls it down, the interpolation of the
+leader adds errors where it accelerates), and at a coarser step Δτ̃/Δ is a time average of
+ξ whose lag-1 autocorrelation is ρ₁ = (1−E)²/(2(αΔ−1+E)), not E = e^{−αΔ} (see
+:mod:`wavetime.stats.by_interval`). Here τ̃ itself is modelled.
+
+Model
+-----
+ξ follows eq. 7, ``dξ = −α(ξ − μ)dt + σ dW``, and ``τ̃(t) = τ̃(0) + ∫₀ᵗ ξ ds``. τ̃ is
+observed every ``Δ = step_s`` with additive white measurement error,
+``y_k = τ̃(kΔ) + ε_k``, ``ε_k ~ N(0, s²)`` (``s`` = ``noise_s``). The state
+``z_k = (τ̃_k, ξ_k)`` has the exact transition ``z_{k+1} = c + F z_k + η_k``,
+``η_k ~ N(0, Q)``, with ``E = e^{−αΔ}``:
+
+    F = [[1, (1−E)/α], [0, E]],     c = μ·[Δ − (1−E)/α, 1 − E],
+    Q_ξξ = σ²(1−E²)/(2α),  Q_τ̃ξ = σ²(1−E)²/(2α²),
+    Q_τ̃τ̃ = (σ²/α²)[Δ − 2(1−E)/α + (1−E²)/(2α)]
+
+(the ξ row is eq. 11-12; the τ̃ row integrates eq. 8 over the step; the tests check Q
+against a simulation of eq. 7 on a fine grid).
+
+Likelihood (derivation)
+-----------------------
+The model is linear and Gaussian, so the exact likelihood is the product of the one-step
+prediction densities given by the Kalman filter, ``log L = −½ Σ_k [log(2π f_k) + v_k²/f_k]``
+with innovations ``v_k = y_k − τ̂_{k|k−1}`` and their variances ``f_k = P_{k|k−1}[0,0] + s²``.
+
+* **Initial state.** ξ₀ is stationary, N(μ, σ²/(2α)). τ̃ is not stationary (a random
+  walk in the long run), so τ̃₀ gets a diffuse prior N(·, κ), κ → ∞. After the first
+  observation its posterior is N(y₀, s²), independent of ξ₀, whatever κ; the diffuse
+  likelihood (de Jong 1991) is the likelihood of ``y₁ … y_{n−1}`` given ``y₀``. The filter
+  therefore starts at ``z_{0|0} = (y₀, μ)``, ``P_{0|0} = diag(s², σ²/(2α))`` and sums
+  ``k = 1 … n−1`` (``n_obs`` = n − 1 terms). The result does not depend on the level of τ̃,
+  exactly as a likelihood of the increments would not.
+* **μ in closed form.** ``P`` does not depend on μ and the state mean is affine in it, so
+  ``v_k = v⁰_k − μ g_k`` with ``v⁰`` the innovations of the filter run with μ = 0 and ``g_k``
+  the μ-coefficient carried alongside (``g`` starts at ``(0, 1)`` and propagates with
+  ``F`` plus ``c/μ``). The log-likelihood is quadratic in μ: μ̂ = Σ v⁰g/f / Σ g²/f.
+* **σ² in closed form.** Write ``s² = λσ²``. Every covariance scales with σ², so with the
+  filter run at σ = 1, ``f_k = σ² f̃_k`` and σ̂² = (1/n) Σ (v⁰ − μ̂g)²/f̃. The
+  concentrated log-likelihood ``ℓ_c(log α, log λ) = −½[n log 2π + Σ log f̃ + n log σ̂² + n]``
+  is maximised numerically (two dimensions, L-BFGS-B after a coarse grid in log α).
+* **Parametrisation and intervals.** α, σ and s are positive and handled on the log scale,
+  μ is free. The 95 % intervals of α and σ are ``exp(log θ̂ ± 1.96 se)`` with se from the
+  observed information: the numerical Hessian (central differences) of the μ-profiled
+  log-likelihood in ``(log α, log σ, p)`` (the (log α, log σ) block of its inverse does not
+  depend on how the error variance is parametrised). The tests check the coverage.
+
+Step and short-lag exclusion (why ``step_s = 1 s`` by default)
+-----------------------------------------------------------
+τ̃ is **subsampled** every ``step_s`` (plain subsampling, no averaging). The three
+processing effects of the notes ("What processing does to the short lags") at Δ = 1 s:
+
+* **White position noise** of std e adds white noise of std ≈ e/(v + w) to τ̃ (0.3 ms for
+  5 mm at v + w ≈ 15 m/s). Subsampled at Δ ≥ 0.2 s the errors are independent samples, i.e.
+  exactly the ε of the model: absorbed by ``noise_s``, no bias at any step ≥ 0.2 s.
+* **A centred moving average over h** is *not* fully kept out (measured, known limitation).
+  For lags τ >= h the structure function ``D(τ) = Var(τ̃(t+τ) − τ̃(t))`` of the smoothed τ̃
+  is exactly ``Aτ + B + C e^{−ατ}`` again, with the same α, but ``C`` is multiplied by
+  ``M = 2(cosh αh − 1)/(αh)² ≈ 1 + (αh)²/12`` and ``B`` shifted by ``−∫tri·D`` (to leading
+  order the two shifts cancel in D but not in its shape). The signed error variance absorbs
+  the shift of ``B`` only up to the positive-definiteness limit, not the change of ``C``.
+  On 20 synthetic pairs of 300 s (α = 0.5, h = 1 s, Δ = 1 s, ``tests``) the median α̂ is
+  10 % low and the median σ̂ 15 % low; the α intervals still cover α in 90 % of the series,
+  the σ intervals only in 20-35 %. Most smoothed series end with s² at the edge of
+  positive definiteness; their intervals are then conditional on s² (status says so). A
+  model with the two shortest increment lags left free (ARMA(1, 2) increments, α from the
+  AR root) would remove the bias; it is not implemented here.
+* **Linear interpolation of the leader** in the τ̃ extraction errs by ≈ a·dt²/8 in position,
+  i.e. < 0.1 ms in τ̃ for |a| < 1 m/s² — below the noise and slowly varying; negligible at Δ = 1 s.
+
+No further short-lag exclusion is applied. For data smoothed over h pass ``step_s >= h``
+and expect the bias above.
+
+The error variance s² is fitted **with either sign** (``signed_noise=True``): a negative s²
+is what a moving average looks like at lags >= h; the filter returns ``-inf`` when the
+implied covariance of the observations is not positive definite (an innovation variance
+<= 0).
+
+Implementation choice (measured)
+--------------------------------
+A hand-written Kalman filter in numba (``_kalman_sums``), because statsmodels' ``MLEModel``
+with the same model (:func:`statsmodels_loglik`, kept as an independent reference the tests
+compare against) costs about 1 ms per likelihood evaluation on 300 observations against
+≈ 10 µs here; a fit needs a few hundred evaluations, i.e. hundreds of ms with statsmodels
+against a few ms (``benchmarks/bench_ou_robust.py`` prints both; target ≤ 50 ms per series).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numba import njit
+
+from ..errors import input_error
+
+__all__ = [
+    "integrated_ou_mle",
+    "integrated_ou_loglik",
+    "integrated_ou_transition",
+    "simulate_integrated_ou",
+    "statsmodels_loglik",
+]
+
+_WHERE = "wavetime.stats.integrated_ou_mle"
+_LOG_2PI = math.log(2.0 * math.pi)
+#: bounds of log α [log 1/s] and of log λ = log(s²/σ²) used by the optimiser
+_LOG_ALPHA_BOUNDS = (math.log(1e-3), math.log(50.0))
+#: λ = s²/σ² = _LAMBDA_SCALE·Δ³·sinh(p), p within _P_BOUNDS
+_LAMBDA_SCALE = 1e-4
+_P_BOUNDS = (-30.0, 30.0)
+_Z95 = 1.959963984540054
+
+
+def integrated_ou_transition(
+    alpha: float, mu: float, sigma: float, step_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Exact transition ``(F, c, Q)`` of the state (τ̃, ξ) over one step (eq. 7-12 integrated).
+
+    Parameters
+    ----------
+    alpha, mu, sigma
+        OU parameters of eq. 7, α > 0, σ >= 0.
+    step_s
+        Step Δ [s].
+
+    Returns
+    -------
+    F, c, Q
+        2 × 2, 2 and 2 × 2 arrays (module docstring).
+    """
+    a, d = float(alpha), float(step_s)
+    e = math.exp(-a * d)
+    om = -math.expm1(-a * d)  # 1 − E, accurate for small αΔ
+    om2 = -math.expm1(-2.0 * a * d)  # 1 − E²
+    s2 = float(sigma) ** 2
+    f = np.array([[1.0, om / a], [0.0, e]])
+    c = float(mu) * np.array([d - om / a, om])
+    q_tt = s2 / a**2 * (d - 2.0 * om / a + om2 / (2.0 * a))
+    q_tx = s2 / (2.0 * a**2) * om**2
+    q_xx = s2 * om2 / (2.0 * a)
+    return f, c, np.array([[q_tt, q_tx], [q_tx, q_xx]])
+
+
+@njit(cache=True)
+def _kalman_sums(y, alpha, lam, d):  # pragma: no cover - numba
+    """Filter at σ = 1, s² = λ, μ split off: (Σ log f, Σ v⁰²/f, Σ v⁰g/f, Σ g²/f)."""
+    e = math.exp(-alpha * d)
+    om = -math.expm1(-alpha * d)
+    om2 = -math.expm1(-2.0 * alpha * d)
+    f01 = om / alpha
+    c0 = d - om / alpha
+    c1 = om
+    a2 = alpha * alpha
+    # Q_ττ = (1/α²)[Δ − 2(1−E)/α + (1−E²)/(2α)]; for small αΔ it is ≈ Δ³/3 and the
+    # bracket cancels: use its series when αΔ < 1e-3
+    x = alpha * d
+    if x < 1e-3:
+        q_tt = d**3 / 3.0 * (1.0 - 0.75 * x + 0.35 * x * x)
+    else:
+        q_tt = (d - 2.0 * om / alpha + om2 / (2.0 * alpha)) / a2
+    q_tx = om * om / (2.0 * a2)
+    q_xx = om2 / (2.0 * alpha)
+    # posterior at k = 0 (diffuse τ̃ observed once, stationary ξ)
+    m0t = y[0]
+    m0x = 0.0
+    g_t = 0.0
+    g_x = 1.0
+    p00 = lam
+    p01 = 0.0
+    p11 = 1.0 / (2.0 * alpha)
+    s_logf = 0.0
+    s_vv = 0.0
+    s_vg = 0.0
+    s_gg = 0.0
+    for k in range(1, y.size):
+        # predict
+        pm0t = m0t + f01 * m0x
+        pm0x = e * m0x
+        pg_t = c0 + g_t + f01 * g_x
+        pg_x = c1 + e * g_x
+        a00 = p00 + 2.0 * f01 * p01 + f01 * f01 * p11 + q_tt
+        a01 = e * (p01 + f01 * p11) + q_tx
+        a11 = e * e * p11 + q_xx
+        # innovation
+        fk = a00 + lam
+        if not fk > 0.0:  # a negative error variance too large for this α: not a covariance
+            return math.nan, math.nan, math.nan, math.nan
+        v0 = y[k] - pm0t
+        s_logf += math.log(fk)
+        s_vv += v0 * v0 / fk
+        s_vg += v0 * pg_t / fk
+        s_gg += pg_t * pg_t / fk
+        k0 = a00 / fk
+        k1 = a01 / fk
+        m0t = pm0t + k0 * v0
+        m0x = pm0x + k1 * v0
+        g_t = pg_t - k0 * pg_t
+        g_x = pg_x - k1 * pg_t
+        p00 = a00 - k0 * k0 * fk
+        p01 = a01 - k0 * k1 * fk
+        p11 = a11 - k1 * k1 * fk
+    return s_logf, s_vv, s_vg, s_gg
+
+
+def _profiled(y: np.ndarray, alpha: float, lam: float, d: float) -> tuple[float, float, float]:
+    """Concentrated log-likelihood and (μ̂, σ̂²) at (α, λ)."""
+    s_logf, s_vv, s_vg, s_gg = _kalman_sums(y, alpha, lam, d)
+    if not math.isfinite(s_logf):
+        return -math.inf, math.nan, math.nan
+    n = y.size - 1
+    mu = s_vg / s_gg if s_gg > 0 else 0.0
+    sig2 = (s_vv - mu * s_vg) / n
+    if not (sig2 > 0 and math.isfinite(sig2)):
+        return -math.inf, mu, sig2
+    ll = -0.5 * (n * _LOG_2PI + s_logf + n * math.log(sig2) + n)
+    return ll, mu, sig2
+
+
+def _loglik_mu_profiled(
+    y: np.ndarray, log_a: float, log_sig: float, noise_var: float, d: float
+) -> float:
+    """Log-likelihood at (α, σ, s²) with μ at its closed-form maximiser (−inf if not PD)."""
+    sig2 = math.exp(2.0 * log_sig)
+    lam = noise_var / sig2
+    s_logf, s_vv, s_vg, s_gg = _kalman_sums(y, math.exp(log_a), lam, d)
+    n = y.size - 1
+    if not math.isfinite(s_logf):
+        return -math.inf
+    q = s_vv - (s_vg * s_vg / s_gg if s_gg > 0 else 0.0)
+    return -0.5 * (n * _LOG_2PI + s_logf + n * math.log(sig2) + q / sig2)
+
+
+def integrated_ou_loglik(
+    tau_obs_s: np.ndarray, step_s: float, alpha: float, mu: float, sigma: float, noise_s: float
+) -> float:
+    """Exact diffuse log-likelihood of τ̃ observations under the integrated OU model.
+
+    Parameters
+    ----------
+    tau_obs_s
+        τ̃ observed every ``step_s`` (finite, at least 2 values).
+    step_s
+        The step Δ [s].
+    alpha, mu, sigma, noise_s
+        Model parameters (α > 0, σ > 0, noise_s >= 0).
+
+    Returns
+    -------
+    float
+        ``Σ_{k>=1} log p(y_k | y_0 … y_{k−1})`` (module docstring).
+    """
+    y = np.ascontiguousarray(tau_obs_s, dtype=float)
+    sig2 = float(sigma) ** 2
+    s_logf, s_vv, s_vg, s_gg = _kalman_sums(y, float(alpha), float(noise_s) ** 2 / sig2, step_s)
+    n = y.size - 1
+    q = s_vv - 2.0 * mu * s_vg + mu * mu * s_gg
+    return float(-0.5 * (n * _LOG_2PI + s_logf + n * math.log(sig2) + q / sig2))
+
+
+def statsmodels_loglik(
+    tau_obs_s: np.ndarray, step_s: float, alpha: float, mu: float, sigma: float, noise_s: float
+) -> float:
+    """The same log-likelihood through statsmodels' state-space framework (reference).
+
+    ``MLEModel`` with the transition of :func:`integrated_ou_transition`, design ``[1, 0]``,
+    observation variance ``noise_s²`` and a mixed initialisation (τ̃ exact-diffuse, ξ
+    stationary). statsmodels' exact diffuse likelihood keeps a constant ``−½ log 2π`` for the
+    diffuse period, so it equals :func:`integrated_ou_loglik` ``− ½ log 2π`` (measured to
+    1e-5 with ``noise_s > 0``); used by the tests and the benchmark.
+    """
+    from statsmodels.tsa.statespace.initialization import Initialization
+    from statsmodels.tsa.statespace.mlemodel import MLEModel
+
+    y = np.asarray(tau_obs_s, dtype=float)
+    f, c, q = integrated_ou_transition(alpha, mu, sigma, step_s)
+    mod = MLEModel(y, k_states=2)
+    mod["design"] = np.array([[1.0, 0.0]])
+    mod["obs_cov"] = np.array([[float(noise_s) ** 2]])
+    mod["transition"] = f
+    mod["state_intercept"] = c
+    mod["selection"] = np.eye(2)
+    mod["state_cov"] = q
+    init = Initialization(2)
+    init.set(0, "diffuse")
+    init.set(1, "known", constant=[mu], stationary_cov=[[sigma**2 / (2.0 * alpha)]])
+    mod.ssm.initialization = init
+    return float(mod.loglike(np.array([])))
+
+
+def simulate_integrated_ou(
+    alpha: float,
+    mu: float,
+    sigma: float,
+    step_s: float,
+    n: int,
+    seed: int | np.random.SeedSequence,
+    *,
+    tau0_s: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Draw (τ̃, ξ) every ``step_s`` with the exact transition (stationary ξ₀, τ̃₀ = ``tau0_s``).
+
+    Returns
+    -------
+    tau, xi
+        Two arrays of length ``n``.
+    """
+    if not (alpha > 0 and sigma >= 0 and step_s > 0 and int(n) >= 1):
+        raise input_error(
+            "simulate_integrated_ou",
+            "arguments",
+            f"alpha={alpha}, sigma={sigma}, step_s={step_s}, n={n}",
+            "alpha > 0, sigma >= 0, step_s > 0, n >= 1",
+        )
+    rng = np.random.default_rng(seed)
+    f, c, q = integrated_ou_transition(alpha, mu, sigma, step_s)
+    w, v = np.linalg.eigh(q)
+    root = v * np.sqrt(np.clip(w, 0.0, None))
+    eta = rng.standard_normal((int(n), 2)) @ root.T
+    z = np.empty((int(n), 2))
+    z[0] = (tau0_s, mu + sigma / math.sqrt(2.0 * alpha) * rng.standard_normal())
+    for k in range(1, int(n)):
+        z[k] = c + f @ z[k - 1] + eta[k]
+    return z[:, 0], z[:, 1]
+
+
+def _num_hessian(fun: Any, x: np.ndarray, h: float = 1e-3) -> np.ndarray:
+    k = x.size
+    hess = np.empty((k, k))
+    f0 = fun(x)
+    for i in range(k):
+        for j in range(i, k):
+            if i == j:
+                xp, xm = x.copy(), x.copy()
+                xp[i] += h
+                xm[i] -= h
+                hess[i, i] = (fun(xp) - 2.0 * f0 + fun(xm)) / h**2
+            else:
+                pp, pm, mp, mm = (x.copy() for _ in range(4))
+                pp[i] += h
+                pp[j] += h
+                pm[i] += h
+                pm[j] -= h
+                mp[i] -= h
+                mp[j] += h
+                mm[i] -= h
+                mm[j] -= h
+                hess[i, j] = hess[j, i] = (fun(pp) - fun(pm) - fun(mp) + fun(mm)) / (4 * h * h)
+    return hess
+
+
+def _series(tau: np.ndarray) -> tuple[np.ndarray, str]:
+    keep = np.flatnonzero(~np.isnan(tau))
+    if keep.size == 0:
+        return tau[:0], "ok"
+    x = tau[keep[0] : keep[-1] + 1]
+    n_bad = int(np.count_nonzero(~np.isfinite(x)))
+    return x, (f"non-finite: {n_bad} interior values" if n_bad else "ok")
+
+
+def integrated_ou_mle(
+    tau_tilde_s: np.ndarray,
+    dt_s: float,
+    *,
+    step_s: float = 1.0,
+    min_obs: int = 30,
+    signed_noise: bool = True,
+) -> dict[str, Any]:
+    """Fit eq. 7 to ξ through τ̃ = ∫ξ observed with white error (exact Kalman likelihood).
+
+    Parameters
+    ----------
+    tau_tilde_s
+        τ̃ₙ(t) [s] on the uniform data grid of step ``dt_s`` (leading/trailing NaN stripped,
+        as produced by :func:`wavetime.wave.wave_travel_time`).
+    dt_s
+        Data step [s] (0.1 s in the paper).
+    step_s
+        Step Δ of the model [s], a whole multiple of ``dt_s``: τ̃ is subsampled every Δ
+        (samples ``0, k, 2k, …`` after the first finite one). Default 1 s (module docstring:
+        it keeps white noise, a moving average up to 1 s and the interpolation error out).
+    min_obs
+        Fewer subsampled values than this: status ``"too short: n < min_obs"``.
+    signed_noise
+        Fit the error variance ``s²`` of τ̃ with either sign (default; negative means the
+        data are smoother than the model at the step: a moving average, module docstring);
+        ``False`` fixes ``s² = 0``.
+
+    Returns
+    -------
+    dict
+        ``alpha, mu, sigma`` (eq. 7), ``alpha_low, alpha_high, sigma_low, sigma_high`` (95 %
+        intervals, log-scale Wald from the observed information), ``noise_var_s2`` (the
+        error variance s² of τ̃ [s²], signed), ``noise_s`` (``sign(s²)·sqrt|s²|`` [s]),
+        ``dt_s`` (the step Δ used), ``n_obs`` (number of subsampled τ̃),
+        ``loglik``, ``valid``, ``status``. Unusable series never raise: ``valid`` False, NaN
+        numbers and status ``"too short: …"``, ``"constant series"``, ``"non-finite: …"``,
+        ``"optimizer failed: …"``, ``"alpha at bound: …"`` or ``"information not positive
+        definite"`` (estimates kept, intervals NaN).
+
+    Raises
+    ------
+    WavetimeInputError
+        ``dt_s`` or ``step_s`` not positive and finite, ``step_s`` not a whole multiple of
+        ``dt_s``, or ``tau_tilde_s`` not 1-D.
+    """
+    from scipy.optimize import minimize
+
+    if not (np.isfinite(dt_s) and dt_s > 0):
+        raise input_error(_WHERE, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
+    if not (np.isfinite(step_s) and step_s > 0):
+        raise input_error(_WHERE, "argument 'step_s'", repr(step_s), "a finite step > 0")
+    k = int(round(step_s / dt_s))
+    if k < 1 or abs(k * dt_s - step_s) > 1e-6 * step_s:
+        raise input_error(
+            _WHERE, "argument 'step_s'", repr(step_s), f"a whole multiple of dt_s = {dt_s} s"
+        )
+    tau = np.asarray(tau_tilde_s, dtype=float)
+    if tau.ndim != 1:
+        raise input_error(_WHERE, "argument 'tau_tilde_s'", f"shape {tau.shape}", "a 1-D array")
+    d = k * float(dt_s)
+    x, status = _series(tau)
+    y = np.ascontiguousarray(x[::k])
+    nan = math.nan
+    out: dict[str, Any] = {
+        "alpha": nan,
+        "mu": nan,
+        "sigma": nan,
+        "alpha_low": nan,
+        "alpha_high": nan,
+        "sigma_low": nan,
+        "sigma_high": nan,
+        "noise_s": nan,
+        "noise_var_s2": nan,
+        "dt_s": d,
+        "n_obs": int(y.size),
+        "loglik": nan,
+        "valid": False,
+        "status": status,
+    }
+    if status != "ok":
+        return out
+    if y.size < max(int(min_obs), 4):
+        out["status"] = f"too short: n < {max(int(min_obs), 4)}"
+        return out
+    if np.all(y == y[0]) or np.ptp(np.diff(y)) == 0.0:
+        out["status"] = "constant series"
+        return out
+
+    lam0 = _LAMBDA_SCALE * d**3  # λ = λ0·sinh(p): signed, log-like on both sides of 0
+
+    def negll(p: np.ndarray) -> float:
+        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0
+        ll = _profiled(y, math.exp(p[0]), lam, d)[0]
+        return -ll if math.isfinite(ll) else 1e300
+
+    # coarse grid in log α (and p) for a start, then L-BFGS-B
+    la_grid = np.linspace(_LOG_ALPHA_BOUNDS[0] + 0.5, _LOG_ALPHA_BOUNDS[1] - 0.5, 15)
+    p_grid = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed_noise else np.array([0.0])
+    best = min((negll(np.array([a, b])), a, b) for a in la_grid for b in p_grid)
+    x0 = np.array([best[1], best[2]])
+    bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS if signed_noise else (0.0, 0.0)]
+    try:
+        res = minimize(negll, x0, method="L-BFGS-B", bounds=bounds)
+    except (ValueError, FloatingPointError, ArithmeticError) as exc:
+        out["status"] = f"optimizer failed: {exc}"
+        return out
+    if not (np.all(np.isfinite(res.x)) and np.isfinite(res.fun) and res.fun < 1e299):
+        out["status"] = f"optimizer failed: {res.message}"
+        return out
+    log_a = float(res.x[0])
+    lam = lam0 * math.sinh(float(res.x[1])) if signed_noise else 0.0
+    ll, mu, sig2 = _profiled(y, math.exp(log_a), lam, d)
+    alpha, sigma = math.exp(log_a), math.sqrt(sig2)
+    noise_var = lam * sig2
+    out.update(
+        alpha=alpha,
+        mu=mu,
+        sigma=sigma,
+        noise_s=math.copysign(math.sqrt(abs(noise_var)), noise_var),
+        noise_var_s2=noise_var,
+        loglik=ll,
+    )
+    if not res.success and "ABNORMAL" not in str(res.message):
+        out["status"] = f"optimizer failed: {res.message}"
+        return out
+    if log_a <= _LOG_ALPHA_BOUNDS[0] + 1e-6 or log_a >= _LOG_ALPHA_BOUNDS[1] - 1e-6:
+        out["status"] = f"alpha at bound: {alpha:.6g}"
+        return out
+    # observed information in (log α, log σ, p), μ profiled; the (log α, log σ) block of
+    # its inverse does not depend on how the error variance is parametrised
+    log_sig = 0.5 * math.log(sig2)
+    if signed_noise:
+        theta = np.array([log_a, log_sig, float(res.x[1])])
+
+        def fun(q: np.ndarray) -> float:
+            return _loglik_mu_profiled(
+                y, q[0], q[1], lam0 * math.sinh(q[2]) * math.exp(2 * q[1]), d
+            )
+    else:
+        theta = np.array([log_a, log_sig])
+
+        def fun(q: np.ndarray) -> float:
+            return _loglik_mu_profiled(y, q[0], q[1], 0.0, d)
+
+    _intervals(out, fun, theta)
+    if signed_noise and not out["valid"]:
+        # the error variance at the edge of positive definiteness (smooth data): intervals
+        # conditional on the fitted s² (slightly too narrow), flagged in the status
+        def fun2(q: np.ndarray) -> float:
+            return _loglik_mu_profiled(y, q[0], q[1], noise_var, d)
+
+        _intervals(out, fun2, theta[:2])
+        if out["valid"]:
+            out["status"] = "ok (intervals conditional on noise_s)"
+    return out
+
+
+def _intervals(out: dict[str, Any], fun: Any, theta: np.ndarray) -> None:
+    """95 % log-scale Wald intervals of α, σ (``theta[:2]`` = log α, log σ) from −∇²``fun``."""
+    hess = -_num_hessian(fun, theta)
+    ok = bool(np.all(np.isfinite(hess)))
+    if ok:
+        try:
+            cov = np.linalg.inv(hess)
+            ok = bool(np.all(np.isfinite(cov))) and bool(np.all(np.linalg.eigvalsh(hess) > 0))
+        except np.linalg.LinAlgError:
+            ok = False
+    if not ok:
+        out["status"] = "information not positive definite"
+        return
+    se_a, se_s = math.sqrt(cov[0, 0]), math.sqrt(cov[1, 1])
+    out.update(
+        alpha_low=math.exp(theta[0] - _Z95 * se_a),
+        alpha_high=math.exp(theta[0] + _Z95 * se_a),
+        sigma_low=math.exp(theta[1] - _Z95 * se_s),
+        sigma_high=math.exp(theta[1] + _Z95 * se_s),
+        valid=True,
+        status="ok",
+    )

@@ -1,0 +1,139 @@
+"""wavetime.stats.integrated_ou: transition vs simulation, likelihood vs statsmodels, recovery."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from wavetime.errors import WavetimeInputError
+from wavetime.newell import calibrate_newell
+from wavetime.stats.integrated_ou import (
+    integrated_ou_loglik,
+    integrated_ou_mle,
+    integrated_ou_transition,
+    simulate_integrated_ou,
+    statsmodels_loglik,
+)
+from wavetime.synthetic import synthetic_pairs
+from wavetime.wave import wave_travel_time
+
+ALPHA, SIGMA = 0.5, 0.012
+
+
+def test_transition_matches_fine_grid_simulation():
+    # independent of the formulas: OU by exact AR(1) at h = 0.002 s, τ̃ by the trapezoid rule
+    rng = np.random.default_rng(0)
+    n_paths, h, big_d = 20000, 0.002, 1.0
+    steps = int(round(big_d / h))
+    e = math.exp(-ALPHA * h)
+    sd = SIGMA * math.sqrt((1 - e * e) / (2 * ALPHA))
+    xi = np.zeros(n_paths)  # ξ(0) = μ = 0, τ̃(0) = 0: the state after the step is η
+    tau = np.zeros(n_paths)
+    for _ in range(steps):
+        new = e * xi + sd * rng.standard_normal(n_paths)
+        tau += 0.5 * (xi + new) * h
+        xi = new
+    _, _, q = integrated_ou_transition(ALPHA, 0.0, SIGMA, big_d)
+    emp = np.cov(np.vstack([tau, xi]))
+    assert emp[0, 0] == pytest.approx(q[0, 0], rel=0.03)
+    assert emp[1, 1] == pytest.approx(q[1, 1], rel=0.03)
+    assert emp[0, 1] == pytest.approx(q[0, 1], rel=0.04)
+    f, c, _ = integrated_ou_transition(ALPHA, 0.01, SIGMA, big_d)
+    # mean of τ̃ after Δ from ξ0 = 0 with μ = 0.01: μΔ − μ(1−E)/α
+    assert c[0] == pytest.approx(0.01 * (1 - (1 - math.exp(-0.5)) / 0.5))
+    assert f[0, 1] == pytest.approx((1 - math.exp(-0.5)) / 0.5)
+
+
+@pytest.mark.parametrize("pars", [(0.5, 0.002, 0.012, 3e-4), (0.3, -0.01, 0.02, 1e-3)])
+def test_loglik_equals_statsmodels(pars):
+    tau, _ = simulate_integrated_ou(0.5, 0.0, 0.012, 1.0, 200, 7, tau0_s=2.0)
+    y = tau + 3e-4 * np.random.default_rng(1).standard_normal(tau.size)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = statsmodels_loglik(y, 1.0, *pars)
+    assert integrated_ou_loglik(y, 1.0, *pars) - ref == pytest.approx(
+        0.5 * math.log(2 * math.pi), abs=1e-4
+    )
+
+
+def test_mle_on_exact_series_and_level_invariance():
+    tau, _ = simulate_integrated_ou(ALPHA, 0.003, SIGMA, 0.1, 20000, 11, tau0_s=2.0)
+    r = integrated_ou_mle(tau, 0.1)
+    assert r["valid"], r["status"]
+    assert abs(r["noise_s"]) < 1e-3  # no measurement error in the data
+    assert r["alpha"] == pytest.approx(ALPHA, rel=0.25)
+    assert r["sigma"] == pytest.approx(SIGMA, rel=0.15)
+    assert r["alpha_low"] < r["alpha"] < r["alpha_high"]
+    assert r["dt_s"] == 1.0 and r["n_obs"] == 2000
+    r2 = integrated_ou_mle(tau + 5.0, 0.1)
+    assert r2["alpha"] == pytest.approx(r["alpha"], rel=1e-6)
+
+
+def test_statuses_and_errors():
+    assert integrated_ou_mle(np.ones(500), 0.1)["status"] == "constant series"
+    assert integrated_ou_mle(np.arange(50.0), 0.1)["status"].startswith("too short")
+    bad = np.linspace(0, 1, 1000)
+    bad[500] = np.nan
+    assert integrated_ou_mle(bad, 0.1)["status"].startswith("non-finite")
+    with pytest.raises(WavetimeInputError):
+        integrated_ou_mle(np.zeros(100), 0.1, step_s=0.25)
+    with pytest.raises(WavetimeInputError):
+        integrated_ou_mle(np.zeros((10, 10)), 0.1)
+
+
+# --------------------------------------------------------------------------- end to end
+VARIANTS = {
+    "clean": ({}, ALPHA),
+    "noise5mm": ({"position_noise_m": 0.005}, ALPHA),
+    "slow": ({}, 0.25),
+}
+
+
+def _fits(kw, alpha, calibrate=False):
+    runs = synthetic_pairs(
+        20, seed=11, duration_s=300.0, alpha=alpha, sigma=SIGMA, tau0_s=2.5, **kw
+    )
+    out = []
+    for r in runs:
+        tr = r.trajectories
+        t = tr.loc[tr.vehicle == 1, "time_s"].to_numpy()
+        xl = tr.loc[tr.vehicle == 1, "position_m"].to_numpy()
+        xf = tr.loc[tr.vehicle == 2, "position_m"].to_numpy()
+        w = 5.0
+        if calibrate:
+            w = calibrate_newell(t, xl, xf, seed=1, n_starts=1)["w_mps"]
+        out.append(integrated_ou_mle(wave_travel_time(t, xl, xf, w), 0.1))
+    return out
+
+
+@pytest.fixture(scope="module")
+def fits():
+    return {name: (_fits(kw, a), a) for name, (kw, a) in VARIANTS.items()}
+
+
+def _check(res, alpha):
+    ok = [r for r in res if r["valid"]]
+    assert len(ok) >= 17
+    a = np.median([r["alpha"] for r in ok])
+    s = np.median([r["sigma"] for r in ok])
+    assert a == pytest.approx(alpha, rel=0.15)
+    assert s == pytest.approx(SIGMA, rel=0.15)
+    cover = np.mean([r["alpha_low"] <= alpha <= r["alpha_high"] for r in ok])
+    assert cover >= 0.8
+
+
+@pytest.mark.parametrize("name", list(VARIANTS))
+def test_recovery(fits, name):
+    _check(*fits[name])
+
+
+def test_recovery_with_calibrated_w():
+    _check(_fits({"position_noise_m": 0.005}, ALPHA, calibrate=True), ALPHA)
+
+
+def test_recovery_smoothed_1s():
+    # passes, but near the edge: α̂ −10 %, σ̂ −15 % (module docstring, known limitation)
+    _check(_fits({"smooth_s": 1.0}, ALPHA), ALPHA)
