@@ -38,7 +38,11 @@ What is computed, and the choices made where the paper is ambiguous or inconsist
   series although 618 of 624 were mean-reverting).
 """
 
+from .adequacy import ljung_box_vasicek, stationarity_agreement
 from .adf import adf_test
+from .bootstrap import median_interval
+from .by_interval import naive_alpha, vasicek_by_interval
+from .integrated_ou import integrated_ou_loglik, integrated_ou_mle, simulate_integrated_ou
 from .tables import exclusion_summary, mean_reverting_share, summary_table
 from .vasicek import simulate_vasicek, vasicek_hessian, vasicek_loglik, vasicek_mle
 
@@ -51,4 +55,12 @@ __all__ = [
     "summary_table",
     "exclusion_summary",
     "mean_reverting_share",
+    "integrated_ou_mle",
+    "integrated_ou_loglik",
+    "simulate_integrated_ou",
+    "vasicek_by_interval",
+    "naive_alpha",
+    "ljung_box_vasicek",
+    "stationarity_agreement",
+    "median_interval",
 ]

@@ -83,9 +83,9 @@ Implementation choice (measured)
 --------------------------------
 A hand-written Kalman filter in numba (``_kalman_sums``), because statsmodels' ``MLEModel``
 with the same model (:func:`statsmodels_loglik`, kept as an independent reference the tests
-compare against) costs about 1 ms per likelihood evaluation on 300 observations against
-≈ 10 µs here; a fit needs a few hundred evaluations, i.e. hundreds of ms with statsmodels
-against a few ms (``benchmarks/bench_ou_robust.py`` prints both; target ≤ 50 ms per series).
+compare against) measured 47 ms per likelihood evaluation on 300 observations (model set-up
+included) against 7 µs here; a fit needs about a hundred evaluations. The whole fit takes
+3.4 ms per series of 3000 samples (``benchmarks/bench_ou_robust.py``; target <= 50 ms).
 """
 
 from __future__ import annotations
