@@ -40,11 +40,12 @@ with innovations ``v_k = y_k − τ̂_{k|k−1}`` and their variances ``f_k = P_
   ``F`` plus ``c/μ``). The log-likelihood is quadratic in μ: μ̂ = Σ v⁰g/f / Σ g²/f.
 * **σ² in closed form.** Write ``s² = λσ²``. Every covariance scales with σ², so with the
   filter run at σ = 1, ``f_k = σ² f̃_k`` and σ̂² = (1/n) Σ (v⁰ − μ̂g)²/f̃. The
-  concentrated log-likelihood ``ℓ_c(log α, log λ) = −½[n log 2π + Σ log f̃ + n log σ̂² + n]``
-  is maximised numerically (two dimensions, L-BFGS-B after a coarse grid in log α).
-* **Parametrisation and intervals.** α, σ and s are positive and handled on the log scale,
-  μ is free. The 95 % intervals of α and σ are ``exp(log θ̂ ± 1.96 se)`` with se from the
-  observed information: the numerical Hessian (central differences) of the μ-profiled
+  concentrated log-likelihood ``ℓ_c(log α, p) = −½[n log 2π + Σ log f̃ + n log σ̂² + n]``,
+  with the signed ``λ = 1e-4·Δ³·sinh(p)``, is maximised numerically (two dimensions,
+  L-BFGS-B after a coarse grid).
+* **Parametrisation and intervals.** α and σ are positive and handled on the log scale,
+  s² is signed (``p`` above), μ is free. The 95 % intervals of α and σ are
+  ``exp(log θ̂ ± 1.96 se)`` with se from the observed information: the numerical Hessian (central differences) of the μ-profiled
   log-likelihood in ``(log α, log σ, p)`` (the (log α, log σ) block of its inverse does not
   depend on how the error variance is parametrised). The tests check the coverage.
 
@@ -108,7 +109,7 @@ __all__ = [
 
 _WHERE = "wavetime.stats.integrated_ou_mle"
 _LOG_2PI = math.log(2.0 * math.pi)
-#: bounds of log α [log 1/s] and of log λ = log(s²/σ²) used by the optimiser
+#: bounds of log α [log 1/s] used by the optimiser
 _LOG_ALPHA_BOUNDS = (math.log(1e-3), math.log(50.0))
 #: λ = s²/σ² = _LAMBDA_SCALE·Δ³·sinh(p), p within _P_BOUNDS
 _LAMBDA_SCALE = 1e-4
