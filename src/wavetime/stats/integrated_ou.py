@@ -45,9 +45,10 @@ with innovations ``v_k = y_k − τ̂_{k|k−1}`` and their variances ``f_k = P_
   L-BFGS-B after a coarse grid).
 * **Parametrisation and intervals.** α and σ are positive and handled on the log scale,
   s² is signed (``p`` above), μ is free. The 95 % intervals of α and σ are
-  ``exp(log θ̂ ± 1.96 se)`` with se from the observed information: the numerical Hessian (central differences) of the μ-profiled
-  log-likelihood in ``(log α, log σ, p)`` (the (log α, log σ) block of its inverse does not
-  depend on how the error variance is parametrised). The tests check the coverage.
+  ``exp(log θ̂ ± 1.96 se)`` with se from the observed information: the numerical
+  Hessian (central differences) of the μ-profiled log-likelihood in
+  ``(log α, log σ, p)`` (the (log α, log σ) block of its inverse does not depend on how
+  the error variance is parametrised). The tests check the coverage.
 
 Step and short-lag exclusion (why ``step_s = 1 s`` by default)
 -----------------------------------------------------------
