@@ -58,6 +58,8 @@ newell:
     elite: 2
     tournament: 3
     polish_evals: 200
+  pool_w: false           # true: one w per run (platoon), kinematic-wave theory (wavetime.wave_speed)
+  w_profile_points: 41    # the eq. 6 profile in w behind w_low_mps/w_high_mps of newell.parquet
   landscape:              # RMSPE over a (tau, w) grid, for the identifiability figure
     tau_s: [0.1, 3.0, 59]
     w_mps: [1.0, 10.0, 46]
@@ -74,6 +76,16 @@ adf:
   maxlag: 20
   autolag: AIC            # null: use maxlag exactly
   alpha_level: 0.05
+
+# The processing-robust OU fit of xi (README "What alpha measures"): tau~ as the integral of an
+# OU xi observed with measurement error, exact likelihood at step_s (wavetime.stats.integrated_ou),
+# and the paper's eq. 14-16 at each interval of the dt diagnostic (figures/ou_by_interval.png)
+ou_robust:
+  step_s: 1.0
+  min_obs: 30
+  intervals_s: [0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+  n_boot: 2000            # bootstrap of the table medians (series resampled)
+  ljung_box_lags: 10      # Ljung-Box on the Vasicek residuals (model adequacy)
 
 # Tables 1-2: which datasets each table pools
 tables:

@@ -119,6 +119,10 @@ properties:
         properties:
           tau_s: {$ref: "#/$defs/grid"}
           w_mps: {$ref: "#/$defs/grid"}
+      pool_w:
+        description: "one wave speed per run (platoon): the w maximising the pairs' summed eq. 6 profile likelihood"
+        type: boolean
+      w_profile_points: {type: integer, minimum: 3}
   segments:
     type: object
     additionalProperties: false
@@ -134,6 +138,16 @@ properties:
       maxlag: {type: [integer, "null"], minimum: 0}
       autolag: {type: [string, "null"], enum: [AIC, BIC, t-stat, null]}
       alpha_level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+  ou_robust:
+    description: "the processing-robust OU fit of xi (integrated OU + measurement error) and the dt diagnostic"
+    type: object
+    additionalProperties: false
+    properties:
+      step_s: {$ref: "#/$defs/posnum"}
+      min_obs: {type: integer, minimum: 10}
+      intervals_s: {type: array, items: {$ref: "#/$defs/posnum"}, minItems: 1}
+      n_boot: {type: integer, minimum: 100}
+      ljung_box_lags: {type: integer, minimum: 1}
   tables:
     type: object
     additionalProperties: false
