@@ -1,0 +1,302 @@
+"""Shared pieces of the readers: column names, :class:`ReaderLimits`, text reading and
+cell checks, and the location text of error messages.
+"""
+
+from __future__ import annotations
+
+import difflib
+import gzip
+import math
+import re
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import WavetimeInputError, input_error
+
+CANONICAL_COLUMNS = ("run", "vehicle", "time_s", "position_m", "speed_mps")
+NGSIM_COLUMNS = ("vehicle_id", "lane", "time_s", "position_m", "speed_mps")
+#: reserved column a reader may pass to :func:`validate_canonical`: the 1-based line of
+#: each row in the source file, used in error messages (dropped from the result).
+LINE_COLUMN = "_source_line"
+
+FT_TO_M = 0.3048  # international foot, exactly
+NGSIM_FRAME_S = 0.1  # NGSIM frames are 1/10 s
+_OTHER_DELIMITERS = {";": "';'", "\t": "a tab", "|": "'|'"}
+
+
+# ----------------------------------------------------------------------------- limits
+@dataclass(frozen=True)
+class ReaderLimits:
+    """Sampling and plausibility limits applied by :func:`validate_canonical`.
+
+    Parameters
+    ----------
+    dt_s
+        Sampling step, 0.1 s in the paper (section 3.1; ``t = m dt`` below eq. 6).
+    dt_tol_s
+        Tolerance on every time step and on the grid alignment.
+    max_speed_mps
+        Largest plausible speed.
+    max_gap_s
+        Steps of ``k*dt_s`` (whole missing samples) up to this are filled by linear
+        interpolation onto the grid; longer gaps are an error.
+    min_duration_s
+        Shortest accepted run (``(n_samples - 1) * dt_s``).
+    min_vehicles
+        Fewest vehicles in a run (a leader and at least one follower).
+    spacing_tol_m
+        A follower is "ahead of its leader" where ``x(n-1) - x(n) <= -spacing_tol_m``.
+    """
+
+    dt_s: float = 0.1
+    dt_tol_s: float = 1e-3
+    max_speed_mps: float = 70.0
+    max_gap_s: float = 1.0
+    min_duration_s: float = 30.0
+    min_vehicles: int = 2
+    spacing_tol_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise input_error("ReaderLimits", f"field '{f.name}'", repr(value), "a number")
+            if not math.isfinite(value) or value < 0:
+                raise input_error(
+                    "ReaderLimits", f"field '{f.name}'", repr(value), "a finite number >= 0"
+                )
+        if self.dt_s <= 0:
+            raise input_error("ReaderLimits", "field 'dt_s'", repr(self.dt_s), "a step > 0")
+        if self.dt_tol_s >= self.dt_s / 2:
+            raise input_error(
+                "ReaderLimits",
+                "field 'dt_tol_s'",
+                repr(self.dt_tol_s),
+                f"less than dt_s/2 = {self.dt_s / 2:g}",
+            )
+        if int(self.min_vehicles) != self.min_vehicles or self.min_vehicles < 1:
+            raise input_error(
+                "ReaderLimits", "field 'min_vehicles'", repr(self.min_vehicles), "an integer >= 1"
+            )
+
+
+_DEFAULT_LIMITS = ReaderLimits()
+
+
+# ----------------------------------------------------------------------------- text helpers
+def _read_text(path: str | Path) -> str:
+    """Return the decoded text of ``path`` (gzip detected by its magic bytes, BOM stripped)."""
+    p = Path(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError:
+        raise input_error(p, "file", "no such file", "an existing trajectory file") from None
+    except IsADirectoryError:
+        raise input_error(p, "file", "a directory", "a trajectory file") from None
+    if raw[:2] == b"\x1f\x8b":
+        try:
+            raw = gzip.decompress(raw)
+        except (OSError, EOFError, zlib.error) as exc:
+            raise input_error(
+                p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
+            ) from None
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise input_error(
+            p, "line 1", "a UTF-16 byte-order mark", "UTF-8 text (a UTF-8 BOM is accepted)"
+        )
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        bad = raw[exc.start : exc.start + 4]
+        raise input_error(
+            p,
+            f"line {line}",
+            f"bytes that are not UTF-8 ({bad!r} at byte {exc.start})",
+            "UTF-8 text (a UTF-8 BOM is accepted)",
+        ) from None
+
+
+def _lines_head(text: str, n: int) -> list[str]:
+    """First ``n`` physical lines of ``text`` (``\\r`` stripped), as pandas counts them."""
+    return [ln.rstrip("\r") for ln in text.split("\n", n)[:n]]
+
+
+def _first_content_line(text: str, max_lines: int = 1000) -> tuple[int, str] | None:
+    """(0-based index, content) of the first non-blank line, or ``None`` for a blank text."""
+    for i, line in enumerate(_lines_head(text, max_lines)):
+        if line.strip():
+            return i, line
+    return None
+
+
+def _run_name(path: str | Path) -> str:
+    """File name without ``.gz`` and one data suffix (``.csv``, ``.txt``, ``.tsv``, ``.dat``)."""
+    name = Path(path).name
+    for suffix in (".gz", ".csv", ".txt", ".tsv", ".dat"):
+        if name.lower().endswith(suffix):
+            name = name[: -len(suffix)]
+    return name
+
+
+def _parser_error(path: Path, exc: Exception, expected: str) -> WavetimeInputError:
+    """Translate a pandas tokenizer error into the house format (its line numbers are 1-based)."""
+    msg = str(exc)
+    m = re.search(r"Expected (\d+) fields in line (\d+), saw (\d+)", msg)
+    if m:
+        return input_error(
+            path,
+            f"line {m.group(2)}",
+            f"{m.group(3)} fields (the header/first row has {m.group(1)})",
+            expected,
+        )
+    return input_error(path, "file", f"text that cannot be parsed ({msg.strip()})", expected)
+
+
+def _drop_blank_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """Drop rows whose cells are all empty (blank lines; ``skip_blank_lines=False`` keeps them)."""
+    if df.empty:
+        return df
+    blank = np.ones(len(df), dtype=bool)
+    for col in df.columns:
+        s = df[col]
+        if pd.api.types.is_numeric_dtype(s):
+            blank &= s.isna().to_numpy()
+        else:
+            blank &= (s.isna() | (s.astype(str).str.strip() == "")).to_numpy()
+    return df.loc[~blank]
+
+
+def _where(
+    lines: np.ndarray | None,
+    i: int,
+    vehicle: Any = None,
+    time_s: Any = None,
+    column: str | None = None,
+) -> str:
+    """Location text: ``line 17 (vehicle 2, time_s 3.4), column 'speed_mps'``.
+
+    A ``column`` given as ``"column 3 (follower position)"`` is used verbatim.
+    """
+    ctx = []
+    if vehicle is not None:
+        ctx.append(f"vehicle {vehicle}")
+    if time_s is not None and np.isfinite(time_s):
+        ctx.append(f"time_s {time_s:.6g}")
+    if lines is not None and lines[i] > 0:
+        out = f"line {int(lines[i])}" + (f" ({', '.join(ctx)})" if ctx else "")
+    else:
+        out = ", ".join(ctx) if ctx else f"row {i + 1}"
+    if column is not None:
+        out += f", {column}" if column.startswith("column ") else f", column '{column}'"
+    return out
+
+
+def _closest(name: str, candidates: Sequence[str]) -> str | None:
+    """The candidate closest to ``name`` (case-insensitive first, then difflib)."""
+    for c in candidates:
+        if c.strip().lower() == name.lower():
+            return c
+    lowered = {c.lower(): c for c in candidates}
+    hit = difflib.get_close_matches(name.lower(), list(lowered), n=1, cutoff=0.6)
+    return lowered[hit[0]] if hit else None
+
+
+def _require_columns(
+    path: object, columns: Sequence[str], required: Sequence[str], what: str = ""
+) -> None:
+    """Raise naming the first missing required column and the closest header column."""
+    present = [str(c) for c in columns]
+    if len(set(present)) != len(present):
+        dup = next(c for c in present if present.count(c) > 1)
+        raise input_error(
+            path, f"column '{dup}'", "the column name twice in the header", "each column name once"
+        )
+    extra = [c for c in present if c not in required]
+    for name in required:
+        if name in present:
+            continue
+        near = _closest(name, extra)
+        hint = (
+            f"no column '{name}'; closest header column '{near}' (misspelt?)"
+            if near
+            else f"no column '{name}'"
+        )
+        raise input_error(
+            path,
+            f"column '{name}'",
+            f"{hint}; header has {present}",
+            f"a column named '{name}'{what} (required: {', '.join(required)})",
+        )
+
+
+def _numeric(
+    path: object, s: pd.Series, column: str, lines: np.ndarray | None, label: str | None = None
+) -> np.ndarray:
+    """Column as float64; a non-numeric cell is an error naming its line."""
+    if pd.api.types.is_bool_dtype(s):
+        name = label or column
+        where = name if name.startswith("column ") else f"column '{name}'"
+        raise input_error(path, where, "true/false values", "numbers")
+    if pd.api.types.is_numeric_dtype(s):
+        return s.to_numpy(dtype=np.float64, na_value=np.nan)
+    text = s.astype(str).str.strip()
+    num = pd.to_numeric(text.where(s.notna() & (text != "")), errors="coerce")
+    bad = np.flatnonzero((num.isna() & s.notna() & (text != "")).to_numpy())
+    if bad.size:
+        i = int(bad[0])
+        value = s.iloc[i]
+        hint = (
+            " (decimal comma? use '.')" if re.fullmatch(r"[-+]?\d+,\d+", str(value).strip()) else ""
+        )
+        raise input_error(
+            path,
+            _where(lines, i, column=label or column),
+            f"non-numeric value {value!r}{hint}",
+            "a number",
+        )
+    return num.to_numpy(dtype=np.float64, na_value=np.nan)
+
+
+def _finite(
+    path: object,
+    values: np.ndarray,
+    column: str,
+    lines: np.ndarray | None,
+    expected: str = "a finite number",
+) -> None:
+    """Error at the first NaN/empty or infinite cell."""
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        i = int(bad[0])
+        found = (
+            "an empty cell or NaN" if np.isnan(values[i]) else f"an infinite value ({values[i]})"
+        )
+        raise input_error(path, _where(lines, i, column=column), found, expected)
+
+
+def _check_delimiter(path: Path, line: str, line_no: int, expected_sep: str, expected: str) -> None:
+    """Raise if ``line`` does not split on ``expected_sep`` but does on another delimiter."""
+    n_expected = len(line.split(",")) if expected_sep == "," else len(line.split())
+    candidates = dict(_OTHER_DELIMITERS)
+    if expected_sep == ",":
+        candidates[" "] = "spaces"
+    else:
+        candidates[","] = "','"
+    for sep, label in candidates.items():
+        k = len(line.split()) if sep == " " else len(line.split(sep))
+        if n_expected < 2 and k >= 2:
+            raise input_error(
+                path,
+                f"line {line_no}",
+                f"a single field {line[:80]!r}: the delimiter looks wrong (the line splits on {label} into {k} fields)",
+                expected,
+            )

@@ -1,0 +1,104 @@
+"""Format dispatch and the pipeline's bad-input policy (:func:`read_or_reject`)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from ..errors import WavetimeInputError, input_error
+from ._shared import _DEFAULT_LIMITS, ReaderLimits
+from .openacc import read_openacc
+from .pairs import read_pairs
+from .tidy import read_tidy
+
+# ----------------------------------------------------------------------------- dispatcher
+_READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
+_READER_OPTIONS = {
+    "tidy": (),
+    "pairs": (),
+    "openacc": (
+        "position_method",
+        "vehicles",
+        "latlon_unit",
+        "max_position_gap_s",
+        "max_jump_m",
+        "time_window_s",
+    ),
+}
+
+
+def read_trajectories(
+    path: str | Path, fmt: str, limits: ReaderLimits = _DEFAULT_LIMITS, **options: Any
+) -> pd.DataFrame:
+    """Read ``path`` in format ``fmt`` ("tidy" | "pairs" | "openacc") into the canonical table.
+
+    Parameters
+    ----------
+    path
+        The raw file of one run.
+    fmt
+        The format name (config ``datasets.<name>.format``).
+    limits
+        Passed to the reader.
+    **options
+        Format options: ``openacc`` accepts ``position_method``, ``vehicles``,
+        ``latlon_unit``, ``max_position_gap_s``; the others none.
+    """
+    if fmt not in _READERS:
+        raise input_error(path, "format", repr(fmt), f"one of {sorted(_READERS)}")
+    unknown = sorted(set(options) - set(_READER_OPTIONS[fmt]))
+    if unknown:
+        allowed = ", ".join(_READER_OPTIONS[fmt]) or "none"
+        raise input_error(
+            path, f"format '{fmt}' options", f"unknown option(s) {unknown}", f"options: {allowed}"
+        )
+    return _READERS[fmt](path, limits, **options)
+
+
+def empty_canonical() -> pd.DataFrame:
+    """A canonical table with no rows (the stand-in for a run rejected on input)."""
+    return pd.DataFrame(
+        {
+            "run": pd.Series([], dtype=object),
+            "vehicle": pd.Series([], dtype="int64"),
+            "time_s": pd.Series([], dtype="float64"),
+            "position_m": pd.Series([], dtype="float64"),
+            "speed_mps": pd.Series([], dtype="float64"),
+        }
+    )
+
+
+def read_or_reject(
+    path: str | Path,
+    fmt: str,
+    limits: ReaderLimits = _DEFAULT_LIMITS,
+    on_bad_input: str = "stop",
+    **options: Any,
+) -> tuple[pd.DataFrame, str | None]:
+    """:func:`read_trajectories` with the pipeline's bad-input policy.
+
+    Parameters
+    ----------
+    on_bad_input
+        ``"stop"``: a :class:`~wavetime.errors.WavetimeInputError` propagates (the step fails
+        with its one-line message). ``"exclude"``: the run is kept out of the analysis — an
+        empty canonical table is returned with the message, which downstream steps carry in
+        their metadata so the tables count the run as excluded, and why.
+
+    Returns
+    -------
+    (table, message)
+        ``message`` is None for an accepted run.
+    """
+    if on_bad_input not in ("stop", "exclude"):
+        raise input_error(
+            "config", "key 'reader.on_bad_input'", repr(on_bad_input), "'stop' or 'exclude'"
+        )
+    try:
+        return read_trajectories(path, fmt, limits, **options), None
+    except WavetimeInputError as exc:
+        if on_bad_input == "stop":
+            raise
+        return empty_canonical(), str(exc)

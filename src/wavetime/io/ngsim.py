@@ -1,0 +1,221 @@
+"""Reader of NGSIM vehicle-trajectory files (section 6.2, Fig. 11)."""
+
+from __future__ import annotations
+
+import io
+import re
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import input_error
+from ._shared import (
+    _DEFAULT_LIMITS,
+    FT_TO_M,
+    LINE_COLUMN,
+    NGSIM_COLUMNS,
+    NGSIM_FRAME_S,
+    ReaderLimits,
+    _closest,
+    _drop_blank_rows,
+    _finite,
+    _first_content_line,
+    _numeric,
+    _parser_error,
+    _read_text,
+    _where,
+)
+
+# ----------------------------------------------------------------------------- NGSIM
+# normalised name (lower case, alphanumerics only) -> output role; both the classic
+# (Space_Hdwy, v_Length) and the data.transportation.gov / Socrata spellings normalise alike
+_NGSIM_REQUIRED = {
+    "vehicleid": "Vehicle_ID",
+    "frameid": "Frame_ID",
+    "localy": "Local_Y",
+    "vvel": "v_Vel",
+    "laneid": "Lane_ID",
+}
+# positions in the headerless classic layout (18 columns; 24/25 in the arterial files)
+_NGSIM_POSITIONS = {"vehicleid": 0, "frameid": 1, "localy": 5, "vvel": 11, "laneid": 13}
+
+
+def _norm(name: str) -> str:
+    return re.sub(r"[^a-z0-9]", "", str(name).lower())
+
+
+def read_ngsim(
+    path: str | Path, lanes: Sequence[int] | None = None, *, limits: ReaderLimits = _DEFAULT_LIMITS
+) -> pd.DataFrame:
+    """Read an NGSIM vehicle-trajectory file (section 6.2, Fig. 11: US-101 lanes 1 and 5).
+
+    Accepted layouts: a CSV with a header in the classic spelling (``Vehicle_ID,
+    Frame_ID, Total_Frames, Global_Time, Local_X, Local_Y, ..., v_Vel, v_Acc, Lane_ID,
+    Preceding, Following, Space_Hdwy, Time_Hdwy``) or the data.transportation.gov one
+    (``v_length``, ``Space_Headway``, ``Location`` ...; names are matched ignoring case and
+    underscores), or the headerless whitespace-separated classic ``trajectories-*.txt``
+    (columns by position). Only ``Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID`` are used.
+
+    Parameters
+    ----------
+    path
+        The file (plain or gzip). One location per file: a ``Location`` column with
+        several values is an error.
+    lanes
+        Keep only rows in these ``Lane_ID`` values (a lane-changing vehicle keeps only
+        its rows in those lanes).
+    limits
+        ``max_speed_mps`` is checked.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``vehicle_id`` (int64), ``lane`` (int64), ``time_s = (Frame_ID - first
+        Frame_ID) * 0.1`` (first frame of the file), ``position_m = Local_Y * 0.3048``,
+        ``speed_mps = v_Vel * 0.3048``; sorted by ``vehicle_id, time_s``. Exact
+        duplicate rows are dropped; a (vehicle, frame) given twice with different values
+        is an error.
+    """
+    p = Path(path)
+    text = _read_text(p)
+    first = _first_content_line(text)
+    expected = "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID"
+    if first is None:
+        raise input_error(p, "file", "an empty file", expected)
+    n_lead, line = first
+    tokens = re.split(r"[,\s]+", line.strip())
+    headerless = bool(re.fullmatch(r"[-+]?\d+(\.\d*)?", tokens[0]))
+    if ";" in line and "," not in line:
+        raise input_error(
+            p,
+            f"line {n_lead + 1}",
+            f"{line[:60]!r}: the delimiter looks wrong (';')",
+            "comma- or whitespace-separated columns",
+        )
+    sep = "," if "," in line else r"\s+"
+    try:
+        df = pd.read_csv(
+            io.StringIO(text),
+            sep=sep,
+            header=None if headerless else 0,
+            skiprows=n_lead,
+            skip_blank_lines=False,
+            low_memory=False,
+        )
+    except pd.errors.ParserError as exc:
+        raise _parser_error(p, exc, expected) from None
+    lines_all = np.arange(len(df), dtype=np.int64) + n_lead + (1 if headerless else 2)
+    keep = _drop_blank_rows(df).index
+    df = df.loc[keep].reset_index(drop=True)
+    lines = lines_all[keep]
+    if headerless:
+        if df.shape[1] < 14:
+            raise input_error(
+                p,
+                f"line {n_lead + 1}",
+                f"{df.shape[1]} fields without a header",
+                "the 18 classic NGSIM columns (or a header row)",
+            )
+        src = {
+            key: (df.columns[pos], f"column {pos + 1} ({_NGSIM_REQUIRED[key]})")
+            for key, pos in _NGSIM_POSITIONS.items()
+        }
+    else:
+        if df.empty:
+            raise input_error(
+                p,
+                f"line {n_lead + 1}",
+                "a header row only, no data rows",
+                "data rows below the header",
+            )
+        by_norm = {_norm(c): c for c in df.columns}
+        src = {}
+        for key, canonical in _NGSIM_REQUIRED.items():
+            if key not in by_norm:
+                near = _closest(canonical, [str(c) for c in df.columns])
+                hint = f"; closest header column '{near}' (misspelt?)" if near else ""
+                raise input_error(
+                    p,
+                    f"column '{canonical}'",
+                    f"no such column{hint}; header has {list(map(str, df.columns))}",
+                    f"a column '{canonical}' ({expected})",
+                )
+            src[key] = (by_norm[key], str(by_norm[key]))
+        if "location" in by_norm:
+            locs = pd.unique(df[by_norm["location"]].dropna().astype(str))
+            if len(locs) > 1:
+                raise input_error(
+                    p,
+                    f"column '{by_norm['location']}'",
+                    f"several locations {sorted(locs)}",
+                    "one location per file (filter the export first)",
+                )
+    values = {}
+    for key, (col, label) in src.items():
+        v = _numeric(p, df[col], label, lines, label=label)
+        _finite(p, v, label, lines)
+        values[key] = v
+    for key in ("vehicleid", "frameid", "laneid"):
+        v = values[key]
+        bad = np.flatnonzero(v != np.round(v))
+        if bad.size:
+            i = int(bad[0])
+            raise input_error(p, _where(lines, i, column=src[key][1]), f"{v[i]:g}", "an integer")
+    speed = values["vvel"] * FT_TO_M
+    neg = np.flatnonzero(speed < 0)
+    if neg.size:
+        i = int(neg[0])
+        raise input_error(
+            p,
+            _where(lines, i, column=src["vvel"][1]),
+            f"a negative speed {values['vvel'][i]:g} ft/s",
+            "v_Vel >= 0 (ft/s)",
+        )
+    fast = np.flatnonzero(speed > limits.max_speed_mps)
+    if fast.size:
+        i = int(fast[0])
+        raise input_error(
+            p,
+            _where(lines, i, column=src["vvel"][1]),
+            f"{values['vvel'][i]:g} ft/s",
+            f"v_Vel <= {limits.max_speed_mps / FT_TO_M:.4g} ft/s (max_speed_mps = {limits.max_speed_mps:g} m/s)",
+        )
+    out = pd.DataFrame(
+        {
+            "vehicle_id": values["vehicleid"].astype(np.int64),
+            "lane": values["laneid"].astype(np.int64),
+            "frame": values["frameid"].astype(np.int64),
+            "position_m": values["localy"] * FT_TO_M,
+            "speed_mps": speed,
+            LINE_COLUMN: lines,
+        }
+    )
+    out = out.drop_duplicates(subset=["vehicle_id", "lane", "frame", "position_m", "speed_mps"])
+    dup = out.duplicated(subset=["vehicle_id", "frame"], keep=False)
+    if dup.any():
+        rows_ = out.loc[dup].sort_values(["vehicle_id", "frame", LINE_COLUMN])
+        a, b = rows_.iloc[0], rows_.iloc[1]
+        raise input_error(
+            p,
+            f"line {int(b[LINE_COLUMN])}",
+            f"vehicle {int(a['vehicle_id'])} at frame {int(a['frame'])} again, with other values (first on line {int(a[LINE_COLUMN])})",
+            "one row per vehicle and frame",
+        )
+    if lanes is not None:
+        wanted = [int(x) for x in lanes]
+        found = sorted(int(x) for x in pd.unique(out["lane"]))
+        absent = [x for x in wanted if x not in found]
+        if absent:
+            raise input_error(
+                p,
+                f"column '{src['laneid'][1]}'",
+                f"no rows in lane(s) {absent} (lanes present: {found})",
+                f"rows in lanes {wanted}",
+            )
+        out = out.loc[out["lane"].isin(wanted)]
+    frame0 = int(values["frameid"].min())
+    out["time_s"] = np.round((out["frame"].to_numpy() - frame0) * NGSIM_FRAME_S, 9)
+    out = out.sort_values(["vehicle_id", "time_s"], kind="stable").reset_index(drop=True)
+    return out.loc[:, list(NGSIM_COLUMNS)]

@@ -1,0 +1,301 @@
+"""The canonical-table validator every reader ends with (:func:`validate_canonical`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from ..errors import input_error
+from ._shared import (
+    _DEFAULT_LIMITS,
+    CANONICAL_COLUMNS,
+    LINE_COLUMN,
+    ReaderLimits,
+    _finite,
+    _numeric,
+    _require_columns,
+    _where,
+)
+
+
+# ----------------------------------------------------------------------------- validator
+def validate_canonical(
+    df: pd.DataFrame, source: object, limits: ReaderLimits = _DEFAULT_LIMITS
+) -> pd.DataFrame:
+    """Check a candidate canonical table and return it sorted, gap-filled and typed.
+
+    The single validator every reader ends with. The checks, in order: no rows; a
+    required column missing or misspelt (closest name suggested); non-numeric cells;
+    NaN/inf; more than one ``run`` value; vehicles not integers ``1..N`` without holes;
+    fewer than ``min_vehicles`` vehicles; negative speed or speed above
+    ``max_speed_mps``; per vehicle, in source order: time going backwards, duplicate
+    timestamps, a median step other than ``dt_s`` (0.2 s or 0.04 s sampling), a step
+    that is not a whole multiple of ``dt_s``, a time off the run's grid, a gap longer
+    than ``max_gap_s``; vehicles not sharing one grid (different first/last sample); a
+    run shorter than ``min_duration_s``; a follower level with or ahead of its leader.
+
+    Parameters
+    ----------
+    df
+        Columns :data:`CANONICAL_COLUMNS` (more are dropped). An optional integer column
+        ``_source_line`` (:data:`LINE_COLUMN`) gives each row's 1-based line in the source
+        file; messages then cite lines, else vehicle and ``time_s``.
+    source
+        The file the table came from, named in every message.
+    limits
+        Sampling and plausibility limits.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Exactly :data:`CANONICAL_COLUMNS`, dtypes ``str, int64, float64, float64,
+        float64``, sorted by ``vehicle`` then ``time_s``; ``time_s = k * dt_s`` from 0
+        at the run's first sample (paper: ``t = m dt``, section 3.1); gaps up to
+        ``max_gap_s`` linearly interpolated (their count in ``attrs["filled_samples"]``).
+
+    Raises
+    ------
+    WavetimeInputError
+        Naming ``source``, the line (or vehicle and time) or column, found and expected.
+    """
+    if not isinstance(df, pd.DataFrame):
+        raise TypeError(f"validate_canonical expects a pandas DataFrame, got {type(df).__name__}")
+    if len(df) == 0:
+        raise input_error(source, "data", "no data rows", "one row per vehicle and time step")
+    _require_columns(source, list(df.columns), CANONICAL_COLUMNS)
+    work = df.reset_index(drop=True)
+    lines = None
+    if LINE_COLUMN in work.columns:
+        lines = (
+            pd.to_numeric(work[LINE_COLUMN], errors="coerce").fillna(-1).to_numpy(dtype=np.int64)
+        )
+
+    # run
+    run_raw = work["run"]
+    run_text = run_raw.astype(str).str.strip()
+    missing_run = np.flatnonzero((run_raw.isna() | (run_text == "")).to_numpy())
+    if missing_run.size:
+        raise input_error(
+            source,
+            _where(lines, int(missing_run[0]), column="run"),
+            "an empty run name",
+            "a run identifier",
+        )
+    run_values = pd.unique(run_text)
+    if len(run_values) > 1:
+        i = int(np.flatnonzero((run_text != run_values[0]).to_numpy())[0])
+        raise input_error(
+            source,
+            _where(lines, i, column="run"),
+            f"a second run {run_values[1]!r} (the first rows are run {run_values[0]!r})",
+            "one run per file (split the file by run)",
+        )
+    run = str(run_values[0])
+
+    # numbers
+    vehicle = _numeric(source, work["vehicle"], "vehicle", lines)
+    _finite(source, vehicle, "vehicle", lines, "an integer platoon position (1 = leader)")
+    not_int = np.flatnonzero((vehicle != np.round(vehicle)) | (vehicle < 1))
+    if not_int.size:
+        i = int(not_int[0])
+        raise input_error(
+            source,
+            _where(lines, i, column="vehicle"),
+            f"vehicle {vehicle[i]:g}",
+            "an integer platoon position >= 1 (1 = leader)",
+        )
+    vehicle = vehicle.astype(np.int64)
+    time = _numeric(source, work["time_s"], "time_s", lines)
+    position = _numeric(source, work["position_m"], "position_m", lines)
+    speed = _numeric(source, work["speed_mps"], "speed_mps", lines)
+    for name, values in (("time_s", time), ("position_m", position), ("speed_mps", speed)):
+        _finite(source, values, name, lines)
+
+    # vehicles
+    ids = np.unique(vehicle)
+    if len(ids) < limits.min_vehicles:
+        raise input_error(
+            source,
+            "column 'vehicle'",
+            f"only {len(ids)} vehicle(s) ({', '.join(map(str, ids))})",
+            f"at least min_vehicles = {limits.min_vehicles} (a leader, vehicle 1, and its follower(s))",
+        )
+    if not np.array_equal(ids, np.arange(1, len(ids) + 1)):
+        raise input_error(
+            source,
+            "column 'vehicle'",
+            f"vehicles {ids.tolist()}",
+            f"platoon positions 1..{len(ids)} without holes (1 = leader; a follower's leader is vehicle - 1)",
+        )
+
+    # speed
+    neg = np.flatnonzero(speed < 0)
+    if neg.size:
+        i = int(neg[0])
+        raise input_error(
+            source,
+            _where(lines, i, vehicle[i], time[i], "speed_mps"),
+            f"a negative speed {speed[i]:g} m/s",
+            "speed >= 0 m/s",
+        )
+    fast = np.flatnonzero(speed > limits.max_speed_mps)
+    if fast.size:
+        i = int(fast[0])
+        raise input_error(
+            source,
+            _where(lines, i, vehicle[i], time[i], "speed_mps"),
+            f"speed {speed[i]:g} m/s",
+            f"speed <= max_speed_mps = {limits.max_speed_mps:g} m/s (is it km/h or ft/s?)",
+        )
+
+    # time grid, per vehicle in source order
+    dt, tol = limits.dt_s, limits.dt_tol_s
+    t0 = float(time.min())
+    per_vehicle: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+    for v in ids:
+        rows = np.flatnonzero(vehicle == v)
+        t = time[rows]
+        d = np.diff(t)
+
+        def at(k: int, _rows: np.ndarray = rows, _v: int = int(v)) -> str:
+            return _where(lines, int(_rows[k]), _v, time[_rows[k]], "time_s")
+
+        def line_of(k: int, _rows: np.ndarray = rows) -> str:
+            r = int(_rows[k])
+            return (
+                f"line {int(lines[r])}"
+                if lines is not None and lines[r] > 0
+                else f"time_s {time[r]:.6g}"
+            )
+
+        back = np.flatnonzero(d < -tol)
+        if back.size:
+            k = int(back[0])
+            raise input_error(
+                source,
+                at(k + 1),
+                f"time going backwards: {t[k + 1]:.6g} s after {t[k]:.6g} s ({line_of(k)})",
+                "time_s increasing within each vehicle",
+            )
+        dup = np.flatnonzero(np.abs(d) <= tol)
+        if dup.size:
+            k = int(dup[0])
+            raise input_error(
+                source,
+                at(k + 1),
+                f"a duplicate timestamp {t[k + 1]:.6g} s (also on {line_of(k)})",
+                "one sample per vehicle and time step",
+            )
+        if d.size:
+            med = float(np.median(d))
+            if abs(med - dt) > tol:
+                raise input_error(
+                    source,
+                    f"column 'time_s', vehicle {v}",
+                    f"a sampling step of {med:.6g} s (median of {d.size} steps)",
+                    f"dt_s = {dt:g} s (resample the data first, or set dt_s)",
+                )
+            k_steps = np.rint(d / dt)
+            off = np.flatnonzero(np.abs(d - k_steps * dt) > tol)
+            if off.size:
+                k = int(off[0])
+                raise input_error(
+                    source,
+                    at(k + 1),
+                    f"a step of {d[k]:.6g} s from time_s {t[k]:.6g} ({line_of(k)})",
+                    f"a whole multiple of dt_s = {dt:g} s (tolerance dt_tol_s = {tol:g} s)",
+                )
+        m = np.rint((t - t0) / dt)
+        off_grid = np.flatnonzero(np.abs(t - t0 - m * dt) > tol)
+        if off_grid.size:
+            k = int(off_grid[0])
+            raise input_error(
+                source,
+                at(k),
+                f"time_s {t[k]:.6g} off the run's grid {t0:.6g} + k * {dt:g} s by {t[k] - t0 - m[k] * dt:+.3g} s",
+                f"all samples of all vehicles on one grid of step dt_s = {dt:g} s (tolerance {tol:g} s)",
+            )
+        dm = np.diff(m)
+        big = np.flatnonzero(dm * dt > limits.max_gap_s + tol)
+        if big.size:
+            k = int(big[0])
+            raise input_error(
+                source,
+                at(k + 1),
+                f"a gap of {dm[k] * dt:.6g} s ({int(dm[k]) - 1} missing samples) after time_s {t[k]:.6g} ({line_of(k)})",
+                f"gaps of at most max_gap_s = {limits.max_gap_s:g} s (shorter gaps are filled by linear interpolation)",
+            )
+        per_vehicle[int(v)] = (m.astype(np.int64), position[rows], speed[rows], rows)
+
+    spans = {v: (int(m[0]), int(m[-1])) for v, (m, _, _, _) in per_vehicle.items()}
+    ref = spans[1]
+    for v, span in spans.items():
+        if span != ref:
+            raise input_error(
+                source,
+                "column 'time_s'",
+                f"vehicle {v} spans time_s {span[0] * dt + t0:.6g} to {span[1] * dt + t0:.6g} s but vehicle 1 spans "
+                f"{ref[0] * dt + t0:.6g} to {ref[1] * dt + t0:.6g} s",
+                "all vehicles of a run on the same time grid (same first and last sample)",
+            )
+    n_steps = ref[1] - ref[0] + 1
+    duration = (n_steps - 1) * dt
+    if duration < limits.min_duration_s - tol:
+        raise input_error(
+            source,
+            "column 'time_s'",
+            f"a run of {duration:.6g} s ({n_steps} samples)",
+            f"at least min_duration_s = {limits.min_duration_s:g} s",
+        )
+
+    grid = np.arange(ref[0], ref[1] + 1)
+    n_veh = len(ids)
+    pos_grid = np.empty((n_veh, n_steps))
+    spd_grid = np.empty((n_veh, n_steps))
+    line_grid = np.full((n_veh, n_steps), -1, dtype=np.int64)
+    filled = 0
+    for j, v in enumerate(ids):
+        m, x, s, rows = per_vehicle[int(v)]
+        filled += n_steps - m.size
+        if m.size == n_steps:
+            pos_grid[j], spd_grid[j] = x, s
+        else:
+            pos_grid[j] = np.interp(grid, m, x)
+            spd_grid[j] = np.interp(grid, m, s)
+        if lines is not None:
+            line_grid[j, m - ref[0]] = lines[rows]
+    times = np.round(np.arange(n_steps) * dt, 9)
+
+    spacing = pos_grid[:-1] - pos_grid[1:]
+    bad = spacing <= -limits.spacing_tol_m
+    if bad.any():
+        j, k = map(int, np.argwhere(bad)[0])
+        follower = j + 2
+        count, frac = int(bad[j].sum()), float(bad[j].mean())
+        line_txt = f", line {line_grid[j + 1, k]}" if line_grid[j + 1, k] > 0 else ""
+        hint = (
+            " (is the platoon order reversed, or do positions decrease along the road?)"
+            if frac > 0.5
+            else ""
+        )
+        raise input_error(
+            source,
+            f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
+            f"follower (vehicle {follower}) position_m {pos_grid[j + 1, k]:.6g} >= leader (vehicle {follower - 1}) "
+            f"position_m {pos_grid[j, k]:.6g} (spacing {spacing[j, k]:.3g} m; at {count} of {n_steps} samples){hint}",
+            "every follower behind its leader: position_m(n) < position_m(n-1)"
+            + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
+            + " (vehicle 1 = leader, positions increasing in the direction of travel)",
+        )
+
+    out = pd.DataFrame(
+        {
+            "run": pd.Series([run] * (n_veh * n_steps), dtype=str),
+            "vehicle": np.repeat(ids, n_steps).astype(np.int64),
+            "time_s": np.tile(times, n_veh),
+            "position_m": pos_grid.ravel(),
+            "speed_mps": spd_grid.ravel(),
+        }
+    )
+    out.attrs["filled_samples"] = int(filled)
+    return out
