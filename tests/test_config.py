@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import copy
+import gzip
 from pathlib import Path
 
 import pytest
 import yaml
 
+from wavetime import io as wio
 from wavetime.config import discover_runs, run_name, validate_config
 from wavetime.errors import WavetimeInputError
 
@@ -92,10 +94,61 @@ def test_figure_naming_unknown_run(cfg):
 @pytest.mark.parametrize(
     "name, run",
     [
+        # the shipped data keep their names
         ("dataVehicle101.txt", "dataVehicle101"),
         ("JRC-VC_280219_part2.csv.gz", "JRC-VC_280219_part2"),
+        ("JRC-VC_280219_part3.csv.gz", "JRC-VC_280219_part3"),
+        ("dynamic_part1.csv.gz", "dynamic_part1"),
         ("my_run.csv", "my_run"),
+        # one compression suffix, then one data suffix
+        ("a.tsv.gz", "a"),
+        ("a.dat.gz", "a"),
+        ("a.txt.bz2", "a"),
+        ("a.csv.xz", "a"),
+        ("a.csv.zip", "a"),
+        ("a.dat", "a"),
+        ("a.tsv", "a"),
+        ("a.gz", "a"),
+        ("A.CSV.GZ", "A"),  # case-insensitive
+        ("a.csv.txt", "a.csv"),  # at most one data suffix
+        ("a.gz.gz", "a.gz"),  # at most one compression suffix
+        ("a.csv.gz.csv", "a.csv.gz"),  # compression only outermost
+        # .tar is neither a compression nor a data suffix: not stripped
+        ("a.csv.tar", "a.csv.tar"),
+        ("a.tar.gz", "a.tar"),
+        # nothing else is stripped
+        ("run_2019.03.01.csv", "run_2019.03.01"),
+        ("run.json", "run.json"),
+        ("run", "run"),
+        (".csv", ".csv"),  # would be empty: kept whole
     ],
 )
 def test_run_name(name, run):
     assert run_name(f"some/dir/{name}") == run
+    assert run_name(Path("some/dir") / name) == run
+
+
+def test_one_run_name_function():
+    assert run_name is wio.run_name
+
+
+def _pair_rows(sep: str) -> str:
+    # 40 s at 0.1 s: leader 20 m ahead of its follower, both at 10 m/s
+    rows = []
+    for k in range(401):
+        t = k * 0.1
+        rows.append(sep.join(f"{x:g}" for x in (k, 20 + 10 * t, 10 * t, 10, 10, 4.5)))
+    return "\n".join(rows) + "\n"
+
+
+def test_discovered_run_is_the_run_the_reader_writes(tmp_path):
+    """``canonical/{run}.parquet`` holds ``run == {run}``: discovery and reader agree."""
+    (tmp_path / "a.dat.gz").write_bytes(gzip.compress(_pair_rows(" ").encode()))
+    (tmp_path / "b.tsv.gz").write_bytes(gzip.compress(_pair_rows("\t").encode()))
+    (tmp_path / "dataVehicle7.txt").write_text(_pair_rows(" "))
+    cfg = {"datasets": {"mine": {"format": "pairs", "path": str(tmp_path), "pattern": "*"}}}
+    runs = discover_runs(cfg, tmp_path)["mine"]
+    for run, path in runs.items():
+        df = wio.read_trajectories(path, "pairs")
+        assert df["run"].unique().tolist() == [run]
+    assert sorted(runs) == ["a", "b", "dataVehicle7"]

@@ -21,8 +21,7 @@ import jsonschema
 import yaml
 
 from .errors import WavetimeInputError
-
-_RUN_SUFFIXES = (".csv.gz", ".txt.gz", ".csv", ".txt", ".tsv", ".gz")
+from .io import run_name
 
 
 def _key_path(parts: Any) -> str:
@@ -95,19 +94,6 @@ def validate_config(
     raise WavetimeInputError(f"{source}: {where}: found {err.instance!r}; expected {err.message}")
 
 
-def run_name(path: str | os.PathLike[str]) -> str:
-    """Return the run identifier of a raw file: its name without the data suffix.
-
-    ``data/raw/hefei/dataVehicle101.txt`` → ``dataVehicle101``;
-    ``JRC-VC_280219_part2.csv.gz`` → ``JRC-VC_280219_part2``.
-    """
-    name = Path(path).name
-    for suffix in _RUN_SUFFIXES:
-        if name.endswith(suffix):
-            return name[: -len(suffix)]
-    return Path(name).stem
-
-
 def discover_runs(
     config: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".", source: str = "config"
 ) -> dict[str, dict[str, str]]:
@@ -125,8 +111,10 @@ def discover_runs(
     Returns
     -------
     dict
-        ``{dataset: {run: path}}``, runs sorted by name; paths as written in the config
-        joined with the file name (relative paths stay relative).
+        ``{dataset: {run: path}}``, runs sorted by name, each named by
+        :func:`wavetime.io.run_name` (the rule the readers use for the ``run`` column);
+        paths as written in the config joined with the file name (relative paths stay
+        relative).
 
     Raises
     ------

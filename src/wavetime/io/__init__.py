@@ -6,7 +6,7 @@ modules in one shape (``docs/DESIGN.md``, "The canonical trajectory table"):
 =============  ========  ==============================================================
 column         dtype     meaning
 =============  ========  ==============================================================
-``run``        str       run identifier (file stem for the file-per-run formats)
+``run``        str       run identifier (:func:`run_name` of the file for pairs/openacc)
 ``vehicle``    int64     platoon order, 1 = leader, 2 = its follower, ...
 ``time_s``     float64   time since the run's first sample, on a constant grid of ``dt_s``
 ``position_m`` float64   position along the road, one reference point for the whole run
@@ -47,7 +47,7 @@ Formats
     files ``dataVehicle<ID>.txt`` (Hefei): 6 whitespace-separated columns, no header:
     frame index (units of ``dt_s``), leader position, follower position, leader speed,
     follower speed, leader length. Vehicle 1 = leader, 2 = follower;
-    ``time_s = (frame - first frame) * dt_s``; ``run`` = file stem.
+    ``time_s = (frame - first frame) * dt_s``; ``run`` = :func:`run_name` of the file.
 ``openacc`` (:func:`read_openacc`) — JRC OpenACC platoon CSVs (plain or gzip): metadata
     rows, then a header starting with ``Time``; columns by name with the platoon position
     as suffix. See :func:`read_openacc` for the position construction.
@@ -90,6 +90,7 @@ from ._shared import (
     NGSIM_COLUMNS,
     NGSIM_FRAME_S,
     ReaderLimits,
+    run_name,
 )
 from .dispatch import empty_canonical, read_or_reject, read_trajectories
 from .ngsim import read_ngsim
@@ -116,4 +117,5 @@ __all__ = [
     "NGSIM_FRAME_S",
     "empty_canonical",
     "read_or_reject",
+    "run_name",
 ]

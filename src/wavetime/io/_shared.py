@@ -7,6 +7,7 @@ from __future__ import annotations
 import difflib
 import gzip
 import math
+import os
 import re
 import zlib
 from collections.abc import Sequence
@@ -138,13 +139,41 @@ def _first_content_line(text: str, max_lines: int = 1000) -> tuple[int, str] | N
     return None
 
 
-def _run_name(path: str | Path) -> str:
-    """File name without ``.gz`` and one data suffix (``.csv``, ``.txt``, ``.tsv``, ``.dat``)."""
+#: compression suffixes stripped by :func:`run_name` (the readers decode gzip only)
+COMPRESSION_SUFFIXES = (".gz", ".bz2", ".xz", ".zip")
+#: data suffixes stripped by :func:`run_name`, after a compression suffix
+DATA_SUFFIXES = (".csv", ".tsv", ".txt", ".dat")
+
+
+def run_name(path: str | os.PathLike[str]) -> str:
+    """Return the run identifier of a raw file: its name without its file suffixes.
+
+    The one rule used both by run discovery (:func:`wavetime.config.discover_runs`, the
+    ``{run}`` wildcard) and by the readers (the ``run`` column), so that
+    ``canonical/{run}.parquet`` always holds the run its path names. Of the file name
+    (directories dropped), strip at most one compression suffix (``.gz``, ``.bz2``,
+    ``.xz``, ``.zip``), then at most one data suffix (``.csv``, ``.tsv``, ``.txt``,
+    ``.dat``); both case-insensitive. Nothing else is stripped, so dots inside a run
+    name survive (``run_2019.03.01.csv`` -> ``run_2019.03.01``) and an unknown suffix
+    stays part of the name (``run.json`` -> ``run.json``).
+
+    ``.tar`` is neither: a tar archive bundles several files and is not one run file,
+    so it is not stripped (``a.csv.tar`` -> ``a.csv.tar``, ``a.tar.gz`` -> ``a.tar``);
+    unpack archives before pointing a dataset at them. A name that would become empty
+    (``.csv``) is kept whole.
+
+    Examples: ``data/raw/hefei/dataVehicle101.txt`` -> ``dataVehicle101``;
+    ``JRC-VC_280219_part2.csv.gz`` -> ``JRC-VC_280219_part2``; ``a.tsv.gz`` -> ``a``;
+    ``a.dat`` -> ``a``.
+    """
     name = Path(path).name
-    for suffix in (".gz", ".csv", ".txt", ".tsv", ".dat"):
-        if name.lower().endswith(suffix):
-            name = name[: -len(suffix)]
-    return name
+    stem = name
+    for group in (COMPRESSION_SUFFIXES, DATA_SUFFIXES):
+        for suffix in group:
+            if stem.lower().endswith(suffix):
+                stem = stem[: -len(suffix)]
+                break
+    return stem or name
 
 
 def _parser_error(path: Path, exc: Exception, expected: str) -> WavetimeInputError:

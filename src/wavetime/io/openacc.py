@@ -29,7 +29,7 @@ from ._shared import (
     _parser_error,
     _read_text,
     _require_columns,
-    _run_name,
+    run_name,
     _where,
 )
 from .gnss import _path_positions, _speed_positions
@@ -317,8 +317,8 @@ def read_openacc(
     Columns are found by name (their order differs between campaigns): ``Time``,
     ``Speed<i>``, ``E<i>``, ``N<i>`` are required for every selected vehicle ``i``;
     ``Lat<i>/Lon<i>``, when present, are range-checked (``latlon_unit``).
-    ``time_s = Time - Time`` of the first kept row; ``run`` = file name without
-    ``.csv.gz``/``.csv``; ``speed_mps`` = the recorded (Doppler) ``Speed<i>``.
+    ``time_s = Time - Time`` of the first kept row; ``run`` = :func:`run_name` of
+    the file (``X.csv.gz`` -> ``X``); ``speed_mps`` = the recorded (Doppler) ``Speed<i>``.
 
     Positions (``position_method``):
 
@@ -494,7 +494,7 @@ def read_openacc(
     else:
         positions = _speed_positions(acc, sel, num, t, rows, xy_ok)
 
-    run = _run_name(p)
+    run = run_name(p)
     parts = []
     for k, i in enumerate(sel, start=1):
         r = rows[i]

@@ -20,7 +20,7 @@ from ._shared import (
     _numeric,
     _parser_error,
     _read_text,
-    _run_name,
+    run_name,
 )
 from .validate import validate_canonical
 
@@ -52,7 +52,7 @@ def read_pairs(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.D
     Returns
     -------
     pandas.DataFrame
-        The canonical table: ``run`` = file stem, vehicle 1 = leader (col 2, 4),
+        The canonical table: ``run`` = :func:`run_name` of the file, vehicle 1 = leader (col 2, 4),
         vehicle 2 = follower (col 3, 5), ``time_s = (frame - first frame) * dt_s``.
         The pair's spacing ``d_n(t) = x_{n-1}(t) - x_n(t)`` (section 3.1) is col 2 - col 3.
     """
@@ -92,7 +92,7 @@ def read_pairs(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.D
     frame, x_lead, x_foll, v_lead, v_foll, _length = cols
     time = (frame - frame[0]) * limits.dt_s
     n = len(frame)
-    run = _run_name(p)
+    run = run_name(p)
     out = pd.DataFrame(
         {
             "run": [run] * (2 * n),
