@@ -6,6 +6,7 @@ import io
 import re
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -79,9 +80,59 @@ def read_ngsim(
         is an error.
     """
     p = Path(path)
+    expected = "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID"
+    df, lines, headerless, n_lead = _read_ngsim_table(p, expected)
+    src = _ngsim_columns(p, df, headerless, n_lead, expected)
+    values = _ngsim_values(p, df, src, lines, limits)
+    speed = values["vvel"] * FT_TO_M
+    out = pd.DataFrame(
+        {
+            "vehicle_id": values["vehicleid"].astype(np.int64),
+            "lane": values["laneid"].astype(np.int64),
+            "frame": values["frameid"].astype(np.int64),
+            "position_m": values["localy"] * FT_TO_M,
+            "speed_mps": speed,
+            LINE_COLUMN: lines,
+        }
+    )
+    out = out.drop_duplicates(subset=["vehicle_id", "lane", "frame", "position_m", "speed_mps"])
+    dup = out.duplicated(subset=["vehicle_id", "frame"], keep=False)
+    if dup.any():
+        rows_ = out.loc[dup].sort_values(["vehicle_id", "frame", LINE_COLUMN])
+        a, b = rows_.iloc[0], rows_.iloc[1]
+        raise input_error(
+            p,
+            f"line {int(b[LINE_COLUMN])}",
+            f"vehicle {int(a['vehicle_id'])} at frame {int(a['frame'])} again, with other "
+            f"values (first on line {int(a[LINE_COLUMN])})",
+            "one row per vehicle and frame",
+        )
+    if lanes is not None:
+        wanted = [int(x) for x in lanes]
+        found = sorted(int(x) for x in pd.unique(out["lane"]))
+        absent = [x for x in wanted if x not in found]
+        if absent:
+            raise input_error(
+                p,
+                f"column '{src['laneid'][1]}'",
+                f"no rows in lane(s) {absent} (lanes present: {found})",
+                f"rows in lanes {wanted}",
+            )
+        out = out.loc[out["lane"].isin(wanted)]
+    frame0 = int(values["frameid"].min())
+    out["time_s"] = np.round((out["frame"].to_numpy() - frame0) * NGSIM_FRAME_S, 9)
+    out = out.sort_values(["vehicle_id", "time_s"], kind="stable").reset_index(drop=True)
+    return out.loc[:, list(NGSIM_COLUMNS)]
+
+
+def _read_ngsim_table(p: Path, expected: str) -> tuple[pd.DataFrame, np.ndarray, bool, int]:
+    """Parse the file (comma or whitespace, header or not); drop blank rows.
+
+    Returns the table, each row's 1-based source line, whether the file is headerless,
+    and the number of blank lines before the first content line.
+    """
     text = _read_text(p)
     first = _first_content_line(text)
-    expected = "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID"
     if first is None:
         raise input_error(p, "file", "an empty file", expected)
     n_lead, line = first
@@ -108,8 +159,18 @@ def read_ngsim(
         raise _parser_error(p, exc, expected) from None
     lines_all = np.arange(len(df), dtype=np.int64) + n_lead + (1 if headerless else 2)
     keep = _drop_blank_rows(df).index
-    df = df.loc[keep].reset_index(drop=True)
-    lines = lines_all[keep]
+    return df.loc[keep].reset_index(drop=True), lines_all[keep], headerless, n_lead
+
+
+def _ngsim_columns(
+    p: Path, df: pd.DataFrame, headerless: bool, n_lead: int, expected: str
+) -> dict[str, tuple[Any, str]]:
+    """``{role: (column key in df, label for messages)}`` of the five columns used.
+
+    Headerless files by position (classic layout); otherwise by normalised name, with
+    the closest header column suggested for a missing one, and a ``Location`` column
+    with several values rejected.
+    """
     if headerless:
         if df.shape[1] < 14:
             raise input_error(
@@ -118,40 +179,50 @@ def read_ngsim(
                 f"{df.shape[1]} fields without a header",
                 "the 18 classic NGSIM columns (or a header row)",
             )
-        src = {
+        return {
             key: (df.columns[pos], f"column {pos + 1} ({_NGSIM_REQUIRED[key]})")
             for key, pos in _NGSIM_POSITIONS.items()
         }
-    else:
-        if df.empty:
+    if df.empty:
+        raise input_error(
+            p,
+            f"line {n_lead + 1}",
+            "a header row only, no data rows",
+            "data rows below the header",
+        )
+    by_norm = {_norm(c): c for c in df.columns}
+    src: dict[str, tuple[Any, str]] = {}
+    for key, canonical in _NGSIM_REQUIRED.items():
+        if key not in by_norm:
+            near = _closest(canonical, [str(c) for c in df.columns])
+            hint = f"; closest header column '{near}' (misspelt?)" if near else ""
             raise input_error(
                 p,
-                f"line {n_lead + 1}",
-                "a header row only, no data rows",
-                "data rows below the header",
+                f"column '{canonical}'",
+                f"no such column{hint}; header has {list(map(str, df.columns))}",
+                f"a column '{canonical}' ({expected})",
             )
-        by_norm = {_norm(c): c for c in df.columns}
-        src = {}
-        for key, canonical in _NGSIM_REQUIRED.items():
-            if key not in by_norm:
-                near = _closest(canonical, [str(c) for c in df.columns])
-                hint = f"; closest header column '{near}' (misspelt?)" if near else ""
-                raise input_error(
-                    p,
-                    f"column '{canonical}'",
-                    f"no such column{hint}; header has {list(map(str, df.columns))}",
-                    f"a column '{canonical}' ({expected})",
-                )
-            src[key] = (by_norm[key], str(by_norm[key]))
-        if "location" in by_norm:
-            locs = pd.unique(df[by_norm["location"]].dropna().astype(str))
-            if len(locs) > 1:
-                raise input_error(
-                    p,
-                    f"column '{by_norm['location']}'",
-                    f"several locations {sorted(locs)}",
-                    "one location per file (filter the export first)",
-                )
+        src[key] = (by_norm[key], str(by_norm[key]))
+    if "location" in by_norm:
+        locs = pd.unique(df[by_norm["location"]].dropna().astype(str))
+        if len(locs) > 1:
+            raise input_error(
+                p,
+                f"column '{by_norm['location']}'",
+                f"several locations {sorted(locs)}",
+                "one location per file (filter the export first)",
+            )
+    return src
+
+
+def _ngsim_values(
+    p: Path,
+    df: pd.DataFrame,
+    src: dict[str, tuple[Any, str]],
+    lines: np.ndarray,
+    limits: ReaderLimits,
+) -> dict[str, np.ndarray]:
+    """The five columns as finite floats; integer IDs; ``0 <= v_Vel <= max_speed_mps``."""
     values = {}
     for key, (col, label) in src.items():
         v = _numeric(p, df[col], label, lines, label=label)
@@ -180,42 +251,7 @@ def read_ngsim(
             p,
             _where(lines, i, column=src["vvel"][1]),
             f"{values['vvel'][i]:g} ft/s",
-            f"v_Vel <= {limits.max_speed_mps / FT_TO_M:.4g} ft/s (max_speed_mps = {limits.max_speed_mps:g} m/s)",
+            f"v_Vel <= {limits.max_speed_mps / FT_TO_M:.4g} ft/s "
+            f"(max_speed_mps = {limits.max_speed_mps:g} m/s)",
         )
-    out = pd.DataFrame(
-        {
-            "vehicle_id": values["vehicleid"].astype(np.int64),
-            "lane": values["laneid"].astype(np.int64),
-            "frame": values["frameid"].astype(np.int64),
-            "position_m": values["localy"] * FT_TO_M,
-            "speed_mps": speed,
-            LINE_COLUMN: lines,
-        }
-    )
-    out = out.drop_duplicates(subset=["vehicle_id", "lane", "frame", "position_m", "speed_mps"])
-    dup = out.duplicated(subset=["vehicle_id", "frame"], keep=False)
-    if dup.any():
-        rows_ = out.loc[dup].sort_values(["vehicle_id", "frame", LINE_COLUMN])
-        a, b = rows_.iloc[0], rows_.iloc[1]
-        raise input_error(
-            p,
-            f"line {int(b[LINE_COLUMN])}",
-            f"vehicle {int(a['vehicle_id'])} at frame {int(a['frame'])} again, with other values (first on line {int(a[LINE_COLUMN])})",
-            "one row per vehicle and frame",
-        )
-    if lanes is not None:
-        wanted = [int(x) for x in lanes]
-        found = sorted(int(x) for x in pd.unique(out["lane"]))
-        absent = [x for x in wanted if x not in found]
-        if absent:
-            raise input_error(
-                p,
-                f"column '{src['laneid'][1]}'",
-                f"no rows in lane(s) {absent} (lanes present: {found})",
-                f"rows in lanes {wanted}",
-            )
-        out = out.loc[out["lane"].isin(wanted)]
-    frame0 = int(values["frameid"].min())
-    out["time_s"] = np.round((out["frame"].to_numpy() - frame0) * NGSIM_FRAME_S, 9)
-    out = out.sort_values(["vehicle_id", "time_s"], kind="stable").reset_index(drop=True)
-    return out.loc[:, list(NGSIM_COLUMNS)]
+    return values

@@ -29,8 +29,8 @@ from ._shared import (
     _parser_error,
     _read_text,
     _require_columns,
-    run_name,
     _where,
+    run_name,
 )
 from .gnss import _path_positions, _speed_positions
 from .validate import validate_canonical
@@ -407,77 +407,11 @@ def read_openacc(
             p, "argument 'position_method'", repr(position_method), "'path' or 'speed'"
         )
     sel = _select_vehicles(acc, vehicles)
-    cols = list(acc.data.columns)
-    if "Time" not in cols:
-        raise input_error(p, "column 'Time'", "no column 'Time'", "a column named 'Time'")
-    for i in sel:
-        need = [f"Speed{i}", f"E{i}", f"N{i}"]
-        missing = [c for c in need if c not in cols]
-        if missing:
-            raise input_error(
-                p,
-                f"columns of vehicle {i}",
-                f"Speed{i} but no column(s) {', '.join(missing)}",
-                f"Speed{i}, E{i} and N{i} for every vehicle read (a vehicle without data has no columns at all)",
-            )
+    _check_vehicle_columns(acc, sel)
     _check_latlon(acc, latlon_unit)
     num = _numeric_block(acc, ["Time"] + [f"{q}{i}" for i in sel for q in ("Speed", "E", "N")])
-    time_all = num["Time"]
-    _finite(p, time_all, "Time", acc.lines, "a time on every data row")
-    step = np.diff(time_all)
-    bad = np.flatnonzero(step <= limits.dt_tol_s)
-    if bad.size:
-        k = int(bad[0])
-        if abs(step[k]) <= limits.dt_tol_s:
-            what = f"a duplicate timestamp {time_all[k + 1]:.6g} s (also on line {acc.lines[k]})"
-        else:
-            what = (
-                f"time going backwards: {time_all[k + 1]:.6g} s after {time_all[k]:.6g} s "
-                f"(line {acc.lines[k]})"
-            )
-        raise input_error(
-            p,
-            _where(acc.lines, k + 1, column="Time"),
-            what,
-            "Time increasing from row to row",
-        )
-
-    speed_ok = {i: np.isfinite(num[f"Speed{i}"]) for i in sel}
-    xy_ok = {i: np.isfinite(num[f"E{i}"]) & np.isfinite(num[f"N{i}"]) for i in sel}
-    anchor = {
-        i: (speed_ok[i] & xy_ok[i]) if position_method == "path" else speed_ok[i] for i in sel
-    }
-    all_ok = np.logical_and.reduce([anchor[i] for i in sel])
-    if time_window_s is not None:
-        lo, hi = (float(v) for v in time_window_s)
-        if not hi > lo:
-            raise input_error(
-                p,
-                "argument 'time_window_s'",
-                f"[{lo}, {hi}]",
-                "[start, end] with end > start (s after the first row)",
-            )
-        rel = time_all - time_all[0]
-        all_ok &= (rel >= lo - 1e-9) & (rel <= hi + 1e-9)
-    ok_rows = np.flatnonzero(all_ok)
-    if ok_rows.size == 0:
-        raise input_error(
-            p,
-            "data rows",
-            "no row where every selected vehicle has data",
-            "rows with Speed (and E, N) of all vehicles",
-        )
-    first, last = int(ok_rows[0]), int(ok_rows[-1])
-    span = np.arange(first, last + 1)
-    t = time_all - time_all[first]
-
-    rows: dict[int, np.ndarray] = {}
-    have_xy: dict[int, np.ndarray] = {}
-    for i in sel:
-        r = span[speed_ok[i][span]]
-        rows[i] = r
-        have_xy[i] = xy_ok[i][r]
-
+    _check_time_column(acc, num["Time"], limits)
+    t, rows, have_xy, xy_ok = _kept_rows(acc, sel, num, position_method, time_window_s)
     if position_method == "path":
         positions = _path_positions(
             acc,
@@ -514,6 +448,103 @@ def read_openacc(
     out.attrs["source_vehicles"] = list(sel)
     out.attrs["position_method"] = position_method
     return out
+
+
+def _check_vehicle_columns(acc: _OpenACC, sel: list[int]) -> None:
+    """``Time``, and ``Speed<i>, E<i>, N<i>`` of every selected vehicle, are columns."""
+    p = acc.path
+    cols = list(acc.data.columns)
+    if "Time" not in cols:
+        raise input_error(p, "column 'Time'", "no column 'Time'", "a column named 'Time'")
+    for i in sel:
+        need = [f"Speed{i}", f"E{i}", f"N{i}"]
+        missing = [c for c in need if c not in cols]
+        if missing:
+            raise input_error(
+                p,
+                f"columns of vehicle {i}",
+                f"Speed{i} but no column(s) {', '.join(missing)}",
+                f"Speed{i}, E{i} and N{i} for every vehicle read "
+                "(a vehicle without data has no columns at all)",
+            )
+
+
+def _check_time_column(acc: _OpenACC, time_all: np.ndarray, limits: ReaderLimits) -> None:
+    """``Time`` on every row, increasing from row to row (no duplicate, never backwards)."""
+    p = acc.path
+    _finite(p, time_all, "Time", acc.lines, "a time on every data row")
+    step = np.diff(time_all)
+    bad = np.flatnonzero(step <= limits.dt_tol_s)
+    if bad.size:
+        k = int(bad[0])
+        if abs(step[k]) <= limits.dt_tol_s:
+            what = f"a duplicate timestamp {time_all[k + 1]:.6g} s (also on line {acc.lines[k]})"
+        else:
+            what = (
+                f"time going backwards: {time_all[k + 1]:.6g} s after {time_all[k]:.6g} s "
+                f"(line {acc.lines[k]})"
+            )
+        raise input_error(
+            p,
+            _where(acc.lines, k + 1, column="Time"),
+            what,
+            "Time increasing from row to row",
+        )
+
+
+def _kept_rows(
+    acc: _OpenACC,
+    sel: list[int],
+    num: dict[str, np.ndarray],
+    position_method: str,
+    time_window_s: Sequence[float] | None,
+) -> tuple[np.ndarray, dict[int, np.ndarray], dict[int, np.ndarray], dict[int, np.ndarray]]:
+    """The stretch of rows read, and each vehicle's samples in it.
+
+    Leading and trailing rows where a selected vehicle lacks Speed (and E/N for
+    ``"path"``), or outside ``time_window_s``, are dropped. Returns ``t`` (Time minus the
+    first kept row's, for every file row), ``rows[i]`` (the kept rows where vehicle ``i``
+    has a Speed), ``have_xy[i]`` (which of those have E/N) and ``xy_ok[i]`` (E/N present,
+    every file row).
+    """
+    p = acc.path
+    time_all = num["Time"]
+    speed_ok = {i: np.isfinite(num[f"Speed{i}"]) for i in sel}
+    xy_ok = {i: np.isfinite(num[f"E{i}"]) & np.isfinite(num[f"N{i}"]) for i in sel}
+    anchor = {
+        i: (speed_ok[i] & xy_ok[i]) if position_method == "path" else speed_ok[i] for i in sel
+    }
+    all_ok = np.logical_and.reduce([anchor[i] for i in sel])
+    if time_window_s is not None:
+        lo, hi = (float(v) for v in time_window_s)
+        if not hi > lo:
+            raise input_error(
+                p,
+                "argument 'time_window_s'",
+                f"[{lo}, {hi}]",
+                "[start, end] with end > start (s after the first row)",
+            )
+        rel = time_all - time_all[0]
+        all_ok &= (rel >= lo - 1e-9) & (rel <= hi + 1e-9)
+    ok_rows = np.flatnonzero(all_ok)
+    if ok_rows.size == 0:
+        raise input_error(
+            p,
+            "data rows",
+            "no row where every selected vehicle has data",
+            "rows with Speed (and E, N) of all vehicles",
+        )
+    first, last = int(ok_rows[0]), int(ok_rows[-1])
+    span = np.arange(first, last + 1)
+    t = time_all - time_all[first]
+
+    rows: dict[int, np.ndarray] = {}
+    have_xy: dict[int, np.ndarray] = {}
+    for i in sel:
+        r = span[speed_ok[i][span]]
+        rows[i] = r
+        have_xy[i] = xy_ok[i][r]
+    return t, rows, have_xy, xy_ok
 
 
 def openacc_ivs_check(

@@ -18,21 +18,22 @@ from ._shared import (
 )
 
 
-# ----------------------------------------------------------------------------- validator
 def validate_canonical(
     df: pd.DataFrame, source: object, limits: ReaderLimits = _DEFAULT_LIMITS
 ) -> pd.DataFrame:
     """Check a candidate canonical table and return it sorted, gap-filled and typed.
 
-    The single validator every reader ends with. The checks, in order: no rows; a
-    required column missing or misspelt (closest name suggested); non-numeric cells;
-    NaN/inf; more than one ``run`` value; vehicles not integers ``1..N`` without holes;
-    fewer than ``min_vehicles`` vehicles; negative speed or speed above
-    ``max_speed_mps``; per vehicle, in source order: time going backwards, duplicate
-    timestamps, a median step other than ``dt_s`` (0.2 s or 0.04 s sampling), a step
-    that is not a whole multiple of ``dt_s``, a time off the run's grid, a gap longer
-    than ``max_gap_s``; vehicles not sharing one grid (different first/last sample); a
-    run shorter than ``min_duration_s``; a follower level with or ahead of its leader.
+    The single validator every reader ends with. The checks, in order (one ``_check_*``
+    function each): no rows; a required column missing or misspelt (closest name
+    suggested); an empty or a second ``run`` value; non-numeric cells and NaN/inf
+    (``vehicle`` first, then ``time_s``, ``position_m``, ``speed_mps``), a vehicle that
+    is not an integer ``>= 1``; fewer than ``min_vehicles`` vehicles; vehicles not
+    ``1..N`` without holes; negative speed or speed above ``max_speed_mps``; per vehicle,
+    in source order: time going backwards, duplicate timestamps, a median step other than
+    ``dt_s`` (0.2 s or 0.04 s sampling), a step that is not a whole multiple of ``dt_s``,
+    a time off the run's grid, a gap longer than ``max_gap_s``; vehicles not sharing one
+    grid (different first/last sample); a run shorter than ``min_duration_s``; a follower
+    level with or ahead of its leader.
 
     Parameters
     ----------
@@ -64,13 +65,51 @@ def validate_canonical(
         raise input_error(source, "data", "no data rows", "one row per vehicle and time step")
     _require_columns(source, list(df.columns), CANONICAL_COLUMNS)
     work = df.reset_index(drop=True)
-    lines = None
-    if LINE_COLUMN in work.columns:
-        lines = (
-            pd.to_numeric(work[LINE_COLUMN], errors="coerce").fillna(-1).to_numpy(dtype=np.int64)
-        )
+    lines = _source_lines(work)
+    run = _check_run(work, source, lines)
+    vehicle, time, position, speed = _check_numbers(work, source, lines)
+    ids = np.unique(vehicle)
+    _check_vehicles(ids, source, limits)
+    _check_speed(speed, vehicle, time, source, lines, limits)
+    t0 = float(time.min())
+    per_vehicle: dict[int, _VehicleSamples] = {}
+    for v in ids:
+        rows = np.flatnonzero(vehicle == v)
+        m = _check_vehicle_time(time, rows, int(v), t0, source, lines, limits)
+        per_vehicle[int(v)] = (m, position[rows], speed[rows], rows)
+    ref = _check_common_span(per_vehicle, t0, source, limits)
+    pos_grid, spd_grid, line_grid, filled = _fill_grid(per_vehicle, ids, ref, lines)
+    n_steps = ref[1] - ref[0] + 1
+    times = np.round(np.arange(n_steps) * limits.dt_s, 9)
+    _check_spacing(pos_grid, line_grid, times, run, source, limits)
 
-    # run
+    n_veh = len(ids)
+    out = pd.DataFrame(
+        {
+            "run": pd.Series([run] * (n_veh * n_steps), dtype=str),
+            "vehicle": np.repeat(ids, n_steps).astype(np.int64),
+            "time_s": np.tile(times, n_veh),
+            "position_m": pos_grid.ravel(),
+            "speed_mps": spd_grid.ravel(),
+        }
+    )
+    out.attrs["filled_samples"] = int(filled)
+    return out
+
+
+#: one vehicle's samples: grid index ``m`` (time = t0 + m dt), position, speed, source rows
+_VehicleSamples = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _source_lines(work: pd.DataFrame) -> np.ndarray | None:
+    """The 1-based source line of each row (``-1`` where unknown), or None without them."""
+    if LINE_COLUMN not in work.columns:
+        return None
+    return pd.to_numeric(work[LINE_COLUMN], errors="coerce").fillna(-1).to_numpy(dtype=np.int64)
+
+
+def _check_run(work: pd.DataFrame, source: object, lines: np.ndarray | None) -> str:
+    """The run's name; an empty run name or a second run is an error."""
     run_raw = work["run"]
     run_text = run_raw.astype(str).str.strip()
     missing_run = np.flatnonzero((run_raw.isna() | (run_text == "")).to_numpy())
@@ -90,9 +129,13 @@ def validate_canonical(
             f"a second run {run_values[1]!r} (the first rows are run {run_values[0]!r})",
             "one run per file (split the file by run)",
         )
-    run = str(run_values[0])
+    return str(run_values[0])
 
-    # numbers
+
+def _check_numbers(
+    work: pd.DataFrame, source: object, lines: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``vehicle`` (int64, each >= 1), ``time_s``, ``position_m``, ``speed_mps``: all finite."""
     vehicle = _numeric(source, work["vehicle"], "vehicle", lines)
     _finite(source, vehicle, "vehicle", lines, "an integer platoon position (1 = leader)")
     not_int = np.flatnonzero((vehicle != np.round(vehicle)) | (vehicle < 1))
@@ -104,31 +147,43 @@ def validate_canonical(
             f"vehicle {vehicle[i]:g}",
             "an integer platoon position >= 1 (1 = leader)",
         )
-    vehicle = vehicle.astype(np.int64)
     time = _numeric(source, work["time_s"], "time_s", lines)
     position = _numeric(source, work["position_m"], "position_m", lines)
     speed = _numeric(source, work["speed_mps"], "speed_mps", lines)
     for name, values in (("time_s", time), ("position_m", position), ("speed_mps", speed)):
         _finite(source, values, name, lines)
+    return vehicle.astype(np.int64), time, position, speed
 
-    # vehicles
-    ids = np.unique(vehicle)
+
+def _check_vehicles(ids: np.ndarray, source: object, limits: ReaderLimits) -> None:
+    """At least ``min_vehicles`` vehicles, numbered ``1..N`` without holes."""
     if len(ids) < limits.min_vehicles:
         raise input_error(
             source,
             "column 'vehicle'",
             f"only {len(ids)} vehicle(s) ({', '.join(map(str, ids))})",
-            f"at least min_vehicles = {limits.min_vehicles} (a leader, vehicle 1, and its follower(s))",
+            f"at least min_vehicles = {limits.min_vehicles} "
+            "(a leader, vehicle 1, and its follower(s))",
         )
     if not np.array_equal(ids, np.arange(1, len(ids) + 1)):
         raise input_error(
             source,
             "column 'vehicle'",
             f"vehicles {ids.tolist()}",
-            f"platoon positions 1..{len(ids)} without holes (1 = leader; a follower's leader is vehicle - 1)",
+            f"platoon positions 1..{len(ids)} without holes "
+            "(1 = leader; a follower's leader is vehicle - 1)",
         )
 
-    # speed
+
+def _check_speed(
+    speed: np.ndarray,
+    vehicle: np.ndarray,
+    time: np.ndarray,
+    source: object,
+    lines: np.ndarray | None,
+    limits: ReaderLimits,
+) -> None:
+    """``0 <= speed <= max_speed_mps``."""
     neg = np.flatnonzero(speed < 0)
     if neg.size:
         i = int(neg[0])
@@ -148,85 +203,110 @@ def validate_canonical(
             f"speed <= max_speed_mps = {limits.max_speed_mps:g} m/s (is it km/h or ft/s?)",
         )
 
-    # time grid, per vehicle in source order
+
+def _check_vehicle_time(
+    time: np.ndarray,
+    rows: np.ndarray,
+    v: int,
+    t0: float,
+    source: object,
+    lines: np.ndarray | None,
+    limits: ReaderLimits,
+) -> np.ndarray:
+    """Check one vehicle's times (rows ``rows``, in source order); return its grid index.
+
+    In order: time going backwards, a duplicate timestamp, a median step other than
+    ``dt_s``, a step that is not a whole multiple of ``dt_s``, a time off the run's grid
+    ``t0 + k dt_s``, a gap longer than ``max_gap_s``. Returns ``m`` (int64) with
+    ``time = t0 + m * dt_s``.
+    """
     dt, tol = limits.dt_s, limits.dt_tol_s
-    t0 = float(time.min())
-    per_vehicle: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
-    for v in ids:
-        rows = np.flatnonzero(vehicle == v)
-        t = time[rows]
-        d = np.diff(t)
+    t = time[rows]
+    d = np.diff(t)
 
-        def at(k: int, _rows: np.ndarray = rows, _v: int = int(v)) -> str:
-            return _where(lines, int(_rows[k]), _v, time[_rows[k]], "time_s")
+    def at(k: int) -> str:
+        return _where(lines, int(rows[k]), v, time[rows[k]], "time_s")
 
-        def line_of(k: int, _rows: np.ndarray = rows) -> str:
-            r = int(_rows[k])
-            return (
-                f"line {int(lines[r])}"
-                if lines is not None and lines[r] > 0
-                else f"time_s {time[r]:.6g}"
+    def line_of(k: int) -> str:
+        r = int(rows[k])
+        return (
+            f"line {int(lines[r])}"
+            if lines is not None and lines[r] > 0
+            else f"time_s {time[r]:.6g}"
+        )
+
+    back = np.flatnonzero(d < -tol)
+    if back.size:
+        k = int(back[0])
+        raise input_error(
+            source,
+            at(k + 1),
+            f"time going backwards: {t[k + 1]:.6g} s after {t[k]:.6g} s ({line_of(k)})",
+            "time_s increasing within each vehicle",
+        )
+    dup = np.flatnonzero(np.abs(d) <= tol)
+    if dup.size:
+        k = int(dup[0])
+        raise input_error(
+            source,
+            at(k + 1),
+            f"a duplicate timestamp {t[k + 1]:.6g} s (also on {line_of(k)})",
+            "one sample per vehicle and time step",
+        )
+    if d.size:
+        med = float(np.median(d))
+        if abs(med - dt) > tol:
+            raise input_error(
+                source,
+                f"column 'time_s', vehicle {v}",
+                f"a sampling step of {med:.6g} s (median of {d.size} steps)",
+                f"dt_s = {dt:g} s (resample the data first, or set dt_s)",
             )
-
-        back = np.flatnonzero(d < -tol)
-        if back.size:
-            k = int(back[0])
+        k_steps = np.rint(d / dt)
+        off = np.flatnonzero(np.abs(d - k_steps * dt) > tol)
+        if off.size:
+            k = int(off[0])
             raise input_error(
                 source,
                 at(k + 1),
-                f"time going backwards: {t[k + 1]:.6g} s after {t[k]:.6g} s ({line_of(k)})",
-                "time_s increasing within each vehicle",
+                f"a step of {d[k]:.6g} s from time_s {t[k]:.6g} ({line_of(k)})",
+                f"a whole multiple of dt_s = {dt:g} s (tolerance dt_tol_s = {tol:g} s)",
             )
-        dup = np.flatnonzero(np.abs(d) <= tol)
-        if dup.size:
-            k = int(dup[0])
-            raise input_error(
-                source,
-                at(k + 1),
-                f"a duplicate timestamp {t[k + 1]:.6g} s (also on {line_of(k)})",
-                "one sample per vehicle and time step",
-            )
-        if d.size:
-            med = float(np.median(d))
-            if abs(med - dt) > tol:
-                raise input_error(
-                    source,
-                    f"column 'time_s', vehicle {v}",
-                    f"a sampling step of {med:.6g} s (median of {d.size} steps)",
-                    f"dt_s = {dt:g} s (resample the data first, or set dt_s)",
-                )
-            k_steps = np.rint(d / dt)
-            off = np.flatnonzero(np.abs(d - k_steps * dt) > tol)
-            if off.size:
-                k = int(off[0])
-                raise input_error(
-                    source,
-                    at(k + 1),
-                    f"a step of {d[k]:.6g} s from time_s {t[k]:.6g} ({line_of(k)})",
-                    f"a whole multiple of dt_s = {dt:g} s (tolerance dt_tol_s = {tol:g} s)",
-                )
-        m = np.rint((t - t0) / dt)
-        off_grid = np.flatnonzero(np.abs(t - t0 - m * dt) > tol)
-        if off_grid.size:
-            k = int(off_grid[0])
-            raise input_error(
-                source,
-                at(k),
-                f"time_s {t[k]:.6g} off the run's grid {t0:.6g} + k * {dt:g} s by {t[k] - t0 - m[k] * dt:+.3g} s",
-                f"all samples of all vehicles on one grid of step dt_s = {dt:g} s (tolerance {tol:g} s)",
-            )
-        dm = np.diff(m)
-        big = np.flatnonzero(dm * dt > limits.max_gap_s + tol)
-        if big.size:
-            k = int(big[0])
-            raise input_error(
-                source,
-                at(k + 1),
-                f"a gap of {dm[k] * dt:.6g} s ({int(dm[k]) - 1} missing samples) after time_s {t[k]:.6g} ({line_of(k)})",
-                f"gaps of at most max_gap_s = {limits.max_gap_s:g} s (shorter gaps are filled by linear interpolation)",
-            )
-        per_vehicle[int(v)] = (m.astype(np.int64), position[rows], speed[rows], rows)
+    m = np.rint((t - t0) / dt)
+    off_grid = np.flatnonzero(np.abs(t - t0 - m * dt) > tol)
+    if off_grid.size:
+        k = int(off_grid[0])
+        raise input_error(
+            source,
+            at(k),
+            f"time_s {t[k]:.6g} off the run's grid {t0:.6g} + k * {dt:g} s "
+            f"by {t[k] - t0 - m[k] * dt:+.3g} s",
+            f"all samples of all vehicles on one grid of step dt_s = {dt:g} s "
+            f"(tolerance {tol:g} s)",
+        )
+    dm = np.diff(m)
+    big = np.flatnonzero(dm * dt > limits.max_gap_s + tol)
+    if big.size:
+        k = int(big[0])
+        raise input_error(
+            source,
+            at(k + 1),
+            f"a gap of {dm[k] * dt:.6g} s ({int(dm[k]) - 1} missing samples) "
+            f"after time_s {t[k]:.6g} ({line_of(k)})",
+            f"gaps of at most max_gap_s = {limits.max_gap_s:g} s "
+            "(shorter gaps are filled by linear interpolation)",
+        )
+    return m.astype(np.int64)
 
+
+def _check_common_span(
+    per_vehicle: dict[int, _VehicleSamples], t0: float, source: object, limits: ReaderLimits
+) -> tuple[int, int]:
+    """Every vehicle spans vehicle 1's first to last sample, at least ``min_duration_s``.
+
+    Returns the (first, last) grid index of the run.
+    """
+    dt, tol = limits.dt_s, limits.dt_tol_s
     spans = {v: (int(m[0]), int(m[-1])) for v, (m, _, _, _) in per_vehicle.items()}
     ref = spans[1]
     for v, span in spans.items():
@@ -234,8 +314,8 @@ def validate_canonical(
             raise input_error(
                 source,
                 "column 'time_s'",
-                f"vehicle {v} spans time_s {span[0] * dt + t0:.6g} to {span[1] * dt + t0:.6g} s but vehicle 1 spans "
-                f"{ref[0] * dt + t0:.6g} to {ref[1] * dt + t0:.6g} s",
+                f"vehicle {v} spans time_s {span[0] * dt + t0:.6g} to {span[1] * dt + t0:.6g} s "
+                f"but vehicle 1 spans {ref[0] * dt + t0:.6g} to {ref[1] * dt + t0:.6g} s",
                 "all vehicles of a run on the same time grid (same first and last sample)",
             )
     n_steps = ref[1] - ref[0] + 1
@@ -247,8 +327,22 @@ def validate_canonical(
             f"a run of {duration:.6g} s ({n_steps} samples)",
             f"at least min_duration_s = {limits.min_duration_s:g} s",
         )
+    return ref
 
+
+def _fill_grid(
+    per_vehicle: dict[int, _VehicleSamples],
+    ids: np.ndarray,
+    ref: tuple[int, int],
+    lines: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Positions and speeds on the run's grid (gaps linearly interpolated), source lines.
+
+    Returns ``(position, speed, line)`` arrays of shape ``(n_vehicles, n_steps)`` (line
+    ``-1`` where filled or unknown) and the number of filled samples.
+    """
     grid = np.arange(ref[0], ref[1] + 1)
+    n_steps = grid.size
     n_veh = len(ids)
     pos_grid = np.empty((n_veh, n_steps))
     spd_grid = np.empty((n_veh, n_steps))
@@ -264,38 +358,39 @@ def validate_canonical(
             spd_grid[j] = np.interp(grid, m, s)
         if lines is not None:
             line_grid[j, m - ref[0]] = lines[rows]
-    times = np.round(np.arange(n_steps) * dt, 9)
+    return pos_grid, spd_grid, line_grid, filled
 
+
+def _check_spacing(
+    pos_grid: np.ndarray,
+    line_grid: np.ndarray,
+    times: np.ndarray,
+    run: str,
+    source: object,
+    limits: ReaderLimits,
+) -> None:
+    """Every follower behind its leader: ``x(n-1) - x(n) > -spacing_tol_m`` (eq. 6's d_n)."""
+    n_steps = pos_grid.shape[1]
     spacing = pos_grid[:-1] - pos_grid[1:]
     bad = spacing <= -limits.spacing_tol_m
-    if bad.any():
-        j, k = map(int, np.argwhere(bad)[0])
-        follower = j + 2
-        count, frac = int(bad[j].sum()), float(bad[j].mean())
-        line_txt = f", line {line_grid[j + 1, k]}" if line_grid[j + 1, k] > 0 else ""
-        hint = (
-            " (is the platoon order reversed, or do positions decrease along the road?)"
-            if frac > 0.5
-            else ""
-        )
-        raise input_error(
-            source,
-            f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
-            f"follower (vehicle {follower}) position_m {pos_grid[j + 1, k]:.6g} >= leader (vehicle {follower - 1}) "
-            f"position_m {pos_grid[j, k]:.6g} (spacing {spacing[j, k]:.3g} m; at {count} of {n_steps} samples){hint}",
-            "every follower behind its leader: position_m(n) < position_m(n-1)"
-            + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
-            + " (vehicle 1 = leader, positions increasing in the direction of travel)",
-        )
-
-    out = pd.DataFrame(
-        {
-            "run": pd.Series([run] * (n_veh * n_steps), dtype=str),
-            "vehicle": np.repeat(ids, n_steps).astype(np.int64),
-            "time_s": np.tile(times, n_veh),
-            "position_m": pos_grid.ravel(),
-            "speed_mps": spd_grid.ravel(),
-        }
+    if not bad.any():
+        return
+    j, k = map(int, np.argwhere(bad)[0])
+    follower = j + 2
+    count, frac = int(bad[j].sum()), float(bad[j].mean())
+    line_txt = f", line {line_grid[j + 1, k]}" if line_grid[j + 1, k] > 0 else ""
+    hint = (
+        " (is the platoon order reversed, or do positions decrease along the road?)"
+        if frac > 0.5
+        else ""
     )
-    out.attrs["filled_samples"] = int(filled)
-    return out
+    raise input_error(
+        source,
+        f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
+        f"follower (vehicle {follower}) position_m {pos_grid[j + 1, k]:.6g} >= leader "
+        f"(vehicle {follower - 1}) position_m {pos_grid[j, k]:.6g} "
+        f"(spacing {spacing[j, k]:.3g} m; at {count} of {n_steps} samples){hint}",
+        "every follower behind its leader: position_m(n) < position_m(n-1)"
+        + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
+        + " (vehicle 1 = leader, positions increasing in the direction of travel)",
+    )
