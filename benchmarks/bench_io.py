@@ -19,6 +19,7 @@ Times are wall-clock best-of-``R`` on the machine as it is (other jobs disturb t
 from __future__ import annotations
 
 import argparse
+import functools
 import time
 from pathlib import Path
 
@@ -54,17 +55,16 @@ def main() -> None:
         for method in ("path", "speed"):
             label = f"{f.parent.name}/{f.name} [{method}]"
             try:
-                sec, df = _best(
-                    lambda: wio.read_openacc(f, position_method=method, **opts), args.repeat
-                )
+                read = functools.partial(wio.read_openacc, f, position_method=method, **opts)
+                sec, df = _best(read, args.repeat)
             except WavetimeInputError as exc:
                 print(f"{label}: rejected: {str(exc).replace(str(f), f.name)}")
                 if "max_jump_m" not in str(exc):
                     continue
-                opts_j = dict(opts, max_jump_m=80.0)
-                sec, df = _best(
-                    lambda: wio.read_openacc(f, position_method=method, **opts_j), args.repeat
+                read = functools.partial(
+                    wio.read_openacc, f, position_method=method, **opts, max_jump_m=80.0
                 )
+                sec, df = _best(read, args.repeat)
                 label += " max_jump_m=80"
             total += sec
             ivs = wio.openacc_ivs_check(f, df)

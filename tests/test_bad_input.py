@@ -815,6 +815,19 @@ def _(h):
     return p, lambda: wio.openacc_ivs_check(p, df)
 
 
+@case(
+    "openacc_ivs_check_more_suffixes_than_vehicles",
+    "argument 'vehicles'",
+    "[1, 2, 3, 4]",
+    "one file suffix per canonical vehicle [1, 2, 3]",
+)
+def _(h):
+    # 3 canonical vehicles but 4 suffixes: an error, not a silently dropped suffix
+    p = h.openacc()
+    df = wio.read_openacc(p)
+    return p, lambda: wio.openacc_ivs_check(p, df, vehicles=[1, 2, 3, 4])
+
+
 # NGSIM
 @case("ngsim_empty", "file", "an empty file", "Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID")
 def _(h):

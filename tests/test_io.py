@@ -1,4 +1,4 @@
-"""wavetime.io: the readers on the shipped data, known-answer synthetic cases, NGSIM, round trips."""
+"""wavetime.io: readers on the shipped data, known-answer synthetic cases, NGSIM, round trips."""
 
 from __future__ import annotations
 
@@ -158,7 +158,7 @@ def test_read_trajectories_dispatches(raw_dir):
     pd.testing.assert_frame_equal(wio.read_trajectories(f, "pairs"), wio.read_pairs(f))
 
 
-# ----------------------------------------------------------------------------- OpenACC, synthetic known answers
+# ------------------------------------------------------------ OpenACC, synthetic known answers
 def test_path_and_speed_methods_on_a_straight_road(tmp_path, openacc_text, write_openacc):
     path = write_openacc(tmp_path / "straight.csv.gz", openacc_text(), gz=True)
     t = np.round(np.arange(401) * 0.1, 9)
@@ -282,7 +282,10 @@ def test_tidy_time_origin_and_interleaved_rows(tmp_path, platoon_rows, write_tid
 
 
 # ----------------------------------------------------------------------------- NGSIM
-CLASSIC = "Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_Length,v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Hdwy,Time_Hdwy"
+CLASSIC = (
+    "Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_Length,"
+    "v_Width,v_Class,v_Vel,v_Acc,Lane_ID,Preceding,Following,Space_Hdwy,Time_Hdwy"
+)
 DOT = (
     "Vehicle_ID,Frame_ID,Total_Frames,Global_Time,Local_X,Local_Y,Global_X,Global_Y,v_length,v_Width,v_Class,v_Vel,v_Acc,"
     "Lane_ID,O_Zone,D_Zone,Int_ID,Section_ID,Direction,Movement,Preceding,Following,Space_Headway,Time_Headway,Location"

@@ -326,6 +326,7 @@ def _check_delimiter(path: Path, line: str, line_no: int, expected_sep: str, exp
             raise input_error(
                 path,
                 f"line {line_no}",
-                f"a single field {line[:80]!r}: the delimiter looks wrong (the line splits on {label} into {k} fields)",
+                f"a single field {line[:80]!r}: the delimiter looks wrong (the line splits on "
+                f"{label} into {k} fields)",
                 expected,
             )

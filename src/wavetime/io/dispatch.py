@@ -13,7 +13,6 @@ from .openacc import read_openacc
 from .pairs import read_pairs
 from .tidy import read_tidy
 
-# ----------------------------------------------------------------------------- dispatcher
 _READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
 _READER_OPTIONS = {
     "tidy": (),

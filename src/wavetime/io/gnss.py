@@ -152,7 +152,7 @@ def _fuse(
             "E/N fixes on the platoon path",
         )
     bounded = np.r_[-1, np.flatnonzero(inlier), n]
-    for a, b in zip(bounded[:-1], bounded[1:]):
+    for a, b in zip(bounded[:-1], bounded[1:], strict=True):
         if b - a <= 1:
             continue
         t_a = t[a] if a >= 0 else t[0]
@@ -173,8 +173,9 @@ def _fuse(
                 p,
                 f"lines {lines[lo]}-{lines[hi]}, columns E{i}, N{i}",
                 f"{t_b - t_a:.6g} s without a usable position for vehicle {i} ({'; '.join(kinds)})",
-                f"position gaps of at most max_position_gap_s = {max_position_gap_s:g} s (bridged by the speed integral); "
-                "select other vehicles with vehicles=, or use position_method='speed'",
+                f"position gaps of at most max_position_gap_s = {max_position_gap_s:g} s "
+                "(bridged by the speed integral); select other vehicles with vehicles=, or use "
+                "position_method='speed'",
             )
     # the low-frequency part from GNSS (running median of r over the inliers), the rest
     # from the speed integral
@@ -195,10 +196,12 @@ def _fuse(
         raise input_error(
             p,
             f"lines {lines[k]}-{lines[k_end]}, columns E{i}, N{i}, Speed{i}",
-            f"a position jump: along the path vehicle {i} moves {mismatch[k]:.3g} m more or less than its speed "
-            f"integral within {_PATH_MISMATCH_WINDOW_S:g} s (from time_s {t[k]:.6g})",
-            f"GNSS positions and Doppler speed agreeing to max_jump_m = {max_jump_m:g} m per {_PATH_MISMATCH_WINDOW_S:g} s; "
-            "leave the vehicle out with vehicles=, or raise max_jump_m to keep the GNSS positions as recorded",
+            f"a position jump: along the path vehicle {i} moves {mismatch[k]:.3g} m more or less "
+            f"than its speed integral within {_PATH_MISMATCH_WINDOW_S:g} s "
+            f"(from time_s {t[k]:.6g})",
+            f"GNSS positions and Doppler speed agreeing to max_jump_m = {max_jump_m:g} m per "
+            f"{_PATH_MISMATCH_WINDOW_S:g} s; leave the vehicle out with vehicles=, or raise "
+            "max_jump_m to keep the GNSS positions as recorded",
         )
     return isotonic_regression(integral + r_full, increasing=True).x
 
@@ -241,7 +244,8 @@ def _path_positions(
     reach = np.flatnonzero((along >= 0) & (dist <= _PATH_JOIN_RADIUS_M))
     if reach.size == 0 or reach[0] == 0:
         found = (
-            f"vehicle {last} never passes within {_PATH_JOIN_RADIUS_M:g} m of the leader's first position"
+            f"vehicle {last} never passes within {_PATH_JOIN_RADIUS_M:g} m of the leader's first "
+            "position"
             if reach.size == 0
             else f"vehicle {last} starting at or ahead of the leader's first position"
         )
@@ -249,8 +253,8 @@ def _path_positions(
             p,
             f"columns E{last}, N{last}",
             found,
-            "the last vehicle to drive through the leader's starting point, so the path behind the leader is known "
-            "(or use position_method='speed')",
+            "the last vehicle to drive through the leader's starting point, so the path behind "
+            "the leader is known (or use position_method='speed')",
         )
     ext = last_pts[: reach[0]]
     ext = ext[_travel_thin(t[last_rows][: reach[0]], num[f"Speed{last}"][last_rows][: reach[0]])]
@@ -268,7 +272,9 @@ def _path_positions(
         coarse = np.r_[coarse, len(V) - 1]
     Vc, Sc = V[coarse], S[coarse]
     positions: dict[int, np.ndarray] = {}
-    prev_t = prev_s = None
+    # the previous vehicle's times and arc lengths (sel[0], the leader, sets them first)
+    prev_t: np.ndarray = np.empty(0)
+    prev_s: np.ndarray = np.empty(0)
     for i in sel:
         r_all = rows[i]
         hx = have_xy[i]
@@ -281,7 +287,7 @@ def _path_positions(
             edge = np.zeros(len(P), dtype=bool)
         else:
             # coarse pass on a 5 m polyline over the whole window, then a fine pass nearby
-            centre = np.interp(t[r_xy], prev_t, prev_s)
+            centre = np.asarray(np.interp(t[r_xy], prev_t, prev_s))
             s_coarse, _, edge = _project(
                 Vc, Sc, P, centre - _PATH_MAX_SPACING_M, centre + _PATH_AHEAD_MARGIN_M
             )
@@ -293,7 +299,8 @@ def _path_positions(
             raise input_error(
                 p,
                 _where(acc.lines, int(r_xy[k]), column=f"E{i}"),
-                f"vehicle {i} more than {_PATH_MAX_SPACING_M:g} m behind vehicle {i - 1} along the path",
+                f"vehicle {i} more than {_PATH_MAX_SPACING_M:g} m behind vehicle {i - 1} along "
+                "the path",
                 "car-following spacings (or use position_method='speed')",
             )
         s_proj = np.full(len(r_all), np.nan)

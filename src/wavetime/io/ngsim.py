@@ -29,7 +29,6 @@ from ._shared import (
     _where,
 )
 
-# ----------------------------------------------------------------------------- NGSIM
 # normalised name (lower case, alphanumerics only) -> output role; both the classic
 # (Space_Hdwy, v_Length) and the data.transportation.gov / Socrata spellings normalise alike
 _NGSIM_REQUIRED = {

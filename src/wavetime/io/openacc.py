@@ -36,7 +36,7 @@ from .gnss import _path_positions, _speed_positions
 from .validate import validate_canonical
 
 
-# ----------------------------------------------------------------------------- OpenACC parsing
+# ----------------------------------------------------------------------------- parsing
 @dataclass
 class _OpenACC:
     path: Path
@@ -221,7 +221,8 @@ def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]
         raise input_error(
             p,
             "columns Speed<i>",
-            f"vehicles {present} (no columns for vehicle(s) {missing}: a pair across the hole is not a real leader-follower pair)",
+            f"vehicles {present} (no columns for vehicle(s) {missing}: a pair across the hole is "
+            "not a real leader-follower pair)",
             "vehicles 1..N without holes; select a contiguous block with vehicles=, e.g. "
             + " or ".join(f"vehicles={b}" for b in blocks),
         )
@@ -289,9 +290,11 @@ def _check_latlon(acc: _OpenACC, unit: str) -> None:
                 raise input_error(
                     acc.path,
                     _where(acc.lines, i, column=c),
-                    f"{values[i]:.8g} (|{m.group(1)}| > {'pi/2' if m.group(1) == 'Lat' else 'pi'}): the latitude/longitude look like degrees",
-                    "radians, as the OpenACC documentation specifies (a file known to store degrees, "
-                    "like the ZalaZone campaign, is read with latlon_unit='deg')",
+                    f"{values[i]:.8g} (|{m.group(1)}| > "
+                    f"{'pi/2' if m.group(1) == 'Lat' else 'pi'}): the latitude/longitude look "
+                    "like degrees",
+                    "radians, as the OpenACC documentation specifies (a file known to store "
+                    "degrees, like the ZalaZone campaign, is read with latlon_unit='deg')",
                 )
             raise input_error(
                 acc.path,
@@ -583,14 +586,14 @@ def openacc_ivs_check(
     ids = sorted(int(v) for v in pd.unique(df_canonical["vehicle"]))
     if vehicles is None:
         vehicles = df_canonical.attrs.get("source_vehicles") or ids
-    suffix = {k: int(s) for k, s in zip(ids, vehicles)}
-    if len(suffix) != len(ids):
+    if len(vehicles) != len(ids):
         raise input_error(
             p,
             "argument 'vehicles'",
             f"{list(vehicles)}",
             f"one file suffix per canonical vehicle {ids}",
         )
+    suffix = {k: int(s) for k, s in zip(ids, vehicles, strict=True)}
     wide_x = df_canonical.pivot(index="time_s", columns="vehicle", values="position_m").sort_index()
     wide_v = df_canonical.pivot(index="time_s", columns="vehicle", values="speed_mps").sort_index()
     s1 = suffix[ids[0]]

@@ -34,7 +34,6 @@ _PAIRS_COLUMNS = (
 )
 
 
-# ----------------------------------------------------------------------------- pairs
 def read_pairs(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.DataFrame:
     """Read a Punzo-format leader-follower file (Hefei ``dataVehicle<ID>.txt``).
 

@@ -25,7 +25,6 @@ from ._shared import (
 from .validate import validate_canonical
 
 
-# ----------------------------------------------------------------------------- tidy
 def read_tidy(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.DataFrame:
     """Read the user's own tidy CSV (schema in the module docstring) into the canonical table.
 
