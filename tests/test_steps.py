@@ -1,6 +1,6 @@
-"""Known answers for the table-level steps the workflow scripts call (wavetime.steps,
-wavetime.experiments): identifiability ranges, figure-window criteria, sensitivity moves,
-table notes, Fig. 13 picks, the sqrt(n) experiment and the SSA start rule."""
+"""Known answers for the table-level steps the workflow scripts call (wavetime.pipeline):
+identifiability ranges, figure-window criteria, sensitivity moves, table notes, Fig. 13 picks,
+the sqrt(n) experiment and the SSA start rule."""
 
 from __future__ import annotations
 
@@ -8,19 +8,17 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from wavetime.experiments import (
+from wavetime.pipeline import (
+    identifiability_summary,
+    landscape_grid,
     model_params,
+    newell_calibration_kwargs,
     pick_trajectory_examples,
+    select_figure_windows,
+    sensitivity_summary,
     sqrt_n_experiment,
     ssa_start_position,
     table3_frames,
-)
-from wavetime.steps import (
-    identifiability_summary,
-    landscape_grid,
-    newell_calibration_kwargs,
-    select_figure_windows,
-    sensitivity_summary,
     table_notes,
 )
 

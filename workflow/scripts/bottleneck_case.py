@@ -1,8 +1,8 @@
 """Rule bottleneck_case: one rubbernecking-bottleneck simulation (sec. 6.2, Fig. 11 c/d)."""
 
 from wavetime.errors import user_errors
-from wavetime.experiments import bottleneck_experiment, model_params
 from wavetime.meta import derive_seed, write_parquet
+from wavetime.pipeline import bottleneck_experiment, model_params
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params

@@ -1,8 +1,8 @@
 """Rule fig09_sqrt_n: simulated speed std per car vs the sqrt(n) theorem (Fig. 9, eq. 25-26)."""
 
 from wavetime.errors import user_errors
-from wavetime.experiments import model_params, sqrt_n_experiment
 from wavetime.meta import derive_seed, save_png, write_parquet
+from wavetime.pipeline import model_params, sqrt_n_experiment
 from wavetime.plots import fig09_sqrt_n
 
 with user_errors(snakemake.log[0]):

@@ -3,8 +3,8 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.experiments import platoon_panels
 from wavetime.meta import save_png, write_parquet
+from wavetime.pipeline import platoon_panels
 from wavetime.plots import fig10_platoon
 
 with user_errors(snakemake.log[0]):

@@ -3,10 +3,14 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.experiments import ssa_experiment, ssa_start_position
 from wavetime.meta import derive_seed, save_png, write_parquet
+from wavetime.pipeline import (
+    newell_calibration_kwargs,
+    pairs_of,
+    ssa_experiment,
+    ssa_start_position,
+)
 from wavetime.plots import fig14_ssa
-from wavetime.steps import newell_calibration_kwargs, pairs_of
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params

@@ -4,8 +4,8 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png
+from wavetime.pipeline import landscape_grid
 from wavetime.plots import rmspe_landscape_plot
-from wavetime.steps import landscape_grid
 
 with user_errors(snakemake.log[0]):
     land = pd.read_parquet(snakemake.input.landscape)

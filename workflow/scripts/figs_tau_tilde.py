@@ -4,14 +4,14 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
-from wavetime.plots import fig07_xi, fig_tau_tilde_pairs
-from wavetime.steps import (
+from wavetime.pipeline import (
     concat_sorted,
     pair_windows,
     panels_from_series,
     select_figure_windows,
     window_series,
 )
+from wavetime.plots import fig07_xi, fig_tau_tilde_pairs
 
 TITLES = {
     "fig04": "Fig. 4 — τ̃, vₙ and vₙ₋₁ where the leader's speed fluctuates strongly",

@@ -4,8 +4,8 @@ import pandas as pd
 
 from wavetime.calibration import armpse_statistics
 from wavetime.errors import user_errors
-from wavetime.experiments import pick_trajectory_examples, trajectory_band_frames, trajectory_panels
 from wavetime.meta import save_png, write_parquet
+from wavetime.pipeline import pick_trajectory_examples, trajectory_band_frames, trajectory_panels
 from wavetime.plots import fig12_armpse, fig13_trajectory
 
 with user_errors(snakemake.log[0]):

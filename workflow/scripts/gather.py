@@ -4,7 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import read_metadata, write_parquet
-from wavetime.steps import concat_sorted
+from wavetime.pipeline import concat_sorted
 
 with user_errors(snakemake.log[0]):
     frames = [pd.read_parquet(f) for f in snakemake.input]

@@ -4,7 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import rejections, write_parquet
-from wavetime.steps import calibrate_run
+from wavetime.pipeline import calibrate_run
 
 with user_errors(snakemake.log[0]):
     p = dict(snakemake.params.newell)

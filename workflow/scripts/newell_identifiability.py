@@ -5,7 +5,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import write_parquet
-from wavetime.steps import concat_sorted, identifiability_summary, landscape_run
+from wavetime.pipeline import concat_sorted, identifiability_summary, landscape_run
 
 with user_errors(snakemake.log[0]):
     g = snakemake.params.grid

@@ -4,8 +4,8 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import read_metadata, save_png, write_parquet
+from wavetime.pipeline import paper_table, table_notes
 from wavetime.plots import render_table
-from wavetime.steps import paper_table, table_notes
 
 with user_errors(snakemake.log[0]):
     vas = pd.concat([pd.read_parquet(f) for f in snakemake.input.vasicek], ignore_index=True)

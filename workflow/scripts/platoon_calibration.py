@@ -3,8 +3,8 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.experiments import platoon_calibration_experiment
 from wavetime.meta import derive_seed, write_parquet
+from wavetime.pipeline import platoon_calibration_experiment
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params

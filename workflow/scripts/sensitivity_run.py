@@ -4,7 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import derive_seed, rejections, write_parquet
-from wavetime.steps import sensitivity_run
+from wavetime.pipeline import sensitivity_run
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params

@@ -4,8 +4,8 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
+from wavetime.pipeline import sensitivity_summary
 from wavetime.plots import sensitivity_plot
-from wavetime.steps import sensitivity_summary
 
 with user_errors(snakemake.log[0]):
     series = pd.concat([pd.read_parquet(f) for f in snakemake.input], ignore_index=True)

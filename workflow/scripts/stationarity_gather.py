@@ -4,7 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import read_metadata, rejections, write_parquet
-from wavetime.steps import SERIES_KEYS, concat_sorted, split_stationarity
+from wavetime.pipeline import SERIES_KEYS, concat_sorted, split_stationarity
 
 with user_errors(snakemake.log[0]):
     stats = concat_sorted([pd.read_parquet(f) for f in snakemake.input], SERIES_KEYS)

@@ -3,8 +3,8 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.experiments import table3_frames
 from wavetime.meta import save_png, write_parquet
+from wavetime.pipeline import table3_frames
 from wavetime.plots import render_table
 
 with user_errors(snakemake.log[0]):

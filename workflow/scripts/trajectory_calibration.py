@@ -3,8 +3,8 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.experiments import trajectory_calibration_run
 from wavetime.meta import rejections, write_parquet
+from wavetime.pipeline import trajectory_calibration_run
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params

@@ -4,7 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import rejections, write_parquet
-from wavetime.steps import wave_travel_time_run
+from wavetime.pipeline import wave_travel_time_run
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params

@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .meta import derive_seed
+from ..meta import derive_seed
+from ._shared import _run_of
 
 SERIES_KEYS = ["run", "follower", "segment"]
 NEWELL_COLUMNS = [
@@ -33,10 +34,6 @@ NEWELL_COLUMNS = [
     "n_samples",
 ]
 WTT_COLUMNS = ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
-
-
-def _run_of(canon: pd.DataFrame) -> str:
-    return str(canon["run"].iloc[0]) if len(canon) else ""
 
 
 def pairs_of(canon: pd.DataFrame) -> Iterator[tuple[int, pd.DataFrame, pd.DataFrame]]:
@@ -70,7 +67,7 @@ def newell_calibration_kwargs(
 
     ``ga`` holds :class:`wavetime.ga.GAConfig` fields; ``seed`` is the pair's own seed.
     """
-    from .ga import GAConfig
+    from ..ga import GAConfig
 
     return {
         "tau_bounds_s": tuple(tau_bounds_s),
@@ -111,7 +108,7 @@ def calibrate_run(
         One row per follower: ``run, follower, tau_s, w_mps, delta_m, rmspe, tau_s_spread,
         w_mps_spread, rmspe_spread, n_starts, n_evals, collapsed, n_samples``.
     """
-    from .newell import calibrate_newell
+    from ..newell import calibrate_newell
 
     run = _run_of(canon)
     rows = []
@@ -162,7 +159,7 @@ def landscape_run(
     ``tau_grid``/``w_grid`` are ``[start, stop, count]`` linspaces. Returns long form
     ``run, follower, tau_s, w_mps, rmspe``.
     """
-    from .newell import rmspe_landscape
+    from ..newell import rmspe_landscape
 
     taus = np.linspace(*tau_grid[:2], int(tau_grid[2]))
     ws = np.linspace(*w_grid[:2], int(w_grid[2]))
@@ -265,7 +262,7 @@ def wave_travel_time_run(
     pandas.DataFrame
         ``time_s, follower, segment, tau_tilde_s, xi`` sorted by follower, time.
     """
-    from .wave import oscillation_intervals, wave_travel_time_table
+    from ..wave import oscillation_intervals, wave_travel_time_table
 
     w_of = dict(zip(newell["follower"].astype(int), newell["w_mps"].astype(float)))
     seg = None
@@ -313,7 +310,7 @@ def stationarity_run(
     as in :func:`wavetime.stats.adf_test` and the Vasicek ones of
     :func:`wavetime.stats.vasicek_mle` (``alpha, mu, sigma, t_*, valid, status``).
     """
-    from .stats import adf_test, vasicek_mle
+    from ..stats import adf_test, vasicek_mle
 
     rows = []
     for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
@@ -409,7 +406,7 @@ def paper_table(vasicek: pd.DataFrame, adf: pd.DataFrame) -> tuple[pd.DataFrame,
         ``mean_reverting`` (the paper's "618 of 624, 99.04 %" text and counts) and
         ``excluded`` (series left out of the table, by reason).
     """
-    from .stats import exclusion_summary, mean_reverting_share, summary_table
+    from ..stats import exclusion_summary, mean_reverting_share, summary_table
 
     table = summary_table(vasicek)
     share = mean_reverting_share(adf)
@@ -448,284 +445,3 @@ def concat_sorted(frames: Iterable[pd.DataFrame], keys: Sequence[str]) -> pd.Dat
         return pd.DataFrame()
     out = pd.concat(frames, ignore_index=True)
     return out.sort_values(list(keys), kind="stable").reset_index(drop=True)
-
-
-# --- step 7: figure data (Figs. 3-8) -------------------------------------------------------
-
-
-def pair_windows(
-    canon: pd.DataFrame,
-    wtt: pd.DataFrame,
-    *,
-    dataset: str,
-    window_s: float,
-    min_leader_speed_mps: float = 3.0,
-) -> pd.DataFrame:
-    """Cut every pair of one run into non-overlapping windows and describe each.
-
-    Only windows where τ̃ is defined throughout and the leader is moving (mean speed at least
-    ``min_leader_speed_mps``) are kept: the paper's Figs. 4–6 show car following, not
-    standstill.
-
-    Returns
-    -------
-    pandas.DataFrame
-        ``dataset, run, follower, segment, t_start_s, t_end_s, leader_speed_std_mps,
-        leader_speed_mean_mps, tau_tilde_std_s, tau_tilde_mean_s``.
-    """
-    run = _run_of(canon)
-    if not len(canon):
-        return pd.DataFrame()
-    speeds = canon.pivot(index="time_s", columns="vehicle", values="speed_mps")
-    rows = []
-    for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
-        t = g["time_s"].to_numpy()
-        tau = g["tau_tilde_s"].to_numpy()
-        vl = speeds[int(follower) - 1].reindex(t).to_numpy()
-        edges = np.arange(t[0], t[-1] + 1e-9, window_s)
-        for a, b in zip(edges[:-1], edges[1:]):
-            m = (t >= a) & (t < b)
-            if m.sum() < 2 or not np.isfinite(tau[m]).all():
-                continue
-            if np.nanmean(vl[m]) < min_leader_speed_mps:
-                continue
-            rows.append(
-                {
-                    "dataset": dataset,
-                    "run": run,
-                    "follower": int(follower),
-                    "segment": int(segment),
-                    "t_start_s": float(a),
-                    "t_end_s": float(b),
-                    "leader_speed_std_mps": float(np.std(vl[m])),
-                    "leader_speed_mean_mps": float(np.mean(vl[m])),
-                    "tau_tilde_std_s": float(np.std(tau[m])),
-                    "tau_tilde_mean_s": float(np.mean(tau[m])),
-                }
-            )
-    return pd.DataFrame(rows)
-
-
-def _distinct_pairs(df: pd.DataFrame, n: int) -> pd.DataFrame:
-    """First ``n`` rows of ``df`` with distinct (dataset, run, follower)."""
-    return df.drop_duplicates(["dataset", "run", "follower"]).head(n)
-
-
-def select_figure_windows(windows: pd.DataFrame) -> dict[str, pd.DataFrame]:
-    """Pick the windows the paper's Figs. 4–7 show, by the paper's criteria (section 3.2).
-
-    * Fig. 4 — the leader's speed fluctuates strongly: the 2 windows with the largest
-      leader speed std (distinct pairs).
-    * Fig. 5 — the leader's speed is nearly constant: the 4 windows with the smallest leader
-      speed std.
-    * Fig. 6 — the leader fluctuates strongly yet τ̃ stays nearly constant: among windows in
-      the top quartile of leader speed std, the 2 with the smallest τ̃ std.
-    * Fig. 7 — ξ of three of these: the first window of Figs. 4, 5 and 6.
-
-    Ties are broken by (dataset, run, follower, t_start_s), so the choice is deterministic.
-    """
-    keys = ["dataset", "run", "follower", "t_start_s"]
-    w = windows.sort_values(keys, kind="stable")
-    by_lead = w.sort_values("leader_speed_std_mps", ascending=False, kind="stable")
-    fig4 = _distinct_pairs(by_lead, 2)
-    fig5 = _distinct_pairs(w.sort_values("leader_speed_std_mps", kind="stable"), 4)
-    q75 = w["leader_speed_std_mps"].quantile(0.75)
-    strong = w[w["leader_speed_std_mps"] >= q75]
-    fig6 = _distinct_pairs(strong.sort_values("tau_tilde_std_s", kind="stable"), 2)
-    fig7 = pd.concat([f.head(1) for f in (fig4, fig5, fig6)], ignore_index=True)
-    return {
-        "fig04": fig4.reset_index(drop=True),
-        "fig05": fig5.reset_index(drop=True),
-        "fig06": fig6.reset_index(drop=True),
-        "fig07": fig7,
-    }
-
-
-def window_series(
-    sel: pd.DataFrame,
-    canon: Mapping[tuple[str, str], pd.DataFrame],
-    wtt: Mapping[tuple[str, str], pd.DataFrame],
-) -> pd.DataFrame:
-    """The time series behind selected windows, long form, one ``panel`` per window.
-
-    Columns: ``panel, dataset, run, follower, time_s, tau_tilde_s, xi, v_leader_mps,
-    v_follower_mps, leader_speed_std_mps, tau_tilde_std_s``.
-    """
-    parts = []
-    for i, r in enumerate(sel.itertuples(index=False)):
-        c = canon[(r.dataset, r.run)]
-        s = wtt[(r.dataset, r.run)]
-        s = s[
-            (s["follower"] == r.follower)
-            & (s["segment"] == r.segment)
-            & (s["time_s"] >= r.t_start_s)
-            & (s["time_s"] < r.t_end_s)
-        ]
-        sp = c.pivot(index="time_s", columns="vehicle", values="speed_mps")
-        t = s["time_s"].to_numpy()
-        parts.append(
-            pd.DataFrame(
-                {
-                    "panel": i,
-                    "dataset": r.dataset,
-                    "run": r.run,
-                    "follower": r.follower,
-                    "time_s": t,
-                    "tau_tilde_s": s["tau_tilde_s"].to_numpy(),
-                    "xi": s["xi"].to_numpy(),
-                    "v_leader_mps": sp[r.follower - 1].reindex(t).to_numpy(),
-                    "v_follower_mps": sp[r.follower].reindex(t).to_numpy(),
-                    "leader_speed_std_mps": r.leader_speed_std_mps,
-                    "tau_tilde_std_s": r.tau_tilde_std_s,
-                }
-            )
-        )
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
-
-
-def panels_from_series(series: pd.DataFrame) -> list[dict[str, Any]]:
-    """Turn :func:`window_series` output into the panel dicts :mod:`wavetime.plots` takes."""
-    panels = []
-    for i, (_, g) in enumerate(series.groupby("panel", sort=True)):
-        r = g.iloc[0]
-        panels.append(
-            {
-                "label": f"({chr(97 + i)}) {r['dataset']} {r['run']}, follower {r['follower']}",
-                "time_s": g["time_s"].to_numpy(),
-                "tau_tilde_s": g["tau_tilde_s"].to_numpy(),
-                "xi": g["xi"].to_numpy(),
-                "v_leader_mps": g["v_leader_mps"].to_numpy(),
-                "v_follower_mps": g["v_follower_mps"].to_numpy(),
-                "leader_speed_std_mps": float(r["leader_speed_std_mps"]),
-                "tau_tilde_std_s": float(r["tau_tilde_std_s"]),
-            }
-        )
-    return panels
-
-
-# --- robustness: Tables 1-2 under a scaled w and other ADF lag rules ------------------------
-
-
-def sensitivity_run(
-    canon: pd.DataFrame,
-    newell: pd.DataFrame,
-    *,
-    dt_s: float,
-    segments: str,
-    segment_params: Mapping[str, Any],
-    adf: Mapping[str, Any],
-    w_scales: Sequence[float],
-    adf_variants: Mapping[str, Mapping[str, Any]],
-    position_noise_m: Sequence[float] = (),
-    seed: int = 0,
-) -> pd.DataFrame:
-    """Recompute the per-series ADF + Vasicek results of one run under perturbed choices.
-
-    * **w scaled** by each factor in ``w_scales`` (τ held at its calibrated value — τ̃ of
-      eq. 4–5 depends on w only, so refitting τ would not change it): τ̃ → ξ → ADF
-      (the configured lag rule) → Vasicek.
-    * **ADF lag rule** replaced by each entry of ``adf_variants`` (a partial ``adf`` config,
-      e.g. ``{"autolag": "BIC"}`` or ``{"autolag": None, "maxlag": 5}``) at w as calibrated;
-      the Vasicek fit does not depend on the ADF, so only ``mean_reverting`` moves.
-    * **position noise**: independent N(0, s²) added to every recorded position (each
-      ``s`` in ``position_noise_m``, seeded by ``seed``) at w as calibrated — how much of
-      α and σ is measurement noise / smoothing of the trajectories rather than driving.
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per series and variant: ``kind`` (``w_scale`` | ``adf``), ``variant``,
-        ``w_scale``, the series keys and ``alpha, mu, sigma, valid, mean_reverting``.
-    """
-    run = _run_of(canon)
-    keep = [
-        "kind",
-        "variant",
-        "w_scale",
-        "run",
-        "follower",
-        "segment",
-        "alpha",
-        "mu",
-        "sigma",
-        "valid",
-        "mean_reverting",
-    ]
-    if not len(canon):
-        return pd.DataFrame(columns=keep)
-    rows = []
-    base = None
-    for scale in w_scales:
-        scaled = newell.assign(w_mps=newell["w_mps"] * float(scale))
-        wtt = wave_travel_time_run(
-            canon, scaled, dt_s=dt_s, segments=segments, segment_params=segment_params
-        )
-        st = stationarity_run(wtt, run=run, dt_s=dt_s, adf=adf)
-        st = st.assign(kind="w_scale", variant=f"w x {scale:g}", w_scale=float(scale))
-        rows.append(st)
-        if abs(float(scale) - 1.0) < 1e-12:
-            base = (wtt, st)
-    if base is None:
-        wtt = wave_travel_time_run(
-            canon, newell, dt_s=dt_s, segments=segments, segment_params=segment_params
-        )
-        base = (wtt, stationarity_run(wtt, run=run, dt_s=dt_s, adf=adf))
-    wtt, st = base
-    for name, change in adf_variants.items():
-        # the Vasicek fit does not depend on the ADF: only mean_reverting is taken over
-        alt = stationarity_run(wtt, run=run, dt_s=dt_s, adf={**dict(adf), **dict(change)})
-        rows.append(
-            st.assign(
-                kind="adf",
-                variant=str(name),
-                w_scale=1.0,
-                mean_reverting=alt["mean_reverting"].to_numpy(),
-            )
-        )
-    rng = np.random.default_rng(seed)
-    for s in position_noise_m:
-        noisy = canon.assign(
-            position_m=canon["position_m"].to_numpy() + rng.normal(0.0, float(s), len(canon))
-        )
-        wtt_n = wave_travel_time_run(
-            noisy, newell, dt_s=dt_s, segments=segments, segment_params=segment_params
-        )
-        st_n = stationarity_run(wtt_n, run=run, dt_s=dt_s, adf=adf)
-        rows.append(
-            st_n.assign(kind="position_noise", variant=f"noise {float(s):g} m", w_scale=1.0)
-        )
-    return pd.concat(rows, ignore_index=True)[keep]
-
-
-def sensitivity_summary(series: pd.DataFrame) -> pd.DataFrame:
-    """Medians of α, μ, σ and the mean-reverting share per variant, and their move vs baseline.
-
-    The baseline is ``w x 1`` (w as calibrated, the configured ADF lag rule).
-    Returns ``kind, variant, w_scale, parameter, median, n_valid, share_mean_reverting,
-    median_change_rel`` (relative change of the median against the baseline).
-    """
-    rows = []
-    for (kind, variant, scale), g in series.groupby(["kind", "variant", "w_scale"], sort=False):
-        valid = g[g["valid"].astype(bool)]
-        share = float(g["mean_reverting"].astype(bool).mean()) if len(g) else float("nan")
-        for par in ("alpha", "mu", "sigma"):
-            rows.append(
-                {
-                    "kind": kind,
-                    "variant": variant,
-                    "w_scale": float(scale),
-                    "parameter": par,
-                    "median": float(valid[par].median()) if len(valid) else float("nan"),
-                    "n_valid": int(len(valid)),
-                    "n_series": int(len(g)),
-                    "share_mean_reverting": share,
-                }
-            )
-    out = pd.DataFrame(rows)
-    base = out[(out["kind"] == "w_scale") & (np.isclose(out["w_scale"], 1.0))]
-    ref = dict(zip(base["parameter"], base["median"]))
-    out["median_change_rel"] = [
-        (m - ref.get(p, np.nan)) / abs(ref.get(p, np.nan)) if ref.get(p) else np.nan
-        for m, p in zip(out["median"], out["parameter"])
-    ]
-    return out

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from .model import (
+from ..model import (
     Leader,
     StochasticNewellParams,
     simulate_bottleneck,
@@ -167,7 +167,7 @@ def ssa_experiment(
     summary
         λ, τ, R², ζ's OU parameters, the SSA bounds, w, the ADF result and α, μ, σ of ξ.
     """
-    from .ssa import (
+    from ..ssa import (
         SSAParams,
         fit_speed_adaptation_pairs,
         simulate_ssa_pair,
@@ -245,8 +245,8 @@ def platoon_calibration_experiment(
         tau_tilde_max_s, w_mps, objective, n_runs_data, n_vehicles, n_evals``),
         ``std_profile``, ``length_series``, ``example`` (a simulated run, canonical table).
     """
-    from .calibration import calibrate_platoon, platoon_targets
-    from .ga import GAConfig
+    from ..calibration import calibrate_platoon, platoon_targets
+    from ..ga import GAConfig
 
     runs = []
     for c in canons:
@@ -313,10 +313,10 @@ def trajectory_calibration_run(
     Returns one row per follower: ``run, follower, vmax_mps, a_mps2, tau_s, sigma_tilde_s,
     s0_m, tau_tilde_max_s, armpse, n_samples, n_evals, seed``.
     """
-    from .calibration import calibrate_trajectory, pair_trajectory_targets
-    from .ga import GAConfig
-    from .meta import derive_seed
-    from .steps import pairs_of
+    from ..calibration import calibrate_trajectory, pair_trajectory_targets
+    from ..ga import GAConfig
+    from ..meta import derive_seed
+    from .spine import pairs_of
 
     run = str(canon["run"].iloc[0]) if len(canon) else ""
     rows = []
@@ -393,7 +393,7 @@ def trajectory_band_frames(
     Re-simulates each pair with its calibrated parameters and its calibration seed, so the
     band is made of exactly the runs the ARMPSE was computed on.
     """
-    from .calibration import pair_trajectory_targets, simulate_trajectory_band
+    from ..calibration import pair_trajectory_targets, simulate_trajectory_band
 
     parts = []
     for i, r in enumerate(picks.itertuples(index=False)):
@@ -409,102 +409,3 @@ def trajectory_band_frames(
         band["armpse"] = float(r.armpse)
         parts.append(band)
     return pd.concat(parts, ignore_index=True)
-
-
-# --- assembling the model half's tables and figure panels ----------------------------------
-
-TABLE3_UNITS = {
-    "vmax_mps": "km/h",
-    "a_mps2": "m/s²",
-    "tau_s": "s",
-    "sigma_tilde_s": "s",
-    "s0_m": "m",
-    "tau_tilde_max_s": "s",
-}
-
-
-def table3_frames(
-    paper: Mapping[str, float], ours: pd.DataFrame
-) -> tuple[pd.DataFrame, pd.DataFrame, str]:
-    """Table 3: the paper's row above ours, as stored (SI) and as shown (the paper's units).
-
-    Returns ``(table, shown, notes)``: ``table`` has ``set`` and the parameters in SI units
-    plus our calibration bookkeeping; ``shown`` is indexed by set with v_max in km/h and a
-    last ``unit`` row; ``notes`` gives eq. 27 per calibrated set.
-    """
-    cols = list(TABLE3_UNITS)
-    table = pd.concat(
-        [pd.DataFrame([{"set": "paper (Hefei 25-car)", **paper}]), ours], ignore_index=True
-    )
-    shown = table.set_index("set")[cols].copy()
-    shown["vmax_mps"] = shown["vmax_mps"] * 3.6  # the paper prints km/h
-    shown = shown.astype(object)  # numbers above, a text unit row
-    shown.loc["unit"] = [TABLE3_UNITS[c] for c in cols]
-    shown = shown.rename(columns={"vmax_mps": "v_max_kmh"})
-    notes = "; ".join(
-        f"{r.set}: eq. 27 = {r.objective:.4f} on {r.n_runs_data} run(s) of {r.n_vehicles} cars"
-        for r in ours.itertuples()
-    )
-    return table, shown, notes
-
-
-def platoon_panels(
-    std_profile: pd.DataFrame, length: pd.DataFrame, example: pd.DataFrame, label: str
-) -> list[dict[str, Any]]:
-    """Fig. 10 panels, one per run: std profile, platoon length, simulated trajectories.
-
-    Inputs are :func:`platoon_calibration_experiment`'s ``std_profile``, ``length_series``
-    and ``example``; the panel keys are those of :func:`wavetime.plots.fig10_platoon`.
-    """
-    panels = []
-    for run, s in std_profile.groupby("run", sort=True):
-        ln = length[length["run"] == run]
-        panels.append(
-            {
-                "label": f"{label} {run}",
-                "vehicle": s["vehicle"].to_numpy(),
-                "std_emp_mps": s["speed_std_emp_mps"].to_numpy(),
-                "std_sim_mps": s["speed_std_sim_mps"].to_numpy(),
-                "time_s": ln["time_s"].to_numpy(),
-                "length_emp_m": ln["platoon_length_emp_m"].to_numpy(),
-                "length_sim_m": ln["platoon_length_sim_mean_m"].to_numpy(),
-                "traj": example[example["run"] == run] if "run" in example else example,
-            }
-        )
-    return panels
-
-
-BAND_COLUMNS = (
-    "time_s",
-    "spacing_obs_m",
-    "spacing_sim_mean_m",
-    "spacing_q05_m",
-    "spacing_q95_m",
-    "speed_obs_mps",
-    "speed_sim_mean_mps",
-    "speed_q05_mps",
-    "speed_q95_mps",
-)
-
-
-def trajectory_panels(band: pd.DataFrame) -> list[dict[str, Any]]:
-    """Fig. 13 panels from :func:`trajectory_band_frames` (keys of
-    :func:`wavetime.plots.fig13_trajectory`), labelled with the pair and its ARMPSE."""
-    panels = []
-    for _, g in band.groupby("panel", sort=True):
-        r = g.iloc[0]
-        d: dict[str, Any] = {c: g[c].to_numpy() for c in BAND_COLUMNS}
-        d["label"] = (
-            f"{r['dataset']} {r['run']}, follower {r['follower']}, ARMPSE {r['armpse']:.4f}"
-        )
-        panels.append(d)
-    return panels
-
-
-def ssa_start_position(
-    x_leader0_m: float, x_follower0_m: float, l_veh_m: float, s_jam_m: float
-) -> float:
-    """The simulated SSA follower's start: the recorded one, moved back if its net gap is
-    below ``s_jam_m`` (the SSA's safety bound must hold at t = 0; a real follower may start
-    closer, e.g. Hefei pair 102 starts 1.2 m behind)."""
-    return min(float(x_follower0_m), float(x_leader0_m) - l_veh_m - s_jam_m)

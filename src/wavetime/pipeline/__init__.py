@@ -1,0 +1,103 @@
+"""The paper's steps and experiments applied to whole runs and datasets (tables in, tables out).
+
+This is the glue every workflow script calls, so each script is a read–call–write. The science
+lives in the concept modules (:mod:`~wavetime.newell`, :mod:`~wavetime.wave`,
+:mod:`~wavetime.stats`, :mod:`~wavetime.model`, :mod:`~wavetime.ssa`,
+:mod:`~wavetime.calibration`); the functions here apply it to the canonical tables the workflow
+passes around. Every function is pure: same inputs, same output rows in the same order.
+
+* :mod:`.spine` — steps 2-6 of the empirical spine: Newell calibration and its RMSPE
+  landscape, wave travel time, ADF tests and the Vasicek MLE, Tables 1-2;
+* :mod:`.figures` — figure and table data: the Figs. 4-7 window choice and panels, Table 3
+  and the panels of Figs. 10, 13 and 14;
+* :mod:`.sensitivity` — Tables 1-2 under a scaled w, other ADF lag rules, position noise;
+* :mod:`.model_half` — the simulation experiments and calibrations of the stochastic model
+  (sections 5-7: Fig. 9, Fig. 11 (c, d), Fig. 14, Table 3, Figs. 12-13).
+"""
+
+from .figures import (
+    BAND_COLUMNS,
+    TABLE3_UNITS,
+    pair_windows,
+    panels_from_series,
+    platoon_panels,
+    select_figure_windows,
+    ssa_start_position,
+    table3_frames,
+    trajectory_panels,
+    window_series,
+)
+from .model_half import (
+    bottleneck_experiment,
+    model_params,
+    pick_trajectory_examples,
+    platoon_calibration_experiment,
+    sqrt_n_experiment,
+    ssa_experiment,
+    trajectory_band_frames,
+    trajectory_calibration_run,
+)
+from .sensitivity import sensitivity_run, sensitivity_summary
+from .spine import (
+    ADF_COLUMNS,
+    NEWELL_COLUMNS,
+    SERIES_KEYS,
+    VASICEK_COLUMNS,
+    WTT_COLUMNS,
+    calibrate_run,
+    concat_sorted,
+    identifiability_summary,
+    landscape_grid,
+    landscape_run,
+    newell_calibration_kwargs,
+    pairs_of,
+    paper_table,
+    split_stationarity,
+    stationarity_run,
+    table_notes,
+    wave_travel_time_run,
+)
+
+__all__ = [
+    # spine
+    "SERIES_KEYS",
+    "NEWELL_COLUMNS",
+    "WTT_COLUMNS",
+    "ADF_COLUMNS",
+    "VASICEK_COLUMNS",
+    "pairs_of",
+    "newell_calibration_kwargs",
+    "calibrate_run",
+    "landscape_run",
+    "identifiability_summary",
+    "landscape_grid",
+    "wave_travel_time_run",
+    "stationarity_run",
+    "split_stationarity",
+    "paper_table",
+    "table_notes",
+    "concat_sorted",
+    # figures
+    "pair_windows",
+    "select_figure_windows",
+    "window_series",
+    "panels_from_series",
+    "TABLE3_UNITS",
+    "table3_frames",
+    "platoon_panels",
+    "BAND_COLUMNS",
+    "trajectory_panels",
+    "ssa_start_position",
+    # sensitivity
+    "sensitivity_run",
+    "sensitivity_summary",
+    # model half
+    "model_params",
+    "sqrt_n_experiment",
+    "bottleneck_experiment",
+    "ssa_experiment",
+    "platoon_calibration_experiment",
+    "trajectory_calibration_run",
+    "pick_trajectory_examples",
+    "trajectory_band_frames",
+]
