@@ -13,6 +13,7 @@ import pytest
 from wavetime import scorecard as sc
 from wavetime.errors import WavetimeInputError
 from wavetime.meta import write_parquet
+from wavetime.scorecard import why
 from wavetime.stats import simulate_vasicek, vasicek_mle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -466,13 +467,13 @@ def test_malformed_inputs_raise(paper):
 
 
 def test_why_lookup_most_specific_key_wins():
-    assert sc._why_template("Fig. 11", "a", "input") == sc.WHY[("Fig. 11", "a", "*")]
-    assert sc._why_template("Fig. 11", "tau", "input") == sc.WHY[("Fig. 11", "*", "*")]
+    assert why._why_template("Fig. 11", "a", "input") == sc.WHY[("Fig. 11", "a", "*")]
+    assert why._why_template("Fig. 11", "tau", "input") == sc.WHY[("Fig. 11", "*", "*")]
     assert (
-        sc._why_template("Table 2", "sigma", "mean_abs_t")
+        why._why_template("Table 2", "sigma", "mean_abs_t")
         == sc.WHY[("Table 2", "sigma", "mean_abs_t")]
     )
-    assert sc._why_template("Nowhere", "x", "y") == ""
+    assert why._why_template("Nowhere", "x", "y") == ""
 
 
 # ------------------------------------------------------------------ reading, summary, html

@@ -1,0 +1,466 @@
+"""The scorecard rows: our value for each of the paper's numbers, :func:`build_scorecard`."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import input_error
+from ._shared import (
+    _NOT_COMPUTED,
+    _WHERE,
+    KMH_PER_MPS,
+    PAPER_COLUMNS,
+    SCORECARD_COLUMNS,
+    STOP_SPEED_MPS,
+    _Missing,
+    _require,
+)
+from .paper_numbers import _is_not_comparable
+from .why import _FIG_CRITERIA, _fill, _t_fields, _why_template
+
+# Table 3 / Figs. 11, 13 quantity -> (our column, factor from our unit to the paper's unit)
+_MODEL_PARAMS: dict[str, tuple[str, float]] = {
+    "v_max": ("vmax_mps", KMH_PER_MPS),
+    "a": ("a_mps2", 1.0),
+    "tau": ("tau_s", 1.0),
+    "sigma_tilde": ("sigma_tilde_s", 1.0),
+    "s0": ("s0_m", 1.0),
+    "tau_tilde_max": ("tau_tilde_max_s", 1.0),
+}
+_TABLE_STATS = ("sample_size", "median", "mean", "std", "mean_abs_t")
+_TABLE_PARAMS = ("alpha", "mu", "sigma")
+_FIG_PAIR_COLUMNS = {"leader_speed_std": "leader_speed_std_mps", "tau_tilde_std": "tau_tilde_std_s"}
+_FIG09_CAR = ("car", "n", "vehicle")
+_FIG09_SIM = ("std_sim_mps", "sim_std_mps", "simulated_std_mps", "speed_std_sim_mps")
+_FIG09_THEORY = ("std_theory_mps", "theory_std_mps", "analytical_std_mps", "speed_std_theory_mps")
+
+
+def _pick_column(df: pd.DataFrame, name: str, options: tuple[str, ...]) -> str:
+    for c in options:
+        if c in df.columns:
+            return c
+    raise input_error(
+        _WHERE,
+        f"argument '{name}'",
+        f"columns {list(df.columns)}",
+        f"one of the columns {list(options)}",
+    )
+
+
+def _finite(value: Any, what: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise _Missing(f"{what} is {value!r}, not a number") from None
+    if not math.isfinite(v):
+        raise _Missing(f"{what} is {v}")
+    return v
+
+
+def _table_value(
+    table: pd.DataFrame | None,
+    meta: Mapping[str, Any] | None,
+    name: str,
+    quantity: str,
+    statistic: str,
+) -> float:
+    if quantity == "mean_reverting":
+        if meta is None:
+            raise _Missing(f"no {name}_meta input")
+        mr = meta.get("mean_reverting") if isinstance(meta, Mapping) else None
+        if not isinstance(mr, Mapping) or not {"k", "n"} <= set(mr):
+            raise _Missing(f"{name}_meta has no 'mean_reverting' with k and n")
+        if statistic == "share":
+            n = _finite(mr["n"], f"{name}_meta mean_reverting.n")
+            if n <= 0:
+                raise _Missing(f"{name}_meta mean_reverting.n is {n:g}")
+            return 100.0 * _finite(mr["k"], f"{name}_meta mean_reverting.k") / n
+        if statistic in ("k", "n"):
+            return _finite(mr[statistic], f"{name}_meta mean_reverting.{statistic}")
+        raise _Missing(f"unknown statistic '{statistic}' for mean_reverting")
+    if table is None:
+        raise _Missing(f"no {name} input")
+    if statistic not in _TABLE_STATS or quantity not in _TABLE_PARAMS:
+        raise _Missing(f"{name} has no ({quantity}, {statistic})")
+    rows = table[table["parameter"].astype(str) == quantity]
+    if rows.empty:
+        raise _Missing(f"{name} has no row '{quantity}'")
+    return _finite(rows[statistic].iloc[0], f"{name} {quantity} {statistic}")
+
+
+def _table3_rows(df: pd.DataFrame, table3_set: str | None) -> tuple[pd.DataFrame, str]:
+    """Our calibrated set(s) of ``table3``: rows whose ``set`` starts with "paper" are dropped."""
+    if "set" not in df.columns:
+        return df, ""
+    names = df["set"].astype(str)
+    ours = df[~names.str.lower().str.startswith("paper")]
+    if table3_set is not None:
+        rows = ours[ours["set"].astype(str) == table3_set]
+        if rows.empty:
+            raise _Missing(
+                f"table3 has no set '{table3_set}' (sets: {', '.join(ours['set'].astype(str))})"
+            )
+        return rows.head(1), f" (set '{table3_set}')"
+    if ours.empty:
+        raise _Missing("table3 has only the paper's row")
+    note = f" (set '{ours['set'].iloc[0]}'" + (
+        f", the first of {len(ours)} sets)" if len(ours) > 1 else ")"
+    )
+    return ours.head(1), note
+
+
+def _model_value(
+    df: pd.DataFrame | None, name: str, quantity: str, table3_set: str | None = None
+) -> tuple[float, str]:
+    if df is None:
+        raise _Missing(f"no {name} input")
+    if quantity not in _MODEL_PARAMS:
+        raise _Missing(f"unknown parameter '{quantity}'")
+    df, set_note = _table3_rows(df, table3_set)
+    col, factor = _MODEL_PARAMS[quantity]
+    vals = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
+    vals = vals[np.isfinite(vals)]
+    if vals.size == 0:
+        raise _Missing(f"{name} has no finite '{col}'")
+    note = set_note if vals.size == 1 else f" (ours: median of {vals.size} calibrated sets)"
+    return float(np.median(vals)) * factor, note
+
+
+def _panel_rows(df: pd.DataFrame) -> pd.DataFrame:
+    """One row per panel, in panel order (long-form figure data or one row per window)."""
+    if "panel" in df.columns:
+        return df.groupby("panel", sort=True).head(1).sort_values("panel", kind="stable")
+    return df
+
+
+def _panel_index(statistic: str) -> int:
+    if statistic.startswith("panel_") and len(statistic) == 7 and statistic[6].isalpha():
+        return ord(statistic[6].lower()) - 97
+    raise _Missing(f"statistic '{statistic}' is not a panel")
+
+
+def _fig_pair_value(df: pd.DataFrame | None, name: str, quantity: str, statistic: str) -> float:
+    if df is None:
+        raise _Missing(f"no {name} input")
+    col = _FIG_PAIR_COLUMNS.get(quantity)
+    if col is None:
+        raise _Missing(f"unknown quantity '{quantity}'")
+    panels = _panel_rows(df)
+    i = _panel_index(statistic)
+    if i >= len(panels):
+        raise _Missing(f"{name} has {len(panels)} panels, no {statistic}")
+    return _finite(panels[col].iloc[i], f"{name} {statistic} {col}")
+
+
+_PAIR_KEYS = ["dataset", "run", "follower"]
+
+
+def _panel_letter(label: Any) -> str:
+    """Panel label -> letter: 0, 1, … -> a, b, …; "a", "(a)", "panel_a" -> a."""
+    if isinstance(label, (int, np.integer)) or (isinstance(label, str) and label.strip().isdigit()):
+        return chr(97 + int(label))
+    return str(label).replace("panel_", "").strip("() ").lower()
+
+
+def _fig13_panels(fig13: pd.DataFrame, fig12: pd.DataFrame | None) -> pd.DataFrame:
+    """One row per Fig. 13 panel with the parameter columns (from fig13, or joined from fig12)."""
+    params = [c for c, _ in _MODEL_PARAMS.values()]
+    rows = _panel_rows(fig13).copy()
+    rows["_letter"] = [_panel_letter(v) for v in rows["panel"]]
+    if all(c in rows.columns for c in params):
+        return rows
+    if (
+        fig12 is not None
+        and all(c in fig12.columns for c in params + _PAIR_KEYS)
+        and all(c in rows.columns for c in _PAIR_KEYS)
+    ):
+        right = fig12[_PAIR_KEYS + params].drop_duplicates(_PAIR_KEYS)
+        left = rows.drop(columns=[c for c in params if c in rows.columns])
+        return left.merge(right, on=_PAIR_KEYS, how="left")
+    raise _Missing(
+        "fig13 has no parameter columns and fig12 cannot supply them "
+        f"(needs {_PAIR_KEYS} + {params})"
+    )
+
+
+def _fig13_value(
+    df: pd.DataFrame | None, fig12: pd.DataFrame | None, quantity: str, statistic: str
+) -> float:
+    if df is None:
+        raise _Missing("no fig13 input")
+    if quantity not in _MODEL_PARAMS:
+        raise _Missing(f"unknown parameter '{quantity}'")
+    panels = _fig13_panels(df, fig12)
+    want = statistic.replace("panel_", "")
+    rows = panels[panels["_letter"] == want]
+    if rows.empty:
+        raise _Missing(f"fig13 has no panel '{want}'")
+    col, factor = _MODEL_PARAMS[quantity]
+    return _finite(rows[col].iloc[0], f"fig13 panel {want} {col}") * factor
+
+
+def _fig09_value(df: pd.DataFrame | None, quantity: str, statistic: str) -> tuple[float, str]:
+    if df is None:
+        raise _Missing("no fig09 input")
+    car_c = _pick_column(df, "fig09", _FIG09_CAR)
+    sim_c = _pick_column(df, "fig09", _FIG09_SIM)
+    th_c = _pick_column(df, "fig09", _FIG09_THEORY)
+    car = pd.to_numeric(df[car_c], errors="coerce").to_numpy(dtype=float)
+    sim = pd.to_numeric(df[sim_c], errors="coerce").to_numpy(dtype=float)
+    th = pd.to_numeric(df[th_c], errors="coerce").to_numpy(dtype=float)
+    ok = np.isfinite(car) & np.isfinite(sim) & np.isfinite(th) & (car >= 1) & (th > 0)
+    if not ok.any():
+        raise _Missing("fig09 has no follower with a finite simulated and positive analytical std")
+    car, sim, th = car[ok], sim[ok], th[ok]
+    rel = (sim - th) / th
+    if statistic == "max_abs_relative_error":
+        i = int(np.argmax(np.abs(rel)))
+        return float(abs(rel[i])), f" (largest at car {car[i]:g} of {car.size} followers)"
+    if statistic == "relative_error":
+        hit = np.flatnonzero(car == 25)
+        if hit.size:
+            return float(rel[hit[0]]), ""
+        i = int(np.argmax(car))
+        return float(rel[i]), f" (no car 25 in the Fig. 9 data: at the last car, {car[i]:g})"
+    raise _Missing(f"unknown statistic '{statistic}' for Fig. 9")
+
+
+def _ssa_value(ssa: Mapping[str, Any] | None, quantity: str) -> float:
+    if ssa is None:
+        raise _Missing("no ssa input")
+    if not isinstance(ssa, Mapping):
+        raise input_error(
+            _WHERE,
+            "argument 'ssa'",
+            type(ssa).__name__,
+            "a mapping with alpha_per_s (or alpha), sigma, mean_reverting",
+        )
+    keys = {
+        "alpha": ("alpha_per_s", "alpha"),
+        "sigma": ("sigma",),
+        "mean_reverting": ("mean_reverting",),
+    }
+    for k in keys.get(quantity, ()):
+        if k in ssa and ssa[k] is not None:
+            v = ssa[k]
+            if quantity == "mean_reverting":
+                return 1.0 if bool(v) else 0.0
+            return _finite(v, f"ssa {k}")
+    raise _Missing(f"ssa has no {' or '.join(keys.get(quantity, (quantity,)))}")
+
+
+def _intervals_value(df: pd.DataFrame | None, statistic: str) -> float:
+    if df is None:
+        raise _Missing("no intervals input")
+    if statistic == "count":
+        return float(len(df))
+    vmin = pd.to_numeric(df["leader_min_speed_mps"], errors="coerce").to_numpy(dtype=float)
+    if not np.isfinite(vmin).all():
+        raise _Missing("intervals has a non-finite leader_min_speed_mps")
+    if statistic == "leader_stopped":
+        return float(np.sum(vmin < STOP_SPEED_MPS))
+    if statistic == "leader_slowed":
+        return float(np.sum(vmin >= STOP_SPEED_MPS))
+    raise _Missing(f"unknown statistic '{statistic}' for the intervals")
+
+
+# =========================================================================== the scorecard
+def build_scorecard(
+    paper: pd.DataFrame,
+    *,
+    table1: pd.DataFrame | None = None,
+    table1_meta: Mapping[str, Any] | None = None,
+    table2: pd.DataFrame | None = None,
+    table2_meta: Mapping[str, Any] | None = None,
+    table3: pd.DataFrame | None = None,
+    fig09: pd.DataFrame | None = None,
+    fig12: pd.DataFrame | None = None,
+    ssa: Mapping[str, Any] | None = None,
+    datasets: Mapping[str, str] | None = None,
+    fig04: pd.DataFrame | None = None,
+    fig05: pd.DataFrame | None = None,
+    fig06: pd.DataFrame | None = None,
+    fig13: pd.DataFrame | None = None,
+    intervals: pd.DataFrame | None = None,
+    table3_set: str | None = None,
+) -> pd.DataFrame:
+    """Put our value beside every number of the paper (Tables 1-3, Figs. 4-6, 9, 11-14, sec. 4).
+
+    Every input but ``paper`` is optional: a missing one gives ``ours`` = NaN and a ``why``
+    starting with ``not computed:`` on the rows that need it.
+
+    Parameters
+    ----------
+    paper
+        :func:`load_paper_numbers` output.
+    table1, table2
+        Tables 1-2 (:func:`wavetime.steps.paper_table`): ``parameter`` (alpha/mu/sigma),
+        ``sample_size, median, mean, std, mean_abs_t`` (eq. 14-16 estimates).
+    table1_meta, table2_meta
+        Their ``wavetime`` Parquet metadata (:func:`wavetime.meta.read_metadata`), whose
+        ``mean_reverting: {k, n, ...}`` gives the ADF share (sections 3.2, 4).
+    table3
+        Calibrated parameter sets of eq. 27 (section 6.1), one row each, with the columns of
+        :data:`wavetime.model.PARAM_NAMES` (``vmax_mps`` is converted to km/h). With a ``set``
+        column (the ``table3`` rule's output): rows whose set starts with "paper" are dropped
+        and ours is the set ``table3_set`` (default: the first remaining one). Without it:
+        the only row, or the median of several.
+    fig09
+        Speed std per car (eq. 26, :func:`wavetime.experiments.sqrt_n_experiment`): a car
+        column (``car``/``n``/``vehicle``, 0 = leader), simulated (``std_sim_mps``, or
+        ``sim_std_mps``/``simulated_std_mps``/``speed_std_sim_mps``) and analytical
+        (``std_theory_mps``, or ``theory_std_mps``/``analytical_std_mps``/``speed_std_theory_mps``).
+    fig12
+        ARMPSE per trajectory (eq. 29), column ``armpse``.
+    ssa
+        Statistics of ξ from the simulated SSA pair (Fig. 14, :mod:`wavetime.ssa`):
+        ``alpha_per_s`` (or ``alpha``), ``sigma``, optional ``mean_reverting``.
+    datasets
+        Artefact (``"Table 1"``, ``"Fig. 12"`` …) -> description of the data it ran on, for the
+        ``dataset`` column and the ``why`` texts; key ``"*"`` is the default.
+    fig04, fig05, fig06
+        Figure data of Figs. 4-6 (:func:`wavetime.steps.window_series` long form with
+        ``panel``, or one row per panel): ``leader_speed_std_mps``, ``tau_tilde_std_s``.
+    fig13
+        The Fig. 13 examples: ``panel`` (0/1 or "a"/"b") and either the
+        :data:`wavetime.model.PARAM_NAMES` columns or ``dataset, run, follower`` to look the
+        pair's parameters up in ``fig12`` (the per-pair calibration table).
+    intervals
+        Section 4 oscillation intervals, one row each, column ``leader_min_speed_mps``.
+    table3_set
+        Which ``set`` of ``table3`` is compared with the paper's Table 3 (see ``table3``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per row of ``paper``, in its order, with the columns
+        :data:`SCORECARD_COLUMNS`; ``relative_difference = (ours - paper)/|paper|`` (NaN where
+        ``paper`` is 0 or NaN or ``ours`` is NaN), ``why`` the reason they differ by design
+        (:data:`WHY`) or why ours is not computed.
+
+    Raises
+    ------
+    WavetimeInputError
+        ``paper`` lacks a column, or a given input lacks the columns it needs.
+    """
+    _require(paper, "paper", list(PAPER_COLUMNS))
+    t1 = None if table1 is None else _require(table1, "table1", ["parameter", *_TABLE_STATS])
+    t2 = None if table2 is None else _require(table2, "table2", ["parameter", *_TABLE_STATS])
+    t3 = (
+        None
+        if table3 is None
+        else _require(table3, "table3", [c for c, _ in _MODEL_PARAMS.values()])
+    )
+    f12 = None if fig12 is None else _require(fig12, "fig12", ["armpse"])
+    f13 = None if fig13 is None else _require(fig13, "fig13", ["panel"])
+    figs = {
+        "Fig. 4": None
+        if fig04 is None
+        else _require(fig04, "fig04", list(_FIG_PAIR_COLUMNS.values())),
+        "Fig. 5": None
+        if fig05 is None
+        else _require(fig05, "fig05", list(_FIG_PAIR_COLUMNS.values())),
+        "Fig. 6": None
+        if fig06 is None
+        else _require(fig06, "fig06", list(_FIG_PAIR_COLUMNS.values())),
+    }
+    iv = None if intervals is None else _require(intervals, "intervals", ["leader_min_speed_mps"])
+    if fig09 is not None:
+        _require(fig09, "fig09", [])
+    for name, meta in (("table1_meta", table1_meta), ("table2_meta", table2_meta)):
+        if meta is not None and not isinstance(meta, Mapping):
+            raise input_error(
+                _WHERE,
+                f"argument '{name}'",
+                type(meta).__name__,
+                "the table's wavetime metadata (a mapping) or None",
+            )
+    ds = dict(datasets or {})
+
+    out = []
+    for row in paper.itertuples(index=False):
+        art, q, s = str(row.artefact), str(row.quantity), str(row.statistic)
+        pv = float(row.paper)
+        dataset = str(ds.get(art, ds.get("*", "")))
+        suffix = ""
+        ours = math.nan
+        missing: str | None = None
+        comparable = not _is_not_comparable(row.note, s)
+        try:
+            if not comparable:
+                pass
+            elif art == "Table 1":
+                ours = _table_value(t1, table1_meta, "table1", q, s)
+            elif art == "Table 2":
+                ours = _table_value(t2, table2_meta, "table2", q, s)
+            elif art == "Table 3":
+                ours, suffix = _model_value(t3, "table3", q, table3_set)
+            elif art in figs:
+                ours = _fig_pair_value(figs[art], "fig0" + art[-1], q, s)
+            elif art == "Fig. 9":
+                ours, suffix = _fig09_value(fig09, q, s)
+            elif art == "Fig. 12":
+                if f12 is None:
+                    raise _Missing("no fig12 input")
+                a = pd.to_numeric(f12["armpse"], errors="coerce").to_numpy(dtype=float)
+                a = a[np.isfinite(a)]
+                if s == "sample_size":
+                    ours = float(a.size)
+                elif s == "median":
+                    if a.size == 0:
+                        raise _Missing("fig12 has no finite armpse")
+                    ours = float(np.median(a))
+                else:
+                    raise _Missing(f"unknown statistic '{s}' for Fig. 12")
+            elif art == "Fig. 13":
+                ours = _fig13_value(f13, f12, q, s)
+            elif art == "Fig. 14":
+                ours = _ssa_value(ssa, q)
+            elif art == "Sec. 4":
+                ours = _intervals_value(iv, s)
+            else:
+                raise _Missing(f"no source for artefact '{art}'")
+        except _Missing as exc:
+            missing = str(exc)
+            ours = math.nan
+        if missing is not None:
+            why = f"{_NOT_COMPUTED}: {missing}"
+        else:
+            fields: dict[str, Any] = {
+                "dataset": dataset or "our data",
+                "paper": pv,
+                "ours": ours,
+                "statistic": s,
+                "quantity": q,
+                "stop_mps": f"{STOP_SPEED_MPS:g}",
+                "criterion": _FIG_CRITERIA.get(art, ""),
+            }
+            if s == "mean_abs_t":
+                fields.update(_t_fields(art, q, pv, ours, paper))
+            why = _fill(_why_template(art, q, s), fields) + suffix
+        rd = (
+            (ours - pv) / abs(pv)
+            if (math.isfinite(pv) and pv != 0 and math.isfinite(ours))
+            else math.nan
+        )
+        out.append(
+            {
+                "artefact": art,
+                "quantity": q,
+                "statistic": s,
+                "paper": pv,
+                "ours": ours,
+                "unit": str(row.unit),
+                "dataset": dataset,
+                "relative_difference": rd,
+                "why": why,
+            }
+        )
+    return pd.DataFrame(out, columns=list(SCORECARD_COLUMNS)).astype(
+        {"paper": float, "ours": float, "relative_difference": float}
+    )
