@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -270,6 +271,133 @@ def _intervals_value(df: pd.DataFrame | None, statistic: str) -> float:
 
 
 # =========================================================================== the scorecard
+@dataclass(frozen=True)
+class _Inputs:
+    """The validated inputs of :func:`build_scorecard` (None where not given)."""
+
+    table1: pd.DataFrame | None
+    table1_meta: Mapping[str, Any] | None
+    table2: pd.DataFrame | None
+    table2_meta: Mapping[str, Any] | None
+    table3: pd.DataFrame | None
+    table3_set: str | None
+    figs: dict[str, pd.DataFrame | None]  # "Fig. 4" … "Fig. 6"
+    fig09: pd.DataFrame | None
+    fig12: pd.DataFrame | None
+    fig13: pd.DataFrame | None
+    ssa: Mapping[str, Any] | None
+    intervals: pd.DataFrame | None
+
+
+def _optional(df: pd.DataFrame | None, name: str, columns: list[str]) -> pd.DataFrame | None:
+    return None if df is None else _require(df, name, columns)
+
+
+def _check_meta(name: str, meta: Any) -> None:
+    if meta is not None and not isinstance(meta, Mapping):
+        raise input_error(
+            _WHERE,
+            f"argument '{name}'",
+            type(meta).__name__,
+            "the table's wavetime metadata (a mapping) or None",
+        )
+
+
+def _fig12_value(f12: pd.DataFrame | None, statistic: str) -> float:
+    if f12 is None:
+        raise _Missing("no fig12 input")
+    a = pd.to_numeric(f12["armpse"], errors="coerce").to_numpy(dtype=float)
+    a = a[np.isfinite(a)]
+    if statistic == "sample_size":
+        return float(a.size)
+    if statistic == "median":
+        if a.size == 0:
+            raise _Missing("fig12 has no finite armpse")
+        return float(np.median(a))
+    raise _Missing(f"unknown statistic '{statistic}' for Fig. 12")
+
+
+def _our_value(art: str, q: str, s: str, inp: _Inputs) -> tuple[float, str]:
+    """Our value of the paper's number ``(art, q, s)`` and a suffix for ``why``.
+
+    Raises :class:`_Missing` (with the reason) when it cannot be computed.
+    """
+    if art == "Table 1":
+        return _table_value(inp.table1, inp.table1_meta, "table1", q, s), ""
+    if art == "Table 2":
+        return _table_value(inp.table2, inp.table2_meta, "table2", q, s), ""
+    if art == "Table 3":
+        return _model_value(inp.table3, "table3", q, inp.table3_set)
+    if art in inp.figs:
+        return _fig_pair_value(inp.figs[art], "fig0" + art[-1], q, s), ""
+    if art == "Fig. 9":
+        return _fig09_value(inp.fig09, q, s)
+    if art == "Fig. 12":
+        return _fig12_value(inp.fig12, s), ""
+    if art == "Fig. 13":
+        return _fig13_value(inp.fig13, inp.fig12, q, s), ""
+    if art == "Fig. 14":
+        return _ssa_value(inp.ssa, q), ""
+    if art == "Sec. 4":
+        return _intervals_value(inp.intervals, s), ""
+    raise _Missing(f"no source for artefact '{art}'")
+
+
+def _why_text(
+    art: str, q: str, s: str, pv: float, ours: float, dataset: str, paper: pd.DataFrame
+) -> str:
+    """The :data:`WHY` template of ``(art, q, s)`` filled with this row's fields."""
+    fields: dict[str, Any] = {
+        "dataset": dataset or "our data",
+        "paper": pv,
+        "ours": ours,
+        "statistic": s,
+        "quantity": q,
+        "stop_mps": f"{STOP_SPEED_MPS:g}",
+        "criterion": _FIG_CRITERIA.get(art, ""),
+    }
+    if s == "mean_abs_t":
+        fields.update(_t_fields(art, q, pv, ours, paper))
+    return _fill(_why_template(art, q, s), fields)
+
+
+def _relative_difference(ours: float, pv: float) -> float:
+    """``(ours - paper) / |paper|``; NaN where the paper's value is 0 or NaN or ours is NaN."""
+    if math.isfinite(pv) and pv != 0 and math.isfinite(ours):
+        return (ours - pv) / abs(pv)
+    return math.nan
+
+
+def _scorecard_row(
+    row: Any, inp: _Inputs, datasets: Mapping[str, str], paper: pd.DataFrame
+) -> dict[str, Any]:
+    """One scorecard row for one row of the paper's numbers."""
+    art, q, s = str(row.artefact), str(row.quantity), str(row.statistic)
+    pv = float(row.paper)
+    dataset = str(datasets.get(art, datasets.get("*", "")))
+    ours, suffix, missing = math.nan, "", None
+    if not _is_not_comparable(row.note, s):  # not comparable: ours stays NaN
+        try:
+            ours, suffix = _our_value(art, q, s, inp)
+        except _Missing as exc:
+            missing = str(exc)
+    if missing is not None:
+        why = f"{_NOT_COMPUTED}: {missing}"
+    else:
+        why = _why_text(art, q, s, pv, ours, dataset, paper) + suffix
+    return {
+        "artefact": art,
+        "quantity": q,
+        "statistic": s,
+        "paper": pv,
+        "ours": ours,
+        "unit": str(row.unit),
+        "dataset": dataset,
+        "relative_difference": _relative_difference(ours, pv),
+        "why": why,
+    }
+
+
 def build_scorecard(
     paper: pd.DataFrame,
     *,
@@ -299,7 +427,7 @@ def build_scorecard(
     paper
         :func:`load_paper_numbers` output.
     table1, table2
-        Tables 1-2 (:func:`wavetime.steps.paper_table`): ``parameter`` (alpha/mu/sigma),
+        Tables 1-2 (:func:`wavetime.pipeline.paper_table`): ``parameter`` (alpha/mu/sigma),
         ``sample_size, median, mean, std, mean_abs_t`` (eq. 14-16 estimates).
     table1_meta, table2_meta
         Their ``wavetime`` Parquet metadata (:func:`wavetime.meta.read_metadata`), whose
@@ -311,7 +439,7 @@ def build_scorecard(
         and ours is the set ``table3_set`` (default: the first remaining one). Without it:
         the only row, or the median of several.
     fig09
-        Speed std per car (eq. 26, :func:`wavetime.experiments.sqrt_n_experiment`): a car
+        Speed std per car (eq. 26, :func:`wavetime.pipeline.sqrt_n_experiment`): a car
         column (``car``/``n``/``vehicle``, 0 = leader), simulated (``std_sim_mps``, or
         ``sim_std_mps``/``simulated_std_mps``/``speed_std_sim_mps``) and analytical
         (``std_theory_mps``, or ``theory_std_mps``/``analytical_std_mps``/``speed_std_theory_mps``).
@@ -324,7 +452,7 @@ def build_scorecard(
         Artefact (``"Table 1"``, ``"Fig. 12"`` …) -> description of the data it ran on, for the
         ``dataset`` column and the ``why`` texts; key ``"*"`` is the default.
     fig04, fig05, fig06
-        Figure data of Figs. 4-6 (:func:`wavetime.steps.window_series` long form with
+        Figure data of Figs. 4-6 (:func:`wavetime.pipeline.window_series` long form with
         ``panel``, or one row per panel): ``leader_speed_std_mps``, ``tau_tilde_std_s``.
     fig13
         The Fig. 13 examples: ``panel`` (0/1 or "a"/"b") and either the
@@ -349,118 +477,26 @@ def build_scorecard(
         ``paper`` lacks a column, or a given input lacks the columns it needs.
     """
     _require(paper, "paper", list(PAPER_COLUMNS))
-    t1 = None if table1 is None else _require(table1, "table1", ["parameter", *_TABLE_STATS])
-    t2 = None if table2 is None else _require(table2, "table2", ["parameter", *_TABLE_STATS])
-    t3 = (
-        None
-        if table3 is None
-        else _require(table3, "table3", [c for c, _ in _MODEL_PARAMS.values()])
+    pair_columns = list(_FIG_PAIR_COLUMNS.values())
+    figs = {"Fig. 4": fig04, "Fig. 5": fig05, "Fig. 6": fig06}
+    inp = _Inputs(
+        table1=_optional(table1, "table1", ["parameter", *_TABLE_STATS]),
+        table1_meta=table1_meta,
+        table2=_optional(table2, "table2", ["parameter", *_TABLE_STATS]),
+        table2_meta=table2_meta,
+        table3=_optional(table3, "table3", [c for c, _ in _MODEL_PARAMS.values()]),
+        table3_set=table3_set,
+        fig12=_optional(fig12, "fig12", ["armpse"]),
+        fig13=_optional(fig13, "fig13", ["panel"]),
+        figs={art: _optional(df, "fig0" + art[-1], pair_columns) for art, df in figs.items()},
+        intervals=_optional(intervals, "intervals", ["leader_min_speed_mps"]),
+        fig09=_optional(fig09, "fig09", []),
+        ssa=ssa,
     )
-    f12 = None if fig12 is None else _require(fig12, "fig12", ["armpse"])
-    f13 = None if fig13 is None else _require(fig13, "fig13", ["panel"])
-    figs = {
-        "Fig. 4": None
-        if fig04 is None
-        else _require(fig04, "fig04", list(_FIG_PAIR_COLUMNS.values())),
-        "Fig. 5": None
-        if fig05 is None
-        else _require(fig05, "fig05", list(_FIG_PAIR_COLUMNS.values())),
-        "Fig. 6": None
-        if fig06 is None
-        else _require(fig06, "fig06", list(_FIG_PAIR_COLUMNS.values())),
-    }
-    iv = None if intervals is None else _require(intervals, "intervals", ["leader_min_speed_mps"])
-    if fig09 is not None:
-        _require(fig09, "fig09", [])
-    for name, meta in (("table1_meta", table1_meta), ("table2_meta", table2_meta)):
-        if meta is not None and not isinstance(meta, Mapping):
-            raise input_error(
-                _WHERE,
-                f"argument '{name}'",
-                type(meta).__name__,
-                "the table's wavetime metadata (a mapping) or None",
-            )
+    _check_meta("table1_meta", table1_meta)
+    _check_meta("table2_meta", table2_meta)
     ds = dict(datasets or {})
-
-    out = []
-    for row in paper.itertuples(index=False):
-        art, q, s = str(row.artefact), str(row.quantity), str(row.statistic)
-        pv = float(row.paper)
-        dataset = str(ds.get(art, ds.get("*", "")))
-        suffix = ""
-        ours = math.nan
-        missing: str | None = None
-        comparable = not _is_not_comparable(row.note, s)
-        try:
-            if not comparable:
-                pass
-            elif art == "Table 1":
-                ours = _table_value(t1, table1_meta, "table1", q, s)
-            elif art == "Table 2":
-                ours = _table_value(t2, table2_meta, "table2", q, s)
-            elif art == "Table 3":
-                ours, suffix = _model_value(t3, "table3", q, table3_set)
-            elif art in figs:
-                ours = _fig_pair_value(figs[art], "fig0" + art[-1], q, s)
-            elif art == "Fig. 9":
-                ours, suffix = _fig09_value(fig09, q, s)
-            elif art == "Fig. 12":
-                if f12 is None:
-                    raise _Missing("no fig12 input")
-                a = pd.to_numeric(f12["armpse"], errors="coerce").to_numpy(dtype=float)
-                a = a[np.isfinite(a)]
-                if s == "sample_size":
-                    ours = float(a.size)
-                elif s == "median":
-                    if a.size == 0:
-                        raise _Missing("fig12 has no finite armpse")
-                    ours = float(np.median(a))
-                else:
-                    raise _Missing(f"unknown statistic '{s}' for Fig. 12")
-            elif art == "Fig. 13":
-                ours = _fig13_value(f13, f12, q, s)
-            elif art == "Fig. 14":
-                ours = _ssa_value(ssa, q)
-            elif art == "Sec. 4":
-                ours = _intervals_value(iv, s)
-            else:
-                raise _Missing(f"no source for artefact '{art}'")
-        except _Missing as exc:
-            missing = str(exc)
-            ours = math.nan
-        if missing is not None:
-            why = f"{_NOT_COMPUTED}: {missing}"
-        else:
-            fields: dict[str, Any] = {
-                "dataset": dataset or "our data",
-                "paper": pv,
-                "ours": ours,
-                "statistic": s,
-                "quantity": q,
-                "stop_mps": f"{STOP_SPEED_MPS:g}",
-                "criterion": _FIG_CRITERIA.get(art, ""),
-            }
-            if s == "mean_abs_t":
-                fields.update(_t_fields(art, q, pv, ours, paper))
-            why = _fill(_why_template(art, q, s), fields) + suffix
-        rd = (
-            (ours - pv) / abs(pv)
-            if (math.isfinite(pv) and pv != 0 and math.isfinite(ours))
-            else math.nan
-        )
-        out.append(
-            {
-                "artefact": art,
-                "quantity": q,
-                "statistic": s,
-                "paper": pv,
-                "ours": ours,
-                "unit": str(row.unit),
-                "dataset": dataset,
-                "relative_difference": rd,
-                "why": why,
-            }
-        )
+    out = [_scorecard_row(row, inp, ds, paper) for row in paper.itertuples(index=False)]
     return pd.DataFrame(out, columns=list(SCORECARD_COLUMNS)).astype(
         {"paper": float, "ours": float, "relative_difference": float}
     )
