@@ -324,9 +324,6 @@ def fig11_bottleneck(
     return _freeze_layout(fig)
 
 
-_ARMPSE_STATS = ("mean", "median", "std", "min", "max", "n")
-
-
 def _armpse_stats_rows(
     armpse: np.ndarray, stats: pd.DataFrame | None, who: str
 ) -> list[tuple[str, str]]:

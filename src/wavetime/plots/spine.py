@@ -86,11 +86,10 @@ def fig03_spatiotemporal(
     nrows, ncols = _grid(len(runs), 3)
     fig = _new_figure(4.0 * ncols + 1.2, 3.4 * nrows + 0.8)
     axes = fig.subplots(nrows, ncols, squeeze=False)
-    lc = None
     for i, run in enumerate(runs):
         ax = axes.flat[i]
         sub = traj if run is None else traj[traj["run"] == run]
-        lc = _draw_spatiotemporal(ax, sub, norm, _SPEED_CMAP)
+        _draw_spatiotemporal(ax, sub, norm, _SPEED_CMAP)
         label = None if run is None else f"({chr(97 + i)}) run {run}"
         _style(ax, TIME_LABEL, "position (m)", label)
     for ax in list(axes.flat)[len(runs) :]:
