@@ -263,9 +263,10 @@ def test_png_bytes_same_in_a_fresh_process(figures, tmp_path: Path):
     save_png(figures["fig14"], here)
     there = tmp_path / "there.png"
     code = (
-        "import sys; sys.path.insert(0, %r); import test_plots as t; "
-        "from wavetime.meta import save_png; save_png(t.all_figures(only={'fig14'})['fig14'], %r)"
-    ) % (str(Path(__file__).parent), str(there))
+        f"import sys; sys.path.insert(0, {str(Path(__file__).parent)!r}); import test_plots as t; "
+        "from wavetime.meta import save_png; "
+        f"save_png(t.all_figures(only={{'fig14'}})['fig14'], {str(there)!r})"
+    )
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
     subprocess.run([sys.executable, "-c", code], check=True, env=env, timeout=60)
     assert here.read_bytes() == there.read_bytes()

@@ -1,4 +1,4 @@
-"""wavetime.scorecard: the paper's numbers file, the scorecard against synthetic results, the summary."""
+"""wavetime.scorecard: the paper's numbers file, the scorecard on synthetic results, the summary."""
 
 from __future__ import annotations
 
@@ -36,7 +36,10 @@ def value(df: pd.DataFrame, artefact: str, quantity: str, statistic: str, column
 
 def table(values: dict[str, tuple[float, ...]]) -> pd.DataFrame:
     rows = [
-        {"parameter": p, **dict(zip(("sample_size", "median", "mean", "std", "mean_abs_t"), v))}
+        {
+            "parameter": p,
+            **dict(zip(("sample_size", "median", "mean", "std", "mean_abs_t"), v, strict=True)),
+        }
         for p, v in values.items()
     ]
     return pd.DataFrame(rows)
@@ -206,7 +209,8 @@ def test_t_statistic_why_gives_the_series_length_the_paper_implies(paper):
 
 
 def test_t_statistic_approximations_in_the_why_texts_hold():
-    """t_sigma ~ sqrt(2M) and t_alpha ~ sqrt(alpha M dt / 2) for the observed-information t of vasicek_mle."""
+    """t_sigma ~ sqrt(2M), t_alpha ~ sqrt(alpha M dt / 2) for the observed-information t of
+    vasicek_mle."""
     m, alpha, dt = 4000, 0.4, 0.1
     fits = [
         vasicek_mle(simulate_vasicek(alpha, 0.0, 0.03, dt, m + 1, seed=s), dt) for s in range(20)

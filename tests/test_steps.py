@@ -93,7 +93,7 @@ def _windows():
 
 def test_figure_windows_follow_the_paper_criteria():
     picks = select_figure_windows(_windows())
-    key = lambda df: list(zip(df["run"], df["follower"]))  # noqa: E731
+    key = lambda df: list(zip(df["run"], df["follower"], strict=True))  # noqa: E731
     assert key(picks["fig04"]) == [("a", 1), ("d", 1)]  # most fluctuating leaders
     assert key(picks["fig05"]) == [("b", 1), ("b", 2), ("c", 1), ("c", 2)]  # steadiest
     # top quartile of leader std = {3.0, 2.8}; steadiest tau~ among them first

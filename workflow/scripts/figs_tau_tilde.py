@@ -23,8 +23,8 @@ TITLES = {
 with user_errors(snakemake.log[0]):
     p = snakemake.params
     keys = [tuple(k) for k in p.pairs]
-    canon = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.canon)}
-    wtt = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.wtt)}
+    canon = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.canon, strict=True)}
+    wtt = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.wtt, strict=True)}
     windows = concat_sorted(
         [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=p.window_s) for k in keys],
         ["dataset", "run", "follower", "t_start_s"],
@@ -32,7 +32,10 @@ with user_errors(snakemake.log[0]):
     write_parquet(windows, snakemake.output.windows, params=dict(p))
     picks = select_figure_windows(windows)
     for fig, png, pq in zip(
-        ["fig04", "fig05", "fig06", "fig07"], snakemake.output.png, snakemake.output.parquet
+        ["fig04", "fig05", "fig06", "fig07"],
+        snakemake.output.png,
+        snakemake.output.parquet,
+        strict=True,
     ):
         series = window_series(picks[fig], canon, wtt)
         write_parquet(series, pq, params=dict(p))

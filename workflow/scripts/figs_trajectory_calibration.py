@@ -12,7 +12,10 @@ with user_errors(snakemake.log[0]):
     p = snakemake.params
     keys = [tuple(k) for k in p.pairs]
     calib = pd.concat(
-        [pd.read_parquet(f).assign(dataset=k[0]) for k, f in zip(keys, snakemake.input.calib)],
+        [
+            pd.read_parquet(f).assign(dataset=k[0])
+            for k, f in zip(keys, snakemake.input.calib, strict=True)
+        ],
         ignore_index=True,
     )
     calib = calib.sort_values(["dataset", "run", "follower"], kind="stable").reset_index(drop=True)
@@ -32,7 +35,7 @@ with user_errors(snakemake.log[0]):
         ),
         snakemake.output.fig12_png,
     )
-    canons = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.canon)}
+    canons = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.canon, strict=True)}
     band = trajectory_band_frames(
         pick_trajectory_examples(calib), canons, n_runs=p.n_runs, dt_s=p.dt_s, l_veh_m=p.l_veh_m
     )

@@ -18,7 +18,7 @@ with user_errors(snakemake.log[0]):
                 w_grid=g["w_mps"],
                 vmax_mps=snakemake.params.vmax_mps,
             )
-            for c, n in zip(snakemake.input.canon, snakemake.input.newell)
+            for c, n in zip(snakemake.input.canon, snakemake.input.newell, strict=True)
         ],
         ["run", "follower", "tau_s", "w_mps"],
     )

@@ -21,7 +21,7 @@ with user_errors(snakemake.log[0]):
     inputs = read_scorecard_inputs({k: getattr(i, k) for k in KEYS})
     intervals = [
         interval_summary(pd.read_parquet(c), pd.read_parquet(w))
-        for c, w in zip(i.interval_canon, i.interval_wtt)
+        for c, w in zip(i.interval_canon, i.interval_wtt, strict=True)
     ]
     card = build_scorecard(
         load_paper_numbers(i.paper),

@@ -44,7 +44,7 @@ def pair_windows(
         tau = g["tau_tilde_s"].to_numpy()
         vl = speeds[int(follower) - 1].reindex(t).to_numpy()
         edges = np.arange(t[0], t[-1] + 1e-9, window_s)
-        for a, b in zip(edges[:-1], edges[1:]):
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
             m = (t >= a) & (t < b)
             if m.sum() < 2 or not np.isfinite(tau[m]).all():
                 continue

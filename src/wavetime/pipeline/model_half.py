@@ -262,7 +262,7 @@ def platoon_calibration_experiment(
         l_veh_m=l_veh_m,
         threads=threads,
     )
-    row = {"set": name}
+    row: dict[str, Any] = {"set": name}
     row.update(
         {
             k: float(res[k])

@@ -132,9 +132,9 @@ def sensitivity_summary(series: pd.DataFrame) -> pd.DataFrame:
             )
     out = pd.DataFrame(rows)
     base = out[(out["kind"] == "w_scale") & (np.isclose(out["w_scale"], 1.0))]
-    ref = dict(zip(base["parameter"], base["median"]))
+    ref = dict(zip(base["parameter"], base["median"], strict=True))
     out["median_change_rel"] = [
         (m - ref.get(p, np.nan)) / abs(ref.get(p, np.nan)) if ref.get(p) else np.nan
-        for m, p in zip(out["median"], out["parameter"])
+        for m, p in zip(out["median"], out["parameter"], strict=True)
     ]
     return out

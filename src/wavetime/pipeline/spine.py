@@ -161,8 +161,8 @@ def landscape_run(
     """
     from ..newell import rmspe_landscape
 
-    taus = np.linspace(*tau_grid[:2], int(tau_grid[2]))
-    ws = np.linspace(*w_grid[:2], int(w_grid[2]))
+    taus = np.linspace(float(tau_grid[0]), float(tau_grid[1]), int(tau_grid[2]))
+    ws = np.linspace(float(w_grid[0]), float(w_grid[1]), int(w_grid[2]))
     run = _run_of(canon)
     parts = [pd.DataFrame(columns=["run", "follower", "tau_s", "w_mps", "rmspe"])]
     for follower, lead, foll in pairs_of(canon):
@@ -264,7 +264,7 @@ def wave_travel_time_run(
     """
     from ..wave import oscillation_intervals, wave_travel_time_table
 
-    w_of = dict(zip(newell["follower"].astype(int), newell["w_mps"].astype(float)))
+    w_of = dict(zip(newell["follower"].astype(int), newell["w_mps"].astype(float), strict=True))
     seg = None
     if segments == "oscillation" and len(canon):
         # the intervals are the platoon's: cut at the oscillations of the first vehicle

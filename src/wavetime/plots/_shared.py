@@ -6,7 +6,7 @@ import math
 import re
 import textwrap
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Literal
 
 import matplotlib
 import numpy as np
@@ -61,7 +61,12 @@ def _vehicle_colors(n: int) -> list[str]:
     return [matplotlib.colors.to_hex(cmap(x)) for x in np.linspace(0.0, 0.92, n)]
 
 
-def _new_figure(width_in: float, height_in: float, *, layout: str | None = "constrained") -> Figure:
+def _new_figure(
+    width_in: float,
+    height_in: float,
+    *,
+    layout: Literal["constrained", "compressed", "tight"] | None = "constrained",
+) -> Figure:
     return Figure(
         figsize=(min(max(width_in, 2.0), MAX_W_IN), min(max(height_in, 1.5), MAX_H_IN)),
         dpi=DPI,
@@ -262,7 +267,7 @@ def _draw_spatiotemporal(
         vals.append(val[ok])
     seg_all = np.concatenate(segs) if segs else np.empty((0, 2, 2))
     val_all = np.concatenate(vals) if vals else np.empty(0)
-    lc = LineCollection(seg_all, cmap=cmap, norm=norm, linewidths=1.0)
+    lc = LineCollection(list(seg_all), cmap=cmap, norm=norm, linewidths=1.0)
     lc.set_array(val_all)
     ax.add_collection(lc)
     t_all = traj["time_s"].to_numpy(float)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -11,6 +11,7 @@ import pandas as pd
 from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
 
 from ..errors import input_error
 from ._shared import (
@@ -160,7 +161,7 @@ def fig09_sqrt_n(n: Any, sim_std_mps: Any, theory_std_mps: Any, title: str) -> F
 
 
 def fig10_platoon(
-    panels: list[dict],
+    panels: Sequence[Mapping[str, Any]],
     title: str,
     *,
     speed_range_mps: tuple[float, float] | None = None,
@@ -251,14 +252,14 @@ def fig10_platoon(
 
 
 def fig11_bottleneck(
-    panels: list[dict],
+    panels: Sequence[Mapping[str, Any]],
     title: str,
     *,
     speed_range_mps: tuple[float, float] = (0.0, 25.0),
     marker_size: float = 0.6,
     max_points_per_panel: int | None = 300_000,
 ) -> Figure:
-    """Fig. 11 — speed-coloured spatiotemporal patterns: NGSIM US101 (optional) and rubberneck simulations.
+    """Fig. 11 — speed-coloured spatiotemporal patterns: NGSIM US101 (optional), rubberneck sims.
 
     Scatter of (time, position) coloured by speed, one shared colour bar "speed (m/s)" with a
     fixed 0-25 m/s scale (as the paper's colour bar), so panels are comparable.
@@ -266,9 +267,10 @@ def fig11_bottleneck(
     Parameters
     ----------
     panels
-        1-4 dicts with ``label`` (e.g. ``"(c) simulation, p_rub = 0.05, d_rub = 2.25 m/s², h_rub = 6 s"``)
-        and either a ``traj`` DataFrame with ``time_s, position_m, speed_mps`` or those three
-        keys as equal-length arrays. The paper has four panels: (a, b) NGSIM Lanes 1 and 5
+        1-4 dicts with ``label``
+        (e.g. ``"(c) simulation, p_rub = 0.05, d_rub = 2.25 m/s², h_rub = 6 s"``) and either
+        a ``traj`` DataFrame with ``time_s, position_m, speed_mps`` or those three keys as
+        equal-length arrays. The paper has four panels: (a, b) NGSIM Lanes 1 and 5
         (present only if the user supplied NGSIM data) and (c, d) the simulations. Four
         panels are laid out 2 x 2, fewer in one row.
     title
@@ -342,7 +344,7 @@ def _armpse_stats_rows(
             who, "argument 'stats'", type(stats).__name__, "a pandas DataFrame or None"
         )
     elif {"statistic", "value"} <= set(stats.columns):
-        values = dict(zip(stats["statistic"].astype(str), stats["value"]))
+        values = dict(zip(stats["statistic"].astype(str), stats["value"], strict=True))
     elif len(stats) == 1:
         values = {str(c): stats[c].iloc[0] for c in stats.columns}
     else:
@@ -401,7 +403,7 @@ def fig12_armpse(armpse: Any, stats: pd.DataFrame | None, title: str) -> Figure:
     tab = ax_t.table(
         cellText=[["statistic", "value"]] + [[k, v] for k, v in rows],
         cellLoc="center",
-        bbox=(0.05, 0.1, 0.9, 0.8),
+        bbox=Bbox.from_bounds(0.05, 0.1, 0.9, 0.8),
     )
     tab.auto_set_font_size(False)
     tab.set_fontsize(10)
@@ -428,7 +430,7 @@ _FIG13_KEYS = (
 )
 
 
-def fig13_trajectory(panels: list[dict], title: str) -> Figure:
+def fig13_trajectory(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
     """Fig. 13 — spacing and speed of simulated followers vs the real ones (Sect. 6.3).
 
     As in the paper: real data as a blue line, mean of the simulated runs as a red
@@ -459,9 +461,7 @@ def fig13_trajectory(panels: list[dict], title: str) -> Figure:
         arr = {key: _array(p[key], key, who) for key in _FIG13_KEYS[1:]}
         _same_length(who, **arr)
         t = arr["time_s"]
-        for r, (qty, unit, name) in enumerate(
-            (("spacing", "m", "spacing"), ("speed", "mps", "speed"))
-        ):
+        for r, (qty, unit) in enumerate((("spacing", "m"), ("speed", "mps"))):
             ax = axes[r, j]
             ax.fill_between(
                 t,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -74,10 +75,7 @@ def fig03_spatiotemporal(
     who = "fig03_spatiotemporal input"
     title = _artefact_title("Fig. 3", title, who)
     traj = _require_frame(traj, _TRAJ_COLS, who)
-    if "run" in traj.columns:
-        runs = list(pd.unique(traj["run"]))
-    else:
-        runs = [None]
+    runs = list(pd.unique(traj["run"])) if "run" in traj.columns else [None]
     if len(runs) > 6:
         raise input_error(
             who, "column 'run'", f"{len(runs)} runs", "at most 6 runs (one panel each)"
@@ -116,8 +114,8 @@ _TAU_PANEL_KEYS = (
 )
 
 
-def fig_tau_tilde_pairs(panels: list[dict], title: str) -> Figure:
-    """Figs. 4-6 — :math:`\\tilde\\tau_n(t)`, :math:`v_n(t)` and :math:`v_{n-1}(t)` of leader-follower pairs.
+def fig_tau_tilde_pairs(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
+    """Figs. 4-6 — :math:`\\tilde\\tau_n(t)`, :math:`v_n(t)`, :math:`v_{n-1}(t)` of follower pairs.
 
     :math:`\\tilde\\tau_n(t)` is the wave travel time of Eqs. (4)-(5) (Fig. 1), on the left axis
     in s; the leader's and follower's speeds on a twin right axis in m/s. Each panel title
@@ -131,7 +129,8 @@ def fig_tau_tilde_pairs(panels: list[dict], title: str) -> Figure:
         ``tau_tilde_s``, ``v_leader_mps``, ``v_follower_mps`` (equal-length arrays; NaN allowed,
         drawn as gaps) and the scalars ``leader_speed_std_mps``, ``tau_tilde_std_s``.
     title
-        Figure title naming the artefact, e.g. ``"Fig. 4 — pairs with a fluctuating leader (Hefei)"``.
+        Figure title naming the artefact,
+        e.g. ``"Fig. 4 — pairs with a fluctuating leader (Hefei)"``.
 
     Returns
     -------
@@ -172,8 +171,10 @@ def fig_tau_tilde_pairs(panels: list[dict], title: str) -> Figure:
     return _freeze_layout(fig)
 
 
-def fig07_xi(panels: list[dict], title: str) -> Figure:
-    """Fig. 7 — time series of :math:`\\xi_n(t) = (\\tilde\\tau_n(t) - \\tilde\\tau_n(t-dt))/dt` (Sect. 3.2).
+def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
+    """Fig. 7 — time series of ξ (Sect. 3.2).
+
+    :math:`\\xi_n(t) = (\\tilde\\tau_n(t) - \\tilde\\tau_n(t-dt))/dt`.
 
     Parameters
     ----------
@@ -192,7 +193,7 @@ def fig07_xi(panels: list[dict], title: str) -> Figure:
     panels = _panel_list(panels, who, max_n=6)
     fig = _new_figure(9.0, 1.9 * len(panels) + 0.8)
     axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
-    for i, (ax, p) in enumerate(zip(axes, panels)):
+    for i, (ax, p) in enumerate(zip(axes, panels, strict=True)):
         _require_keys(p, ("label", "time_s", "xi"), who, i)
         t = _array(p["time_s"], "time_s", who)
         xi = _array(p["xi"], "xi", who)
@@ -253,6 +254,7 @@ def fig08_oscillation(
         zip(
             sorted(set(vehicles) | set(followers)),
             _vehicle_colors(len(set(vehicles) | set(followers))),
+            strict=True,
         )
     )
     t0 = traj["time_s"].min()
@@ -325,7 +327,8 @@ def rmspe_landscape_plot(
     w_grid_mps
         Grid of w (m/s), length ``n_w``, strictly increasing.
     rmspe
-        2-D array of shape ``(n_tau, n_w)``: ``rmspe[i, j]`` at ``tau_grid_s[i]``, ``w_grid_mps[j]``.
+        2-D array of shape ``(n_tau, n_w)``: ``rmspe[i, j]`` at ``tau_grid_s[i]``,
+        ``w_grid_mps[j]``.
         Non-positive or non-finite cells are left blank (grey).
     best
         ``(tau_s, w_mps)`` or ``(tau_s, w_mps, rmspe)`` of the optimum, marked with a cross.
@@ -435,7 +438,7 @@ def sensitivity_plot(df: pd.DataFrame, title: str) -> Figure:
         )
     fig = _new_figure(3.6 * len(order) + 0.4, 3.6)
     axes = fig.subplots(1, len(order), squeeze=False)[0]
-    for i, (ax, par) in enumerate(zip(axes, order)):
+    for i, (ax, par) in enumerate(zip(axes, order, strict=True)):
         g = df[df["parameter"].astype(str) == par].sort_values("w_scale", kind="stable")
         x = _array(g["w_scale"], "w_scale", who)
         y = _array(g["median"], "median", who, finite_some=False)

@@ -8,6 +8,7 @@ from typing import Any
 
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
 
 from ..errors import input_error
 from ._shared import (
@@ -128,8 +129,8 @@ def render_table(
     header = [index_header] + [col_map.get(str(c), str(c)) for c in df.columns]
     body = [
         [row_map.get(str(idx), str(idx))]
-        + [_format_cell(v, fmt_for(c)) for c, v in zip(df.columns, row)]
-        for idx, row in zip(df.index, df.itertuples(index=False, name=None))
+        + [_format_cell(v, fmt_for(c)) for c, v in zip(df.columns, row, strict=True)]
+        for idx, row in zip(df.index, df.itertuples(index=False, name=None), strict=True)
     ]
     cells = [header] + body
 
@@ -163,7 +164,7 @@ def render_table(
         cellText=cells,
         colWidths=[w / total for w in widths_chr],
         cellLoc="center",
-        bbox=(0.0, 0.0, 1.0, 1.0),
+        bbox=Bbox.from_bounds(0.0, 0.0, 1.0, 1.0),
     )
     table.auto_set_font_size(False)
     table.set_fontsize(10)

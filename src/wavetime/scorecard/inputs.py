@@ -147,11 +147,12 @@ def read_scorecard_inputs(paths: Mapping[str, str | os.PathLike[str] | None]) ->
                 _WHERE, f"key '{key}' of argument 'paths'", repr(key), f"one of {sorted(known)}"
             )
         p = None if value is None else Path(value)
-        exists = p is not None and p.is_file()
+        if p is not None and not p.is_file():
+            p = None  # absent file: the scorecard says "not computed"
         if key == "ssa":
-            out["ssa"] = _read_ssa(p) if exists else None
+            out["ssa"] = None if p is None else _read_ssa(p)
             continue
-        out[key] = pd.read_parquet(p) if exists else None
+        out[key] = None if p is None else pd.read_parquet(p)
         if key in ("table1", "table2"):
-            out[f"{key}_meta"] = read_metadata(p) if exists else None
+            out[f"{key}_meta"] = None if p is None else read_metadata(p)
     return out

@@ -46,9 +46,11 @@ def scorecard_summary(df: pd.DataFrame) -> str:
         f"**Paper vs ours.** {len(df)} numbers from the paper: {int(computed.sum())} computed, "
         f"{int(not_computed.sum())} not computed, {int(not_comparable.sum())} not comparable "
         f"(model inputs), {int(qual.sum())} qualitative claims (our number only). "
-        f"Of the {int(has_rd.sum())} comparable pairs, {int((rd[has_rd] <= 0.1).sum())} agree within "
+        f"Of the {int(has_rd.sum())} comparable pairs, "
+        f"{int((rd[has_rd] <= 0.1).sum())} agree within "
         f"10 % and {int((rd[has_rd] <= 0.5).sum())} within 50 % (median |relative difference| "
-        f"{_fmt(float(rd[has_rd].median()) if has_rd.any() else math.nan)}); the `why` column gives "
+        f"{_fmt(float(rd[has_rd].median()) if has_rd.any() else math.nan)}); "
+        "the `why` column gives "
         f"the reason for each difference by design.",
         "",
         "| artefact | numbers | computed | within 10 % | median abs. rel. difference |",
@@ -65,7 +67,7 @@ def scorecard_summary(df: pd.DataFrame) -> str:
 
 
 def scorecard_html(df: pd.DataFrame, title: str = "Paper vs ours") -> str:
-    """A self-contained HTML page of the scorecard (for the Snakemake report, which shows HTML inline).
+    """A self-contained HTML page of the scorecard (the Snakemake report shows HTML inline).
 
     Parameters
     ----------

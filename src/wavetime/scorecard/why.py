@@ -23,7 +23,8 @@ _T_SIGMA = (
     "not reproducible at these series lengths: with observed-information SEs an "
     "exact-likelihood fit has SE(sigma) ~ sigma/sqrt(2M), i.e. t_sigma ~ sqrt(2M) whatever "
     "the data, so the paper's mean |t| = {paper:.1f} needs M ~ {m_paper:.1e} samples per "
-    "series ({h_paper:.1f} h at dt = 0.1 s); ours, {ours:.1f}, corresponds to M ~ {m_ours:.1e} (our series length)"
+    "series ({h_paper:.1f} h at dt = 0.1 s); ours, {ours:.1f}, corresponds to "
+    "M ~ {m_ours:.1e} (our series length)"
 )
 _T_ALPHA = (
     "not reproducible at these series lengths: t_alpha ~ sqrt(alpha M dt/2) for an "
@@ -150,7 +151,10 @@ def _fill(template: str, fields: Mapping[str, Any]) -> str:
 def _t_fields(
     artefact: str, quantity: str, paper_value: float, ours: float, paper: pd.DataFrame
 ) -> dict[str, Any]:
-    """Series lengths implied by a mean |t| (module docstring): t_sigma ~ sqrt(2M), t_alpha ~ sqrt(alpha M dt / 2)."""
+    """Series lengths implied by a mean |t| (package docstring).
+
+    t_sigma ~ sqrt(2M), t_alpha ~ sqrt(alpha M dt / 2).
+    """
     f: dict[str, Any] = {}
     if quantity == "sigma":
         m = paper_value**2 / 2.0
