@@ -199,7 +199,6 @@ def suptitle(fig: Figure) -> str:
 )
 def test_every_axis_labelled_with_unit_and_titled(figures, name):
     fig = figures[name]
-    assert isinstance(fig, Figure)
     assert suptitle(fig).strip()
     axes = data_axes(fig)
     assert axes
@@ -214,6 +213,54 @@ def test_every_axis_labelled_with_unit_and_titled(figures, name):
         assert UNIT.search(lab), (name, lab)
     w, h = fig.get_size_inches()
     assert w <= 12 and h <= 8 and fig.dpi == 120
+
+
+def curves(ax) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(x, y) of the data lines of an axes (reference lines, axhline/axvline, have 2 points)."""
+    return [
+        (np.asarray(ln.get_xdata(), float), np.asarray(ln.get_ydata(), float))
+        for ln in ax.lines
+        if len(ln.get_xdata()) > 2
+    ]
+
+
+def _expected_curves() -> dict[str, list[list[tuple[np.ndarray, np.ndarray]]]]:
+    """What all_figures() draws, per data axes, recomputed from its inputs (not from the plots)."""
+    n = np.arange(5.0)
+    veh = np.arange(1.0, 4.0)
+    base, spd = 20 + np.sin(T), 10 + np.cos(T)
+    s = np.array([0.9, 1.0, 1.1])
+    return {
+        "fig04": [[(T, 1.2 + 0.1 * np.sin(T))], [(T, 11 + np.sin(T)), (T, 11 + np.sin(T - 0.5))]],
+        "fig07": [[(T, 0.01 * np.sin(T))]],
+        "fig09": [[(n, 0.3 * np.sqrt(n)), (n, 0.3 * np.sqrt(n) + 0.01)]],
+        "fig10": [
+            [(veh, 0.25 * np.sqrt(veh)), (veh, 0.2 * np.sqrt(veh))],  # empirical, simulated
+            [(T, 52 + T), (T, 50 + T)],
+            [],  # (a3): a LineCollection, checked in the Fig. 3 test
+        ],
+        "fig13": [[(T, base), (T, base + 0.1)], [(T, spd), (T, spd + 0.1)]],
+        "fig14": [
+            [(T, 11 + np.sin(T)), (T, 11 + np.cos(T))],
+            [(T, 1.2 + 0 * T)],
+            [(T, 0.01 * np.sin(T))],
+            [(T, 20 + T)],  # spacing, on the twin axis of (a)
+        ],
+        "sensitivity": [[(s, 0.1 * s)], [(s, 0.1 * s)]],
+    }
+
+
+@pytest.mark.parametrize("name", sorted(_expected_curves()))
+def test_plotted_data_equal_the_input(figures, name):
+    expected = _expected_curves()[name]
+    axes = data_axes(figures[name])
+    assert len(axes) == len(expected), name
+    for i, (ax, want) in enumerate(zip(axes, expected, strict=True)):
+        got = curves(ax)
+        assert len(got) == len(want), (name, i)
+        for (gx, gy), (wx, wy) in zip(got, want, strict=True):
+            np.testing.assert_allclose(gx, wx, err_msg=f"{name} axes {i} x")
+            np.testing.assert_allclose(gy, wy, err_msg=f"{name} axes {i} y")
 
 
 @pytest.mark.parametrize(
@@ -378,10 +425,18 @@ def test_fig_tau_tilde_pairs_twin_axes_and_stds_in_title():
 
 
 def test_fig07_ylabel_and_data():
-    fig = P.fig07_xi([dict(label="(a) x", time_s=T, xi=np.sin(T))] * 3, "three")
+    xis = [np.sin(T), 2.0 * np.cos(T), 0.5 - T / 10]  # distinct, so a panel mix-up shows
+    panels = [dict(label=f"({c}) x", time_s=T, xi=x) for c, x in zip("abc", xis, strict=True)]
+    fig = P.fig07_xi(panels, "three")
     axes = data_axes(fig)
     assert len(axes) == 3
     assert all(a.get_ylabel() == r"$\xi_n(t)$ (s/s)" for a in axes)
+    assert [a.get_title() for a in axes] == ["(a) x", "(b) x", "(c) x"]
+    for ax, xi in zip(axes, xis, strict=True):
+        zero, line = ax.lines  # the zero line xi oscillates around, then the series
+        assert list(zero.get_ydata()) == [0.0, 0.0]
+        np.testing.assert_array_equal(line.get_xdata(), T)
+        np.testing.assert_array_equal(line.get_ydata(), xi)
 
 
 def test_fig08_relocates_whole_platoon_to_start_at_zero():

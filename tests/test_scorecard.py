@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from pathlib import Path
 
@@ -18,7 +19,10 @@ from wavetime.stats import simulate_vasicek, vasicek_mle
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_CSV = ROOT / "data" / "paper" / "paper_numbers.csv"
-PAPER_MD = Path("/work/shared/paper/tian_et_al_wave_travel_time.md")
+# The paper's markdown is not in the repo: it lives in the shared directory next to the checkout
+# (CI checks out ../shared beside the repo); WAVETIME_SHARED points elsewhere.
+SHARED = Path(os.environ.get("WAVETIME_SHARED") or ROOT.parent / "shared")
+PAPER_MD = SHARED / "paper" / "tian_et_al_wave_travel_time.md"
 
 
 @pytest.fixture(scope="module")
@@ -103,7 +107,10 @@ def test_mean_reverting_shares_agree_with_their_counts(paper):
         assert value(paper, art, "alpha", "sample_size") == n
 
 
-@pytest.mark.skipif(not PAPER_MD.is_file(), reason="the paper's markdown is not on this machine")
+@pytest.mark.skipif(
+    not PAPER_MD.is_file(),
+    reason=f"the paper's markdown is not at {PAPER_MD} (set WAVETIME_SHARED to the shared dir)",
+)
 def test_page_refs_point_at_the_line_that_prints_the_number(paper):
     lines = PAPER_MD.read_text().splitlines()
     for r in paper.itertuples(index=False):
