@@ -3,7 +3,7 @@ model half's figure panels (Figs. 10, 13, 14), tables in, tables out."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -67,9 +67,31 @@ def pair_windows(
     return pd.DataFrame(rows)
 
 
+_PAIR = ["dataset", "run", "follower"]
+
+
 def _distinct_pairs(df: pd.DataFrame, n: int) -> pd.DataFrame:
     """First ``n`` rows of ``df`` with distinct (dataset, run, follower)."""
-    return df.drop_duplicates(["dataset", "run", "follower"]).head(n)
+    return df.drop_duplicates(_PAIR).head(n)
+
+
+def _first_unseen_pairs(rankings: Sequence[pd.DataFrame]) -> pd.DataFrame:
+    """For each ranking in turn, its best window whose pair no earlier pick has (Fig. 7).
+
+    A ranking whose every pair is taken contributes nothing.
+    """
+    seen: set[tuple[Any, ...]] = set()
+    picks = []
+    for ranked in rankings:
+        best = ranked.drop_duplicates(_PAIR)
+        for i, pair in enumerate(best[_PAIR].itertuples(index=False, name=None)):
+            if pair not in seen:
+                seen.add(pair)
+                picks.append(best.iloc[[i]])
+                break
+    if not picks:
+        return rankings[0].head(0).reset_index(drop=True)
+    return pd.concat(picks, ignore_index=True)
 
 
 def select_figure_windows(windows: pd.DataFrame) -> dict[str, pd.DataFrame]:
@@ -81,7 +103,9 @@ def select_figure_windows(windows: pd.DataFrame) -> dict[str, pd.DataFrame]:
       speed std.
     * Fig. 6 — the leader fluctuates strongly yet τ̃ stays nearly constant: among windows in
       the top quartile of leader speed std, the 2 with the smallest τ̃ std.
-    * Fig. 7 — ξ of three of these: the first window of Figs. 4, 5 and 6.
+    * Fig. 7 — ξ of three distinct pairs: for Figs. 4, 5 and 6 in turn, the first window (by
+      that figure's criterion) whose pair is not already in Fig. 7 — the figure's own first
+      window unless an earlier panel shows that pair.
 
     Ties are broken by (dataset, run, follower, t_start_s), so the choice is deterministic.
     """
@@ -89,11 +113,13 @@ def select_figure_windows(windows: pd.DataFrame) -> dict[str, pd.DataFrame]:
     w = windows.sort_values(keys, kind="stable")
     by_lead = w.sort_values("leader_speed_std_mps", ascending=False, kind="stable")
     fig4 = _distinct_pairs(by_lead, 2)
-    fig5 = _distinct_pairs(w.sort_values("leader_speed_std_mps", kind="stable"), 4)
+    by_steady = w.sort_values("leader_speed_std_mps", kind="stable")
+    fig5 = _distinct_pairs(by_steady, 4)
     q75 = w["leader_speed_std_mps"].quantile(0.75)
     strong = w[w["leader_speed_std_mps"] >= q75]
-    fig6 = _distinct_pairs(strong.sort_values("tau_tilde_std_s", kind="stable"), 2)
-    fig7 = pd.concat([f.head(1) for f in (fig4, fig5, fig6)], ignore_index=True)
+    by_tau = strong.sort_values("tau_tilde_std_s", kind="stable")
+    fig6 = _distinct_pairs(by_tau, 2)
+    fig7 = _first_unseen_pairs([by_lead, by_steady, by_tau])
     return {
         "fig04": fig4.reset_index(drop=True),
         "fig05": fig5.reset_index(drop=True),
