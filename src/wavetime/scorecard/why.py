@@ -78,15 +78,15 @@ WHY: dict[tuple[str, str, str], str] = {
     ),
     ("Fig. 4", "*", "*"): (
         "different pair by design: ours is the window with {criterion} among the {dataset} "
-        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"
+        "pairs (wavetime.pipeline.select_figure_windows); the paper shows hand-picked example pairs"
     ),
     ("Fig. 5", "*", "*"): (
         "different pair by design: ours is the window with {criterion} among the {dataset} "
-        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"
+        "pairs (wavetime.pipeline.select_figure_windows); the paper shows hand-picked example pairs"
     ),
     ("Fig. 6", "*", "*"): (
         "different pair by design: ours is the window with {criterion} among the {dataset} "
-        "pairs (wavetime.steps.select_figure_windows); the paper shows hand-picked example pairs"
+        "pairs (wavetime.pipeline.select_figure_windows); the paper shows hand-picked example pairs"
     ),
     ("Fig. 9", "*", "*"): (
         "qualitative in the paper ('predicts quite well', no number): ours compares our "
