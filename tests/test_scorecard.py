@@ -1,8 +1,9 @@
-"""wavetime.scorecard: the paper's numbers file, the scorecard against synthetic results, the summary."""
+"""wavetime.scorecard: the paper's numbers file, the scorecard on synthetic results, the summary."""
 
 from __future__ import annotations
 
 import math
+import os
 import re
 from pathlib import Path
 
@@ -13,11 +14,15 @@ import pytest
 from wavetime import scorecard as sc
 from wavetime.errors import WavetimeInputError
 from wavetime.meta import write_parquet
+from wavetime.scorecard import why
 from wavetime.stats import simulate_vasicek, vasicek_mle
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_CSV = ROOT / "data" / "paper" / "paper_numbers.csv"
-PAPER_MD = Path("/work/shared/paper/tian_et_al_wave_travel_time.md")
+# The paper's markdown is not in the repo: it lives in the shared directory next to the checkout
+# (CI checks out ../shared beside the repo); WAVETIME_SHARED points elsewhere.
+SHARED = Path(os.environ.get("WAVETIME_SHARED") or ROOT.parent / "shared")
+PAPER_MD = SHARED / "paper" / "tian_et_al_wave_travel_time.md"
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +40,10 @@ def value(df: pd.DataFrame, artefact: str, quantity: str, statistic: str, column
 
 def table(values: dict[str, tuple[float, ...]]) -> pd.DataFrame:
     rows = [
-        {"parameter": p, **dict(zip(("sample_size", "median", "mean", "std", "mean_abs_t"), v))}
+        {
+            "parameter": p,
+            **dict(zip(("sample_size", "median", "mean", "std", "mean_abs_t"), v, strict=True)),
+        }
         for p, v in values.items()
     ]
     return pd.DataFrame(rows)
@@ -99,7 +107,10 @@ def test_mean_reverting_shares_agree_with_their_counts(paper):
         assert value(paper, art, "alpha", "sample_size") == n
 
 
-@pytest.mark.skipif(not PAPER_MD.is_file(), reason="the paper's markdown is not on this machine")
+@pytest.mark.skipif(
+    not PAPER_MD.is_file(),
+    reason=f"the paper's markdown is not at {PAPER_MD} (set WAVETIME_SHARED to the shared dir)",
+)
 def test_page_refs_point_at_the_line_that_prints_the_number(paper):
     lines = PAPER_MD.read_text().splitlines()
     for r in paper.itertuples(index=False):
@@ -205,7 +216,8 @@ def test_t_statistic_why_gives_the_series_length_the_paper_implies(paper):
 
 
 def test_t_statistic_approximations_in_the_why_texts_hold():
-    """t_sigma ~ sqrt(2M) and t_alpha ~ sqrt(alpha M dt / 2) for the observed-information t of vasicek_mle."""
+    """t_sigma ~ sqrt(2M), t_alpha ~ sqrt(alpha M dt / 2) for the observed-information t of
+    vasicek_mle."""
     m, alpha, dt = 4000, 0.4, 0.1
     fits = [
         vasicek_mle(simulate_vasicek(alpha, 0.0, 0.03, dt, m + 1, seed=s), dt) for s in range(20)
@@ -466,13 +478,13 @@ def test_malformed_inputs_raise(paper):
 
 
 def test_why_lookup_most_specific_key_wins():
-    assert sc._why_template("Fig. 11", "a", "input") == sc.WHY[("Fig. 11", "a", "*")]
-    assert sc._why_template("Fig. 11", "tau", "input") == sc.WHY[("Fig. 11", "*", "*")]
+    assert why._why_template("Fig. 11", "a", "input") == sc.WHY[("Fig. 11", "a", "*")]
+    assert why._why_template("Fig. 11", "tau", "input") == sc.WHY[("Fig. 11", "*", "*")]
     assert (
-        sc._why_template("Table 2", "sigma", "mean_abs_t")
+        why._why_template("Table 2", "sigma", "mean_abs_t")
         == sc.WHY[("Table 2", "sigma", "mean_abs_t")]
     )
-    assert sc._why_template("Nowhere", "x", "y") == ""
+    assert why._why_template("Nowhere", "x", "y") == ""
 
 
 # ------------------------------------------------------------------ reading, summary, html

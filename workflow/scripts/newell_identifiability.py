@@ -5,7 +5,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import write_parquet
-from wavetime.steps import concat_sorted, identifiability_summary, landscape_run
+from wavetime.pipeline import concat_sorted, identifiability_summary, landscape_run
 
 with user_errors(snakemake.log[0]):
     g = snakemake.params.grid
@@ -18,7 +18,7 @@ with user_errors(snakemake.log[0]):
                 w_grid=g["w_mps"],
                 vmax_mps=snakemake.params.vmax_mps,
             )
-            for c, n in zip(snakemake.input.canon, snakemake.input.newell)
+            for c, n in zip(snakemake.input.canon, snakemake.input.newell, strict=True)
         ],
         ["run", "follower", "tau_s", "w_mps"],
     )
