@@ -151,6 +151,7 @@ def all_outputs():
     if config["tables"].get("table1") and config["tables"].get("table2"):
         out += [f"{R}/tables/scorecard.parquet", f"{R}/tables/scorecard.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
+    out += [f"{R}/figures/ou_by_interval.png", f"{R}/figures/ou_by_interval.parquet"]
     return out
 
 

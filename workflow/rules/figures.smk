@@ -107,3 +107,29 @@ rule fig_newell_landscape:
         dataset=DATASETS[0],
     script:
         "../scripts/fig_newell_landscape.py"
+
+
+# What alpha measures: eq. 14-16 at each dt of ou_robust.intervals_s, and the robust fit
+rule fig_ou_by_interval:
+    input:
+        by_interval=expand(f"{R}/{{dataset}}/ou_by_interval.parquet", dataset=DATASETS),
+        robust=expand(f"{R}/{{dataset}}/ou_robust.parquet", dataset=DATASETS),
+    output:
+        png=report(
+            f"{R}/figures/ou_by_interval.png",
+            caption="../report/ou_by_interval.rst",
+            category="What alpha measures",
+            labels={
+                "artefact": "dt diagnostic",
+                "content": "alpha and sigma against dt",
+            },
+        ),
+        parquet=f"{R}/figures/ou_by_interval.parquet",
+    log:
+        f"{R}/logs/figures/ou_by_interval.log",
+    conda:
+        "../../envs/environment.yaml"
+    params:
+        datasets=DATASETS,
+    script:
+        "../scripts/fig_ou_by_interval.py"

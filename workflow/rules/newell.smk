@@ -19,6 +19,10 @@ rule newell_calibrate:
         runtime=10,
     params:
         newell=newell_params(),
+        identification={
+            "pool_w": config["newell"].get("pool_w", False),
+            "w_profile_points": config["newell"].get("w_profile_points", 41),
+        },
     script:
         "../scripts/newell_calibrate.py"
 

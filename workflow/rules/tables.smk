@@ -7,6 +7,15 @@ rule paper_table:
             f"{R}/{d}/vasicek.parquet" for d in config["tables"][wc.table]
         ],
         adf=lambda wc: [f"{R}/{d}/adf.parquet" for d in config["tables"][wc.table]],
+        robust=lambda wc: [
+            f"{R}/{d}/ou_robust.parquet" for d in config["tables"][wc.table]
+        ],
+        adequacy=lambda wc: [
+            f"{R}/{d}/adequacy.parquet" for d in config["tables"][wc.table]
+        ],
+        newell=lambda wc: [
+            f"{R}/{d}/newell.parquet" for d in config["tables"][wc.table]
+        ],
     output:
         parquet=f"{R}/tables/{{table}}.parquet",
         png=report(
@@ -15,7 +24,7 @@ rule paper_table:
             category="Tables",
             labels={
                 "artefact": "{table}",
-                "content": "statistics of alpha, mu, sigma",
+                "content": "statistics of alpha, mu, sigma (paper's and robust estimator)",
             },
         ),
     log:
@@ -24,5 +33,7 @@ rule paper_table:
         "../../envs/environment.yaml"
     params:
         datasets=lambda wc: config["tables"][wc.table],
+        n_boot=config["ou_robust"]["n_boot"],
+        seed=config["seed"],
     script:
         "../scripts/paper_table.py"

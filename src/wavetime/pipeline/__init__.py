@@ -10,6 +10,8 @@ passes around. Every function is pure: same inputs, same output rows in the same
   landscape, wave travel time, ADF tests and the Vasicek MLE, Tables 1-2;
 * :mod:`.figures` — figure and table data: the Figs. 4-7 window choice and panels, Table 3
   and the panels of Figs. 10, 13 and 14;
+* :mod:`.robust` — the processing-robust OU fit, the Δt diagnostic, the adequacy tests and
+  Tables 1-2 with both estimators;
 * :mod:`.sensitivity` — Tables 1-2 under a scaled w, other ADF lag rules, position noise;
 * :mod:`.model_half` — the simulation experiments and calibrations of the stochastic model
   (sections 5-7: Fig. 9, Fig. 11 (c, d), Fig. 14, Table 3, Figs. 12-13).
@@ -37,6 +39,17 @@ from .model_half import (
     trajectory_band_frames,
     trajectory_calibration_run,
 )
+from .robust import (
+    ADEQUACY_COLUMNS,
+    INTERVAL_COLUMNS,
+    ROBUST_COLUMNS,
+    adequacy_run,
+    both_estimators_table,
+    by_interval_run,
+    interval_summary,
+    robust_notes,
+    robust_run,
+)
 from .sensitivity import sensitivity_run, sensitivity_summary
 from .spine import (
     ADF_COLUMNS,
@@ -59,6 +72,16 @@ from .spine import (
 )
 
 __all__ = [
+    # robust OU fit, dt diagnostic, adequacy
+    "ROBUST_COLUMNS",
+    "INTERVAL_COLUMNS",
+    "ADEQUACY_COLUMNS",
+    "robust_run",
+    "by_interval_run",
+    "adequacy_run",
+    "both_estimators_table",
+    "robust_notes",
+    "interval_summary",
     # spine
     "SERIES_KEYS",
     "NEWELL_COLUMNS",

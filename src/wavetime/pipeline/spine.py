@@ -32,6 +32,12 @@ NEWELL_COLUMNS = [
     "n_evals",
     "collapsed",
     "n_samples",
+    "w_low_mps",
+    "w_high_mps",
+    "w_at_bound",
+    "m_eff",
+    "w_pair_mps",
+    "w_pooled",
 ]
 WTT_COLUMNS = ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
 
@@ -89,8 +95,11 @@ def calibrate_run(
     ga: Mapping[str, Any],
     seed: int,
     dataset: str,
+    pool_w: bool = False,
+    w_profile_points: int = 41,
 ) -> pd.DataFrame:
-    """Calibrate Newell's (τ, w) by GA for every leader–follower pair of one run (eq. 1–3, 6).
+    """Calibrate Newell's (τ, w) by GA for every leader–follower pair of one run (eq. 1–3, 6),
+    with how well eq. 6 identifies each w (:mod:`wavetime.wave_speed`).
 
     Parameters
     ----------
@@ -101,22 +110,36 @@ def calibrate_run(
     seed, dataset
         The config seed and the dataset name; each pair's GA seed is
         ``derive_seed(seed, dataset, run, follower)``.
+    pool_w
+        One wave speed for the whole run (platoon): :func:`wavetime.wave_speed.pooled_w`, and
+        each pair's τ re-minimised at it (:func:`wavetime.wave_speed.tau_at_w`).
+    w_profile_points
+        Grid size of the eq. 6 profile in w (:func:`wavetime.wave_speed.w_profile`).
 
     Returns
     -------
     pandas.DataFrame
         One row per follower: ``run, follower, tau_s, w_mps, delta_m, rmspe, tau_s_spread,
-        w_mps_spread, rmspe_spread, n_starts, n_evals, collapsed, n_samples``.
+        w_mps_spread, rmspe_spread, n_starts, n_evals, collapsed, n_samples``, the profile
+        interval ``w_low_mps, w_high_mps`` (95 %), ``w_at_bound``, ``m_eff`` (effective
+        number of independent spacing errors), ``w_pair_mps`` (the pair's own w) and
+        ``w_pooled`` (whether ``w_mps`` is the run's pooled w).
     """
     from ..newell import calibrate_newell
+    from ..wave_speed import pooled_w, tau_at_w, w_identification
 
     run = _run_of(canon)
-    rows = []
+    rows, profiles, series = [], [], []
     for follower, lead, foll in pairs_of(canon):
-        res = calibrate_newell(
+        t, xl, xf = (
             lead["time_s"].to_numpy(),
             lead["position_m"].to_numpy(),
             foll["position_m"].to_numpy(),
+        )
+        res = calibrate_newell(
+            t,
+            xl,
+            xf,
             **newell_calibration_kwargs(
                 tau_bounds_s=tau_bounds_s,
                 w_bounds_mps=w_bounds_mps,
@@ -126,6 +149,17 @@ def calibrate_run(
                 seed=derive_seed(seed, dataset, run, follower),
             ),
         )
+        ide = w_identification(
+            t,
+            xl,
+            xf,
+            res,
+            tau_bounds_s=tau_bounds_s,
+            w_bounds_mps=w_bounds_mps,
+            n_grid=w_profile_points,
+        )
+        profiles.append(ide)
+        series.append((t, xl, xf, float(res["vmax_mps"])))
         rows.append(
             {
                 "run": run,
@@ -141,8 +175,28 @@ def calibrate_run(
                 "n_evals": int(res["n_evals"]),
                 "collapsed": bool(res.get("collapsed", False)),
                 "n_samples": int(len(foll)),
+                "w_low_mps": float(ide["w_low_mps"]),
+                "w_high_mps": float(ide["w_high_mps"]),
+                "w_at_bound": bool(ide["w_at_bound"]),
+                "m_eff": float(ide["m_eff"]),
+                "w_pair_mps": float(res["w_mps"]),
+                "w_pooled": False,
             }
         )
+    if pool_w and rows:
+        w = pooled_w([p["profile"] for p in profiles], [p["m_eff"] for p in profiles])
+        w_lo, w_hi = (float(b) for b in w_bounds_mps)
+        tol = 1e-3 * (w_hi - w_lo)
+        for row, (t, xl, xf, vmax) in zip(rows, series, strict=True):
+            tau, val = tau_at_w(t, xl, xf, w, tau_bounds_s=tau_bounds_s, vmax_mps=vmax)
+            row.update(
+                tau_s=tau,
+                w_mps=w,
+                delta_m=tau * w,
+                rmspe=val,
+                w_at_bound=bool(w <= w_lo + tol or w >= w_hi - tol),
+                w_pooled=True,
+            )
     return pd.DataFrame(rows, columns=NEWELL_COLUMNS)
 
 

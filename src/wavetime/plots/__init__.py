@@ -54,6 +54,7 @@ from .model import (
     fig13_trajectory,
     fig14_ssa,
 )
+from .robust import ou_by_interval_plot
 from .spine import (
     fig03_spatiotemporal,
     fig07_xi,
@@ -79,4 +80,5 @@ __all__ = [
     "fig14_ssa",
     "rmspe_landscape_plot",
     "sensitivity_plot",
+    "ou_by_interval_plot",
 ]

@@ -1,0 +1,422 @@
+"""The processing-robust OU fit, the Δt diagnostic and the adequacy tests, applied to whole runs.
+
+What α measures (README): the paper's Vasicek (eq. 14-16) on ξ = Δτ̃/Δt at Δt = 0.1 s is
+dominated by the short-lag content that smoothing, GPS noise and the τ̃ extraction put into the
+data. Per series (``run, follower, segment``) of one run this module computes
+
+* the robust fit :func:`wavetime.stats.integrated_ou_mle` (τ̃ as the integral of an OU ξ observed
+  with measurement error, exact likelihood at ``step_s``), with 95 % intervals, and the same fit
+  with τ̃ re-extracted at the ends of the pair's 95 % w interval (``newell.parquet``
+  ``w_low_mps, w_high_mps``; τ̃ depends on w only) — how far the estimate moves over what eq. 6
+  leaves undetermined;
+* the Δt diagnostic :func:`wavetime.stats.vasicek_by_interval` (eq. 14-16 at each Δt);
+* the adequacy of the Vasicek model: Ljung–Box on its residuals
+  (:func:`wavetime.stats.ljung_box_vasicek`) and ADF / Phillips–Perron / KPSS agreement
+  (:func:`wavetime.stats.stationarity_agreement`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .spine import wave_travel_time_run
+
+ROBUST_COLUMNS = [
+    "run",
+    "follower",
+    "segment",
+    "alpha",
+    "mu",
+    "sigma",
+    "alpha_low",
+    "alpha_high",
+    "sigma_low",
+    "sigma_high",
+    "noise_s",
+    "dt_s",
+    "n_obs",
+    "loglik",
+    "valid",
+    "status",
+    "w_mps",
+    "w_low_mps",
+    "w_high_mps",
+    "alpha_at_w_low",
+    "alpha_at_w_high",
+    "sigma_at_w_low",
+    "sigma_at_w_high",
+]
+INTERVAL_COLUMNS = [
+    "run",
+    "follower",
+    "segment",
+    "dt_s",
+    "alpha",
+    "mu",
+    "sigma",
+    "n_obs",
+    "valid",
+    "status",
+]
+ADEQUACY_COLUMNS = [
+    "run",
+    "follower",
+    "segment",
+    "ljung_box_stat",
+    "ljung_box_p",
+    "ljung_box_lags",
+    "ljung_box_passes",
+    "adf_p",
+    "pp_p",
+    "kpss_p",
+    "adf_rejects",
+    "pp_rejects",
+    "kpss_rejects",
+    "verdict",
+]
+
+
+def _empty(columns: Sequence[str]) -> pd.DataFrame:
+    return pd.DataFrame({c: pd.Series([], dtype=object) for c in columns})
+
+
+def _tau_series(wtt: pd.DataFrame) -> dict[tuple[int, int], np.ndarray]:
+    return {
+        (int(f), int(s)): g["tau_tilde_s"].to_numpy()
+        for (f, s), g in wtt.groupby(["follower", "segment"], sort=True)
+    }
+
+
+def robust_run(
+    wtt: pd.DataFrame,
+    canon: pd.DataFrame,
+    newell: pd.DataFrame,
+    *,
+    run: str,
+    dt_s: float,
+    step_s: float,
+    min_obs: int,
+    segments: str,
+    segment_params: Mapping[str, Any],
+) -> pd.DataFrame:
+    """The robust OU fit of every τ̃ series of one run, and its spread over the w interval.
+
+    Parameters
+    ----------
+    wtt
+        ``wave_travel_time/{run}.parquet`` (``time_s, follower, segment, tau_tilde_s, xi``).
+    canon, newell
+        The run's canonical table and calibration (with ``w_low_mps, w_high_mps``), to
+        re-extract τ̃ at the ends of each pair's w interval with the same segments.
+    run, dt_s
+        Run name and data step.
+    step_s, min_obs
+        Passed to :func:`wavetime.stats.integrated_ou_mle`.
+    segments, segment_params
+        As for :func:`wavetime.pipeline.wave_travel_time_run`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :data:`ROBUST_COLUMNS`, one row per series.
+    """
+    from ..stats import integrated_ou_mle
+
+    def fit(tau: np.ndarray) -> dict[str, Any]:
+        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs)
+
+    at_w: dict[str, dict[tuple[int, int], np.ndarray]] = {}
+    for end in ("w_low_mps", "w_high_mps"):
+        moved = newell.assign(w_mps=newell[end].astype(float))
+        at_w[end] = _tau_series(
+            wave_travel_time_run(
+                canon, moved, dt_s=dt_s, segments=segments, segment_params=segment_params
+            )
+        )
+    by_f = newell.set_index(newell["follower"].astype(int))
+    rows = []
+    for (follower, segment), tau in _tau_series(wtt).items():
+        res = fit(tau)
+        lo = fit(at_w["w_low_mps"][(follower, segment)])
+        hi = fit(at_w["w_high_mps"][(follower, segment)])
+        rows.append(
+            {
+                "run": run,
+                "follower": follower,
+                "segment": segment,
+                **{k: res[k] for k in ROBUST_COLUMNS[3:16]},
+                "w_mps": float(by_f.loc[follower, "w_mps"]),
+                "w_low_mps": float(by_f.loc[follower, "w_low_mps"]),
+                "w_high_mps": float(by_f.loc[follower, "w_high_mps"]),
+                "alpha_at_w_low": lo["alpha"],
+                "alpha_at_w_high": hi["alpha"],
+                "sigma_at_w_low": lo["sigma"],
+                "sigma_at_w_high": hi["sigma"],
+            }
+        )
+    if not rows:
+        return _empty(ROBUST_COLUMNS)
+    return pd.DataFrame(rows, columns=ROBUST_COLUMNS)
+
+
+def by_interval_run(
+    wtt: pd.DataFrame, *, run: str, dt_s: float, intervals_s: Sequence[float]
+) -> pd.DataFrame:
+    """The Δt diagnostic of every τ̃ series of one run (eq. 14-16 at each Δt).
+
+    Returns
+    -------
+    pandas.DataFrame
+        :data:`INTERVAL_COLUMNS`, one row per series and Δt.
+    """
+    from ..stats import vasicek_by_interval
+
+    parts = []
+    for (follower, segment), tau in _tau_series(wtt).items():
+        d = vasicek_by_interval(tau, dt_s, intervals_s)
+        d.insert(0, "segment", segment)
+        d.insert(0, "follower", follower)
+        d.insert(0, "run", run)
+        parts.append(d)
+    if not parts:
+        return _empty(INTERVAL_COLUMNS)
+    return pd.concat(parts, ignore_index=True).loc[:, INTERVAL_COLUMNS]
+
+
+def adequacy_run(
+    wtt: pd.DataFrame, *, run: str, dt_s: float, lags: int, regression: str = "c"
+) -> pd.DataFrame:
+    """Ljung–Box on the Vasicek residuals and ADF/PP/KPSS agreement of every ξ series.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :data:`ADEQUACY_COLUMNS`, one row per series.
+    """
+    from ..stats import ljung_box_vasicek, stationarity_agreement
+
+    rows = []
+    for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
+        xi = g["xi"].to_numpy()
+        lb = ljung_box_vasicek(xi, dt_s, lags=lags)
+        st = stationarity_agreement(xi, regression=regression)
+        rows.append(
+            {
+                "run": run,
+                "follower": int(follower),
+                "segment": int(segment),
+                "ljung_box_stat": lb["statistic"],
+                "ljung_box_p": lb["p_value"],
+                "ljung_box_lags": int(lb["lags"]),
+                "ljung_box_passes": bool(lb["passes"]),
+                **{k: st[k] for k in ADEQUACY_COLUMNS[7:]},
+            }
+        )
+    if not rows:
+        return _empty(ADEQUACY_COLUMNS)
+    return pd.DataFrame(rows, columns=ADEQUACY_COLUMNS)
+
+
+PAPER_ESTIMATOR = "paper: eq. 14-16 on xi at dt = 0.1 s"
+ROBUST_ESTIMATOR = "robust: integrated OU + measurement error"
+
+
+def _with_median_intervals(
+    table: pd.DataFrame, fits: pd.DataFrame, *, n_boot: int, seed: int
+) -> pd.DataFrame:
+    from ..stats import median_interval
+
+    lows, highs = [], []
+    for k, p in enumerate(table["parameter"]):
+        ci = median_interval(fits[p].to_numpy(dtype=float), n_boot, seed + k)
+        lows.append(ci["low"])
+        highs.append(ci["high"])
+    return table.assign(median_low=lows, median_high=highs)
+
+
+def _robust_summary(robust: pd.DataFrame) -> pd.DataFrame:
+    ok = robust[robust["valid"].astype(bool)]
+    rows = []
+    for p in ("alpha", "mu", "sigma"):
+        vals = ok[p].to_numpy(dtype=float)
+        n = int(vals.size)
+        rows.append(
+            {
+                "parameter": p,
+                "sample_size": n,
+                "median": float(np.median(vals)) if n else np.nan,
+                "mean": float(np.mean(vals)) if n else np.nan,
+                "std": float(np.std(vals, ddof=1)) if n > 1 else np.nan,
+                "mean_abs_t": np.nan,
+            }
+        )
+    return pd.DataFrame(rows).astype({"sample_size": "int64"})
+
+
+def both_estimators_table(
+    vasicek: pd.DataFrame,
+    adf: pd.DataFrame,
+    robust: pd.DataFrame,
+    adequacy: pd.DataFrame,
+    newell: pd.DataFrame,
+    *,
+    n_boot: int,
+    seed: int,
+) -> tuple[pd.DataFrame, dict[str, Any]]:
+    """Table 1/2 with both estimators: the paper's (its values unchanged) and the robust one.
+
+    Parameters
+    ----------
+    vasicek, adf
+        The gathered per-series results of the paper's method (``vasicek.parquet``,
+        ``adf.parquet``) of the table's datasets.
+    robust, adequacy
+        ``ou_robust.parquet`` and ``adequacy.parquet`` of the same datasets.
+    newell
+        ``newell.parquet`` of the same datasets (for the w-at-bound count).
+    n_boot, seed
+        Percentile bootstrap of each median, resampling series
+        (:func:`wavetime.stats.median_interval`).
+
+    Returns
+    -------
+    table
+        Rows ``estimator`` × ``parameter`` (α, μ, σ): ``sample_size, median, mean, std,
+        mean_abs_t`` (NaN for the robust fit, whose intervals are in ``ou_robust.parquet``),
+        and ``median_low, median_high`` (95 % bootstrap interval of the median).
+    extra
+        :func:`wavetime.pipeline.paper_table`'s counts, plus ``robust`` (valid fits, share of
+        series whose 95 % interval excludes the paper estimate, median α at the ends of the w
+        intervals), ``adequacy`` (Ljung–Box pass share, ADF/PP/KPSS agreement shares) and
+        ``w_at_bound`` (pairs whose w sits on a calibration bound).
+    """
+    from .spine import paper_table
+
+    paper, extra = paper_table(vasicek, adf)
+    paper = _with_median_intervals(
+        paper, vasicek[vasicek["valid"].astype(bool)], n_boot=n_boot, seed=seed
+    )
+    rob = _with_median_intervals(
+        _robust_summary(robust),
+        robust[robust["valid"].astype(bool)],
+        n_boot=n_boot,
+        seed=seed + 100,
+    )
+    table = pd.concat(
+        [paper.assign(estimator=PAPER_ESTIMATOR), rob.assign(estimator=ROBUST_ESTIMATOR)],
+        ignore_index=True,
+    )
+    table = table.loc[:, ["estimator", *[c for c in table.columns if c != "estimator"]]]
+    ok = robust[robust["valid"].astype(bool)]
+    step = float(ok["dt_s"].iloc[0]) if len(ok) else float("nan")
+    extra["robust"] = {
+        "n_series": int(len(robust)),
+        "n_valid": int(len(ok)),
+        "step_s": step,
+        "alpha_median_at_w_low": float(np.nanmedian(ok["alpha_at_w_low"])) if len(ok) else None,
+        "alpha_median_at_w_high": float(np.nanmedian(ok["alpha_at_w_high"])) if len(ok) else None,
+        "status_counts": {str(k): int(v) for k, v in robust["status"].value_counts().items()},
+    }
+    n_ad = int(len(adequacy))
+    verdicts = adequacy["verdict"].value_counts() if n_ad else pd.Series(dtype=int)
+    extra["adequacy"] = {
+        "n_series": n_ad,
+        "ljung_box_pass": int(adequacy["ljung_box_passes"].astype(bool).sum()) if n_ad else 0,
+        "verdicts": {str(k): int(v) for k, v in verdicts.items()},
+    }
+    extra["w_at_bound"] = {
+        "n_pairs": int(len(newell)),
+        "n_at_bound": int(newell["w_at_bound"].astype(bool).sum()) if "w_at_bound" in newell else 0,
+    }
+    return table, extra
+
+
+def robust_notes(extra: Mapping[str, Any]) -> str:
+    """The lines under the table about the robust fit, model adequacy and w (see
+    :func:`both_estimators_table`)."""
+    r, a, w = extra["robust"], extra["adequacy"], extra["w_at_bound"]
+    parts = [
+        f"Robust fit (dt = {r['step_s']:g} s): {r['n_valid']} of {r['n_series']} series valid."
+    ]
+    if r["alpha_median_at_w_low"] is not None:
+        parts.append(
+            f"Over the 95 % w intervals its alpha median moves "
+            f"{r['alpha_median_at_w_low']:.3g} - {r['alpha_median_at_w_high']:.3g} 1/s."
+        )
+    if a["n_series"]:
+        v = a["verdicts"]
+        parts.append(
+            f"Adequacy: Ljung-Box passes {a['ljung_box_pass']} of {a['n_series']}; "
+            f"ADF/PP/KPSS agree stationary {v.get('stationary', 0)}, unit root "
+            f"{v.get('unit root', 0)}, conflict {v.get('conflict', 0)}."
+        )
+    if w["n_at_bound"]:
+        parts.append(
+            f"WARNING: w on a calibration bound for {w['n_at_bound']} of {w['n_pairs']} pairs "
+            "(newell.parquet:w_at_bound; eq. 6 does not identify w there)."
+        )
+    return " ".join(parts)
+
+
+def interval_summary(
+    by_interval: Mapping[str, pd.DataFrame], robust: Mapping[str, pd.DataFrame]
+) -> pd.DataFrame:
+    """The data behind ``figures/ou_by_interval.png``: per dataset and Δt, the median and
+    interquartile range over series of the paper's α and σ, and the robust fit's medians.
+
+    Parameters
+    ----------
+    by_interval, robust
+        ``{dataset: ou_by_interval.parquet}`` and ``{dataset: ou_robust.parquet}``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``dataset, estimator, dt_s, parameter, median, q25, q75, n_series``; the robust rows
+        have ``estimator = "robust"`` and the Δt of the robust fit.
+    """
+    rows = []
+    for ds in sorted(by_interval):
+        d = by_interval[ds]
+        d = d[d["valid"].astype(bool)]
+        for dt, g in d.groupby("dt_s", sort=True):
+            for par in ("alpha", "sigma"):
+                v = g[par].to_numpy(dtype=float)
+                rows.append(
+                    {
+                        "dataset": ds,
+                        "estimator": "paper eq. 14-16",
+                        "dt_s": float(dt),
+                        "parameter": par,
+                        "median": float(np.median(v)),
+                        "q25": float(np.quantile(v, 0.25)),
+                        "q75": float(np.quantile(v, 0.75)),
+                        "n_series": int(v.size),
+                    }
+                )
+        r = robust.get(ds)
+        if r is not None:
+            r = r[r["valid"].astype(bool)]
+            for par in ("alpha", "sigma"):
+                v = r[par].to_numpy(dtype=float)
+                if v.size:
+                    rows.append(
+                        {
+                            "dataset": ds,
+                            "estimator": "robust",
+                            "dt_s": float(r["dt_s"].iloc[0]),
+                            "parameter": par,
+                            "median": float(np.median(v)),
+                            "q25": float(np.quantile(v, 0.25)),
+                            "q75": float(np.quantile(v, 0.75)),
+                            "n_series": int(v.size),
+                        }
+                    )
+    return pd.DataFrame(
+        rows,
+        columns=["dataset", "estimator", "dt_s", "parameter", "median", "q25", "q75", "n_series"],
+    )
