@@ -1,0 +1,189 @@
+"""numba kernels of the step-tau recursion (eq. 17-20) and the dt-grid expansion."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ._shared import SNAP_SAMPLES
+from .rng import _fill_normals
+
+
+# =========================================================================== kernels
+def tau_steps(duration_s: float, tau_s: float, dt_s: float = 0.1) -> int:
+    """Number ``K`` of model steps (of length ``tau``) that cover ``[0, duration]`` on the dt grid.
+
+    ``K = ceil(t_last / tau)`` with ``t_last = round(duration/dt) dt`` (a ratio within 1e-9 of
+    an integer is snapped); simulations draw one normal per follower and step, so
+    ``common_normals``/``normals`` need at least ``K`` columns.
+    """
+    n_t = int(round(duration_s / dt_s)) + 1
+    return _n_steps((n_t - 1) * dt_s, tau_s)
+
+
+def _n_steps(t_last: float, tau: float) -> int:
+    q = t_last / tau
+    rq = math.floor(q + 0.5)
+    if abs(q - rq) < SNAP_SAMPLES:
+        return int(rq)
+    return int(math.ceil(q))
+
+
+@njit(cache=True)
+def _grid_map(n_t, dt_s, tau, k_max):
+    """For each sample ``t_i = i dt``: the step ``k`` with ``k tau <= t_i < (k+1) tau`` and the
+    fraction ``f = (t_i - k tau)/tau`` (a ratio within 1e-9 of an integer is snapped)."""
+    kidx = np.empty(n_t, dtype=np.int64)
+    fr = np.empty(n_t)
+    for i in range(n_t):
+        q = i * dt_s / tau
+        rq = math.floor(q + 0.5)
+        if abs(q - rq) < SNAP_SAMPLES:
+            q = rq
+        k = int(math.floor(q))
+        f = q - k
+        if k > k_max:  # cannot happen with K from _n_steps; guard the index
+            k = k_max
+            f = 0.0
+        kidx[i] = k
+        fr[i] = f
+    return kidx, fr
+
+
+@njit(cache=True)
+def _sample_nodes(xs, kidx, fr, out):
+    """Linear interpolation of node values ``xs[k]`` at the samples (``kidx``, ``fr``)."""
+    for i in range(kidx.size):
+        k = kidx[i]
+        f = fr[i]
+        if f == 0.0:
+            out[i] = xs[k]
+        else:
+            out[i] = xs[k] + f * (xs[k + 1] - xs[k])
+
+
+@njit(cache=True)
+def _leader_nodes(xl, dt_s, tau, n_k, out):
+    """Leader positions at ``t = k tau`` (k = 0..n_k) by linear interpolation of the dt samples
+    (extrapolated at the last speed beyond the record, which only the unused last node needs)."""
+    n_t = xl.size
+    for k in range(n_k + 1):
+        q = k * tau / dt_s
+        rq = math.floor(q + 0.5)
+        if abs(q - rq) < SNAP_SAMPLES:
+            q = rq
+        i = int(math.floor(q))
+        f = q - i
+        if i >= n_t - 1:
+            out[k] = xl[n_t - 1] + (q - (n_t - 1)) * (xl[n_t - 1] - xl[n_t - 2])
+        elif f == 0.0:
+            out[k] = xl[i]
+        else:
+            out[k] = (1.0 - f) * xl[i] + f * xl[i + 1]
+
+
+@njit(cache=True)
+def _step_model(xl_nodes, x, v, tt, z, n_k, vmax, a, tau, w, eps_sd, ttmin, ttmax):
+    """Eq. 17-20 with step ``tau`` for one follower: nodes ``1..n_k`` from node 0.
+
+    ``xl_nodes[k]`` is the leader at ``k tau``; ``x, v, tt`` hold the follower's nodes (index 0
+    filled); ``eps_k = eps_sd * z[k]`` with ``eps_sd = tau sigma~`` (eq. 19, A11).
+    """
+    xp = x[0]
+    vp = v[0]
+    tp = tt[0]
+    noisy = eps_sd != 0.0
+    for k in range(n_k):
+        vf = vp + a * (1.0 - vp / vmax) * tau  # eq. 17, 20
+        if vf > vmax:
+            vf = vmax
+        xf = xp + vf * tau
+        xc = xl_nodes[k] - w * tp  # eq. 18
+        xn = xf if xf < xc else xc
+        if xn < xp:  # never backwards
+            xn = xp
+        vp = (xn - xp) / tau
+        xp = xn
+        if noisy:  # eq. 19
+            tn = tp + eps_sd * z[k]
+            if tn < ttmin:
+                tn = ttmin
+            elif tn > ttmax:
+                tn = ttmax
+            tp = tn
+        x[k + 1] = xp
+        v[k + 1] = vp
+        tt[k + 1] = tp
+
+
+@njit(cache=True)
+def _expand(xn_, vn_, ttn_, kidx, fr, out_x, out_v, out_tt):
+    """Nodes -> dt samples: positions and tau~ linear in time, speed = the step's speed."""
+    for i in range(kidx.size):
+        k = kidx[i]
+        f = fr[i]
+        if f == 0.0:
+            out_x[i] = xn_[k]
+            out_v[i] = vn_[k]
+            out_tt[i] = ttn_[k]
+        else:
+            out_x[i] = xn_[k] + f * (xn_[k + 1] - xn_[k])  # exact where the vehicle stands
+            out_v[i] = vn_[k + 1]
+            out_tt[i] = ttn_[k] + f * (ttn_[k + 1] - ttn_[k])
+
+
+@njit(cache=True, parallel=True)
+def _platoon_kernel(
+    out_x,
+    out_v,
+    out_tt,
+    xl,
+    vlead,
+    xl_nodes,
+    kidx,
+    fr,
+    n_k,
+    gap,
+    vf0,
+    tt0,
+    states,
+    normals,
+    use_common,
+    vmax,
+    a,
+    tau,
+    w,
+    eps_sd,
+    ttmin,
+    ttmax,
+    ki,
+    wi,
+    fi,
+):
+    """All runs (prange): vehicle-major step-tau recursion, then expansion onto the dt grid."""
+    n_runs = out_x.shape[0]
+    n_f = out_tt.shape[1]
+    for r in prange(n_runs):
+        z = np.empty(n_k)
+        xa = np.empty(n_k + 1)
+        xb = np.empty(n_k + 1)
+        vb = np.empty(n_k + 1)
+        tb = np.empty(n_k + 1)
+        out_x[r, 0, :] = xl
+        out_v[r, 0, :] = vlead
+        xa[:] = xl_nodes
+        for n in range(1, n_f + 1):
+            xb[0] = xl_nodes[0] - n * gap
+            vb[0] = vf0
+            tb[0] = tt0
+            if use_common:
+                zz = normals[r, n - 1]
+            else:
+                if eps_sd != 0.0:
+                    _fill_normals(states[r], z, ki, wi, fi)
+                zz = z
+            _step_model(xa, xb, vb, tb, zz, n_k, vmax, a, tau, w, eps_sd, ttmin, ttmax)
+            _expand(xb, vb, tb, kidx, fr, out_x[r, n], out_v[r, n], out_tt[r, n - 1])
+            xa[:] = xb
