@@ -53,18 +53,6 @@ def _grid_map(n_t, dt_s, tau, k_max):
 
 
 @njit(cache=True)
-def _sample_nodes(xs, kidx, fr, out):
-    """Linear interpolation of node values ``xs[k]`` at the samples (``kidx``, ``fr``)."""
-    for i in range(kidx.size):
-        k = kidx[i]
-        f = fr[i]
-        if f == 0.0:
-            out[i] = xs[k]
-        else:
-            out[i] = xs[k] + f * (xs[k + 1] - xs[k])
-
-
-@njit(cache=True)
 def _leader_nodes(xl, dt_s, tau, n_k, out):
     """Leader positions at ``t = k tau`` (k = 0..n_k) by linear interpolation of the dt samples
     (extrapolated at the last speed beyond the record, which only the unused last node needs)."""
