@@ -105,6 +105,19 @@ def test_speed_std_theory_has_the_w_over_tau_factor():
 
 
 # --------------------------------------------------------------------------- RNG
+def test_snap_and_step_counts_treat_rounded_integers_as_integers():
+    from wavetime.model._shared import _ceil_snapped, _n_steps, _snap
+
+    # 0.7 / 0.1 = 6.999999999999999 and 0.3 / 0.1 = 2.9999999999999996 in floating point
+    assert 0.7 / 0.1 != 7 and 0.3 / 0.1 != 3
+    assert _snap(0.7 / 0.1) == 7.0 and _snap(0.3 / 0.1) == 3.0
+    assert _snap(10.5) == 10.5 and _snap(3.0 + 1e-6) == 3.0 + 1e-6
+    assert _ceil_snapped(0.3 / 0.1) == 3 and _ceil_snapped(3.0 + 1e-6) == 4
+    # 600 s with tau = 1.1 s: 545.45... -> 546 steps; 11 s: exactly 10 steps, not 11
+    assert _n_steps(600.0, 1.1) == 546 and _n_steps(11.0, 1.1) == 10
+    assert m.tau_steps(600.0, 1.1, 0.1) == 546 and m.tau_steps(1.1, 1.1, 0.1) == 1
+
+
 def test_standard_normals_are_standard_normal_and_stream_wise():
     z = m.standard_normals(11, (4, 100_000))
     flat = z.ravel()

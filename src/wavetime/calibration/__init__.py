@@ -76,12 +76,12 @@ Choices made where the paper is silent or ambiguous (each is tested):
 from __future__ import annotations
 
 from ..model import PARAM_NAMES
+from ..model._shared import DT_RTOL as DT_RTOL
 from ._shared import (
     DEFAULT_BOUNDS,
     DEFAULT_PLATOON_GA,
     DEFAULT_TRAJECTORY_GA,
 )
-from ._shared import DT_RTOL as DT_RTOL
 from ._shared import _params_dict as _params_dict
 from .platoon import calibrate_platoon, evaluate_platoon, platoon_rmpse, platoon_targets
 from .trajectory import (

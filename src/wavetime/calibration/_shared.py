@@ -14,10 +14,9 @@ from ..model import (
     PARAM_NAMES,
     StochasticNewellParams,
 )
+from ..model._shared import DT_RTOL
 
 _WHERE = "wavetime.calibration"
-#: Relative tolerance on the constancy of the sampling step.
-DT_RTOL = 1e-6
 #: Search box used when ``bounds`` is not given (Table 3's values lie inside).
 DEFAULT_BOUNDS: dict[str, tuple[float, float]] = {
     "vmax_mps": (10.0, 50.0),

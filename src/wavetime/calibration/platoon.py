@@ -20,10 +20,10 @@ from ..model import (
     simulate_platoon,
     standard_normals,
 )
+from ..model._shared import DT_RTOL
 from ._shared import (
     _WHERE,
     DEFAULT_PLATOON_GA,
-    DT_RTOL,
     _as_params,
     _check_count,
     _check_dt_arg,

@@ -11,8 +11,7 @@ import pandas as pd
 from numba import njit
 
 from ..errors import input_error
-from ._shared import _WHERE, _check_dt
-from .kernels import _n_steps
+from ._shared import _WHERE, _check_dt, _n_steps
 from .params import StochasticNewellParams
 from .rng import _FI, _KI, _WI, _fill_normals, _rng_states, _uniform
 

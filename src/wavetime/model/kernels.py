@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ._shared import SNAP_SAMPLES
+from ._shared import _n_steps, _snap
 from .rng import _fill_normals
 
 
@@ -23,14 +23,6 @@ def tau_steps(duration_s: float, tau_s: float, dt_s: float = 0.1) -> int:
     return _n_steps((n_t - 1) * dt_s, tau_s)
 
 
-def _n_steps(t_last: float, tau: float) -> int:
-    q = t_last / tau
-    rq = math.floor(q + 0.5)
-    if abs(q - rq) < SNAP_SAMPLES:
-        return int(rq)
-    return int(math.ceil(q))
-
-
 @njit(cache=True)
 def _grid_map(n_t, dt_s, tau, k_max):
     """For each sample ``t_i = i dt``: the step ``k`` with ``k tau <= t_i < (k+1) tau`` and the
@@ -38,10 +30,7 @@ def _grid_map(n_t, dt_s, tau, k_max):
     kidx = np.empty(n_t, dtype=np.int64)
     fr = np.empty(n_t)
     for i in range(n_t):
-        q = i * dt_s / tau
-        rq = math.floor(q + 0.5)
-        if abs(q - rq) < SNAP_SAMPLES:
-            q = rq
+        q = _snap(i * dt_s / tau)
         k = int(math.floor(q))
         f = q - k
         if k > k_max:  # cannot happen with K from _n_steps; guard the index
@@ -58,10 +47,7 @@ def _leader_nodes(xl, dt_s, tau, n_k, out):
     (extrapolated at the last speed beyond the record, which only the unused last node needs)."""
     n_t = xl.size
     for k in range(n_k + 1):
-        q = k * tau / dt_s
-        rq = math.floor(q + 0.5)
-        if abs(q - rq) < SNAP_SAMPLES:
-            q = rq
+        q = _snap(k * tau / dt_s)
         i = int(math.floor(q))
         f = q - i
         if i >= n_t - 1:

@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 
 from ..errors import input_error
-from ._shared import _WHERE, _check_dt, _numba_threads
-from .kernels import _grid_map, _leader_nodes, _n_steps, _platoon_kernel
+from ._shared import _WHERE, _check_dt, _n_steps, _numba_threads
+from .kernels import _grid_map, _leader_nodes, _platoon_kernel
 from .params import StochasticNewellParams
 from .rng import _FI, _KI, _WI, _rng_states
 

@@ -9,8 +9,8 @@ import numpy as np
 from numba import njit, prange
 
 from ..errors import input_error
-from ._shared import _WHERE, SNAP_SAMPLES, _numba_threads
-from .kernels import _expand, _grid_map, _leader_nodes, _n_steps, _step_model
+from ._shared import _WHERE, SNAP_SAMPLES, _ceil_snapped, _n_steps, _numba_threads
+from .kernels import _expand, _grid_map, _leader_nodes, _step_model
 from .params import PARAM_NAMES
 from .platoon import _as_leader
 
@@ -34,9 +34,7 @@ def _candidate_setup(p_row, xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes):
     tau = p_row[2]
     w = (l_veh + p_row[4]) / tau
     ttmin = l_veh / w
-    q = (n_t - 1) * dt_s / tau
-    rq = math.floor(q + 0.5)
-    n_k = int(rq) if abs(q - rq) < SNAP_SAMPLES else int(math.ceil(q))
+    n_k = _n_steps((n_t - 1) * dt_s, tau)
     _leader_nodes(xl, dt_s, tau, n_k, xl_nodes)
     kidx, fr = _grid_map(n_t, dt_s, tau, n_k)
     if tt0_mode == 0:
@@ -347,7 +345,7 @@ def platoon_statistics_population(
         )
     if not np.isfinite(z[:, :, :k_cap]).all():
         raise input_error(where, "argument 'normals'", "non-finite values", "finite normals")
-    i0 = int(math.ceil(t_from_s / dt_s - SNAP_SAMPLES)) if t_from_s > 0 else 0
+    i0 = _ceil_snapped(t_from_s / dt_s) if t_from_s > 0 else 0
     if not (0 <= i0 <= n_t - 2):
         raise input_error(
             where,
@@ -518,7 +516,7 @@ def trajectory_armpse_population(
             f"spacing {d[i]} m",
             "a positive observed spacing (eq. 28 divides by it)",
         )
-    i0 = int(math.ceil(eval_from_s / dt_s - SNAP_SAMPLES)) if eval_from_s > 0 else 0
+    i0 = _ceil_snapped(eval_from_s / dt_s) if eval_from_s > 0 else 0
     if not (0 <= i0 <= n_t - 2):
         raise input_error(
             where,
