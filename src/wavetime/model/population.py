@@ -49,15 +49,43 @@ def _candidate_setup(p_row, xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes):
 
 
 @njit(cache=True, parallel=True)
-def _population_positions(
-    params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0_mode, vl0, out_x, out_v
+def _population_kernel(
+    params,
+    xl,
+    normals,
+    n_t,
+    k_cap,
+    dt_s,
+    l_veh,
+    x0,
+    v0,
+    tt0_mode,
+    vl0,
+    score,
+    x_obs,
+    inv_d,
+    i0,
+    out_x,
+    out_v,
+    out_armpse,
 ):
+    """One follower behind the recorded leader ``xl`` for P candidates x R runs (prange over P).
+
+    ``score`` False: the dt-grid positions and speeds of every run go to ``out_x, out_v``
+    ``(P, R, T)`` (NaN for an invalid candidate). ``score`` True: nothing is materialised;
+    ``out_armpse[p]`` is the mean over runs of eq. 28 on the samples ``i >= i0`` (``inf`` for
+    an invalid candidate), with ``x_obs`` the observed positions and ``inv_d`` ``1/d``.
+    """
     n_p = params.shape[0]
     n_r = normals.shape[0]
+    m = n_t - i0 - 1
     for p in prange(n_p):
         if not _valid_candidate(params[p], dt_s, l_veh):
-            out_x[p, :, :] = np.nan
-            out_v[p, :, :] = np.nan
+            if score:
+                out_armpse[p] = np.inf
+            else:
+                out_x[p, :, :] = np.nan
+                out_v[p, :, :] = np.nan
             continue
         xl_nodes = np.empty(k_cap + 1)
         n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(
@@ -74,41 +102,6 @@ def _population_positions(
             params[p, 3],
             params[p, 5],
         )
-        for r in range(n_r):
-            x[0] = x0
-            v[0] = v0
-            tt[0] = tt0
-            _step_model(
-                xl_nodes, x, v, tt, normals[r], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax
-            )
-            _expand(x, v, tt, kidx, fr, out_x[p, r], out_v[p, r], tt_out)
-
-
-@njit(cache=True, parallel=True)
-def _population_armpse(
-    params, xl, normals, n_t, k_cap, dt_s, l_veh, x0, v0, tt0_mode, vl0, x_obs, inv_d, i0, out
-):
-    n_p = params.shape[0]
-    n_r = normals.shape[0]
-    m = n_t - i0 - 1
-    for p in prange(n_p):
-        if not _valid_candidate(params[p], dt_s, l_veh):
-            out[p] = np.inf
-            continue
-        xl_nodes = np.empty(k_cap + 1)
-        n_k, kidx, fr, tt0, w, ttmin = _candidate_setup(
-            params[p], xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes
-        )
-        x = np.empty(n_k + 1)
-        v = np.empty(n_k + 1)
-        tt = np.empty(n_k + 1)
-        vmax, a, tau, sig, ttmax = (
-            params[p, 0],
-            params[p, 1],
-            params[p, 2],
-            params[p, 3],
-            params[p, 5],
-        )
         tot = 0.0
         for r in range(n_r):
             x[0] = x0
@@ -117,6 +110,9 @@ def _population_armpse(
             _step_model(
                 xl_nodes, x, v, tt, normals[r], n_k, vmax, a, tau, w, tau * sig, ttmin, ttmax
             )
+            if not score:
+                _expand(x, v, tt, kidx, fr, out_x[p, r], out_v[p, r], tt_out)
+                continue
             acc = 0.0
             for i in range(i0, n_t):
                 k = kidx[i]
@@ -125,7 +121,8 @@ def _population_armpse(
                 e = (xs - x_obs[i]) * inv_d[i]
                 acc += e * e
             tot += math.sqrt(acc) / m
-        out[p] = tot / n_r
+        if score:
+            out_armpse[p] = tot / n_r
 
 
 def _population_inputs(
@@ -428,7 +425,7 @@ def simulate_followers_population(
     out_x = np.empty((pa.shape[0], z.shape[0], n_t))
     out_v = np.empty((pa.shape[0], z.shape[0], n_t))
     with _numba_threads(threads):
-        _population_positions(
+        _population_kernel(
             pa,
             xl,
             z,
@@ -440,8 +437,13 @@ def simulate_followers_population(
             float(v0_mps),
             mode,
             vl0,
+            False,
+            xl,
+            xl,
+            0,
             out_x,
             out_v,
+            np.empty(0),
         )
     return (out_x, out_v) if return_speed else out_x
 
@@ -526,7 +528,7 @@ def trajectory_armpse_population(
         )
     out = np.empty(pa.shape[0])
     with _numba_threads(threads):
-        _population_armpse(
+        _population_kernel(
             pa,
             xl,
             z,
@@ -538,9 +540,12 @@ def trajectory_armpse_population(
             float(v0_mps),
             mode,
             vl0,
+            True,
             xf,
             1.0 / d,
             i0,
+            np.empty((0, 0, 0)),
+            np.empty((0, 0, 0)),
             out,
         )
     return out
