@@ -63,21 +63,163 @@ class BottleneckSimulation:
 
 
 @njit(cache=True)
+def _record_initial(first, last, cap, xs, vs, out_times, out):
+    """Output samples at ``t = 0`` (nobody rubbernecks yet); returns ``(j_out, n_out)``."""
+    o_id, o_t, o_x, o_v, o_rub = out
+    j_out = 0
+    n_out = 0
+    while j_out < out_times.size and out_times[j_out] <= 1e-12:
+        for i in range(first, last + 1):
+            s = i % cap
+            o_id[n_out] = i
+            o_t[n_out] = out_times[j_out]
+            o_x[n_out] = xs[s]
+            o_v[n_out] = vs[s]
+            o_rub[n_out] = False
+            n_out += 1
+        j_out += 1
+    return j_out, n_out
+
+
+@njit(cache=True)
+def _record_samples(
+    j_out, n_out, t0, t1, tau, lo, hi, cap, xo, xs, vs, rub_state, road_l, out_times, out
+):
+    """Output samples in ``(t0, t1]`` of vehicles ``lo..hi`` (on the road at ``t0``).
+
+    Positions are linear between the nodes ``xo`` (at ``t0``) and ``xs`` (at ``t1``), the speed
+    is the step's; a vehicle past ``L`` is not recorded. ``out`` = ``(o_id, o_t, o_x, o_v,
+    o_rub)``. Returns the advanced ``(j_out, n_out)``.
+    """
+    o_id, o_t, o_x, o_v, o_rub = out
+    n_ot = out_times.size
+    while j_out < n_ot and out_times[j_out] <= t1 + 1e-9:
+        f = (out_times[j_out] - t0) / tau
+        if f > 1.0:
+            f = 1.0
+        for i in range(lo, hi + 1):
+            s = i % cap
+            xx = xo[s] + f * (xs[s] - xo[s])
+            if xx > road_l:
+                continue
+            o_id[n_out] = i
+            o_t[n_out] = out_times[j_out]
+            o_x[n_out] = xx
+            o_v[n_out] = vs[s]
+            o_rub[n_out] = rub_state[s] == 1
+            n_out += 1
+        j_out += 1
+    return j_out, n_out
+
+
+@njit(cache=True)
+def _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, fi):
+    """One step ``tau`` of every vehicle ``first..last`` (downstream first) with rubbernecking.
+
+    ``veh`` = ``(xs, vs, ts, rub_state, rub_rem)`` per ring slot (advanced in place; ``xo``
+    receives the positions at the start of the step); ``model`` = ``(tau, vmax, a, w, eps_sd,
+    ttmin, ttmax)``; ``rub`` = ``(zs, p_rub, d_rub, h_rub)``. Rubbernecking states: 0 not yet
+    in the zone, 1 braking, 2 done.
+    """
+    xs, vs, ts, rub_state, rub_rem = veh
+    tau, vmax, a, w, eps_sd, ttmin, ttmax = model
+    zs, p_rub, d_rub, h_rub = rub
+    xl_old = 0.0
+    for i in range(first, last + 1):
+        s = i % cap
+        xp = xs[s]
+        vp = vs[s]
+        tp = ts[s]
+        xo[s] = xp
+        if rub_state[s] == 1:
+            dtb = tau if rub_rem[s] > tau else rub_rem[s]
+            vf = vp - d_rub * dtb
+            if vf < 0.0:
+                vf = 0.0
+            rub_rem[s] -= tau
+        else:
+            vf = vp + a * (1.0 - vp / vmax) * tau
+            if vf > vmax:
+                vf = vmax
+        xn = xp + vf * tau
+        if i > first:
+            xc = xl_old - w * tp
+            if xc < xn:
+                xn = xc
+        if xn < xp:
+            xn = xp
+        xl_old = xp
+        xs[s] = xn
+        vs[s] = (xn - xp) / tau
+        if eps_sd != 0.0:
+            _fill_normals(state, z, ki, wi, fi)
+            tn = tp + eps_sd * z[0]
+            if tn < ttmin:
+                tn = ttmin
+            elif tn > ttmax:
+                tn = ttmax
+            ts[s] = tn
+        if rub_state[s] == 1 and rub_rem[s] <= 1e-12:
+            rub_state[s] = 2
+        elif rub_state[s] == 0 and xp < zs and xn >= zs:
+            if _uniform(state) < p_rub:
+                rub_state[s] = 1
+                rub_rem[s] = h_rub
+                rubbed[i] = True
+            else:
+                rub_state[s] = 2
+
+
+@njit(cache=True)
+def _feed_entrance(t1, q_in, entered, first, last, cap, max_ids, veh, vmax, tau, w, tt0):
+    """Inflow at ``x = 0``: a point queue fed at ``q_in`` (arrival ``j`` at ``t = j / q_in``).
+
+    The head of the queue enters while the last vehicle is at least ``v tau + w tau~0`` ahead
+    (see :func:`simulate_bottleneck`). Returns ``(entered, last, queue, err)``; ``err = 1``
+    when the ring of ``cap`` slots or the ``max_ids`` ids would overflow.
+    """
+    xs, vs, ts, rub_state, rub_rem = veh
+    err = 0
+    arrived = int(math.floor(t1 * q_in + 1e-9))
+    queue = arrived - entered
+    while queue > 0:
+        t_arr = (entered + 1) / q_in
+        if first > last:
+            v_in = vmax
+            x_in = v_in * (t1 - t_arr)
+        else:
+            ls = last % cap
+            v_in = vs[ls]
+            x_max = xs[ls] - (v_in * tau + w * tt0)
+            if x_max < 0.0:
+                break
+            x_in = v_in * (t1 - t_arr)
+            if x_in > x_max:
+                x_in = x_max
+        if x_in < 0.0:
+            x_in = 0.0
+        if last + 1 >= max_ids or last + 1 - first >= cap:
+            err = 1
+            break
+        last += 1
+        entered += 1
+        queue -= 1
+        s = last % cap
+        xs[s] = x_in
+        vs[s] = v_in
+        ts[s] = tt0
+        rub_state[s] = 0
+        rub_rem[s] = 0.0
+    return entered, last, queue, err
+
+
+@njit(cache=True)
 def _bottleneck_kernel(
     n_k,
-    tau,
-    vmax,
-    a,
-    w,
-    eps_sd,
-    ttmin,
-    ttmax,
+    model,
     tt0,
     road_l,
-    zs,
-    p_rub,
-    d_rub,
-    h_rub,
+    rub,
     init_x,
     q_in,
     feed,
@@ -88,20 +230,23 @@ def _bottleneck_kernel(
     ki,
     wi,
     fi,
-    o_id,
-    o_t,
-    o_x,
-    o_v,
-    o_rub,
+    out,
     rubbed,
 ):
-    """Step-tau open-road simulation with rubbernecking (see :func:`simulate_bottleneck`)."""
+    """Step-tau open-road simulation with rubbernecking (see :func:`simulate_bottleneck`).
+
+    ``model`` = ``(tau, vmax, a, w, eps_sd, ttmin, ttmax)``, ``rub`` = ``(zs, p_rub, d_rub,
+    h_rub)``, ``out`` = ``(o_id, o_t, o_x, o_v, o_rub)``. Vehicles live in a ring of ``cap``
+    slots (id ``i`` in slot ``i % cap``); ids ``first..last`` are on the road.
+    """
+    tau, vmax = model[0], model[1]
     xs = np.empty(cap)
     vs = np.empty(cap)
     ts = np.empty(cap)
     xo = np.empty(cap)
     rub_state = np.zeros(cap, dtype=np.int64)  # 0 not yet in zone, 1 braking, 2 done
     rub_rem = np.zeros(cap)
+    veh = (xs, vs, ts, rub_state, rub_rem)
     z = np.empty(1)
     n0 = init_x.size
     first = 0
@@ -113,123 +258,38 @@ def _bottleneck_kernel(
         ts[s] = tt0
     entered = 0
     exited = 0
-    n_out = 0
     queue = 0
     err = 0
-    j_out = 0
-    n_ot = out_times.size
-    while j_out < n_ot and out_times[j_out] <= 1e-12:  # t = 0
-        for i in range(first, last + 1):
-            s = i % cap
-            o_id[n_out] = i
-            o_t[n_out] = out_times[j_out]
-            o_x[n_out] = xs[s]
-            o_v[n_out] = vs[s]
-            o_rub[n_out] = False
-            n_out += 1
-        j_out += 1
+    j_out, n_out = _record_initial(first, last, cap, xs, vs, out_times, out)
     for k in range(n_k):
         t0 = k * tau
         t1 = (k + 1) * tau
-        first_k = first
-        last_k = last
-        xl_old = 0.0
-        for i in range(first, last + 1):
-            s = i % cap
-            xp = xs[s]
-            vp = vs[s]
-            tp = ts[s]
-            xo[s] = xp
-            if rub_state[s] == 1:
-                dtb = tau if rub_rem[s] > tau else rub_rem[s]
-                vf = vp - d_rub * dtb
-                if vf < 0.0:
-                    vf = 0.0
-                rub_rem[s] -= tau
-            else:
-                vf = vp + a * (1.0 - vp / vmax) * tau
-                if vf > vmax:
-                    vf = vmax
-            xn = xp + vf * tau
-            if i > first:
-                xc = xl_old - w * tp
-                if xc < xn:
-                    xn = xc
-            if xn < xp:
-                xn = xp
-            xl_old = xp
-            xs[s] = xn
-            vs[s] = (xn - xp) / tau
-            if eps_sd != 0.0:
-                _fill_normals(state, z, ki, wi, fi)
-                tn = tp + eps_sd * z[0]
-                if tn < ttmin:
-                    tn = ttmin
-                elif tn > ttmax:
-                    tn = ttmax
-                ts[s] = tn
-            if rub_state[s] == 1 and rub_rem[s] <= 1e-12:
-                rub_state[s] = 2
-            elif rub_state[s] == 0 and xp < zs and xn >= zs:
-                if _uniform(state) < p_rub:
-                    rub_state[s] = 1
-                    rub_rem[s] = h_rub
-                    rubbed[i] = True
-                else:
-                    rub_state[s] = 2
-        # output samples in (t0, t1]: positions linear between the nodes, speed of the step
-        while j_out < n_ot and out_times[j_out] <= t1 + 1e-9:
-            f = (out_times[j_out] - t0) / tau
-            if f > 1.0:
-                f = 1.0
-            for i in range(first_k, last_k + 1):
-                s = i % cap
-                xx = xo[s] + f * (xs[s] - xo[s])
-                if xx > road_l:
-                    continue
-                o_id[n_out] = i
-                o_t[n_out] = out_times[j_out]
-                o_x[n_out] = xx
-                o_v[n_out] = vs[s]
-                o_rub[n_out] = rub_state[s] == 1
-                n_out += 1
-            j_out += 1
+        _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, fi)
+        j_out, n_out = _record_samples(
+            j_out,
+            n_out,
+            t0,
+            t1,
+            tau,
+            first,
+            last,
+            cap,
+            xo,
+            xs,
+            vs,
+            rub_state,
+            road_l,
+            out_times,
+            out,
+        )
         # removal past L (the most downstream vehicle first; no overtaking)
         while first <= last and xs[first % cap] > road_l:
             first += 1
             exited += 1
-        # inflow: point queue fed at the initial flow q_in (arrival j at t = j / q_in)
         if feed:
-            arrived = int(math.floor(t1 * q_in + 1e-9))
-            queue = arrived - entered
-            while queue > 0:
-                t_arr = (entered + 1) / q_in
-                if first > last:
-                    v_in = vmax
-                    x_in = v_in * (t1 - t_arr)
-                else:
-                    ls = last % cap
-                    v_in = vs[ls]
-                    x_max = xs[ls] - (v_in * tau + w * tt0)
-                    if x_max < 0.0:
-                        break
-                    x_in = v_in * (t1 - t_arr)
-                    if x_in > x_max:
-                        x_in = x_max
-                if x_in < 0.0:
-                    x_in = 0.0
-                if last + 1 >= max_ids or last + 1 - first >= cap:
-                    err = 1
-                    break
-                last += 1
-                entered += 1
-                queue -= 1
-                s = last % cap
-                xs[s] = x_in
-                vs[s] = v_in
-                ts[s] = tt0
-                rub_state[s] = 0
-                rub_rem[s] = 0.0
+            entered, last, queue, err = _feed_entrance(
+                t1, q_in, entered, first, last, cap, max_ids, veh, vmax, tau, model[3], tt0
+            )
             if err:
                 break
     return n_out, entered, exited, queue, last + 1, err
@@ -312,13 +372,34 @@ def simulate_bottleneck(
         Long-form samples for a speed-coloured spatiotemporal diagram.
     """
     where = f"{_WHERE}.simulate_bottleneck"
+    args = _bottleneck_args(
+        where,
+        params,
+        dt_s,
+        road_length_m=road_length_m,
+        zone_start_frac=zone_start_frac,
+        zone_length_m=zone_length_m,
+        p_rub=p_rub,
+        d_rub_mps2=d_rub_mps2,
+        h_rub_s=h_rub_s,
+        density_veh_per_km=density_veh_per_km,
+        duration_s=duration_s,
+        inflow=inflow,
+        output_dt_s=output_dt_s,
+    )
+    return _run_bottleneck(params, args, seed, dt_s)
+
+
+def _bottleneck_args(where: str, params: Any, dt_s: float, **kw: Any) -> dict[str, Any]:
+    """The validated arguments of :func:`simulate_bottleneck` (floats; ``out_every``, ``feed``)."""
     if not isinstance(params, StochasticNewellParams):
         raise input_error(
             where, "argument 'params'", type(params).__name__, "StochasticNewellParams"
         )
     _check_dt(dt_s, params.tau_s, where)
 
-    def _pos(name: str, v: Any, allow_zero: bool = False) -> float:
+    def _pos(name: str, allow_zero: bool = False) -> float:
+        v = kw[name]
         if (
             isinstance(v, bool)
             or not isinstance(v, (int, float, np.floating, np.integer))
@@ -334,60 +415,74 @@ def simulate_bottleneck(
             )
         return float(v)
 
-    road_l = _pos("road_length_m", road_length_m)
-    zl = _pos("zone_length_m", zone_length_m)
-    zf = _pos("zone_start_frac", zone_start_frac, True)
-    if zf >= 1.0:
+    out: dict[str, Any] = {
+        "road_l": _pos("road_length_m"),
+        "zl": _pos("zone_length_m"),
+        "zf": _pos("zone_start_frac", True),
+    }
+    if out["zf"] >= 1.0:
         raise input_error(
-            where, "argument 'zone_start_frac'", repr(zone_start_frac), "a fraction in [0, 1)"
+            where, "argument 'zone_start_frac'", repr(kw["zone_start_frac"]), "a fraction in [0, 1)"
         )
-    p = _pos("p_rub", p_rub, True)
-    if p > 1.0:
-        raise input_error(where, "argument 'p_rub'", repr(p_rub), "a probability in [0, 1]")
-    d_rub = _pos("d_rub_mps2", d_rub_mps2, True)
-    h_rub = _pos("h_rub_s", h_rub_s, True)
-    k_dens = _pos("density_veh_per_km", density_veh_per_km)
-    dur = _pos("duration_s", duration_s)
-    out_dt = _pos("output_dt_s", output_dt_s)
-    spacing = 1000.0 / k_dens
+    out["p"] = _pos("p_rub", True)
+    if out["p"] > 1.0:
+        raise input_error(where, "argument 'p_rub'", repr(kw["p_rub"]), "a probability in [0, 1]")
+    out["d_rub"] = _pos("d_rub_mps2", True)
+    out["h_rub"] = _pos("h_rub_s", True)
+    k_dens = _pos("density_veh_per_km")
+    out["k_dens"] = k_dens
+    out["dur"] = _pos("duration_s")
+    out_dt = _pos("output_dt_s")
     jam = params.l_veh_m + params.s0_m
-    if spacing < jam - 1e-9:
+    if 1000.0 / k_dens < jam - 1e-9:
         raise input_error(
             where,
             "argument 'density_veh_per_km'",
-            repr(density_veh_per_km),
+            repr(kw["density_veh_per_km"]),
             f"at most the jam density 1000/(L_veh + s0) = {1000.0 / jam:.4g} veh/km",
         )
-    if inflow not in ("demand", "none"):
-        raise input_error(where, "argument 'inflow'", repr(inflow), "'demand' or 'none'")
+    if kw["inflow"] not in ("demand", "none"):
+        raise input_error(where, "argument 'inflow'", repr(kw["inflow"]), "'demand' or 'none'")
+    out["feed"] = kw["inflow"] == "demand"
     out_every = int(round(out_dt / dt_s))
     if out_every < 1 or abs(out_every * dt_s - out_dt) > 1e-9 * max(1.0, out_dt):
         raise input_error(
             where,
             "argument 'output_dt_s'",
-            repr(output_dt_s),
+            repr(kw["output_dt_s"]),
             f"a positive multiple of dt_s = {dt_s}",
         )
-    n_t = int(round(dur / dt_s)) + 1
+    out["out_every"] = out_every
+    return out
+
+
+def _run_bottleneck(
+    params: StochasticNewellParams, args: dict[str, Any], seed: int, dt_s: float
+) -> BottleneckSimulation:
+    """Initial lattice, output buffers and the kernel call of :func:`simulate_bottleneck`."""
+    road_l, zl, k_dens, feed = args["road_l"], args["zl"], args["k_dens"], args["feed"]
+    out_every = args["out_every"]
+    spacing = 1000.0 / k_dens
+    n_t = int(round(args["dur"] / dt_s)) + 1
     t_last = (n_t - 1) * dt_s
     n_k = _n_steps(t_last, params.tau_s)
-    zs = zf * road_l
+    zs = args["zf"] * road_l
     init_x = np.arange(int(math.floor(road_l / spacing + 1e-9)), -1, -1) * spacing
     q_in = k_dens / 1000.0 * params.vmax_mps
     cap = int(road_l / params.l_veh_m) + 4
-    feed = inflow == "demand"
     max_ids = init_x.size + (int(q_in * n_k * params.tau_s) + 2 if feed else 0)
     out_times = np.arange(0, (n_t - 1) // out_every + 1) * (out_every * dt_s)
     rows = out_times.size * cap
-    o_id = np.empty(rows, dtype=np.int64)
-    o_t = np.empty(rows)
-    o_x = np.empty(rows)
-    o_v = np.empty(rows)
-    o_rub = np.empty(rows, dtype=np.bool_)
+    out = (
+        np.empty(rows, dtype=np.int64),
+        np.empty(rows),
+        np.empty(rows),
+        np.empty(rows),
+        np.empty(rows, dtype=np.bool_),
+    )
     rubbed = np.zeros(max_ids, dtype=np.bool_)
     state = _rng_states(seed, 1)[0].copy()
-    n_out, entered, exited, queue, n_ids, err = _bottleneck_kernel(
-        n_k,
+    model = (
         params.tau_s,
         params.vmax_mps,
         params.a_mps2,
@@ -395,12 +490,14 @@ def simulate_bottleneck(
         params.tau_s * params.sigma_tilde_s,
         params.tau_tilde_min_s,
         params.tau_tilde_max_s,
+    )
+    rub = (zs, args["p"], args["d_rub"], args["h_rub"])
+    n_out, entered, exited, queue, n_ids, err = _bottleneck_kernel(
+        n_k,
+        model,
         params.tau_tilde0_s,
         road_l,
-        zs,
-        p,
-        d_rub,
-        h_rub,
+        rub,
         init_x,
         q_in,
         feed,
@@ -411,15 +508,12 @@ def simulate_bottleneck(
         _KI,
         _WI,
         _FI,
-        o_id,
-        o_t,
-        o_x,
-        o_v,
-        o_rub,
+        out,
         rubbed,
     )
     if err:  # pragma: no cover - guarded by construction (spacing >= L_veh)
         raise RuntimeError("simulate_bottleneck: vehicle capacity exceeded")
+    o_id, o_t, o_x, o_v, o_rub = out
     return BottleneckSimulation(
         vehicle_id=o_id[:n_out].copy(),
         time_s=o_t[:n_out].copy(),
