@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import pandas as pd
 import pytest
 from scipy import stats
 
@@ -489,11 +490,14 @@ def test_bottleneck_without_rubbernecking_carries_free_flow():
 
 def test_rubbernecking_brakes_at_d_rub_for_h_rub_once():
     d, h = 2.25, 6.0
+    # a free driver brakes over <= 24.4 m (crossing step) + 91 m (6 s from 22.2 m/s at 2.25
+    # m/s^2 in steps of 1.1 s): a 120 m zone lets every driver brake for the whole h_rub
     b = m.simulate_bottleneck(
         FIG11,
         p_rub=1.0,
         d_rub_mps2=d,
         h_rub_s=h,
+        zone_length_m=120.0,
         density_veh_per_km=4.0,
         duration_s=400.0,
         seed=2,
@@ -516,6 +520,63 @@ def test_rubbernecking_brakes_at_d_rub_for_h_rub_once():
         FIG11, p_rub=0.0, d_rub_mps2=d, h_rub_s=h, density_veh_per_km=4.0, duration_s=100.0, seed=2
     )
     assert none.speed_mps.min() > 0.99 * FIG11.vmax_mps
+
+
+def _isolated_rubberneckers(zone_length_m: float) -> tuple[m.BottleneckSimulation, pd.Series]:
+    """Every driver rubbernecks (p = 1, Fig. 11c d_rub, h_rub), 250 m apart (nobody binds)."""
+    b = m.simulate_bottleneck(
+        FIG11,
+        p_rub=1.0,
+        d_rub_mps2=2.25,
+        h_rub_s=6.0,
+        zone_length_m=zone_length_m,
+        density_veh_per_km=4.0,
+        duration_s=300.0,
+        seed=2,
+        output_dt_s=0.1,
+    )
+    df = b.to_frame()
+    gone = df.groupby("vehicle_id").time_s.max() < 290  # crossed the zone and left the road
+    crossed = df.groupby("vehicle_id").position_m.min() < b.zone_start_m
+    ids = gone.index[gone & crossed]
+    loss = FIG11.vmax_mps - df[df.vehicle_id.isin(ids)].groupby("vehicle_id").speed_mps.min()
+    return b, loss
+
+
+def test_rubbernecking_ends_at_the_zone_end():
+    d, tau = 2.25, FIG11.tau_s
+    short, loss_short = _isolated_rubberneckers(30.0)
+    mid, loss_mid = _isolated_rubberneckers(60.0)
+    full, loss_full = _isolated_rubberneckers(120.0)
+    assert len(loss_short) > 10 and short.zone_end_m == pytest.approx(short.zone_start_m + 30)
+    # nobody is flagged as rubbernecking beyond the zone end
+    for b in (short, mid, full):
+        df = b.to_frame()
+        assert df[df.rubbernecking].position_m.max() <= b.zone_end_m + 1e-9
+    # 30 m zone: the crossing step ends <= 24.4 m (vmax tau) into the zone, so the driver
+    # brakes for 1 step, at most 2 (after 2 braking steps >= 21.7 + 19.0 m are covered):
+    # speed loss in [d tau, 2 d tau], far below d h_rub = 13.5 m/s
+    np.testing.assert_array_less(d * tau - 1e-6, loss_short.to_numpy())
+    np.testing.assert_array_less(loss_short.to_numpy(), 2 * d * tau + 1e-6)
+    # 120 m holds the whole h_rub; a longer zone brakes longer
+    np.testing.assert_allclose(loss_full, d * 6.0, atol=0.05)
+    assert loss_short.mean() < loss_mid.mean() < loss_full.mean()
+    span = {
+        z: b.to_frame().query("rubbernecking").groupby("vehicle_id").time_s.agg(np.ptp).mean()
+        for z, b in ((30, short), (60, mid), (120, full))
+    }
+    assert span[30] < span[60] < span[120]
+
+
+def test_a_driver_that_crosses_the_whole_zone_in_one_step_does_not_rubberneck():
+    # 5 m zone, a free driver covers 24.4 m per step: only a crossing step that ends inside
+    # the zone (about 5/24.4 of the drivers) starts the braking, which then lasts one step
+    b, loss = _isolated_rubberneckers(5.0)
+    d_tau = 2.25 * FIG11.tau_s
+    braked = loss > 1e-6
+    assert 0 < braked.mean() < 0.5
+    assert not b.rubbernecked[loss.index[~braked]].any()
+    np.testing.assert_allclose(loss[braked], d_tau, atol=1e-6)
 
 
 @pytest.mark.parametrize("p_rub,d_rub,h_rub", [(0.05, 2.25, 6.0), (0.5, 0.6, 2.0)])

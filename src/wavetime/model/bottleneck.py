@@ -118,12 +118,12 @@ def _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, 
 
     ``veh`` = ``(xs, vs, ts, rub_state, rub_rem)`` per ring slot (advanced in place; ``xo``
     receives the positions at the start of the step); ``model`` = ``(tau, vmax, a, w, eps_sd,
-    ttmin, ttmax)``; ``rub`` = ``(zs, p_rub, d_rub, h_rub)``. Rubbernecking states: 0 not yet
-    in the zone, 1 braking, 2 done.
+    ttmin, ttmax)``; ``rub`` = ``(zs, ze, p_rub, d_rub, h_rub)``, the zone ``[zs, ze]``.
+    Rubbernecking states: 0 not yet in the zone, 1 braking, 2 done.
     """
     xs, vs, ts, rub_state, rub_rem = veh
     tau, vmax, a, w, eps_sd, ttmin, ttmax = model
-    zs, p_rub, d_rub, h_rub = rub
+    zs, ze, p_rub, d_rub, h_rub = rub
     xl_old = 0.0
     for i in range(first, last + 1):
         s = i % cap
@@ -159,10 +159,10 @@ def _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, 
             elif tn > ttmax:
                 tn = ttmax
             ts[s] = tn
-        if rub_state[s] == 1 and rub_rem[s] <= 1e-12:
-            rub_state[s] = 2
+        if rub_state[s] == 1 and (rub_rem[s] <= 1e-12 or xn > ze):
+            rub_state[s] = 2  # h_rub over, or the front has left the zone
         elif rub_state[s] == 0 and xp < zs and xn >= zs:
-            if _uniform(state) < p_rub:
+            if _uniform(state) < p_rub and xn <= ze:
                 rub_state[s] = 1
                 rub_rem[s] = h_rub
                 rubbed[i] = True
@@ -235,8 +235,8 @@ def _bottleneck_kernel(
 ):
     """Step-tau open-road simulation with rubbernecking (see :func:`simulate_bottleneck`).
 
-    ``model`` = ``(tau, vmax, a, w, eps_sd, ttmin, ttmax)``, ``rub`` = ``(zs, p_rub, d_rub,
-    h_rub)``, ``out`` = ``(o_id, o_t, o_x, o_v, o_rub)``. Vehicles live in a ring of ``cap``
+    ``model`` = ``(tau, vmax, a, w, eps_sd, ttmin, ttmax)``, ``rub`` = ``(zs, ze, p_rub,
+    d_rub, h_rub)``, ``out`` = ``(o_id, o_t, o_x, o_v, o_rub)``. Vehicles live in a ring of ``cap``
     slots (id ``i`` in slot ``i % cap``); ids ``first..last`` are on the road.
     """
     tau, vmax = model[0], model[1]
@@ -320,13 +320,20 @@ def simulate_bottleneck(
     * **Dynamics.** The stochastic Newell model with step ``tau`` for all vehicles (module
       doc); the most downstream vehicle has no leader (free term only). Output samples every
       ``output_dt_s`` are interpolated between the steps (speed = the step's speed).
-    * **Rubbernecking.** When a vehicle's front crosses the zone start ``0.8 L`` (vehicles
-      inside the zone at ``t = 0`` never rubberneck) during a step, it draws once
-      ``U < p_rub``; if so, from the next step on and for ``h_rub`` seconds eq. 17 is replaced
-      by the braking target ``v_free = max(0, v_n(t) - d_rub tau)`` (``d_rub * remaining``
-      in the last, partial step, so the speed drops by exactly ``d_rub h_rub`` if nothing
-      else binds, never below 0), while the congested term of eq. 18 still applies (the
-      ``min``). At most once per driver, even if the braking outlasts the zone.
+    * **Rubbernecking.** The zone is ``[f L, f L + zone_length_m]``, ``f = zone_start_frac``
+      (section 6.2: ``[0.8 L, 0.8 L + 100 m]``). When a
+      vehicle's front crosses the zone start during a step (vehicles inside the zone at
+      ``t = 0`` never rubberneck), it draws once ``U < p_rub``; if so, from the next step on
+      and for ``h_rub`` seconds eq. 17 is replaced by the braking target ``v_free = max(0,
+      v_n(t) - d_rub tau)`` (``d_rub * remaining`` in the last, partial step, so the speed
+      drops by exactly ``d_rub h_rub`` if nothing else binds, never below 0), while the
+      congested term of eq. 18 still applies (the ``min``). At most once per driver.
+      **Zone end (a choice; the paper says rubbernecking happens "in the bottleneck
+      region"):** a driver whose front leaves the zone (passes ``f L + zone_length_m``)
+      during a step stops rubbernecking from the next step on, even if ``h_rub`` is not
+      over, so a zone shorter than the distance covered in ``h_rub`` cuts the braking (with
+      the Fig. 11c set, ``d_rub h_rub = 13.5`` m/s, a free-flowing driver brakes over about
+      90-115 m); a driver that crosses the whole zone within one step does not rubberneck.
     * **Exit.** A vehicle whose front passes ``L`` is removed (the paper's rule); its follower
       then has no leader.
     * **Inflow boundary** (``inflow="demand"``, default). Vehicles arrive at ``x = 0`` at the
@@ -491,7 +498,7 @@ def _run_bottleneck(
         params.tau_tilde_min_s,
         params.tau_tilde_max_s,
     )
-    rub = (zs, args["p"], args["d_rub"], args["h_rub"])
+    rub = (zs, zs + zl, args["p"], args["d_rub"], args["h_rub"])
     n_out, entered, exited, queue, n_ids, err = _bottleneck_kernel(
         n_k,
         model,
