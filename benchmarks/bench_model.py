@@ -2,10 +2,12 @@
 
 Prints vehicle-steps per second (simulated followers x 0.1 s output samples x runs) for the
 brief's case: a 25-vehicle platoon (leader + 24 followers) x 6000 steps (600 s at 0.1 s) x 200
-runs, with 1 and 2 numba threads; the generator inside numba vs caller-given normals
-(``common_normals``, drawn beforehand); and the fused ARMPSE kernel of the GA calibration
-(eq. 28-29). Each case is run once to compile/warm up (and to fault in the memory), then timed
-as the best of ``--repeat`` runs. Run: ``python benchmarks/bench_model.py``.
+runs, with 1 and 2 numba threads; the seeded call (which draws its normals with
+``standard_normals``, numpy ``Generator`` streams, before the kernel) vs caller-given normals
+(``common_normals``, drawn beforehand, so the kernel alone); the cost per normal of
+``standard_normals``; and the fused platoon-statistics and ARMPSE kernels of the GA
+calibrations (eq. 27, eq. 28-29). Each case is run once to compile/warm up (and to fault in
+the memory), then timed as the best of ``--repeat`` runs. Run: ``python benchmarks/bench_model.py``.
 """
 
 from __future__ import annotations
@@ -43,8 +45,8 @@ def main() -> None:
     dur = args.steps * dt
     vs = args.followers * args.steps * args.runs
     print(
-        f"nproc={os.cpu_count()} numba={numba.__version__} max_threads={numba.config.NUMBA_NUM_THREADS}"
-        f" load={os.getloadavg()[0]:.2f}"
+        f"nproc={os.cpu_count()} numba={numba.__version__} "
+        f"max_threads={numba.config.NUMBA_NUM_THREADS} load={os.getloadavg()[0]:.2f}"
     )
     print(
         f"platoon: {args.followers + 1} vehicles x {args.steps} steps x {args.runs} runs "
@@ -56,7 +58,7 @@ def main() -> None:
         if threads > numba.config.NUMBA_NUM_THREADS:
             continue
         t_rng = best_of(
-            lambda: m.simulate_platoon(
+            lambda threads=threads: m.simulate_platoon(
                 40 / 3.6,
                 args.followers,
                 p,
@@ -69,7 +71,7 @@ def main() -> None:
         )
         z = m.standard_normals(1, (args.runs, args.followers, k))
         t_cn = best_of(
-            lambda: m.simulate_platoon(
+            lambda threads=threads, z=z: m.simulate_platoon(
                 40 / 3.6,
                 args.followers,
                 p,
@@ -82,16 +84,16 @@ def main() -> None:
             args.repeat,
         )
         print(
-            f"  threads={threads}: in-kernel RNG {vs / t_rng:.3g} veh-steps/s ({t_rng:.3f} s); "
-            f"pre-drawn normals {vs / t_cn:.3g} veh-steps/s ({t_cn:.3f} s)"
+            f"  threads={threads}: seeded (normals drawn by numpy) {vs / t_rng:.3g} veh-steps/s "
+            f"({t_rng:.3f} s); pre-drawn normals {vs / t_cn:.3g} veh-steps/s ({t_cn:.3f} s)"
         )
     g = np.random.default_rng(0)
     n = 10_000_000
     t_np = best_of(lambda: g.standard_normal(n), 1)
-    t_zig = best_of(lambda: m.standard_normals(0, (2, n // 2)), 1)
+    t_sn = best_of(lambda: m.standard_normals(0, (args.runs, n // args.runs)), 1)
     print(
-        f"normals: numpy Generator {t_np / n * 1e9:.1f} ns each (1 thread); "
-        f"model Ziggurat/xoshiro {t_zig / n * 1e9:.1f} ns each (all threads)"
+        f"normals: numpy Generator {t_np / n * 1e9:.1f} ns each; standard_normals with "
+        f"{args.runs} spawned streams {t_sn / n * 1e9:.1f} ns each (1 thread)"
     )
 
     # fused platoon statistics (eq. 27): P = 50 candidates x R = 20 runs x 24 followers x 6000
@@ -102,7 +104,7 @@ def main() -> None:
         if threads > numba.config.NUMBA_NUM_THREADS:
             continue
         t_s = best_of(
-            lambda: m.platoon_statistics_population(
+            lambda threads=threads: m.platoon_statistics_population(
                 40 / 3.6, pa, z, duration_s=dur, threads=threads
             ),
             args.repeat,
@@ -124,7 +126,9 @@ def main() -> None:
         if threads > numba.config.NUMBA_NUM_THREADS:
             continue
         t_a = best_of(
-            lambda: m.trajectory_armpse_population(x_lead, x_f, pa, z, dt, threads=threads),
+            lambda threads=threads: m.trajectory_armpse_population(
+                x_lead, x_f, pa, z, dt, threads=threads
+            ),
             args.repeat,
         )
         n_vs = 50 * 200 * 3000

@@ -120,17 +120,29 @@ def test_snap_and_step_counts_treat_rounded_integers_as_integers():
 
 
 def test_standard_normals_are_standard_normal_and_stream_wise():
-    z = m.standard_normals(11, (4, 100_000))
+    n = 100_000
+    z = m.standard_normals(11, (4, n))
+    assert z.shape == (4, n) and z.dtype == np.float64
     flat = z.ravel()
     assert stats.kstest(flat, "norm").pvalue > 1e-3
-    assert abs(flat.mean()) < 0.01 and abs(flat.var() - 1) < 0.01
-    assert abs(stats.kurtosis(flat)) < 0.05
-    # the Ziggurat tail beyond r = 3.654 (P = 2.58e-4) is sampled
-    tail = (np.abs(flat) > m._ZIG_R).mean()
-    assert 1.5e-4 < tail < 3.8e-4
-    # row r is the same stream whatever the number of rows
-    np.testing.assert_array_equal(m.standard_normals(11, (2, 100_000)), z[:2])
+    # mean and variance within ~5 standard errors: se(mean) = 1/sqrt(N), se(var) = sqrt(2/N)
+    se = 1 / np.sqrt(flat.size)
+    assert abs(flat.mean()) < 5 * se and abs(flat.var() - 1) < 5 * np.sqrt(2) * se
+    assert abs(stats.kurtosis(flat)) < 5 * np.sqrt(24) * se
+    # the tails are there: P(|Z| > 3.5) = 4.65e-4 -> ~186 of 4e5 (Poisson sd ~14)
+    assert 120 < (np.abs(flat) > 3.5).sum() < 260
+    # rows are independent streams: lag-0 correlation between rows within sampling error
+    corr = np.corrcoef(z)[np.triu_indices(4, 1)]
+    assert np.abs(corr).max() < 5 / np.sqrt(n)
+    # deterministic in the seed, row r the same stream whatever the number of rows
+    np.testing.assert_array_equal(m.standard_normals(11, (4, n)), z)
+    np.testing.assert_array_equal(m.standard_normals(11, (2, n)), z[:2])
     assert not np.array_equal(m.standard_normals(12, (1, 100)), z[:1, :100])
+    # higher dimensions: shape[0] streams of prod(shape[1:]) draws in C order
+    np.testing.assert_array_equal(m.standard_normals(11, (4, 10, 10)).reshape(4, 100), z[:, :100])
+    assert m.standard_normals(3, (0, 5)).shape == (0, 5)
+    with pytest.raises(WavetimeInputError, match="seed"):
+        m.standard_normals(-1, (2, 2))
 
 
 # --------------------------------------------------------------------------- platoon

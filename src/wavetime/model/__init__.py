@@ -63,10 +63,9 @@ Choices made where the paper is silent, ambiguous or inconsistent (each is teste
 * **Rubbernecking bottleneck (section 6.2).** See :func:`simulate_bottleneck` for the braking
   rule, the removal at ``L`` and the inflow boundary (point queue fed at the initial flow).
 
-Random numbers: each run gets its own xoshiro256++ stream, seeded from
-``numpy.random.default_rng(seed)``; normals come from a 256-layer Ziggurat (Marsaglia & Tsang
-2000, numpy's variant on 52-bit mantissas) inside numba. Results are therefore independent of
-the number of threads. ``common_normals`` replaces them by caller-given normals.
+Random numbers: numpy ``Generator`` streams (:func:`standard_normals`: one stream per run,
+``SeedSequence(seed).spawn(R)``), drawn before the numba kernels run, so results are
+independent of the number of threads. ``common_normals`` replaces them by caller-given normals.
 """
 
 from __future__ import annotations
@@ -82,7 +81,6 @@ from .population import (
     simulate_followers_population,
     trajectory_armpse_population,
 )
-from .rng import _ZIG_R as _ZIG_R
 from .rng import standard_normals
 from .theory import speed_std_theory
 

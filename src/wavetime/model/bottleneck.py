@@ -13,7 +13,7 @@ from numba import njit
 from ..errors import input_error
 from ._shared import _WHERE, _check_dt, _n_steps
 from .params import StochasticNewellParams
-from .rng import _FI, _KI, _WI, _fill_normals, _rng_states, _uniform
+from .rng import _bottleneck_draws
 
 
 # =========================================================================== bottleneck
@@ -113,13 +113,14 @@ def _record_samples(
 
 
 @njit(cache=True)
-def _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, fi):
+def _step_road(first, last, cap, veh, xo, model, rub, rubbed, z, u):
     """One step ``tau`` of every vehicle ``first..last`` (downstream first) with rubbernecking.
 
     ``veh`` = ``(xs, vs, ts, rub_state, rub_rem)`` per ring slot (advanced in place; ``xo``
     receives the positions at the start of the step); ``model`` = ``(tau, vmax, a, w, eps_sd,
     ttmin, ttmax)``; ``rub`` = ``(zs, ze, p_rub, d_rub, h_rub)``, the zone ``[zs, ze]``.
-    Rubbernecking states: 0 not yet in the zone, 1 braking, 2 done.
+    Rubbernecking states: 0 not yet in the zone, 1 braking, 2 done. ``z`` ``(cap,)``: this
+    step's standard normals by slot; ``u`` ``(max_ids,)``: the rubbernecking uniforms by id.
     """
     xs, vs, ts, rub_state, rub_rem = veh
     tau, vmax, a, w, eps_sd, ttmin, ttmax = model
@@ -152,8 +153,7 @@ def _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, 
         xs[s] = xn
         vs[s] = (xn - xp) / tau
         if eps_sd != 0.0:
-            _fill_normals(state, z, ki, wi, fi)
-            tn = tp + eps_sd * z[0]
+            tn = tp + eps_sd * z[s]
             if tn < ttmin:
                 tn = ttmin
             elif tn > ttmax:
@@ -162,7 +162,7 @@ def _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, 
         if rub_state[s] == 1 and (rub_rem[s] <= 1e-12 or xn > ze):
             rub_state[s] = 2  # h_rub over, or the front has left the zone
         elif rub_state[s] == 0 and xp < zs and xn >= zs:
-            if _uniform(state) < p_rub and xn <= ze:
+            if u[i] < p_rub and xn <= ze:
                 rub_state[s] = 1
                 rub_rem[s] = h_rub
                 rubbed[i] = True
@@ -226,10 +226,8 @@ def _bottleneck_kernel(
     out_times,
     cap,
     max_ids,
-    state,
-    ki,
-    wi,
-    fi,
+    normals,
+    uniforms,
     out,
     rubbed,
 ):
@@ -247,7 +245,6 @@ def _bottleneck_kernel(
     rub_state = np.zeros(cap, dtype=np.int64)  # 0 not yet in zone, 1 braking, 2 done
     rub_rem = np.zeros(cap)
     veh = (xs, vs, ts, rub_state, rub_rem)
-    z = np.empty(1)
     n0 = init_x.size
     first = 0
     last = n0 - 1
@@ -264,7 +261,7 @@ def _bottleneck_kernel(
     for k in range(n_k):
         t0 = k * tau
         t1 = (k + 1) * tau
-        _step_road(first, last, cap, veh, xo, model, rub, rubbed, state, z, ki, wi, fi)
+        _step_road(first, last, cap, veh, xo, model, rub, rubbed, normals[k], uniforms)
         j_out, n_out = _record_samples(
             j_out,
             n_out,
@@ -365,7 +362,8 @@ def simulate_bottleneck(
     duration_s
         Simulated time.
     seed
-        Seed of ``numpy.random.default_rng`` (seeds the noise and rubbernecking draws).
+        Seed of the two numpy streams of the noise (eq. 19, one normal per step and ring
+        slot) and of the rubbernecking decisions (one uniform per vehicle).
     dt_s
         Time grid of the outputs (the model itself steps by ``tau``).
     inflow
@@ -488,7 +486,7 @@ def _run_bottleneck(
         np.empty(rows, dtype=np.bool_),
     )
     rubbed = np.zeros(max_ids, dtype=np.bool_)
-    state = _rng_states(seed, 1)[0].copy()
+    normals, uniforms = _bottleneck_draws(seed, n_k, cap, max_ids)
     model = (
         params.tau_s,
         params.vmax_mps,
@@ -511,10 +509,8 @@ def _run_bottleneck(
         out_times,
         cap,
         max_ids,
-        state,
-        _KI,
-        _WI,
-        _FI,
+        normals,
+        uniforms,
         out,
         rubbed,
     )

@@ -8,7 +8,6 @@ import numpy as np
 from numba import njit, prange
 
 from ._shared import _n_steps, _snap
-from .rng import _fill_normals
 
 
 # =========================================================================== kernels
@@ -122,9 +121,7 @@ def _platoon_kernel(
     gap,
     vf0,
     tt0,
-    states,
     normals,
-    use_common,
     vmax,
     a,
     tau,
@@ -132,15 +129,14 @@ def _platoon_kernel(
     eps_sd,
     ttmin,
     ttmax,
-    ki,
-    wi,
-    fi,
 ):
-    """All runs (prange): vehicle-major step-tau recursion, then expansion onto the dt grid."""
+    """All runs (prange): vehicle-major step-tau recursion, then expansion onto the dt grid.
+
+    ``normals[r, n - 1, k]`` is the standard normal of follower ``n`` at step ``k`` of run ``r``.
+    """
     n_runs = out_x.shape[0]
     n_f = out_tt.shape[1]
     for r in prange(n_runs):
-        z = np.empty(n_k)
         xa = np.empty(n_k + 1)
         xb = np.empty(n_k + 1)
         vb = np.empty(n_k + 1)
@@ -152,12 +148,8 @@ def _platoon_kernel(
             xb[0] = xl_nodes[0] - n * gap
             vb[0] = vf0
             tb[0] = tt0
-            if use_common:
-                zz = normals[r, n - 1]
-            else:
-                if eps_sd != 0.0:
-                    _fill_normals(states[r], z, ki, wi, fi)
-                zz = z
-            _step_model(xa, xb, vb, tb, zz, n_k, vmax, a, tau, w, eps_sd, ttmin, ttmax)
+            _step_model(
+                xa, xb, vb, tb, normals[r, n - 1], n_k, vmax, a, tau, w, eps_sd, ttmin, ttmax
+            )
             _expand(xb, vb, tb, kidx, fr, out_x[r, n], out_v[r, n], out_tt[r, n - 1])
             xa[:] = xb

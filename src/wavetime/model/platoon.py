@@ -13,7 +13,7 @@ from ..errors import input_error
 from ._shared import _WHERE, _check_dt, _n_steps, _numba_threads
 from .kernels import _grid_map, _leader_nodes, _platoon_kernel
 from .params import StochasticNewellParams
-from .rng import _FI, _KI, _WI, _rng_states
+from .rng import _check_seed, standard_normals
 
 
 # =========================================================================== leader
@@ -245,7 +245,8 @@ def simulate_platoon(
     n_runs
         Number ``R`` of independent runs (vectorised, ``prange`` over runs).
     seed
-        Seed of ``numpy.random.default_rng``, which seeds one generator stream per run.
+        Seed of the normals when ``common_normals`` is None: ``standard_normals(seed, (R, N,
+        K))``, one numpy stream per run.
     dt_s
         Output/grid step (s); ``tau >= dt`` is required. The model steps by ``tau`` and the
         samples are interpolated (module doc).
@@ -255,7 +256,7 @@ def simulate_platoon(
         ``"equilibrium"`` (Newell equilibrium behind the leader: spacing ``v0 tau + w tau~0``,
         ``tau~0 = tau``, speeds ``v0``) or ``"jam"`` (spacing ``w tau~0``, at rest).
     common_normals
-        Optional ``(R, N, >= K)`` standard normals used instead of the generator (common
+        Optional ``(R, N, >= K)`` standard normals used instead of the seeded ones (common
         random numbers across parameter candidates), ``K = tau_steps(duration_s, tau, dt_s)``:
         ``eps_n(k tau) = tau sigma~ common_normals[r, n-1, k]`` (eq. 19). The seeded run equals
         ``common_normals = standard_normals(seed, (R, N, K))``.
@@ -300,9 +301,10 @@ def simulate_platoon(
 
     p = params
     n_k = _n_steps((n_t - 1) * dt_s, p.tau_s)
-    normals = np.zeros((1, 1, 1))
-    use_common = common_normals is not None
-    if use_common:
+    _check_seed(seed)
+    if common_normals is None:
+        normals = standard_normals(seed, (n_runs, n_f, n_k))
+    else:
         normals = np.ascontiguousarray(common_normals, dtype=float)
         if (
             normals.ndim != 3
@@ -338,7 +340,6 @@ def simulate_platoon(
     out_x = np.empty((n_runs, n_f + 1, n_t))
     out_v = np.empty((n_runs, n_f + 1, n_t))
     out_tt = np.empty((n_runs, n_f, n_t))
-    states = _rng_states(seed, n_runs)
     with _numba_threads(threads):
         _platoon_kernel(
             out_x,
@@ -353,9 +354,7 @@ def simulate_platoon(
             float(gap),
             float(vf0),
             float(tt0),
-            states,
             normals,
-            use_common,
             p.vmax_mps,
             p.a_mps2,
             p.tau_s,
@@ -363,9 +362,6 @@ def simulate_platoon(
             p.tau_s * p.sigma_tilde_s,
             p.tau_tilde_min_s,
             p.tau_tilde_max_s,
-            _KI,
-            _WI,
-            _FI,
         )
     return PlatoonSimulation(
         time_s=np.arange(n_t) * dt_s,
