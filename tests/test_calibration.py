@@ -1,4 +1,4 @@
-"""Tests of the stochastic Newell calibrations (wavetime.calibration): eq. 27, eq. 28-29, GA recovery."""
+"""Tests of the stochastic Newell calibrations (wavetime.calibration): eq. 27, 28-29, the GA."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ SMALL_GA = GAConfig(pop_size=20, generations=15, polish_evals=200)
 
 def fixed_bounds(params: M.StochasticNewellParams, **free: tuple[float, float]) -> dict:
     """Bounds fixing every parameter at ``params`` except the ``free`` ones."""
-    b = {n: (float(v), float(v)) for n, v in zip(C.PARAM_NAMES, params.as_array())}
+    b = {n: (float(v), float(v)) for n, v in zip(C.PARAM_NAMES, params.as_array(), strict=True)}
     b.update(free)
     return b
 
@@ -193,7 +193,7 @@ def test_platoon_calibration_deterministic_and_table3_evaluation(synthetic_plato
     # objective = mean of eq. 27 over runs, computed by hand from the profile/length outputs
     ev = C.evaluate_platoon(runs, true, n_runs=5, seed=11)
     vals = []
-    for k, tg in enumerate(runs):
+    for tg in runs:
         prof = ev["std_profile"][ev["std_profile"]["run"] == tg["run"]]
         ls = ev["length_series"][ev["length_series"]["run"] == tg["run"]]
         sim_len = ls.loc[ls["in_window"], "platoon_length_sim_mean_m"].mean()

@@ -44,8 +44,9 @@ Choices made where the paper is silent or ambiguous (each is tested):
   that state (``tau_tilde0="spacing"`` of :func:`wavetime.model.trajectory_armpse_population`;
   the paper computes ``tau~`` from the data, section 3, and this avoids an artificial start
   transient). Consequence: with ``sigma~ = 0`` the congested branch is ``x_{n-1}(t) -
-  w tau~0`` (eq. 18) with ``w tau~0`` fixed by the data, so ``s0`` then enters only through ``w`` (the
-  noise scale ``w sigma~`` and the clipping bounds) and is weakly identified by eq. 29.
+  w tau~0`` (eq. 18) with ``w tau~0`` fixed by the data, so ``s0`` then enters only through
+  ``w`` (the noise scale ``w sigma~`` and the clipping bounds) and is weakly identified by
+  eq. 29.
   ``tau_tilde0="tau"`` starts from the model's own equilibrium ``tau~0 = tau`` instead
   (jam spacing ``L_veh + s0`` identified by the spacing).
 * **What eq. 29 rewards.** The mean over runs of a per-run error is at least the error of the

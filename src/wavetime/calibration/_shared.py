@@ -26,9 +26,11 @@ DEFAULT_BOUNDS: dict[str, tuple[float, float]] = {
     "s0_m": (0.1, 8.0),
     "tau_tilde_max_s": (0.5, 5.0),
 }
-#: GA settings of :func:`calibrate_trajectory` when ``ga`` is None (benchmarks/bench_calibration.py).
+#: GA settings of :func:`calibrate_trajectory` when ``ga`` is None
+#: (benchmarks/bench_calibration.py).
 DEFAULT_TRAJECTORY_GA = GAConfig(pop_size=24, generations=25, polish_evals=300)
-#: GA settings of :func:`calibrate_platoon` when ``ga`` is None (benchmarks/bench_calibration.py).
+#: GA settings of :func:`calibrate_platoon` when ``ga`` is None
+#: (benchmarks/bench_calibration.py).
 DEFAULT_PLATOON_GA = GAConfig(pop_size=24, generations=25, polish_evals=300)
 
 
@@ -172,12 +174,12 @@ def _as_params(params: Any, l_veh_m: float, where: str) -> StochasticNewellParam
                 f"no entry for '{missing[0]}'",
                 f"values for {list(PARAM_NAMES)}",
             )
-        return StochasticNewellParams(*(float(params[n]) for n in PARAM_NAMES), l_veh_m=l_veh_m)
+        return StochasticNewellParams.from_array([params[n] for n in PARAM_NAMES], l_veh_m=l_veh_m)
     return StochasticNewellParams.from_array(params, l_veh_m=l_veh_m)
 
 
 def _params_dict(p: StochasticNewellParams) -> dict[str, float]:
-    out = {n: float(v) for n, v in zip(PARAM_NAMES, p.as_array())}
+    out = {n: float(v) for n, v in zip(PARAM_NAMES, p.as_array(), strict=True)}
     out["w_mps"] = float(p.w_mps)
     out["tau_tilde_min_s"] = float(p.tau_tilde_min_s)
     return out
@@ -190,5 +192,5 @@ def _ga_bookkeeping(res: Any, free: np.ndarray) -> dict[str, Any]:
         "n_polish_evals": int(res.n_polish_evals),
         "history": np.asarray(res.history, dtype=float).copy(),
         "collapsed": bool(res.collapsed),
-        "free_parameters": [n for n, f in zip(PARAM_NAMES, free) if f],
+        "free_parameters": [n for n, f in zip(PARAM_NAMES, free, strict=True) if f],
     }

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import pandas as pd
@@ -98,7 +98,7 @@ def platoon_targets(canon: pd.DataFrame, *, window: tuple[float, float] | None =
         if not np.isfinite(v).all():
             i = int(np.flatnonzero(~np.isfinite(v))[0])
             raise input_error(src, f"row {i}, column '{c}'", repr(v[i]), "a finite number")
-    by = {int(k): g for k, g in canon.groupby("vehicle", sort=True)}
+    by = {int(cast(Any, k)): g for k, g in canon.groupby("vehicle", sort=True)}
     t = np.asarray(by[1]["time_s"], dtype=float)
     if t.size < 3:
         raise input_error(src, "vehicle 1", f"{t.size} samples", "at least 3 samples")
@@ -461,7 +461,7 @@ def evaluate_platoon(
     values, prof, series, ex = _platoon_outputs(prs, p, threads)
     return {
         "objective": float(np.mean(values)),
-        "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values)},
+        "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values, strict=True)},
         "std_profile": prof,
         "length_series": series,
         "simulated_example": ex,
@@ -521,8 +521,9 @@ def calibrate_platoon(
         plus ``w_mps`` and ``tau_tilde_min_s``, ``objective`` (mean eq. 27 at the optimum,
         recomputed from full trajectories), ``objective_ga`` (the GA's value from the fused
         kernel; equal to ``objective`` up to rounding), ``rmpse_per_run``, ``std_profile``,
-        ``length_series``, ``simulated_example`` (as :func:`evaluate_platoon`), the GA bookkeeping ``n_evals, n_generations,
-        n_polish_evals, history, collapsed, free_parameters`` and ``n_runs, seed``.
+        ``length_series``, ``simulated_example`` (as :func:`evaluate_platoon`), the GA
+        bookkeeping ``n_evals, n_generations, n_polish_evals, history, collapsed,
+        free_parameters`` and ``n_runs, seed``.
     """
     where = f"{_WHERE}.calibrate_platoon"
     seed = _check_seed(seed, where)
@@ -555,7 +556,7 @@ def calibrate_platoon(
         {
             "objective": float(np.mean(values)),
             "objective_ga": float(res.fun),
-            "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values)},
+            "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values, strict=True)},
             "std_profile": prof,
             "length_series": series,
             "simulated_example": ex,

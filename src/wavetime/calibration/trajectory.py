@@ -72,7 +72,7 @@ def trajectory_targets(
         raise input_error(
             where, "argument 'time_s'", f"shape {t.shape}", "a 1-D array of >= 3 samples"
         )
-    for name, a in zip(names, arrs):
+    for name, a in zip(names, arrs, strict=True):
         if a.shape != t.shape:
             raise input_error(where, f"argument '{name}'", f"shape {a.shape}", f"shape {t.shape}")
         if not np.isfinite(a).all():

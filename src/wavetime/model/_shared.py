@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Any, cast
 
 import numba
 import numpy as np
@@ -44,6 +45,11 @@ def _n_steps(t_last, tau):
     return _ceil_snapped(t_last / tau)
 
 
+def _max_threads() -> int:
+    """numba's thread pool size (``numba.config`` sets its attributes at run time)."""
+    return int(cast(Any, numba.config).NUMBA_NUM_THREADS)
+
+
 @contextmanager
 def _numba_threads(threads: int | None) -> Iterator[None]:
     """Run the enclosed numba kernels with ``threads`` threads (``None`` = numba's current)."""
@@ -53,13 +59,13 @@ def _numba_threads(threads: int | None) -> Iterator[None]:
     if (
         isinstance(threads, bool)
         or not isinstance(threads, (int, np.integer))
-        or not (1 <= threads <= numba.config.NUMBA_NUM_THREADS)
+        or not (1 <= threads <= _max_threads())
     ):
         raise input_error(
             _WHERE,
             "argument 'threads'",
             repr(threads),
-            f"an integer in [1, {numba.config.NUMBA_NUM_THREADS}]",
+            f"an integer in [1, {_max_threads()}]",
         )
     old = numba.get_num_threads()
     numba.set_num_threads(int(threads))

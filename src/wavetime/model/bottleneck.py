@@ -49,7 +49,10 @@ class BottleneckSimulation:
     queue_final: int
 
     def to_frame(self) -> pd.DataFrame:
-        """Long table ``vehicle_id, time_s, position_m, speed_mps, rubbernecking`` (by vehicle, time)."""
+        """Long table ``vehicle_id, time_s, position_m, speed_mps, rubbernecking``.
+
+        Sorted by vehicle, then time.
+        """
         df = pd.DataFrame(
             {
                 "vehicle_id": self.vehicle_id.astype(np.int64),
@@ -313,7 +316,8 @@ def simulate_bottleneck(
     Rules (each a documented choice where the paper is silent):
 
     * **Road and initial state.** ``[0, L]`` filled uniformly with density ``k`` at ``v_max``:
-      vehicles at ``x = j/k`` (``j = 0, 1, ...``, ``x <= L``), ``tau~0 = tau``, speed ``v_max``. ``1/k`` must be at least the jam spacing ``L_veh + s0``.
+      vehicles at ``x = j/k`` (``j = 0, 1, ...``, ``x <= L``), ``tau~0 = tau``, speed
+      ``v_max``. ``1/k`` must be at least the jam spacing ``L_veh + s0``.
     * **Dynamics.** The stochastic Newell model with step ``tau`` for all vehicles (module
       doc); the most downstream vehicle has no leader (free term only). Output samples every
       ``output_dt_s`` are interpolated between the steps (speed = the step's speed).

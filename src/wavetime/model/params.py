@@ -85,7 +85,7 @@ class StochasticNewellParams:
 
     @classmethod
     def from_paper_table3(cls) -> StochasticNewellParams:
-        """Table 3: v_max 80 km/h, a 0.5 m/s^2, tau 1.1 s, sigma~ 0.055 s, s0 2 m, tau~_max 2.5 s."""
+        """Table 3: v_max 80 km/h, a 0.5 m/s^2, tau 1.1 s, sigma~ 0.055 s, s0 2 m, tau~max 2.5 s."""
         return cls(80.0 * KMH, 0.5, 1.1, 0.055, 2.0, 2.5)
 
     @classmethod
@@ -118,4 +118,5 @@ class StochasticNewellParams:
                 f"{v.size} values",
                 f"6 values in the order {PARAM_NAMES}",
             )
-        return cls(*(float(x) for x in v), l_veh_m=float(l_veh_m))
+        vmax, a, tau, sig, s0, ttmax = (float(x) for x in v)
+        return cls(vmax, a, tau, sig, s0, ttmax, l_veh_m=float(l_veh_m))

@@ -49,7 +49,7 @@ class Leader:
 
     @classmethod
     def recorded(cls, time_s: Any, position_m: Any) -> Leader:
-        """Leader following recorded positions (resampled linearly onto the grid from ``time_s[0]``)."""
+        """Leader following recorded positions (resampled linearly onto the grid from t[0])."""
         where = f"{_WHERE}.Leader.recorded"
         t = np.asarray(time_s, dtype=float)
         x = np.asarray(position_m, dtype=float)
@@ -202,8 +202,11 @@ class PlatoonSimulation:
         return self.position_m[:, 0, :] - self.position_m[:, -1, :]
 
     def to_frame(self, run_prefix: str = "sim") -> pd.DataFrame:
-        """The canonical trajectory table (docs/DESIGN.md): ``run, vehicle (1 = leader), time_s,
-        position_m, speed_mps``, sorted by run, vehicle, time; runs named ``{run_prefix}{r:04d}``."""
+        """The canonical trajectory table (docs/DESIGN.md).
+
+        Columns ``run, vehicle (1 = leader), time_s, position_m, speed_mps``, sorted by run,
+        vehicle, time; runs named ``{run_prefix}{r:04d}``.
+        """
         r, n, t = self.position_m.shape
         runs = np.array([f"{run_prefix}{i:04d}" for i in range(r)], dtype=object)
         return pd.DataFrame(

@@ -37,10 +37,7 @@ def _candidate_setup(p_row, xl, n_t, dt_s, l_veh, x0, tt0_mode, vl0, xl_nodes):
     n_k = _n_steps((n_t - 1) * dt_s, tau)
     _leader_nodes(xl, dt_s, tau, n_k, xl_nodes)
     kidx, fr = _grid_map(n_t, dt_s, tau, n_k)
-    if tt0_mode == 0:
-        tt0 = (xl[0] - vl0 * tau - x0) / w
-    else:
-        tt0 = tau
+    tt0 = (xl[0] - vl0 * tau - x0) / w if tt0_mode == 0 else tau
     if tt0 < ttmin:
         tt0 = ttmin
     elif tt0 > p_row[5]:

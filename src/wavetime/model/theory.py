@@ -12,7 +12,7 @@ from .params import StochasticNewellParams
 
 
 def speed_std_theory(n: Any, params: StochasticNewellParams) -> np.ndarray:
-    """Speed standard deviation of follower ``n`` behind a constant-speed leader (theorem, eq. 23-26).
+    """Speed std of follower ``n`` behind a constant-speed leader (theorem, eq. 23-26).
 
     Implements ``STD(v_n) = sqrt(n) (w/tau) sigma_eps = sqrt(n) w sigma~`` with ``sigma_eps =
     tau sigma~`` (eq. A11). **Paper inconsistency:** eq. 25 carries the factor ``w/tau`` of
