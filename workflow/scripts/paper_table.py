@@ -39,5 +39,6 @@ with user_errors(snakemake.log[0]):
         f"Table {number} — statistics of μ, α and σ ({names})",
         notes=table_notes(extra) + " " + robust_notes(extra),
         float_format={"mean_abs_t": "{:.1f}"},
+        columns={"median_low": "Median: 95 % low", "median_high": "95 % high"},
     )
     save_png(fig, snakemake.output.png)
