@@ -3,6 +3,13 @@
 # Per-rule threads/resources are set in the rules; see group-components below for batching.
 executor: slurm
 jobs: 200                       # concurrent SLURM jobs
+# In cluster mode --cores is the most CPUs one SLURM job may ask for. Without it Snakemake
+# sizes a group job as if all its components ran side by side (~2 CPUs per run): the smoke
+# config's 3-run "spine" group asked for 6 CPUs and pended forever (PartitionConfig) on a
+# 2-CPU node, and spine=50 would ask for ~100. cores: 1 stacks a group's jobs one after the
+# other on one core. It also caps every rule's threads at 1; outputs do not depend on
+# threads (.ci/slurm_smoke.sh compares them with a local -c2 run).
+cores: 1
 latency-wait: 60
 rerun-incomplete: true
 keep-going: true
@@ -20,6 +27,3 @@ group-components:
   - "spine=50"
 # Snakemake's default 100/1s rate limit costs O(jobs^1.8) scheduler CPU on big DAGs
 max-jobs-per-timespan: "1000/10s"
-set-resources:
-  platoon_calibration:
-    cpus_per_task: 2
