@@ -16,10 +16,9 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from test_workflow import _snakemake, make_workdir
 
 from wavetime.synthetic import synthetic_platoon, write_tidy_csv
-
-from .test_workflow import _snakemake, make_workdir
 
 pytestmark = pytest.mark.integration
 
@@ -70,6 +69,7 @@ def robust_results(tmp_path_factory):
         "--configfile",
         "config/smoke.yaml",
         "variants.yaml",
+        "--replace-workflow-config",
     ]
     proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1500)
     assert proc.returncode == 0, proc.stderr[-4000:]
