@@ -177,11 +177,18 @@ def test_tables_1_2_ours_and_relative_difference(paper):
         datasets={"Table 1": "hefei (10 pairs)", "*": "somewhere"},
     )
     assert list(card.columns) == list(sc.SCORECARD_COLUMNS)
-    assert len(card) == len(paper)
+    # every paper number once, in order, then the 18 Table 1-2 (median, mean, std of alpha, mu,
+    # sigma) comparisons with the robust estimator
+    assert len(card) == len(paper) + 18
     assert (
-        card[["artefact", "quantity", "statistic"]].to_numpy()
+        card[["artefact", "quantity", "statistic"]].to_numpy()[: len(paper)]
         == paper[["artefact", "quantity", "statistic"]].to_numpy()
     ).all()
+    extra = card.iloc[len(paper) :]
+    assert extra["statistic"].str.endswith(sc.ROBUST_SUFFIX).all()
+    assert (
+        extra["why"].str.startswith("not computed: table1 has no robust-estimator rows").sum() == 9
+    )
     assert value(card, "Table 1", "alpha", "mean", "ours") == 0.3
     assert value(card, "Table 1", "alpha", "mean", "relative_difference") == pytest.approx(
         (0.3 - 0.432) / 0.432
@@ -523,11 +530,29 @@ def test_summary_and_html(paper):
     n = len(paper)
     assert text.startswith(f"**Paper vs ours.** {n} numbers from the paper: 18 computed")
     assert "6 not comparable" in text and "3 qualitative" in text
-    rd = card["relative_difference"].abs().dropna()
+    rd = card["relative_difference"].abs().dropna()  # no robust rows: T1 has none
     assert f"{int((rd <= 0.1).sum())} agree within 10 %" in text
+    assert "Tables 1-2 also set 18 of the paper's numbers beside our" in text
     row = [ln for ln in text.splitlines() if ln.startswith("| Table 1 |")][0]
     assert row == f"| Table 1 | 18 | 18 | {int((rd <= 0.1).sum())} | {rd.median():.3g} |"
     assert "| Table 3 | 6 | 0 | 0 | – |" in text
     html = sc.scorecard_html(card, title="Scorecard <test>")
-    assert html.count("<tr") == n + 1
+    assert html.count("<tr") == n + 18 + 1
     assert "Scorecard &lt;test&gt;" in html and "-30.6 %" in html  # (0.3 - 0.432) / 0.432
+
+
+def test_tables_1_2_robust_rows_read_the_robust_estimator(paper):
+    """With both estimators in the table (the paper_table rule's output), the paper's rows keep
+    reading the paper estimator and the '(robust fit)' rows read the robust one."""
+    both = pd.concat(
+        [
+            T1.assign(estimator="paper: eq. 14-16 on xi at dt = 0.1 s"),
+            T1.assign(median=T1["median"] * 10, estimator="robust: integrated OU"),
+        ],
+        ignore_index=True,
+    )
+    card = sc.build_scorecard(paper, table1=both, table1_meta=META1)
+    assert value(card, "Table 1", "alpha", "median", "ours") == 0.2
+    assert value(card, "Table 1", "alpha", "median" + sc.ROBUST_SUFFIX, "ours") == 2.0
+    assert value(card, "Table 1", "sigma", "mean" + sc.ROBUST_SUFFIX, "ours") == 0.042
+    assert "processing-robust" in value(card, "Table 1", "alpha", "median (robust fit)", "why")

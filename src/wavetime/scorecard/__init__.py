@@ -48,7 +48,7 @@ thus needs ``M ~ 859.3^2 / 2 = 3.7e5`` samples per series (10 h at dt = 0.1 s), 
 stationary runs the paper describes. The tests check both approximations on simulated series.
 """
 
-from ._shared import PAPER_COLUMNS, SCORECARD_COLUMNS, STOP_SPEED_MPS
+from ._shared import PAPER_COLUMNS, ROBUST_SUFFIX, SCORECARD_COLUMNS, STOP_SPEED_MPS
 from .inputs import interval_summary, read_scorecard_inputs
 from .paper_numbers import load_paper_numbers
 from .render import scorecard_html, scorecard_summary
@@ -58,6 +58,7 @@ from .why import WHY
 __all__ = [
     "PAPER_COLUMNS",
     "SCORECARD_COLUMNS",
+    "ROBUST_SUFFIX",
     "WHY",
     "STOP_SPEED_MPS",
     "load_paper_numbers",

@@ -54,3 +54,8 @@ def _require(df: Any, name: str, columns: tuple[str, ...] | list[str]) -> pd.Dat
             f"columns {list(columns)}",
         )
     return df
+
+
+#: Suffix of the statistic of a scorecard row that compares the paper's number with our
+#: processing-robust estimator (Tables 1-2; README "What alpha measures").
+ROBUST_SUFFIX = " (robust fit)"

@@ -9,6 +9,7 @@ import pandas as pd
 from ._shared import (
     _NOT_COMPARABLE,
     _NOT_COMPUTED,
+    ROBUST_SUFFIX,
     SCORECARD_COLUMNS,
     _require,
 )
@@ -35,6 +36,8 @@ def scorecard_summary(df: pd.DataFrame) -> str:
         computed, within 10 %, median |relative difference|.
     """
     _require(df, "df", list(SCORECARD_COLUMNS))
+    robust = df[df["statistic"].astype(str).str.endswith(ROBUST_SUFFIX)]
+    df = df.drop(index=robust.index)  # the paper's numbers, each once
     why = df["why"].astype(str)
     not_computed = why.str.startswith(_NOT_COMPUTED)
     not_comparable = why.str.startswith(_NOT_COMPARABLE)
@@ -63,6 +66,15 @@ def scorecard_summary(df: pd.DataFrame) -> str:
             f"| {art} | {len(g)} | {int(comp.sum())} | {int((r <= 0.1).sum())} | "
             f"{_fmt(float(r.median()) if len(r) else math.nan)} |"
         )
+    if len(robust):
+        rr = robust["relative_difference"].abs().dropna()
+        lines += [
+            "",
+            f"Tables 1-2 also set {len(robust)} of the paper's numbers beside our "
+            f"processing-robust estimator (statistic '…{ROBUST_SUFFIX}'): {len(rr)} computed, "
+            f"{int((rr <= 0.5).sum())} within 50 % (median |relative difference| "
+            f"{_fmt(float(rr.median()) if len(rr) else math.nan)}).",
+        ]
     return "\n".join(lines) + "\n"
 
 

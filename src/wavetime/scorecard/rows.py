@@ -16,6 +16,7 @@ from ._shared import (
     _WHERE,
     KMH_PER_MPS,
     PAPER_COLUMNS,
+    ROBUST_SUFFIX,
     SCORECARD_COLUMNS,
     STOP_SPEED_MPS,
     _Missing,
@@ -69,6 +70,7 @@ def _table_value(
     name: str,
     quantity: str,
     statistic: str,
+    robust: bool = False,
 ) -> float:
     if quantity == "mean_reverting":
         if meta is None:
@@ -89,9 +91,33 @@ def _table_value(
     if statistic not in _TABLE_STATS or quantity not in _TABLE_PARAMS:
         raise _Missing(f"{name} has no ({quantity}, {statistic})")
     rows = table[table["parameter"].astype(str) == quantity]
+    if "estimator" in rows.columns:  # Tables 1-2 carry the paper's and the robust estimator
+        kind = "robust" if robust else "paper"
+        rows = rows[rows["estimator"].astype(str).str.startswith(kind)]
+    elif robust:
+        raise _Missing(f"{name} has no robust-estimator rows")
     if rows.empty:
         raise _Missing(f"{name} has no row '{quantity}'")
     return _finite(rows[statistic].iloc[0], f"{name} {quantity} {statistic}")
+
+
+_ROBUST_STATS = ("median", "mean", "std")
+_ROBUST_WHY = (
+    "ours: the processing-robust estimator (tau~ as the integral of an OU xi with measurement "
+    "error, exact likelihood at a coarser step), which the data's smoothing and noise do not "
+    "bias; the paper's number is eq. 14-16 at 0.1 s on other data, so the two need not agree "
+    "(README 'What alpha measures')"
+)
+
+
+def _robust_rows(paper: pd.DataFrame) -> pd.DataFrame:
+    """The Table 1-2 rows of ``paper`` that get a second, robust-estimator comparison."""
+    sel = (
+        paper["artefact"].isin(["Table 1", "Table 2"])
+        & paper["quantity"].isin(list(_TABLE_PARAMS))
+        & paper["statistic"].isin(list(_ROBUST_STATS))
+    )
+    return paper[sel].assign(statistic=paper.loc[sel, "statistic"] + ROBUST_SUFFIX)
 
 
 def _table3_rows(df: pd.DataFrame, table3_set: str | None) -> tuple[pd.DataFrame, str]:
@@ -322,10 +348,12 @@ def _our_value(art: str, q: str, s: str, inp: _Inputs) -> tuple[float, str]:
 
     Raises :class:`_Missing` (with the reason) when it cannot be computed.
     """
+    robust = s.endswith(ROBUST_SUFFIX)
+    base = s.removesuffix(ROBUST_SUFFIX)
     if art == "Table 1":
-        return _table_value(inp.table1, inp.table1_meta, "table1", q, s), ""
+        return _table_value(inp.table1, inp.table1_meta, "table1", q, base, robust), ""
     if art == "Table 2":
-        return _table_value(inp.table2, inp.table2_meta, "table2", q, s), ""
+        return _table_value(inp.table2, inp.table2_meta, "table2", q, base, robust), ""
     if art == "Table 3":
         return _model_value(inp.table3, "table3", q, inp.table3_set)
     if art in inp.figs:
@@ -383,6 +411,8 @@ def _scorecard_row(
             missing = str(exc)
     if missing is not None:
         why = f"{_NOT_COMPUTED}: {missing}"
+    elif s.endswith(ROBUST_SUFFIX):
+        why = _ROBUST_WHY
     else:
         why = _why_text(art, q, s, pv, ours, dataset, paper) + suffix
     return {
@@ -466,7 +496,9 @@ def build_scorecard(
     Returns
     -------
     pandas.DataFrame
-        One row per row of ``paper``, in its order, with the columns
+        One row per row of ``paper``, in its order, then one per Table 1-2 median, mean and
+        std of α, μ, σ compared with our robust estimator (statistic suffixed
+        :data:`ROBUST_SUFFIX`), with the columns
         :data:`SCORECARD_COLUMNS`; ``relative_difference = (ours - paper)/|paper|`` (NaN where
         ``paper`` is 0 or NaN or ``ours`` is NaN), ``why`` the reason they differ by design
         (:data:`WHY`) or why ours is not computed.
@@ -496,7 +528,8 @@ def build_scorecard(
     _check_meta("table1_meta", table1_meta)
     _check_meta("table2_meta", table2_meta)
     ds = dict(datasets or {})
-    out = [_scorecard_row(row, inp, ds, paper) for row in paper.itertuples(index=False)]
+    rows = pd.concat([paper, _robust_rows(paper)], ignore_index=True)
+    out = [_scorecard_row(row, inp, ds, paper) for row in rows.itertuples(index=False)]
     return pd.DataFrame(out, columns=list(SCORECARD_COLUMNS)).astype(
         {"paper": float, "ours": float, "relative_difference": float}
     )
