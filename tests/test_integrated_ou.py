@@ -115,14 +115,16 @@ def fits():
 
 
 def _check(res, alpha):
+    # the bar is 15 %; 10 % keeps a margin (a median of 20 has a sampling error of
+    # a few %)
     ok = [r for r in res if r["valid"]]
     assert len(ok) >= 17
     a = np.median([r["alpha"] for r in ok])
     s = np.median([r["sigma"] for r in ok])
-    assert a == pytest.approx(alpha, rel=0.15)
-    assert s == pytest.approx(SIGMA, rel=0.15)
-    cover = np.mean([r["alpha_low"] <= alpha <= r["alpha_high"] for r in ok])
-    assert cover >= 0.8
+    assert a == pytest.approx(alpha, rel=0.10)
+    assert s == pytest.approx(SIGMA, rel=0.10)
+    assert np.mean([r["alpha_low"] <= alpha <= r["alpha_high"] for r in ok]) >= 0.8
+    assert np.mean([r["sigma_low"] <= SIGMA <= r["sigma_high"] for r in ok]) >= 0.7
 
 
 @pytest.mark.parametrize("name", list(VARIANTS))
@@ -135,5 +137,27 @@ def test_recovery_with_calibrated_w():
 
 
 def test_recovery_smoothed_1s():
-    # passes, but near the edge: α̂ −10 %, σ̂ −15 % (module docstring, known limitation)
+    # unknown smoothing, white-error model: α̂ −9 %, σ̂ −7.5 %, σ coverage 70 % (docstring)
     _check(_fits({"smooth_s": 1.0}, ALPHA), ALPHA)
+
+
+def test_estimate_is_a_local_maximum():
+    # the optimiser must not stop at its coarse-grid start (it did with L-BFGS-B: α̂ = 0.451
+    # for 9 of 20 clean pairs): a small move of log α from α̂ lowers the μ-profiled likelihood
+    from wavetime.stats.integrated_ou import _loglik_mu_profiled
+
+    runs = synthetic_pairs(8, seed=11, duration_s=300.0, alpha=ALPHA, sigma=SIGMA, tau0_s=2.5)
+    for run in runs:
+        tr = run.trajectories
+        t = tr.loc[tr.vehicle == 1, "time_s"].to_numpy()
+        xl = tr.loc[tr.vehicle == 1, "position_m"].to_numpy()
+        xf = tr.loc[tr.vehicle == 2, "position_m"].to_numpy()
+        tau = wave_travel_time(t, xl, xf, 5.0)
+        r = integrated_ou_mle(tau, 0.1)
+        assert r["valid"], r["status"]
+        y = np.ascontiguousarray(tau[np.isfinite(tau)][::10])
+        la, ls = math.log(r["alpha"]), math.log(r["sigma"])
+        ll0 = _loglik_mu_profiled(y, la, ls, r["noise_var_s2"], 1.0)
+        assert ll0 == pytest.approx(r["loglik"], abs=1e-6)
+        for da in (-0.02, 0.02):
+            assert _loglik_mu_profiled(y, la + da, ls, r["noise_var_s2"], 1.0) < ll0

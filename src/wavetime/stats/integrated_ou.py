@@ -42,7 +42,7 @@ with innovations ``v_k = y_k − τ̂_{k|k−1}`` and their variances ``f_k = P_
   filter run at σ = 1, ``f_k = σ² f̃_k`` and σ̂² = (1/n) Σ (v⁰ − μ̂g)²/f̃. The
   concentrated log-likelihood ``ℓ_c(log α, p) = −½[n log 2π + Σ log f̃ + n log σ̂² + n]``,
   with the signed ``λ = 1e-4·Δ³·sinh(p)``, is maximised numerically (two dimensions,
-  L-BFGS-B after a coarse grid).
+  Nelder-Mead after a coarse grid, "Optimiser" below).
 * **Parametrisation and intervals.** α and σ are positive and handled on the log scale,
   s² is signed (``p`` above), μ is free. The 95 % intervals of α and σ are
   ``exp(log θ̂ ± 1.96 se)`` with se from the observed information: the numerical
@@ -65,11 +65,9 @@ processing effects of the notes ("What processing does to the short lags") at Δ
   order the two shifts cancel in D but not in its shape). The signed error variance absorbs
   the shift of ``B`` only up to the positive-definiteness limit, not the change of ``C``.
   On 20 synthetic pairs of 300 s (α = 0.5, h = 1 s, Δ = 1 s, ``tests``) the median α̂ is
-  10 % low and the median σ̂ 15 % low; the α intervals still cover α in 90 % of the series,
-  the σ intervals only in 20-35 %. Most smoothed series end with s² at the edge of
-  positive definiteness; their intervals are then conditional on s² (status says so). A
-  model with the two shortest increment lags left free (ARMA(1, 2) increments, α from the
-  AR root) would remove the bias; it is not implemented here.
+  9 % low and the median σ̂ 7.5 % low; the α intervals cover α in 95 % of the series,
+  the σ intervals in 70 %. Many smoothed series end with s² at the edge of
+  positive definiteness; their intervals are then conditional on s² (status says so).
 * **Linear interpolation of the leader** in the τ̃ extraction errs by ≈ a·dt²/8 in position,
   i.e. < 0.1 ms in τ̃ for |a| < 1 m/s² — below the noise and slowly varying; negligible at Δ = 1 s.
 
@@ -81,13 +79,24 @@ is what a moving average looks like at lags >= h; the filter returns ``-inf`` wh
 implied covariance of the observations is not positive definite (an innovation variance
 <= 0).
 
+Optimiser (measured)
+--------------------
+The log-likelihood is ``-inf`` where the implied covariance is not positive definite, and a
+negative s² puts the maximum close to that edge. L-BFGS-B with finite-difference gradients
+then ends its first line search "abnormally" at the start point; an earlier version accepted
+that, and 9 of 20 clean synthetic series (and most smoothed ones) kept the coarse-grid α
+(0.451 or 0.224): the "−7 % on clean data" measured then was this, not the model. Nelder-Mead
+needs no gradient and steps back from the ``-inf`` region; on the same 20 pairs the medians are
+now α −0.1 %, σ −1.8 % (clean), +2.4 %, 0.0 % (5 mm noise), +0.5 %, −0.8 % (α = 0.25). The
+tests check that the returned α̂ is a local maximum of the likelihood.
+
 Implementation choice (measured)
 --------------------------------
 A hand-written Kalman filter in numba (``_kalman_sums``), because statsmodels' ``MLEModel``
 with the same model (:func:`statsmodels_loglik`, kept as an independent reference the tests
 compare against) measured 47 ms per likelihood evaluation on 300 observations (model set-up
 included) against 7 µs here; a fit needs about a hundred evaluations. The whole fit takes
-3.4 ms per series of 3000 samples (``benchmarks/bench_ou_robust.py``; target <= 50 ms).
+5.2 ms per series of 3000 samples (``benchmarks/bench_ou_robust.py``; target <= 50 ms).
 """
 
 from __future__ import annotations
@@ -410,8 +419,6 @@ def integrated_ou_mle(
         ``dt_s`` or ``step_s`` not positive and finite, ``step_s`` not a whole multiple of
         ``dt_s``, or ``tau_tilde_s`` not 1-D.
     """
-    from scipy.optimize import minimize
-
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise input_error(_WHERE, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
     if not (np.isfinite(step_s) and step_s > 0):
@@ -456,7 +463,7 @@ def integrated_ou_mle(
     lam0 = _LAMBDA_SCALE * d**3  # λ = λ0·sinh(p): signed, log-like on both sides of 0
 
     def negll(p: np.ndarray) -> float:
-        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0
+        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0  # p[1] absent without it
         ll = _profiled(y, math.exp(p[0]), lam, d)[0]
         return -ll if math.isfinite(ll) else 1e300
 
@@ -465,9 +472,13 @@ def integrated_ou_mle(
     p_grid = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed_noise else np.array([0.0])
     best = min((negll(np.array([a, b])), a, b) for a in la_grid for b in p_grid)
     x0 = np.array([best[1], best[2]])
-    bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS if signed_noise else (0.0, 0.0)]
+    if signed_noise:
+        bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS]
+    else:
+        bounds = [_LOG_ALPHA_BOUNDS]
+        x0 = x0[:1]
     try:
-        res = minimize(negll, x0, method="L-BFGS-B", bounds=bounds)
+        res = _nelder_mead(negll, x0, bounds)
     except (ValueError, FloatingPointError, ArithmeticError) as exc:
         out["status"] = f"optimizer failed: {exc}"
         return out
@@ -487,7 +498,7 @@ def integrated_ou_mle(
         noise_var_s2=noise_var,
         loglik=ll,
     )
-    if not res.success and "ABNORMAL" not in str(res.message):
+    if not res.success:
         out["status"] = f"optimizer failed: {res.message}"
         return out
     if log_a <= _LOG_ALPHA_BOUNDS[0] + 1e-6 or log_a >= _LOG_ALPHA_BOUNDS[1] - 1e-6:
@@ -520,6 +531,28 @@ def integrated_ou_mle(
         if out["valid"]:
             out["status"] = "ok (intervals conditional on noise_s)"
     return out
+
+
+def _nelder_mead(negll: Any, x0: np.ndarray, bounds: list[tuple[float, float]]) -> Any:
+    """Minimise ``negll`` from ``x0`` by Nelder-Mead (initial simplex steps 0.3, within bounds).
+
+    Derivative-free on purpose: the log-likelihood is ``-inf`` (``negll`` 1e300) outside the
+    positive-definite region, where L-BFGS-B's finite-difference line search fails and stops
+    at the start (module docstring, "Optimiser").
+    """
+    from scipy.optimize import minimize
+
+    x0 = np.asarray(x0, dtype=float)
+    hi = np.array([b[1] for b in bounds])
+    step = np.where(x0 + 0.3 <= hi, 0.3, -0.3)  # stay inside the box
+    simplex = np.vstack([x0] + [x0 + step[i] * row for i, row in enumerate(np.eye(x0.size))])
+    return minimize(
+        negll,
+        x0,
+        method="Nelder-Mead",
+        bounds=bounds,
+        options={"initial_simplex": simplex, "xatol": 1e-6, "fatol": 1e-9, "maxfev": 4000},
+    )
 
 
 def _intervals(out: dict[str, Any], fun: Any, theta: np.ndarray) -> None:
