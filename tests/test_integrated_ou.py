@@ -59,6 +59,33 @@ def test_loglik_equals_statsmodels(pars):
     )
 
 
+def test_smoothed_increment_covariance_matches_simulation():
+    # independent of the formulas: a long simulated τ̃ (σ = 1), 11-point moving average on the
+    # 0.1 s grid, increments every 1 s, empirical autocovariances
+    from wavetime.stats.integrated_ou import _smoothed_gammas
+
+    tau, _ = simulate_integrated_ou(ALPHA, 0.0, 1.0, 0.1, 400000, 3)
+    c = np.concatenate(([0.0], np.cumsum(tau)))
+    u = np.diff(((c[11:] - c[:-11]) / 11)[::10])
+    u = u - u.mean()
+    emp = np.array([np.mean(u[: u.size - j] * u[j:]) for j in range(4)])
+    g = _smoothed_gammas(ALPHA, 0.0, 1.0, 0.1, 11, 2)
+    np.testing.assert_allclose(g, emp, rtol=0.03)
+    e = math.exp(-ALPHA)
+    assert g[3] / g[2] == pytest.approx(e, rel=1e-9)  # support 1 s = Δ: geometric from lag 2
+    # long-run variance of the increments is that of τ̃, Δσ²/α², whatever the smoothing
+    assert g[0] + 2 * g[1] + 2 * g[2] / (1 - e) == pytest.approx(1.0 / ALPHA**2, rel=1e-9)
+    # without smoothing the same covariances are those of the white-error model, and the
+    # banded likelihood equals the Kalman filter (itself checked against statsmodels)
+    from wavetime.stats.integrated_ou import _band_sums, _kalman_sums
+
+    y, _ = simulate_integrated_ou(ALPHA, 0.0, SIGMA, 1.0, 300, 7, tau0_s=2.0)
+    y = y + 3e-4 * np.random.default_rng(1).standard_normal(y.size)
+    lam = (3e-4 / SIGMA) ** 2
+    g1 = _smoothed_gammas(ALPHA, lam, 1.0, 0.1, 1, 2)
+    np.testing.assert_allclose(_band_sums(y, ALPHA, g1, 1.0), _kalman_sums(y, ALPHA, lam, 1.0))
+
+
 def test_mle_on_exact_series_and_level_invariance():
     tau, _ = simulate_integrated_ou(ALPHA, 0.003, SIGMA, 0.1, 20000, 11, tau0_s=2.0)
     r = integrated_ou_mle(tau, 0.1)
@@ -92,7 +119,7 @@ VARIANTS = {
 }
 
 
-def _fits(kw, alpha, calibrate=False):
+def _fits(kw, alpha, calibrate=False, **fit_kw):
     runs = synthetic_pairs(
         20, seed=11, duration_s=300.0, alpha=alpha, sigma=SIGMA, tau0_s=2.5, **kw
     )
@@ -105,7 +132,7 @@ def _fits(kw, alpha, calibrate=False):
         w = 5.0
         if calibrate:
             w = calibrate_newell(t, xl, xf, seed=1, n_starts=1)["w_mps"]
-        out.append(integrated_ou_mle(wave_travel_time(t, xl, xf, w), 0.1))
+        out.append(integrated_ou_mle(wave_travel_time(t, xl, xf, w), 0.1, **fit_kw))
     return out
 
 
@@ -139,6 +166,14 @@ def test_recovery_with_calibrated_w():
 def test_recovery_smoothed_1s():
     # unknown smoothing, white-error model: α̂ −9 %, σ̂ −7.5 %, σ coverage 70 % (docstring)
     _check(_fits({"smooth_s": 1.0}, ALPHA), ALPHA)
+
+
+@pytest.mark.parametrize("span", [1.0, 2.0])
+def test_recovery_smoothed_known_span(span):
+    # the moving average in the model (smoothing_s): measured α̂ +3.5 % / +6.9 %
+    res = _fits({"smooth_s": span}, ALPHA, smoothing_s=span)
+    assert all(r["smoothing_points"] == 2 * round(span / 0.2) + 1 for r in res)
+    _check(res, ALPHA)
 
 
 def test_estimate_is_a_local_maximum():

@@ -71,8 +71,33 @@ processing effects of the notes ("What processing does to the short lags") at Δ
 * **Linear interpolation of the leader** in the τ̃ extraction errs by ≈ a·dt²/8 in position,
   i.e. < 0.1 ms in τ̃ for |a| < 1 m/s² — below the noise and slowly varying; negligible at Δ = 1 s.
 
-No further short-lag exclusion is applied. For data smoothed over h pass ``step_s >= h``
-and expect the bias above.
+No further short-lag exclusion is applied.
+
+A moving average in the model (``smoothing_s``, derivation)
+-----------------------------------------------------------
+If the positions were smoothed by a centred moving average of ``m`` points on the data grid
+``dt`` (``m = 2·round(h/(2 dt)) + 1``, as :mod:`wavetime.synthetic` does), then to first
+order in the speed variation over the window τ̃ is smoothed by the same average,
+``y_k = (1/m) Σ_ℓ τ̃(kΔ + ℓ dt) + ε_k``. Its increments ``u_k = y_{k+1} − y_k`` are
+stationary Gaussian with mean μΔ and autocovariances (σ = 1, ``D(τ) = (α|τ| − 1 +
+e^{−α|τ|})/α³`` the structure function of τ̃, ``C(τ) = ½[D(τ+Δ) + D(τ−Δ)] − D(τ)`` that of
+unsmoothed increments)
+
+    γ(j) = (1/m²) Σ_{|ℓ|<m} (m − |ℓ|) C(jΔ + ℓ dt)   (+ 2λ at j = 0, − λ at j = 1),
+
+a finite sum (``_smoothed_gammas``). For τ >= Δ, C(τ) ∝ e^{−ατ}, so with the window support
+``S = (m − 1) dt`` the γ(j) are geometric with ratio E from ``j = q = max(2, 1 + ⌈S/Δ⌉)`` on:
+the increments are ARMA(1, q) with known coefficients. Then ``W_0 = u_0``, ``W_j = u_j −
+E u_{j−1}`` (unit Jacobian) has a covariance with bandwidth q: ``Cov(W_0, W_t) = γ(t) −
+Eγ(t−1)``, ``Cov(W_s, W_{s+j}) = (1+E²)γ(j) − E[γ(j+1) + γ(j−1)]``, zero beyond q. Its
+banded LDLᵀ (``_band_sums``, O(n q²)) gives the exact likelihood; μ and σ² are profiled as
+above (W has mean μΔ, then μΔ(1−E)). The long-run variance Σγ = Δ/α² is the same as
+without smoothing (checked in the tests, with γ against a simulation, and the banded
+likelihood against the Kalman filter when m = 1). ε stays white (noise added after the
+smoothing; noise smoothed with the positions is white at lags >= S and tiny before).
+Measured on the 20 pairs (1 s, resp. 2 s smoothing, span given): α̂ +3.5 %, σ̂ +2.1 %
+(coverage 90 %, 100 %), resp. +6.9 %, +3.0 % (90 %, 95 %). Given a span on unsmoothed data
+it biases α̂ up (+12 %): pass only a span that the processing actually applied.
 
 The error variance s² is fitted **with either sign** (``signed_noise=True``): a negative s²
 is what a moving average looks like at lags >= h; the filter returns ``-inf`` when the
@@ -218,9 +243,106 @@ def _kalman_sums(y, alpha, lam, d):  # pragma: no cover - numba
     return s_logf, s_vv, s_vg, s_gg
 
 
-def _profiled(y: np.ndarray, alpha: float, lam: float, d: float) -> tuple[float, float, float]:
+@njit(cache=True)
+def _struct(alpha, tau):  # pragma: no cover - numba
+    """D(τ)/σ² = Var(τ̃(t+τ) − τ̃(t))/σ² = (α|τ| − 1 + e^{−α|τ|})/α³."""
+    x = alpha * abs(tau)
+    return (x + math.expm1(-x)) / alpha**3
+
+
+@njit(cache=True)
+def _smoothed_gammas(alpha, lam, d, dt, m, q):  # pragma: no cover - numba
+    """γ(0 … q+1) at σ = 1 of the increments of the m-point moving average of τ̃, + white λ."""
+    g = np.zeros(q + 2)
+    for j in range(q + 2):
+        acc = 0.0
+        for ell in range(-(m - 1), m):
+            tau = j * d + ell * dt
+            c = 0.5 * (_struct(alpha, tau + d) + _struct(alpha, tau - d)) - _struct(alpha, tau)
+            acc += (m - abs(ell)) * c
+        g[j] = acc / (m * m)
+    g[0] += 2.0 * lam
+    g[1] -= lam
+    return g
+
+
+@njit(cache=True)
+def _band_sums(y, alpha, g, d):  # pragma: no cover - numba
+    """As :func:`_kalman_sums` for increments with autocovariances ``g`` = γ(0 … q+1), γ(j)
+    geometric (ratio E) from j = q on: banded LDLᵀ of the covariance of W (docstring)."""
+    q = g.size - 2
+    e = math.exp(-alpha * d)
+    om = -math.expm1(-alpha * d)
+    n = y.size - 1
+    sig0 = np.empty(q + 1)  # Cov(W_0, W_t), t = 0 … q
+    sig0[0] = g[0]
+    for t in range(1, q + 1):
+        sig0[t] = g[t] - e * g[t - 1]
+    cw = np.empty(q + 1)  # Cov(W_s, W_{s+j}), s >= 1
+    for j in range(q + 1):
+        gm = g[1] if j == 0 else g[j - 1]
+        cw[j] = g[j] * (1.0 + e * e) - e * (g[j + 1] + gm)
+    lo = np.zeros((n, q))  # lo[i, i − 1 − j] = L(i, j)
+    dd = np.empty(n)
+    zw = np.empty(n)
+    zg = np.empty(n)
+    s_logd = 0.0
+    s_ww = 0.0
+    s_wg = 0.0
+    s_gg = 0.0
+    for i in range(n):
+        wi = y[i + 1] - y[i]
+        gi = d
+        if i > 0:
+            wi -= e * (y[i] - y[i - 1])
+            gi = d * om
+        j0 = max(0, i - q)
+        for j in range(j0, i):
+            acc = sig0[i] if j == 0 else cw[i - j]
+            for k in range(j0, j):
+                acc -= lo[i, i - 1 - k] * lo[j, j - 1 - k] * dd[k]
+            lo[i, i - 1 - j] = acc / dd[j]
+        acc = g[0] if i == 0 else cw[0]
+        for k in range(j0, i):
+            lk = lo[i, i - 1 - k]
+            acc -= lk * lk * dd[k]
+            wi -= lk * zw[k]
+            gi -= lk * zg[k]
+        if not acc > 0.0:  # not a covariance for these parameters
+            return math.nan, math.nan, math.nan, math.nan
+        dd[i] = acc
+        zw[i] = wi
+        zg[i] = gi
+        s_logd += math.log(acc)
+        s_ww += wi * wi / acc
+        s_wg += wi * gi / acc
+        s_gg += gi * gi / acc
+    return s_logd, s_ww, s_wg, s_gg
+
+
+def _ma_points(smoothing_s: float, dt: float) -> int:
+    """Points of a centred moving average over ``smoothing_s`` on the grid ``dt`` (as in
+    :mod:`wavetime.synthetic`): ``2·round(h/(2 dt)) + 1``, 1 for none."""
+    return 2 * int(round(smoothing_s / (2.0 * dt))) + 1 if smoothing_s > 0 else 1
+
+
+def _sums(
+    y: np.ndarray, alpha: float, lam: float, d: float, smooth: tuple[int, float] = (1, 0.0)
+) -> tuple[float, float, float, float]:
+    """Filter sums at σ = 1; ``smooth = (m, dt)``: m-point moving average on the grid dt."""
+    m, dt = smooth
+    if m <= 1:
+        return _kalman_sums(y, alpha, lam, d)
+    q = max(2, 1 + math.ceil((m - 1) * dt / d - 1e-9))
+    g = _smoothed_gammas(alpha, lam, d, dt, m, q)
+    return _band_sums(y, alpha, g, d)
+
+
+def _profiled(
+    y: np.ndarray, alpha: float, lam: float, d: float, smooth: tuple[int, float] = (1, 0.0)
+) -> tuple[float, float, float]:
     """Concentrated log-likelihood and (μ̂, σ̂²) at (α, λ)."""
-    s_logf, s_vv, s_vg, s_gg = _kalman_sums(y, alpha, lam, d)
+    s_logf, s_vv, s_vg, s_gg = _sums(y, alpha, lam, d, smooth)
     if not math.isfinite(s_logf):
         return -math.inf, math.nan, math.nan
     n = y.size - 1
@@ -233,12 +355,17 @@ def _profiled(y: np.ndarray, alpha: float, lam: float, d: float) -> tuple[float,
 
 
 def _loglik_mu_profiled(
-    y: np.ndarray, log_a: float, log_sig: float, noise_var: float, d: float
+    y: np.ndarray,
+    log_a: float,
+    log_sig: float,
+    noise_var: float,
+    d: float,
+    smooth: tuple[int, float] = (1, 0.0),
 ) -> float:
     """Log-likelihood at (α, σ, s²) with μ at its closed-form maximiser (−inf if not PD)."""
     sig2 = math.exp(2.0 * log_sig)
     lam = noise_var / sig2
-    s_logf, s_vv, s_vg, s_gg = _kalman_sums(y, math.exp(log_a), lam, d)
+    s_logf, s_vv, s_vg, s_gg = _sums(y, math.exp(log_a), lam, d, smooth)
     n = y.size - 1
     if not math.isfinite(s_logf):
         return -math.inf
@@ -380,6 +507,7 @@ def integrated_ou_mle(
     step_s: float = 1.0,
     min_obs: int = 30,
     signed_noise: bool = True,
+    smoothing_s: float = 0.0,
 ) -> dict[str, Any]:
     """Fit eq. 7 to ξ through τ̃ = ∫ξ observed with white error (exact Kalman likelihood).
 
@@ -400,6 +528,10 @@ def integrated_ou_mle(
         Fit the error variance ``s²`` of τ̃ with either sign (default; negative means the
         data are smoother than the model at the step: a moving average, module docstring);
         ``False`` fixes ``s² = 0``.
+    smoothing_s
+        Span [s] of a centred moving average known to have been applied to the positions
+        (``2·round(h/(2 dt)) + 1`` points on the data grid, as in :mod:`wavetime.synthetic`);
+        it enters the likelihood exactly (module docstring). 0: none.
 
     Returns
     -------
@@ -407,7 +539,8 @@ def integrated_ou_mle(
         ``alpha, mu, sigma`` (eq. 7), ``alpha_low, alpha_high, sigma_low, sigma_high`` (95 %
         intervals, log-scale Wald from the observed information), ``noise_var_s2`` (the
         error variance s² of τ̃ [s²], signed), ``noise_s`` (``sign(s²)·sqrt|s²|`` [s]),
-        ``dt_s`` (the step Δ used), ``n_obs`` (number of subsampled τ̃),
+        ``dt_s`` (the step Δ used), ``smoothing_points`` (points m of the moving average
+        in the model, 1 for none), ``n_obs`` (number of subsampled τ̃),
         ``loglik``, ``valid``, ``status``. Unusable series never raise: ``valid`` False, NaN
         numbers and status ``"too short: …"``, ``"constant series"``, ``"non-finite: …"``,
         ``"optimizer failed: …"``, ``"alpha at bound: …"`` or ``"information not positive
@@ -417,7 +550,7 @@ def integrated_ou_mle(
     ------
     WavetimeInputError
         ``dt_s`` or ``step_s`` not positive and finite, ``step_s`` not a whole multiple of
-        ``dt_s``, or ``tau_tilde_s`` not 1-D.
+        ``dt_s``, ``smoothing_s`` negative, or ``tau_tilde_s`` not 1-D.
     """
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise input_error(_WHERE, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
@@ -431,7 +564,10 @@ def integrated_ou_mle(
     tau = np.asarray(tau_tilde_s, dtype=float)
     if tau.ndim != 1:
         raise input_error(_WHERE, "argument 'tau_tilde_s'", f"shape {tau.shape}", "a 1-D array")
+    if not (np.isfinite(smoothing_s) and smoothing_s >= 0):
+        raise input_error(_WHERE, "argument 'smoothing_s'", repr(smoothing_s), "a span >= 0 s")
     d = k * float(dt_s)
+    smooth = (_ma_points(float(smoothing_s), float(dt_s)), float(dt_s))
     x, status = _series(tau)
     y = np.ascontiguousarray(x[::k])
     nan = math.nan
@@ -446,6 +582,7 @@ def integrated_ou_mle(
         "noise_s": nan,
         "noise_var_s2": nan,
         "dt_s": d,
+        "smoothing_points": smooth[0],
         "n_obs": int(y.size),
         "loglik": nan,
         "valid": False,
@@ -464,7 +601,7 @@ def integrated_ou_mle(
 
     def negll(p: np.ndarray) -> float:
         lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0  # p[1] absent without it
-        ll = _profiled(y, math.exp(p[0]), lam, d)[0]
+        ll = _profiled(y, math.exp(p[0]), lam, d, smooth)[0]
         return -ll if math.isfinite(ll) else 1e300
 
     # coarse grid in log α (and p) for a start, then L-BFGS-B
@@ -487,7 +624,7 @@ def integrated_ou_mle(
         return out
     log_a = float(res.x[0])
     lam = lam0 * math.sinh(float(res.x[1])) if signed_noise else 0.0
-    ll, mu, sig2 = _profiled(y, math.exp(log_a), lam, d)
+    ll, mu, sig2 = _profiled(y, math.exp(log_a), lam, d, smooth)
     alpha, sigma = math.exp(log_a), math.sqrt(sig2)
     noise_var = lam * sig2
     out.update(
@@ -512,20 +649,20 @@ def integrated_ou_mle(
 
         def fun(q: np.ndarray) -> float:
             return _loglik_mu_profiled(
-                y, q[0], q[1], lam0 * math.sinh(q[2]) * math.exp(2 * q[1]), d
+                y, q[0], q[1], lam0 * math.sinh(q[2]) * math.exp(2 * q[1]), d, smooth
             )
     else:
         theta = np.array([log_a, log_sig])
 
         def fun(q: np.ndarray) -> float:
-            return _loglik_mu_profiled(y, q[0], q[1], 0.0, d)
+            return _loglik_mu_profiled(y, q[0], q[1], 0.0, d, smooth)
 
     _intervals(out, fun, theta)
     if signed_noise and not out["valid"]:
         # the error variance at the edge of positive definiteness (smooth data): intervals
         # conditional on the fitted s² (slightly too narrow), flagged in the status
         def fun2(q: np.ndarray) -> float:
-            return _loglik_mu_profiled(y, q[0], q[1], noise_var, d)
+            return _loglik_mu_profiled(y, q[0], q[1], noise_var, d, smooth)
 
         _intervals(out, fun2, theta[:2])
         if out["valid"]:
