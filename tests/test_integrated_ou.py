@@ -156,7 +156,20 @@ def _check(res, alpha):
 
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_recovery(fits, name):
-    _check(*fits[name])
+    res, alpha = fits[name]
+    # default smoothing_s="auto": unsmoothed data keep the white-error model (measured gains
+    # <= 1.6 log-likelihood units against the 3 needed)
+    assert all(r["smoothing_points"] == 1 and r["smoothing_gain"] < 3.0 for r in res)
+    _check(res, alpha)
+
+
+def test_recovery_smoothed_2s_unknown_span():
+    # 2 s smoothing ignored: α̂ −54 %; "auto" finds it in every pair (gains 19-35) and uses it
+    res = _fits({"smooth_s": 2.0}, ALPHA)
+    assert all(r["smoothing_s"] == pytest.approx(2.0) for r in res)
+    _check(res, ALPHA)
+    with pytest.raises(WavetimeInputError):
+        integrated_ou_mle(np.zeros(100), 0.1, smoothing_s="yes")
 
 
 def test_recovery_with_calibrated_w():
@@ -164,8 +177,11 @@ def test_recovery_with_calibrated_w():
 
 
 def test_recovery_smoothed_1s():
-    # unknown smoothing, white-error model: α̂ −9 %, σ̂ −7.5 %, σ coverage 70 % (docstring)
-    _check(_fits({"smooth_s": 1.0}, ALPHA), ALPHA)
+    # unknown 1 s smoothing is not detectable at Δ = 1 s ("auto" keeps the white-error
+    # model) and costs α̂ −9 %, σ̂ −7.5 %, σ coverage 70 % (module docstring)
+    res = _fits({"smooth_s": 1.0}, ALPHA)
+    assert all(r["smoothing_points"] == 1 for r in res)
+    _check(res, ALPHA)
 
 
 @pytest.mark.parametrize("span", [1.0, 2.0])

@@ -104,6 +104,19 @@ is what a moving average looks like at lags >= h; the filter returns ``-inf`` wh
 implied covariance of the observations is not positive definite (an innovation variance
 <= 0).
 
+Unknown smoothing (``smoothing_s="auto"``, the default)
+-------------------------------------------------------
+Real data come with unknown processing. The fit without smoothing is compared with fits
+with a moving average over each of ``_AUTO_SPANS_S`` = 0.5, 1, 1.5, 2, 3 s (same number of
+parameters; started from the unsmoothed optimum); the best span is adopted only if its
+log-likelihood exceeds the unsmoothed one by more than ``_AUTO_GAIN`` = 3 (a likelihood
+ratio of 6 for one discrete extra parameter), else the white-error model is kept. Measured
+gains on the 20 pairs: clean, 5 mm noise, α = 0.25 and 1 s smoothing all <= 1.6 (a
+smoothing up to Δ is not identifiable in 300 s: the signed s² mimics it, at the cost listed
+above), 2 s smoothing 19-35 (found in every pair; ignored it costs α̂ −54 %, σ̂ −42 %).
+Returned: ``smoothing_s`` (support (m − 1)·dt of the adopted average, 0 for none),
+``smoothing_points``, ``smoothing_gain``. Pass a number to fix the span (0: none).
+
 Optimiser (measured)
 --------------------
 The log-likelihood is ``-inf`` where the implied covariance is not positive definite, and a
@@ -121,7 +134,8 @@ A hand-written Kalman filter in numba (``_kalman_sums``), because statsmodels' `
 with the same model (:func:`statsmodels_loglik`, kept as an independent reference the tests
 compare against) measured 47 ms per likelihood evaluation on 300 observations (model set-up
 included) against 7 µs here; a fit needs about a hundred evaluations. The whole fit takes
-5.2 ms per series of 3000 samples (``benchmarks/bench_ou_robust.py``; target <= 50 ms).
+18 ms per series of 3000 samples with ``smoothing_s="auto"``, 3 ms with a fixed span
+(``benchmarks/bench_ou_robust.py``; target <= 50 ms).
 """
 
 from __future__ import annotations
@@ -150,6 +164,9 @@ _LOG_ALPHA_BOUNDS = (math.log(1e-3), math.log(50.0))
 _LAMBDA_SCALE = 1e-4
 _P_BOUNDS = (-30.0, 30.0)
 _Z95 = 1.959963984540054
+#: spans [s] tried by smoothing_s="auto", and the log-likelihood gain needed to adopt one
+_AUTO_SPANS_S = (0.5, 1.0, 1.5, 2.0, 3.0)
+_AUTO_GAIN = 3.0
 
 
 def integrated_ou_transition(
@@ -507,7 +524,7 @@ def integrated_ou_mle(
     step_s: float = 1.0,
     min_obs: int = 30,
     signed_noise: bool = True,
-    smoothing_s: float = 0.0,
+    smoothing_s: float | str = "auto",
 ) -> dict[str, Any]:
     """Fit eq. 7 to ξ through τ̃ = ∫ξ observed with white error (exact Kalman likelihood).
 
@@ -529,9 +546,11 @@ def integrated_ou_mle(
         data are smoother than the model at the step: a moving average, module docstring);
         ``False`` fixes ``s² = 0``.
     smoothing_s
-        Span [s] of a centred moving average known to have been applied to the positions
-        (``2·round(h/(2 dt)) + 1`` points on the data grid, as in :mod:`wavetime.synthetic`);
-        it enters the likelihood exactly (module docstring). 0: none.
+        ``"auto"`` (default, processing unknown): detect a moving average of 0.5-3 s by
+        likelihood (module docstring, "Unknown smoothing"). Or the span [s] of a centred
+        moving average known to have been applied to the positions (``2·round(h/(2 dt)) +
+        1`` points on the data grid, as in :mod:`wavetime.synthetic`), entered exactly in
+        the likelihood; 0: none (the white-error model).
 
     Returns
     -------
@@ -540,7 +559,9 @@ def integrated_ou_mle(
         intervals, log-scale Wald from the observed information), ``noise_var_s2`` (the
         error variance s² of τ̃ [s²], signed), ``noise_s`` (``sign(s²)·sqrt|s²|`` [s]),
         ``dt_s`` (the step Δ used), ``smoothing_points`` (points m of the moving average
-        in the model, 1 for none), ``n_obs`` (number of subsampled τ̃),
+        in the model, 1 for none), ``smoothing_s`` (its support (m − 1)·dt [s]),
+        ``smoothing_gain`` (auto only: log-likelihood gain of the best span over none, else
+        NaN), ``n_obs`` (number of subsampled τ̃),
         ``loglik``, ``valid``, ``status``. Unusable series never raise: ``valid`` False, NaN
         numbers and status ``"too short: …"``, ``"constant series"``, ``"non-finite: …"``,
         ``"optimizer failed: …"``, ``"alpha at bound: …"`` or ``"information not positive
@@ -564,10 +585,14 @@ def integrated_ou_mle(
     tau = np.asarray(tau_tilde_s, dtype=float)
     if tau.ndim != 1:
         raise input_error(_WHERE, "argument 'tau_tilde_s'", f"shape {tau.shape}", "a 1-D array")
-    if not (np.isfinite(smoothing_s) and smoothing_s >= 0):
+    auto = isinstance(smoothing_s, str)
+    if auto and smoothing_s != "auto":
+        raise input_error(_WHERE, "argument 'smoothing_s'", repr(smoothing_s), "'auto' or a span")
+    span = 0.0 if auto else float(smoothing_s)
+    if not (np.isfinite(span) and span >= 0):
         raise input_error(_WHERE, "argument 'smoothing_s'", repr(smoothing_s), "a span >= 0 s")
     d = k * float(dt_s)
-    smooth = (_ma_points(float(smoothing_s), float(dt_s)), float(dt_s))
+    smooth = (_ma_points(span, float(dt_s)), float(dt_s))
     x, status = _series(tau)
     y = np.ascontiguousarray(x[::k])
     nan = math.nan
@@ -583,6 +608,8 @@ def integrated_ou_mle(
         "noise_var_s2": nan,
         "dt_s": d,
         "smoothing_points": smooth[0],
+        "smoothing_s": (smooth[0] - 1) * float(dt_s),
+        "smoothing_gain": nan,
         "n_obs": int(y.size),
         "loglik": nan,
         "valid": False,
@@ -598,24 +625,24 @@ def integrated_ou_mle(
         return out
 
     lam0 = _LAMBDA_SCALE * d**3  # λ = λ0·sinh(p): signed, log-like on both sides of 0
-
-    def negll(p: np.ndarray) -> float:
-        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0  # p[1] absent without it
-        ll = _profiled(y, math.exp(p[0]), lam, d, smooth)[0]
-        return -ll if math.isfinite(ll) else 1e300
-
-    # coarse grid in log α (and p) for a start, then L-BFGS-B
-    la_grid = np.linspace(_LOG_ALPHA_BOUNDS[0] + 0.5, _LOG_ALPHA_BOUNDS[1] - 0.5, 15)
-    p_grid = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed_noise else np.array([0.0])
-    best = min((negll(np.array([a, b])), a, b) for a in la_grid for b in p_grid)
-    x0 = np.array([best[1], best[2]])
-    if signed_noise:
-        bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS]
-    else:
-        bounds = [_LOG_ALPHA_BOUNDS]
-        x0 = x0[:1]
     try:
-        res = _nelder_mead(negll, x0, bounds)
+        res = _maximise(y, d, smooth, signed_noise)
+        if auto:
+            # unknown processing: try the candidate spans, keep the best only if it beats
+            # "no smoothing" by more than _AUTO_GAIN (module docstring, "Unknown smoothing")
+            ll_none, best_res, best_m = -res.fun, res, smooth[0]
+            for span in _AUTO_SPANS_S:
+                cand = (_ma_points(span, float(dt_s)), float(dt_s))
+                if cand[0] <= 1 or (cand[0] - 1) * float(dt_s) >= 0.25 * y.size * d:
+                    continue
+                r_c = _maximise(y, d, cand, signed_noise, start=res.x)
+                if np.isfinite(r_c.fun) and -r_c.fun > -best_res.fun:
+                    best_res, best_m = r_c, cand[0]
+            out["smoothing_gain"] = -best_res.fun - ll_none
+            if out["smoothing_gain"] > _AUTO_GAIN:
+                res, smooth = best_res, (best_m, float(dt_s))
+            out["smoothing_points"] = smooth[0]
+            out["smoothing_s"] = (smooth[0] - 1) * float(dt_s)
     except (ValueError, FloatingPointError, ArithmeticError) as exc:
         out["status"] = f"optimizer failed: {exc}"
         return out
@@ -668,6 +695,33 @@ def integrated_ou_mle(
         if out["valid"]:
             out["status"] = "ok (intervals conditional on noise_s)"
     return out
+
+
+def _maximise(
+    y: np.ndarray,
+    d: float,
+    smooth: tuple[int, float],
+    signed_noise: bool,
+    start: np.ndarray | None = None,
+) -> Any:
+    """Maximise the concentrated log-likelihood over (log α, p): coarse grid (in p only
+    when ``start`` is given), then Nelder-Mead. Returns the scipy result (``fun`` = −ℓ_c)."""
+    lam0 = _LAMBDA_SCALE * d**3
+
+    def negll(p: np.ndarray) -> float:
+        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0  # p[1] absent without it
+        ll = _profiled(y, math.exp(p[0]), lam, d, smooth)[0]
+        return -ll if math.isfinite(ll) else 1e300
+
+    if start is None:
+        la_grid = np.linspace(_LOG_ALPHA_BOUNDS[0] + 0.5, _LOG_ALPHA_BOUNDS[1] - 0.5, 15)
+    else:
+        la_grid = np.array([float(start[0])])
+    p_grid = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed_noise else np.array([0.0])
+    best = min((negll(np.array([a, b])), a, b) for a in la_grid for b in p_grid)
+    if signed_noise:
+        return _nelder_mead(negll, np.array([best[1], best[2]]), [_LOG_ALPHA_BOUNDS, _P_BOUNDS])
+    return _nelder_mead(negll, np.array([best[1]]), [_LOG_ALPHA_BOUNDS])
 
 
 def _nelder_mead(negll: Any, x0: np.ndarray, bounds: list[tuple[float, float]]) -> Any:
