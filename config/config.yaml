@@ -83,6 +83,7 @@ adf:
 ou_robust:
   step_s: 1.0
   min_obs: 30
+  smoothing_s: auto       # known moving-average span of the positions (s), 0, or auto (detected)
   intervals_s: [0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
   n_boot: 2000            # bootstrap of the table medians (series resampled)
   ljung_box_lags: 10      # Ljung-Box on the Vasicek residuals (model adequacy)

@@ -45,11 +45,11 @@ def test_mypy_is_clean():
 def test_no_unexplained_suppressions():
     """A per-line `# noqa` or `# type: ignore` carries its reason on the same line."""
     bad = []
-    for path in [
-        *REPO.glob("src/**/*.py"),
-        *REPO.glob("tests/*.py"),
-        *REPO.glob("workflow/**/*.py"),
-    ]:
+    files = [*REPO.glob("src/**/*.py"), *REPO.glob("tests/*.py"), *REPO.glob("workflow/**/*.py")]
+    files += [*REPO.glob("benchmarks/*.py")]
+    for path in files:
+        if path.name == "test_gates.py":  # this test's own docstring names the tags
+            continue
         for no, line in enumerate(path.read_text().splitlines(), 1):
             for tag in ("# noqa", "# type: ignore"):
                 if tag in line and tag + "'" not in line and tag + '"' not in line:

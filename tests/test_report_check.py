@@ -230,6 +230,7 @@ EXPECTED_CAPTIONS = {
     "scorecard",
     "newell_landscape",
     "sensitivity",
+    "ou_by_interval",
     *(f"fig{n:02d}" for n in range(3, 15)),
 }
 

@@ -93,7 +93,10 @@ def _windows():
 
 def test_figure_windows_follow_the_paper_criteria():
     picks = select_figure_windows(_windows())
-    key = lambda df: list(zip(df["run"], df["follower"], strict=True))  # noqa: E731
+
+    def key(df):
+        return list(zip(df["run"], df["follower"], strict=True))
+
     assert key(picks["fig04"]) == [("a", 1), ("d", 1)]  # most fluctuating leaders
     assert key(picks["fig05"]) == [("b", 1), ("b", 2), ("c", 1), ("c", 2)]  # steadiest
     # top quartile of leader std = {3.0, 2.8}; steadiest tau~ among them first
@@ -107,7 +110,10 @@ def test_fig07_three_distinct_pairs_even_when_the_figures_overlap():
     # all leaders equally fluctuating: Figs. 4 and 6 show the same two pairs, Fig. 5 all four
     w = _windows().head(4).assign(leader_speed_std_mps=1.0, tau_tilde_std_s=[0.1, 0.2, 0.3, 0.4])
     picks = select_figure_windows(w)
-    key = lambda df: list(zip(df["run"], df["follower"], strict=True))  # noqa: E731
+
+    def key(df):
+        return list(zip(df["run"], df["follower"], strict=True))
+
     assert key(picks["fig04"]) == key(picks["fig06"]) == [("a", 1), ("a", 2)]
     # Fig. 4 -> (a, 1); Fig. 5 -> (a, 2), its first new pair; both of Fig. 6's pairs are shown
     # already, so the next by Fig. 6's criterion (smallest tau~ std in the top quartile): (b, 1)

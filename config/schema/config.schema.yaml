@@ -145,6 +145,9 @@ properties:
     properties:
       step_s: {$ref: "#/$defs/posnum"}
       min_obs: {type: integer, minimum: 10}
+      smoothing_s:
+        description: "span of a known centred moving average of the positions (s), 0 for none, or auto"
+        oneOf: [{const: auto}, {type: number, minimum: 0}]
       intervals_s: {type: array, items: {$ref: "#/$defs/posnum"}, minItems: 1}
       n_boot: {type: integer, minimum: 100}
       ljung_box_lags: {type: integer, minimum: 1}

@@ -67,8 +67,10 @@ def validate_config(
     err = errors[0]
     where = f"key '{_key_path(err.path)}'" if err.path else "top level"
     if err.validator == "additionalProperties":
-        allowed = list(_schema_at(err.schema, schema).get("properties", {}))
-        extra = sorted(set(err.instance) - set(allowed))
+        here = err.schema if isinstance(err.schema, Mapping) else {}
+        allowed = list(_schema_at(here, schema).get("properties", {}))
+        given = err.instance if isinstance(err.instance, Mapping) else {}
+        extra = sorted(set(given) - set(allowed))
         bad = extra[0] if extra else "?"
         close = difflib.get_close_matches(bad, allowed, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""

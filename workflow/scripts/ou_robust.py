@@ -20,6 +20,7 @@ with user_errors(snakemake.log[0]):
         dt_s=p.dt_s,
         step_s=p.robust["step_s"],
         min_obs=p.robust["min_obs"],
+        smoothing_s=p.robust.get("smoothing_s", "auto"),
         segments=p.segments,
         segment_params=dict(p.segment_params),
     )

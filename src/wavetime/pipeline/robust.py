@@ -18,7 +18,7 @@ data. Per series (``run, follower, segment``) of one run this module computes
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -49,6 +49,7 @@ ROBUST_COLUMNS = [
     "alpha_at_w_high",
     "sigma_at_w_low",
     "sigma_at_w_high",
+    "smoothing_s",
 ]
 INTERVAL_COLUMNS = [
     "run",
@@ -102,6 +103,7 @@ def robust_run(
     min_obs: int,
     segments: str,
     segment_params: Mapping[str, Any],
+    smoothing_s: float | str = "auto",
 ) -> pd.DataFrame:
     """The robust OU fit of every τ̃ series of one run, and its spread over the w interval.
 
@@ -114,8 +116,9 @@ def robust_run(
         re-extract τ̃ at the ends of each pair's w interval with the same segments.
     run, dt_s
         Run name and data step.
-    step_s, min_obs
-        Passed to :func:`wavetime.stats.integrated_ou_mle`.
+    step_s, min_obs, smoothing_s
+        Passed to :func:`wavetime.stats.integrated_ou_mle` (``smoothing_s``: a known
+        moving-average span of the positions, 0, or ``"auto"``).
     segments, segment_params
         As for :func:`wavetime.pipeline.wave_travel_time_run`.
 
@@ -127,7 +130,7 @@ def robust_run(
     from ..stats import integrated_ou_mle
 
     def fit(tau: np.ndarray) -> dict[str, Any]:
-        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs)
+        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing_s)
 
     at_w: dict[str, dict[tuple[int, int], np.ndarray]] = {}
     for end in ("w_low_mps", "w_high_mps"):
@@ -156,6 +159,7 @@ def robust_run(
                 "alpha_at_w_high": hi["alpha"],
                 "sigma_at_w_low": lo["sigma"],
                 "sigma_at_w_high": hi["sigma"],
+                "smoothing_s": float(res.get("smoothing_s", 0.0)),
             }
         )
     if not rows:
@@ -187,6 +191,10 @@ def by_interval_run(
     return pd.concat(parts, ignore_index=True).loc[:, INTERVAL_COLUMNS]
 
 
+#: Phillips-Perron and KPSS know no quadratic trend: the ADF config's "ctt" uses "ct" there.
+_PP_TREND: dict[str, Literal["n", "c", "ct"]] = {"n": "n", "c": "c", "ct": "ct", "ctt": "ct"}
+
+
 def adequacy_run(
     wtt: pd.DataFrame, *, run: str, dt_s: float, lags: int, regression: str = "c"
 ) -> pd.DataFrame:
@@ -203,7 +211,7 @@ def adequacy_run(
     for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
         xi = g["xi"].to_numpy()
         lb = ljung_box_vasicek(xi, dt_s, lags=lags)
-        st = stationarity_agreement(xi, regression=regression)
+        st = stationarity_agreement(xi, regression=_PP_TREND.get(regression, "c"))
         rows.append(
             {
                 "run": run,

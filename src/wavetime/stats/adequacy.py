@@ -12,7 +12,7 @@
 from __future__ import annotations
 
 import warnings
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -56,7 +56,7 @@ def ljung_box_vasicek(
 
 
 def stationarity_agreement(
-    xi: np.ndarray, *, regression: str = "c", level: float = 0.05
+    xi: np.ndarray, *, regression: Literal["n", "c", "ct"] = "c", level: float = 0.05
 ) -> dict[str, Any]:
     """ADF, Phillips–Perron and KPSS on one series and whether they agree (module doc).
 
@@ -83,7 +83,7 @@ def stationarity_agreement(
         return out
     adf = adf_test(x, regression=regression, alpha_level=level)
     try:
-        pp = PhillipsPerron(x, trend=regression)  # type: ignore[arg-type]  # checked by arch
+        pp = PhillipsPerron(x, trend=regression)
         pp_p = float(pp.pvalue)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # InterpolationWarning at the table's ends
