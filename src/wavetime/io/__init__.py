@@ -93,7 +93,7 @@ from ._shared import (
     run_name,
 )
 from .dispatch import empty_canonical, read_or_reject, read_trajectories
-from .ngsim import read_ngsim
+from .ngsim import TRACK_COLUMNS, read_ngsim, read_ngsim_tracks
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
 from .pairs import read_pairs
 from .tidy import read_tidy
@@ -109,6 +109,8 @@ __all__ = [
     "openacc_metadata",
     "openacc_ivs_check",
     "read_ngsim",
+    "read_ngsim_tracks",
+    "TRACK_COLUMNS",
     "read_trajectories",
     "validate_canonical",
     # also public (used by the workflow and tests)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import gzip
 import io
 import re
+import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -254,3 +256,275 @@ def _ngsim_values(
             f"(max_speed_mps = {limits.max_speed_mps:g} m/s)",
         )
     return values
+
+
+# ----------------------------------------------------------------------------- with leaders
+#: columns of a *track table* (:func:`read_ngsim_tracks`, :func:`wavetime.io.read_highd`):
+#: every vehicle's samples with its lane and its leader, on one grid of ``attrs["dt_s"]``
+TRACK_COLUMNS = (
+    "vehicle_id",
+    "lane",
+    "frame",
+    "time_s",
+    "position_m",
+    "speed_mps",
+    "leader_id",
+)
+_TRACK_REQUIRED = {**_NGSIM_REQUIRED, "preceding": "Preceding"}
+_TRACK_POSITIONS = {**_NGSIM_POSITIONS, "preceding": 14}
+_HEAD_BYTES = 1 << 16
+
+
+def read_ngsim_tracks(
+    path: str | Path, lanes: Sequence[int] | None = None, *, limits: ReaderLimits = _DEFAULT_LIMITS
+) -> pd.DataFrame:
+    """Read an NGSIM file as a *track table*: every vehicle with its lane and its leader.
+
+    The sibling of :func:`read_ngsim` for leader-follower pairs
+    (:func:`wavetime.io.pairs_from_tracks`): the same layouts (classic CSV with header,
+    data.transportation.gov CSV, headerless whitespace ``trajectories-*.txt`` where
+    ``Preceding`` is column 15, i.e. index 14 of ``Vehicle_ID, Frame_ID, Total_Frames,
+    Global_Time, Local_X, Local_Y, Global_X, Global_Y, v_Length, v_Width, v_Class, v_Vel,
+    v_Acc, Lane_ID, Preceding, Following, Space_Headway, Time_Headway``), the same unit
+    conversion (feet and ft/s to m and m/s, ``FT_TO_M = 0.3048`` exactly) and the same cell
+    checks, plus ``Preceding`` (an integer ``>= 0``; 0 = no leader). ``Local_Y`` is the
+    front bumper's distance along the section, increasing in the direction of travel.
+
+    Built for files of millions of rows: the file is parsed once by the pandas C parser,
+    only the six columns used are kept (``usecols``), and duplicate detection is a sort,
+    not a hash of all rows.
+
+    Parameters
+    ----------
+    path
+        The file (plain or gzip, detected by its magic bytes). One location per file.
+    lanes
+        Keep only rows in these ``Lane_ID`` values.
+    limits
+        ``max_speed_mps`` is checked.
+
+    Returns
+    -------
+    pandas.DataFrame
+        :data:`TRACK_COLUMNS` and ``_source_line`` (1-based line in the file):
+        ``vehicle_id, lane, frame`` (= ``Frame_ID``, int64), ``time_s = (Frame_ID - first
+        Frame_ID of the file) * 0.1``, ``position_m = Local_Y * 0.3048``, ``speed_mps =
+        v_Vel * 0.3048``, ``leader_id`` (= ``Preceding``, int64, 0 = none); sorted by
+        ``vehicle_id, frame``; exact duplicate rows dropped, a (vehicle, frame) given twice
+        with other values is an error. ``attrs``: ``dt_s = 0.1`` (the NGSIM frame) and
+        ``source`` (the path).
+    """
+    p = Path(path)
+    expected = (
+        "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID, Preceding"
+    )
+    df, lines, src = _read_track_table(p, expected)
+    values = _ngsim_values(p, df, src, lines, limits)
+    del df
+    lead = values["preceding"]
+    bad = np.flatnonzero((lead != np.round(lead)) | (lead < 0))
+    if bad.size:
+        i = int(bad[0])
+        raise input_error(
+            p,
+            _where(lines, i, column=src["preceding"][1]),
+            f"{lead[i]:g}",
+            "an integer vehicle id >= 0 (0 = no preceding vehicle)",
+        )
+    vid = values["vehicleid"].astype(np.int64)
+    frame = values["frameid"].astype(np.int64)
+    lane = values["laneid"].astype(np.int64)
+    leader = lead.astype(np.int64)
+    pos = values["localy"] * FT_TO_M
+    spd = values["vvel"] * FT_TO_M
+    self_lead = np.flatnonzero(leader == vid)
+    if self_lead.size:
+        i = int(self_lead[0])
+        raise input_error(
+            p,
+            _where(lines, i, column=src["preceding"][1]),
+            f"vehicle {vid[i]} preceded by itself",
+            "the id of another vehicle, or 0",
+        )
+    order = np.lexsort((lines, frame, vid))
+    vid, frame, lane, leader, pos, spd, lines = (
+        a[order] for a in (vid, frame, lane, leader, pos, spd, lines)
+    )
+    same = (vid[1:] == vid[:-1]) & (frame[1:] == frame[:-1])
+    if same.any():
+        equal = (
+            (lane[1:] == lane[:-1])
+            & (leader[1:] == leader[:-1])
+            & (pos[1:] == pos[:-1])
+            & (spd[1:] == spd[:-1])
+        )
+        conflict = np.flatnonzero(same & ~equal)
+        if conflict.size:
+            k = int(conflict[0])
+            raise input_error(
+                p,
+                f"line {int(lines[k + 1])}",
+                f"vehicle {int(vid[k])} at frame {int(frame[k])} again, with other "
+                f"values (first on line {int(lines[k])})",
+                "one row per vehicle and frame",
+            )
+        keep = np.r_[True, ~same]
+        vid, frame, lane, leader, pos, spd, lines = (
+            a[keep] for a in (vid, frame, lane, leader, pos, spd, lines)
+        )
+    frame0 = int(frame.min())
+    if lanes is not None:
+        wanted = [int(x) for x in lanes]
+        found = sorted(int(x) for x in np.unique(lane))
+        absent = [x for x in wanted if x not in found]
+        if absent:
+            raise input_error(
+                p,
+                f"column '{src['laneid'][1]}'",
+                f"no rows in lane(s) {absent} (lanes present: {found})",
+                f"rows in lanes {wanted}",
+            )
+        keep = np.isin(lane, wanted)
+        vid, frame, lane, leader, pos, spd, lines = (
+            a[keep] for a in (vid, frame, lane, leader, pos, spd, lines)
+        )
+    out = pd.DataFrame(
+        {
+            "vehicle_id": vid,
+            "lane": lane,
+            "frame": frame,
+            "time_s": np.round((frame - frame0) * NGSIM_FRAME_S, 9),
+            "position_m": pos,
+            "speed_mps": spd,
+            "leader_id": leader,
+            LINE_COLUMN: lines,
+        },
+        copy=False,
+    )
+    out.attrs["dt_s"] = NGSIM_FRAME_S
+    out.attrs["source"] = str(p)
+    return out
+
+
+def _read_head(p: Path) -> tuple[str, bool]:
+    """The first ``_HEAD_BYTES`` of the file, decoded (lossy at the cut), and whether gzip."""
+    try:
+        with open(p, "rb") as fh:
+            raw = fh.read(_HEAD_BYTES)
+    except FileNotFoundError:
+        raise input_error(p, "file", "no such file", "an existing trajectory file") from None
+    except IsADirectoryError:
+        raise input_error(p, "file", "a directory", "a trajectory file") from None
+    gz = raw[:2] == b"\x1f\x8b"
+    if gz:
+        try:
+            with gzip.open(p, "rb") as fh:
+                raw = fh.read(_HEAD_BYTES)
+        except (OSError, EOFError, zlib.error) as exc:
+            raise input_error(
+                p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
+            ) from None
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise input_error(
+            p, "line 1", "a UTF-16 byte-order mark", "UTF-8 text (a UTF-8 BOM is accepted)"
+        )
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    return raw.decode("utf-8", errors="replace"), gz
+
+
+def _read_track_table(
+    p: Path, expected: str
+) -> tuple[pd.DataFrame, np.ndarray, dict[str, tuple[Any, str]]]:
+    """Parse only the six columns used, straight from the file (no copy of its text).
+
+    Returns the table (blank rows dropped), each row's 1-based source line, and
+    ``{role: (column key in the table, label for messages)}``.
+    """
+    head, gz = _read_head(p)
+    first = _first_content_line(head)
+    if first is None:
+        raise input_error(p, "file", "an empty file", expected)
+    n_lead, line = first
+    tokens = re.split(r"[,\s]+", line.strip())
+    headerless = bool(re.fullmatch(r"[-+]?\d+(\.\d*)?", tokens[0]))
+    if ";" in line and "," not in line:
+        raise input_error(
+            p,
+            f"line {n_lead + 1}",
+            f"{line[:60]!r}: the delimiter looks wrong (';')",
+            "comma- or whitespace-separated columns",
+        )
+    sep = "," if "," in line else r"\s+"
+    if headerless:
+        if len(tokens) < 15:
+            raise input_error(
+                p,
+                f"line {n_lead + 1}",
+                f"{len(tokens)} fields without a header",
+                "the 18 classic NGSIM columns (or a header row)",
+            )
+        src: dict[str, tuple[Any, str]] = {
+            key: (pos, f"column {pos + 1} ({_TRACK_REQUIRED[key]})")
+            for key, pos in _TRACK_POSITIONS.items()
+        }
+        usecols: list[Any] = sorted(pos for pos, _ in src.values())
+    else:
+        names = [t.strip().strip('"') for t in (line.split(",") if sep == "," else line.split())]
+        by_norm = {_norm(c): c for c in names}
+        src = {}
+        for key, canonical in _TRACK_REQUIRED.items():
+            if key not in by_norm:
+                near = _closest(canonical, names)
+                hint = f"; closest header column '{near}' (misspelt?)" if near else ""
+                raise input_error(
+                    p,
+                    f"column '{canonical}'",
+                    f"no such column{hint}; header has {names}",
+                    f"a column '{canonical}' ({expected})",
+                )
+            src[key] = (by_norm[key], by_norm[key])
+        usecols = [c for c, _ in src.values()]
+        if "location" in by_norm:
+            usecols.append(by_norm["location"])
+    try:
+        df = pd.read_csv(
+            p,
+            sep=sep,
+            header=None if headerless else 0,
+            skiprows=n_lead,
+            skip_blank_lines=False,
+            usecols=usecols,
+            compression="gzip" if gz else None,
+            encoding="utf-8-sig",
+        )
+    except pd.errors.ParserError as exc:
+        raise _parser_error(p, exc, expected) from None
+    except UnicodeDecodeError as exc:
+        raise input_error(
+            p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text"
+        ) from None
+    except (OSError, EOFError, zlib.error) as exc:
+        raise input_error(
+            p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
+        ) from None
+    lines_all = np.arange(len(df), dtype=np.int64) + n_lead + (1 if headerless else 2)
+    if df.isna().to_numpy().any():
+        keep = _drop_blank_rows(df).index
+        df, lines = df.loc[keep].reset_index(drop=True), lines_all[keep]
+    else:
+        lines = lines_all
+    if not headerless and df.empty:
+        raise input_error(
+            p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
+        )
+    if not headerless and "location" in by_norm:
+        locs = pd.unique(df[by_norm["location"]].dropna().astype(str))
+        if len(locs) > 1:
+            raise input_error(
+                p,
+                f"column '{by_norm['location']}'",
+                f"several locations {sorted(locs)}",
+                "one location per file (filter the export first)",
+            )
+    return df, lines, src
