@@ -96,6 +96,7 @@ from .dispatch import empty_canonical, read_or_reject, read_trajectories
 from .ngsim import TRACK_COLUMNS, read_ngsim, read_ngsim_tracks
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
 from .pairs import read_pairs
+from .pairs_from_tracks import TrackPieces, pairs_from_tracks, platoons_from_tracks
 from .tidy import read_tidy
 from .validate import validate_canonical
 
@@ -111,6 +112,9 @@ __all__ = [
     "read_ngsim",
     "read_ngsim_tracks",
     "TRACK_COLUMNS",
+    "TrackPieces",
+    "pairs_from_tracks",
+    "platoons_from_tracks",
     "read_trajectories",
     "validate_canonical",
     # also public (used by the workflow and tests)

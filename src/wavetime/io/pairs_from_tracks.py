@@ -1,0 +1,435 @@
+"""Leader-follower pairs and platoons cut from a track table (NGSIM, highD).
+
+A *track table* (:data:`wavetime.io.TRACK_COLUMNS`, from :func:`wavetime.io.read_ngsim_tracks`
+or :func:`wavetime.io.read_highd`) holds every vehicle of a road section, each sample with
+its lane and its leader (``leader_id``, 0 = none), on one grid ``time = frame * dt_s``. The
+paper's analyses need leader-follower pairs on a common grid (section 3.1; the spacing
+``d_n(t) = x_{n-1}(t) - x_n(t)`` below eq. 6), so the table is cut into *pieces*:
+
+* A **pair piece** is a maximal run of consecutive frames of one follower where its
+  ``leader_id`` is the same non-zero vehicle, the leader has a sample at that frame and both
+  are in the same lane. The piece ends at the first frame where that fails: the follower's
+  record ends or has a gap, the follower changes lane, its leader changes (a cut-in, or the
+  leader changed lane out and the next vehicle ahead becomes the leader), its leader is
+  gone (``leader_id`` 0) or has no sample, or the leader is in another lane.
+* A **platoon piece** (:func:`platoons_from_tracks`) of ``K >= 3`` vehicles is a maximal run
+  of consecutive frames where ``v_K`` follows ``v_{K-1}``, which follows ``v_{K-2}``, ... ,
+  which follows ``v_1``, every link a valid pair at that frame, the same vehicles throughout.
+* Pieces shorter than ``min_duration_s`` (``(n_samples - 1) * dt_s``) are dropped and counted.
+
+Each kept piece becomes one canonical run (``run, vehicle, time_s, position_m, speed_mps``,
+vehicle 1 = the leader, ``time_s`` from 0 on the piece's grid), named deterministically
+``{stem}_f{follower}_l{leader}_t{start_frame}`` (pairs) or
+``{stem}_p{v1}-{v2}-...-{vK}_t{start_frame}`` (platoons), ``stem`` =
+:func:`wavetime.io.run_name` of the source file. Nothing is interpolated: a gap cuts.
+
+Checks (the equivalents of :func:`wavetime.io.validate_canonical` for these pieces, done at
+once for all pieces): finite positions and speeds, ``0 <= speed <= max_speed_mps``, a
+(vehicle, frame) at most once, and in every kept piece every follower behind its leader
+(``x_leader - x_follower > -spacing_tol_m``). A failure raises the house one-line
+:class:`wavetime.errors.WavetimeInputError` naming the file, the line (``_source_line``)
+and the vehicles.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..errors import input_error
+from ._shared import _DEFAULT_LIMITS, CANONICAL_COLUMNS, LINE_COLUMN, ReaderLimits, run_name
+from .ngsim import TRACK_COLUMNS
+
+__all__ = ["TrackPieces", "pairs_from_tracks", "platoons_from_tracks"]
+
+#: why a pair piece ended (the follower's next row, see the module docstring)
+END_REASONS = (
+    "end_of_record",
+    "gap",
+    "lane_change",
+    "leader_change",
+    "leader_gone",
+    "leader_missing",
+    "leader_other_lane",
+)
+
+
+@dataclass(frozen=True)
+class TrackPieces:
+    """Pieces cut from a track table.
+
+    Attributes
+    ----------
+    table
+        The canonical long table of all kept pieces: :data:`wavetime.io.CANONICAL_COLUMNS`,
+        one run per piece, each sorted by ``vehicle`` then ``time_s``; runs in the order of
+        the :attr:`pieces` rows (last vehicle's id, then start frame).
+    pieces
+        One row per piece, kept or not: ``run, vehicles`` (ids, leader first, ``-``-joined),
+        ``leader_id, follower_id`` (the first and last vehicle), ``lane, start_frame,
+        end_frame, n_samples, duration_s, kept``, and for pairs ``ended_by`` (one of
+        :data:`END_REASONS`).
+    summary
+        ``pieces, kept, dropped_short, samples_kept`` and, for pairs,
+        ``ended_by_<reason>`` for every reason (all pieces).
+    """
+
+    table: pd.DataFrame
+    pieces: pd.DataFrame
+    summary: dict[str, int] = field(default_factory=dict)
+
+
+class _Tracks:
+    """The track table as sorted numpy arrays, with each row's leader row (``-1``: none)."""
+
+    def __init__(self, tracks: pd.DataFrame, source: object, dt_s: float, limits: ReaderLimits):
+        if not isinstance(tracks, pd.DataFrame):
+            raise TypeError(f"expected a pandas DataFrame, got {type(tracks).__name__}")
+        missing = [c for c in TRACK_COLUMNS if c not in tracks.columns and c != "time_s"]
+        if missing:
+            raise input_error(
+                source,
+                f"column '{missing[0]}'",
+                f"no such column; the table has {list(map(str, tracks.columns))}",
+                f"a track table with {', '.join(TRACK_COLUMNS)}",
+            )
+        t_dt = tracks.attrs.get("dt_s")
+        if t_dt is not None and abs(float(t_dt) - dt_s) > limits.dt_tol_s:
+            raise input_error(
+                source,
+                "argument 'dt_s'",
+                f"dt_s = {dt_s:g} s for a track table sampled every {float(t_dt):g} s",
+                f"dt_s = {float(t_dt):g} s (the track table's attrs['dt_s'])",
+            )
+        self.source = source
+        vid = tracks["vehicle_id"].to_numpy(np.int64)
+        frame = tracks["frame"].to_numpy(np.int64)
+        if LINE_COLUMN in tracks.columns:
+            line = tracks[LINE_COLUMN].to_numpy(np.int64)
+        else:
+            line = np.full(len(tracks), -1, dtype=np.int64)
+        order = None
+        if len(vid) > 1:
+            sorted_ok = (vid[1:] > vid[:-1]) | ((vid[1:] == vid[:-1]) & (frame[1:] >= frame[:-1]))
+            if not sorted_ok.all():
+                order = np.lexsort((frame, vid))
+        cols: dict[str, np.ndarray] = {}
+        for name, dtype in (
+            ("lane", np.int64),
+            ("leader_id", np.int64),
+            ("position_m", np.float64),
+            ("speed_mps", np.float64),
+        ):
+            cols[name] = tracks[name].to_numpy(dtype)
+        if order is not None:
+            vid, frame, line = vid[order], frame[order], line[order]
+            cols = {k: v[order] for k, v in cols.items()}
+        self.vid, self.frame, self.line = vid, frame, line
+        self.lane, self.leader = cols["lane"], cols["leader_id"]
+        self.pos, self.spd = cols["position_m"], cols["speed_mps"]
+        self._check_values(limits)
+        self.lrow, self.state = self._link()
+
+    def where(self, i: int) -> str:
+        line = int(self.line[i])
+        ctx = f"vehicle {int(self.vid[i])}, frame {int(self.frame[i])}"
+        return f"line {line} ({ctx})" if line > 0 else ctx
+
+    def _check_values(self, limits: ReaderLimits) -> None:
+        for name, v in (("position_m", self.pos), ("speed_mps", self.spd)):
+            bad = np.flatnonzero(~np.isfinite(v))
+            if bad.size:
+                i = int(bad[0])
+                raise input_error(
+                    self.source, f"{self.where(i)}, {name}", f"{v[i]}", "a finite number"
+                )
+        bad = np.flatnonzero((self.spd < 0) | (self.spd > limits.max_speed_mps))
+        if bad.size:
+            i = int(bad[0])
+            raise input_error(
+                self.source,
+                f"{self.where(i)}, speed",
+                f"speed {self.spd[i]:g} m/s",
+                f"0 <= speed <= max_speed_mps = {limits.max_speed_mps:g} m/s",
+            )
+        dup = np.flatnonzero((self.vid[1:] == self.vid[:-1]) & (self.frame[1:] == self.frame[:-1]))
+        if dup.size:
+            i = int(dup[0]) + 1
+            raise input_error(
+                self.source, self.where(i), "a second sample", "one row per vehicle and frame"
+            )
+
+    def _link(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each row's leader row (``-1`` where none) and state (0 = valid pair, see below).
+
+        States: 0 valid, 1 no leader (``leader_id`` 0), 2 leader without a sample at that
+        frame, 3 leader in another lane.
+        """
+        n = self.vid.size
+        if n == 0:
+            return np.empty(0, np.int64), np.empty(0, np.int8)
+        f0 = int(self.frame.min())
+        span = int(self.frame.max()) - f0 + 1
+        key = self.vid * span + (self.frame - f0)
+        lkey = self.leader * span + (self.frame - f0)
+        idx = np.searchsorted(key, lkey)
+        idx_c = np.minimum(idx, n - 1)
+        found = (self.leader != 0) & (key[idx_c] == lkey)
+        lrow = np.where(found, idx_c, -1)
+        state = np.full(n, 2, dtype=np.int8)
+        state[self.leader == 0] = 1
+        state[found] = np.where(self.lane[idx_c[found]] == self.lane[found], 0, 3)
+        lrow[state != 0] = -1
+        return lrow, state
+
+
+def _runs(tr: _Tracks, rows: np.ndarray, members: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Split ``rows`` (ascending row indices of the last vehicle) into maximal runs.
+
+    ``members`` (len(rows) x K) are the vehicle ids of each row's chain. A run continues
+    while the last vehicle, its chain and its lane stay the same and frames are consecutive.
+    Returns each row's run index and the start position of each run in ``rows``.
+    """
+    if rows.size == 0:
+        return np.empty(0, np.int64), np.empty(0, np.int64)
+    brk = np.ones(rows.size, dtype=bool)
+    r0, r1 = rows[:-1], rows[1:]
+    cont = (
+        (tr.vid[r1] == tr.vid[r0])
+        & (tr.frame[r1] == tr.frame[r0] + 1)
+        & (tr.lane[r1] == tr.lane[r0])
+        & (members[1:] == members[:-1]).all(axis=1)
+    )
+    brk[1:] = ~cont
+    starts = np.flatnonzero(brk)
+    return np.cumsum(brk) - 1, starts
+
+
+def _chains(tr: _Tracks, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Rows where a chain of ``k`` vehicles ends, and the chain's row matrix (leader first)."""
+    rows = np.flatnonzero(tr.state == 0)
+    chain = [rows, tr.lrow[rows]]
+    for _ in range(k - 2):
+        up = tr.lrow[chain[-1]]
+        ok = up >= 0
+        chain = [c[ok] for c in chain] + [up[ok]]
+    mat = np.column_stack(chain[::-1]) if chain[0].size else np.empty((0, k), np.int64)
+    return chain[0], mat
+
+
+def _build(
+    tr: _Tracks,
+    k: int,
+    dt_s: float,
+    min_duration_s: float,
+    limits: ReaderLimits,
+    name: Any,
+) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray, np.ndarray]:
+    """Cut, filter, check and assemble; returns table, pieces, piece-of-row and last rows."""
+    rows, mat = _chains(tr, k)
+    members = tr.vid[mat]
+    piece_of, starts = _runs(tr, rows, members)
+    n_pieces = starts.size
+    ends = np.r_[starts[1:], rows.size] - 1
+    n_samp = ends - starts + 1
+    duration = np.round((n_samp - 1) * dt_s, 9)
+    kept = duration >= min_duration_s - limits.dt_tol_s
+    start_frame = tr.frame[rows[starts]]
+    mem_first = members[starts]
+    names = np.array([name(m, int(f)) for m, f in zip(mem_first, start_frame, strict=True)], object)
+    pieces = pd.DataFrame(
+        {
+            "run": names,
+            "vehicles": ["-".join(map(str, m)) for m in mem_first],
+            "leader_id": mem_first[:, 0] if n_pieces else np.empty(0, np.int64),
+            "follower_id": mem_first[:, -1] if n_pieces else np.empty(0, np.int64),
+            "lane": tr.lane[rows[starts]],
+            "start_frame": start_frame,
+            "end_frame": tr.frame[rows[ends]],
+            "n_samples": n_samp,
+            "duration_s": duration,
+            "kept": kept,
+        }
+    )
+    # rows of kept pieces, in piece order; the chain's row matrix of each sample
+    sel = kept[piece_of]
+    kmat = mat[sel]
+    _check_spacing(tr, kmat, limits)
+    n_k = n_samp[kept]
+    step = np.arange(kmat.shape[0]) - np.repeat(np.cumsum(n_k) - n_k, n_k)
+    times = np.round(step * dt_s, 9)
+    # output: piece blocks of k * n rows, vehicle-major inside each block
+    block0 = np.repeat(np.cumsum(k * n_k) - k * n_k, n_k)
+    n_out = int((k * n_k).sum())
+    pos = np.empty(n_out)
+    spd = np.empty(n_out)
+    veh = np.empty(n_out, np.int64)
+    tim = np.empty(n_out)
+    for j in range(k):
+        at = block0 + j * np.repeat(n_k, n_k) + step
+        pos[at] = tr.pos[kmat[:, j]]
+        spd[at] = tr.spd[kmat[:, j]]
+        veh[at] = j + 1
+        tim[at] = times
+    run_col = np.repeat(names[kept], k * n_k)
+    table = pd.DataFrame(
+        {"run": run_col, "vehicle": veh, "time_s": tim, "position_m": pos, "speed_mps": spd},
+        copy=False,
+    )
+    table = table.loc[:, list(CANONICAL_COLUMNS)]
+    return table, pieces, piece_of, rows[ends]
+
+
+def _check_spacing(tr: _Tracks, kmat: np.ndarray, limits: ReaderLimits) -> None:
+    """Every follower behind its leader in every kept sample (eq. 6's ``d_n > 0``)."""
+    for j in range(1, kmat.shape[1]):
+        lead, fol = kmat[:, j - 1], kmat[:, j]
+        gap = tr.pos[lead] - tr.pos[fol]
+        bad = np.flatnonzero(gap <= -limits.spacing_tol_m)
+        if bad.size:
+            i = int(bad[0])
+            f, ld = int(fol[i]), int(lead[i])
+            raise input_error(
+                tr.source,
+                tr.where(f),
+                f"follower {int(tr.vid[f])} at position_m {tr.pos[f]:.6g} level with or ahead "
+                f"of its leader {int(tr.vid[ld])} at {tr.pos[ld]:.6g} "
+                f"(spacing {gap[i]:.3g} m; leader's line {int(tr.line[ld])})",
+                "every follower behind its leader (positions increasing along the road)",
+            )
+
+
+def _prepare(
+    tracks: pd.DataFrame,
+    dt_s: float | None,
+    min_duration_s: float | None,
+    source: str | Path | None,
+    limits: ReaderLimits,
+) -> tuple[_Tracks, float, float, str]:
+    src = source if source is not None else tracks.attrs.get("source", "track table")
+    dt = float(tracks.attrs.get("dt_s", limits.dt_s)) if dt_s is None else float(dt_s)
+    if not (np.isfinite(dt) and dt > 0):
+        raise input_error(src, "argument 'dt_s'", repr(dt_s), "a step > 0 s")
+    min_d = limits.min_duration_s if min_duration_s is None else float(min_duration_s)
+    if not (np.isfinite(min_d) and min_d >= 0):
+        raise input_error(src, "argument 'min_duration_s'", repr(min_duration_s), "a number >= 0")
+    return _Tracks(tracks, src, dt, limits), dt, min_d, run_name(str(src))
+
+
+def pairs_from_tracks(
+    tracks: pd.DataFrame,
+    *,
+    dt_s: float | None = None,
+    min_duration_s: float | None = None,
+    source: str | Path | None = None,
+    limits: ReaderLimits = _DEFAULT_LIMITS,
+) -> TrackPieces:
+    """Cut a track table into leader-follower pair pieces (module docstring).
+
+    Vectorised over all vehicles and frames (sorting and ``searchsorted``; no Python loop
+    per frame or per pair except for the run names).
+
+    Parameters
+    ----------
+    tracks
+        A track table (:data:`wavetime.io.TRACK_COLUMNS`; ``time_s`` is not used, the grid
+        is ``frame``; an optional ``_source_line`` column is cited in messages).
+    dt_s
+        The grid step (s); ``None`` -> ``tracks.attrs["dt_s"]`` (else ``limits.dt_s``). A
+        value other than ``attrs["dt_s"]`` is an error (the readers resample, this does not).
+    min_duration_s
+        Pieces shorter than this (``(n_samples - 1) * dt_s``) are dropped and counted;
+        ``None`` -> ``limits.min_duration_s`` (the config's ``reader.min_duration_s``).
+    source
+        The file named in messages and whose :func:`wavetime.io.run_name` prefixes the run
+        names; ``None`` -> ``tracks.attrs["source"]``.
+    limits
+        ``max_speed_mps``, ``spacing_tol_m`` and ``dt_tol_s`` are used.
+
+    Returns
+    -------
+    TrackPieces
+        ``table`` (canonical, vehicle 1 = leader, 2 = follower), ``pieces`` (with
+        ``ended_by``) and ``summary``.
+    """
+    tr, dt, min_d, stem = _prepare(tracks, dt_s, min_duration_s, source, limits)
+
+    def name(m: np.ndarray, f: int) -> str:
+        return f"{stem}_f{int(m[1])}_l{int(m[0])}_t{f}"
+
+    table, pieces, _, last = _build(tr, 2, dt, min_d, limits, name)
+    pieces["ended_by"] = _end_reasons(tr, last)
+    summary = _summary(pieces, table)
+    counts = pieces["ended_by"].value_counts()
+    for reason in END_REASONS:
+        summary[f"ended_by_{reason}"] = int(counts.get(reason, 0))
+    return TrackPieces(table, pieces, summary)
+
+
+def _end_reasons(tr: _Tracks, last: np.ndarray) -> np.ndarray:
+    """Why each pair piece ended, from the follower's next row (:data:`END_REASONS`)."""
+    n = tr.vid.size
+    nxt = np.minimum(last + 1, n - 1)
+    reason = np.full(last.size, "leader_change", dtype=object)
+    same_leader = tr.leader[nxt] == tr.leader[last]
+    reason[same_leader & (tr.state[nxt] == 3)] = "leader_other_lane"
+    reason[same_leader & (tr.state[nxt] == 2)] = "leader_missing"
+    reason[tr.leader[nxt] == 0] = "leader_gone"
+    reason[tr.lane[nxt] != tr.lane[last]] = "lane_change"
+    reason[tr.frame[nxt] != tr.frame[last] + 1] = "gap"
+    reason[(last + 1 >= n) | (tr.vid[nxt] != tr.vid[last])] = "end_of_record"
+    return reason
+
+
+def _summary(pieces: pd.DataFrame, table: pd.DataFrame) -> dict[str, int]:
+    kept = int(pieces["kept"].sum())
+    return {
+        "pieces": len(pieces),
+        "kept": kept,
+        "dropped_short": len(pieces) - kept,
+        "samples_kept": len(table),
+    }
+
+
+def platoons_from_tracks(
+    tracks: pd.DataFrame,
+    *,
+    n_vehicles: int = 3,
+    dt_s: float | None = None,
+    min_duration_s: float | None = None,
+    source: str | Path | None = None,
+    limits: ReaderLimits = _DEFAULT_LIMITS,
+) -> TrackPieces:
+    """Cut a track table into platoon pieces of ``n_vehicles`` chained vehicles.
+
+    A platoon ``v1 -> v2 -> ... -> vK`` at a frame: every ``v_{j+1}`` forms a valid pair
+    with ``v_j`` (same rules as :func:`pairs_from_tracks`). A piece is a maximal run of
+    consecutive frames with the same vehicles; a longer chain yields every ``K``-vehicle
+    sub-chain (so platoons may overlap). Parameters as :func:`pairs_from_tracks`.
+
+    Parameters
+    ----------
+    n_vehicles
+        ``K >= 3``, the platoon's size (2 would be :func:`pairs_from_tracks`).
+
+    Returns
+    -------
+    TrackPieces
+        ``table`` with vehicles ``1..K`` per run (1 = the platoon's leader), ``pieces``
+        (no ``ended_by``), ``summary``.
+    """
+    if isinstance(n_vehicles, bool) or int(n_vehicles) != n_vehicles or n_vehicles < 3:
+        raise input_error(
+            "platoons_from_tracks", "argument 'n_vehicles'", repr(n_vehicles), "an integer >= 3"
+        )
+    tr, dt, min_d, stem = _prepare(tracks, dt_s, min_duration_s, source, limits)
+
+    def name(m: np.ndarray, f: int) -> str:
+        return f"{stem}_p{'-'.join(str(int(v)) for v in m)}_t{f}"
+
+    table, pieces, _, _ = _build(tr, int(n_vehicles), dt, min_d, limits, name)
+    return TrackPieces(table, pieces, _summary(pieces, table))
