@@ -346,36 +346,39 @@ def read_ngsim_tracks(
             f"vehicle {vid[i]} preceded by itself",
             "the id of another vehicle, or 0",
         )
-    order = np.lexsort((lines, frame, vid))
-    vid, frame, lane, leader, pos, spd, lines = (
-        a[order] for a in (vid, frame, lane, leader, pos, spd, lines)
-    )
+    c: dict[str, np.ndarray] = {
+        "vid": vid,
+        "frame": frame,
+        "lane": lane,
+        "leader": leader,
+        "pos": pos,
+        "spd": spd,
+        "line": np.asarray(lines, dtype=np.int64),
+    }
+    order = np.lexsort((c["line"], frame, vid))
+    c = {k: a[order] for k, a in c.items()}
+    vid, frame = c["vid"], c["frame"]
     same = (vid[1:] == vid[:-1]) & (frame[1:] == frame[:-1])
     if same.any():
-        equal = (
-            (lane[1:] == lane[:-1])
-            & (leader[1:] == leader[:-1])
-            & (pos[1:] == pos[:-1])
-            & (spd[1:] == spd[:-1])
-        )
+        equal = np.ones(same.size, dtype=bool)
+        for name in ("lane", "leader", "pos", "spd"):
+            equal &= c[name][1:] == c[name][:-1]
         conflict = np.flatnonzero(same & ~equal)
         if conflict.size:
             k = int(conflict[0])
             raise input_error(
                 p,
-                f"line {int(lines[k + 1])}",
+                f"line {int(c['line'][k + 1])}",
                 f"vehicle {int(vid[k])} at frame {int(frame[k])} again, with other "
-                f"values (first on line {int(lines[k])})",
+                f"values (first on line {int(c['line'][k])})",
                 "one row per vehicle and frame",
             )
         keep = np.r_[True, ~same]
-        vid, frame, lane, leader, pos, spd, lines = (
-            a[keep] for a in (vid, frame, lane, leader, pos, spd, lines)
-        )
-    frame0 = int(frame.min())
+        c = {k: a[keep] for k, a in c.items()}
+    frame0 = int(c["frame"].min())
     if lanes is not None:
         wanted = [int(x) for x in lanes]
-        found = sorted(int(x) for x in np.unique(lane))
+        found = sorted(int(x) for x in np.unique(c["lane"]))
         absent = [x for x in wanted if x not in found]
         if absent:
             raise input_error(
@@ -384,20 +387,18 @@ def read_ngsim_tracks(
                 f"no rows in lane(s) {absent} (lanes present: {found})",
                 f"rows in lanes {wanted}",
             )
-        keep = np.isin(lane, wanted)
-        vid, frame, lane, leader, pos, spd, lines = (
-            a[keep] for a in (vid, frame, lane, leader, pos, spd, lines)
-        )
+        keep = np.isin(c["lane"], wanted)
+        c = {k: a[keep] for k, a in c.items()}
     out = pd.DataFrame(
         {
-            "vehicle_id": vid,
-            "lane": lane,
-            "frame": frame,
-            "time_s": np.round((frame - frame0) * NGSIM_FRAME_S, 9),
-            "position_m": pos,
-            "speed_mps": spd,
-            "leader_id": leader,
-            LINE_COLUMN: lines,
+            "vehicle_id": c["vid"],
+            "lane": c["lane"],
+            "frame": c["frame"],
+            "time_s": np.round((c["frame"] - frame0) * NGSIM_FRAME_S, 9),
+            "position_m": c["pos"],
+            "speed_mps": c["spd"],
+            "leader_id": c["leader"],
+            LINE_COLUMN: c["line"],
         },
         copy=False,
     )
