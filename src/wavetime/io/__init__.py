@@ -93,6 +93,7 @@ from ._shared import (
     run_name,
 )
 from .dispatch import empty_canonical, read_or_reject, read_trajectories
+from .highd import HIGHD_FRAME_RATE_HZ, read_highd
 from .ngsim import TRACK_COLUMNS, read_ngsim, read_ngsim_tracks
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
 from .pairs import read_pairs
@@ -113,6 +114,8 @@ __all__ = [
     "read_ngsim_tracks",
     "TRACK_COLUMNS",
     "TrackPieces",
+    "read_highd",
+    "HIGHD_FRAME_RATE_HZ",
     "pairs_from_tracks",
     "platoons_from_tracks",
     "read_trajectories",
