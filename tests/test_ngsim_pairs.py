@@ -115,6 +115,7 @@ def test_pieces_are_the_files_own_preceding_stretches(classic):
     n_short = sum(1 for *_, n in expected if (n - 1) * 0.1 < MIN_S - 1e-9)
     assert n_short > 0 and res.summary["dropped_short"] == n_short
     assert res.summary["kept"] == len(expected) - n_short == res.table["run"].nunique()
+    assert [r for r, _ in res.runs()] == list(res.pieces.loc[res.pieces.kept, "run"])
     # cut-ins and lane changes out both occurred and were cut at
     assert res.summary["ended_by_leader_change"] > 0 and res.summary["ended_by_lane_change"] > 0
     assert res.summary["samples_kept"] == 2 * int(
@@ -130,10 +131,13 @@ def test_pieces_are_canonical_runs(classic):
     for p in kept.itertuples():
         assert p.run == f"us101_syn_f{p.follower_id}_l{p.leader_id}_t{p.start_frame}"
     for run in kept["run"].iloc[::7]:
-        g = res.table.loc[res.table["run"] == run].reset_index(drop=True)
-        v = wio.validate_canonical(g, "piece")
-        pd.testing.assert_frame_equal(v, g, check_dtype=False)
-        assert (v.dtypes.iloc[1:] == g.dtypes.iloc[1:]).all()
+        g = res.run_table(run)
+        pd.testing.assert_frame_equal(
+            g.astype({"run": object}),
+            res.table.loc[res.table["run"] == run].reset_index(drop=True).astype({"run": object}),
+        )
+        # exactly what the house validator returns (values, dtypes, order)
+        pd.testing.assert_frame_equal(wio.validate_canonical(g, "piece"), g)
         # values are the file's: the leader's and follower's Local_Y at the piece's frames
         p = kept.loc[kept["run"] == run].iloc[0]
         frames = p.start_frame + np.arange(p.n_samples)

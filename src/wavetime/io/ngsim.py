@@ -273,6 +273,7 @@ TRACK_COLUMNS = (
 _TRACK_REQUIRED = {**_NGSIM_REQUIRED, "preceding": "Preceding"}
 _TRACK_POSITIONS = {**_NGSIM_POSITIONS, "preceding": 14}
 _HEAD_BYTES = 1 << 16
+_CHUNK_ROWS = 500_000
 
 
 def read_ngsim_tracks(
@@ -318,45 +319,15 @@ def read_ngsim_tracks(
     expected = (
         "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID, Preceding"
     )
-    df, lines, src = _read_track_table(p, expected)
-    values = _ngsim_values(p, df, src, lines, limits)
-    del df
-    lead = values["preceding"]
-    bad = np.flatnonzero((lead != np.round(lead)) | (lead < 0))
-    if bad.size:
-        i = int(bad[0])
-        raise input_error(
-            p,
-            _where(lines, i, column=src["preceding"][1]),
-            f"{lead[i]:g}",
-            "an integer vehicle id >= 0 (0 = no preceding vehicle)",
-        )
-    vid = values["vehicleid"].astype(np.int64)
-    frame = values["frameid"].astype(np.int64)
-    lane = values["laneid"].astype(np.int64)
-    leader = lead.astype(np.int64)
-    pos = values["localy"] * FT_TO_M
-    spd = values["vvel"] * FT_TO_M
-    self_lead = np.flatnonzero(leader == vid)
-    if self_lead.size:
-        i = int(self_lead[0])
-        raise input_error(
-            p,
-            _where(lines, i, column=src["preceding"][1]),
-            f"vehicle {vid[i]} preceded by itself",
-            "the id of another vehicle, or 0",
-        )
-    c: dict[str, np.ndarray] = {
-        "vid": vid,
-        "frame": frame,
-        "lane": lane,
-        "leader": leader,
-        "pos": pos,
-        "spd": spd,
-        "line": np.asarray(lines, dtype=np.int64),
-    }
-    order = np.lexsort((c["line"], frame, vid))
-    c = {k: a[order] for k, a in c.items()}
+    c, src = _read_track_table(p, expected, limits)
+    vid, frame = c["vid"], c["frame"]
+    if vid.size > 1:
+        step_ok = (vid[1:] > vid[:-1]) | ((vid[1:] == vid[:-1]) & (frame[1:] >= frame[:-1]))
+        if not step_ok.all():
+            order = np.lexsort((c["line"], frame, vid))
+            for name in list(c):  # one column at a time: one extra column of memory
+                c[name] = c[name][order]
+            del order
     vid, frame = c["vid"], c["frame"]
     same = (vid[1:] == vid[:-1]) & (frame[1:] == frame[:-1])
     if same.any():
@@ -374,7 +345,8 @@ def read_ngsim_tracks(
                 "one row per vehicle and frame",
             )
         keep = np.r_[True, ~same]
-        c = {k: a[keep] for k, a in c.items()}
+        for name in list(c):
+            c[name] = c[name][keep]
     frame0 = int(c["frame"].min())
     if lanes is not None:
         wanted = [int(x) for x in lanes]
@@ -388,7 +360,8 @@ def read_ngsim_tracks(
                 f"rows in lanes {wanted}",
             )
         keep = np.isin(c["lane"], wanted)
-        c = {k: a[keep] for k, a in c.items()}
+        for name in list(c):
+            c[name] = c[name][keep]
     out = pd.DataFrame(
         {
             "vehicle_id": c["vid"],
@@ -435,12 +408,14 @@ def _read_head(p: Path) -> tuple[str, bool]:
 
 
 def _read_track_table(
-    p: Path, expected: str
-) -> tuple[pd.DataFrame, np.ndarray, dict[str, tuple[Any, str]]]:
-    """Parse only the six columns used, straight from the file (no copy of its text).
+    p: Path, expected: str, limits: ReaderLimits
+) -> tuple[dict[str, np.ndarray], dict[str, tuple[Any, str]]]:
+    """Parse only the six columns used, straight from the file, in chunks.
 
-    Returns the table (blank rows dropped), each row's 1-based source line, and
-    ``{role: (column key in the table, label for messages)}``.
+    Each chunk is checked (:func:`_ngsim_values`, ``Preceding`` an integer ``>= 0`` and not
+    the vehicle itself) and converted at once, so the peak memory is the result plus one
+    chunk. Returns the arrays ``vid, frame, lane, leader`` (int64), ``pos, spd`` (m, m/s)
+    and ``line`` (1-based source line), and ``{role: (column key, label for messages)}``.
     """
     head, gz = _read_head(p)
     first = _first_content_line(head)
@@ -457,6 +432,7 @@ def _read_track_table(
             "comma- or whitespace-separated columns",
         )
     sep = "," if "," in line else r"\s+"
+    location = None
     if headerless:
         if len(tokens) < 15:
             raise input_error(
@@ -486,10 +462,16 @@ def _read_track_table(
                 )
             src[key] = (by_norm[key], by_norm[key])
         usecols = [c for c, _ in src.values()]
-        if "location" in by_norm:
-            usecols.append(by_norm["location"])
+        location = by_norm.get("location")
+        if location is not None:
+            usecols.append(location)
+    parts: dict[str, list[np.ndarray]] = {
+        k: [] for k in ("vid", "frame", "lane", "leader", "pos", "spd", "line")
+    }
+    locs: set[str] = set()
+    line0 = n_lead + (1 if headerless else 2)
     try:
-        df = pd.read_csv(
+        reader = pd.read_csv(
             p,
             sep=sep,
             header=None if headerless else 0,
@@ -498,7 +480,18 @@ def _read_track_table(
             usecols=usecols,
             compression="gzip" if gz else None,
             encoding="utf-8-sig",
+            chunksize=_CHUNK_ROWS,
         )
+        with reader:
+            for chunk in reader:
+                lines = np.arange(len(chunk), dtype=np.int64) + line0
+                line0 += len(chunk)
+                if chunk.isna().to_numpy().any():
+                    keep = _drop_blank_rows(chunk).index
+                    chunk, lines = chunk.loc[keep].reset_index(drop=True), lines[keep]
+                if location is not None:
+                    locs.update(chunk[location].dropna().astype(str).unique())
+                _track_chunk(p, chunk, src, lines, limits, parts)
     except pd.errors.ParserError as exc:
         raise _parser_error(p, exc, expected) from None
     except UnicodeDecodeError as exc:
@@ -509,23 +502,60 @@ def _read_track_table(
         raise input_error(
             p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
         ) from None
-    lines_all = np.arange(len(df), dtype=np.int64) + n_lead + (1 if headerless else 2)
-    if df.isna().to_numpy().any():
-        keep = _drop_blank_rows(df).index
-        df, lines = df.loc[keep].reset_index(drop=True), lines_all[keep]
-    else:
-        lines = lines_all
-    if not headerless and df.empty:
+    if not parts["vid"] or sum(a.size for a in parts["vid"]) == 0:
+        if headerless:
+            raise input_error(p, "file", "no data rows", expected)
         raise input_error(
             p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
         )
-    if not headerless and "location" in by_norm:
-        locs = pd.unique(df[by_norm["location"]].dropna().astype(str))
-        if len(locs) > 1:
-            raise input_error(
-                p,
-                f"column '{by_norm['location']}'",
-                f"several locations {sorted(locs)}",
-                "one location per file (filter the export first)",
-            )
-    return df, lines, src
+    if len(locs) > 1:
+        raise input_error(
+            p,
+            f"column '{location}'",
+            f"several locations {sorted(locs)}",
+            "one location per file (filter the export first)",
+        )
+    out = {}
+    for k in list(parts):  # concatenate one column at a time, freeing its chunks
+        out[k] = np.concatenate(parts.pop(k))
+    return out, src
+
+
+def _track_chunk(
+    p: Path,
+    chunk: pd.DataFrame,
+    src: dict[str, tuple[Any, str]],
+    lines: np.ndarray,
+    limits: ReaderLimits,
+    parts: dict[str, list[np.ndarray]],
+) -> None:
+    """Check one chunk and append its converted columns to ``parts``."""
+    values = _ngsim_values(p, chunk, src, lines, limits)
+    lead = values["preceding"]
+    bad = np.flatnonzero((lead != np.round(lead)) | (lead < 0))
+    if bad.size:
+        i = int(bad[0])
+        raise input_error(
+            p,
+            _where(lines, i, column=src["preceding"][1]),
+            f"{lead[i]:g}",
+            "an integer vehicle id >= 0 (0 = no preceding vehicle)",
+        )
+    vid = values["vehicleid"].astype(np.int64)
+    leader = lead.astype(np.int64)
+    self_lead = np.flatnonzero(leader == vid)
+    if self_lead.size:
+        i = int(self_lead[0])
+        raise input_error(
+            p,
+            _where(lines, i, column=src["preceding"][1]),
+            f"vehicle {vid[i]} preceded by itself",
+            "the id of another vehicle, or 0",
+        )
+    parts["vid"].append(vid)
+    parts["frame"].append(values["frameid"].astype(np.int64))
+    parts["lane"].append(values["laneid"].astype(np.int64))
+    parts["leader"].append(leader)
+    parts["pos"].append(values["localy"] * FT_TO_M)
+    parts["spd"].append(values["vvel"] * FT_TO_M)
+    parts["line"].append(lines)

@@ -33,6 +33,7 @@ and the vehicles.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -67,11 +68,14 @@ class TrackPieces:
     table
         The canonical long table of all kept pieces: :data:`wavetime.io.CANONICAL_COLUMNS`,
         one run per piece, each sorted by ``vehicle`` then ``time_s``; runs in the order of
-        the :attr:`pieces` rows (last vehicle's id, then start frame).
+        the :attr:`pieces` rows (last vehicle's id, then start frame). ``run`` is a
+        categorical of ``str`` (10^4 pieces make ~10^7 rows; :meth:`run_table` gives one
+        run with a plain ``str`` column).
     pieces
         One row per piece, kept or not: ``run, vehicles`` (ids, leader first, ``-``-joined),
         ``leader_id, follower_id`` (the first and last vehicle), ``lane, start_frame,
-        end_frame, n_samples, duration_s, kept``, and for pairs ``ended_by`` (one of
+        end_frame, n_samples, duration_s, kept``, ``table_start, table_rows`` (the piece's
+        rows in :attr:`table`; -1, 0 if dropped) and for pairs ``ended_by`` (one of
         :data:`END_REASONS`).
     summary
         ``pieces, kept, dropped_short, samples_kept`` and, for pairs,
@@ -81,6 +85,23 @@ class TrackPieces:
     table: pd.DataFrame
     pieces: pd.DataFrame
     summary: dict[str, int] = field(default_factory=dict)
+
+    def run_table(self, run: str) -> pd.DataFrame:
+        """The canonical table of one kept piece, ``run`` as ``str`` (as from
+        :func:`wavetime.io.validate_canonical`), index from 0."""
+        hit = self.pieces.loc[(self.pieces["run"] == run) & self.pieces["kept"]]
+        if hit.empty:
+            raise KeyError(f"no kept piece named {run!r}")
+        start, n = int(hit["table_start"].iloc[0]), int(hit["table_rows"].iloc[0])
+        out = self.table.iloc[start : start + n].reset_index(drop=True)
+        out["run"] = pd.Series([run] * n, dtype=str)
+        return out
+
+    def runs(self) -> Iterator[tuple[str, pd.DataFrame]]:
+        """``(run, canonical table)`` of every kept piece, in :attr:`pieces` order."""
+        kept = self.pieces.loc[self.pieces["kept"]]
+        for run in kept["run"]:
+            yield str(run), self.run_table(str(run))
 
 
 class _Tracks:
@@ -174,51 +195,50 @@ class _Tracks:
             return np.empty(0, np.int64), np.empty(0, np.int8)
         f0 = int(self.frame.min())
         span = int(self.frame.max()) - f0 + 1
-        key = self.vid * span + (self.frame - f0)
-        lkey = self.leader * span + (self.frame - f0)
-        idx = np.searchsorted(key, lkey)
-        idx_c = np.minimum(idx, n - 1)
-        found = (self.leader != 0) & (key[idx_c] == lkey)
-        lrow = np.where(found, idx_c, -1)
+        key = self.vid * span  # in place from here on: few full-length temporaries
+        key += self.frame
+        key -= f0
+        lkey = self.leader * span
+        lkey += self.frame
+        lkey -= f0
+        lrow = np.searchsorted(key, lkey)
+        np.minimum(lrow, n - 1, out=lrow)
+        found = key[lrow] == lkey
+        del key, lkey
+        found &= self.leader != 0
         state = np.full(n, 2, dtype=np.int8)
         state[self.leader == 0] = 1
-        state[found] = np.where(self.lane[idx_c[found]] == self.lane[found], 0, 3)
+        state[found] = np.where(self.lane[lrow[found]] == self.lane[found], 0, 3)
         lrow[state != 0] = -1
         return lrow, state
 
 
-def _runs(tr: _Tracks, rows: np.ndarray, members: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Split ``rows`` (ascending row indices of the last vehicle) into maximal runs.
+def _runs(tr: _Tracks, mat: np.ndarray) -> np.ndarray:
+    """Split the chains ``mat`` (rows of the chain's vehicles, leader first) into runs.
 
-    ``members`` (len(rows) x K) are the vehicle ids of each row's chain. A run continues
-    while the last vehicle, its chain and its lane stay the same and frames are consecutive.
-    Returns each row's run index and the start position of each run in ``rows``.
+    A run continues while the chain's vehicles and the last vehicle's lane stay the same
+    and the frames are consecutive. Returns the start position of each run in ``mat``.
     """
-    if rows.size == 0:
-        return np.empty(0, np.int64), np.empty(0, np.int64)
-    brk = np.ones(rows.size, dtype=bool)
-    r0, r1 = rows[:-1], rows[1:]
-    cont = (
-        (tr.vid[r1] == tr.vid[r0])
-        & (tr.frame[r1] == tr.frame[r0] + 1)
-        & (tr.lane[r1] == tr.lane[r0])
-        & (members[1:] == members[:-1]).all(axis=1)
-    )
-    brk[1:] = ~cont
-    starts = np.flatnonzero(brk)
-    return np.cumsum(brk) - 1, starts
+    if mat.shape[0] == 0:
+        return np.empty(0, np.int64)
+    r0, r1 = mat[:-1, -1], mat[1:, -1]
+    cont = (tr.frame[r1] == tr.frame[r0] + 1) & (tr.lane[r1] == tr.lane[r0])
+    for j in range(mat.shape[1]):
+        cont &= tr.vid[mat[1:, j]] == tr.vid[mat[:-1, j]]
+    return np.flatnonzero(np.r_[True, ~cont])
 
 
-def _chains(tr: _Tracks, k: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows where a chain of ``k`` vehicles ends, and the chain's row matrix (leader first)."""
+def _chains(tr: _Tracks, k: int) -> np.ndarray:
+    """The row matrix (leader first) of every chain of ``k`` vehicles, by its last row."""
     rows = np.flatnonzero(tr.state == 0)
     chain = [rows, tr.lrow[rows]]
     for _ in range(k - 2):
         up = tr.lrow[chain[-1]]
         ok = up >= 0
         chain = [c[ok] for c in chain] + [up[ok]]
-    mat = np.column_stack(chain[::-1]) if chain[0].size else np.empty((0, k), np.int64)
-    return chain[0], mat
+    if not chain[0].size:
+        return np.empty((0, k), np.int64)
+    return np.column_stack(chain[::-1])
 
 
 def _build(
@@ -228,18 +248,18 @@ def _build(
     min_duration_s: float,
     limits: ReaderLimits,
     name: Any,
-) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray, np.ndarray]:
-    """Cut, filter, check and assemble; returns table, pieces, piece-of-row and last rows."""
-    rows, mat = _chains(tr, k)
-    members = tr.vid[mat]
-    piece_of, starts = _runs(tr, rows, members)
+) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
+    """Cut, filter, check and assemble; returns table, pieces and each piece's last row."""
+    mat = _chains(tr, k)
+    rows = mat[:, -1]
+    starts = _runs(tr, mat)
     n_pieces = starts.size
     ends = np.r_[starts[1:], rows.size] - 1
     n_samp = ends - starts + 1
     duration = np.round((n_samp - 1) * dt_s, 9)
     kept = duration >= min_duration_s - limits.dt_tol_s
     start_frame = tr.frame[rows[starts]]
-    mem_first = members[starts]
+    mem_first = tr.vid[mat[starts]]
     names = np.array([name(m, int(f)) for m, f in zip(mem_first, start_frame, strict=True)], object)
     pieces = pd.DataFrame(
         {
@@ -255,37 +275,49 @@ def _build(
             "kept": kept,
         }
     )
-    # rows of kept pieces, in piece order; the chain's row matrix of each sample
-    sel = kept[piece_of]
-    kmat = mat[sel]
-    _check_spacing(tr, kmat, limits)
-    n_k = n_samp[kept]
-    step = np.arange(kmat.shape[0]) - np.repeat(np.cumsum(n_k) - n_k, n_k)
-    times = np.round(step * dt_s, 9)
-    # output: piece blocks of k * n rows, vehicle-major inside each block
-    block0 = np.repeat(np.cumsum(k * n_k) - k * n_k, n_k)
+    kept_idx = np.flatnonzero(kept)
+    for p in kept_idx:  # one slice per kept piece (not per frame)
+        _check_spacing(tr, mat[starts[p] : ends[p] + 1], limits)
+    # output: one block of k * n rows per kept piece, vehicle-major inside the block
+    n_k = n_samp[kept_idx]
     n_out = int((k * n_k).sum())
     pos = np.empty(n_out)
     spd = np.empty(n_out)
-    veh = np.empty(n_out, np.int64)
     tim = np.empty(n_out)
-    for j in range(k):
-        at = block0 + j * np.repeat(n_k, n_k) + step
-        pos[at] = tr.pos[kmat[:, j]]
-        spd[at] = tr.spd[kmat[:, j]]
-        veh[at] = j + 1
-        tim[at] = times
-    run_col = np.repeat(names[kept], k * n_k)
+    veh = np.empty(n_out, np.int64)
+    grid: dict[int, np.ndarray] = {}
+    o = 0
+    for p, n in zip(kept_idx, n_k, strict=True):
+        n = int(n)
+        if n not in grid:
+            grid[n] = np.round(np.arange(n) * dt_s, 9)
+        block = mat[starts[p] : ends[p] + 1]
+        for j in range(k):
+            r = block[:, j]
+            pos[o : o + n] = tr.pos[r]
+            spd[o : o + n] = tr.spd[r]
+            tim[o : o + n] = grid[n]
+            veh[o : o + n] = j + 1
+            o += n
+    last = rows[ends]
+    del mat, rows
+    # a categorical ``run`` (codes, not 10^7 strings: the table of 10^4 pieces stays small)
+    codes = np.repeat(np.arange(kept_idx.size), k * n_k)
+    run_col = pd.Categorical.from_codes(codes, categories=pd.Index(names[kept_idx], dtype=str))
+    del codes
+    t_start = np.full(n_pieces, -1, dtype=np.int64)
+    t_rows = np.zeros(n_pieces, dtype=np.int64)
+    t_rows[kept_idx] = k * n_k
+    t_start[kept_idx] = np.cumsum(k * n_k) - k * n_k
+    pieces["table_start"], pieces["table_rows"] = t_start, t_rows
     table = pd.DataFrame(
-        {"run": run_col, "vehicle": veh, "time_s": tim, "position_m": pos, "speed_mps": spd},
-        copy=False,
+        dict(zip(CANONICAL_COLUMNS, (run_col, veh, tim, pos, spd), strict=True)), copy=False
     )
-    table = table.loc[:, list(CANONICAL_COLUMNS)]
-    return table, pieces, piece_of, rows[ends]
+    return table, pieces, last
 
 
 def _check_spacing(tr: _Tracks, kmat: np.ndarray, limits: ReaderLimits) -> None:
-    """Every follower behind its leader in every kept sample (eq. 6's ``d_n > 0``)."""
+    """Every follower behind its leader in a piece's rows ``kmat`` (eq. 6's ``d_n > 0``)."""
     for j in range(1, kmat.shape[1]):
         lead, fol = kmat[:, j - 1], kmat[:, j]
         gap = tr.pos[lead] - tr.pos[fol]
@@ -361,7 +393,7 @@ def pairs_from_tracks(
     def name(m: np.ndarray, f: int) -> str:
         return f"{stem}_f{int(m[1])}_l{int(m[0])}_t{f}"
 
-    table, pieces, _, last = _build(tr, 2, dt, min_d, limits, name)
+    table, pieces, last = _build(tr, 2, dt, min_d, limits, name)
     pieces["ended_by"] = _end_reasons(tr, last)
     summary = _summary(pieces, table)
     counts = pieces["ended_by"].value_counts()
@@ -431,5 +463,5 @@ def platoons_from_tracks(
     def name(m: np.ndarray, f: int) -> str:
         return f"{stem}_p{'-'.join(str(int(v)) for v in m)}_t{f}"
 
-    table, pieces, _, _ = _build(tr, int(n_vehicles), dt, min_d, limits, name)
+    table, pieces, _ = _build(tr, int(n_vehicles), dt, min_d, limits, name)
     return TrackPieces(table, pieces, _summary(pieces, table))
