@@ -1,0 +1,90 @@
+"""Benchmark reading + pairing synthetic NGSIM files of 10^3 and 10^4 pairs.
+
+Usage::
+
+    python benchmarks/bench_ngsim.py [--pairs 1000 10000] [--keep DIR]
+
+For each size a synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthetic_ngsim`,
+3 lanes, Newell's rule, one cut-in per ~25 pairs) is written as a classic NGSIM CSV; then a
+fresh Python process times :func:`wavetime.io.read_ngsim_tracks` and
+:func:`wavetime.io.pairs_from_tracks` (``min_duration_s = 30``) and reports its peak resident
+set size (``ru_maxrss``, the whole process: interpreter, numpy/pandas imports, file parse,
+pairing and the canonical table of all pieces). Times are wall clock on the machine as it is.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def _child(path: str) -> None:
+    from wavetime import io as wio
+
+    t0 = time.perf_counter()
+    tracks = wio.read_ngsim_tracks(path)
+    t1 = time.perf_counter()
+    res = wio.pairs_from_tracks(tracks, min_duration_s=30.0)
+    t2 = time.perf_counter()
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB -> MiB (Linux)
+    print(
+        json.dumps(
+            {
+                "rows": len(tracks),
+                "read_s": t1 - t0,
+                "pair_s": t2 - t1,
+                "peak_rss_mib": rss,
+                "canonical_rows": len(res.table),
+                **res.summary,
+            }
+        )
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--pairs", type=int, nargs="+", default=[1000, 10000])
+    ap.add_argument("--keep", type=Path, default=None, help="write the files here and keep them")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.child:
+        _child(args.child)
+        return
+    from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out_dir = args.keep or Path(tmp)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for n in args.pairs:
+            t0 = time.perf_counter()
+            syn = synthetic_ngsim(n_per_lane=math.ceil(n / 3) + 1, n_cutins=max(1, n // 25), seed=1)
+            t1 = time.perf_counter()
+            f = write_ngsim(syn, out_dir / f"ngsim_{n}.csv")
+            t2 = time.perf_counter()
+            proc = subprocess.run(
+                [sys.executable, __file__, "--child", str(f)],
+                check=True,
+                capture_output=True,
+                text=True,
+            )
+            r = json.loads(proc.stdout)
+            size = f.stat().st_size / 2**20
+            print(
+                f"{n:>6} pairs wanted: {len(syn.rows):>9} rows, {size:7.1f} MiB file "
+                f"(generate {t1 - t0:.1f} s, write {t2 - t1:.1f} s)\n"
+                f"        read {r['read_s']:.2f} s + pair {r['pair_s']:.2f} s = "
+                f"{r['read_s'] + r['pair_s']:.2f} s, peak RSS {r['peak_rss_mib']:.0f} MiB; "
+                f"pieces {r['pieces']}, kept {r['kept']} (>= 30 s), dropped short "
+                f"{r['dropped_short']}, canonical rows {r['canonical_rows']}"
+            )
+
+
+if __name__ == "__main__":
+    main()
