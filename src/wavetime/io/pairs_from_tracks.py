@@ -302,7 +302,7 @@ def _build(
     last = rows[ends]
     del mat, rows
     # a categorical ``run`` (codes, not 10^7 strings: the table of 10^4 pieces stays small)
-    codes = np.repeat(np.arange(kept_idx.size), k * n_k)
+    codes = np.repeat(np.arange(kept_idx.size, dtype=np.int32), k * n_k)
     run_col = pd.Categorical.from_codes(codes, categories=pd.Index(names[kept_idx], dtype=str))
     del codes
     t_start = np.full(n_pieces, -1, dtype=np.int64)
