@@ -5,10 +5,11 @@ Usage::
     python benchmarks/bench_ngsim.py [--pairs 1000 10000] [--keep DIR]
 
 For each size a synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthetic_ngsim`,
-3 lanes, Newell's rule, one cut-in per ~25 pairs) is written as a classic NGSIM CSV; then a
+3 lanes, Newell's rule, one cut-in per ~22 pairs, sized so that at least ``n``
+pairs last 30 s or more) is written as a classic NGSIM CSV; then a
 fresh Python process times :func:`wavetime.io.read_ngsim_tracks` and
 :func:`wavetime.io.pairs_from_tracks` (``min_duration_s = 30``) and reports its peak resident
-set size (``ru_maxrss``, the whole process: interpreter, numpy/pandas imports, file parse,
+set size (``VmHWM``, the whole process: interpreter, numpy/pandas imports, file parse,
 pairing and the canonical table of all pieces). Times are wall clock on the machine as it is.
 """
 
@@ -25,6 +26,19 @@ import time
 from pathlib import Path
 
 
+def _peak_rss_mib() -> float:
+    """This process's peak RSS: ``VmHWM`` (Linux; unlike ``ru_maxrss`` it is not inherited
+    from the parent across fork + exec), else ``ru_maxrss``."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def _child(path: str) -> None:
     from wavetime import io as wio
 
@@ -33,7 +47,7 @@ def _child(path: str) -> None:
     t1 = time.perf_counter()
     res = wio.pairs_from_tracks(tracks, min_duration_s=30.0)
     t2 = time.perf_counter()
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # kB -> MiB (Linux)
+    rss = _peak_rss_mib()
     print(
         json.dumps(
             {
@@ -64,7 +78,9 @@ def main() -> None:
         out_dir.mkdir(parents=True, exist_ok=True)
         for n in args.pairs:
             t0 = time.perf_counter()
-            syn = synthetic_ngsim(n_per_lane=math.ceil(n / 3) + 1, n_cutins=max(1, n // 25), seed=1)
+            syn = synthetic_ngsim(
+                n_per_lane=math.ceil(1.12 * n / 3) + 1, n_cutins=max(1, n // 22), seed=1
+            )
             t1 = time.perf_counter()
             f = write_ngsim(syn, out_dir / f"ngsim_{n}.csv")
             t2 = time.perf_counter()

@@ -210,7 +210,8 @@ class _Tracks:
         state[self.leader == 0] = 1
         state[found] = np.where(self.lane[lrow[found]] == self.lane[found], 0, 3)
         lrow[state != 0] = -1
-        return lrow, state
+        # row indices fit in int32 for any file below 2^31 rows: half the memory
+        return (lrow.astype(np.int32) if n < 2**31 else lrow), state
 
 
 def _runs(tr: _Tracks, mat: np.ndarray) -> np.ndarray:
@@ -231,7 +232,7 @@ def _runs(tr: _Tracks, mat: np.ndarray) -> np.ndarray:
 def _chains(tr: _Tracks, k: int) -> np.ndarray:
     """The row matrix (leader first) of every chain of ``k`` vehicles, by its last row."""
     rows = np.flatnonzero(tr.state == 0)
-    chain = [rows, tr.lrow[rows]]
+    chain = [rows.astype(tr.lrow.dtype), tr.lrow[rows]]
     for _ in range(k - 2):
         up = tr.lrow[chain[-1]]
         ok = up >= 0
@@ -251,6 +252,7 @@ def _build(
 ) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
     """Cut, filter, check and assemble; returns table, pieces and each piece's last row."""
     mat = _chains(tr, k)
+    tr.lrow = np.empty(0, tr.lrow.dtype)  # no longer needed; free it before the output
     rows = mat[:, -1]
     starts = _runs(tr, mat)
     n_pieces = starts.size
