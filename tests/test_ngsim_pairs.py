@@ -264,3 +264,15 @@ def test_missing_preceding_column(classic, tmp_path):
     bad.write_text(classic.read_text().replace("Preceding", "Precedin", 1))
     with pytest.raises(WavetimeInputError, match="closest header column 'Precedin'"):
         wio.read_ngsim_tracks(bad)
+
+
+def test_default_section_three_lanes_about_500_pairs(tmp_path):
+    """The issue's done-when file: 3 lanes, ~500 pairs of >= 30 s, with cut-ins."""
+    syn = synthetic_ngsim()
+    f = write_ngsim(syn, tmp_path / "us101_default.csv")
+    res = wio.pairs_from_tracks(wio.read_ngsim_tracks(f), min_duration_s=MIN_S)
+    expected = _stretches(_raw_rows(f))
+    assert _pieces_tuples(res.pieces) == expected
+    long_ = [s for s in expected if (s[-1] - 1) * 0.1 >= MIN_S - 1e-9]
+    assert res.summary["kept"] == len(long_) and 450 <= len(long_) <= 550
+    assert sorted(set(res.pieces["lane"])) == [1, 2, 3] and syn.params["n_cutins"] >= 15
