@@ -93,9 +93,11 @@ from ._shared import (
     run_name,
 )
 from .dispatch import empty_canonical, read_or_reject, read_trajectories
-from .ngsim import read_ngsim
+from .highd import HIGHD_FRAME_RATE_HZ, read_highd
+from .ngsim import TRACK_COLUMNS, read_ngsim, read_ngsim_tracks
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
 from .pairs import read_pairs
+from .pairs_from_tracks import TrackPieces, pairs_from_tracks, platoons_from_tracks
 from .tidy import read_tidy
 from .validate import validate_canonical
 
@@ -109,6 +111,13 @@ __all__ = [
     "openacc_metadata",
     "openacc_ivs_check",
     "read_ngsim",
+    "read_ngsim_tracks",
+    "TRACK_COLUMNS",
+    "TrackPieces",
+    "read_highd",
+    "HIGHD_FRAME_RATE_HZ",
+    "pairs_from_tracks",
+    "platoons_from_tracks",
     "read_trajectories",
     "validate_canonical",
     # also public (used by the workflow and tests)
