@@ -65,3 +65,26 @@ def test_derive_seed_stable_and_distinct():
     assert max(seeds) >= 2**62 and len(set(seeds)) == 200
     # string keys that differ only by concatenation point name different jobs
     assert derive_seed(1, "ab", "c") != derive_seed(1, "a", "bc")
+
+
+def test_constant_step_names_the_first_bad_sample():
+    import numpy as np
+
+    from wavetime.errors import WavetimeInputError
+    from wavetime.grid import constant_step, snap
+
+    t = np.arange(50) * 0.1
+    assert constant_step(t, source="x") == pytest.approx(0.1)
+    assert constant_step(t, source="x", dt_s=0.1) == 0.1
+    bad = t.copy()
+    bad[20:] += 0.05
+    with pytest.raises(WavetimeInputError, match=r"x: argument 'time_s', sample 20 \(t = 2.05 s\)"):
+        constant_step(bad, source="x")
+    back = t.copy()
+    back[7] = back[6]
+    with pytest.raises(WavetimeInputError, match="sample 7: found t = 0.6.* strictly increasing"):
+        constant_step(back, source="x", rtol=np.inf)
+    with pytest.raises(WavetimeInputError, match="constant step dt_s = 0.2 s"):
+        constant_step(t, source="x", dt_s=0.2)
+    # the snap rule: 0.7 / 0.1 is 7 up to rounding, 7.1 is not
+    assert snap(0.7 / 0.1) == 7.0 and snap(7.1) == 7.1

@@ -137,7 +137,7 @@ def test_nonconstant_grid_raises_with_row():
     t, xl = smooth_leader(50)
     t = t.copy()
     t[20:] += 0.05
-    with pytest.raises(WavetimeInputError, match="row 20 of 'time_s'"):
+    with pytest.raises(WavetimeInputError, match="'time_s', sample 20 "):
         newell_trajectory(t, xl, xl - 20.0, 1.0, 5.0, 30.0)
 
 

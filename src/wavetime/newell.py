@@ -57,6 +57,8 @@ from numba import njit
 
 from .errors import input_error
 from .ga import GAConfig, genetic_algorithm
+from .grid import DT_RTOL as DT_RTOL
+from .grid import SNAP_SAMPLES, constant_step, snap
 from .meta import derive_seed
 
 __all__ = [
@@ -68,11 +70,6 @@ __all__ = [
     "rmspe_landscape",
     "default_vmax_mps",
 ]
-
-#: Relative tolerance on the constancy of the sampling step.
-DT_RTOL = 1e-6
-#: A ``tau / dt`` this close to an integer is snapped to it.
-SNAP_SAMPLES = 1e-9
 
 
 # --------------------------------------------------------------------------- eq. 6
@@ -154,10 +151,7 @@ def _lag(tau_s: float, dt_s: float) -> tuple[int, float, int]:
     ``r`` is the weight of sample ``i-k-1`` (0 when ``tau`` is a multiple of ``dt``) and
     ``start`` the first index with ``t_i >= t0 + tau``.
     """
-    q = tau_s / dt_s
-    rq = math.floor(q + 0.5)
-    if abs(q - rq) < SNAP_SAMPLES:
-        q = rq
+    q = snap(tau_s / dt_s)
     k = int(math.floor(q))
     r = q - k
     start = k if r == 0.0 else k + 1
@@ -253,19 +247,7 @@ def _check_pair(
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise input_error(_WHERE, f"row {i} of '{name}'", repr(float(a[i])), "a finite value")
-    steps = np.diff(t)
-    dt = float(np.median(steps))
-    if not dt > 0:
-        raise input_error(_WHERE, "argument 'time_s'", f"mean step {dt}", "increasing times")
-    off = np.abs(steps - dt) > DT_RTOL * dt
-    if off.any():
-        i = int(np.flatnonzero(off)[0])
-        raise input_error(
-            _WHERE,
-            f"row {i + 1} of 'time_s'",
-            f"step {steps[i]!r} s",
-            f"a constant sampling step of {dt!r} s",
-        )
+    dt = constant_step(t, source=_WHERE)
     return t, xl, xf, dt
 
 

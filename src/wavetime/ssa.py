@@ -110,6 +110,7 @@ import pandas as pd
 
 from .arrays import as_finite_1d
 from .errors import input_error
+from .grid import constant_step
 from .stats import adf_test, vasicek_mle
 from .wave import wave_travel_time, wave_travel_time_rate
 
@@ -185,16 +186,15 @@ def _check_pair(
             "equal lengths",
         )
     if t.size >= 2:
-        step = np.diff(t)
-        off = np.flatnonzero(np.abs(step - dt_s) > _TOL * max(1.0, dt_s) + 1e-9 * np.abs(t[1:]))
-        if off.size:
-            i = off[0]
-            raise input_error(
-                source,
-                f"argument 'time_s', samples {i}-{i + 1}",
-                f"a step of {step[i]!r} s",
-                f"a constant step dt_s = {dt_s} s",
-            )
+        # tolerance: relative to max(1 s, dt), plus the rounding of large absolute times
+        scale = max(1.0, dt_s)
+        constant_step(
+            t,
+            source=source,
+            dt_s=dt_s,
+            rtol=_TOL * scale / dt_s,
+            atol=1e-9 * float(np.abs(t).max()),
+        )
     return t, vl, vf
 
 

@@ -34,6 +34,7 @@ import pandas as pd
 
 from .arrays import as_finite_1d
 from .errors import input_error
+from .grid import constant_step
 
 __all__ = [
     "wave_travel_time",
@@ -48,18 +49,9 @@ def _as_1d(name: str, values: object, source: str) -> np.ndarray:
 
 
 def _check_time(time_s: np.ndarray, source: str) -> None:
-    if time_s.size < 2:
-        raise input_error(source, "'time_s'", f"{time_s.size} sample(s)", "at least 2 samples")
-    steps = np.diff(time_s)
-    bad = np.flatnonzero(steps <= 0)
-    if bad.size:
-        k = bad[0]
-        raise input_error(
-            source,
-            f"'time_s' at t = {time_s[k + 1]:.6g} s (sample {k + 1})",
-            f"a step of {steps[k]:.6g} s",
-            "strictly increasing times",
-        )
+    """At least 2 strictly increasing times (τ̃ needs no constant grid; ξ does, checked where
+    it is differenced)."""
+    constant_step(time_s, source=source, what="'time_s'", rtol=np.inf)
 
 
 def wave_travel_time(
@@ -316,16 +308,7 @@ def wave_travel_time_table(
     """
     t = _as_1d("time_s", time_s, source)
     tau = wave_travel_time(t, x_leader, x_follower, w_mps, source=source)
-    steps = np.diff(t)
-    off = np.flatnonzero(np.abs(steps - dt_s) > dt_tol_s)
-    if off.size:
-        k = off[0]
-        raise input_error(
-            source,
-            f"'time_s' at t = {t[k + 1]:.6g} s (sample {k + 1})",
-            f"a step of {steps[k]:.6g} s",
-            f"the declared step dt_s = {dt_s} s (± {dt_tol_s} s)",
-        )
+    constant_step(t, source=source, what="'time_s'", dt_s=dt_s, rtol=0.0, atol=dt_tol_s)
     if segments is None:
         segments = [(float(t[0]), float(t[-1]))]
     seg = np.full(t.size, -1, dtype=np.int64)

@@ -10,11 +10,11 @@ import numpy as np
 
 from ..errors import input_error
 from ..ga import GAConfig
+from ..grid import DT_RTOL, constant_step
 from ..model import (
     PARAM_NAMES,
     StochasticNewellParams,
 )
-from ..model._shared import DT_RTOL
 
 _WHERE = "wavetime.calibration"
 #: Search box used when ``bounds`` is not given (Table 3's values lie inside).
@@ -67,26 +67,7 @@ def _check_dt_arg(dt_s: Any, data_dt_s: float, where: str) -> float:
 
 def _grid_step(time_s: np.ndarray, source: str, where: str) -> float:
     """The constant step of ``time_s`` (error naming the first off-grid sample otherwise)."""
-    steps = np.diff(time_s)
-    if (steps <= 0).any():
-        i = int(np.flatnonzero(steps <= 0)[0]) + 1
-        raise input_error(
-            source,
-            f"{where}sample {i} of 'time_s'",
-            f"{time_s[i]} after {time_s[i - 1]}",
-            "strictly increasing times",
-        )
-    dt = float(np.median(steps))
-    bad = np.abs(steps - dt) > DT_RTOL * dt
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0]) + 1
-        raise input_error(
-            source,
-            f"{where}sample {i} of 'time_s'",
-            f"a step of {steps[i - 1]} s",
-            f"the constant step {dt} s",
-        )
-    return dt
+    return constant_step(time_s, source=source, what=f"{where}'time_s'")
 
 
 def _parse_bounds(

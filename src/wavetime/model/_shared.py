@@ -12,31 +12,14 @@ import numpy as np
 from numba import njit
 
 from ..errors import input_error
+from ..grid import DT_RTOL as DT_RTOL
+from ..grid import SNAP_SAMPLES as SNAP_SAMPLES
+from ..grid import ceil_snapped, snap
 
 _WHERE = "wavetime.model"
-#: A ``tau / dt`` this close to an integer is snapped to it.
-SNAP_SAMPLES = 1e-9
-#: Relative tolerance on the constancy of a sampling step (``|step - dt| <= DT_RTOL dt``).
-DT_RTOL = 1e-6
-
-
-@njit(cache=True)
-def _snap(q):
-    """``q``, or the nearest integer (as a float) when ``q`` is within :data:`SNAP_SAMPLES` of it.
-
-    The one rule for ratios such as ``t / tau`` or ``tau / dt`` that are integers up to rounding
-    (``0.7 / 0.1 = 6.999999999999999``).
-    """
-    rq = math.floor(q + 0.5)
-    if abs(q - rq) < SNAP_SAMPLES:
-        return float(rq)
-    return q
-
-
-@njit(cache=True)
-def _ceil_snapped(q):
-    """``ceil`` of the snapped ratio (:func:`_snap`): the first integer ``>= q`` up to rounding."""
-    return int(math.ceil(_snap(q)))
+# the grid tolerance and the snap rule are the package's (wavetime.grid), shared with newell
+_snap = snap
+_ceil_snapped = ceil_snapped
 
 
 @njit(cache=True)
