@@ -218,6 +218,18 @@ def test_from_mapping():
         GAConfig.from_mapping({"popsize": 30})
 
 
+def test_the_pipeline_builds_its_ga_with_the_friendly_errors():
+    """calibrate_run used GAConfig(**ga): a misspelt key was a bare TypeError traceback."""
+    from wavetime.pipeline import newell_calibration_kwargs
+
+    kw = dict(tau_bounds_s=(0.1, 3.0), w_bounds_mps=(3, 8), vmax_mps=None, n_starts=1, seed=0)
+    assert newell_calibration_kwargs(**kw, ga={"pop_size": 12})["ga"].pop_size == 12
+    with pytest.raises(
+        WavetimeInputError, match=r"key 'newell.ga.popsize'.*did you mean 'pop_size'"
+    ):
+        newell_calibration_kwargs(**kw, ga={"popsize": 12})
+
+
 @pytest.mark.parametrize(
     "bounds", [np.array([0.0, 1.0]), np.array([[1.0, 0.0]]), np.array([[0.0, np.inf]])]
 )

@@ -44,9 +44,11 @@ seed gives an identical result (the polish is deterministic).
 
 from __future__ import annotations
 
+import difflib
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -149,16 +151,31 @@ class GAConfig:
                 raise input_error(where, f"field '{name}'", repr(v), "a finite number >= 0")
 
     @classmethod
-    def from_mapping(cls, mapping: dict) -> GAConfig:
-        """Build from a config mapping (e.g. ``config['ga']``); unknown keys are an error."""
-        names = {f.name for f in fields(cls)}
-        unknown = sorted(set(mapping) - names)
+    def from_mapping(cls, mapping: Mapping[str, Any], where: str = "ga") -> GAConfig:
+        """Build from a config mapping (e.g. ``config['newell']['ga']``).
+
+        Parameters
+        ----------
+        mapping
+            GA settings by field name; missing ones take the defaults.
+        where
+            The config key of the mapping, for the message (``"newell.ga"``).
+
+        Raises
+        ------
+        WavetimeInputError
+            An unknown key (with the closest field name) or a bad value.
+        """
+        names = sorted(f.name for f in fields(cls))
+        unknown = sorted(set(mapping) - set(names))
         if unknown:
+            close = difflib.get_close_matches(unknown[0], names, n=1)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
             raise input_error(
                 "config",
-                f"key 'ga.{unknown[0]}'",
-                "an unknown GA setting",
-                f"one of {sorted(names)}",
+                f"key '{where}.{unknown[0]}'",
+                f"an unknown GA setting{hint}",
+                f"one of {names}",
             )
         return cls(**dict(mapping))
 

@@ -79,7 +79,7 @@ def newell_calibration_kwargs(
         "tau_bounds_s": tuple(tau_bounds_s),
         "w_bounds_mps": tuple(w_bounds_mps),
         "vmax_mps": vmax_mps,
-        "ga": GAConfig(**ga),
+        "ga": GAConfig.from_mapping(ga, "newell.ga"),
         "seed": int(seed),
         "n_starts": int(n_starts),
     }
