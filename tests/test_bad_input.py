@@ -1045,7 +1045,11 @@ def test_gap_limit_and_spacing_tolerance_are_configurable(tmp_path, platoon_rows
     rows = rows[:100] + rows[115:]  # a 1.6 s gap: an error with the default max_gap_s
     rows[401 + 50 - 15][3] = rows[50][3] + 0.2  # follower 0.2 m ahead at one sample
     p = write_tidy(tmp_path / "lenient.csv", rows)
-    df = wio.read_tidy(p, wio.ReaderLimits(max_gap_s=2.0, spacing_tol_m=0.5))
+    # that sample is also a 20 m jump there and back against the speeds: relax those too
+    limits = wio.ReaderLimits(
+        max_gap_s=2.0, spacing_tol_m=0.5, max_step_error_m=25.0, max_backward_m=25.0
+    )
+    df = wio.read_tidy(p, limits)
     assert df.attrs["filled_samples"] == 15
 
 

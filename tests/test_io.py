@@ -62,7 +62,11 @@ def vicolungo(raw_dir):
     return {
         "part2": (part2, wio.read_openacc(part2)),
         # part3 has GNSS/Doppler level shifts in every car at 180-196 s; keep them as recorded
-        "part3": (part3, wio.read_openacc(part3, max_jump_m=80.0)),
+        # (both checks relaxed: the GNSS one of the reader and position against speed)
+        "part3": (
+            part3,
+            wio.read_openacc(part3, wio.ReaderLimits(max_step_error_m=80.0), max_jump_m=80.0),
+        ),
     }
 
 

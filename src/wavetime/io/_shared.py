@@ -53,6 +53,14 @@ class ReaderLimits:
         Fewest vehicles in a run (a leader and at least one follower).
     spacing_tol_m
         A follower is "ahead of its leader" where ``x(n-1) - x(n) <= -spacing_tol_m``.
+    max_step_error_m
+        Largest accepted disagreement, in one step of ``dt_s``, between the position change
+        and the distance the recorded speeds give (trapezoid, ``(v_k + v_{k+1}) dt / 2``):
+        a larger one is a *position jump* (a leader change in a pair file, a GPS jump).
+    max_backward_m
+        Largest accepted backward move in one step (``x_{k+1} < x_k - max_backward_m`` is
+        an error). Keep it below ``w dt`` for the smallest wave speed ``w`` calibrated,
+        so that the wave equation (eq. 4) has a unique root.
     """
 
     dt_s: float = 0.1
@@ -62,6 +70,8 @@ class ReaderLimits:
     min_duration_s: float = 30.0
     min_vehicles: int = 2
     spacing_tol_m: float = 0.0
+    max_step_error_m: float = 5.0
+    max_backward_m: float = 0.1
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -15,9 +15,10 @@ from .tidy import read_tidy
 
 _READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
 _READER_OPTIONS = {
-    "tidy": (),
-    "pairs": (),
+    "tidy": ("split_at_jumps",),
+    "pairs": ("time_column", "split_at_jumps"),
     "openacc": (
+        "split_at_jumps",
         "position_method",
         "vehicles",
         "latlon_unit",
@@ -42,8 +43,9 @@ def read_trajectories(
     limits
         Passed to the reader.
     **options
-        Format options: ``openacc`` accepts ``position_method``, ``vehicles``,
-        ``latlon_unit``, ``max_position_gap_s``; the others none.
+        Format options: every format accepts ``split_at_jumps``; ``pairs`` also
+        ``time_column``; ``openacc`` also ``position_method``, ``vehicles``,
+        ``latlon_unit``, ``max_position_gap_s``, ``max_jump_m``, ``time_window_s``.
     """
     if fmt not in _READERS:
         raise input_error(path, "format", repr(fmt), f"one of {sorted(_READERS)}")

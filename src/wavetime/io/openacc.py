@@ -314,6 +314,7 @@ def read_openacc(
     max_position_gap_s: float = 5.0,
     max_jump_m: float = 10.0,
     time_window_s: Sequence[float] | None = None,
+    split_at_jumps: bool = False,
 ) -> pd.DataFrame:
     """Read a JRC OpenACC platoon file into the canonical table.
 
@@ -397,6 +398,9 @@ def read_openacc(
         ``(start, end)`` in seconds after the file's first row: read only that stretch
         (e.g. to leave out a stretch with GNSS jumps); ``time_s`` then starts at 0 at the
         first kept row.
+    split_at_jumps
+        Passed to :func:`validate_canonical`: a position jump against the Doppler speed
+        that passed ``max_jump_m`` cuts the run instead of stopping.
 
     Returns
     -------
@@ -447,7 +451,9 @@ def read_openacc(
                 }
             )
         )
-    out = validate_canonical(pd.concat(parts, ignore_index=True), p, limits)
+    out = validate_canonical(
+        pd.concat(parts, ignore_index=True), p, limits, split_at_jumps=split_at_jumps
+    )
     out.attrs["source_vehicles"] = list(sel)
     out.attrs["position_method"] = position_method
     return out

@@ -25,7 +25,9 @@ from ._shared import (
 from .validate import validate_canonical
 
 
-def read_tidy(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.DataFrame:
+def read_tidy(
+    path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS, *, split_at_jumps: bool = False
+) -> pd.DataFrame:
     """Read the user's own tidy CSV (schema in the module docstring) into the canonical table.
 
     Parameters
@@ -35,6 +37,8 @@ def read_tidy(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.Da
         ``run, vehicle, time_s, position_m, speed_mps``; extra columns are dropped.
     limits
         Passed to :func:`validate_canonical`.
+    split_at_jumps
+        Passed to :func:`validate_canonical` (cut at position jumps instead of stopping).
 
     Returns
     -------
@@ -91,4 +95,4 @@ def read_tidy(path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS) -> pd.Da
         raise input_error(
             p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
         )
-    return validate_canonical(df, p, limits)
+    return validate_canonical(df, p, limits, split_at_jumps=split_at_jumps)

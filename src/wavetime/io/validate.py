@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import WavetimeInputError, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     CANONICAL_COLUMNS,
@@ -19,7 +19,11 @@ from ._shared import (
 
 
 def validate_canonical(
-    df: pd.DataFrame, source: object, limits: ReaderLimits = _DEFAULT_LIMITS
+    df: pd.DataFrame,
+    source: object,
+    limits: ReaderLimits = _DEFAULT_LIMITS,
+    split_at_jumps: bool = False,
+    cuts: np.ndarray | None = None,
 ) -> pd.DataFrame:
     """Check a candidate canonical table and return it sorted, gap-filled and typed.
 
@@ -32,8 +36,10 @@ def validate_canonical(
     in source order: time going backwards, duplicate timestamps, a median step other than
     ``dt_s`` (0.2 s or 0.04 s sampling), a step that is not a whole multiple of ``dt_s``,
     a time off the run's grid, a gap longer than ``max_gap_s``; vehicles not sharing one
-    grid (different first/last sample); a run shorter than ``min_duration_s``; a follower
-    level with or ahead of its leader.
+    grid (different first/last sample); a run shorter than ``min_duration_s``; a vehicle
+    moving backwards by more than ``max_backward_m`` in one step, or a *position jump* (a
+    position change that the recorded speeds cannot explain, by more than
+    ``max_step_error_m`` in one step); a follower level with or ahead of its leader.
 
     Parameters
     ----------
@@ -45,6 +51,16 @@ def validate_canonical(
         The file the table came from, named in every message.
     limits
         Sampling and plausibility limits.
+    split_at_jumps
+        Instead of raising on a backward move or a position jump, cut the run there (all
+        vehicles at the same step) and keep its longest piece, if it lasts at least
+        ``min_duration_s``; the cut is recorded in ``attrs["split"]``. One canonical table
+        holds one continuous series per pair, so the shorter pieces are left out (counted
+        in ``attrs["split"]["pieces_s"]``).
+    cuts
+        Optional boolean array, one per input row: ``True`` cuts the run *before* that
+        row's time step (e.g. the pairs reader's leader changes). Implies the split
+        behaviour for those steps.
 
     Returns
     -------
@@ -80,6 +96,16 @@ def validate_canonical(
     ref = _check_common_span(per_vehicle, t0, source, limits)
     pos_grid, spd_grid, line_grid, filled = _fill_grid(per_vehicle, ids, ref, lines)
     n_steps = ref[1] - ref[0] + 1
+    given_cuts = _grid_cuts(cuts, vehicle, time, t0, ref, limits)
+    if not split_at_jumps and given_cuts.size == 0:
+        # the follower-ahead check first, as before the motion check existed
+        times = np.round(np.arange(n_steps) * limits.dt_s, 9)
+        _check_spacing(pos_grid, line_grid, times, run, source, limits)
+    lo, hi, split = _check_motion(
+        pos_grid, spd_grid, line_grid, ids, given_cuts, source, limits, split_at_jumps, t0
+    )
+    pos_grid, spd_grid, line_grid = pos_grid[:, lo:hi], spd_grid[:, lo:hi], line_grid[:, lo:hi]
+    n_steps = hi - lo
     times = np.round(np.arange(n_steps) * limits.dt_s, 9)
     _check_spacing(pos_grid, line_grid, times, run, source, limits)
 
@@ -94,6 +120,8 @@ def validate_canonical(
         }
     )
     out.attrs["filled_samples"] = int(filled)
+    if split is not None:
+        out.attrs["split"] = split
     return out
 
 
@@ -394,3 +422,139 @@ def _check_spacing(
         + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
         + " (vehicle 1 = leader, positions increasing in the direction of travel)",
     )
+
+
+def _grid_cuts(
+    cuts: np.ndarray | None,
+    vehicle: np.ndarray,
+    time: np.ndarray,
+    t0: float,
+    ref: tuple[int, int],
+    limits: ReaderLimits,
+) -> np.ndarray:
+    """Grid steps ``k`` (cut between samples ``k`` and ``k + 1``) from per-row ``cuts``."""
+    if cuts is None:
+        return np.array([], dtype=np.int64)
+    rows = np.flatnonzero(np.asarray(cuts, dtype=bool))
+    m = np.rint((time[rows] - t0) / limits.dt_s).astype(np.int64) - ref[0]
+    return np.unique(m[m > 0] - 1)
+
+
+def _motion_faults(
+    pos_grid: np.ndarray, spd_grid: np.ndarray, limits: ReaderLimits
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per vehicle and step: the position change, the speeds' distance, and a fault flag."""
+    dx = np.diff(pos_grid, axis=1)
+    expected = 0.5 * (spd_grid[:, 1:] + spd_grid[:, :-1]) * limits.dt_s
+    tol = limits.dt_tol_s * 1e-3  # float noise only
+    bad = (dx < -limits.max_backward_m - tol) | (
+        np.abs(dx - expected) > limits.max_step_error_m + tol
+    )
+    return dx, expected, bad
+
+
+def _motion_error(
+    j: int,
+    k: int,
+    ids: np.ndarray,
+    pos_grid: np.ndarray,
+    line_grid: np.ndarray,
+    dx: np.ndarray,
+    expected: np.ndarray,
+    source: object,
+    limits: ReaderLimits,
+    t0: float,
+    tail: str = "",
+) -> WavetimeInputError:
+    """The one-line error of the fault of vehicle ``ids[j]`` between samples ``k``, ``k+1``."""
+    v = int(ids[j])
+    line = int(line_grid[j, k + 1])
+    prev = int(line_grid[j, k])
+    t = t0 + (k + 1) * limits.dt_s
+    where = (f"line {line} " if line > 0 else "") + f"(vehicle {v}, time_s {t:.6g})"
+    lines_txt = f" (lines {prev} -> {line})" if line > 0 and prev > 0 else ""
+    move = (
+        f"position_m {pos_grid[j, k]:.6g} -> {pos_grid[j, k + 1]:.6g} in one step of "
+        f"{limits.dt_s:g} s{lines_txt}"
+    )
+    hint = (
+        " (a leader change in a pair file, or a GPS jump: "
+        "datasets.<name>.reader: {split_at_jumps: true} cuts the run there and keeps its "
+        "longest piece; or correct the file)"
+    )
+    if dx[j, k] < -limits.max_backward_m:
+        return input_error(
+            source,
+            where,
+            f"a backward move of {-dx[j, k]:.3g} m ({move}){tail}",
+            f"at most reader.max_backward_m = {limits.max_backward_m:g} m back per step "
+            "(positions increase in the direction of travel)" + hint,
+        )
+    return input_error(
+        source,
+        where,
+        f"a position jump of {dx[j, k]:+.3g} m ({move}) where the recorded speeds give "
+        f"{expected[j, k]:+.3g} m{tail}",
+        f"the position change within reader.max_step_error_m = {limits.max_step_error_m:g} m "
+        "of the speeds' distance (v_k + v_k+1) dt / 2" + hint,
+    )
+
+
+def _check_motion(
+    pos_grid: np.ndarray,
+    spd_grid: np.ndarray,
+    line_grid: np.ndarray,
+    ids: np.ndarray,
+    given_cuts: np.ndarray,
+    source: object,
+    limits: ReaderLimits,
+    split_at_jumps: bool,
+    t0: float,
+) -> tuple[int, int, dict[str, object] | None]:
+    """Position against speed: backward moves and position jumps (see validate_canonical).
+
+    Returns the kept grid slice ``[lo, hi)`` and the split record (None when not cut).
+    """
+    dx, expected, bad = _motion_faults(pos_grid, spd_grid, limits)
+    bad[:, given_cuts] = False  # a given cut (a leader change) explains the jump there
+    n_steps = pos_grid.shape[1]
+    faults = np.flatnonzero(bad.any(axis=0))
+    if faults.size and not split_at_jumps:
+        k = int(faults[0])
+        j = int(np.flatnonzero(bad[:, k])[0])
+        raise _motion_error(j, k, ids, pos_grid, line_grid, dx, expected, source, limits, t0)
+    steps = np.union1d(faults, given_cuts).astype(np.int64)
+    if steps.size == 0:
+        return 0, n_steps, None
+    bounds = np.concatenate([[0], steps + 1, [n_steps]])
+    lengths = np.diff(bounds)
+    best = int(np.argmax(lengths))
+    lo, hi = int(bounds[best]), int(bounds[best + 1])
+    dt = limits.dt_s
+    pieces = [round(float((n - 1) * dt), 9) for n in lengths]
+    if (hi - lo - 1) * dt < limits.min_duration_s - limits.dt_tol_s:
+        tail = (
+            f"; cut at {steps.size} step(s), the longest piece lasts {pieces[best]:g} s"
+            f" (pieces {pieces} s), shorter than min_duration_s = {limits.min_duration_s:g} s"
+        )
+        if faults.size:
+            k = int(faults[0])
+            j = int(np.flatnonzero(bad[:, k])[0])
+            raise _motion_error(
+                j, k, ids, pos_grid, line_grid, dx, expected, source, limits, t0, tail
+            )
+        raise input_error(
+            source,
+            "column 'time_s'",
+            f"a run cut into pieces of {pieces} s",
+            f"a piece of at least min_duration_s = {limits.min_duration_s:g} s "
+            "(lower datasets.<name>.reader.min_duration_s to keep shorter pieces)",
+        )
+    split = {
+        "t0_s": round(t0, 9),
+        "n_cuts": int(steps.size),
+        "n_jumps": int(faults.size),
+        "pieces_s": pieces,
+        "kept_s": [round(lo * dt, 9), round((hi - 1) * dt, 9)],
+    }
+    return lo, hi, split
