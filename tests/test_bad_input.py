@@ -533,10 +533,28 @@ def _(h):
     return p, lambda: wio.read_pairs(p)
 
 
-@case("pairs_frames_in_seconds", "vehicle 1", "a sampling step of 0.01 s", "dt_s = 0.1 s")
+@case(
+    "pairs_frames_in_seconds",
+    "line 1, column 1 (frame)",
+    "a median step of 0.1, which is dt_s: column 1 looks like a time in seconds",
+    "time_column: frame (set it to seconds or auto)",
+)
 def _(h):
-    # AstaZero-style pair files carry time in seconds in column 1, not frame numbers
+    # AstaZero-style pair files carry time in seconds in column 1; forcing frames is refused
     p = h.pairs_lines(lambda ls: [[f"{k * 0.1:.1f}"] + ln[1:] for k, ln in enumerate(ls)])
+    return p, lambda: wio.read_pairs(p, time_column="frame")
+
+
+@case(
+    "pairs_column1_neither_frame_nor_seconds",
+    "line 1, column 1 (frame or time)",
+    "a median step of 0.2 in column 1: neither 1",
+    "set dt_s: 0.2",
+)
+def _(h):
+    # a step of 0.2 is neither a frame index nor dt_s: the hint names the one setting that
+    # reads it (dt_s: 0.2, then column 1 is time in seconds at dt_s)
+    p = h.pairs_lines(lambda ls: [[f"{k * 0.2:.1f}"] + ln[1:] for k, ln in enumerate(ls)])
     return p, lambda: wio.read_pairs(p)
 
 
@@ -966,7 +984,7 @@ def _(h):
     "dispatch_unknown_option",
     "format 'tidy' options",
     "unknown option(s) ['vehicles']",
-    "options: none",
+    "options: split_at_jumps",
 )
 def _(h):
     p = h.tidy_rows()
