@@ -30,3 +30,17 @@ rule all:
     default_target: True
     input:
         all_outputs(),
+
+
+# Named targets: `snakemake -c2 tables --configfile my.yaml` (a target goes BEFORE
+# --configfile, which takes every following word as a config file)
+
+
+rule tables:
+    input:
+        table_outputs(),
+
+
+rule spine:
+    input:
+        spine_outputs(),

@@ -84,6 +84,26 @@ $defs:
         type: object
         additionalProperties: {$ref: "#/$defs/bounds"}
       segments: {type: string, enum: [none, oscillation]}
+      reader:
+        description: "overrides of the top-level reader.* for this data set, plus split_at_jumps and (pairs) time_column"
+        type: object
+        additionalProperties: false
+        properties:
+          dt_tol_s: {$ref: "#/$defs/posnum"}
+          max_speed_mps: {$ref: "#/$defs/posnum"}
+          max_gap_s: {type: number, minimum: 0}
+          min_duration_s: {type: number, minimum: 0}
+          min_vehicles: {type: integer, minimum: 2}
+          max_step_error_m: {$ref: "#/$defs/posnum"}
+          max_backward_m: {type: number, minimum: 0}
+          on_bad_input: {type: string, enum: [stop, exclude]}
+          split_at_jumps:
+            description: "cut a run at a position jump (or backward move) and keep its longest piece, instead of stopping"
+            type: boolean
+          time_column:
+            description: "pairs format: column 1 is a frame index or a time in s (auto: from its step)"
+            type: string
+            enum: [auto, frame, seconds]
 properties:
   results_dir: {type: string}
   seed: {type: integer, minimum: 0}
@@ -97,6 +117,8 @@ properties:
       max_gap_s: {type: number, minimum: 0}
       min_duration_s: {type: number, minimum: 0}
       min_vehicles: {type: integer, minimum: 2}
+      max_step_error_m: {$ref: "#/$defs/posnum"}
+      max_backward_m: {type: number, minimum: 0}
       on_bad_input: {type: string, enum: [stop, exclude]}
   datasets:
     type: object

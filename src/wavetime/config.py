@@ -13,7 +13,7 @@ import difflib
 import glob
 import os
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -67,8 +67,10 @@ def validate_config(
     err = errors[0]
     where = f"key '{_key_path(err.path)}'" if err.path else "top level"
     if err.validator == "additionalProperties":
-        allowed = list(_schema_at(err.schema, schema).get("properties", {}))
-        extra = sorted(set(err.instance) - set(allowed))
+        node = err.schema if isinstance(err.schema, Mapping) else {}
+        allowed = list(_schema_at(node, schema).get("properties", {}))
+        instance = err.instance if isinstance(err.instance, Mapping) else {}
+        extra = sorted(set(instance) - set(allowed))
         bad = extra[0] if extra else "?"
         close = difflib.get_close_matches(bad, allowed, n=1)
         hint = f" (did you mean '{close[0]}'?)" if close else ""
@@ -95,7 +97,10 @@ def validate_config(
 
 
 def discover_runs(
-    config: Mapping[str, Any], base_dir: str | os.PathLike[str] = ".", source: str = "config"
+    config: Mapping[str, Any],
+    base_dir: str | os.PathLike[str] = ".",
+    source: str = "config",
+    check_refs: bool = True,
 ) -> dict[str, dict[str, str]]:
     """Enumerate the raw run files of every configured dataset.
 
@@ -107,6 +112,9 @@ def discover_runs(
         Directory that relative dataset paths are resolved against.
     source
         Name of the config file(s), for messages.
+    check_refs
+        Also check the tables, figures and model sections' references
+        (:func:`check_references`).
 
     Returns
     -------
@@ -149,6 +157,21 @@ def discover_runs(
                 )
             runs[run] = str(folder / Path(f).name)
         out[name] = runs
+    if check_refs:
+        check_references(config, out, source)
+    return out
+
+
+def check_references(
+    config: Mapping[str, Any], out: Mapping[str, Mapping[str, str]], source: str = "config"
+) -> None:
+    """Every data set and run named by ``tables``, ``figures``, ``ssa``, the calibrations.
+
+    Raises
+    ------
+    WavetimeInputError
+        A reference to an unknown data set or run, naming the key.
+    """
     for table, names in (config.get("tables") or {}).items():
         for n in names:
             if n not in out:
@@ -190,4 +213,181 @@ def discover_runs(
                     raise WavetimeInputError(
                         f"{source}: key '{key}': found '{n}'; expected one of {sorted(out)}"
                     )
-    return out
+
+
+#: keys whose entries are named and can be removed with ``null`` in a --configfile
+NULLABLE_ENTRIES = (
+    ("datasets",),
+    ("platoon_calibration", "sets"),
+    ("bottleneck", "cases"),
+    ("sensitivity", "adf_variants"),
+)
+
+
+def drop_null_entries(config: dict[str, Any]) -> dict[str, list[str]]:
+    """Remove the entries set to ``null`` (a --configfile removing a shipped entry), in place.
+
+    Snakemake merges a --configfile over ``config/config.yaml``, so ``hefei: null`` is the
+    way to remove a shipped data set; the same holds for ``platoon_calibration.sets``,
+    ``bottleneck.cases``, ``sensitivity.adf_variants`` and a data set's
+    ``time_windows_s``. Returns ``{"datasets": [removed names], ...}`` (dotted keys).
+    """
+    removed: dict[str, list[str]] = {}
+    for path in NULLABLE_ENTRIES:
+        node: Any = config
+        for part in path:
+            node = node.get(part) if isinstance(node, Mapping) else None
+        if not isinstance(node, dict):
+            continue
+        gone = sorted(k for k, v in node.items() if v is None)
+        for k in gone:
+            del node[k]
+        if gone:
+            removed[".".join(path)] = gone
+    for ds in (config.get("datasets") or {}).values():
+        windows = ds.get("time_windows_s") if isinstance(ds, dict) else None
+        if isinstance(windows, dict):
+            for k in [k for k, v in windows.items() if v is None]:
+                del windows[k]
+    return removed
+
+
+def resolve_dataset_defaults(
+    config: dict[str, Any],
+    runs: Mapping[str, Mapping[str, str]],
+    removed: Sequence[str],
+) -> list[str]:
+    """Point the sections that name a data set at the data sets present, in place.
+
+    A reference to a data set that the config removed (``datasets.X: null``) is a
+    shipped default, not the user's choice: it is replaced by the data sets present, and
+    one line says so. ``tables.*`` and ``figures.pair_datasets`` keep the present data sets
+    they name (a table left empty is skipped); ``figures.fig03/fig08`` and ``ssa.leader``
+    take the first run of the first data set of Table 1 (else the first data set);
+    ``ssa.fit_datasets`` and ``trajectory_calibration.datasets`` that data set; a
+    ``platoon_calibration`` set on a removed data set is dropped, and with none left one
+    set is made on the first OpenACC data set (a platoon; else the first data set). A
+    reference to a data set that was never defined is left for :func:`check_references`.
+
+    Returns
+    -------
+    list of str
+        One note per changed key (``"ssa.fit_datasets: [hefei] -> [mine] (...)"``).
+    """
+    gone = set(removed)
+    present = sorted(runs)
+    if not gone or not present:
+        return []
+    notes: list[str] = []
+    why = "the data set(s) it named were removed"
+
+    def stale(names: Sequence[Any]) -> bool:
+        return any(isinstance(n, str) and n in gone for n in names)
+
+    tables = config.get("tables") or {}
+    t1 = [d for d in tables.get("table1") or [] if d in runs]
+    first = (t1 or present)[0]
+    platoon = next((d for d in present if config["datasets"][d].get("format") == "openacc"), first)
+    for name, names in list(tables.items()):
+        if stale(names):
+            kept = [d for d in names if d not in gone]
+            tables[name] = kept
+            notes.append(
+                f"tables.{name}: {names} -> {kept} ({why}"
+                + ("; the table is skipped)" if not kept else ")")
+            )
+    figures = config.get("figures") or {}
+    for key in ("fig03", "fig08"):
+        ref = figures.get(key)
+        if isinstance(ref, Mapping) and ref.get("dataset") in gone:
+            new = {"dataset": first, "run": sorted(runs[first])[0]}
+            figures[key] = new
+            notes.append(f"figures.{key}: {dict(ref)} -> {new} ({why})")
+    pair = figures.get("pair_datasets")
+    if isinstance(pair, list) and stale(pair):
+        kept = [d for d in pair if d not in gone] or present
+        figures["pair_datasets"] = kept
+        notes.append(f"figures.pair_datasets: {pair} -> {kept} ({why})")
+    ssa = config.get("ssa") or {}
+    fit = ssa.get("fit_datasets")
+    if isinstance(fit, list) and stale(fit):
+        kept = [d for d in fit if d not in gone] or [first]
+        ssa["fit_datasets"] = kept
+        notes.append(f"ssa.fit_datasets: {fit} -> {kept} ({why})")
+    leader = ssa.get("leader")
+    if isinstance(leader, Mapping) and leader.get("dataset") in gone:
+        d = (ssa.get("fit_datasets") or [first])[0]
+        new = {"dataset": d, "run": sorted(runs[d])[0]}
+        ssa["leader"] = new
+        notes.append(f"ssa.leader: {dict(leader)} -> {new} ({why})")
+    pc = config.get("platoon_calibration") or {}
+    sets = pc.get("sets")
+    if isinstance(sets, dict):
+        dropped = sorted(k for k, v in sets.items() if v.get("dataset") in gone)
+        for k in dropped:
+            del sets[k]
+        if dropped:
+            if not sets:
+                sets[platoon] = {"dataset": platoon}
+            notes.append(
+                f"platoon_calibration.sets: dropped {dropped} ({why}); sets now {sorted(sets)}"
+            )
+    tc = config.get("trajectory_calibration") or {}
+    tds = tc.get("datasets")
+    if isinstance(tds, list) and stale(tds):
+        kept = [d for d in tds if d not in gone] or [first]
+        tc["datasets"] = kept
+        notes.append(f"trajectory_calibration.datasets: {tds} -> {kept} ({why})")
+    return notes
+
+
+#: data set ``reader:`` keys that are reader options, not :class:`~wavetime.io.ReaderLimits`
+READER_OPTION_KEYS = ("split_at_jumps", "time_column")
+
+
+def reader_settings(
+    config: Mapping[str, Any], dataset: str
+) -> tuple[dict[str, Any], dict[str, Any], str]:
+    """The reader settings of one data set: ``reader.*`` with ``datasets.X.reader`` over it.
+
+    Returns
+    -------
+    (limits, options, on_bad_input)
+        ``limits``: :class:`~wavetime.io.ReaderLimits` fields (with ``dt_s``), ``options``:
+        ``split_at_jumps``/``time_column`` where set, ``on_bad_input``: stop | exclude.
+    """
+    merged = dict(config.get("reader") or {})
+    merged.update(config["datasets"][dataset].get("reader") or {})
+    on_bad_input = str(merged.pop("on_bad_input", "stop"))
+    options = {k: merged.pop(k) for k in READER_OPTION_KEYS if k in merged}
+    merged["dt_s"] = config["dt_s"]
+    return merged, options, on_bad_input
+
+
+def check_reader_settings(config: Mapping[str, Any], source: str = "config") -> None:
+    """A backward move the readers accept must be one the wave equation accepts.
+
+    ``wavetime.wave`` needs every leader step above ``-w dt`` (eq. 4 has a unique root);
+    with ``max_backward_m`` below ``w_low dt`` (``newell.w_bounds_mps[0]``) every backward
+    move that could stop a later step is caught at ingest, naming the file.
+
+    Raises
+    ------
+    WavetimeInputError
+        ``max_backward_m >= w_low * dt_s`` for some data set, naming the key.
+    """
+    from .io import ReaderLimits
+
+    w_low = float(config["newell"]["w_bounds_mps"][0])
+    limit = w_low * float(config["dt_s"])
+    for name in sorted(config["datasets"]):
+        limits, _, _ = reader_settings(config, name)
+        back = float(limits.get("max_backward_m", ReaderLimits.max_backward_m))
+        if back >= limit:
+            own = "max_backward_m" in (config["datasets"][name].get("reader") or {})
+            key = f"datasets.{name}.reader.max_backward_m" if own else "reader.max_backward_m"
+            raise WavetimeInputError(
+                f"{source}: key '{key}': found {back:g} m; expected less than "
+                f"newell.w_bounds_mps[0] * dt_s = {limit:g} m (a larger backward step "
+                "has no unique wave travel time, eq. 4)"
+            )

@@ -1,6 +1,7 @@
 # Config validation, run discovery and the input functions every stage uses.
 
 import os
+import sys
 
 # statsmodels' adfuller is ~10x slower with multi-threaded OpenBLAS on 2 cores; jobs run in
 # parallel already, so each job's BLAS gets one thread
@@ -8,7 +9,15 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from snakemake.exceptions import WorkflowError
 
-from wavetime.config import discover_runs, validate_config
+from wavetime.config import (
+    check_reader_settings,
+    check_references,
+    discover_runs,
+    drop_null_entries,
+    reader_settings,
+    resolve_dataset_defaults,
+    validate_config,
+)
 from wavetime.errors import WavetimeInputError
 from wavetime.meta import config_hash
 
@@ -28,20 +37,24 @@ _CONFIG_SOURCE = " + ".join(
     else ["config/config.yaml", *_given]
 )
 
-# a dataset set to null in a --configfile removes a shipped one (see README)
-config["datasets"] = {
-    k: v for k, v in config.get("datasets", {}).items() if v is not None
-}
+# an entry set to null in a --configfile removes a shipped one (a data set, a platoon
+# calibration set, ...; see README)
+_REMOVED = drop_null_entries(config)
 
 # one validation, against config/schema/config.schema.yaml (JSON schema, draft 2020-12), with
-# messages that name the key and the config file
+# messages that name the key and the config file; then the sections that name a removed
+# data set are pointed at the data sets present (one line each)
 try:
     validate_config(
         config,
         workflow.source_path("../../config/schema/config.schema.yaml"),
         _CONFIG_SOURCE,
     )
-    RUNS = discover_runs(config, workflow.basedir, _CONFIG_SOURCE)
+    RUNS = discover_runs(config, workflow.basedir, _CONFIG_SOURCE, check_refs=False)
+    for _note in resolve_dataset_defaults(config, RUNS, _REMOVED.get("datasets", [])):
+        print(f"wavetime: note: {_note}", file=sys.stderr)
+    check_references(config, RUNS, _CONFIG_SOURCE)
+    check_reader_settings(config, _CONFIG_SOURCE)
 except WavetimeInputError as exc:
     raise WorkflowError(f"wavetime: error: {exc}") from None
 
@@ -105,23 +118,82 @@ OPENACC_OPTIONS = [
 
 
 def reader_params(dataset, run):
-    """Everything the reader of one run needs (so a change reruns exactly that ingest)."""
+    """Everything the reader of one run needs (so a change reruns exactly that ingest):
+    reader.* with the data set's own reader: {...} over it (wavetime.config.reader_settings)."""
     ds = config["datasets"][dataset]
-    limits = dict(config.get("reader", {}))
-    on_bad_input = limits.pop("on_bad_input", "stop")
-    limits["dt_s"] = config["dt_s"]
+    limits, reader_opts, on_bad_input = reader_settings(config, dataset)
     opts = {}
     if ds["format"] == "openacc":
         opts = {k: ds[k] for k in OPENACC_OPTIONS if k in ds}
         window = ds.get("time_windows_s", {}).get(run)
         if window is not None:
             opts["time_window_s"] = window
+    opts.update(reader_opts)
     return {
         "format": ds["format"],
         "limits": limits,
         "options": opts,
         "on_bad_input": on_bad_input,
     }
+
+
+def spine_outputs():
+    """Steps 1-5 of every data set (the `spine` target)."""
+    out = []
+    for ds in DATASETS:
+        out += [
+            f"{R}/{ds}/newell.parquet",
+            f"{R}/{ds}/adf.parquet",
+            f"{R}/{ds}/vasicek.parquet",
+        ]
+        out += per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", ds)
+    return out
+
+
+def table_outputs():
+    """Tables 1-2 of the tables that name a data set (the `tables` target)."""
+    out = []
+    for table, names in config["tables"].items():
+        if names:
+            out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
+        else:
+            print(
+                f"wavetime: note: tables.{table} names no data set: {table} is skipped",
+                file=sys.stderr,
+            )
+    return out
+
+
+def _rejection_summary():
+    """The end-of-run lines: per data set, runs read, kept, excluded by reason."""
+    from wavetime.io import rejection_summary
+    from wavetime.meta import read_metadata
+
+    records = {}
+    for ds in DATASETS:
+        recs = []
+        for run in runs_of(ds):
+            path = f"{R}/{ds}/canonical/{run}.parquet"
+            if os.path.exists(path):
+                meta = read_metadata(path)
+                recs.append(
+                    {"run": run, "rejected": meta.get("rejected"), "split": meta.get("split")}
+                )
+        if recs:
+            records[ds] = recs
+    lines = rejection_summary(records)
+    if lines:
+        print("wavetime: input summary (runs read at ingest):", file=sys.stderr)
+        for line in lines:
+            print(f"wavetime:   {line}", file=sys.stderr)
+
+
+onsuccess:
+    _rejection_summary()
+
+
+onerror:
+    _rejection_summary()
 
 
 def all_outputs():

@@ -20,13 +20,12 @@ with user_errors(snakemake.log[0]):
             f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
             file=sys.__stderr__,
         )
-    write_parquet(
-        df,
-        snakemake.output[0],
-        params=p,
-        extra={
-            "source": str(snakemake.input[0]),
-            "rejected": rejected,
-            "units": {"time_s": "s", "position_m": "m", "speed_mps": "m/s"},
-        },
-    )
+    extra = {
+        "source": str(snakemake.input[0]),
+        "rejected": rejected,
+        "units": {"time_s": "s", "position_m": "m", "speed_mps": "m/s"},
+    }
+    if df.attrs.get("split"):
+        # cut at position jumps or leader changes: the pieces and the one kept
+        extra["split"] = df.attrs["split"]
+    write_parquet(df, snakemake.output[0], params=p, extra=extra)

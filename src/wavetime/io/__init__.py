@@ -92,7 +92,14 @@ from ._shared import (
     ReaderLimits,
     run_name,
 )
-from .dispatch import empty_canonical, read_or_reject, read_trajectories
+from .dispatch import (
+    empty_canonical,
+    read_or_reject,
+    read_trajectories,
+    rejection_counts,
+    rejection_reason,
+    rejection_summary,
+)
 from .ngsim import read_ngsim
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
 from .pairs import read_pairs
@@ -117,5 +124,8 @@ __all__ = [
     "NGSIM_FRAME_S",
     "empty_canonical",
     "read_or_reject",
+    "rejection_counts",
+    "rejection_reason",
+    "rejection_summary",
     "run_name",
 ]

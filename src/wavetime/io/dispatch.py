@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -103,3 +104,84 @@ def read_or_reject(
         if on_bad_input == "stop":
             raise
         return empty_canonical(), str(exc)
+
+
+#: (pattern in a reader's message, reason) — the first match names the reason of a rejection
+_REASONS = (
+    ("a backward move of", "backward move"),
+    ("a position jump", "position jump"),
+    ("a run cut into pieces", "pieces shorter than min_duration_s"),
+    ("a gap of", "gap longer than max_gap_s"),
+    ("without a usable position", "GNSS dropout"),
+    ("a sampling step of", "sampling step is not dt_s"),
+    ("a median step of", "sampling step is not dt_s"),
+    ("a run of", "run shorter than min_duration_s"),
+    ("follower (vehicle", "follower ahead of its leader"),
+    ("ahead of the leader", "follower ahead of its leader"),
+    ("speed", "speed out of range"),
+    ("no column", "missing column"),
+    ("non-numeric", "non-numeric cell"),
+    ("empty cell or NaN", "empty cell or NaN"),
+    ("vehicle(s)", "too few or missing vehicles"),
+    ("vehicles [", "too few or missing vehicles"),
+    ("degrees", "lat/lon in degrees"),
+)
+
+
+def rejection_reason(message: str) -> str:
+    """A short reason for a reader's rejection message (for counts by reason).
+
+    Parameters
+    ----------
+    message
+        A :class:`~wavetime.errors.WavetimeInputError` message.
+
+    Returns
+    -------
+    str
+        E.g. ``"position jump"``, ``"gap longer than max_gap_s"``; ``"other bad input"``
+        when no known pattern matches.
+    """
+    found = message.split(": found ", 1)[-1]
+    for pattern, reason in _REASONS:
+        if pattern in found:
+            return reason
+    return "other bad input"
+
+
+def rejection_counts(messages: Sequence[str]) -> dict[str, int]:
+    """``{reason: count}`` of rejection messages, most frequent first (then by name)."""
+    counts: dict[str, int] = {}
+    for m in messages:
+        r = rejection_reason(m)
+        counts[r] = counts.get(r, 0) + 1
+    return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
+
+
+def rejection_summary(records: Mapping[str, Sequence[Mapping[str, Any]]]) -> list[str]:
+    """The end-of-run summary: runs read, kept, excluded, counted by reason, per data set.
+
+    Parameters
+    ----------
+    records
+        ``{dataset: [{"run": ..., "rejected": message or None, "split": dict or None}]}``
+        (the ingest metadata of every run that was read).
+
+    Returns
+    -------
+    list of str
+        One line per data set (``"hefei: 10 runs read, 10 kept, 0 excluded"``), with the
+        excluded runs counted by reason and the runs cut at jumps or leader changes.
+    """
+    lines = []
+    for ds in sorted(records):
+        recs = list(records[ds])
+        bad = [str(r["rejected"]) for r in recs if r.get("rejected")]
+        cut = sum(1 for r in recs if r.get("split") and not r.get("rejected"))
+        line = f"{ds}: {len(recs)} run(s) read, {len(recs) - len(bad)} kept, {len(bad)} excluded"
+        if bad:
+            line += " (" + ", ".join(f"{n} {r}" for r, n in rejection_counts(bad).items()) + ")"
+        if cut:
+            line += f"; {cut} kept run(s) cut at jumps or leader changes (longest piece kept)"
+        lines.append(line)
+    return lines
