@@ -152,11 +152,18 @@ def test_table_notes_count_exclusions_and_rejected_runs():
             {"excluded_from_table": False, "n_series": 9, "reason": "valid"},
             {"excluded_from_table": True, "n_series": 1, "reason": "eta1 outside (0,1)"},
         ],
-        "rejected_runs": ["a.csv: line 3: found x; expected y"],
+        "rejected_runs": [
+            "a.csv: line 3: found a gap of 2 s (19 missing samples); expected y",
+            "b.csv: line 9: found a position jump of +40 m; expected z",
+            "c.csv: line 5: found a gap of 3 s (29 missing samples); expected y",
+        ],
     }
+    # counts by reason, most frequent first, not one line per file
     assert table_notes(extra) == (
         "ADF: 9 of 10, 90.00 % series mean-reverting. 1 series excluded from the table: "
-        "1 eta1 outside (0,1) 1 run(s) rejected on input: a.csv: line 3: found x; expected y"
+        "1 eta1 outside (0,1) 3 run(s) rejected on input (2 gap longer than max_gap_s, "
+        "1 position jump; each message, naming its file, is in the ingest logs and the "
+        "tables' metadata)."
     )
     extra["excluded"] = extra["excluded"][:1]
     extra["rejected_runs"] = []

@@ -434,7 +434,13 @@ def table_notes(extra: Mapping[str, Any]) -> str:
     )
     rejected = extra.get("rejected_runs") or []
     if rejected:
-        notes += f" {len(rejected)} run(s) rejected on input: " + "; ".join(rejected)
+        from ..io import rejection_counts
+
+        counts = ", ".join(f"{n} {r}" for r, n in rejection_counts(rejected).items())
+        notes += (
+            f" {len(rejected)} run(s) rejected on input ({counts}; each message, naming its"
+            " file, is in the ingest logs and the tables' metadata)."
+        )
     return notes
 
 

@@ -148,7 +148,9 @@ def render_table(
     fig_h = min(title_h + table_h + notes_h, MAX_H_IN)
     fig = _new_figure(fig_w, fig_h, layout=None)
     fig_w, fig_h = fig.get_figwidth(), fig.get_figheight()
-    scale = min(1.0, fig_h / (title_h + table_h + notes_h))
+    # a figure capped at MAX_H_IN shrinks the table and the notes, never the title's band,
+    # so the title cannot overlap the header row
+    scale = min(1.0, max(fig_h - title_h, 0.1) / (table_h + notes_h))
     tw = min(table_w, fig_w - 0.4)
     ax = fig.add_axes(
         (
