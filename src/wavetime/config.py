@@ -383,7 +383,7 @@ def check_reader_settings(config: Mapping[str, Any], source: str = "config") -> 
     for name in sorted(config["datasets"]):
         limits, _, _ = reader_settings(config, name)
         back = float(limits.get("max_backward_m", ReaderLimits.max_backward_m))
-        if back >= limit:
+        if back >= limit * (1 - 1e-9):
             own = "max_backward_m" in (config["datasets"][name].get("reader") or {})
             key = f"datasets.{name}.reader.max_backward_m" if own else "reader.max_backward_m"
             raise WavetimeInputError(

@@ -50,7 +50,8 @@ try:
         workflow.source_path("../../config/schema/config.schema.yaml"),
         _CONFIG_SOURCE,
     )
-    RUNS = discover_runs(config, workflow.basedir, _CONFIG_SOURCE, check_refs=False)
+    # relative data set paths are relative to the working directory (-d), as rule inputs are
+    RUNS = discover_runs(config, os.getcwd(), _CONFIG_SOURCE, check_refs=False)
     for _note in resolve_dataset_defaults(config, RUNS, _REMOVED.get("datasets", [])):
         print(f"wavetime: note: {_note}", file=sys.stderr)
     check_references(config, RUNS, _CONFIG_SOURCE)
