@@ -14,9 +14,15 @@ reader:
   min_duration_s: 30.0
   min_vehicles: 2
   on_bad_input: stop      # stop | exclude (keep going: the run is left out and counted)
+  # position against speed, every format (defaults shown; wavetime.io.ReaderLimits):
+  # max_step_error_m: 5.0 # a step whose position change misses the speeds' distance by more is a jump
+  # max_backward_m: 0.1   # a larger backward move in one step is an error (keep it < w_low * dt_s)
 
 # Data sets: format tidy | pairs | openacc; path = folder; pattern = glob of run files in it.
 # segments: none | oscillation (cut each run into oscillation intervals, paper section 4)
+# reader: {...} overrides reader.* for one data set, e.g. {max_gap_s: 6.0, on_bad_input: exclude};
+#   also split_at_jumps: true (cut a run at a jump, keep its longest piece) and, for pairs,
+#   time_column: auto | frame | seconds. A data set set to null (in --configfile) is removed.
 datasets:
   hefei:
     format: pairs

@@ -120,7 +120,8 @@ OPENACC_OPTIONS = [
 
 def reader_params(dataset, run):
     """Everything the reader of one run needs (so a change reruns exactly that ingest):
-    reader.* with the data set's own reader: {...} over it (wavetime.config.reader_settings)."""
+    reader.* with the data set's own reader: {...} over it (wavetime.config.reader_settings).
+    """
     ds = config["datasets"][dataset]
     limits, reader_opts, on_bad_input = reader_settings(config, dataset)
     opts = {}
@@ -178,7 +179,11 @@ def _rejection_summary():
             if os.path.exists(path):
                 meta = read_metadata(path)
                 recs.append(
-                    {"run": run, "rejected": meta.get("rejected"), "split": meta.get("split")}
+                    {
+                        "run": run,
+                        "rejected": meta.get("rejected"),
+                        "split": meta.get("split"),
+                    }
                 )
         if recs:
             records[ds] = recs
