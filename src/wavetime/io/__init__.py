@@ -92,7 +92,14 @@ from ._shared import (
     ReaderLimits,
     run_name,
 )
-from .dispatch import empty_canonical, read_or_reject, read_trajectories
+from .dispatch import (
+    empty_canonical,
+    read_or_reject,
+    read_trajectories,
+    rejection_counts,
+    rejection_reason,
+    rejection_summary,
+)
 from .highd import HIGHD_FRAME_RATE_HZ, read_highd
 from .ngsim import TRACK_COLUMNS, read_ngsim, read_ngsim_tracks
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
@@ -126,5 +133,8 @@ __all__ = [
     "NGSIM_FRAME_S",
     "empty_canonical",
     "read_or_reject",
+    "rejection_counts",
+    "rejection_reason",
+    "rejection_summary",
     "run_name",
 ]
