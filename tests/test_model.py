@@ -654,3 +654,35 @@ def test_bottleneck_inflow_none_drains_and_errors():
             duration_s=10.0,
             seed=0,
         )
+
+
+def test_paper_values_are_defined_once_and_agree_with_the_paper_and_the_config():
+    """Table 3 / Fig. 11 live in wavetime.paper_values; the scorecard's transcription of the
+    paper (data/paper/paper_numbers.csv, with md line references) and the shipped configs
+    (a user may change those) must agree with it."""
+    from pathlib import Path
+
+    import pandas as pd
+    import yaml
+
+    from wavetime.paper_values import KMH, PAPER_FIG11, PAPER_TABLE3
+
+    root = Path(__file__).resolve().parents[1]
+    csv = pd.read_csv(root / "data/paper/paper_numbers.csv")
+    t3 = csv[csv["artefact"] == "Table 3"].set_index("quantity")["paper"]
+    from_csv = {
+        "vmax_mps": t3["v_max"] * KMH,
+        "a_mps2": t3["a"],
+        "tau_s": t3["tau"],
+        "sigma_tilde_s": t3["sigma_tilde"],
+        "s0_m": t3["s0"],
+        "tau_tilde_max_s": t3["tau_tilde_max"],
+    }
+    assert from_csv == pytest.approx(PAPER_TABLE3)
+    assert m.StochasticNewellParams.from_paper_table3().as_array() == pytest.approx(
+        [PAPER_TABLE3[k] for k in m.PARAM_NAMES]
+    )
+    for name in ("config.yaml", "smoke.yaml"):
+        cfg = yaml.safe_load((root / "config" / name).read_text())
+        assert cfg["model"]["paper_table3"] == pytest.approx(PAPER_TABLE3, rel=1e-5), name
+        assert cfg["bottleneck"]["params"] == pytest.approx(PAPER_FIG11, rel=1e-5), name

@@ -9,11 +9,12 @@ from typing import Any
 import numpy as np
 
 from ..errors import input_error
+from ..paper_values import KMH as KMH
+from ..paper_values import PAPER_FIG11, PAPER_TABLE3
 from ._shared import _WHERE
 
 #: Column order of a parameter array ``(P, 6)`` (Table 3 order).
 PARAM_NAMES = ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tilde_max_s")
-KMH = 1.0 / 3.6
 
 
 # =========================================================================== parameters
@@ -85,13 +86,14 @@ class StochasticNewellParams:
 
     @classmethod
     def from_paper_table3(cls) -> StochasticNewellParams:
-        """Table 3: v_max 80 km/h, a 0.5 m/s^2, tau 1.1 s, sigma~ 0.055 s, s0 2 m, tau~max 2.5 s."""
-        return cls(80.0 * KMH, 0.5, 1.1, 0.055, 2.0, 2.5)
+        """Table 3 (:data:`wavetime.paper_values.PAPER_TABLE3`): v_max 80 km/h, a 0.5 m/s^2,
+        tau 1.1 s, sigma~ 0.055 s, s0 2 m, tau~max 2.5 s."""
+        return cls(**PAPER_TABLE3)
 
     @classmethod
     def from_paper_fig11(cls) -> StochasticNewellParams:
-        """Fig. 11 caption: as Table 3 but a = 1.0 m/s^2."""
-        return cls(80.0 * KMH, 1.0, 1.1, 0.055, 2.0, 2.5)
+        """Fig. 11 caption (:data:`wavetime.paper_values.PAPER_FIG11`): as Table 3, a = 1 m/s^2."""
+        return cls(**PAPER_FIG11)
 
     def as_array(self) -> np.ndarray:
         """``[vmax, a, tau, sigma_tilde, s0, tau_tilde_max]`` (the :data:`PARAM_NAMES` order)."""
