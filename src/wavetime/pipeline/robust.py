@@ -129,8 +129,8 @@ def robust_run(
     """
     from ..stats import integrated_ou_mle
 
-    def fit(tau: np.ndarray) -> dict[str, Any]:
-        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing_s)
+    def fit(tau: np.ndarray, smoothing: float | str = smoothing_s) -> dict[str, Any]:
+        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing)
 
     at_w: dict[str, dict[tuple[int, int], np.ndarray]] = {}
     for end in ("w_low_mps", "w_high_mps"):
@@ -144,8 +144,11 @@ def robust_run(
     rows = []
     for (follower, segment), tau in _tau_series(wtt).items():
         res = fit(tau)
-        lo = fit(at_w["w_low_mps"][(follower, segment)])
-        hi = fit(at_w["w_high_mps"][(follower, segment)])
+        # at the ends of the w interval the processing model is held at the one adopted for
+        # the pair's own w (the smoothing span), so the move is w's alone (and 4x cheaper)
+        held = float(res.get("smoothing_s", 0.0)) if res["valid"] else smoothing_s
+        lo = fit(at_w["w_low_mps"][(follower, segment)], held)
+        hi = fit(at_w["w_high_mps"][(follower, segment)], held)
         rows.append(
             {
                 "run": run,
