@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wavetime import ssa
 from wavetime.errors import WavetimeInputError
 from wavetime.ssa import (
     SSAParams,
@@ -17,6 +16,8 @@ from wavetime.ssa import (
     simulate_ssa_pair,
     ssa_wave_travel_time_analysis,
 )
+from wavetime.ssa.analysis import _longest_finite_run
+from wavetime.ssa.fit import _follower_acceleration
 from wavetime.stats import vasicek_mle
 
 DT = 0.1
@@ -137,7 +138,7 @@ def test_regression_is_no_intercept_least_squares_by_hand():
 def test_smoothing_is_a_centred_odd_moving_average():
     rng = np.random.default_rng(3)
     v = rng.normal(10, 1, 50)
-    a = ssa._follower_acceleration(v, DT, 0.4)  # 4 samples -> 5-sample window
+    a = _follower_acceleration(v, DT, 0.4)  # 4 samples -> 5-sample window
     vs = np.convolve(v, np.ones(5) / 5, mode="valid")  # centred at samples 2..47
     expect = (vs[2:] - vs[:-2]) / (2 * DT)  # at samples 3..46
     assert np.all(np.isnan(a[:3])) and np.all(np.isnan(a[-3:]))
@@ -357,8 +358,8 @@ def test_simulation_input_errors():
 
 def test_longest_finite_run():
     x = np.array([np.nan, 1, 2, np.nan, 3, 4, 5, np.nan, 6])
-    assert ssa._longest_finite_run(x) == (4, 7)
-    assert ssa._longest_finite_run(np.full(3, np.nan)) == (0, 0)
+    assert _longest_finite_run(x) == (4, 7)
+    assert _longest_finite_run(np.full(3, np.nan)) == (0, 0)
 
 
 # ------------------------------------------------------------------------- real Hefei data
