@@ -173,6 +173,35 @@ def simulate_ssa_pair(
         (the OU residual), ``gap_m`` (net gap to the leader) and ``bound`` (int8, which rule set
         the speed ``v_m``: see :data:`BOUND_CODES`; -1 at ``m = 0``), all of shape ``(T,)``.
     """
+    xl, vl, dt, k = _simulation_inputs(
+        leader_position_m, leader_speed_mps, params, dt_s, x0_m, v0_mps
+    )
+    zeta = _ou_residual(np.random.default_rng(seed), xl.size, params, dt)
+    x, v, acc, bound = _follow_leader(xl, vl, zeta, params, dt, k, float(x0_m), float(v0_mps))
+    return {
+        "time_s": np.arange(xl.size) * dt,
+        "position_m": x,
+        "speed_mps": v,
+        "acceleration_mps2": acc,
+        "zeta_mps2": zeta,
+        "gap_m": xl - x - params.l_veh_m,
+        "bound": bound,
+    }
+
+
+def _simulation_inputs(
+    leader_position_m: Any,
+    leader_speed_mps: Any,
+    params: SSAParams,
+    dt_s: float,
+    x0_m: float,
+    v0_mps: float,
+) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """Checked inputs of :func:`simulate_ssa_pair`: leader positions, speeds, ``dt``, lag steps.
+
+    The follower's start must be admissible: ``0 <= v0 <= vmax``, initial net gap
+    ``>= s_jam_m``.
+    """
     src = "simulate_ssa_pair"
     if not isinstance(params, SSAParams):
         raise input_error(src, "argument 'params'", type(params).__name__, "an SSAParams")
@@ -201,9 +230,11 @@ def simulate_ssa_pair(
             f"{x0_m!r} (initial net gap {gap0:.3f} m)",
             f"a net gap to the leader >= s_jam_m = {params.s_jam_m} m",
         )
+    return xl, vl, dt, k
 
-    n = xl.size
-    rng = np.random.default_rng(seed)
+
+def _ou_residual(rng: np.random.Generator, n: int, params: SSAParams, dt: float) -> np.ndarray:
+    """Step 1: ``n`` samples of the OU residual ζ (exact discretisation, stationary start)."""
     z = rng.standard_normal(n)
     alpha, sigma = params.zeta_alpha_per_s, params.zeta_sigma
     phi = np.exp(-alpha * dt)
@@ -212,7 +243,21 @@ def simulate_ssa_pair(
     zeta[0] = sigma / np.sqrt(2.0 * alpha) * z[0]
     for m in range(1, n):
         zeta[m] = zeta[m - 1] * phi + sd_step * z[m]
+    return zeta
 
+
+def _follow_leader(
+    xl: np.ndarray,
+    vl: np.ndarray,
+    zeta: np.ndarray,
+    params: SSAParams,
+    dt: float,
+    k: int,
+    x0: float,
+    v0: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 2-6: the follower's positions, speeds, applied accelerations and bound codes."""
+    n = xl.size
     lam, amax, bmax = params.lambda_per_s, params.a_max_mps2, params.b_max_mps2
     vmax, lead = params.vmax_mps, params.l_veh_m + params.s_jam_m
     denom = dt + params.time_gap_s
@@ -247,12 +292,4 @@ def simulate_ssa_pair(
         x[m + 1] = x[m] + v_new * dt
         acc[m] = (v_new - v[m]) / dt
         bound[m + 1] = code
-    return {
-        "time_s": np.arange(n) * dt,
-        "position_m": x,
-        "speed_mps": v,
-        "acceleration_mps2": acc,
-        "zeta_mps2": zeta,
-        "gap_m": xl - x - params.l_veh_m,
-        "bound": bound,
-    }
+    return x, v, acc, bound
