@@ -109,6 +109,120 @@ def _moving_average(x: np.ndarray, n_w: int) -> np.ndarray:
     return out
 
 
+def _leader_profile(
+    v0_mps: float, amplitudes_mps: Sequence[float], periods_s: Sequence[float]
+) -> tuple[list[float], list[float]]:
+    """The leader's sine amplitudes and periods, checked: as many of each, ``v0 > Σ |A_j|``."""
+    amps = [float(a) for a in amplitudes_mps]
+    pers = [float(p) for p in periods_s]
+    if len(amps) != len(pers) or v0_mps <= sum(abs(a) for a in amps):
+        raise input_error(
+            _WHERE,
+            "leader speed profile",
+            f"v0={v0_mps}, amplitudes={amps}, periods={pers}",
+            "as many periods as amplitudes and v0 > sum |A_j| (positive speeds)",
+        )
+    return amps, pers
+
+
+def _per_follower(name: str, value: float | Sequence[float], nf: int) -> list[float]:
+    """One value per follower: a scalar repeated ``nf`` times, or a sequence of ``nf`` values."""
+    if isinstance(value, (int, float, np.floating, np.integer)):
+        vals = [float(value)] * nf
+    else:
+        vals = [float(v) for v in value]
+    if len(vals) != nf:
+        raise input_error(
+            _WHERE, f"argument '{name}'", f"{len(vals)} values", f"one or {nf} values"
+        )
+    return vals
+
+
+def _follower_fine(
+    tf: np.ndarray,
+    x_prev: np.ndarray,
+    xi: np.ndarray,
+    tau0: float,
+    n_pre: int,
+    start: int,
+    h: float,
+    w_mps: float,
+    warm_per: float,
+    who: str,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A follower on the fine grid ``tf``: its positions (eq. 4-5, NaN before ``start``) and τ̃.
+
+    τ̃ = ``tau0`` + the trapezoid integral of ``xi`` from ``t = 0`` (index ``n_pre``); the
+    predecessor ``x_prev`` is interpolated linearly. τ̃ must stay in ``(0.05, warm_per - 1)`` s
+    from ``start`` on, else an error naming ``who``.
+    """
+    integ = np.concatenate(([0.0], np.cumsum(0.5 * (xi[1:] + xi[:-1]) * h)))
+    tau = tau0 + integ - integ[n_pre]
+    seg = slice(start, None)
+    lo, hi = float(np.min(tau[seg])), float(np.max(tau[seg]))
+    if lo <= 0.05 or hi >= warm_per - 1.0:
+        raise input_error(
+            _WHERE,
+            who,
+            f"tau_tilde in [{lo:.3g}, {hi:.3g}] s",
+            f"(0.05, {warm_per - 1.0:.3g}) s: use a larger tau0_s, a shorter record "
+            "or another seed",
+        )
+    xf = np.full(tf.size, np.nan)
+    xf[seg] = np.interp(tf[seg] - tau[seg], tf, x_prev) - w_mps * tau[seg]
+    return xf, tau
+
+
+def _vehicle_table(
+    run: str,
+    vehicle: int,
+    t_out: np.ndarray,
+    x_dt: np.ndarray,
+    dt: float,
+    half_w: int,
+    position_noise_m: float,
+    rng_noise: np.random.Generator,
+) -> pd.DataFrame:
+    """One vehicle's canonical rows from its ``dt``-sampled positions (with the smoothing margin).
+
+    The processing options in order: noise of std ``position_noise_m`` (drawn from
+    ``rng_noise``), a centred moving average of ``2 half_w + 1`` samples, the crop to ``t_out``;
+    speeds are the centred differences of the result.
+    """
+    n_out = t_out.size
+    x = x_dt.copy()
+    if position_noise_m > 0:
+        x = x + position_noise_m * rng_noise.standard_normal(x.size)
+    if half_w > 0:
+        x = _moving_average(x, 2 * half_w + 1)
+    x = x[half_w : half_w + n_out]
+    speed = np.gradient(x, dt)
+    return pd.DataFrame(
+        {
+            "run": run,
+            "vehicle": np.full(n_out, vehicle, dtype=np.int64),
+            "time_s": t_out,
+            "position_m": x,
+            "speed_mps": speed,
+        }
+    )
+
+
+def _truth_table(
+    run: str, vehicle: int, t_out: np.ndarray, tau: np.ndarray, xi: np.ndarray
+) -> pd.DataFrame:
+    """One follower's rows of :attr:`SyntheticRun.truth` (τ̃ and ξ on the output grid)."""
+    return pd.DataFrame(
+        {
+            "run": run,
+            "vehicle": np.full(t_out.size, vehicle, dtype=np.int64),
+            "time_s": t_out,
+            "tau_tilde_s": tau,
+            "xi": xi,
+        }
+    )
+
+
 def synthetic_platoon(
     *,
     n_followers: int = 1,
@@ -187,31 +301,11 @@ def synthetic_platoon(
             f"{position_noise_m!r}, {smooth_s!r}",
             "values >= 0",
         )
-    amps = [float(a) for a in amplitudes_mps]
-    pers = [float(p) for p in periods_s]
-    if len(amps) != len(pers) or v0_mps <= sum(abs(a) for a in amps):
-        raise input_error(
-            _WHERE,
-            "leader speed profile",
-            f"v0={v0_mps}, amplitudes={amps}, periods={pers}",
-            "as many periods as amplitudes and v0 > sum |A_j| (positive speeds)",
-        )
-
-    def per_follower(name: str, value: float | Sequence[float]) -> list[float]:
-        if isinstance(value, (int, float, np.floating, np.integer)):
-            vals = [float(value)] * nf
-        else:
-            vals = [float(v) for v in value]
-        if len(vals) != nf:
-            raise input_error(
-                _WHERE, f"argument '{name}'", f"{len(vals)} values", f"one or {nf} values"
-            )
-        return vals
-
-    alphas = per_follower("alpha", alpha)
-    mus = per_follower("mu", mu)
-    sigmas = per_follower("sigma", sigma)
-    tau0s = per_follower("tau0_s", tau0_s)
+    amps, pers = _leader_profile(v0_mps, amplitudes_mps, periods_s)
+    alphas = _per_follower("alpha", alpha, nf)
+    mus = _per_follower("mu", mu, nf)
+    sigmas = _per_follower("sigma", sigma, nf)
+    tau0s = _per_follower("tau0_s", tau0_s, nf)
     for a, s, t0 in zip(alphas, sigmas, tau0s, strict=True):
         _check_positive("alpha", a)
         _check_positive("sigma", s)
@@ -238,21 +332,9 @@ def synthetic_platoon(
         xi = _ou_fine(
             np.random.default_rng(children[1 + j]), tf.size, alphas[j], mus[j], sigmas[j], h
         )
-        integ = np.concatenate(([0.0], np.cumsum(0.5 * (xi[1:] + xi[:-1]) * h)))
-        tau = tau0s[j] + integ - integ[n_pre]
         start = max(n_pre - int(round((nf - j) * warm_per / h)), 0)
-        seg = slice(start, None)
-        lo, hi = float(np.min(tau[seg])), float(np.max(tau[seg]))
-        if lo <= 0.05 or hi >= warm_per - 1.0:
-            raise input_error(
-                _WHERE,
-                f"follower {j + 2} (seed {ss.entropy})",
-                f"tau_tilde in [{lo:.3g}, {hi:.3g}] s",
-                f"(0.05, {warm_per - 1.0:.3g}) s: use a larger tau0_s, a shorter record "
-                "or another seed",
-            )
-        xf = np.full(tf.size, np.nan)
-        xf[seg] = np.interp(tf[seg] - tau[seg], tf, x_prev) - w_mps * tau[seg]
+        who = f"follower {j + 2} (seed {ss.entropy})"
+        xf, tau = _follower_fine(tf, x_prev, xi, tau0s[j], n_pre, start, h, w_mps, warm_per, who)
         xs_fine.append(xf)
         taus_fine.append(tau)
         xis_fine.append(xi)
@@ -263,41 +345,19 @@ def synthetic_platoon(
     lo_i = n_pre - half_w * k_fine
     idx = lo_i + np.arange(n_out + 2 * half_w) * k_fine
     rng_noise = np.random.default_rng(children[-1])
-    rows = []
     t_out = np.arange(n_out) * dt
-    for v, xf in enumerate(xs_fine, start=1):
-        x = xf[idx].copy()
-        if position_noise_m > 0:
-            x = x + position_noise_m * rng_noise.standard_normal(x.size)
-        if half_w > 0:
-            x = _moving_average(x, 2 * half_w + 1)
-        x = x[half_w : half_w + n_out]
-        speed = np.gradient(x, dt)
-        rows.append(
-            pd.DataFrame(
-                {
-                    "run": run,
-                    "vehicle": np.full(n_out, v, dtype=np.int64),
-                    "time_s": t_out,
-                    "position_m": x,
-                    "speed_mps": speed,
-                }
-            )
-        )
-    traj = pd.concat(rows, ignore_index=True)
+    traj = pd.concat(
+        [
+            _vehicle_table(run, v, t_out, xf[idx], dt, half_w, float(position_noise_m), rng_noise)
+            for v, xf in enumerate(xs_fine, start=1)
+        ],
+        ignore_index=True,
+    )
     out_idx = n_pre + np.arange(n_out) * k_fine
     truth = pd.concat(
         [
-            pd.DataFrame(
-                {
-                    "run": run,
-                    "vehicle": np.full(n_out, j + 2, dtype=np.int64),
-                    "time_s": t_out,
-                    "tau_tilde_s": taus_fine[j][out_idx],
-                    "xi": xis_fine[j][out_idx],
-                }
-            )
-            for j in range(nf)
+            _truth_table(run, j + 2, t_out, tau[out_idx], xi[out_idx])
+            for j, (tau, xi) in enumerate(zip(taus_fine, xis_fine, strict=True))
         ],
         ignore_index=True,
     )
