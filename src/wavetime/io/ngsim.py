@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import WavetimeInputError, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     FT_TO_M,
@@ -101,24 +101,11 @@ def read_ngsim(
     if dup.any():
         rows_ = out.loc[dup].sort_values(["vehicle_id", "frame", LINE_COLUMN])
         a, b = rows_.iloc[0], rows_.iloc[1]
-        raise input_error(
-            p,
-            f"line {int(b[LINE_COLUMN])}",
-            f"vehicle {int(a['vehicle_id'])} at frame {int(a['frame'])} again, with other "
-            f"values (first on line {int(a[LINE_COLUMN])})",
-            "one row per vehicle and frame",
+        raise _conflict_error(
+            p, int(b[LINE_COLUMN]), int(a["vehicle_id"]), int(a["frame"]), int(a[LINE_COLUMN])
         )
     if lanes is not None:
-        wanted = [int(x) for x in lanes]
-        found = sorted(int(x) for x in pd.unique(out["lane"]))
-        absent = [x for x in wanted if x not in found]
-        if absent:
-            raise input_error(
-                p,
-                f"column '{src['laneid'][1]}'",
-                f"no rows in lane(s) {absent} (lanes present: {found})",
-                f"rows in lanes {wanted}",
-            )
+        wanted = _wanted_lanes(p, lanes, pd.unique(out["lane"]), src["laneid"][1])
         out = out.loc[out["lane"].isin(wanted)]
     frame0 = int(values["frameid"].min())
     out["time_s"] = np.round((out["frame"].to_numpy() - frame0) * NGSIM_FRAME_S, 9)
@@ -133,20 +120,7 @@ def _read_ngsim_table(p: Path, expected: str) -> tuple[pd.DataFrame, np.ndarray,
     and the number of blank lines before the first content line.
     """
     text = _read_text(p)
-    first = _first_content_line(text)
-    if first is None:
-        raise input_error(p, "file", "an empty file", expected)
-    n_lead, line = first
-    tokens = re.split(r"[,\s]+", line.strip())
-    headerless = bool(re.fullmatch(r"[-+]?\d+(\.\d*)?", tokens[0]))
-    if ";" in line and "," not in line:
-        raise input_error(
-            p,
-            f"line {n_lead + 1}",
-            f"{line[:60]!r}: the delimiter looks wrong (';')",
-            "comma- or whitespace-separated columns",
-        )
-    sep = "," if "," in line else r"\s+"
+    n_lead, _, _, headerless, sep = _first_line_layout(p, text, expected)
     try:
         df = pd.read_csv(
             io.StringIO(text),
@@ -174,46 +148,125 @@ def _ngsim_columns(
     """
     if headerless:
         if df.shape[1] < 14:
-            raise input_error(
-                p,
-                f"line {n_lead + 1}",
-                f"{df.shape[1]} fields without a header",
-                "the 18 classic NGSIM columns (or a header row)",
-            )
+            raise _too_few_fields(p, n_lead, df.shape[1])
         return {
             key: (df.columns[pos], f"column {pos + 1} ({_NGSIM_REQUIRED[key]})")
             for key, pos in _NGSIM_POSITIONS.items()
         }
     if df.empty:
+        raise _header_only(p, n_lead)
+    by_norm, src = _columns_by_name(p, list(df.columns), _NGSIM_REQUIRED, expected)
+    if "location" in by_norm:
+        _one_location(
+            p, by_norm["location"], pd.unique(df[by_norm["location"]].dropna().astype(str))
+        )
+    return src
+
+
+def _first_line_layout(p: Path, text: str, expected: str) -> tuple[int, str, list[str], bool, str]:
+    """The layout of ``text`` from its first content line (a ``;``-separated file is an error).
+
+    Returns the number of blank lines before it, the line, its fields, whether the file is
+    headerless (the first field is a number) and the separator (``,`` or whitespace).
+    """
+    first = _first_content_line(text)
+    if first is None:
+        raise input_error(p, "file", "an empty file", expected)
+    n_lead, line = first
+    tokens = re.split(r"[,\s]+", line.strip())
+    headerless = bool(re.fullmatch(r"[-+]?\d+(\.\d*)?", tokens[0]))
+    if ";" in line and "," not in line:
         raise input_error(
             p,
             f"line {n_lead + 1}",
-            "a header row only, no data rows",
-            "data rows below the header",
+            f"{line[:60]!r}: the delimiter looks wrong (';')",
+            "comma- or whitespace-separated columns",
         )
-    by_norm = {_norm(c): c for c in df.columns}
+    sep = "," if "," in line else r"\s+"
+    return n_lead, line, tokens, headerless, sep
+
+
+def _columns_by_name(
+    p: Path, columns: list[Any], required: dict[str, str], expected: str
+) -> tuple[dict[str, Any], dict[str, tuple[Any, str]]]:
+    """Header columns by normalised name, and ``{role: (column, label)}`` of the required ones.
+
+    A missing required column is an error naming the closest header column.
+    """
+    names = [str(c) for c in columns]
+    by_norm = {_norm(c): c for c in columns}
     src: dict[str, tuple[Any, str]] = {}
-    for key, canonical in _NGSIM_REQUIRED.items():
+    for key, canonical in required.items():
         if key not in by_norm:
-            near = _closest(canonical, [str(c) for c in df.columns])
+            near = _closest(canonical, names)
             hint = f"; closest header column '{near}' (misspelt?)" if near else ""
             raise input_error(
                 p,
                 f"column '{canonical}'",
-                f"no such column{hint}; header has {list(map(str, df.columns))}",
+                f"no such column{hint}; header has {names}",
                 f"a column '{canonical}' ({expected})",
             )
         src[key] = (by_norm[key], str(by_norm[key]))
-    if "location" in by_norm:
-        locs = pd.unique(df[by_norm["location"]].dropna().astype(str))
-        if len(locs) > 1:
-            raise input_error(
-                p,
-                f"column '{by_norm['location']}'",
-                f"several locations {sorted(locs)}",
-                "one location per file (filter the export first)",
-            )
-    return src
+    return by_norm, src
+
+
+def _one_location(p: Path, column: Any, locations: Any) -> None:
+    """Several distinct values in the ``Location`` column are an error (one location a file)."""
+    if len(locations) > 1:
+        raise input_error(
+            p,
+            f"column '{column}'",
+            f"several locations {sorted(locations)}",
+            "one location per file (filter the export first)",
+        )
+
+
+def _wanted_lanes(p: Path, lanes: Sequence[int], present: Any, label: str) -> list[int]:
+    """``lanes`` as ints; a lane without rows (``present``: the lanes in the file) is an error."""
+    wanted = [int(x) for x in lanes]
+    found = sorted(int(x) for x in present)
+    absent = [x for x in wanted if x not in found]
+    if absent:
+        raise input_error(
+            p,
+            f"column '{label}'",
+            f"no rows in lane(s) {absent} (lanes present: {found})",
+            f"rows in lanes {wanted}",
+        )
+    return wanted
+
+
+def _conflict_error(
+    p: Path, line: int, vehicle: int, frame: int, first_line: int
+) -> WavetimeInputError:
+    """A (vehicle, frame) given again on ``line`` with other values than on ``first_line``."""
+    return input_error(
+        p,
+        f"line {line}",
+        f"vehicle {vehicle} at frame {frame} again, with other values (first on line {first_line})",
+        "one row per vehicle and frame",
+    )
+
+
+def _too_few_fields(p: Path, n_lead: int, n_fields: int) -> WavetimeInputError:
+    return input_error(
+        p,
+        f"line {n_lead + 1}",
+        f"{n_fields} fields without a header",
+        "the 18 classic NGSIM columns (or a header row)",
+    )
+
+
+def _header_only(p: Path, n_lead: int) -> WavetimeInputError:
+    return input_error(
+        p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
+    )
+
+
+def _gzip_error(p: Path, exc: BaseException) -> WavetimeInputError:
+    return input_error(
+        p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
+    )
 
 
 def _ngsim_values(
@@ -337,28 +390,15 @@ def read_ngsim_tracks(
         conflict = np.flatnonzero(same & ~equal)
         if conflict.size:
             k = int(conflict[0])
-            raise input_error(
-                p,
-                f"line {int(c['line'][k + 1])}",
-                f"vehicle {int(vid[k])} at frame {int(frame[k])} again, with other "
-                f"values (first on line {int(c['line'][k])})",
-                "one row per vehicle and frame",
+            raise _conflict_error(
+                p, int(c["line"][k + 1]), int(vid[k]), int(frame[k]), int(c["line"][k])
             )
         keep = np.r_[True, ~same]
         for name in list(c):
             c[name] = c[name][keep]
     frame0 = int(c["frame"].min())
     if lanes is not None:
-        wanted = [int(x) for x in lanes]
-        found = sorted(int(x) for x in np.unique(c["lane"]))
-        absent = [x for x in wanted if x not in found]
-        if absent:
-            raise input_error(
-                p,
-                f"column '{src['laneid'][1]}'",
-                f"no rows in lane(s) {absent} (lanes present: {found})",
-                f"rows in lanes {wanted}",
-            )
+        wanted = _wanted_lanes(p, lanes, np.unique(c["lane"]), src["laneid"][1])
         keep = np.isin(c["lane"], wanted)
         for name in list(c):
             c[name] = c[name][keep]
@@ -395,9 +435,7 @@ def _read_head(p: Path) -> tuple[str, bool]:
             with gzip.open(p, "rb") as fh:
                 raw = fh.read(_HEAD_BYTES)
         except (OSError, EOFError, zlib.error) as exc:
-            raise input_error(
-                p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
-            ) from None
+            raise _gzip_error(p, exc) from None
     if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
         raise input_error(
             p, "line 1", "a UTF-16 byte-order mark", "UTF-8 text (a UTF-8 BOM is accepted)"
@@ -418,29 +456,11 @@ def _read_track_table(
     and ``line`` (1-based source line), and ``{role: (column key, label for messages)}``.
     """
     head, gz = _read_head(p)
-    first = _first_content_line(head)
-    if first is None:
-        raise input_error(p, "file", "an empty file", expected)
-    n_lead, line = first
-    tokens = re.split(r"[,\s]+", line.strip())
-    headerless = bool(re.fullmatch(r"[-+]?\d+(\.\d*)?", tokens[0]))
-    if ";" in line and "," not in line:
-        raise input_error(
-            p,
-            f"line {n_lead + 1}",
-            f"{line[:60]!r}: the delimiter looks wrong (';')",
-            "comma- or whitespace-separated columns",
-        )
-    sep = "," if "," in line else r"\s+"
+    n_lead, line, tokens, headerless, sep = _first_line_layout(p, head, expected)
     location = None
     if headerless:
         if len(tokens) < 15:
-            raise input_error(
-                p,
-                f"line {n_lead + 1}",
-                f"{len(tokens)} fields without a header",
-                "the 18 classic NGSIM columns (or a header row)",
-            )
+            raise _too_few_fields(p, n_lead, len(tokens))
         src: dict[str, tuple[Any, str]] = {
             key: (pos, f"column {pos + 1} ({_TRACK_REQUIRED[key]})")
             for key, pos in _TRACK_POSITIONS.items()
@@ -448,19 +468,7 @@ def _read_track_table(
         usecols: list[Any] = sorted(pos for pos, _ in src.values())
     else:
         names = [t.strip().strip('"') for t in (line.split(",") if sep == "," else line.split())]
-        by_norm = {_norm(c): c for c in names}
-        src = {}
-        for key, canonical in _TRACK_REQUIRED.items():
-            if key not in by_norm:
-                near = _closest(canonical, names)
-                hint = f"; closest header column '{near}' (misspelt?)" if near else ""
-                raise input_error(
-                    p,
-                    f"column '{canonical}'",
-                    f"no such column{hint}; header has {names}",
-                    f"a column '{canonical}' ({expected})",
-                )
-            src[key] = (by_norm[key], by_norm[key])
+        by_norm, src = _columns_by_name(p, names, _TRACK_REQUIRED, expected)
         usecols = [c for c, _ in src.values()]
         location = by_norm.get("location")
         if location is not None:
@@ -499,22 +507,12 @@ def _read_track_table(
             p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text"
         ) from None
     except (OSError, EOFError, zlib.error) as exc:
-        raise input_error(
-            p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
-        ) from None
+        raise _gzip_error(p, exc) from None
     if not parts["vid"] or sum(a.size for a in parts["vid"]) == 0:
         if headerless:
             raise input_error(p, "file", "no data rows", expected)
-        raise input_error(
-            p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
-        )
-    if len(locs) > 1:
-        raise input_error(
-            p,
-            f"column '{location}'",
-            f"several locations {sorted(locs)}",
-            "one location per file (filter the export first)",
-        )
+        raise _header_only(p, n_lead)
+    _one_location(p, location, locs)
     out = {}
     for k in list(parts):  # concatenate one column at a time, freeing its chunks
         out[k] = np.concatenate(parts.pop(k))
