@@ -307,6 +307,21 @@ def test_summary_table_layout_and_values() -> None:
     assert row.loc["sigma", "mean_abs_t"] == pytest.approx(300.0)
 
 
+def test_summary_table_without_t_statistics() -> None:
+    # a fit without t-statistics (the robust estimator): same statistics, mean_abs_t NaN
+    from wavetime.errors import WavetimeInputError
+
+    full = _vasicek_rows()
+    no_t = full.drop(columns=["t_alpha", "t_mu", "t_sigma"])
+    with pytest.raises(WavetimeInputError, match="missing"):
+        summary_table(no_t)
+    tab = summary_table(no_t, t_statistics=False)
+    assert tab["mean_abs_t"].isna().all()
+    cols = ["parameter", "sample_size", "median", "mean", "std"]
+    pd.testing.assert_frame_equal(tab[cols], summary_table(full)[cols])
+    assert tab.set_index("parameter").loc["alpha", "median"] == pytest.approx(0.2)
+
+
 def test_mean_reverting_share_text_like_paper() -> None:
     df = pd.DataFrame({"mean_reverting": [True] * 618 + [False] * 6})
     out = mean_reverting_share(df)

@@ -246,25 +246,6 @@ def _with_median_intervals(
     return table.assign(median_low=lows, median_high=highs)
 
 
-def _robust_summary(robust: pd.DataFrame) -> pd.DataFrame:
-    ok = robust[robust["valid"].astype(bool)]
-    rows = []
-    for p in ("alpha", "mu", "sigma"):
-        vals = ok[p].to_numpy(dtype=float)
-        n = int(vals.size)
-        rows.append(
-            {
-                "parameter": p,
-                "sample_size": n,
-                "median": float(np.median(vals)) if n else np.nan,
-                "mean": float(np.mean(vals)) if n else np.nan,
-                "std": float(np.std(vals, ddof=1)) if n > 1 else np.nan,
-                "mean_abs_t": np.nan,
-            }
-        )
-    return pd.DataFrame(rows).astype({"sample_size": "int64"})
-
-
 def both_estimators_table(
     vasicek: pd.DataFrame,
     adf: pd.DataFrame,
@@ -302,6 +283,7 @@ def both_estimators_table(
         intervals), ``adequacy`` (Ljung–Box pass share, ADF/PP/KPSS agreement shares) and
         ``w_at_bound`` (pairs whose w sits on a calibration bound).
     """
+    from ..stats import summary_table
     from .spine import paper_table
 
     paper, extra = paper_table(vasicek, adf)
@@ -309,7 +291,7 @@ def both_estimators_table(
         paper, vasicek[vasicek["valid"].astype(bool)], n_boot=n_boot, seed=seed
     )
     rob = _with_median_intervals(
-        _robust_summary(robust),
+        summary_table(robust, t_statistics=False),
         robust[robust["valid"].astype(bool)],
         n_boot=n_boot,
         seed=seed + 100,

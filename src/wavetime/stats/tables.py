@@ -10,7 +10,7 @@ import pandas as pd
 from ..errors import input_error
 
 
-def summary_table(vasicek_df: pd.DataFrame) -> pd.DataFrame:
+def summary_table(vasicek_df: pd.DataFrame, *, t_statistics: bool = True) -> pd.DataFrame:
     """Table 1/2 layout: statistics of α, μ, σ over the valid Vasicek fits (section 3.2, 4).
 
     Parameters
@@ -18,6 +18,9 @@ def summary_table(vasicek_df: pd.DataFrame) -> pd.DataFrame:
     vasicek_df
         One row per series with columns ``alpha, mu, sigma, t_alpha, t_mu, t_sigma, valid``
         (as returned by :func:`vasicek_mle`).
+    t_statistics
+        False for fits without t-statistics (e.g. :func:`integrated_ou_mle`, whose intervals
+        are reported elsewhere): the ``t_*`` columns are not needed and ``mean_abs_t`` is NaN.
 
     Returns
     -------
@@ -25,7 +28,8 @@ def summary_table(vasicek_df: pd.DataFrame) -> pd.DataFrame:
         Rows ``alpha, mu, sigma`` (column ``parameter``), columns ``sample_size`` (number of
         valid fits), ``median``, ``mean``, ``std`` (ddof = 1), ``mean_abs_t``.
     """
-    need = ["alpha", "mu", "sigma", "t_alpha", "t_mu", "t_sigma", "valid"]
+    t_cols = ["t_alpha", "t_mu", "t_sigma"] if t_statistics else []
+    need = ["alpha", "mu", "sigma", *t_cols, "valid"]
     missing = [c for c in need if c not in vasicek_df.columns]
     if missing:
         raise input_error("summary_table", "columns", f"missing {missing}", f"columns {need}")
@@ -33,8 +37,11 @@ def summary_table(vasicek_df: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for p in ("alpha", "mu", "sigma"):
         vals = ok[p].to_numpy(dtype=float)
-        tabs = np.abs(ok[f"t_{p}"].to_numpy(dtype=float))
         n = int(vals.size)
+        if t_statistics and n:
+            mean_abs_t = float(np.mean(np.abs(ok[f"t_{p}"].to_numpy(dtype=float))))
+        else:
+            mean_abs_t = np.nan
         rows.append(
             {
                 "parameter": p,
@@ -42,7 +49,7 @@ def summary_table(vasicek_df: pd.DataFrame) -> pd.DataFrame:
                 "median": float(np.median(vals)) if n else np.nan,
                 "mean": float(np.mean(vals)) if n else np.nan,
                 "std": float(np.std(vals, ddof=1)) if n > 1 else np.nan,
-                "mean_abs_t": float(np.mean(tabs)) if n else np.nan,
+                "mean_abs_t": mean_abs_t,
             }
         )
     return pd.DataFrame(rows).astype({"sample_size": "int64"})
