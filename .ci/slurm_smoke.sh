@@ -122,7 +122,10 @@ EOF
   wait_for 60 "node $host idle" sh -c "sinfo -h -N -n $host -o %T | grep -qx idle"
 }
 
-if scontrol ping >/dev/null 2>&1; then
+# a controller that answers is used as it is, provided accounting answers too (the plugin polls
+# job states with sacct: without it the run would wait forever); otherwise (re)start what is down
+if scontrol ping >/dev/null 2>&1 && sacct -n -X >/dev/null 2>&1 \
+  && ! sacct -n -X 2>&1 | grep -qi error; then
   log "using the running SLURM controller: $(scontrol ping | head -n1)"
 else
   setup_slurm

@@ -34,6 +34,17 @@ def _slurm_reason_to_skip() -> str | None:
         return "scontrol ping timed out"
     if ping.returncode != 0 or "UP" not in ping.stdout:
         return f"no SLURM controller answers scontrol ping: {ping.stdout.strip()}"
+    # the executor plugin polls job states with sacct: without accounting it would wait forever
+    try:
+        acct = subprocess.run(["sacct", "-n", "-X"], capture_output=True, text=True, timeout=30)
+    except (subprocess.TimeoutExpired, FileNotFoundError):
+        return "sacct does not answer"
+    if acct.returncode != 0 or "error" in acct.stderr.lower():
+        return (
+            "SLURM accounting (sacct) is not reachable: "
+            f"{acct.stderr.strip().splitlines()[-1] if acct.stderr.strip() else acct.returncode}; "
+            "set WAVETIME_SLURM=1 to let .ci/slurm_smoke.sh (re)start it"
+        )
     return None
 
 
