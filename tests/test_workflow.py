@@ -130,8 +130,12 @@ def test_outputs_follow_the_contract(smoke_run):
             ]
     for t in ["table1", "table2"]:
         tab = pd.read_parquet(res / "tables" / f"{t}.parquet")
-        assert list(tab["parameter"]) == ["alpha", "mu", "sigma"]
-        assert {"sample_size", "median", "mean", "std", "mean_abs_t"} <= set(tab.columns)
+        # the paper's estimator, then the robust one (issue 8), alpha, mu, sigma each
+        assert list(tab["parameter"]) == ["alpha", "mu", "sigma"] * 2
+        est = list(tab["estimator"].str.split(":").str[0])
+        assert est == ["paper"] * 3 + ["robust"] * 3
+        need = {"sample_size", "median", "mean", "std", "mean_abs_t", "median_low", "median_high"}
+        assert need <= set(tab.columns)
         assert (res / "tables" / f"{t}.png").stat().st_size > 1000
     tab3 = pd.read_parquet(res / "tables" / "table3.parquet")
     assert {"vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tilde_max_s"} <= set(tab3)
