@@ -746,6 +746,10 @@ def _nelder_mead(negll: Any, x0: np.ndarray, bounds: list[tuple[float, float]]) 
     )
 
 
+#: the largest log-parameter whose exp() is a finite float (math.log(sys.float_info.max))
+_LOG_MAX = 709.0
+
+
 def _intervals(out: dict[str, Any], fun: Any, theta: np.ndarray) -> None:
     """95 % log-scale Wald intervals of α, σ (``theta[:2]`` = log α, log σ) from −∇²``fun``."""
     hess = -_num_hessian(fun, theta)
@@ -760,6 +764,11 @@ def _intervals(out: dict[str, Any], fun: Any, theta: np.ndarray) -> None:
         out["status"] = "information not positive definite"
         return
     se_a, se_s = math.sqrt(cov[0, 0]), math.sqrt(cov[1, 1])
+    # a nearly flat likelihood (e.g. a noise-free Newell pair: tau~ constant) gives standard
+    # errors so large that exp() of the interval end overflows: no usable interval
+    if max(theta[0] + _Z95 * se_a, theta[1] + _Z95 * se_s) > _LOG_MAX:
+        out["status"] = "information near singular (interval unbounded)"
+        return
     out.update(
         alpha_low=math.exp(theta[0] - _Z95 * se_a),
         alpha_high=math.exp(theta[0] + _Z95 * se_a),
