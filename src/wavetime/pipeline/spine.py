@@ -79,7 +79,7 @@ def newell_calibration_kwargs(
         "tau_bounds_s": tuple(tau_bounds_s),
         "w_bounds_mps": tuple(w_bounds_mps),
         "vmax_mps": vmax_mps,
-        "ga": GAConfig(**ga),
+        "ga": GAConfig.from_mapping(ga, "newell.ga"),
         "seed": int(seed),
         "n_starts": int(n_starts),
     }
@@ -488,7 +488,13 @@ def table_notes(extra: Mapping[str, Any]) -> str:
     )
     rejected = extra.get("rejected_runs") or []
     if rejected:
-        notes += f" {len(rejected)} run(s) rejected on input: " + "; ".join(rejected)
+        from ..io import rejection_counts
+
+        counts = ", ".join(f"{n} {r}" for r, n in rejection_counts(rejected).items())
+        notes += (
+            f" {len(rejected)} run(s) rejected on input ({counts}; each message, naming its"
+            " file, is in the ingest logs and the tables' metadata)."
+        )
     return notes
 
 
