@@ -81,7 +81,8 @@ def stationarity_agreement(
     }
     if status != "ok":
         return out
-    adf = adf_test(x, regression=regression, alpha_level=level)
+    # statsmodels' p-value is all that is used here: arch's re-run is skipped
+    adf = adf_test(x, regression=regression, alpha_level=level, with_arch=False)
     try:
         pp = PhillipsPerron(x, trend=regression)
         pp_p = float(pp.pvalue)

@@ -17,6 +17,7 @@ def adf_test(
     autolag: str | None = "AIC",
     alpha_level: float = 0.05,
     min_obs: int = 50,
+    with_arch: bool = True,
 ) -> dict[str, Any]:
     """Augmented Dickey-Fuller test of a ξₙ series (section 3.2).
 
@@ -36,6 +37,9 @@ def adf_test(
         Significance level: ``mean_reverting = p_value < alpha_level``.
     min_obs
         Series shorter than this are not tested (status ``"too short: n < min_obs"``).
+    with_arch
+        Also run arch's ``ADF`` at the chosen lag (``adf_stat_arch``, ``p_value_arch``);
+        ``False`` leaves them NaN (a caller that needs only statsmodels' p-value).
 
     Returns
     -------
@@ -63,10 +67,18 @@ def adf_test(
     if status != "ok":
         return out
     try:
-        res = adfuller(x, maxlag=maxlag, regression=regression, autolag=autolag, result_object=True)
+        fast = _ic_lag(x, maxlag, regression, autolag)
+        if fast is None:
+            res = adfuller(
+                x, maxlag=maxlag, regression=regression, autolag=autolag, result_object=True
+            )
+        else:  # the same final regression as statsmodels' own search would run
+            res = adfuller(x, maxlag=fast, regression=regression, autolag=None, result_object=True)
         lag = int(res.lags)
-        arch_res = ADF(x, lags=lag, trend=regression)
-        stat_arch, p_arch = float(arch_res.stat), float(arch_res.pvalue)
+        stat_arch, p_arch = np.nan, np.nan
+        if with_arch:
+            arch_res = ADF(x, lags=lag, trend=regression)
+            stat_arch, p_arch = float(arch_res.stat), float(arch_res.pvalue)
     except (ValueError, np.linalg.LinAlgError) as exc:
         out["status"] = f"adf failed: {exc}"
         return out
@@ -80,6 +92,60 @@ def adf_test(
         mean_reverting=bool(res.pvalue < alpha_level),
     )
     return out
+
+
+def _ic_lag(x: np.ndarray, maxlag: int | None, regression: str, autolag: str | None) -> int | None:
+    """The lag statsmodels' ``adfuller`` would choose by AIC/BIC, from one QR decomposition.
+
+    ``adfuller`` with ``autolag`` fits one OLS (pseudo-inverse) for every lag 0..maxlag on
+    the same sample (``_autolag``). The models are nested (columns: trend, level, lagged
+    differences), so every residual sum of squares follows from one QR of the largest
+    design: ``ssr_k = ||y - Q Q'y||^2 + sum_{i >= k} (Q'y)_i^2``; the criterion is
+    statsmodels' ``-2 llf + c * rank`` (``c = 2`` AIC, ``log nobs`` BIC). The chosen lag
+    is then refitted by ``adfuller(..., autolag=None)``, which builds the same final
+    regression as the search would, so ``adf_stat``, ``p_value`` and ``used_lag`` are
+    statsmodels' own. ``None`` (let statsmodels search) when ``autolag`` is neither AIC
+    nor BIC, the design is near rank-deficient, or the best two criteria are within
+    ``1e-7`` (relative), where rounding could flip the choice.
+    """
+    from statsmodels.tsa.tsatools import add_trend, lagmat
+
+    if autolag is None or autolag.lower() not in ("aic", "bic"):
+        return None
+    nobs = x.shape[0]
+    ntrend = len(regression) if regression != "n" else 0
+    if maxlag is None:
+        maxlag = int(np.ceil(12.0 * np.power(nobs / 100.0, 1 / 4.0)))
+        maxlag = min(nobs // 2 - ntrend - 1, maxlag)
+        if maxlag < 0:
+            return None
+    elif maxlag > nobs // 2 - ntrend - 1:
+        return None  # statsmodels raises its own error
+    xdiff = np.diff(x)
+    xdall = lagmat(xdiff[:, None], maxlag, trim="both", original="in")
+    n = xdall.shape[0]
+    xdall[:, 0] = x[-n - 1 : -1]
+    y = xdiff[-n:]
+    full = add_trend(xdall, regression, prepend=True) if regression != "n" else xdall
+    q, r = np.linalg.qr(full)
+    d = np.abs(np.diag(r))
+    if d.size == 0 or d.min() <= 1e-10 * d.max():
+        return None
+    qty = q.T @ y
+    tail = np.concatenate([np.cumsum((qty**2)[::-1])[::-1], [0.0]])
+    resid = float(np.sum((y - q @ qty) ** 2))
+    startlag = full.shape[1] - xdall.shape[1] + 1
+    ks = np.arange(startlag, startlag + maxlag + 1)
+    ssr = resid + tail[ks]
+    if np.any(ssr <= 0):
+        return None
+    llf = -0.5 * n * (np.log(2 * np.pi) + np.log(ssr / n) + 1.0)
+    pen = 2.0 if autolag.lower() == "aic" else np.log(n)
+    ic = -2.0 * llf + pen * ks
+    order = np.argsort(ic, kind="stable")
+    if order.size > 1 and abs(ic[order[1]] - ic[order[0]]) <= 1e-7 * max(1.0, abs(ic[order[0]])):
+        return None
+    return int(ks[order[0]] - startlag)
 
 
 # --------------------------------------------------------------------------- Vasicek
