@@ -15,9 +15,8 @@ configfile: "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"
-include: "workflow/rules/ingest.smk"
+include: "workflow/rules/batch.smk"
 include: "workflow/rules/newell.smk"
-include: "workflow/rules/wave.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/figures.smk"

@@ -5,6 +5,9 @@
 results_dir: results
 seed: 20190618            # every random draw derives from this (wavetime.meta.derive_seed)
 dt_s: 0.1                 # declared sampling step of all trajectory data
+# runs per job of each per-run spine step (start-up and imports are paid once per job;
+# outputs are the same bytes whatever the value; see docs/DESIGN.md, Batching)
+batch_size: 250
 
 # Readers and validation (wavetime.io.ReaderLimits)
 reader:

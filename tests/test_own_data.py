@@ -379,7 +379,7 @@ def test_named_targets_before_configfile_need_no_paths(tmp_path, target):
     res = _snakemake(work, "-n", target, "--configfile", "my.yaml")
     assert res.returncode == 0, res.stderr[-3000:]
     out = res.stdout + res.stderr
-    assert "newell_calibrate" in out and ("paper_table" in out) == (target == "tables")
+    assert "spine_mine_0" in out and ("paper_table" in out) == (target == "tables")
     # the shipped sections that named a removed data set now use 'mine', one line each
     notes = [ln for ln in res.stderr.splitlines() if ln.startswith("wavetime: note:")]
     assert any(ln.startswith("wavetime: note: ssa.fit_datasets:") for ln in notes)

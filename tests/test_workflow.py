@@ -160,13 +160,20 @@ def test_report_renders_in_a_headless_browser(smoke_run):
     assert check_report(report) == []
 
 
+#: steps 1-5 run per batch (workflow/rules/batch.smk): rule spine_<dataset>_<k>
+_BATCH_RULE = re.compile(r"^(spine|ingest_tracks)_.+_\d+$")
+
+
 def _job_counts(dry_run_stdout: str) -> dict[str, int]:
+    """Jobs per rule of a dry run; the batch rules of one step are counted together."""
     block = dry_run_stdout.split("Job stats:")[-1]
-    counts = {}
+    counts: dict[str, int] = {}
     for line in block.splitlines():
         m = re.match(r"^(\w+)\s+(\d+)$", line.strip())
         if m and m.group(1) != "total":
-            counts[m.group(1)] = int(m.group(2))
+            b = _BATCH_RULE.match(m.group(1))
+            name = b.group(1) if b else m.group(1)
+            counts[name] = counts.get(name, 0) + int(m.group(2))
     return counts
 
 
@@ -182,8 +189,7 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
     proc = run_smoke(smoke_run, "-n")
     counts = _job_counts(proc.stdout)
     # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
-    for rule in ["ingest", "newell_calibrate", "wave_travel_time", "stationarity"]:
-        assert counts.get(rule) == 1, (rule, counts)
+    assert counts.get("spine") == 1, counts  # the batch holding the run (steps 1-5)
     for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)
     assert counts.get("paper_table") == 1  # table1 only: table2 is vicolungo
@@ -225,12 +231,10 @@ def test_changing_one_config_value_reruns_exactly_its_jobs(smoke_run, tmp_path):
     cmd = [*_snakemake(), "-n", "--configfile", str(changed), "--replace-workflow-config"]
     proc = subprocess.run(cmd, cwd=smoke_run, capture_output=True, text=True, timeout=300)
     counts = _job_counts(proc.stdout)
-    # adf.* reaches stationarity and the sensitivity runs through params; nothing upstream
-    assert counts.get("stationarity") == 3 and counts.get("sensitivity_run") == 3, counts
+    # adf.* reaches the spine batches (steps 1-5 are one job per batch: one per data set
+    # here, 2 + 1 runs) and the sensitivity runs through params; nothing else upstream
+    assert counts.get("spine") == 2 and counts.get("sensitivity_run") == 3, counts
     for rule in [
-        "ingest",
-        "newell_calibrate",
-        "wave_travel_time",
         "trajectory_calibration",
         "platoon_calibration",
         "fig09_sqrt_n",

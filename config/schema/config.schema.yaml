@@ -71,7 +71,7 @@ $defs:
     additionalProperties: false
     required: [format, path, pattern]
     properties:
-      format: {type: string, enum: [tidy, pairs, openacc]}
+      format: {type: string, enum: [tidy, pairs, openacc, ngsim, highd]}
       path: {type: string}
       pattern: {type: string}
       position_method: {type: string, enum: [path, speed]}
@@ -107,6 +107,10 @@ $defs:
 properties:
   results_dir: {type: string}
   seed: {type: integer, minimum: 0}
+  batch_size:
+    description: "runs per job of each per-run spine step (ingest, newell_calibrate, wave_travel_time, stationarity, ou_robust); outputs do not depend on it"
+    type: integer
+    minimum: 1
   dt_s: {$ref: "#/$defs/posnum"}
   reader:
     type: object

@@ -148,6 +148,21 @@ def discover_runs(
                 f"'{ds['pattern']}' in '{ds['path']}'; expected at least one run file"
             )
         runs: dict[str, str] = {}
+        if ds["format"] in TRACK_FORMATS:
+            # a track file holds many runs (its leader-follower pieces): listed once, cached
+            limits = reader_settings(config, name)[0]
+            cache = Path(config.get("results_dir", "results"))
+            cache = (cache if cache.is_absolute() else base / cache) / ".pieces" / name
+            for f in files:
+                for run in track_runs_cached(f, ds["format"], limits, cache):
+                    if run in runs:
+                        raise WavetimeInputError(
+                            f"{source}: dataset '{name}': found run '{run}' in two files "
+                            f"({runs[run]}, {f}); expected file names that differ"
+                        )
+                    runs[run] = str(folder / Path(f).name)
+            out[name] = dict(sorted(runs.items()))
+            continue
         for f in files:
             run = run_name(f)
             if run in runs:
@@ -160,6 +175,81 @@ def discover_runs(
     if check_refs:
         check_references(config, out, source)
     return out
+
+
+#: formats whose file is a road section of many vehicles, cut into leader-follower runs
+TRACK_FORMATS = ("ngsim", "highd")
+
+
+def _sha256(path: str | os.PathLike[str]) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 22), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def track_runs_cached(
+    path: str | os.PathLike[str],
+    fmt: str,
+    limits: Mapping[str, Any],
+    cache_dir: str | os.PathLike[str],
+) -> list[str]:
+    """The runs (kept leader-follower pieces) of a track file, cached in a sidecar.
+
+    Reading an NGSIM or highD file and cutting it into pieces takes seconds
+    (:func:`wavetime.pipeline.batch.track_runs`); the workflow needs the run names every
+    time it builds its DAG. They are kept in ``{cache_dir}/{file name}.json`` with the
+    file's size, mtime and SHA-256 and the reader limits that cut it: the same size and
+    mtime (and limits) reuse the list; a changed mtime with the same size is checked by
+    the hash (a touch reuses it); anything else lists the pieces again.
+
+    Parameters
+    ----------
+    path
+        The track file.
+    fmt
+        ``"ngsim"`` or ``"highd"``.
+    limits
+        :class:`wavetime.io.ReaderLimits` fields (with ``dt_s``).
+    cache_dir
+        Folder of the sidecars (the workflow uses ``{results_dir}/.pieces/{dataset}``).
+
+    Returns
+    -------
+    list of str
+        The run names, sorted.
+    """
+    import json
+
+    from .meta import _jsonable, atomic_path
+    from .pipeline.batch import track_runs
+
+    st = os.stat(path)
+    key = {"format": fmt, "limits": _jsonable(dict(limits)), "size": st.st_size}
+    side = Path(cache_dir) / f"{Path(path).name}.json"
+    old: dict[str, Any] = {}
+    if side.is_file():
+        try:
+            old = json.loads(side.read_text())
+        except (OSError, ValueError):
+            old = {}
+    same = bool(old) and all(old.get(k) == v for k, v in key.items())
+    if same and old.get("mtime_ns") == st.st_mtime_ns:
+        return list(old["runs"])
+    digest = _sha256(path)
+    if same and old.get("sha256") == digest:
+        runs = list(old["runs"])
+        summary = old.get("summary", {})
+    else:
+        runs, summary = track_runs(Path(path), fmt, limits)
+    record = key | {"mtime_ns": st.st_mtime_ns, "sha256": digest, "runs": runs}
+    record["summary"] = summary
+    with atomic_path(side) as tmp:
+        tmp.write_text(json.dumps(record, sort_keys=True))
+    return runs
 
 
 def check_references(

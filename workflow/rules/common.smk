@@ -1,6 +1,7 @@
 # Config validation, run discovery and the input functions every stage uses.
 
 import os
+import re
 import sys
 
 # statsmodels' adfuller is ~10x slower with multi-threaded OpenBLAS on 2 cores; jobs run in
@@ -10,6 +11,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from snakemake.exceptions import WorkflowError
 
 from wavetime.config import (
+    TRACK_FORMATS,
     check_reader_settings,
     check_references,
     discover_runs,
@@ -19,6 +21,7 @@ from wavetime.config import (
     validate_config,
 )
 from wavetime.errors import WavetimeInputError
+from wavetime.pipeline.batch import batches_of
 from wavetime.meta import config_hash
 
 
@@ -87,12 +90,10 @@ wildcard_constraints:
 MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
-# Cluster batching: the per-run rules (ingest, newell_calibrate, wave_travel_time,
-# stationarity, sensitivity_run, trajectory_calibration) share the group "spine"; on a
-# cluster `--group-components spine=N` (set in workflow/profiles/slurm) merges N runs' chains
-# into one job, so job overhead does not dominate with 1e4-1e5 pairs. Local runs ignore
-# groups. (Snakemake reads group components only from the command line or a profile, after
-# the Snakefile is parsed, so the batch size lives in the profile, not in config.yaml.)
+# Batching (docs/DESIGN.md): the per-run steps run `batch_size` runs per job (batch.smk);
+# on a cluster the group "spine" (workflow/profiles/slurm: --group-components spine=N) can
+# merge N such jobs, and sensitivity_run / trajectory_calibration, into one SLURM job.
+BATCH_SIZE = int(config.get("batch_size", 250))
 
 
 def raw_file(wildcards):
@@ -102,6 +103,9 @@ def raw_file(wildcards):
 
 def runs_of(dataset):
     return sorted(RUNS[dataset])
+
+
+BATCHES = {ds: batches_of(runs_of(ds), BATCH_SIZE) for ds in DATASETS}
 
 
 def per_run(pattern, dataset):

@@ -1,30 +1,5 @@
-# Step 2 — Newell calibration by a genetic algorithm (section 3.2, eq. 1-3 and 6).
-
-
-rule newell_calibrate:
-    input:
-        f"{R}/{{dataset}}/canonical/{{run}}.parquet",
-    output:
-        f"{R}/{{dataset}}/newell/{{run}}.parquet",
-    log:
-        f"{R}/logs/newell_calibrate/{{dataset}}/{{run}}.log",
-    benchmark:
-        f"{R}/benchmarks/newell_calibrate/{{dataset}}/{{run}}.tsv"
-    group:
-        "spine"
-    conda:
-        "../../envs/environment.yaml"
-    resources:
-        mem_mb=400,
-        runtime=10,
-    params:
-        newell=newell_params(),
-        identification={
-            "pool_w": config["newell"].get("pool_w", False),
-            "w_profile_points": config["newell"].get("w_profile_points", 41),
-        },
-    script:
-        "../scripts/newell_calibrate.py"
+# Step 2 — Newell calibration by a genetic algorithm (section 3.2, eq. 1-3 and 6): the
+# per-run step is generated per batch in batch.smk; here its gather and the landscape.
 
 
 rule newell_gather:

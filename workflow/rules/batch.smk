@@ -1,0 +1,119 @@
+# Steps 1-5 per batch of runs: ingest, Newell GA (section 3.2, eq. 1-3, 6), tau~ and xi
+# (eq. 4-5), ADF/Vasicek (eq. 7-16) and the robust OU fit. One job per (data set, batch of
+# `batch_size` runs) instead of five per run, so Python start-up and imports are paid once
+# per batch and a run's tables pass from step to step in memory (docs/DESIGN.md,
+# "Batching"). The rules are generated here with concrete per-run outputs, so every per-run
+# path ({dataset}/canonical/{run}.parquet, newell/{run}.parquet, ...) is still a target and
+# an input of the per-run consumers; the bytes of every output do not depend on the batching.
+# A track file (format ngsim | highd) is ingested by one job per file: it is read once and
+# each of its leader-follower pieces is written as a canonical run.
+
+
+def _rule_name(step, dataset, k):
+    return f"{step}_{re.sub(r'[^A-Za-z0-9_]', '_', dataset)}_{k}"
+
+
+def _paths(folder, dataset, runs):
+    return [f"{R}/{dataset}/{folder}/{r}.parquet" for r in runs]
+
+
+def _segment_params(dataset):
+    seg = config["datasets"][dataset].get("segments", "none")
+    return config.get("segments", {}) if seg != "none" else {}
+
+
+def _track_files(dataset):
+    """{raw file: [runs]} of a track data set (its runs are the file's pieces)."""
+    files = {}
+    for run in runs_of(dataset):
+        files.setdefault(RUNS[dataset][run], []).append(run)
+    return files
+
+
+for _ds in DATASETS:
+    _seg = config["datasets"][_ds].get("segments", "none")
+    _tracks = config["datasets"][_ds]["format"] in TRACK_FORMATS
+    if _tracks:
+        for _i, (_file, _fruns) in enumerate(sorted(_track_files(_ds).items())):
+
+            rule:
+                name:
+                    _rule_name("ingest_tracks", _ds, _i)
+                input:
+                    raw=_file,
+                output:
+                    canonical=_paths("canonical", _ds, _fruns),
+                log:
+                    f"{R}/logs/ingest/{_ds}/file_{_i}.log",
+                benchmark:
+                    f"{R}/benchmarks/ingest/{_ds}/file_{_i}.tsv"
+                conda:
+                    "../../envs/environment.yaml"
+                resources:
+                    mem_mb=1000,
+                    runtime=30,
+                params:
+                    runs=_fruns,
+                    reader=reader_params(_ds, _fruns[0]),
+                script:
+                    "../scripts/ingest_tracks.py"
+
+    for _k, _runs in enumerate(BATCHES[_ds]):
+
+        rule:
+            name:
+                _rule_name("spine", _ds, _k)
+            input:
+                **(
+                    {"canonical": _paths("canonical", _ds, _runs)}
+                    if _tracks
+                    else {"raw": [RUNS[_ds][r] for r in _runs]}
+                ),
+            output:
+                **({} if _tracks else {"canonical": _paths("canonical", _ds, _runs)}),
+                newell=_paths("newell", _ds, _runs),
+                wtt=_paths("wave_travel_time", _ds, _runs),
+                stats=_paths("stats", _ds, _runs),
+                robust=_paths("ou_robust", _ds, _runs),
+                by_interval=_paths("ou_by_interval", _ds, _runs),
+                adequacy=_paths("adequacy", _ds, _runs),
+            log:
+                f"{R}/logs/spine/{_ds}/batch_{_k}.log",
+            benchmark:
+                f"{R}/benchmarks/spine/{_ds}/batch_{_k}.tsv"
+            group:
+                "spine"
+            conda:
+                "../../envs/environment.yaml"
+            resources:
+                mem_mb=1000,
+                runtime=10 + len(_runs),
+            params:
+                dataset=_ds,
+                runs=_runs,
+                # each step's own parameters: what its outputs' config_hash is made of
+                reader={} if _tracks else {r: reader_params(_ds, r) for r in _runs},
+                newell={
+                    "newell": newell_params(),
+                    "identification": {
+                        "pool_w": config["newell"].get("pool_w", False),
+                        "w_profile_points": config["newell"].get(
+                            "w_profile_points", 41
+                        ),
+                    },
+                },
+                wave_travel_time={
+                    "dt_s": config["dt_s"],
+                    "segments": _seg,
+                    "segment_params": _segment_params(_ds),
+                },
+                stationarity={"dt_s": config["dt_s"], "adf": config["adf"]},
+                ou_robust={
+                    "dt_s": config["dt_s"],
+                    "robust": config["ou_robust"],
+                    "regression": config["adf"]["regression"],
+                    "segments": _seg,
+                    "segment_params": _segment_params(_ds),
+                },
+            script:
+                "../scripts/spine_batch.py"

@@ -1,0 +1,21 @@
+"""Rules spine_<dataset>_<k>: steps 1-5 (ingest, Newell GA, tau~, ADF/Vasicek, the robust OU
+fit) of a batch of runs, each run's outputs at its per-run paths (wavetime.pipeline.batch)."""
+
+from wavetime.errors import user_errors
+from wavetime.pipeline.batch import run_batch
+
+with user_errors(snakemake.log[0]):
+    p = snakemake.params
+    run_batch(
+        p.runs,
+        {k: list(v) for k, v in snakemake.input.items()},
+        {k: list(v) for k, v in snakemake.output.items()},
+        {
+            "reader": p.reader,
+            "newell": p.newell,
+            "wave_travel_time": p.wave_travel_time,
+            "stationarity": p.stationarity,
+            "ou_robust": p.ou_robust,
+        },
+        dataset=p.dataset,
+    )
