@@ -34,7 +34,13 @@ for _ds in DATASETS:
     _seg = config["datasets"][_ds].get("segments", "none")
     _tracks = config["datasets"][_ds]["format"] in TRACK_FORMATS
     if _tracks:
+        _batch_of = {r: k for k, b in enumerate(BATCHES[_ds]) for r in b}
         for _i, (_file, _fruns) in enumerate(sorted(_track_files(_ds).items())):
+            # every batch's canonical tables also in one bundle: the batch's single input
+            _bundles = {
+                f"{R}/{_ds}/canonical_batches/{_k}.parquet": BATCHES[_ds][_k]
+                for _k in sorted({_batch_of[r] for r in _fruns})
+            }
 
             rule:
                 name:
@@ -43,6 +49,7 @@ for _ds in DATASETS:
                     raw=_file,
                 output:
                     canonical=_paths("canonical", _ds, _fruns),
+                    bundles=list(_bundles),
                 log:
                     f"{R}/logs/ingest/{_ds}/file_{_i}.log",
                 benchmark:
@@ -55,6 +62,7 @@ for _ds in DATASETS:
                 params:
                     runs=_fruns,
                     reader=reader_params(_ds, _fruns[0]),
+                    bundles=_bundles,
                 script:
                     "../scripts/ingest_tracks.py"
 
@@ -65,7 +73,7 @@ for _ds in DATASETS:
                 _rule_name("spine", _ds, _k)
             input:
                 **(
-                    {"canonical": _paths("canonical", _ds, _runs)}
+                    {"bundle": [f"{R}/{_ds}/canonical_batches/{_k}.parquet"]}
                     if _tracks
                     else {"raw": [RUNS[_ds][r] for r in _runs]}
                 ),
@@ -92,7 +100,7 @@ for _ds in DATASETS:
                 dataset=_ds,
                 runs=_runs,
                 # each step's own parameters: what its outputs' config_hash is made of
-                reader={} if _tracks else {r: reader_params(_ds, r) for r in _runs},
+                reader={} if _tracks else batch_reader_params(_ds, _runs),
                 newell={
                     "newell": newell_params(),
                     "identification": {

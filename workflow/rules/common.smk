@@ -143,6 +143,18 @@ def reader_params(dataset, run):
     }
 
 
+def batch_reader_params(dataset, runs):
+    """The reader parameters of a batch, compactly (wavetime.pipeline.batch.reader_of gives
+    each run's): the data set's, and the OpenACC time windows of the batch's runs."""
+    windows = config["datasets"][dataset].get("time_windows_s", {})
+    if config["datasets"][dataset]["format"] != "openacc":
+        windows = {}
+    return {
+        "base": reader_params(dataset, None),
+        "windows": {r: windows[r] for r in runs if windows.get(r) is not None},
+    }
+
+
 def spine_outputs():
     """Steps 1-5 of every data set (the `spine` target)."""
     out = []

@@ -6,5 +6,7 @@ from wavetime.pipeline.batch import split_tracks
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
-    summary = split_tracks(snakemake.input.raw, p.runs, list(snakemake.output.canonical), p.reader)
+    summary = split_tracks(
+        snakemake.input.raw, p.runs, list(snakemake.output.canonical), p.reader, p.bundles
+    )
     print(f"wavetime: {snakemake.input.raw}: {summary}")

@@ -25,7 +25,7 @@ from typing import Any
 
 import pandas as pd
 
-__all__ = ["OUTPUTS", "batches_of", "run_batch", "split_tracks", "track_runs"]
+__all__ = ["OUTPUTS", "batches_of", "reader_of", "run_batch", "split_tracks", "track_runs"]
 
 #: the per-run outputs of a batch (name -> folder under ``{results}/{dataset}``)
 OUTPUTS: dict[str, str] = {
@@ -159,32 +159,57 @@ def run_batch(
     runs
         The batch's runs, in order.
     inputs
-        ``{"raw": [raw file per run]}`` (the batch ingests them) or ``{"canonical": [...]}``
-        (runs of a track file, ingested by :func:`split_tracks`); lists aligned with
-        ``runs``.
+        ``{"raw": [raw file per run]}`` (the batch ingests them), lists aligned with
+        ``runs``, or ``{"bundle": [path]}``: the batch's canonical tables in one file, written
+        by :func:`split_tracks` beside the per-run ones (one input instead of one per run:
+        Snakemake checksums every input of a job once per output, so per-run inputs cost
+        ``7 B^2`` checksums per batch of ``B`` runs).
     outputs
         ``{name: [path per run]}`` for every name of :data:`OUTPUTS` (``canonical`` only
         with ``raw`` inputs).
     params
         Each step's parameters, exactly those a job of one run would hash into its outputs'
-        ``config_hash``: ``reader`` (``{run: reader parameters}``), ``newell``
+        ``config_hash``: ``reader`` (``{"base": ..., "windows": ...}``, :func:`reader_of`),
+        ``newell``
         (``{"newell": ..., "identification": ...}``), ``wave_travel_time``,
         ``stationarity``, ``ou_robust``.
     dataset
         The data set (it enters the GA seeds, :func:`wavetime.meta.derive_seed`).
     """
-    from ..meta import rejections
-
+    bundle = _read_bundle(inputs["bundle"][0]) if "bundle" in inputs else {}
     for k, run in enumerate(runs):
         out = {name: str(paths[k]) for name, paths in outputs.items()}
         if "raw" in inputs:
-            canon, rejected = _ingest(
-                str(inputs["raw"][k]), out["canonical"], params["reader"][run]
-            )
+            reader = reader_of(params["reader"], run)
+            canon, rejected = _ingest(str(inputs["raw"][k]), out["canonical"], reader)
         else:
-            path = str(inputs["canonical"][k])
-            canon, rejected = pd.read_parquet(path), rejections(path)
+            canon, rejected = bundle[run], []
         _chain(run, canon, rejected, out, params, dataset)
+
+
+def reader_of(reader: Mapping[str, Any], run: str) -> dict[str, Any]:
+    """One run's reader parameters from a batch's ``{"base": ..., "windows": {run: [a, b]}}``
+    (the data set's reader parameters, and the OpenACC time windows of the runs that have
+    one): exactly the dict the workflow's ``reader_params(dataset, run)`` gives."""
+    out = dict(reader["base"])
+    window = reader.get("windows", {}).get(run)
+    if window is not None:
+        out["options"] = dict(out["options"]) | {"time_window_s": window}
+    return out
+
+
+def _read_bundle(path: str) -> dict[str, pd.DataFrame]:
+    """``{run: canonical table}`` of a batch bundle written by :func:`split_tracks`, each
+    table as :meth:`wavetime.io.TrackPieces.run_table` gives it."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(path).to_pandas()
+    out = {}
+    for run, g in table.groupby("run", sort=False, observed=True):
+        df = g.reset_index(drop=True)
+        df["run"] = pd.Series([str(run)] * len(df), dtype=str)
+        out[str(run)] = df
+    return out
 
 
 def _read_tracks(path: str | Path, fmt: str, limits: Any) -> pd.DataFrame:
@@ -222,6 +247,7 @@ def split_tracks(
     runs: Sequence[str],
     outputs: Sequence[str],
     reader: Mapping[str, Any],
+    bundles: Mapping[str, Sequence[str]] | None = None,
 ) -> dict[str, int]:
     """Ingest of a track file: read it once, write every kept pair piece as a canonical run.
 
@@ -236,6 +262,9 @@ def split_tracks(
     reader
         The reader parameters (``format, limits, options, on_bad_input``) as for one run;
         they are each output's ``config_hash``.
+    bundles
+        ``{bundle path: [runs]}``: also write each batch's canonical tables in one file (the
+        spine batch's single input, :func:`run_batch`).
 
     Returns
     -------
@@ -256,13 +285,10 @@ def split_tracks(
             "(rerun Snakemake to list them again)"
         )
     summary = dict(pieces.summary)
+    extra = {"source": str(path), "rejected": None, "units": CANONICAL_UNITS, "pairing": summary}
     for run, dest in zip(runs, outputs, strict=True):
-        df = pieces.run_table(run)
-        extra = {
-            "source": str(path),
-            "rejected": None,
-            "units": CANONICAL_UNITS,
-            "pairing": summary,
-        }
-        write_parquet(df, dest, params=reader, extra=extra)
+        write_parquet(pieces.run_table(run), dest, params=reader, extra=extra)
+    for dest, members in (bundles or {}).items():
+        parts = [pieces.run_table(r) for r in members]
+        write_parquet(pd.concat(parts, ignore_index=True), dest, params=reader, extra=extra)
     return summary

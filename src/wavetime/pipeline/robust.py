@@ -118,7 +118,8 @@ def robust_run(
         Run name and data step.
     step_s, min_obs, smoothing_s
         Passed to :func:`wavetime.stats.integrated_ou_mle` (``smoothing_s``: a known
-        moving-average span of the positions, 0, or ``"auto"``).
+        moving-average span of the positions, 0, or ``"auto"``). With ``"auto"`` the fits at
+        the ends of the w interval use the span adopted at the pair's own w: only w moves.
     segments, segment_params
         As for :func:`wavetime.pipeline.wave_travel_time_run`.
 
@@ -129,8 +130,8 @@ def robust_run(
     """
     from ..stats import integrated_ou_mle
 
-    def fit(tau: np.ndarray) -> dict[str, Any]:
-        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing_s)
+    def fit(tau: np.ndarray, smoothing: float | str = smoothing_s) -> dict[str, Any]:
+        return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing)
 
     at_w: dict[str, dict[tuple[int, int], np.ndarray]] = {}
     for end in ("w_low_mps", "w_high_mps"):
@@ -144,8 +145,11 @@ def robust_run(
     rows = []
     for (follower, segment), tau in _tau_series(wtt).items():
         res = fit(tau)
-        lo = fit(at_w["w_low_mps"][(follower, segment)])
-        hi = fit(at_w["w_high_mps"][(follower, segment)])
+        # the ends of the w interval move w only: the processing model (the moving-average
+        # span "auto" adopted for the pair's own w) is held, not searched again
+        held = float(res["smoothing_s"]) if smoothing_s == "auto" else smoothing_s
+        lo = fit(at_w["w_low_mps"][(follower, segment)], held)
+        hi = fit(at_w["w_high_mps"][(follower, segment)], held)
         rows.append(
             {
                 "run": run,
