@@ -90,6 +90,11 @@ alpha ~ 0.03 1/s, eta1 ~ 0.996) is added to every vehicle. All draws come from
 ``numpy.random.default_rng`` seeded with ``wavetime.meta.derive_seed(seed, "bench_scaling",
 run)``.
 
+``--ngsim N [N ...]`` instead runs synthetic NGSIM-layout sections of ``N`` pairs (issue 10:
+``format: ngsim``, batches of ``--batch-size`` runs) and prints the issue's throughput
+targets, measured (``benchmarks/_scaling_ngsim.py``; ``--dag-pairs`` then sizes the dry run on
+cached piece lists, e.g. ``--ngsim 1000 10000 --dag-pairs 100000 --batch-size 500``).
+
 Temporary directories are removed at the end (also on error or Ctrl-C) unless ``--keep``.
 """
 
@@ -860,7 +865,28 @@ def main(argv: list[str] | None = None) -> int:
         help="print the report of a --json file again (runs nothing; the model "
         "options --predict --slots --batch-size --job-overhead-s apply)",
     )
+    ap.add_argument(
+        "--ngsim",
+        type=int,
+        nargs="+",
+        default=None,
+        help="NGSIM-layout sections of these pair counts instead (issue 10 targets; "
+        "benchmarks/_scaling_ngsim.py); --batch-size is then the config's batch_size, "
+        "--dag-pairs the size of the cached-listing dry run",
+    )
     args = ap.parse_args(argv)
+    if args.ngsim:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from _scaling_ngsim import run as run_ngsim
+
+        return run_ngsim(
+            sorted(set(args.ngsim)),
+            args.cores,
+            args.batch_size,
+            args.dag_pairs,
+            args.predict,
+            args.keep,
+        )
     if args.platoon < 2:
         ap.error("--platoon must be at least 2 (a leader and a follower)")
     if args.from_json is not None:

@@ -37,6 +37,7 @@ for _ds in DATASETS:
         _batch_of = {r: k for k, b in enumerate(BATCHES[_ds]) for r in b}
         for _i, (_file, _fruns) in enumerate(sorted(_track_files(_ds).items())):
             # every batch's canonical tables also in one bundle: the batch's single input
+            # (batches of a track data set never span two files: common.smk)
             _bundles = {
                 f"{R}/{_ds}/canonical_batches/{_k}.parquet": BATCHES[_ds][_k]
                 for _k in sorted({_batch_of[r] for r in _fruns})
@@ -60,9 +61,9 @@ for _ds in DATASETS:
                     mem_mb=1000,
                     runtime=30,
                 params:
-                    runs=_fruns,
+                    # small params: Snakemake stores them once per output file
                     reader=reader_params(_ds, _fruns[0]),
-                    bundles=_bundles,
+                    batch_size=BATCH_SIZE,
                 script:
                     "../scripts/ingest_tracks.py"
 
@@ -98,7 +99,6 @@ for _ds in DATASETS:
                 runtime=10 + len(_runs),
             params:
                 dataset=_ds,
-                runs=_runs,
                 # each step's own parameters: what its outputs' config_hash is made of
                 reader={} if _tracks else batch_reader_params(_ds, _runs),
                 newell={

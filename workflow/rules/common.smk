@@ -105,7 +105,18 @@ def runs_of(dataset):
     return sorted(RUNS[dataset])
 
 
-BATCHES = {ds: batches_of(runs_of(ds), BATCH_SIZE) for ds in DATASETS}
+def _batches(dataset):
+    """Batches of a data set's runs; a track data set's never span two files (each file's
+    ingest job writes its batches' bundles)."""
+    if config["datasets"][dataset]["format"] not in TRACK_FORMATS:
+        return batches_of(runs_of(dataset), BATCH_SIZE)
+    files = {}
+    for run in runs_of(dataset):
+        files.setdefault(RUNS[dataset][run], []).append(run)
+    return [b for f in sorted(files) for b in batches_of(files[f], BATCH_SIZE)]
+
+
+BATCHES = {ds: _batches(ds) for ds in DATASETS}
 
 
 def per_run(pattern, dataset):

@@ -1,0 +1,277 @@
+"""NGSIM-layout throughput (issue 10) for ``bench_scaling.py --ngsim N [N ...]``.
+
+For every ``N`` a synthetic NGSIM section (``wavetime.synthetic_ngsim``: 3 lanes, Newell's
+rule, one cut-in per ~22 pairs, sized for at least ``N`` pairs of >= 30 s, the sizing of
+``bench_ngsim.py``) is written as a classic NGSIM CSV and run through the spine as one data
+set (``format: ngsim``, ``batch_size`` runs per job, the production ``newell`` section):
+targets ``newell, adf, vasicek, ou_robust`` ``.parquet``. Measured:
+
+* **DAG build**: ``snakemake -n`` twice (first: the file's pieces are listed and cached in
+  ``{results}/.pieces``; second: from the cache);
+* **wall** and **CPU** of the run: the whole process tree (``RUSAGE_CHILDREN``), Snakemake's
+  own (psutil), and *job CPU* = tree - Snakemake;
+* **start-up + imports per job**: a fresh interpreter importing what a batch job imports
+  (``snakemake.script`` for the script preamble, ``wavetime.pipeline.batch`` and the science
+  modules it calls: numba, statsmodels, arch), CPU measured, times the number of jobs;
+* **peak RSS of any job**: ``max_rss`` of the jobs' benchmark TSVs.
+
+The 10^5 prediction is ``DAG build at 10^5`` (a dry run on 10 placeholder files whose cached
+piece lists name 10^4 runs each: the steady state; the first listing of real files costs the
+measured read + pairing time, ``bench_ngsim.py``) + job CPU per pair at the largest ``N`` x
+10^5 / cores + Snakemake's CPU per pair x 10^5 (it runs beside the jobs; counted in full).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import resource
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+from wavetime.io import ReaderLimits
+from wavetime.meta import _jsonable
+
+REPO = Path(__file__).resolve().parents[1]
+TARGETS = ("newell", "adf", "vasicek", "ou_robust")
+IMPORTS = (
+    "import snakemake.script, pandas, pyarrow.parquet, wavetime.pipeline.batch, "
+    "wavetime.pipeline, wavetime.newell, wavetime.wave_speed, wavetime.wave, wavetime.stats; "
+    "from statsmodels.tsa.stattools import adfuller, kpss; "
+    "from statsmodels.stats.diagnostic import acorr_ljungbox; "
+    "from arch.unitroot import ADF, PhillipsPerron"
+)
+TARGET = {
+    "job CPU per pair (s)": 0.1,
+    "start-up share of job CPU": 0.10,
+    "wall 10^4 pairs (s)": 600.0,
+    "10^5 predicted (h)": 1.5,
+    "DAG build 10^5 (s)": 60.0,
+    "peak job RSS (MiB)": 1024.0,
+}
+
+
+def _workdir(root: Path, batch_size: int) -> Path:
+    wd = root / "wd"
+    for item in ("Snakefile", "workflow", "config", "envs", "data/paper"):
+        src = REPO / item
+        (wd / item).parent.mkdir(parents=True, exist_ok=True)
+        if src.is_dir():
+            shutil.copytree(src, wd / item, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy2(src, wd / item)
+    full = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    cfg = {
+        "datasets": {
+            "hefei": None,
+            "vicolungo": None,
+            "ngsim": {"format": "ngsim", "path": "data/ngsim", "pattern": "*.csv"},
+        },
+        "newell": full["newell"],
+        "batch_size": batch_size,
+        "tables": {"table1": ["ngsim"], "table2": []},
+    }
+    (wd / "ngsim.yaml").write_text(yaml.safe_dump(cfg))
+    (wd / "data" / "ngsim").mkdir(parents=True, exist_ok=True)
+    return wd
+
+
+def _cmd(cores: int, *extra: str) -> list[str]:
+    exe = Path(sys.executable).with_name("snakemake")
+    tg = [f"results-smoke/ngsim/{t}.parquet" for t in TARGETS]
+    return [
+        str(exe),
+        f"-c{cores}",
+        *extra,
+        *tg,
+        "--configfile",
+        "config/smoke.yaml",
+        "ngsim.yaml",
+        "--replace-workflow-config",
+        "--max-jobs-per-timespan",
+        "1000/10s",
+    ]
+
+
+def _timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd[:3])} ... failed:\n{proc.stderr[-3000:]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu, proc.stdout + proc.stderr
+
+
+def startup_cpu_s() -> float:
+    """CPU of a fresh interpreter that imports what a batch job imports (median of 3)."""
+    vals = []
+    for _ in range(3):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run([sys.executable, "-c", IMPORTS], check=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        vals.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+    return sorted(vals)[1]
+
+
+def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> dict:
+    """One NGSIM-layout section of >= ``n`` pairs through the spine (module docstring)."""
+    import pandas as pd
+    import psutil
+
+    from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
+
+    wd = _workdir(root, batch_size)
+    syn = synthetic_ngsim(
+        n_per_lane=math.ceil(1.12 * n / 3) + 1, n_cutins=max(1, n // 22), seed=seed
+    )
+    write_ngsim(syn, wd / "data" / "ngsim" / f"ngsim_{n}.csv")
+    dag_first, _, _ = _timed(_cmd(cores, "-n"), wd)
+    dag_cached, _, dry = _timed(_cmd(cores, "-n"), wd)
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    log_path = root / "snakemake.log"
+    with open(log_path, "w") as log:
+        p = subprocess.Popen(_cmd(cores), cwd=wd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        own = 0.0
+        sp = psutil.Process(p.pid)
+        while p.poll() is None:
+            try:
+                c = sp.cpu_times()
+                own = c.user + c.system
+            except psutil.Error:
+                pass
+            time.sleep(0.2)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if p.returncode != 0:
+        raise RuntimeError(f"snakemake failed:\n{log_path.read_text()[-3000:]}")
+    tree = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    res = wd / "results-smoke"
+    pairs = len(pd.read_parquet(res / "ngsim" / "newell.parquet"))
+    tsv = [pd.read_csv(f, sep="\t") for f in sorted((res / "benchmarks").rglob("*.tsv"))]
+    max_rss = max(float(pd.to_numeric(t["max_rss"], errors="coerce").max()) for t in tsv)
+    n_jobs = sum(1 for line in dry.splitlines() if re.match(r"^\s*(local)?rule \w+:", line))
+    return {
+        "n": n,
+        "pairs": pairs,
+        "cores": cores,
+        "batch_size": batch_size,
+        "jobs": n_jobs,
+        "dag_first_s": dag_first,
+        "dag_cached_s": dag_cached,
+        "wall_s": wall,
+        "tree_cpu_s": tree,
+        "snakemake_cpu_s": own,
+        "job_cpu_s": tree - own,
+        "max_job_rss_mib": max_rss,
+    }
+
+
+def dag_at(n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10) -> float:
+    """Dry-run time of the spine on ``n_runs`` runs of ``files`` placeholder NGSIM files whose
+    cached piece lists (``{results}/.pieces``) name the runs (wavetime.config.track_runs_cached
+    trusts a sidecar of the same size, mtime and limits)."""
+    from wavetime.config import reader_settings
+
+    wd = _workdir(root, batch_size)
+    cfg = yaml.safe_load((wd / "config" / "smoke.yaml").read_text())
+    cfg.update(yaml.safe_load((wd / "ngsim.yaml").read_text()))
+    limits = reader_settings(cfg, "ngsim")[0]
+    ReaderLimits(**limits)  # the same fields the workflow passes
+    side = wd / "results-smoke" / ".pieces" / "ngsim"
+    side.mkdir(parents=True)
+    per = math.ceil(n_runs / files)
+    for i in range(files):
+        f = wd / "data" / "ngsim" / f"section_{i}.csv"
+        f.write_text("placeholder\n")
+        st = f.stat()
+        runs = sorted(f"section_{i}_f{k + 2}_l{k + 1}_t0" for k in range(per))
+        rec = {
+            "format": "ngsim",
+            "limits": _jsonable(dict(limits)),
+            "size": st.st_size,
+            "mtime_ns": st.st_mtime_ns,
+            "sha256": "",
+            "runs": runs,
+            "summary": {},
+        }
+        (side / f"{f.name}.json").write_text(json.dumps(rec, sort_keys=True))
+    wall, _, _ = _timed(_cmd(cores, "-n"), wd)
+    return wall
+
+
+def report(rows: list[dict], dag_1e5: float | None, startup: float, predict: int) -> str:
+    lines = [
+        f"start-up + imports of one job (fresh interpreter): {startup:.2f} s CPU",
+        "pairs  cores  batch  jobs  DAG first/cached s  wall s  pairs/s  job CPU s/pair"
+        "  start-up share  Snakemake CPU s  peak job RSS MiB",
+    ]
+    for r in rows:
+        share = startup * r["jobs"] / r["job_cpu_s"]
+        r["startup_share"] = share
+        lines.append(
+            f"{r['pairs']:5d}  {r['cores']:5d}  {r['batch_size']:5d}  {r['jobs']:4d}  "
+            f"{r['dag_first_s']:8.1f} / {r['dag_cached_s']:5.1f}  {r['wall_s']:6.1f}  "
+            f"{r['pairs'] / r['wall_s']:7.1f}  {r['job_cpu_s'] / r['pairs']:14.3f}  "
+            f"{share:14.1%}  {r['snakemake_cpu_s']:15.1f}  {r['max_job_rss_mib']:16.0f}"
+        )
+    big = max(rows, key=lambda r: r["pairs"])
+    per_job = big["job_cpu_s"] / big["pairs"]
+    per_snake = big["snakemake_cpu_s"] / big["pairs"]
+    pred_h = ((dag_1e5 or 0.0) + predict * (per_job / big["cores"] + per_snake)) / 3600
+    got = {
+        "job CPU per pair (s)": per_job,
+        "start-up share of job CPU": big["startup_share"],
+        "wall 10^4 pairs (s)": big["wall_s"] * 10_000 / big["pairs"],
+        "10^5 predicted (h)": pred_h,
+        "DAG build 10^5 (s)": dag_1e5 if dag_1e5 is not None else float("nan"),
+        "peak job RSS (MiB)": max(r["max_job_rss_mib"] for r in rows),
+    }
+    lines.append(f"targets (largest N = {big['pairs']} pairs, {big['cores']} cores):")
+    for k, v in got.items():
+        ok = "met" if v <= TARGET[k] else ("NOT MET" if v == v else "not measured")
+        lines.append(f"  {k:28s} {v:10.3f}   target <= {TARGET[k]:g}   {ok}")
+    return "\n".join(lines)
+
+
+def run(
+    sizes: list[int], cores: int, batch_size: int, dag_runs: int, predict: int, keep: bool
+) -> int:
+    import tempfile
+
+    rows, dirs = [], []
+    try:
+        startup = startup_cpu_s()
+        for n in sizes:
+            root = Path(tempfile.mkdtemp(prefix=f"wavetime_ngsim_{n}_"))
+            dirs.append(root)
+            print(f"NGSIM-layout section of >= {n} pairs in {root} ...", flush=True)
+            rows.append(measure(n, cores, batch_size, root))
+            print(f"  {rows[-1]['pairs']} pairs, {rows[-1]['wall_s']:.1f} s wall", flush=True)
+        dag = None
+        if dag_runs:
+            root = Path(tempfile.mkdtemp(prefix="wavetime_ngsim_dag_"))
+            dirs.append(root)
+            print(f"dry run on {dag_runs} runs (cached piece lists) in {root} ...", flush=True)
+            dag = dag_at(dag_runs, cores, batch_size, root)
+    except RuntimeError as exc:
+        print(f"FAILED: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        if not keep:
+            for d in dirs:
+                shutil.rmtree(d, ignore_errors=True)
+    print(report(rows, dag, startup, predict))
+    return 0

@@ -1,0 +1,116 @@
+"""Batching helpers (wavetime.pipeline.batch) and the cached piece listing of track files
+(wavetime.config.track_runs_cached)."""
+
+from __future__ import annotations
+
+import os
+
+import pandas as pd
+import pytest
+
+import wavetime.pipeline.batch as batch
+from wavetime.config import track_runs_cached
+from wavetime.pipeline.batch import batches_of, reader_of, run_batch, split_tracks
+from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
+
+
+def test_batches_are_consecutive_sorted_runs():
+    runs = [f"r{i}" for i in (5, 1, 3, 2, 4)]
+    assert batches_of(runs, 2) == [["r1", "r2"], ["r3", "r4"], ["r5"]]
+    assert batches_of(runs, 10) == [sorted(runs)]
+    assert batches_of(runs, 1) == [[r] for r in sorted(runs)]
+    with pytest.raises(ValueError, match="batch size"):
+        batches_of(runs, 0)
+
+
+def test_reader_of_adds_only_the_runs_own_window():
+    base = {"format": "openacc", "limits": {"dt_s": 0.1}, "options": {"vehicles": [1, 2]}}
+    reader = {"base": base, "windows": {"a": [0.0, 10.0]}}
+    assert reader_of(reader, "a")["options"] == {"vehicles": [1, 2], "time_window_s": [0.0, 10.0]}
+    assert reader_of(reader, "b") == base
+    assert "time_window_s" not in base["options"]  # the base is not modified
+
+
+@pytest.fixture()
+def small_file(tmp_path):
+    data = synthetic_ngsim(n_per_lane=6, n_cutins=1, seed=2)
+    return write_ngsim(data, tmp_path / "section.csv"), data
+
+
+LIMITS = {"dt_s": 0.1, "min_duration_s": 30.0}
+
+
+def test_listing_is_cached_by_size_mtime_and_hash(small_file, tmp_path, monkeypatch):
+    path, _ = small_file
+    calls = []
+    real = batch.track_runs
+
+    def counting(*a, **k):
+        calls.append(1)
+        return real(*a, **k)
+
+    monkeypatch.setattr(batch, "track_runs", counting)
+    cache = tmp_path / "cache"
+    first = track_runs_cached(path, "ngsim", LIMITS, cache)
+    assert len(calls) == 1 and first == sorted(first) and len(first) > 0
+    assert track_runs_cached(path, "ngsim", LIMITS, cache) == first and len(calls) == 1
+    st = os.stat(path)
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a touch: same bytes
+    assert track_runs_cached(path, "ngsim", LIMITS, cache) == first and len(calls) == 1
+    fewer = track_runs_cached(path, "ngsim", LIMITS | {"min_duration_s": 55.0}, cache)
+    assert len(calls) == 2 and set(fewer) <= set(first)  # other limits: listed again
+    with open(path, "a") as fh:  # an edit: listed again
+        fh.write("\n")
+    track_runs_cached(path, "ngsim", LIMITS, cache)
+    assert len(calls) == 3
+
+
+def test_split_and_batch_from_the_bundle(small_file, tmp_path):
+    path, _ = small_file
+    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
+    reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
+    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
+    bundle = str(tmp_path / "bundle.parquet")
+    split_tracks(path, runs, canon, reader, {bundle: runs})
+    one = pd.read_parquet(canon[0])
+    from_bundle = batch._read_bundle(bundle)
+    assert list(from_bundle) == runs
+    pd.testing.assert_frame_equal(from_bundle[runs[0]], one)
+    with pytest.raises(Exception, match="pieces"):
+        split_tracks(path, runs[:-1], canon[:-1], reader)
+    names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
+    outputs = {n: [str(tmp_path / n / f"{r}.parquet") for r in runs[:2]] for n in names}
+    params = {
+        "newell": {
+            "newell": {
+                "tau_bounds_s": [0.1, 3.0],
+                "w_bounds_mps": [3.0, 8.0],
+                "vmax_mps": None,
+                "n_starts": 1,
+                "ga": {"pop_size": 8, "generations": 3},
+                "seed": 1,
+            },
+            "identification": {"pool_w": False, "w_profile_points": 11},
+        },
+        "wave_travel_time": {"dt_s": 0.1, "segments": "none", "segment_params": {}},
+        "stationarity": {"dt_s": 0.1, "adf": {"regression": "c", "maxlag": 10}},
+        "ou_robust": {
+            "dt_s": 0.1,
+            "robust": {
+                "step_s": 1.0,
+                "min_obs": 20,
+                "smoothing_s": 0.0,
+                "intervals_s": [0.1, 1.0],
+                "ljung_box_lags": 5,
+            },
+            "regression": "c",
+            "segments": "none",
+            "segment_params": {},
+        },
+    }
+    run_batch(runs[:2], {"bundle": [bundle]}, outputs, params, dataset="s")
+    for n in names:
+        for f in outputs[n]:
+            assert os.path.getsize(f) > 0
+    newell = pd.read_parquet(outputs["newell"][0])
+    assert list(newell["run"]) == [runs[0]]
