@@ -90,8 +90,6 @@ for _ds in DATASETS:
                 f"{R}/logs/spine/{_ds}/batch_{_k}.log",
             benchmark:
                 f"{R}/benchmarks/spine/{_ds}/batch_{_k}.tsv"
-            group:
-                "spine"
             conda:
                 "../../envs/environment.yaml"
             resources:

@@ -90,9 +90,10 @@ wildcard_constraints:
 MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
-# Batching (docs/DESIGN.md): the per-run steps run `batch_size` runs per job (batch.smk);
-# on a cluster the group "spine" (workflow/profiles/slurm: --group-components spine=N) can
-# merge N such jobs, and sensitivity_run / trajectory_calibration, into one SLURM job.
+# Batching (docs/DESIGN.md): steps 1-5 run `batch_size` runs per job (batch.smk), on a
+# cluster too (one SLURM job per batch). The per-run rules left (sensitivity_run,
+# trajectory_calibration) share the group "spine": `--group-components spine=N`
+# (workflow/profiles/slurm) merges N of them into one SLURM job.
 BATCH_SIZE = int(config.get("batch_size", 250))
 
 

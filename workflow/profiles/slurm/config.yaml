@@ -20,9 +20,9 @@ default-resources:
   mem_mb: 1000
   runtime: 30                   # minutes
   cpus_per_task: 1
-# batch size: the per-run rules form the group "spine"; this many runs' chains (ingest,
-# newell_calibrate, wave_travel_time, stationarity, ...) become one SLURM job, run one after
-# the other on one core. 50 runs of a 10-pair platoon = 500 pairs per job.
+# steps 1-5 are batched by the rules themselves (config batch_size runs per job, one SLURM
+# job per batch); the per-run rules left (sensitivity_run, trajectory_calibration) form the
+# group "spine": this many of them become one SLURM job, run one after the other on one core.
 group-components:
   - "spine=50"
 # Snakemake's default 100/1s rate limit costs O(jobs^1.8) scheduler CPU on big DAGs
