@@ -97,7 +97,8 @@ def _hashes(root: Path) -> dict[str, str]:
     return {
         str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
         for p in sorted(root.rglob("*.parquet"))
-        if "benchmarks" not in p.parts and ".pieces" not in p.parts
+        # the batch bundles are the batching itself (their runs depend on batch_size)
+        if not {"benchmarks", ".pieces", "canonical_batches"} & set(p.parts)
     }
 
 
