@@ -161,7 +161,7 @@ def test_report_renders_in_a_headless_browser(smoke_run):
 
 
 #: steps 1-5 run per batch (workflow/rules/batch.smk): rule spine_<dataset>_<k>
-_BATCH_RULE = re.compile(r"^(spine|ingest_tracks)_.+_\d+$")
+_BATCH_RULE = re.compile(r"^(spine|ingest|ingest_tracks)_.+_\d+$")
 
 
 def _job_counts(dry_run_stdout: str) -> dict[str, int]:
@@ -189,7 +189,8 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
     proc = run_smoke(smoke_run, "-n")
     counts = _job_counts(proc.stdout)
     # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
-    assert counts.get("spine") == 1, counts  # the batch holding the run (steps 1-5)
+    # the batch holding the run: its ingest (step 1) and steps 2-5
+    assert counts.get("ingest") == 1 and counts.get("spine") == 1, counts
     for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)
     assert counts.get("paper_table") == 1  # table1 only: table2 is vicolungo
@@ -231,10 +232,11 @@ def test_changing_one_config_value_reruns_exactly_its_jobs(smoke_run, tmp_path):
     cmd = [*_snakemake(), "-n", "--configfile", str(changed), "--replace-workflow-config"]
     proc = subprocess.run(cmd, cwd=smoke_run, capture_output=True, text=True, timeout=300)
     counts = _job_counts(proc.stdout)
-    # adf.* reaches the spine batches (steps 1-5 are one job per batch: one per data set
+    # adf.* reaches the spine batches (steps 2-5 are one job per batch: one per data set
     # here, 2 + 1 runs) and the sensitivity runs through params; nothing else upstream
     assert counts.get("spine") == 2 and counts.get("sensitivity_run") == 3, counts
     for rule in [
+        "ingest",
         "trajectory_calibration",
         "platoon_calibration",
         "fig09_sqrt_n",

@@ -68,6 +68,28 @@ for _ds in DATASETS:
                     "../scripts/ingest_tracks.py"
 
     for _k, _runs in enumerate(BATCHES[_ds]):
+        if not _tracks:
+
+            # step 1 apart, so that a change of steps 2-5 leaves the canonical tables (and
+            # their consumers) alone
+            rule:
+                name:
+                    _rule_name("ingest", _ds, _k)
+                input:
+                    raw=[RUNS[_ds][r] for r in _runs],
+                output:
+                    canonical=_paths("canonical", _ds, _runs),
+                log:
+                    f"{R}/logs/ingest/{_ds}/batch_{_k}.log",
+                conda:
+                    "../../envs/environment.yaml"
+                resources:
+                    mem_mb=1000,
+                    runtime=5 + len(_runs),
+                params:
+                    reader=batch_reader_params(_ds, _runs),
+                script:
+                    "../scripts/ingest_batch.py"
 
         rule:
             name:
@@ -76,10 +98,9 @@ for _ds in DATASETS:
                 **(
                     {"bundle": [f"{R}/{_ds}/canonical_batches/{_k}.parquet"]}
                     if _tracks
-                    else {"raw": [RUNS[_ds][r] for r in _runs]}
+                    else {"canonical": _paths("canonical", _ds, _runs)}
                 ),
             output:
-                **({} if _tracks else {"canonical": _paths("canonical", _ds, _runs)}),
                 newell=_paths("newell", _ds, _runs),
                 wtt=_paths("wave_travel_time", _ds, _runs),
                 stats=_paths("stats", _ds, _runs),
@@ -98,7 +119,6 @@ for _ds in DATASETS:
             params:
                 dataset=_ds,
                 # each step's own parameters: what its outputs' config_hash is made of
-                reader={} if _tracks else batch_reader_params(_ds, _runs),
                 newell={
                     "newell": newell_params(),
                     "identification": {

@@ -15,7 +15,6 @@ with user_errors(snakemake.log[0]):
         {k: list(v) for k, v in snakemake.input.items()},
         {k: list(v) for k, v in snakemake.output.items()},
         {
-            "reader": p.reader,
             "newell": p.newell,
             "wave_travel_time": p.wave_travel_time,
             "stationarity": p.stationarity,

@@ -25,7 +25,15 @@ from typing import Any
 
 import pandas as pd
 
-__all__ = ["OUTPUTS", "batches_of", "reader_of", "run_batch", "split_tracks", "track_runs"]
+__all__ = [
+    "OUTPUTS",
+    "batches_of",
+    "ingest_batch",
+    "reader_of",
+    "run_batch",
+    "split_tracks",
+    "track_runs",
+]
 
 #: the per-run outputs of a batch (name -> folder under ``{results}/{dataset}``)
 OUTPUTS: dict[str, str] = {
@@ -176,15 +184,29 @@ def run_batch(
     dataset
         The data set (it enters the GA seeds, :func:`wavetime.meta.derive_seed`).
     """
+    from ..meta import rejections
+
     bundle = _read_bundle(inputs["bundle"][0]) if "bundle" in inputs else {}
     for k, run in enumerate(runs):
         out = {name: str(paths[k]) for name, paths in outputs.items()}
         if "raw" in inputs:
             reader = reader_of(params["reader"], run)
             canon, rejected = _ingest(str(inputs["raw"][k]), out["canonical"], reader)
+        elif "canonical" in inputs:
+            path = str(inputs["canonical"][k])
+            canon, rejected = pd.read_parquet(path), rejections(path)
         else:
             canon, rejected = bundle[run], []
         _chain(run, canon, rejected, out, params, dataset)
+
+
+def ingest_batch(
+    runs: Sequence[str], raws: Sequence[str], dests: Sequence[str], reader: Mapping[str, Any]
+) -> None:
+    """Step 1 of a batch of run files: each read (:func:`wavetime.io.read_or_reject`) and
+    written as its canonical table, with the metadata a job of one run wrote."""
+    for run, raw, dest in zip(runs, raws, dests, strict=True):
+        _ingest(str(raw), str(dest), reader_of(reader, run))
 
 
 def reader_of(reader: Mapping[str, Any], run: str) -> dict[str, Any]:
