@@ -1,6 +1,7 @@
 # Config validation, run discovery and the input functions every stage uses.
 
 import os
+import re
 import sys
 
 # statsmodels' adfuller is ~10x slower with multi-threaded OpenBLAS on 2 cores; jobs run in
@@ -10,6 +11,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from snakemake.exceptions import WorkflowError
 
 from wavetime.config import (
+    TRACK_FORMATS,
     check_reader_settings,
     check_references,
     discover_runs,
@@ -19,6 +21,7 @@ from wavetime.config import (
     validate_config,
 )
 from wavetime.errors import WavetimeInputError
+from wavetime.pipeline.batch import batches_of
 from wavetime.meta import config_hash
 
 
@@ -87,12 +90,11 @@ wildcard_constraints:
 MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
-# Cluster batching: the per-run rules (ingest, newell_calibrate, wave_travel_time,
-# stationarity, sensitivity_run, trajectory_calibration) share the group "spine"; on a
-# cluster `--group-components spine=N` (set in workflow/profiles/slurm) merges N runs' chains
-# into one job, so job overhead does not dominate with 1e4-1e5 pairs. Local runs ignore
-# groups. (Snakemake reads group components only from the command line or a profile, after
-# the Snakefile is parsed, so the batch size lives in the profile, not in config.yaml.)
+# Batching (docs/DESIGN.md): steps 1-5 run `batch_size` runs per job (batch.smk), on a
+# cluster too (one SLURM job per batch). The per-run rules left (sensitivity_run,
+# trajectory_calibration) share the group "spine": `--group-components spine=N`
+# (workflow/profiles/slurm) merges N of them into one SLURM job.
+BATCH_SIZE = int(config.get("batch_size", 250))
 
 
 def raw_file(wildcards):
@@ -102,6 +104,20 @@ def raw_file(wildcards):
 
 def runs_of(dataset):
     return sorted(RUNS[dataset])
+
+
+def _batches(dataset):
+    """Batches of a data set's runs; a track data set's never span two files (each file's
+    ingest job writes its batches' bundles)."""
+    if config["datasets"][dataset]["format"] not in TRACK_FORMATS:
+        return batches_of(runs_of(dataset), BATCH_SIZE)
+    files = {}
+    for run in runs_of(dataset):
+        files.setdefault(RUNS[dataset][run], []).append(run)
+    return [b for f in sorted(files) for b in batches_of(files[f], BATCH_SIZE)]
+
+
+BATCHES = {ds: _batches(ds) for ds in DATASETS}
 
 
 def per_run(pattern, dataset):
@@ -136,6 +152,18 @@ def reader_params(dataset, run):
         "limits": limits,
         "options": opts,
         "on_bad_input": on_bad_input,
+    }
+
+
+def batch_reader_params(dataset, runs):
+    """The reader parameters of a batch, compactly (wavetime.pipeline.batch.reader_of gives
+    each run's): the data set's, and the OpenACC time windows of the batch's runs."""
+    windows = config["datasets"][dataset].get("time_windows_s", {})
+    if config["datasets"][dataset]["format"] != "openacc":
+        windows = {}
+    return {
+        "base": reader_params(dataset, None),
+        "windows": {r: windows[r] for r in runs if windows.get(r) is not None},
     }
 
 

@@ -118,7 +118,8 @@ def robust_run(
         Run name and data step.
     step_s, min_obs, smoothing_s
         Passed to :func:`wavetime.stats.integrated_ou_mle` (``smoothing_s``: a known
-        moving-average span of the positions, 0, or ``"auto"``).
+        moving-average span of the positions, 0, or ``"auto"``). With ``"auto"`` the fits at
+        the ends of the w interval use the span adopted at the pair's own w: only w moves.
     segments, segment_params
         As for :func:`wavetime.pipeline.wave_travel_time_run`.
 
@@ -144,9 +145,9 @@ def robust_run(
     rows = []
     for (follower, segment), tau in _tau_series(wtt).items():
         res = fit(tau)
-        # at the ends of the w interval the processing model is held at the one adopted for
-        # the pair's own w (the smoothing span), so the move is w's alone (and 4x cheaper)
-        held = float(res.get("smoothing_s", 0.0)) if res["valid"] else smoothing_s
+        # the ends of the w interval move w only: the processing model (the moving-average
+        # span "auto" adopted for the pair's own w) is held, not searched again
+        held = float(res["smoothing_s"]) if smoothing_s == "auto" and res["valid"] else smoothing_s
         lo = fit(at_w["w_low_mps"][(follower, segment)], held)
         hi = fit(at_w["w_high_mps"][(follower, segment)], held)
         rows.append(
