@@ -114,3 +114,47 @@ def test_split_and_batch_from_the_bundle(small_file, tmp_path):
             assert os.path.getsize(f) > 0
     newell = pd.read_parquet(outputs["newell"][0])
     assert list(newell["run"]) == [runs[0]]
+
+
+def _raise_bad_input(*args, **kwargs):
+    from wavetime.errors import input_error
+
+    raise input_error("wavetime.wave", "follower 2", "tau~ <= 0", "a follower behind its leader")
+
+
+def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
+    small_file, tmp_path, monkeypatch
+):
+    """An error found in steps 2-5 (not at ingest) stops naming the run's input file, or under
+    reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata."""
+    import wavetime.pipeline.spine as spine
+    from wavetime.errors import WavetimeInputError
+    from wavetime.meta import read_metadata
+
+    path, _ = small_file
+    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
+    reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
+    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
+    bundle = str(tmp_path / "bundle.parquet")
+    split_tracks(path, runs, canon, reader, {bundle: runs})
+    names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
+    outputs = {n: [str(tmp_path / n / f"{runs[0]}.parquet")] for n in names}
+    params = {"newell": {"newell": {}, "identification": {}}}
+    monkeypatch.setattr(spine, "calibrate_run", _raise_bad_input)
+    with pytest.raises(WavetimeInputError, match=r"bundle\.parquet \(run .*follower 2"):
+        run_batch(runs[:1], {"bundle": [bundle]}, outputs, params, dataset="s")
+    assert not os.path.exists(outputs["newell"][0])
+    written = []
+
+    def fake_chain(run, canon, rejected, out, p, dataset):
+        if not rejected:
+            _raise_bad_input()
+        written.append((run, len(canon), rejected))
+
+    monkeypatch.setattr(batch, "_chain", fake_chain)
+    run_batch(runs[:1], {"bundle": [bundle]}, outputs, params, dataset="s", on_bad_input="exclude")
+    assert len(written) == 1
+    run, n_rows, rejected = written[0]
+    assert run == runs[0] and n_rows == 0
+    assert "bundle.parquet" in rejected[0] and "tau~ <= 0" in rejected[0]
+    assert read_metadata(canon[0])["source"] == str(path)

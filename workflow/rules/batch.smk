@@ -118,6 +118,7 @@ for _ds in DATASETS:
                 runtime=10 + len(_runs),
             params:
                 dataset=_ds,
+                on_bad_input=reader_params(_ds, _runs[0])["on_bad_input"],
                 # each step's own parameters: what its outputs' config_hash is made of
                 newell={
                     "newell": newell_params(),

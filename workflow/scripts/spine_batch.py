@@ -21,4 +21,5 @@ with user_errors(snakemake.log[0]):
             "ou_robust": p.ou_robust,
         },
         dataset=p.dataset,
+        on_bad_input=p.on_bad_input,
     )

@@ -25,6 +25,8 @@ from typing import Any
 
 import pandas as pd
 
+from ..errors import WavetimeInputError
+
 __all__ = [
     "OUTPUTS",
     "batches_of",
@@ -159,6 +161,7 @@ def run_batch(
     params: Mapping[str, Any],
     *,
     dataset: str,
+    on_bad_input: str = "stop",
 ) -> None:
     """Run steps 1-5 of the spine over a batch of runs, writing every run's outputs.
 
@@ -183,6 +186,11 @@ def run_batch(
         ``stationarity``, ``ou_robust``.
     dataset
         The data set (it enters the GA seeds, :func:`wavetime.meta.derive_seed`).
+    on_bad_input
+        ``reader.on_bad_input`` of the data set. A :class:`~wavetime.errors.WavetimeInputError`
+        raised by steps 2-5 of a run is re-raised naming the run's input file (``stop``), or
+        the run is left out like a rejected one: its outputs are empty and carry the message
+        in their ``rejected`` metadata, so the gathers and tables count it (``exclude``).
     """
     from ..meta import rejections
 
@@ -197,7 +205,33 @@ def run_batch(
             canon, rejected = pd.read_parquet(path), rejections(path)
         else:
             canon, rejected = bundle[run], []
-        _chain(run, canon, rejected, out, params, dataset)
+        source = _source_of(run, inputs, k)
+        try:
+            _chain(run, canon, rejected, out, params, dataset)
+        except WavetimeInputError as exc:
+            # bad input found after ingest (steps 2-5): the house policy applies here too, and
+            # the message always names the input file
+            msg = str(exc) if source in str(exc) else f"{source}: {exc}"
+            if on_bad_input != "exclude":
+                raise WavetimeInputError(msg) from None
+            print(
+                f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {msg}",
+                file=sys.__stderr__,
+            )
+            _chain(run, canon.iloc[:0], [*rejected, msg], out, params, dataset)
+
+
+def _source_of(run: str, inputs: Mapping[str, Sequence[str]], k: int) -> str:
+    """The raw file behind a run of the batch (its canonical table's ``source`` metadata)."""
+    from ..meta import read_metadata
+
+    if "raw" in inputs:
+        return str(inputs["raw"][k])
+    if "canonical" in inputs:
+        return str(
+            read_metadata(str(inputs["canonical"][k])).get("source") or inputs["canonical"][k]
+        )
+    return f"{inputs['bundle'][0]} (run {run})"
 
 
 def ingest_batch(
