@@ -304,6 +304,10 @@ def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
             *_snakemake(),
             "-c2",
             "--keep-going",
+            # --keep-going goes on with the other *jobs*: with runs batched, a bad run stops its
+            # batch; one run per batch gives the per-run behaviour (README)
+            "--config",
+            "batch_size=1",
             "--configfile",
             str(cfg),
             "--replace-workflow-config",

@@ -238,9 +238,21 @@ def ingest_batch(
     runs: Sequence[str], raws: Sequence[str], dests: Sequence[str], reader: Mapping[str, Any]
 ) -> None:
     """Step 1 of a batch of run files: each read (:func:`wavetime.io.read_or_reject`) and
-    written as its canonical table, with the metadata a job of one run wrote."""
+    written as its canonical table, with the metadata a job of one run wrote.
+
+    Under ``on_bad_input: stop`` every file of the batch is read before the job stops, so each
+    bad file of the batch gets its one-line message (``wavetime: error: …``).
+    """
+    errors = []
     for run, raw, dest in zip(runs, raws, dests, strict=True):
-        _ingest(str(raw), str(dest), reader_of(reader, run))
+        try:
+            _ingest(str(raw), str(dest), reader_of(reader, run))
+        except WavetimeInputError as exc:  # on_bad_input: stop - read the rest, then stop
+            errors.append(str(exc))
+    if errors:
+        # one line per bad file, each in the house format (user_errors prefixes the first);
+        # the job fails, so Snakemake removes the batch's outputs: nothing partial is left
+        raise WavetimeInputError("\nwavetime: error: ".join(errors))
 
 
 def reader_of(reader: Mapping[str, Any], run: str) -> dict[str, Any]:
