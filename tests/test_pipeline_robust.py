@@ -214,3 +214,18 @@ def test_interval_summary_medians_and_robust_rows():
     assert float(row["median"].iloc[0]) == 2.0 and int(row["n_series"].iloc[0]) == 2
     r = s[(s["estimator"] == "robust") & (s["parameter"] == "alpha")]
     assert float(r["median"].iloc[0]) == pytest.approx(0.6)
+
+
+def test_table_display_labels_one_row_per_estimator_and_parameter():
+    from wavetime.pipeline import table_display
+
+    table = pd.DataFrame(
+        {
+            "estimator": ["paper: x"] * 2 + ["robust: y"] * 2,
+            "parameter": ["alpha", "sigma"] * 2,
+            "median": [1.0, 2.0, 3.0, 4.0],
+        }
+    )
+    shown = table_display(table)
+    assert list(shown.index) == ["paper alpha", "paper sigma", "robust alpha", "robust sigma"]
+    assert list(shown.columns) == ["median"] and list(shown["median"]) == [1.0, 2.0, 3.0, 4.0]

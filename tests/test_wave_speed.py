@@ -111,3 +111,16 @@ def test_pooled_w_weights_pairs_by_their_information():
     flat = {"w_mps": w, "rmspe": 1.0 + 0.01 * (w - 7.0) ** 2}
     assert pooled_w([sharp, flat], [100.0, 100.0]) == pytest.approx(3.0, abs=0.1)
     assert pooled_w([sharp, flat], [1.0, 1e6]) == pytest.approx(7.0, abs=0.3)
+
+
+def test_spacing_errors_are_the_terms_of_the_calibrated_eq6(leader):
+    """sqrt(sum e^2)/(N - 1) of newell.spacing_errors equals the calibration's eq. 6 value on
+    the same window (the profile's M_eff is computed from these terms)."""
+    from wavetime.newell import default_vmax_mps, newell_rmspe_population, spacing_errors
+
+    t, xl, xf = leader
+    vmax = default_vmax_mps(t, xf)
+    e = spacing_errors(t, xl, xf, 1.3, 4.0, vmax, 3.0)
+    assert e.size == t.size - 30  # t >= t0 + 3 s
+    ref = newell_rmspe_population(t, xl, xf, np.array([1.3]), np.array([4.0]), vmax, 3.0)[0]
+    assert np.sqrt(e @ e) / (e.size - 1) == pytest.approx(ref, rel=1e-12)

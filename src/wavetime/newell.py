@@ -66,6 +66,7 @@ __all__ = [
     "rmspe_conventional",
     "newell_trajectory",
     "newell_rmspe_population",
+    "spacing_errors",
     "calibrate_newell",
     "rmspe_landscape",
     "default_vmax_mps",
@@ -380,6 +381,40 @@ def newell_trajectory(
     buf = np.empty_like(xl)
     _simulate(buf, xl, xf, k, r, start, w * tau, vmax * tau)
     return buf
+
+
+def spacing_errors(
+    time_s: np.ndarray,
+    x_leader_m: np.ndarray,
+    x_follower_m: np.ndarray,
+    tau_s: float,
+    w_mps: float,
+    vmax_mps: float,
+    eval_start_s: float,
+) -> np.ndarray:
+    """The terms ``e_m = (d_n - d_n^Newell) / d_n`` of eq. 6 on the scoring window.
+
+    The samples are those :func:`calibrate_newell` scores, ``t >= t0 + eval_start_s``, so
+    ``sqrt(sum e^2) / (N - 1)`` is the calibration's eq. 6 value (:func:`rmspe`).
+
+    Parameters
+    ----------
+    time_s, x_leader_m, x_follower_m
+        The pair on a constant grid (s, m, m).
+    tau_s, w_mps, vmax_mps
+        Newell's parameters (s, m/s, m/s).
+    eval_start_s
+        Start of the scoring window after the first sample (s).
+
+    Returns
+    -------
+    numpy.ndarray
+        One relative spacing error per sample of the window.
+    """
+    t, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
+    i0 = _first_eval_index(float(eval_start_s), dt, t.size)
+    xn = newell_trajectory(t, xl, xf, tau_s, w_mps, vmax_mps)
+    return _error_terms((xl - xf)[i0:], (xl - xn)[i0:])
 
 
 def newell_rmspe_population(

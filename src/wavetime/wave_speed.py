@@ -34,7 +34,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .errors import input_error
-from .newell import newell_rmspe_population, newell_trajectory
+from .newell import newell_rmspe_population, spacing_errors
 
 __all__ = [
     "CHI2_1_95",
@@ -88,25 +88,6 @@ def effective_sample_size(errors: np.ndarray, c: float = 5.0) -> tuple[float, fl
     return float(n / tau), tau
 
 
-def _window(time_s: np.ndarray, tau_hi: float) -> np.ndarray:
-    return time_s >= time_s[0] + tau_hi - 1e-9
-
-
-def _relative_errors(
-    time_s: np.ndarray,
-    x_leader_m: np.ndarray,
-    x_follower_m: np.ndarray,
-    tau_s: float,
-    w_mps: float,
-    vmax_mps: float,
-    tau_hi: float,
-) -> np.ndarray:
-    xn = newell_trajectory(time_s, x_leader_m, x_follower_m, tau_s, w_mps, vmax_mps)
-    m = _window(time_s, tau_hi)
-    d_obs = (x_leader_m - x_follower_m)[m]
-    return (d_obs - (x_leader_m - xn)[m]) / d_obs
-
-
 def w_profile(
     time_s: np.ndarray,
     x_leader_m: np.ndarray,
@@ -149,8 +130,9 @@ def w_profile(
     if int(n_grid) < 3:
         raise input_error(_WHERE, "argument 'n_grid'", repr(n_grid), "an integer >= 3")
     w = np.linspace(w_lo, w_hi, int(n_grid))
-    m = _window(t, t_hi)
-    v_mean = float((xf[m][-1] - xf[m][0]) / (t[m][-1] - t[m][0])) if m.sum() > 1 else 0.0
+    # the follower's mean speed over the scoring window (from its first sample at t0 + t_hi)
+    i0 = int(np.searchsorted(t, t[0] + t_hi - 1e-9 * (t[1] - t[0])))
+    v_mean = float((xf[-1] - xf[i0]) / (t[-1] - t[i0])) if t.size - i0 > 1 else 0.0
     centre = np.clip(tau_s * (v_mean + w_mps) / (v_mean + w), t_lo, t_hi)
     # coarse: 9 taus within +-35 % of the valley's prediction; fine: +-1 coarse step, 9 taus
     tau = centre
@@ -259,14 +241,8 @@ def w_identification(
         vmax_mps=fit["vmax_mps"],
         n_grid=n_grid,
     )
-    e = _relative_errors(
-        np.asarray(time_s, dtype=float),
-        np.asarray(x_leader_m, dtype=float),
-        np.asarray(x_follower_m, dtype=float),
-        fit["tau_s"],
-        fit["w_mps"],
-        fit["vmax_mps"],
-        t_hi,
+    e = spacing_errors(
+        time_s, x_leader_m, x_follower_m, fit["tau_s"], fit["w_mps"], fit["vmax_mps"], t_hi
     )
     m_eff, tau_int = effective_sample_size(e)
     low, high = w_interval(prof, fit["rmspe"], m_eff, w_hat=fit["w_mps"])

@@ -5,7 +5,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import derive_seed, read_metadata, save_png, write_parquet
-from wavetime.pipeline import both_estimators_table, robust_notes, table_notes
+from wavetime.pipeline import both_estimators_table, robust_notes, table_display, table_notes
 from wavetime.plots import render_table
 
 
@@ -28,14 +28,8 @@ with user_errors(snakemake.log[0]):
     write_parquet(table, snakemake.output.parquet, params=dict(p), extra=extra)
     number = snakemake.wildcards.table.replace("table", "")
     names = ", ".join(p.datasets)
-    shown = table.assign(
-        row=[
-            f"{e.split(':')[0]} {q}"
-            for e, q in zip(table["estimator"], table["parameter"], strict=True)
-        ]
-    ).drop(columns=["estimator", "parameter"])
     fig = render_table(
-        shown.set_index("row"),
+        table_display(table),
         f"Table {number} — statistics of μ, α and σ ({names})",
         notes=table_notes(extra) + " " + robust_notes(extra),
         float_format={"mean_abs_t": "{:.1f}"},

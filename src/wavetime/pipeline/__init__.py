@@ -49,6 +49,7 @@ from .robust import (
     interval_summary,
     robust_notes,
     robust_run,
+    table_display,
 )
 from .sensitivity import sensitivity_run, sensitivity_summary
 from .spine import (
@@ -82,6 +83,7 @@ __all__ = [
     "both_estimators_table",
     "robust_notes",
     "interval_summary",
+    "table_display",
     # spine
     "SERIES_KEYS",
     "NEWELL_COLUMNS",

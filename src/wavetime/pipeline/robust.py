@@ -25,10 +25,8 @@ import pandas as pd
 
 from .spine import wave_travel_time_run
 
-ROBUST_COLUMNS = [
-    "run",
-    "follower",
-    "segment",
+#: The keys of :func:`wavetime.stats.integrated_ou_mle`'s result that go into ou_robust.parquet.
+_FIT_KEYS = [
     "alpha",
     "mu",
     "sigma",
@@ -42,6 +40,12 @@ ROBUST_COLUMNS = [
     "loglik",
     "valid",
     "status",
+]
+ROBUST_COLUMNS = [
+    "run",
+    "follower",
+    "segment",
+    *_FIT_KEYS,
     "w_mps",
     "w_low_mps",
     "w_high_mps",
@@ -63,6 +67,16 @@ INTERVAL_COLUMNS = [
     "valid",
     "status",
 ]
+#: The keys of :func:`wavetime.stats.stationarity_agreement`'s result in adequacy.parquet.
+_AGREEMENT_KEYS = [
+    "adf_p",
+    "pp_p",
+    "kpss_p",
+    "adf_rejects",
+    "pp_rejects",
+    "kpss_rejects",
+    "verdict",
+]
 ADEQUACY_COLUMNS = [
     "run",
     "follower",
@@ -71,13 +85,7 @@ ADEQUACY_COLUMNS = [
     "ljung_box_p",
     "ljung_box_lags",
     "ljung_box_passes",
-    "adf_p",
-    "pp_p",
-    "kpss_p",
-    "adf_rejects",
-    "pp_rejects",
-    "kpss_rejects",
-    "verdict",
+    *_AGREEMENT_KEYS,
 ]
 
 
@@ -155,7 +163,7 @@ def robust_run(
                 "run": run,
                 "follower": follower,
                 "segment": segment,
-                **{k: res[k] for k in ROBUST_COLUMNS[3:16]},
+                **{k: res[k] for k in _FIT_KEYS},
                 "w_mps": float(by_f.loc[follower, "w_mps"]),
                 "w_low_mps": float(by_f.loc[follower, "w_low_mps"]),
                 "w_high_mps": float(by_f.loc[follower, "w_high_mps"]),
@@ -225,7 +233,7 @@ def adequacy_run(
                 "ljung_box_p": lb["p_value"],
                 "ljung_box_lags": int(lb["lags"]),
                 "ljung_box_passes": bool(lb["passes"]),
-                **{k: st[k] for k in ADEQUACY_COLUMNS[7:]},
+                **{k: st[k] for k in _AGREEMENT_KEYS},
             }
         )
     if not rows:
@@ -373,44 +381,45 @@ def interval_summary(
         ``dataset, estimator, dt_s, parameter, median, q25, q75, n_series``; the robust rows
         have ``estimator = "robust"`` and the Δt of the robust fit.
     """
+
+    def quartiles(ds: str, estimator: str, dt: float, par: str, v: np.ndarray) -> dict[str, Any]:
+        return {
+            "dataset": ds,
+            "estimator": estimator,
+            "dt_s": float(dt),
+            "parameter": par,
+            "median": float(np.median(v)),
+            "q25": float(np.quantile(v, 0.25)),
+            "q75": float(np.quantile(v, 0.75)),
+            "n_series": int(v.size),
+        }
+
     rows = []
     for ds in sorted(by_interval):
         d = by_interval[ds]
         d = d[d["valid"].astype(bool)]
         for dt, g in d.groupby("dt_s", sort=True):
             for par in ("alpha", "sigma"):
-                v = g[par].to_numpy(dtype=float)
-                rows.append(
-                    {
-                        "dataset": ds,
-                        "estimator": "paper eq. 14-16",
-                        "dt_s": float(dt),
-                        "parameter": par,
-                        "median": float(np.median(v)),
-                        "q25": float(np.quantile(v, 0.25)),
-                        "q75": float(np.quantile(v, 0.75)),
-                        "n_series": int(v.size),
-                    }
-                )
+                rows.append(quartiles(ds, "paper eq. 14-16", dt, par, g[par].to_numpy(float)))
         r = robust.get(ds)
         if r is not None:
             r = r[r["valid"].astype(bool)]
             for par in ("alpha", "sigma"):
-                v = r[par].to_numpy(dtype=float)
-                if v.size:
+                if len(r):
                     rows.append(
-                        {
-                            "dataset": ds,
-                            "estimator": "robust",
-                            "dt_s": float(r["dt_s"].iloc[0]),
-                            "parameter": par,
-                            "median": float(np.median(v)),
-                            "q25": float(np.quantile(v, 0.25)),
-                            "q75": float(np.quantile(v, 0.75)),
-                            "n_series": int(v.size),
-                        }
+                        quartiles(ds, "robust", r["dt_s"].iloc[0], par, r[par].to_numpy(float))
                     )
     return pd.DataFrame(
         rows,
         columns=["dataset", "estimator", "dt_s", "parameter", "median", "q25", "q75", "n_series"],
     )
+
+
+def table_display(table: pd.DataFrame) -> pd.DataFrame:
+    """Table 1/2 of :func:`both_estimators_table` as printed in the PNG: one row per estimator and
+    parameter, labelled ``"paper alpha"``, ``"robust sigma"`` …, the other columns as they are."""
+    label = [
+        f"{e.split(':')[0]} {q}"
+        for e, q in zip(table["estimator"], table["parameter"], strict=True)
+    ]
+    return table.assign(row=label).drop(columns=["estimator", "parameter"]).set_index("row")
