@@ -2,11 +2,13 @@
 # (eq. 4-5), ADF/Vasicek (eq. 7-16) and the robust OU fit. One job per (data set, batch of
 # `batch_size` runs) instead of five per run, so Python start-up and imports are paid once
 # per batch and a run's tables pass from step to step in memory (docs/DESIGN.md,
-# "Batching"). The rules are generated here with concrete per-run outputs, so every per-run
-# path ({dataset}/canonical/{run}.parquet, newell/{run}.parquet, ...) is still a target and
-# an input of the per-run consumers; the bytes of every output do not depend on the batching.
-# A track file (format ngsim | highd) is ingested by one job per file: it is read once and
-# each of its leader-follower pieces is written as a canonical run.
+# "Batching"). Step 1 writes one canonical table per run ({dataset}/canonical/{run}.parquet,
+# rules ingest_<dataset>_<k>); steps 2-5 write one batch table per step
+# ({dataset}/batches/{step}/{k}.parquet, rules spine_<dataset>_<k>), which the gathers read:
+# the DAG then holds one path per run, not seven (10^5 pairs: a dry run in seconds, not
+# minutes). A track file (format ngsim | highd) is ingested by one job per file: it is read
+# once, each of its leader-follower pieces written as a canonical run and each batch's
+# pieces as one bundle (batches/canonical/{k}.parquet), the spine batch's single input.
 
 
 def _rule_name(step, dataset, k):
@@ -39,7 +41,7 @@ for _ds in DATASETS:
             # every batch's canonical tables also in one bundle: the batch's single input
             # (batches of a track data set never span two files: common.smk)
             _bundles = {
-                f"{R}/{_ds}/canonical_batches/{_k}.parquet": BATCHES[_ds][_k]
+                batch_table("canonical", _ds, _k): BATCHES[_ds][_k]
                 for _k in sorted({_batch_of[r] for r in _fruns})
             }
 
@@ -96,17 +98,12 @@ for _ds in DATASETS:
                 _rule_name("spine", _ds, _k)
             input:
                 **(
-                    {"bundle": [f"{R}/{_ds}/canonical_batches/{_k}.parquet"]}
+                    {"bundle": [batch_table("canonical", _ds, _k)]}
                     if _tracks
                     else {"canonical": _paths("canonical", _ds, _runs)}
                 ),
             output:
-                newell=_paths("newell", _ds, _runs),
-                wtt=_paths("wave_travel_time", _ds, _runs),
-                stats=_paths("stats", _ds, _runs),
-                robust=_paths("ou_robust", _ds, _runs),
-                by_interval=_paths("ou_by_interval", _ds, _runs),
-                adequacy=_paths("adequacy", _ds, _runs),
+                **{n: batch_table(step, _ds, _k) for n, step in BATCH_STEPS.items()},
             log:
                 f"{R}/logs/spine/{_ds}/batch_{_k}.log",
             benchmark:
@@ -118,6 +115,7 @@ for _ds in DATASETS:
                 runtime=10 + len(_runs),
             params:
                 dataset=_ds,
+                runs=_runs,
                 on_bad_input=reader_params(_ds, _runs[0])["on_bad_input"],
                 # each step's own parameters: what its outputs' config_hash is made of
                 newell={

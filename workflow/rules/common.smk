@@ -118,6 +118,50 @@ def _batches(dataset):
 
 
 BATCHES = {ds: _batches(ds) for ds in DATASETS}
+BATCH_OF = {ds: {r: k for k, b in enumerate(BATCHES[ds]) for r in b} for ds in DATASETS}
+
+
+# Steps 2-5 write one batch table per step and batch (wavetime.pipeline.batch_tables):
+# {R}/{dataset}/batches/{step}/{k}.parquet, step one of BATCH_STEPS.values(); a track data
+# set's canonical bundles are batches/canonical/{k}.parquet (docs/DESIGN.md, "Batching")
+BATCH_STEPS = {
+    "newell": "newell",
+    "wtt": "wave_travel_time",
+    "stats": "stats",
+    "robust": "ou_robust",
+    "by_interval": "ou_by_interval",
+    "adequacy": "adequacy",
+}
+
+
+def batch_table(step, dataset, k):
+    return f"{R}/{dataset}/batches/{step}/{k}.parquet"
+
+
+def batch_tables(step, dataset):
+    """A step's batch tables of a data set, in batch (= run) order."""
+    return [batch_table(step, dataset, k) for k in range(len(BATCHES[dataset]))]
+
+
+def run_batch_table(step, dataset, run):
+    """The batch table of a step that holds one run."""
+    return batch_table(step, dataset, BATCH_OF[dataset][run])
+
+
+def canonical_inputs(dataset):
+    """Every run's canonical table of a data set, as few files as there are: the bundles of a
+    track data set, the per-run tables otherwise (wavetime.pipeline.batch.read_canonical).
+    """
+    if config["datasets"][dataset]["format"] in TRACK_FORMATS:
+        return batch_tables("canonical", dataset)
+    return per_run("{R}/{dataset}/canonical/{run}.parquet", dataset)
+
+
+def counted(paths_of, datasets):
+    """Files of several data sets in one flat list, and [[dataset, count], ...] to cut it
+    back (wavetime.pipeline.batch_tables.by_dataset)."""
+    lists = [(d, paths_of(d)) for d in datasets]
+    return [f for _, fs in lists for f in fs], [[d, len(fs)] for d, fs in lists]
 
 
 def per_run(pattern, dataset):
@@ -176,7 +220,7 @@ def spine_outputs():
             f"{R}/{ds}/adf.parquet",
             f"{R}/{ds}/vasicek.parquet",
         ]
-        out += per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", ds)
+        out += batch_tables("wave_travel_time", ds)
     return out
 
 
@@ -202,6 +246,16 @@ def _rejection_summary():
     records = {}
     for ds in DATASETS:
         recs = []
+        if config["datasets"][ds]["format"] in TRACK_FORMATS:
+            # track pieces are never rejected one by one: their bundles list them (one read
+            # per batch, not per run)
+            for path in batch_tables("canonical", ds):
+                if os.path.exists(path):
+                    runs = read_metadata(path).get("runs", [])
+                    recs += [{"run": r, "rejected": None, "split": None} for r in runs]
+            if recs:
+                records[ds] = recs
+            continue
         for run in runs_of(ds):
             path = f"{R}/{ds}/canonical/{run}.parquet"
             if os.path.exists(path):
@@ -238,7 +292,7 @@ def all_outputs():
             f"{R}/{ds}/adf.parquet",
             f"{R}/{ds}/vasicek.parquet",
         ]
-        out += per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", ds)
+        out += batch_tables("wave_travel_time", ds)
     for table, names in config["tables"].items():
         if names:
             out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
@@ -277,7 +331,7 @@ def fig_run_inputs(fig):
     ref = config["figures"][fig]
     return {
         "canon": f"{R}/{ref['dataset']}/canonical/{ref['run']}.parquet",
-        "wtt": f"{R}/{ref['dataset']}/wave_travel_time/{ref['run']}.parquet",
+        "wtt": run_batch_table("wave_travel_time", ref["dataset"], ref["run"]),
     }
 
 

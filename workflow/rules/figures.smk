@@ -26,14 +26,11 @@ rule fig03_spatiotemporal:
 
 rule figs_tau_tilde_pairs:
     input:
-        canon=[
-            per_run("{R}/{dataset}/canonical/{run}.parquet", d)
-            for d in config["figures"]["pair_datasets"]
-        ],
-        wtt=[
-            per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", d)
-            for d in config["figures"]["pair_datasets"]
-        ],
+        canon=counted(canonical_inputs, config["figures"]["pair_datasets"])[0],
+        wtt=counted(
+            lambda d: batch_tables("wave_travel_time", d),
+            config["figures"]["pair_datasets"],
+        )[0],
     output:
         windows=f"{R}/figures/pair_windows.parquet",
         png=[
@@ -59,6 +56,11 @@ rule figs_tau_tilde_pairs:
         "../../envs/environment.yaml"
     params:
         pairs=[[d, r] for d in config["figures"]["pair_datasets"] for r in runs_of(d)],
+        canon_counts=counted(canonical_inputs, config["figures"]["pair_datasets"])[1],
+        wtt_counts=counted(
+            lambda d: batch_tables("wave_travel_time", d),
+            config["figures"]["pair_datasets"],
+        )[1],
         window_s=config["figures"]["window_s"],
     script:
         "../scripts/figs_tau_tilde.py"

@@ -1,10 +1,11 @@
 # Step 2 — Newell calibration by a genetic algorithm (section 3.2, eq. 1-3 and 6): the
-# per-run step is generated per batch in batch.smk; here its gather and the landscape.
+# per-run step is generated per batch in batch.smk; here its gather (of the batch tables) and
+# the landscape.
 
 
 rule newell_gather:
     input:
-        lambda wc: per_run("{R}/{dataset}/newell/{run}.parquet", wc.dataset),
+        lambda wc: batch_tables("newell", wc.dataset),
     output:
         f"{R}/{{dataset}}/newell.parquet",
     log:
@@ -20,8 +21,8 @@ rule newell_gather:
 # the eq. 6 landscape is cheap (one numba call per pair): one job per dataset
 rule newell_identifiability:
     input:
-        canon=lambda wc: per_run("{R}/{dataset}/canonical/{run}.parquet", wc.dataset),
-        newell=lambda wc: per_run("{R}/{dataset}/newell/{run}.parquet", wc.dataset),
+        canon=lambda wc: canonical_inputs(wc.dataset),
+        newell=lambda wc: batch_tables("newell", wc.dataset),
     output:
         summary=f"{R}/{{dataset}}/newell_identifiability.parquet",
         landscape=f"{R}/{{dataset}}/newell_landscape.parquet",

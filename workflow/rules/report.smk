@@ -14,16 +14,10 @@ rule scorecard:
         fig12=f"{R}/figures/fig12.parquet",
         fig13=f"{R}/figures/fig13.parquet",
         ssa=f"{R}/model/ssa.parquet",
-        interval_canon=[
-            f
-            for d in config["tables"]["table2"]
-            for f in per_run("{R}/{dataset}/canonical/{run}.parquet", d)
-        ],
-        interval_wtt=[
-            f
-            for d in config["tables"]["table2"]
-            for f in per_run("{R}/{dataset}/wave_travel_time/{run}.parquet", d)
-        ],
+        interval_canon=counted(canonical_inputs, config["tables"]["table2"])[0],
+        interval_wtt=counted(
+            lambda d: batch_tables("wave_travel_time", d), config["tables"]["table2"]
+        )[0],
     output:
         parquet=f"{R}/tables/scorecard.parquet",
         png=report(
@@ -45,5 +39,9 @@ rule scorecard:
             "Fig. 12": ", ".join(config["trajectory_calibration"]["datasets"]),
             "*": "simulation",
         },
+        canon_counts=counted(canonical_inputs, config["tables"]["table2"])[1],
+        wtt_counts=counted(
+            lambda d: batch_tables("wave_travel_time", d), config["tables"]["table2"]
+        )[1],
     script:
         "../scripts/scorecard.py"

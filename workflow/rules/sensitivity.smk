@@ -4,7 +4,7 @@
 rule sensitivity_run:
     input:
         canon=f"{R}/{{dataset}}/canonical/{{run}}.parquet",
-        newell=f"{R}/{{dataset}}/newell/{{run}}.parquet",
+        newell=lambda wc: run_batch_table("newell", wc.dataset, wc.run),
     output:
         f"{R}/{{dataset}}/sensitivity/{{run}}.parquet",
     log:

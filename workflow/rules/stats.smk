@@ -1,10 +1,11 @@
 # Steps 4-5 — ADF tests on every xi series and the Vasicek MLE (eq. 7-16), and the robust OU
-# fit: the per-run steps are generated per batch in batch.smk; here their gathers.
+# fit: the per-run steps are generated per batch in batch.smk; here their gathers (of the
+# batch tables).
 
 
 rule stationarity_gather:
     input:
-        lambda wc: per_run("{R}/{dataset}/stats/{run}.parquet", wc.dataset),
+        lambda wc: batch_tables("stats", wc.dataset),
     output:
         adf=f"{R}/{{dataset}}/adf.parquet",
         vasicek=f"{R}/{{dataset}}/vasicek.parquet",
@@ -18,11 +19,9 @@ rule stationarity_gather:
 
 rule ou_robust_gather:
     input:
-        robust=lambda wc: per_run("{R}/{dataset}/ou_robust/{run}.parquet", wc.dataset),
-        by_interval=lambda wc: per_run(
-            "{R}/{dataset}/ou_by_interval/{run}.parquet", wc.dataset
-        ),
-        adequacy=lambda wc: per_run("{R}/{dataset}/adequacy/{run}.parquet", wc.dataset),
+        robust=lambda wc: batch_tables("ou_robust", wc.dataset),
+        by_interval=lambda wc: batch_tables("ou_by_interval", wc.dataset),
+        adequacy=lambda wc: batch_tables("adequacy", wc.dataset),
     output:
         robust=f"{R}/{{dataset}}/ou_robust.parquet",
         by_interval=f"{R}/{{dataset}}/ou_by_interval.parquet",

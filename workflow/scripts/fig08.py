@@ -4,12 +4,13 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
+from wavetime.pipeline.batch_tables import read_batch_runs
 from wavetime.plots import fig08_oscillation
 
 with user_errors(snakemake.log[0]):
     ref = snakemake.params.ref
     traj = pd.read_parquet(snakemake.input.canon)
-    tau = pd.read_parquet(snakemake.input.wtt)
+    tau = read_batch_runs(snakemake.input.wtt, [ref["run"]])[ref["run"]]
     data = traj.merge(
         tau.rename(columns={"follower": "vehicle"}), on=["time_s", "vehicle"], how="left"
     ).sort_values(["vehicle", "time_s"], kind="stable")

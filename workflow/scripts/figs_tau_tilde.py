@@ -1,7 +1,5 @@
 """Rule figs_tau_tilde_pairs: Figs. 4-7 — pairs picked by the paper's criteria (section 3.2)."""
 
-import pandas as pd
-
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
 from wavetime.pipeline import (
@@ -11,6 +9,8 @@ from wavetime.pipeline import (
     select_figure_windows,
     window_series,
 )
+from wavetime.pipeline.batch import read_canonical
+from wavetime.pipeline.batch_tables import by_dataset, read_batches
 from wavetime.plots import fig07_xi, fig_tau_tilde_pairs
 
 TITLES = {
@@ -23,13 +23,18 @@ TITLES = {
 with user_errors(snakemake.log[0]):
     p = snakemake.params
     keys = [tuple(k) for k in p.pairs]
-    canon = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.canon, strict=True)}
-    wtt = {k: pd.read_parquet(f) for k, f in zip(keys, snakemake.input.wtt, strict=True)}
+    canon, wtt = {}, {}
+    for d, files in by_dataset(snakemake.input.canon, p.canon_counts).items():
+        canon |= {(d, r): df for r, df in read_canonical(files).items()}
+    for d, files in by_dataset(snakemake.input.wtt, p.wtt_counts).items():
+        wtt |= {(d, r): df for r, df in read_batches(files).items()}
     windows = concat_sorted(
         [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=p.window_s) for k in keys],
         ["dataset", "run", "follower", "t_start_s"],
     )
-    write_parquet(windows, snakemake.output.windows, params=dict(p))
+    # the figures' parameters (not how the inputs were cut into files)
+    hashed = {"pairs": p.pairs, "window_s": p.window_s}
+    write_parquet(windows, snakemake.output.windows, params=hashed)
     picks = select_figure_windows(windows)
     for fig, png, pq in zip(
         ["fig04", "fig05", "fig06", "fig07"],
@@ -38,7 +43,7 @@ with user_errors(snakemake.log[0]):
         strict=True,
     ):
         series = window_series(picks[fig], canon, wtt)
-        write_parquet(series, pq, params=dict(p))
+        write_parquet(series, pq, params=hashed)
         panels = panels_from_series(series)
         plot = fig07_xi if fig == "fig07" else fig_tau_tilde_pairs
         save_png(plot(panels, TITLES[fig]), png)

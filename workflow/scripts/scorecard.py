@@ -4,6 +4,8 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
+from wavetime.pipeline.batch import read_canonical
+from wavetime.pipeline.batch_tables import by_dataset, read_batches
 from wavetime.plots import render_table
 from wavetime.scorecard import (
     build_scorecard,
@@ -19,20 +21,22 @@ KEYS = ["table1", "table2", "table3", "fig04", "fig05", "fig06", "fig09", "fig12
 with user_errors(snakemake.log[0]):
     i = snakemake.input
     inputs = read_scorecard_inputs({k: getattr(i, k) for k in KEYS})
-    intervals = [
-        interval_summary(pd.read_parquet(c), pd.read_parquet(w))
-        for c, w in zip(i.interval_canon, i.interval_wtt, strict=True)
-    ]
+    p = snakemake.params
+    intervals = []
+    wtt_files = by_dataset(i.interval_wtt, p.wtt_counts)
+    for d, files in by_dataset(i.interval_canon, p.canon_counts).items():
+        wtt = read_batches(wtt_files[d])
+        intervals += [interval_summary(c, wtt[r]) for r, c in read_canonical(files).items()]
     card = build_scorecard(
         load_paper_numbers(i.paper),
         **inputs,
         intervals=pd.concat(intervals, ignore_index=True) if intervals else None,
-        datasets=dict(snakemake.params.datasets),
+        datasets=dict(p.datasets),
     )
     write_parquet(
         card,
         snakemake.output.parquet,
-        params=dict(snakemake.params),
+        params={"datasets": dict(p.datasets)},  # not how the inputs were cut into files
         extra={"summary": scorecard_summary(card)},
     )
     with open(snakemake.output.html, "w") as fh:

@@ -5,12 +5,14 @@ import pandas as pd
 from wavetime.errors import user_errors
 from wavetime.meta import derive_seed, rejections, write_parquet
 from wavetime.pipeline import sensitivity_run
+from wavetime.pipeline.batch_tables import read_batch_runs
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
+    run = snakemake.wildcards.run
     out = sensitivity_run(
         pd.read_parquet(snakemake.input.canon),
-        pd.read_parquet(snakemake.input.newell),
+        read_batch_runs(snakemake.input.newell, [run])[run],
         dt_s=p.dt_s,
         segments=p.segments,
         segment_params=dict(p.segment_params),

@@ -1,19 +1,15 @@
-"""Rules spine_<dataset>_<k>: steps 1-5 (ingest, Newell GA, tau~, ADF/Vasicek, the robust OU
-fit) of a batch of runs, each run's outputs at its per-run paths (wavetime.pipeline.batch)."""
-
-from pathlib import Path
+"""Rules spine_<dataset>_<k>: steps 2-5 (Newell GA, tau~, ADF/Vasicek, the robust OU fit) of a
+batch of runs, one batch table per step (wavetime.pipeline.batch)."""
 
 from wavetime.errors import user_errors
 from wavetime.pipeline.batch import run_batch
 
 with user_errors(snakemake.log[0]):
     p = snakemake.params
-    # the batch's runs, from its outputs (not a param: Snakemake stores params per output)
-    runs = [Path(f).name.removesuffix(".parquet") for f in snakemake.output.newell]
     run_batch(
-        runs,
+        list(p.runs),
         {k: list(v) for k, v in snakemake.input.items()},
-        {k: list(v) for k, v in snakemake.output.items()},
+        dict(snakemake.output.items()),
         {
             "newell": p.newell,
             "wave_travel_time": p.wave_travel_time,

@@ -4,22 +4,27 @@
 The per-run steps of the spine (ingest, Newell calibration, wave travel time, ADF/Vasicek,
 the robust OU fit) run as one job per *batch* of runs rather than five jobs per run, so
 Python start-up and imports are paid once per batch, and each run's tables pass from step
-to step in memory (each is written once, never read back). A batch job writes the same
-per-run files, with the same bytes, as one job per run would: every file's provenance
-(``config_hash`` of the step's own parameters, the carried input rejections, units)
-depends only on its run, never on the batch it was computed in, so outputs are identical
-whatever the batch size and core count.
+to step in memory (each is written once, never read back). Step 1 writes each run's
+canonical table (``canonical/{run}.parquet``); steps 2-5 write one *batch table* per step
+(``batches/{step}/{k}.parquet``, :mod:`wavetime.pipeline.batch_tables`), so the DAG of
+10⁵ pairs holds 10⁵ + 6 x (number of batches) paths rather than 7 x 10⁵. The provenance of
+every table (``config_hash`` of the step's own parameters, the carried input rejections,
+units) depends only on its runs, never on the batch they were computed in, so the gathered
+tables (and everything after them) are the same bytes whatever the batch size and core
+count.
 
 :func:`batches_of` cuts a data set's sorted runs into consecutive batches; :func:`run_batch`
-runs steps 1-5 over a batch (the pipeline functions of :mod:`wavetime.pipeline`);
-:func:`split_tracks` is the ingest of a track file (NGSIM, highD): the file is read once
-and every kept leader-follower piece written as its own canonical run.
+runs steps 2-5 over a batch (the pipeline functions of :mod:`wavetime.pipeline`);
+:func:`ingest_batch` is step 1 of a batch of run files; :func:`split_tracks` is the ingest
+of a track file (NGSIM, highD): the file is read once and every kept leader-follower piece
+written as its own canonical run, and each batch's pieces as one bundle;
+:func:`read_canonical` reads canonical tables from either.
 """
 
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -32,12 +37,17 @@ __all__ = [
     "batches_of",
     "ingest_batch",
     "reader_of",
+    "iter_canonical",
+    "read_canonical",
     "run_batch",
+    "step_params",
     "split_tracks",
     "track_runs",
 ]
 
-#: the per-run outputs of a batch (name -> folder under ``{results}/{dataset}``)
+#: the batch tables a batch writes (name -> folder under ``{results}/{dataset}/batches``), each
+#: ``{k}.parquet`` for batch ``k`` (:mod:`wavetime.pipeline.batch_tables`); the canonical
+#: tables are also written per run, ``{results}/{dataset}/canonical/{run}.parquet``
 OUTPUTS: dict[str, str] = {
     "canonical": "canonical",
     "newell": "newell",
@@ -99,24 +109,42 @@ def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFram
     return df, [rejected] if rejected else []
 
 
+#: each batch table's step parameters and units (the keys of ``run_batch``'s ``params``)
+_STEP_OF = {
+    "newell": ("newell", NEWELL_UNITS),
+    "wtt": ("wave_travel_time", WTT_UNITS),
+    "stats": ("stationarity", None),
+    "robust": ("ou_robust", ROBUST_UNITS),
+    "by_interval": ("ou_robust", None),
+    "adequacy": ("ou_robust", None),
+}
+
+
+def step_params(p: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
+    """The parameters hashed into each batch table's ``config_hash``: exactly those a job of
+    one step and one run hashed into its output (so the gathers' provenance is unchanged)."""
+    out = {
+        "newell": dict(p["newell"]["newell"]) | dict(p["newell"]["identification"]),
+        "wtt": dict(p["wave_travel_time"]),
+        "stats": dict(p["stationarity"]),
+    }
+    for name in ("robust", "by_interval", "adequacy"):
+        out[name] = dict(p["ou_robust"])
+    return out
+
+
 def _chain(
     run: str,
     canon: pd.DataFrame,
-    rejected: list[str],
-    out: Mapping[str, str],
     p: Mapping[str, Mapping[str, Any]],
     dataset: str,
-) -> None:
-    """Steps 2-5 of one run, each table passed on in memory and written once."""
-    from ..meta import write_parquet
+) -> dict[str, pd.DataFrame]:
+    """Steps 2-5 of one run, each table passed on in memory: ``{batch table name: table}``."""
     from .robust import adequacy_run, by_interval_run, robust_run
     from .spine import calibrate_run, stationarity_run, wave_travel_time_run
 
-    rej = {"rejected": rejected}
-    q = dict(p["newell"]["newell"]) | dict(p["newell"]["identification"])
+    q = step_params(p)["newell"]
     newell = calibrate_run(canon, dataset=dataset, **q)
-    write_parquet(newell, out["newell"], params=q, extra=rej | {"units": NEWELL_UNITS})
-
     w = p["wave_travel_time"]
     wtt = wave_travel_time_run(
         canon,
@@ -125,12 +153,8 @@ def _chain(
         segments=w["segments"],
         segment_params=dict(w["segment_params"]),
     )
-    write_parquet(wtt, out["wtt"], params=dict(w), extra=rej | {"units": WTT_UNITS})
-
     s = p["stationarity"]
     stats = stationarity_run(wtt, run=run, dt_s=s["dt_s"], adf=dict(s["adf"]))
-    write_parquet(stats, out["stats"], params=dict(s), extra=rej)
-
     r = p["ou_robust"]
     rob = r["robust"]
     robust = robust_run(
@@ -145,69 +169,62 @@ def _chain(
         segments=r["segments"],
         segment_params=dict(r["segment_params"]),
     )
-    write_parquet(robust, out["robust"], params=dict(r), extra=rej | {"units": ROBUST_UNITS})
     intervals = by_interval_run(wtt, run=run, dt_s=r["dt_s"], intervals_s=rob["intervals_s"])
-    write_parquet(intervals, out["by_interval"], params=dict(r), extra=rej)
     adequacy = adequacy_run(
         wtt, run=run, dt_s=r["dt_s"], lags=rob["ljung_box_lags"], regression=r["regression"]
     )
-    write_parquet(adequacy, out["adequacy"], params=dict(r), extra=rej)
+    return {
+        "newell": newell,
+        "wtt": wtt,
+        "stats": stats,
+        "robust": robust,
+        "by_interval": intervals,
+        "adequacy": adequacy,
+    }
 
 
 def run_batch(
     runs: Sequence[str],
     inputs: Mapping[str, Sequence[str]],
-    outputs: Mapping[str, Sequence[str]],
+    outputs: Mapping[str, str],
     params: Mapping[str, Any],
     *,
     dataset: str,
     on_bad_input: str = "stop",
 ) -> None:
-    """Run steps 1-5 of the spine over a batch of runs, writing every run's outputs.
+    """Run steps 2-5 of the spine over a batch of runs, writing one batch table per step.
 
     Parameters
     ----------
     runs
         The batch's runs, in order.
     inputs
-        ``{"raw": [raw file per run]}`` (the batch ingests them), lists aligned with
-        ``runs``, or ``{"bundle": [path]}``: the batch's canonical tables in one file, written
-        by :func:`split_tracks` beside the per-run ones (one input instead of one per run:
-        Snakemake checksums every input of a job once per output, so per-run inputs cost
-        ``7 B^2`` checksums per batch of ``B`` runs).
+        ``{"canonical": [canonical table per run]}`` (aligned with ``runs``), or
+        ``{"bundle": [path]}``: the batch's canonical tables in one batch table, written by
+        :func:`split_tracks` beside the per-run ones.
     outputs
-        ``{name: [path per run]}`` for every name of :data:`OUTPUTS` (``canonical`` only
-        with ``raw`` inputs).
+        ``{name: path}`` of the batch tables, for every name of :data:`OUTPUTS` but
+        ``canonical`` (:mod:`wavetime.pipeline.batch_tables`).
     params
-        Each step's parameters, exactly those a job of one run would hash into its outputs'
-        ``config_hash``: ``reader`` (``{"base": ..., "windows": ...}``, :func:`reader_of`),
-        ``newell``
-        (``{"newell": ..., "identification": ...}``), ``wave_travel_time``,
-        ``stationarity``, ``ou_robust``.
+        Each step's parameters, those a job of one run and step would hash into its output's
+        ``config_hash`` (:func:`step_params`): ``newell`` (``{"newell": ...,
+        "identification": ...}``), ``wave_travel_time``, ``stationarity``, ``ou_robust``.
     dataset
         The data set (it enters the GA seeds, :func:`wavetime.meta.derive_seed`).
     on_bad_input
         ``reader.on_bad_input`` of the data set. A :class:`~wavetime.errors.WavetimeInputError`
         raised by steps 2-5 of a run is re-raised naming the run's input file (``stop``), or
-        the run is left out like a rejected one: its outputs are empty and carry the message
-        in their ``rejected`` metadata, so the gathers and tables count it (``exclude``).
+        the run is left out like a rejected one: its tables are empty and the message is
+        carried in the batch tables' ``rejected`` metadata, so the gathers and tables count
+        it (``exclude``).
     """
-    from ..meta import rejections
+    from .batch_tables import write_batch_table
 
-    bundle = _read_bundle(inputs["bundle"][0]) if "bundle" in inputs else {}
-    for k, run in enumerate(runs):
-        out = {name: str(paths[k]) for name, paths in outputs.items()}
-        if "raw" in inputs:
-            reader = reader_of(params["reader"], run)
-            canon, rejected = _ingest(str(inputs["raw"][k]), out["canonical"], reader)
-        elif "canonical" in inputs:
-            path = str(inputs["canonical"][k])
-            canon, rejected = pd.read_parquet(path), rejections(path)
-        else:
-            canon, rejected = bundle[run], []
-        source = _source_of(run, inputs, k)
+    tables: dict[str, dict[str, pd.DataFrame]] = {name: {} for name in _STEP_OF}
+    rejected: list[str] = []
+    for run, canon, rej, source in _canonical_inputs(runs, inputs):
         try:
-            _chain(run, canon, rejected, out, params, dataset)
+            frames = _chain(run, canon, params, dataset)
         except WavetimeInputError as exc:
             # bad input found after ingest (steps 2-5): the house policy applies here too, and
             # the message always names the input file
@@ -218,20 +235,56 @@ def run_batch(
                 f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {msg}",
                 file=sys.__stderr__,
             )
-            _chain(run, canon.iloc[:0], [*rejected, msg], out, params, dataset)
+            rej = [*rej, msg]
+            frames = _chain(run, canon.iloc[:0], params, dataset)
+        rejected += rej
+        for name, frame in frames.items():
+            tables[name][run] = frame
+    hashed = step_params(params)
+    for name, (_, units) in _STEP_OF.items():
+        extra = {"units": units} if units else None
+        write_batch_table(tables[name], outputs[name], hashed[name], rejected, extra)
 
 
-def _source_of(run: str, inputs: Mapping[str, Sequence[str]], k: int) -> str:
-    """The raw file behind a run of the batch (its canonical table's ``source`` metadata)."""
+def _canonical_inputs(
+    runs: Sequence[str], inputs: Mapping[str, Sequence[str]]
+) -> Iterator[tuple[str, pd.DataFrame, list[str], str]]:
+    """``(run, canonical table, carried rejections, source file)`` of each run of a batch."""
+    from ..meta import read_metadata, rejections
+
+    if "bundle" in inputs:
+        path = str(inputs["bundle"][0])
+        tables = read_canonical([path])
+        meta = read_metadata(path)
+        for run in runs:
+            source = f"{meta.get('source') or path} (run {run})"
+            yield run, tables[run], [], source  # track pieces carry no rejection
+        return
+    for run, path in zip(runs, inputs["canonical"], strict=True):
+        path = str(path)
+        source = str(read_metadata(path).get("source") or path)
+        yield run, pd.read_parquet(path), rejections(path), source
+
+
+def iter_canonical(paths: Sequence[str | Path]) -> Iterator[tuple[str, pd.DataFrame]]:
+    """``(run, canonical table)`` from per-run canonical tables (``canonical/{run}.parquet``)
+    and canonical batch bundles (``batches/canonical/{k}.parquet``), in order, one file in
+    memory at a time."""
     from ..meta import read_metadata
+    from .batch_tables import read_batch_runs
 
-    if "raw" in inputs:
-        return str(inputs["raw"][k])
-    if "canonical" in inputs:
-        return str(
-            read_metadata(str(inputs["canonical"][k])).get("source") or inputs["canonical"][k]
-        )
-    return f"{inputs['bundle'][0]} (run {run})"
+    for p in paths:
+        if "runs" in read_metadata(p):
+            for run, df in read_batch_runs(p).items():
+                df["run"] = pd.Series([run] * len(df), dtype=str)
+                yield run, df
+        else:
+            yield Path(p).name.removesuffix(".parquet"), pd.read_parquet(p)
+
+
+def read_canonical(paths: Sequence[str | Path]) -> dict[str, pd.DataFrame]:
+    """``{run: canonical table}`` of :func:`iter_canonical`."""
+    return dict(iter_canonical(paths))
 
 
 def ingest_batch(
@@ -263,20 +316,6 @@ def reader_of(reader: Mapping[str, Any], run: str) -> dict[str, Any]:
     window = reader.get("windows", {}).get(run)
     if window is not None:
         out["options"] = dict(out["options"]) | {"time_window_s": window}
-    return out
-
-
-def _read_bundle(path: str) -> dict[str, pd.DataFrame]:
-    """``{run: canonical table}`` of a batch bundle written by :func:`split_tracks`, each
-    table as :meth:`wavetime.io.TrackPieces.run_table` gives it."""
-    import pyarrow.parquet as pq
-
-    table = pq.read_table(path).to_pandas()
-    out = {}
-    for run, g in table.groupby("run", sort=False, observed=True):
-        df = g.reset_index(drop=True)
-        df["run"] = pd.Series([str(run)] * len(df), dtype=str)
-        out[str(run)] = df
     return out
 
 
@@ -331,8 +370,9 @@ def split_tracks(
         The reader parameters (``format, limits, options, on_bad_input``) as for one run;
         they are each output's ``config_hash``.
     bundles
-        ``{bundle path: [runs]}``: also write each batch's canonical tables in one file (the
-        spine batch's single input, :func:`run_batch`).
+        ``{bundle path: [runs]}``: also write each batch's canonical tables as one batch table
+        (:mod:`wavetime.pipeline.batch_tables`; the spine batch's single input,
+        :func:`run_batch`).
 
     Returns
     -------
@@ -342,6 +382,7 @@ def split_tracks(
     from ..errors import WavetimeInputError
     from ..io import ReaderLimits, pairs_from_tracks
     from ..meta import write_parquet
+    from .batch_tables import write_batch_table
 
     lim = ReaderLimits(**reader["limits"])
     pieces = pairs_from_tracks(_read_tracks(path, reader["format"], lim), source=path, limits=lim)
@@ -357,6 +398,6 @@ def split_tracks(
     for run, dest in zip(runs, outputs, strict=True):
         write_parquet(pieces.run_table(run), dest, params=reader, extra=extra)
     for dest, members in (bundles or {}).items():
-        parts = [pieces.run_table(r) for r in members]
-        write_parquet(pd.concat(parts, ignore_index=True), dest, params=reader, extra=extra)
+        frames = {r: pieces.run_table(r) for r in members}
+        write_batch_table(frames, dest, params=reader, extra=extra)
     return summary
