@@ -10,7 +10,9 @@ import pytest
 
 import wavetime.pipeline.batch as batch
 from wavetime.config import track_runs_cached
+from wavetime.meta import read_metadata
 from wavetime.pipeline.batch import batches_of, reader_of, run_batch, split_tracks
+from wavetime.pipeline.batch_tables import read_batch_runs
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 
 
@@ -73,13 +75,13 @@ def test_split_and_batch_from_the_bundle(small_file, tmp_path):
     bundle = str(tmp_path / "bundle.parquet")
     split_tracks(path, runs, canon, reader, {bundle: runs})
     one = pd.read_parquet(canon[0])
-    from_bundle = batch._read_bundle(bundle)
+    from_bundle = batch.read_canonical([bundle])
     assert list(from_bundle) == runs
     pd.testing.assert_frame_equal(from_bundle[runs[0]], one)
     with pytest.raises(Exception, match="pieces"):
         split_tracks(path, runs[:-1], canon[:-1], reader)
     names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
-    outputs = {n: [str(tmp_path / n / f"{r}.parquet") for r in runs[:2]] for n in names}
+    outputs = {n: str(tmp_path / n / "0.parquet") for n in names}
     params = {
         "newell": {
             "newell": {
@@ -110,10 +112,20 @@ def test_split_and_batch_from_the_bundle(small_file, tmp_path):
     }
     run_batch(runs[:2], {"bundle": [bundle]}, outputs, params, dataset="s")
     for n in names:
-        for f in outputs[n]:
-            assert os.path.getsize(f) > 0
-    newell = pd.read_parquet(outputs["newell"][0])
-    assert list(newell["run"]) == [runs[0]]
+        tables = read_batch_runs(outputs[n])
+        assert list(tables) == runs[:2], n
+        assert read_metadata(outputs[n])["runs"] == runs[:2]
+    newell = read_batch_runs(outputs["newell"])
+    assert [list(newell[r]["run"]) for r in runs[:2]] == [[runs[0]], [runs[1]]]
+    wtt = read_batch_runs(outputs["wtt"])[runs[1]]
+    assert list(wtt.columns) == ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
+    # the same tables as a batch of one run each: the batching changes no value
+    one = {n: str(tmp_path / "one" / n / "0.parquet") for n in names}
+    run_batch(runs[1:2], {"bundle": [bundle]}, one, params, dataset="s")
+    for n in names:
+        pd.testing.assert_frame_equal(
+            read_batch_runs(one[n])[runs[1]], read_batch_runs(outputs[n])[runs[1]]
+        )
 
 
 def _raise_bad_input(*args, **kwargs):
@@ -129,7 +141,7 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata."""
     import wavetime.pipeline.spine as spine
     from wavetime.errors import WavetimeInputError
-    from wavetime.meta import read_metadata
+    from wavetime.meta import read_metadata, rejections
 
     path, _ = small_file
     runs, _ = batch.track_runs(path, "ngsim", LIMITS)
@@ -138,23 +150,34 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     bundle = str(tmp_path / "bundle.parquet")
     split_tracks(path, runs, canon, reader, {bundle: runs})
     names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
-    outputs = {n: [str(tmp_path / n / f"{runs[0]}.parquet")] for n in names}
-    params = {"newell": {"newell": {}, "identification": {}}}
+    outputs = {n: str(tmp_path / n / "0.parquet") for n in names}
+    params = {
+        "newell": {"newell": {}, "identification": {}},
+        "wave_travel_time": {},
+        "stationarity": {},
+        "ou_robust": {},
+    }
     monkeypatch.setattr(spine, "calibrate_run", _raise_bad_input)
-    with pytest.raises(WavetimeInputError, match=r"bundle\.parquet \(run .*follower 2"):
+    with pytest.raises(WavetimeInputError, match=r"section\.csv \(run .*follower 2"):
         run_batch(runs[:1], {"bundle": [bundle]}, outputs, params, dataset="s")
-    assert not os.path.exists(outputs["newell"][0])
-    written = []
+    assert not os.path.exists(outputs["newell"])
+    calls = []
 
-    def fake_chain(run, canon, rejected, out, p, dataset):
-        if not rejected:
+    def fake_chain(run, canon, p, dataset):
+        calls.append((run, len(canon)))
+        if len(canon):
             _raise_bad_input()
-        written.append((run, len(canon), rejected))
+        return {n: pd.DataFrame({"run": pd.Series([], dtype=object)}) for n in names}
 
     monkeypatch.setattr(batch, "_chain", fake_chain)
-    run_batch(runs[:1], {"bundle": [bundle]}, outputs, params, dataset="s", on_bad_input="exclude")
-    assert len(written) == 1
-    run, n_rows, rejected = written[0]
-    assert run == runs[0] and n_rows == 0
-    assert "bundle.parquet" in rejected[0] and "tau~ <= 0" in rejected[0]
+    run_batch(runs[:2], {"bundle": [bundle]}, outputs, params, dataset="s", on_bad_input="exclude")
+    # each run tried once, then left out with an empty table
+    assert [c[0] for c in calls] == [runs[0], runs[0], runs[1], runs[1]]
+    assert [c[1] for c in calls][1::2] == [0, 0]
+    for n in names:
+        meta = read_metadata(outputs[n])
+        assert meta["runs"] == runs[:2] and len(meta["rejected"]) == 2
+        assert all("section.csv" in m and "tau~ <= 0" in m for m in meta["rejected"])
+        assert all(len(t) == 0 for t in read_batch_runs(outputs[n]).values())
+    assert len(rejections(outputs["adequacy"])) == 2  # what the gathers count
     assert read_metadata(canon[0])["source"] == str(path)

@@ -97,8 +97,9 @@ def _hashes(root: Path) -> dict[str, str]:
     return {
         str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
         for p in sorted(root.rglob("*.parquet"))
-        # the batch bundles are the batching itself (their runs depend on batch_size)
-        if not {"benchmarks", ".pieces", "canonical_batches"} & set(p.parts)
+        # the batch tables are the batching itself (their runs depend on batch_size); every
+        # output made from them (the gathers, the tables, the figures) is compared
+        if not {"benchmarks", ".pieces", "batches"} & set(p.parts)
     }
 
 
@@ -156,7 +157,8 @@ def test_same_bytes_whatever_the_batch_size_and_cores(tmp_path):
         assert proc.returncode == 0, proc.stderr[-4000:]
         hashes[(batch_size, cores)] = _hashes(wd / RESULTS)
     ref = hashes[(50, 2)]
-    assert len([k for k in ref if "/newell/" in k]) >= 10
+    assert len([k for k in ref if k.startswith("ngsim/canonical/")]) >= 10
+    assert {f"ngsim/{t}.parquet" for t in ("newell", "adf", "vasicek", "ou_robust")} <= set(ref)
     for key, got in hashes.items():
         assert got.keys() == ref.keys(), key
         assert [k for k in ref if ref[k] != got[k]] == [], key

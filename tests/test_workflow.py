@@ -19,6 +19,7 @@ import pytest
 import yaml
 
 from wavetime.meta import read_metadata
+from wavetime.pipeline.batch_tables import read_batch_runs
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = REPO / "config" / "smoke.yaml"
@@ -115,10 +116,12 @@ def test_outputs_follow_the_contract(smoke_run):
             assert len(df) > 0
             meta = read_metadata(res / ds / name)
             assert meta["version"] and len(meta["config_hash"]) == 16
+        # one batch per data set (batch_size 250): tau~ of every run in batches/.../0.parquet
+        wtts = read_batch_runs(res / ds / "batches" / "wave_travel_time" / "0.parquet")
         for f in sorted((REPO / spec["path"]).glob(spec["pattern"])):
             run = re.sub(r"\.(csv\.gz|txt|csv)$", "", f.name)
-            wtt = pd.read_parquet(res / ds / "wave_travel_time" / f"{run}.parquet")
-            assert {"time_s", "follower", "tau_tilde_s", "xi"} <= set(wtt.columns)
+            wtt = wtts[run]
+            assert list(wtt.columns) == ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
             assert wtt["tau_tilde_s"].notna().any()
             canon = pd.read_parquet(res / ds / "canonical" / f"{run}.parquet")
             assert list(canon.columns)[:5] == [
@@ -298,7 +301,8 @@ def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
     wd = make_workdir(tmp_path / "wd")
     cfg = _with_bad_run(wd, tmp_path, "stop")
     res = "results-smoke/hefei"
-    targets = [f"{res}/wave_travel_time/dataVehicle{r}.parquet" for r in (101, 102, 109)]
+    # batch_size=1: batch k holds the k-th run in sorted order (101, 102, 109)
+    targets = [f"{res}/batches/wave_travel_time/{k}.parquet" for k in range(3)]
     proc = subprocess.run(
         [
             *_snakemake(),
@@ -325,8 +329,9 @@ def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
     ]
     assert "Traceback" not in proc.stderr
     assert not (wd / res / "canonical/dataVehicle109.parquet").exists()  # nothing partial
-    for r in (101, 102):
-        assert (wd / res / f"wave_travel_time/dataVehicle{r}.parquet").exists()
+    for k, r in enumerate((101, 102)):
+        tables = read_batch_runs(wd / res / f"batches/wave_travel_time/{k}.parquet")
+        assert list(tables) == [f"dataVehicle{r}"] and len(tables[f"dataVehicle{r}"]) > 0
 
 
 def test_exclude_mode_counts_the_rejected_run_in_the_table(tmp_path):

@@ -499,9 +499,20 @@ def table_notes(extra: Mapping[str, Any]) -> str:
 
 
 def concat_sorted(frames: Iterable[pd.DataFrame], keys: Sequence[str]) -> pd.DataFrame:
-    """Concatenate per-run tables and sort them by ``keys`` (stable), for gathers."""
+    """Concatenate per-run tables and sort them by ``keys`` (stable), for gathers.
+
+    A column of text that is missing in every row of some tables (read back from Parquet as
+    ``object`` None there, as ``str`` elsewhere), i.e. an ``object`` column of text and
+    missing values, is made ``str``, so the gathered table is the same whether its rows came
+    one run or one batch of runs per file.
+    """
     frames = [f for f in frames if len(f)]
     if not frames:
         return pd.DataFrame()
     out = pd.concat(frames, ignore_index=True)
+    for col in out.columns:
+        if out[col].dtype == object:
+            present = out[col].dropna()
+            if 0 < len(present) < len(out) and all(isinstance(v, str) for v in present):
+                out[col] = out[col].astype("str")
     return out.sort_values(list(keys), kind="stable").reset_index(drop=True)
