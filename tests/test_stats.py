@@ -348,3 +348,26 @@ def test_exclusion_summary_counts_by_reason() -> None:
         ("vasicek", "valid"): (3, False),
         ("vasicek", "eta1 outside (0,1)"): (2, True),
     }
+
+
+@pytest.mark.parametrize("regression", ["c", "ct", "n"])
+def test_adf_arch_columns_are_archs_full_adf(regression) -> None:
+    """adf_stat_arch / p_value_arch without arch's second regression are what arch's own
+    ADF at the chosen lag returns (stat and p-value), on 40 series of several kinds."""
+    from arch.unitroot import ADF
+
+    rng = np.random.default_rng(11)
+    for k in range(40):
+        n = int(rng.integers(150, 3000))
+        phi = [0.0, 0.5, 0.95, 0.995, 1.0][k % 5]
+        e = rng.standard_normal(n)
+        x = np.empty(n)
+        x[0] = e[0]
+        for i in range(1, n):
+            x[i] = phi * x[i - 1] + e[i]
+        x += 0.3 * k
+        res = adf_test(x, regression=regression, maxlag=20, autolag="AIC")
+        assert res["status"] == "ok"
+        ref = ADF(x, lags=res["used_lag"], trend=regression)
+        assert res["adf_stat_arch"] == pytest.approx(float(ref.stat), rel=1e-9, abs=1e-12)
+        assert res["p_value_arch"] == pytest.approx(float(ref.pvalue), rel=1e-9, abs=1e-15)

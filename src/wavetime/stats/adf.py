@@ -38,8 +38,16 @@ def adf_test(
     min_obs
         Series shorter than this are not tested (status ``"too short: n < min_obs"``).
     with_arch
-        Also run arch's ``ADF`` at the chosen lag (``adf_stat_arch``, ``p_value_arch``);
-        ``False`` leaves them NaN (a caller that needs only statsmodels' p-value).
+        Also give arch's p-value at the chosen lag (``adf_stat_arch``, ``p_value_arch``);
+        ``False`` leaves them NaN (a caller that needs only statsmodels' p-value). arch's
+        ``ADF(x, lags=used_lag, trend=regression)`` fits the same Dickey-Fuller regression
+        on the same sample as statsmodels, so its statistic is statsmodels' (equal to
+        1e-14 on the NGSIM and Hefei series); what differs is the p-value function. So
+        ``adf_stat_arch`` is the statistic and ``p_value_arch`` is arch's
+        ``mackinnonp(stat, regression, num_unit_roots=1)``, exactly what ``ADF.pvalue``
+        returns, without arch's second regression: that re-run cost 3-5 ms per series,
+        three quarters of the test (measured; ``tests/test_stats.py`` checks both columns
+        against arch's full ``ADF`` on 40 series).
 
     Returns
     -------
@@ -49,7 +57,7 @@ def adf_test(
         ``"too short: n < …"``, ``"non-finite: …"`` or ``"adf failed: …"``; when not ``"ok"``
         the numbers are NaN, ``used_lag`` is -1 and ``mean_reverting`` is False.
     """
-    from arch.unitroot import ADF
+    from arch.unitroot.unitroot import mackinnonp
     from statsmodels.tsa.stattools import adfuller
 
     x, status = _series(xi, min_obs)
@@ -77,8 +85,8 @@ def adf_test(
         lag = int(res.lags)
         stat_arch, p_arch = np.nan, np.nan
         if with_arch:
-            arch_res = ADF(x, lags=lag, trend=regression)
-            stat_arch, p_arch = float(arch_res.stat), float(arch_res.pvalue)
+            stat_arch = float(res.statistic)
+            p_arch = float(mackinnonp(stat_arch, regression=regression, num_unit_roots=1))
     except (ValueError, np.linalg.LinAlgError) as exc:
         out["status"] = f"adf failed: {exc}"
         return out
