@@ -181,3 +181,30 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
         assert all(len(t) == 0 for t in read_batch_runs(outputs[n]).values())
     assert len(rejections(outputs["adequacy"])) == 2  # what the gathers count
     assert read_metadata(canon[0])["source"] == str(path)
+
+
+def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(small_file, tmp_path):
+    """One reader of canonical files for the input summary and the landscape: a bundle lists
+    its runs (read once), a per-run table gives its own rejection and split."""
+    from wavetime.meta import write_parquet
+    from wavetime.pipeline import landscape_runs
+    from wavetime.pipeline.batch import ingest_records, is_bundle, iter_canonical
+
+    path, _ = small_file
+    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
+    reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
+    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
+    bundle = str(tmp_path / "bundle.parquet")
+    split_tracks(path, runs, canon, reader, {bundle: runs})
+    one = str(tmp_path / "x" / "excluded_run.parquet")
+    write_parquet(pd.read_parquet(canon[0]).iloc[:0], one, extra={"rejected": "bad file"})
+    assert is_bundle(bundle) and not is_bundle(canon[0])
+    recs = ingest_records([bundle, one])
+    assert [r["run"] for r in recs] == [*runs, "excluded_run"]
+    assert recs[-1]["rejected"] == "bad file" and all(r["rejected"] is None for r in recs[:-1])
+    grid = {"tau_grid": [0.5, 2.0, 3], "w_grid": [4.0, 8.0, 3], "vmax_mps": None}
+    newell = [(r, pd.DataFrame({"run": [r], "follower": [2]})) for r in runs]
+    with pytest.raises(RuntimeError, match="paired with Newell run"):
+        landscape_runs(iter_canonical([bundle]), reversed(newell), **grid)
+    land = landscape_runs(iter_canonical([bundle]), newell, **grid)
+    assert len(land) == 9 * len(runs) and set(land["run"]) == set(runs)

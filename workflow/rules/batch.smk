@@ -103,7 +103,7 @@ for _ds in DATASETS:
                     else {"canonical": _paths("canonical", _ds, _runs)}
                 ),
             output:
-                **{n: batch_table(step, _ds, _k) for n, step in BATCH_STEPS.items()},
+                **{n: batch_table(step, _ds, _k) for n, step in BATCH_TABLES.items()},
             log:
                 f"{R}/logs/spine/{_ds}/batch_{_k}.log",
             benchmark:

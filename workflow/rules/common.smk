@@ -21,7 +21,7 @@ from wavetime.config import (
     validate_config,
 )
 from wavetime.errors import WavetimeInputError
-from wavetime.pipeline.batch import batches_of
+from wavetime.pipeline.batch import BATCH_TABLES, batches_of, ingest_records
 from wavetime.meta import config_hash
 
 
@@ -122,16 +122,8 @@ BATCH_OF = {ds: {r: k for k, b in enumerate(BATCHES[ds]) for r in b} for ds in D
 
 
 # Steps 2-5 write one batch table per step and batch (wavetime.pipeline.batch_tables):
-# {R}/{dataset}/batches/{step}/{k}.parquet, step one of BATCH_STEPS.values(); a track data
+# {R}/{dataset}/batches/{step}/{k}.parquet, step one of BATCH_TABLES.values(); a track data
 # set's canonical bundles are batches/canonical/{k}.parquet (docs/DESIGN.md, "Batching")
-BATCH_STEPS = {
-    "newell": "newell",
-    "wtt": "wave_travel_time",
-    "stats": "stats",
-    "robust": "ou_robust",
-    "by_interval": "ou_by_interval",
-    "adequacy": "adequacy",
-}
 
 
 def batch_table(step, dataset, k):
@@ -162,6 +154,14 @@ def counted(paths_of, datasets):
     back (wavetime.pipeline.batch_tables.by_dataset)."""
     lists = [(d, paths_of(d)) for d in datasets]
     return [f for _, fs in lists for f in fs], [[d, len(fs)] for d, fs in lists]
+
+
+def pair_table_inputs(datasets):
+    """The canonical tables and tau~ batch tables of data sets, for
+    wavetime.pipeline.batch.read_pair_tables: (canon, canon_counts, wtt, wtt_counts)."""
+    canon, canon_counts = counted(canonical_inputs, datasets)
+    wtt, wtt_counts = counted(lambda d: batch_tables("wave_travel_time", d), datasets)
+    return canon, canon_counts, wtt, wtt_counts
 
 
 def per_run(pattern, dataset):
@@ -241,32 +241,10 @@ def table_outputs():
 def _rejection_summary():
     """The end-of-run lines: per data set, runs read, kept, excluded by reason."""
     from wavetime.io import rejection_summary
-    from wavetime.meta import read_metadata
 
     records = {}
     for ds in DATASETS:
-        recs = []
-        if config["datasets"][ds]["format"] in TRACK_FORMATS:
-            # track pieces are never rejected one by one: their bundles list them (one read
-            # per batch, not per run)
-            for path in batch_tables("canonical", ds):
-                if os.path.exists(path):
-                    runs = read_metadata(path).get("runs", [])
-                    recs += [{"run": r, "rejected": None, "split": None} for r in runs]
-            if recs:
-                records[ds] = recs
-            continue
-        for run in runs_of(ds):
-            path = f"{R}/{ds}/canonical/{run}.parquet"
-            if os.path.exists(path):
-                meta = read_metadata(path)
-                recs.append(
-                    {
-                        "run": run,
-                        "rejected": meta.get("rejected"),
-                        "split": meta.get("split"),
-                    }
-                )
+        recs = ingest_records([p for p in canonical_inputs(ds) if os.path.exists(p)])
         if recs:
             records[ds] = recs
     lines = rejection_summary(records)

@@ -24,13 +24,15 @@ rule fig03_spatiotemporal:
         "../scripts/fig03.py"
 
 
+_PAIR_CANON, _PAIR_CANON_COUNTS, _PAIR_WTT, _PAIR_WTT_COUNTS = pair_table_inputs(
+    config["figures"]["pair_datasets"]
+)
+
+
 rule figs_tau_tilde_pairs:
     input:
-        canon=counted(canonical_inputs, config["figures"]["pair_datasets"])[0],
-        wtt=counted(
-            lambda d: batch_tables("wave_travel_time", d),
-            config["figures"]["pair_datasets"],
-        )[0],
+        canon=_PAIR_CANON,
+        wtt=_PAIR_WTT,
     output:
         windows=f"{R}/figures/pair_windows.parquet",
         png=[
@@ -56,11 +58,8 @@ rule figs_tau_tilde_pairs:
         "../../envs/environment.yaml"
     params:
         pairs=[[d, r] for d in config["figures"]["pair_datasets"] for r in runs_of(d)],
-        canon_counts=counted(canonical_inputs, config["figures"]["pair_datasets"])[1],
-        wtt_counts=counted(
-            lambda d: batch_tables("wave_travel_time", d),
-            config["figures"]["pair_datasets"],
-        )[1],
+        canon_counts=_PAIR_CANON_COUNTS,
+        wtt_counts=_PAIR_WTT_COUNTS,
         window_s=config["figures"]["window_s"],
     script:
         "../scripts/figs_tau_tilde.py"

@@ -1,6 +1,11 @@
 # Paper-vs-ours scorecard (one row per number the paper reports that we compute).
 
 
+_INT_CANON, _INT_CANON_COUNTS, _INT_WTT, _INT_WTT_COUNTS = pair_table_inputs(
+    config["tables"]["table2"]
+)
+
+
 rule scorecard:
     input:
         paper="data/paper/paper_numbers.csv",
@@ -14,10 +19,8 @@ rule scorecard:
         fig12=f"{R}/figures/fig12.parquet",
         fig13=f"{R}/figures/fig13.parquet",
         ssa=f"{R}/model/ssa.parquet",
-        interval_canon=counted(canonical_inputs, config["tables"]["table2"])[0],
-        interval_wtt=counted(
-            lambda d: batch_tables("wave_travel_time", d), config["tables"]["table2"]
-        )[0],
+        interval_canon=_INT_CANON,
+        interval_wtt=_INT_WTT,
     output:
         parquet=f"{R}/tables/scorecard.parquet",
         png=report(
@@ -39,9 +42,7 @@ rule scorecard:
             "Fig. 12": ", ".join(config["trajectory_calibration"]["datasets"]),
             "*": "simulation",
         },
-        canon_counts=counted(canonical_inputs, config["tables"]["table2"])[1],
-        wtt_counts=counted(
-            lambda d: batch_tables("wave_travel_time", d), config["tables"]["table2"]
-        )[1],
+        canon_counts=_INT_CANON_COUNTS,
+        wtt_counts=_INT_WTT_COUNTS,
     script:
         "../scripts/scorecard.py"

@@ -9,8 +9,7 @@ from wavetime.pipeline import (
     select_figure_windows,
     window_series,
 )
-from wavetime.pipeline.batch import read_canonical
-from wavetime.pipeline.batch_tables import by_dataset, read_batches
+from wavetime.pipeline.batch import read_pair_tables
 from wavetime.plots import fig07_xi, fig_tau_tilde_pairs
 
 TITLES = {
@@ -23,11 +22,9 @@ TITLES = {
 with user_errors(snakemake.log[0]):
     p = snakemake.params
     keys = [tuple(k) for k in p.pairs]
-    canon, wtt = {}, {}
-    for d, files in by_dataset(snakemake.input.canon, p.canon_counts).items():
-        canon |= {(d, r): df for r, df in read_canonical(files).items()}
-    for d, files in by_dataset(snakemake.input.wtt, p.wtt_counts).items():
-        wtt |= {(d, r): df for r, df in read_batches(files).items()}
+    canon, wtt = read_pair_tables(
+        snakemake.input.canon, p.canon_counts, snakemake.input.wtt, p.wtt_counts
+    )
     windows = concat_sorted(
         [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=p.window_s) for k in keys],
         ["dataset", "run", "follower", "t_start_s"],

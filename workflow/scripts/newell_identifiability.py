@@ -3,29 +3,19 @@ and how well it pins down tau, w and delta per pair."""
 
 from wavetime.errors import user_errors
 from wavetime.meta import write_parquet
-from wavetime.pipeline import concat_sorted, identifiability_summary, landscape_run
+from wavetime.pipeline import identifiability_summary, landscape_runs
 from wavetime.pipeline.batch import iter_canonical
 from wavetime.pipeline.batch_tables import iter_batches
 
 with user_errors(snakemake.log[0]):
     g = snakemake.params.grid
-    parts = []
-    # canonical tables and batch tables list the runs in the same (sorted) order
-    for (run, canon), (run_n, newell) in zip(
-        iter_canonical(snakemake.input.canon), iter_batches(snakemake.input.newell), strict=True
-    ):
-        if run != run_n:  # an internal invariant of the workflow's input lists
-            raise RuntimeError(f"canonical run {run} paired with Newell run {run_n}")
-        parts.append(
-            landscape_run(
-                canon,
-                newell,
-                tau_grid=g["tau_s"],
-                w_grid=g["w_mps"],
-                vmax_mps=snakemake.params.vmax_mps,
-            )
-        )
-    land = concat_sorted(parts, ["run", "follower", "tau_s", "w_mps"])
+    land = landscape_runs(
+        iter_canonical(snakemake.input.canon),
+        iter_batches(snakemake.input.newell),
+        tau_grid=g["tau_s"],
+        w_grid=g["w_mps"],
+        vmax_mps=snakemake.params.vmax_mps,
+    )
     write_parquet(
         identifiability_summary(land), snakemake.output.summary, params=dict(snakemake.params)
     )

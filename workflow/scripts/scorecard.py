@@ -4,8 +4,7 @@ import pandas as pd
 
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
-from wavetime.pipeline.batch import read_canonical
-from wavetime.pipeline.batch_tables import by_dataset, read_batches
+from wavetime.pipeline.batch import read_pair_tables
 from wavetime.plots import render_table
 from wavetime.scorecard import (
     build_scorecard,
@@ -22,11 +21,8 @@ with user_errors(snakemake.log[0]):
     i = snakemake.input
     inputs = read_scorecard_inputs({k: getattr(i, k) for k in KEYS})
     p = snakemake.params
-    intervals = []
-    wtt_files = by_dataset(i.interval_wtt, p.wtt_counts)
-    for d, files in by_dataset(i.interval_canon, p.canon_counts).items():
-        wtt = read_batches(wtt_files[d])
-        intervals += [interval_summary(c, wtt[r]) for r, c in read_canonical(files).items()]
+    canon, wtt = read_pair_tables(i.interval_canon, p.canon_counts, i.interval_wtt, p.wtt_counts)
+    intervals = [interval_summary(c, wtt[k]) for k, c in canon.items()]
     card = build_scorecard(
         load_paper_numbers(i.paper),
         **inputs,

@@ -33,11 +33,14 @@ import pandas as pd
 from ..errors import WavetimeInputError
 
 __all__ = [
-    "OUTPUTS",
+    "BATCH_TABLES",
     "batches_of",
     "ingest_batch",
     "reader_of",
+    "ingest_records",
+    "is_bundle",
     "iter_canonical",
+    "read_pair_tables",
     "read_canonical",
     "run_batch",
     "step_params",
@@ -45,11 +48,12 @@ __all__ = [
     "track_runs",
 ]
 
-#: the batch tables a batch writes (name -> folder under ``{results}/{dataset}/batches``), each
-#: ``{k}.parquet`` for batch ``k`` (:mod:`wavetime.pipeline.batch_tables`); the canonical
-#: tables are also written per run, ``{results}/{dataset}/canonical/{run}.parquet``
-OUTPUTS: dict[str, str] = {
-    "canonical": "canonical",
+#: the batch tables steps 2-5 write (name -> folder under ``{results}/{dataset}/batches``),
+#: each ``{k}.parquet`` for batch ``k`` (:mod:`wavetime.pipeline.batch_tables`); the workflow
+#: names its outputs from this. A track data set's canonical bundles are
+#: ``batches/canonical/{k}.parquet``; every canonical table is also written per run,
+#: ``{results}/{dataset}/canonical/{run}.parquet``
+BATCH_TABLES: dict[str, str] = {
     "newell": "newell",
     "wtt": "wave_travel_time",
     "stats": "stats",
@@ -109,15 +113,8 @@ def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFram
     return df, [rejected] if rejected else []
 
 
-#: each batch table's step parameters and units (the keys of ``run_batch``'s ``params``)
-_STEP_OF = {
-    "newell": ("newell", NEWELL_UNITS),
-    "wtt": ("wave_travel_time", WTT_UNITS),
-    "stats": ("stationarity", None),
-    "robust": ("ou_robust", ROBUST_UNITS),
-    "by_interval": ("ou_robust", None),
-    "adequacy": ("ou_robust", None),
-}
+#: units of the batch tables that have some (metadata ``units``)
+_UNITS = {"newell": NEWELL_UNITS, "wtt": WTT_UNITS, "robust": ROBUST_UNITS}
 
 
 def step_params(p: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
@@ -203,8 +200,8 @@ def run_batch(
         ``{"bundle": [path]}``: the batch's canonical tables in one batch table, written by
         :func:`split_tracks` beside the per-run ones.
     outputs
-        ``{name: path}`` of the batch tables, for every name of :data:`OUTPUTS` but
-        ``canonical`` (:mod:`wavetime.pipeline.batch_tables`).
+        ``{name: path}`` of the batch tables, for every name of :data:`BATCH_TABLES`
+        (:mod:`wavetime.pipeline.batch_tables`).
     params
         Each step's parameters, those a job of one run and step would hash into its output's
         ``config_hash`` (:func:`step_params`): ``newell`` (``{"newell": ...,
@@ -220,7 +217,7 @@ def run_batch(
     """
     from .batch_tables import write_batch_table
 
-    tables: dict[str, dict[str, pd.DataFrame]] = {name: {} for name in _STEP_OF}
+    tables: dict[str, dict[str, pd.DataFrame]] = {name: {} for name in BATCH_TABLES}
     rejected: list[str] = []
     for run, canon, rej, source in _canonical_inputs(runs, inputs):
         try:
@@ -241,8 +238,8 @@ def run_batch(
         for name, frame in frames.items():
             tables[name][run] = frame
     hashed = step_params(params)
-    for name, (_, units) in _STEP_OF.items():
-        extra = {"units": units} if units else None
+    for name in BATCH_TABLES:
+        extra = {"units": _UNITS[name]} if name in _UNITS else None
         write_batch_table(tables[name], outputs[name], hashed[name], rejected, extra)
 
 
@@ -270,11 +267,10 @@ def iter_canonical(paths: Sequence[str | Path]) -> Iterator[tuple[str, pd.DataFr
     """``(run, canonical table)`` from per-run canonical tables (``canonical/{run}.parquet``)
     and canonical batch bundles (``batches/canonical/{k}.parquet``), in order, one file in
     memory at a time."""
-    from ..meta import read_metadata
     from .batch_tables import read_batch_runs
 
     for p in paths:
-        if "runs" in read_metadata(p):
+        if is_bundle(p):
             for run, df in read_batch_runs(p).items():
                 df["run"] = pd.Series([run] * len(df), dtype=str)
                 yield run, df
@@ -285,6 +281,52 @@ def iter_canonical(paths: Sequence[str | Path]) -> Iterator[tuple[str, pd.DataFr
 def read_canonical(paths: Sequence[str | Path]) -> dict[str, pd.DataFrame]:
     """``{run: canonical table}`` of :func:`iter_canonical`."""
     return dict(iter_canonical(paths))
+
+
+def is_bundle(path: str | Path) -> bool:
+    """Whether a canonical file is a batch bundle (several runs) rather than one run's table."""
+    from ..meta import read_metadata
+
+    return "runs" in read_metadata(path)
+
+
+def ingest_records(paths: Sequence[str | Path]) -> list[dict[str, Any]]:
+    """``{run, rejected, split}`` of every run of canonical tables and bundles, in order: what
+    the end-of-run input summary counts (:func:`wavetime.io.rejection_summary`). Track
+    pieces (bundles) are never rejected one by one; a bundle is read once, not per run."""
+    from ..meta import read_metadata
+
+    out: list[dict[str, Any]] = []
+    for p in paths:
+        meta = read_metadata(p)
+        if "runs" in meta:
+            out += [{"run": r, "rejected": None, "split": None} for r in meta["runs"]]
+        else:
+            run = Path(p).name.removesuffix(".parquet")
+            out.append({"run": run, "rejected": meta.get("rejected"), "split": meta.get("split")})
+    return out
+
+
+def read_pair_tables(
+    canon_files: Sequence[str],
+    canon_counts: Sequence[Sequence[Any]],
+    wtt_files: Sequence[str],
+    wtt_counts: Sequence[Sequence[Any]],
+) -> tuple[dict[tuple[str, str], pd.DataFrame], dict[tuple[str, str], pd.DataFrame]]:
+    """Every run's canonical table and τ̃ of several data sets, keyed ``(dataset, run)``.
+
+    The files come as the workflow passes them: one flat list per kind, cut back into data
+    sets by ``[[dataset, count], ...]`` (:func:`wavetime.pipeline.batch_tables.by_dataset`).
+    """
+    from .batch_tables import by_dataset, iter_batches
+
+    canon: dict[tuple[str, str], pd.DataFrame] = {}
+    wtt: dict[tuple[str, str], pd.DataFrame] = {}
+    for d, files in by_dataset(canon_files, canon_counts).items():
+        canon |= {(d, r): df for r, df in iter_canonical(files)}
+    for d, files in by_dataset(wtt_files, wtt_counts).items():
+        wtt |= {(d, r): df for r, df in iter_batches(files)}
+    return canon, wtt
 
 
 def ingest_batch(

@@ -244,6 +244,29 @@ def landscape_run(
     return pd.concat(parts, ignore_index=True)
 
 
+def landscape_runs(
+    canon: Iterable[tuple[str, pd.DataFrame]],
+    newell: Iterable[tuple[str, pd.DataFrame]],
+    *,
+    tau_grid: Sequence[float],
+    w_grid: Sequence[float],
+    vmax_mps: float | None,
+) -> pd.DataFrame:
+    """:func:`landscape_run` of every run of a data set, gathered (``run, follower, tau_s,
+    w_mps`` order).
+
+    ``canon`` and ``newell`` yield ``(run, table)`` in the same run order (e.g.
+    :func:`wavetime.pipeline.batch.iter_canonical` and
+    :func:`wavetime.pipeline.batch_tables.iter_batches`), one run in memory at a time.
+    """
+    parts = []
+    for (run, c), (run_n, n) in zip(canon, newell, strict=True):
+        if run != run_n:  # the two inputs must list the same runs in the same order
+            raise RuntimeError(f"canonical run {run} paired with Newell run {run_n}")
+        parts.append(landscape_run(c, n, tau_grid=tau_grid, w_grid=w_grid, vmax_mps=vmax_mps))
+    return concat_sorted(parts, ["run", "follower", "tau_s", "w_mps"])
+
+
 def identifiability_summary(landscape: pd.DataFrame, rel_tol: float = 0.05) -> pd.DataFrame:
     """Summarise how well the RMSPE landscape pins down τ, w and δ = wτ.
 
