@@ -45,9 +45,10 @@ def adf_test(
         1e-14 on the NGSIM and Hefei series); what differs is the p-value function. So
         ``adf_stat_arch`` is the statistic and ``p_value_arch`` is arch's
         ``mackinnonp(stat, regression, num_unit_roots=1)``, exactly what ``ADF.pvalue``
-        returns, without arch's second regression: that re-run cost 3-5 ms per series,
-        three quarters of the test (measured; ``tests/test_stats.py`` checks both columns
-        against arch's full ``ADF`` on 40 series).
+        returns, without arch's second regression: that re-run cost 3-5 ms per series, three
+        quarters of the test (measured on the NGSIM pieces before the change;
+        ``tests/test_stats.py`` checks both columns against arch's full ``ADF`` on 40 series
+        and 3 trends).
 
     Returns
     -------
