@@ -8,9 +8,11 @@ For each size a synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthet
 3 lanes, Newell's rule, one cut-in per ~22 pairs, sized so that at least ``n``
 pairs last 30 s or more) is written as a classic NGSIM CSV; then a
 fresh Python process times :func:`wavetime.io.read_ngsim_tracks` and
-:func:`wavetime.io.pairs_from_tracks` (``min_duration_s = 30``) and reports its peak resident
-set size (``VmHWM``, the whole process: interpreter, numpy/pandas imports, file parse,
-pairing and the canonical table of all pieces). Times are wall clock on the machine as it is.
+:func:`wavetime.io.pairs_from_tracks` (``min_duration_s = 30``), gathers every kept piece's
+canonical table one at a time (as the ingest job, :func:`wavetime.pipeline.batch.split_tracks`)
+and reports its peak resident set size (``VmHWM``, the whole process: interpreter,
+numpy/pandas imports, file parse, pairing and the run tables). Times are wall clock on the
+machine as it is.
 """
 
 from __future__ import annotations
@@ -47,15 +49,22 @@ def _child(path: str) -> None:
     t1 = time.perf_counter()
     res = wio.pairs_from_tracks(tracks, min_duration_s=30.0)
     t2 = time.perf_counter()
+    n_track_rows = len(tracks)
+    del tracks
+    # what the ingest job does next (wavetime.pipeline.batch.split_tracks): one canonical
+    # table per kept piece, gathered from the track arrays (never all pieces at once)
+    n_rows = sum(len(t) for _, t in res.runs())
+    t3 = time.perf_counter()
     rss = _peak_rss_mib()
     print(
         json.dumps(
             {
-                "rows": len(tracks),
+                "rows": n_track_rows,
                 "read_s": t1 - t0,
                 "pair_s": t2 - t1,
+                "runs_s": t3 - t2,
                 "peak_rss_mib": rss,
-                "canonical_rows": len(res.table),
+                "canonical_rows": n_rows,
                 **res.summary,
             }
         )
@@ -96,7 +105,8 @@ def main() -> None:
                 f"{n:>6} pairs wanted: {len(syn.rows):>9} rows, {size:7.1f} MiB file "
                 f"(generate {t1 - t0:.1f} s, write {t2 - t1:.1f} s)\n"
                 f"        read {r['read_s']:.2f} s + pair {r['pair_s']:.2f} s = "
-                f"{r['read_s'] + r['pair_s']:.2f} s, peak RSS {r['peak_rss_mib']:.0f} MiB; "
+                f"{r['read_s'] + r['pair_s']:.2f} s (+ every run's table "
+                f"{r['runs_s']:.2f} s), peak RSS {r['peak_rss_mib']:.0f} MiB; "
                 f"pieces {r['pieces']}, kept {r['kept']} (>= 30 s), dropped short "
                 f"{r['dropped_short']}, canonical rows {r['canonical_rows']}"
             )

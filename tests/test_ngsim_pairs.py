@@ -146,6 +146,25 @@ def test_pieces_are_canonical_runs(classic):
             np.testing.assert_array_equal(g.loc[g.vehicle == vehicle, "position_m"], y)
 
 
+def test_run_tables_are_gathered_without_the_whole_table(classic):
+    """run_table / runs gather one piece from the track arrays (the ingest's memory bound,
+    benchmarks/bench_ngsim.py); the whole table is built only when asked for, and its
+    ``table_start, table_rows`` then locate each piece's rows."""
+    res = wio.pairs_from_tracks(wio.read_ngsim_tracks(classic), min_duration_s=MIN_S)
+    gathered = dict(res.runs())
+    assert "table" not in res.__dict__  # not built by run_table / runs
+    dropped = res.pieces.loc[~res.pieces.kept, "run"].iloc[0]
+    with pytest.raises(KeyError, match="no kept piece"):
+        res.run_table(dropped)
+    for p in res.pieces.loc[res.pieces.kept].itertuples():
+        rows = res.table.iloc[p.table_start : p.table_start + p.table_rows]
+        pd.testing.assert_frame_equal(
+            rows.reset_index(drop=True).astype({"run": object}),
+            gathered[p.run].astype({"run": object}),
+        )
+    assert sum(map(len, gathered.values())) == len(res.table) == res.summary["samples_kept"]
+
+
 def test_newell_calibration_recovers_tau_and_w(syn, classic):
     res = wio.pairs_from_tracks(wio.read_ngsim_tracks(classic), min_duration_s=MIN_S)
     kept = res.pieces.loc[res.pieces.kept]

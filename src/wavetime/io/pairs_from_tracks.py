@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -60,17 +61,37 @@ END_REASONS = (
 
 
 @dataclass(frozen=True)
+class _PieceRows:
+    """Where the kept pieces' canonical rows come from: no copy of them is held.
+
+    ``pos``, ``spd`` are the track table's sorted positions and speeds, ``mat`` the row
+    matrix of every chain (leader first), ``first`` and ``n`` each kept piece's first
+    position in ``mat`` and its number of samples.
+    """
+
+    k: int
+    dt_s: float
+    pos: np.ndarray
+    spd: np.ndarray
+    mat: np.ndarray
+    first: np.ndarray
+    n: np.ndarray
+
+    def columns(self, i: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``vehicle, time_s, position_m, speed_mps`` of kept piece ``i``, vehicle-major."""
+        a, n = int(self.first[i]), int(self.n[i])
+        rows = self.mat[a : a + n].T.ravel()  # the leader's n rows, then the next vehicle's
+        grid = np.round(np.arange(n) * self.dt_s, 9)
+        veh = np.repeat(np.arange(1, self.k + 1, dtype=np.int64), n)
+        return veh, np.tile(grid, self.k), self.pos[rows], self.spd[rows]
+
+
+@dataclass(frozen=True)
 class TrackPieces:
     """Pieces cut from a track table.
 
     Attributes
     ----------
-    table
-        The canonical long table of all kept pieces: :data:`wavetime.io.CANONICAL_COLUMNS`,
-        one run per piece, each sorted by ``vehicle`` then ``time_s``; runs in the order of
-        the :attr:`pieces` rows (last vehicle's id, then start frame). ``run`` is a
-        categorical of ``str`` (10^4 pieces make ~10^7 rows; :meth:`run_table` gives one
-        run with a plain ``str`` column).
     pieces
         One row per piece, kept or not: ``run, vehicles`` (ids, leader first, ``-``-joined),
         ``leader_id, follower_id`` (the first and last vehicle), ``lane, start_frame,
@@ -80,28 +101,73 @@ class TrackPieces:
     summary
         ``pieces, kept, dropped_short, samples_kept`` and, for pairs,
         ``ended_by_<reason>`` for every reason (all pieces).
+
+    Notes
+    -----
+    The canonical rows are gathered from the track arrays when asked for, one piece at a
+    time (:meth:`run_table`, :meth:`runs`) or all at once (:attr:`table`): a file of 10^4
+    pairs makes ~10^7 canonical rows (each leader's rows repeated for its follower), which
+    the ingest (:func:`wavetime.pipeline.batch.split_tracks`) never holds at once; measured
+    by ``benchmarks/bench_ngsim.py`` (peak RSS).
     """
 
-    table: pd.DataFrame
     pieces: pd.DataFrame
+    _rows: _PieceRows = field(repr=False, compare=False)
     summary: dict[str, int] = field(default_factory=dict)
+
+    @cached_property
+    def table(self) -> pd.DataFrame:
+        """The canonical long table of all kept pieces (:data:`wavetime.io.CANONICAL_COLUMNS`),
+        one run per piece, each sorted by ``vehicle`` then ``time_s``; runs in the order of
+        the :attr:`pieces` rows (last vehicle's id, then start frame). ``run`` is a
+        categorical of ``str`` (:meth:`run_table` gives one run with a plain ``str``
+        column). Built on first use and kept."""
+        rows, k = self._rows, self._rows.k
+        n_out = int((k * rows.n).sum())
+        pos, spd, tim = np.empty(n_out), np.empty(n_out), np.empty(n_out)
+        veh = np.empty(n_out, np.int64)
+        o = 0
+        for i in range(rows.n.size):  # one block of k * n rows per kept piece
+            m = k * int(rows.n[i])
+            veh[o : o + m], tim[o : o + m], pos[o : o + m], spd[o : o + m] = rows.columns(i)
+            o += m
+        names = self.pieces.loc[self.pieces["kept"], "run"].to_numpy(object)
+        # a categorical ``run`` (codes, not 10^7 strings: the table of 10^4 pieces stays small)
+        codes = np.repeat(np.arange(rows.n.size, dtype=np.int32), k * rows.n)
+        run_col = pd.Categorical.from_codes(codes, categories=pd.Index(names, dtype=str))
+        del codes
+        return pd.DataFrame(
+            dict(zip(CANONICAL_COLUMNS, (run_col, veh, tim, pos, spd), strict=True)), copy=False
+        )
+
+    @cached_property
+    def _kept_index(self) -> dict[str, int]:
+        kept = self.pieces.loc[self.pieces["kept"], "run"]
+        return {str(r): i for i, r in enumerate(kept)}
 
     def run_table(self, run: str) -> pd.DataFrame:
         """The canonical table of one kept piece, ``run`` as ``str`` (as from
-        :func:`wavetime.io.validate_canonical`), index from 0."""
-        hit = self.pieces.loc[(self.pieces["run"] == run) & self.pieces["kept"]]
-        if hit.empty:
+        :func:`wavetime.io.validate_canonical`), index from 0; the same values as the
+        piece's rows of :attr:`table`."""
+        i = self._kept_index.get(run)
+        if i is None:
             raise KeyError(f"no kept piece named {run!r}")
-        start, n = int(hit["table_start"].iloc[0]), int(hit["table_rows"].iloc[0])
-        out = self.table.iloc[start : start + n].reset_index(drop=True)
-        out["run"] = pd.Series([run] * n, dtype=str)
-        return out
+        veh, tim, pos, spd = self._rows.columns(i)
+        return pd.DataFrame(  # the columns of CANONICAL_COLUMNS, in its order
+            {
+                "run": pd.Series([run] * veh.size, dtype=str),
+                "vehicle": veh,
+                "time_s": tim,
+                "position_m": pos,
+                "speed_mps": spd,
+            },
+            copy=False,
+        )
 
     def runs(self) -> Iterator[tuple[str, pd.DataFrame]]:
         """``(run, canonical table)`` of every kept piece, in :attr:`pieces` order."""
-        kept = self.pieces.loc[self.pieces["kept"]]
-        for run in kept["run"]:
-            yield str(run), self.run_table(str(run))
+        for run in self._kept_index:
+            yield run, self.run_table(run)
 
 
 class _Tracks:
@@ -249,8 +315,9 @@ def _build(
     min_duration_s: float,
     limits: ReaderLimits,
     name: Any,
-) -> tuple[pd.DataFrame, pd.DataFrame, np.ndarray]:
-    """Cut, filter, check and assemble; returns table, pieces and each piece's last row."""
+) -> tuple[_PieceRows, pd.DataFrame, np.ndarray]:
+    """Cut, filter and check; returns the kept pieces' rows, the pieces and each piece's
+    last row."""
     mat = _chains(tr, k)
     tr.lrow = np.empty(0, tr.lrow.dtype)  # no longer needed; free it before the output
     rows = mat[:, -1]
@@ -280,42 +347,14 @@ def _build(
     kept_idx = np.flatnonzero(kept)
     for p in kept_idx:  # one slice per kept piece (not per frame)
         _check_spacing(tr, mat[starts[p] : ends[p] + 1], limits)
-    # output: one block of k * n rows per kept piece, vehicle-major inside the block
     n_k = n_samp[kept_idx]
-    n_out = int((k * n_k).sum())
-    pos = np.empty(n_out)
-    spd = np.empty(n_out)
-    tim = np.empty(n_out)
-    veh = np.empty(n_out, np.int64)
-    grid: dict[int, np.ndarray] = {}
-    o = 0
-    for p, n in zip(kept_idx, n_k, strict=True):
-        n = int(n)
-        if n not in grid:
-            grid[n] = np.round(np.arange(n) * dt_s, 9)
-        block = mat[starts[p] : ends[p] + 1]
-        for j in range(k):
-            r = block[:, j]
-            pos[o : o + n] = tr.pos[r]
-            spd[o : o + n] = tr.spd[r]
-            tim[o : o + n] = grid[n]
-            veh[o : o + n] = j + 1
-            o += n
-    last = rows[ends]
-    del mat, rows
-    # a categorical ``run`` (codes, not 10^7 strings: the table of 10^4 pieces stays small)
-    codes = np.repeat(np.arange(kept_idx.size, dtype=np.int32), k * n_k)
-    run_col = pd.Categorical.from_codes(codes, categories=pd.Index(names[kept_idx], dtype=str))
-    del codes
     t_start = np.full(n_pieces, -1, dtype=np.int64)
     t_rows = np.zeros(n_pieces, dtype=np.int64)
     t_rows[kept_idx] = k * n_k
     t_start[kept_idx] = np.cumsum(k * n_k) - k * n_k
     pieces["table_start"], pieces["table_rows"] = t_start, t_rows
-    table = pd.DataFrame(
-        dict(zip(CANONICAL_COLUMNS, (run_col, veh, tim, pos, spd), strict=True)), copy=False
-    )
-    return table, pieces, last
+    rows_of = _PieceRows(k, dt_s, tr.pos, tr.spd, mat, starts[kept_idx], n_k)
+    return rows_of, pieces, rows[ends]
 
 
 def _check_spacing(tr: _Tracks, kmat: np.ndarray, limits: ReaderLimits) -> None:
@@ -395,13 +434,13 @@ def pairs_from_tracks(
     def name(m: np.ndarray, f: int) -> str:
         return f"{stem}_f{int(m[1])}_l{int(m[0])}_t{f}"
 
-    table, pieces, last = _build(tr, 2, dt, min_d, limits, name)
+    rows, pieces, last = _build(tr, 2, dt, min_d, limits, name)
     pieces["ended_by"] = _end_reasons(tr, last)
-    summary = _summary(pieces, table)
+    summary = _summary(pieces)
     counts = pieces["ended_by"].value_counts()
     for reason in END_REASONS:
         summary[f"ended_by_{reason}"] = int(counts.get(reason, 0))
-    return TrackPieces(table, pieces, summary)
+    return TrackPieces(pieces, rows, summary)
 
 
 def _end_reasons(tr: _Tracks, last: np.ndarray) -> np.ndarray:
@@ -419,13 +458,13 @@ def _end_reasons(tr: _Tracks, last: np.ndarray) -> np.ndarray:
     return reason
 
 
-def _summary(pieces: pd.DataFrame, table: pd.DataFrame) -> dict[str, int]:
+def _summary(pieces: pd.DataFrame) -> dict[str, int]:
     kept = int(pieces["kept"].sum())
     return {
         "pieces": len(pieces),
         "kept": kept,
         "dropped_short": len(pieces) - kept,
-        "samples_kept": len(table),
+        "samples_kept": int(pieces["table_rows"].sum()),
     }
 
 
@@ -465,5 +504,5 @@ def platoons_from_tracks(
     def name(m: np.ndarray, f: int) -> str:
         return f"{stem}_p{'-'.join(str(int(v)) for v in m)}_t{f}"
 
-    table, pieces, _ = _build(tr, int(n_vehicles), dt, min_d, limits, name)
-    return TrackPieces(table, pieces, _summary(pieces, table))
+    rows, pieces, _ = _build(tr, int(n_vehicles), dt, min_d, limits, name)
+    return TrackPieces(pieces, rows, _summary(pieces))
