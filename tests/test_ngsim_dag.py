@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from test_workflow import REPO, _snakemake, make_workdir, run_smoke
+from test_workflow import REPO, _snakemake, make_workdir
 
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 
@@ -93,13 +93,15 @@ def _run(work: Path, batch_size: int, cores: int) -> tuple[subprocess.CompletedP
     return proc, time.perf_counter() - t0
 
 
-def _hashes(root: Path) -> dict[str, str]:
+def _hashes(root: Path, batches: bool = False) -> dict[str, str]:
+    """sha256 of every parquet output; the batch tables only with ``batches`` (they are the
+    batching itself: their runs depend on batch_size; every output made from them, the
+    gathers, the tables, the figures, is compared whatever the batch size)."""
+    skip = {"benchmarks", ".pieces"} | (set() if batches else {"batches"})
     return {
         str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
         for p in sorted(root.rglob("*.parquet"))
-        # the batch tables are the batching itself (their runs depend on batch_size); every
-        # output made from them (the gathers, the tables, the figures) is compared
-        if not {"benchmarks", ".pieces", "batches"} & set(p.parts)
+        if not skip & set(p.parts)
     }
 
 
@@ -146,34 +148,25 @@ def test_at_least_10_pairs_per_second_on_2_cores(section):
 
 
 def test_same_bytes_whatever_the_batch_size_and_cores(tmp_path):
-    # a small section (about 20 pairs), so that batch size 1 (one job per pair) stays quick
+    """Batches of 3 (an uneven cut) at -c2 and one batch at -c1 / -c2: the same outputs,
+    and at one batch size the batch tables too. (One run per job at -c1 is compared on the
+    smoke config: tests/test_workflow.py.)"""
+    # a small section (about 20 pairs), so that small batches (many jobs) stay quick
     data = synthetic_ngsim(n_per_lane=9, n_cutins=2, tau_s=TAU_S, w_mps=W_MPS, seed=5)
     hashes = {}
-    for batch_size, cores in ((1, 2), (3, 1), (50, 2), (50, 1)):
+    for batch_size, cores in ((3, 2), (50, 1), (50, 2)):
         wd = make_workdir(tmp_path / f"b{batch_size}_c{cores}")
         (wd / "data" / "ngsim").mkdir(parents=True)
         write_ngsim(data, wd / "data" / "ngsim" / "us101_small.csv")
         proc, _ = _run(wd, batch_size, cores)
         assert proc.returncode == 0, proc.stderr[-4000:]
-        hashes[(batch_size, cores)] = _hashes(wd / RESULTS)
+        hashes[(batch_size, cores)] = _hashes(wd / RESULTS, batches=True)
     ref = hashes[(50, 2)]
     assert len([k for k in ref if k.startswith("ngsim/canonical/")]) >= 10
     assert {f"ngsim/{t}.parquet" for t in ("newell", "adf", "vasicek", "ou_robust")} <= set(ref)
+    assert len([k for k in hashes[(3, 2)] if k.startswith("ngsim/batches/newell/")]) >= 4
+    assert hashes[(50, 1)] == ref  # batch tables included
     for key, got in hashes.items():
-        assert got.keys() == ref.keys(), key
-        assert [k for k in ref if ref[k] != got[k]] == [], key
-
-
-def test_smoke_same_bytes_at_batch_size_1(tmp_path):
-    """The smoke config (3 runs: one batch per data set by default, -c2) at one run per job
-    on one core."""
-    runs = {}
-    for name, extra, cores in (("default", (), 2), ("b1", ("--config", "batch_size=1"), 1)):
-        wd = make_workdir(tmp_path / name)
-        proc = run_smoke(wd, *extra, cores=cores)
-        assert proc.returncode == 0, proc.stderr[-3000:]
-        runs[name] = (wd, proc.stdout + proc.stderr)
-    assert "spine_hefei_1" in runs["b1"][1] and "spine_hefei_1" not in runs["default"][1]
-    a, b = _hashes(runs["default"][0] / RESULTS), _hashes(runs["b1"][0] / RESULTS)
-    assert a.keys() == b.keys() and len(a) > 20
-    assert [k for k in a if a[k] != b[k]] == []
+        got, want = ({k: v for k, v in h.items() if "batches" not in k} for h in (got, ref))
+        assert got.keys() == want.keys(), key
+        assert [k for k in want if want[k] != got[k]] == [], key

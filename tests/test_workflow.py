@@ -184,16 +184,20 @@ def _job_counts(dry_run_stdout: str) -> dict[str, int]:
     return counts
 
 
-def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
-    proc = run_smoke(smoke_run, "-n")
+def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run, tmp_path):
+    # a copy of the finished run (files, mtimes and .snakemake metadata): the module's
+    # fixture stays as it was for the tests that compare bytes with it
+    wd = tmp_path / "edited"
+    shutil.copytree(smoke_run, wd, symlinks=True)
+    proc = run_smoke(wd, "-n")
     assert proc.returncode == 0
     assert "Nothing to be done" in proc.stdout + proc.stderr
-    raw = smoke_run / "data/raw/hefei/dataVehicle101.txt"
+    raw = wd / "data/raw/hefei/dataVehicle101.txt"
     os.utime(raw, None)  # a touch alone: Snakemake compares checksums, nothing reruns
-    assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(run_smoke(smoke_run, "-n"))
+    assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(run_smoke(wd, "-n"))
     with open(raw, "a") as fh:  # an edit (a trailing blank line: same data, new content)
         fh.write("\n")
-    proc = run_smoke(smoke_run, "-n")
+    proc = run_smoke(wd, "-n")
     counts = _job_counts(proc.stdout)
     # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
     # the batch holding the run: its ingest (step 1) and steps 2-5
@@ -209,8 +213,6 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run):
         "bottleneck_case",
     ]:
         assert rule not in counts, (rule, counts)  # they read no Hefei run
-    proc = run_smoke(smoke_run)
-    assert proc.returncode == 0, proc.stderr[-3000:]
 
 
 def _hashes(root: Path) -> dict[str, str]:
@@ -221,12 +223,18 @@ def _hashes(root: Path) -> dict[str, str]:
     return out
 
 
-def test_same_config_same_bytes_c1_vs_c2(smoke_run, tmp_path):
+def test_same_bytes_on_one_core_at_one_run_per_job(smoke_run, tmp_path):
+    """The smoke config at -c1 and ``batch_size: 1`` (one job per run) against the fixture's
+    -c2 run at the default batch size (one batch per data set): every output the same bytes,
+    except the batch tables themselves (``batches/``: their cut is the batching;
+    tests/test_ngsim_dag.py compares them across core counts)."""
     wd = make_workdir(tmp_path)
-    proc = run_smoke(wd, cores=1)
+    proc = run_smoke(wd, "--config", "batch_size=1", cores=1)
     assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "spine_hefei_1" in proc.stdout + proc.stderr  # one job per Hefei run
     a, b = _hashes(smoke_run / "results-smoke"), _hashes(wd / "results-smoke")
-    assert a.keys() == b.keys()
+    a, b = ({k: v for k, v in h.items() if "/batches/" not in k} for h in (a, b))
+    assert a.keys() == b.keys() and len(a) > 20
     differ = [k for k in a if a[k] != b[k]]
     assert not differ, differ
 
