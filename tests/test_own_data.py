@@ -107,6 +107,82 @@ def test_split_at_jumps_keeps_the_longest_piece(tmp_path):
     assert np.diff(lead["position_m"].to_numpy()).max() < 2.0  # the jump is gone
 
 
+def test_keep_pieces_all_makes_each_piece_a_run_that_calibrates_to_the_truth(tmp_path):
+    """A Newell pair (synthetic_platoon: w = 5 m/s, tau~ near 1.2 s; GPS-like noise and
+    smoothing) with a 0.5 s GNSS glitch on the leader (+30 m): split there, both long
+    pieces are kept as their own runs, each on its own 0-based grid, each calibrating to the
+    generating tau and w; the 0.5 s glitch piece is dropped and counted."""
+    from wavetime.newell import calibrate_newell
+    from wavetime.synthetic import synthetic_platoon, write_tidy_csv
+
+    syn = synthetic_platoon(
+        duration_s=120.0,
+        tau0_s=1.2,
+        sigma=0.002,
+        amplitudes_mps=(4.0, 2.0),  # enough speed change in 60 s to identify w
+        periods_s=(40.0, 13.0),
+        position_noise_m=0.03,
+        smooth_s=0.5,
+        seed=4,
+    )
+    traj = syn.trajectories.copy()
+    lead = traj.index[traj["vehicle"] == 1]
+    traj.loc[lead[600:605], "position_m"] += 30.0  # samples 600-604
+    path = write_tidy_csv(traj, tmp_path / "glitch.csv")
+    limits = wio.ReaderLimits(min_duration_s=30.0)
+    with pytest.raises(WavetimeInputError, match="a position jump"):
+        wio.read_tidy(path, limits)
+    df = wio.read_tidy(path, limits, split_at_jumps=True, keep_pieces="all")
+    run = traj["run"].iloc[0]
+    assert list(df["run"].unique()) == [f"{run}_t0", f"{run}_t605"]
+    split = df.attrs["split"]
+    assert split["pieces_s"] == [59.9, 0.4, 59.5] and split["n_jumps"] == 2
+    assert split["kept_s"] == [[0.0, 59.9], [60.5, 120.0]]
+    clean = syn.trajectories
+    for (name, g), first in zip(df.groupby("run", sort=False), (0, 605), strict=True):
+        piece = wio.validate_canonical(g, "piece", limits)  # each piece is a canonical run
+        pd.testing.assert_frame_equal(piece, g.reset_index(drop=True))
+        t = piece.loc[piece.vehicle == 1, "time_s"].to_numpy()
+        assert t[0] == 0.0
+        xl = piece.loc[piece.vehicle == 1, "position_m"].to_numpy()
+        xf = piece.loc[piece.vehicle == 2, "position_m"].to_numpy()
+        # the samples are the file's, unglitched, from sample `first` on
+        window = slice(first, first + t.size)
+        for veh, x in ((1, xl), (2, xf)):
+            want = clean.loc[clean.vehicle == veh, "position_m"].to_numpy()[window]
+            np.testing.assert_allclose(x, want, rtol=0, atol=1e-6)
+        fit = calibrate_newell(t, xl, xf, w_bounds_mps=(1.0, 10.0), seed=3, n_starts=1)
+        assert fit["tau_s"] == pytest.approx(1.2, abs=0.06), name
+        assert fit["w_mps"] == pytest.approx(5.0, abs=0.25), name
+    # the default keeps the longest piece only, under the file's run name
+    longest = wio.read_tidy(path, limits, split_at_jumps=True)
+    assert list(longest["run"].unique()) == [run]
+    assert longest.attrs["split"]["kept_s"] == [0.0, 59.9]
+    pd.testing.assert_frame_equal(
+        longest.drop(columns="run"),
+        df[df.run == f"{run}_t0"].drop(columns="run").reset_index(drop=True),
+    )
+
+
+def test_keep_pieces_all_on_the_ngsim_pair_layout(tmp_path):
+    t, x1, x2, v = _platoon(duration_s=60.0)
+    lead = x1.copy()
+    lead[150:] += 25.0  # a new, farther leader from sample 150 on (15 s)
+    ids = np.where(np.arange(len(t)) < 150, 11, 12)
+    path = _ngsim_pair(tmp_path / "Vehicle_77.txt", ids, lead, x2, v)
+    df = wio.read_pairs(path, wio.ReaderLimits(min_duration_s=10.0), keep_pieces="all")
+    assert list(df["run"].unique()) == ["Vehicle_77_t0", "Vehicle_77_t150"]
+    for name, spacing_m, n in (("Vehicle_77_t0", 20.0, 150), ("Vehicle_77_t150", 45.0, 451)):
+        g = df[df.run == name]
+        gap = g[g.vehicle == 1].position_m.to_numpy() - g[g.vehicle == 2].position_m.to_numpy()
+        assert gap.size == n and np.allclose(gap, spacing_m)
+    # at the default min_duration_s (30 s) only the 45 s piece is long enough
+    only = wio.read_pairs(path, keep_pieces="all")
+    assert list(only["run"].unique()) == ["Vehicle_77_t150"]
+    with pytest.raises(WavetimeInputError, match="'longest' or 'all'"):
+        wio.read_pairs(path, keep_pieces="some")
+
+
 def test_a_jump_explained_by_the_speeds_passes(tmp_path):
     # 30 m/s for 40 s: 3 m per step, exactly what the speeds give
     t = np.round(np.arange(401) * 0.1, 10)

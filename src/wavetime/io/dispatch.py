@@ -16,10 +16,11 @@ from .tidy import read_tidy
 
 _READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
 _READER_OPTIONS = {
-    "tidy": ("split_at_jumps",),
-    "pairs": ("time_column", "split_at_jumps"),
+    "tidy": ("split_at_jumps", "keep_pieces"),
+    "pairs": ("time_column", "split_at_jumps", "keep_pieces"),
     "openacc": (
         "split_at_jumps",
+        "keep_pieces",
         "position_method",
         "vehicles",
         "latlon_unit",
@@ -44,7 +45,8 @@ def read_trajectories(
     limits
         Passed to the reader.
     **options
-        Format options: every format accepts ``split_at_jumps``; ``pairs`` also
+        Format options: every format accepts ``split_at_jumps`` and ``keep_pieces``;
+        ``pairs`` also
         ``time_column``; ``openacc`` also ``position_method``, ``vehicles``,
         ``latlon_unit``, ``max_position_gap_s``, ``max_jump_m``, ``time_window_s``.
     """

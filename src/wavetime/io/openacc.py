@@ -315,6 +315,7 @@ def read_openacc(
     max_jump_m: float = 10.0,
     time_window_s: Sequence[float] | None = None,
     split_at_jumps: bool = False,
+    keep_pieces: str = "longest",
 ) -> pd.DataFrame:
     """Read a JRC OpenACC platoon file into the canonical table.
 
@@ -401,6 +402,9 @@ def read_openacc(
     split_at_jumps
         Passed to :func:`validate_canonical`: a position jump against the Doppler speed
         that passed ``max_jump_m`` cuts the run instead of stopping.
+    keep_pieces
+        ``"longest"`` or ``"all"``: which pieces of a cut run are kept
+        (:func:`validate_canonical`).
 
     Returns
     -------
@@ -452,7 +456,11 @@ def read_openacc(
             )
         )
     out = validate_canonical(
-        pd.concat(parts, ignore_index=True), p, limits, split_at_jumps=split_at_jumps
+        pd.concat(parts, ignore_index=True),
+        p,
+        limits,
+        split_at_jumps=split_at_jumps,
+        keep_pieces=keep_pieces,
     )
     out.attrs["source_vehicles"] = list(sel)
     out.attrs["position_method"] = position_method

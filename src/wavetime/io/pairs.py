@@ -97,6 +97,7 @@ def read_pairs(
     *,
     time_column: str = "auto",
     split_at_jumps: bool = False,
+    keep_pieces: str = "longest",
 ) -> pd.DataFrame:
     """Read a Punzo-format leader-follower file (Hefei, Naples, AstaZero, NGSIM pairs).
 
@@ -111,7 +112,8 @@ def read_pairs(
       speed (4), length (6), follower id (8), follower position (10), speed (11); one row
       per 0.1 s NGSIM frame (:data:`NGSIM_FRAME_S`). A change of the leader id is a leader
       change: the pair is cut there and its longest piece kept (at least
-      ``min_duration_s``).
+      ``min_duration_s``), or with ``keep_pieces="all"`` every piece that long, each its
+      own run.
 
     Parameters
     ----------
@@ -124,6 +126,9 @@ def read_pairs(
         layout is read.
     split_at_jumps
         Passed to :func:`validate_canonical` (cut at position jumps instead of stopping).
+    keep_pieces
+        ``"longest"`` or ``"all"``: which pieces of a cut run are kept
+        (:func:`validate_canonical`).
 
     Returns
     -------
@@ -206,4 +211,6 @@ def read_pairs(
         }
     )
     both = None if cuts is None else np.concatenate([cuts, cuts])
-    return validate_canonical(out, p, limits, split_at_jumps=split_at_jumps, cuts=both)
+    return validate_canonical(
+        out, p, limits, split_at_jumps=split_at_jumps, cuts=both, keep_pieces=keep_pieces
+    )

@@ -26,7 +26,11 @@ from .validate import validate_canonical
 
 
 def read_tidy(
-    path: str | Path, limits: ReaderLimits = _DEFAULT_LIMITS, *, split_at_jumps: bool = False
+    path: str | Path,
+    limits: ReaderLimits = _DEFAULT_LIMITS,
+    *,
+    split_at_jumps: bool = False,
+    keep_pieces: str = "longest",
 ) -> pd.DataFrame:
     """Read the user's own tidy CSV (schema in the module docstring) into the canonical table.
 
@@ -39,6 +43,9 @@ def read_tidy(
         Passed to :func:`validate_canonical`.
     split_at_jumps
         Passed to :func:`validate_canonical` (cut at position jumps instead of stopping).
+    keep_pieces
+        ``"longest"`` or ``"all"``: which pieces of a cut run are kept
+        (:func:`validate_canonical`).
 
     Returns
     -------
@@ -95,4 +102,4 @@ def read_tidy(
         raise input_error(
             p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
         )
-    return validate_canonical(df, p, limits, split_at_jumps=split_at_jumps)
+    return validate_canonical(df, p, limits, split_at_jumps=split_at_jumps, keep_pieces=keep_pieces)

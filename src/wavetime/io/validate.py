@@ -24,6 +24,7 @@ def validate_canonical(
     limits: ReaderLimits = _DEFAULT_LIMITS,
     split_at_jumps: bool = False,
     cuts: np.ndarray | None = None,
+    keep_pieces: str = "longest",
 ) -> pd.DataFrame:
     """Check a candidate canonical table and return it sorted, gap-filled and typed.
 
@@ -61,12 +62,20 @@ def validate_canonical(
         Optional boolean array, one per input row: ``True`` cuts the run *before* that
         row's time step (e.g. the pairs reader's leader changes). Implies the split
         behaviour for those steps.
+    keep_pieces
+        ``"longest"`` (default): a cut run keeps its longest piece (above). ``"all"``: every
+        piece of at least ``min_duration_s`` is kept as its own run, named
+        ``{run}_t{k}`` with ``k`` the piece's first step on the run's grid (its first sample
+        at ``k * dt_s`` after the run's); each piece's ``time_s`` starts at 0, and its
+        spacing is checked on its own. A run that is not cut keeps its name. The record
+        ``attrs["split"]`` then has ``kept_s`` per kept piece and the piece ``runs``.
 
     Returns
     -------
     pandas.DataFrame
         Exactly :data:`CANONICAL_COLUMNS`, dtypes ``str, int64, float64, float64,
-        float64``, sorted by ``vehicle`` then ``time_s``; ``time_s = k * dt_s`` from 0
+        float64``, sorted by ``vehicle`` then ``time_s`` (with ``keep_pieces="all"``, by
+        piece, then vehicle and ``time_s``); ``time_s = k * dt_s`` from 0
         at the run's first sample (paper: ``t = m dt``, section 3.1); gaps up to
         ``max_gap_s`` linearly interpolated (their count in ``attrs["filled_samples"]``).
 
@@ -101,28 +110,56 @@ def validate_canonical(
         # the follower-ahead check first, as before the motion check existed
         times = np.round(np.arange(n_steps) * limits.dt_s, 9)
         _check_spacing(pos_grid, line_grid, times, run, source, limits)
-    lo, hi, split = _check_motion(
+    if keep_pieces not in ("longest", "all"):
+        raise input_error(source, "option 'keep_pieces'", repr(keep_pieces), "'longest' or 'all'")
+    pieces, split = _check_motion(
         pos_grid, spd_grid, line_grid, ids, given_cuts, source, limits, split_at_jumps, t0
     )
-    pos_grid, spd_grid, line_grid = pos_grid[:, lo:hi], spd_grid[:, lo:hi], line_grid[:, lo:hi]
-    n_steps = hi - lo
-    times = np.round(np.arange(n_steps) * limits.dt_s, 9)
-    _check_spacing(pos_grid, line_grid, times, run, source, limits)
-
-    n_veh = len(ids)
-    out = pd.DataFrame(
-        {
-            "run": pd.Series([run] * (n_veh * n_steps), dtype=str),
-            "vehicle": np.repeat(ids, n_steps).astype(np.int64),
-            "time_s": np.tile(times, n_veh),
-            "position_m": pos_grid.ravel(),
-            "speed_mps": spd_grid.ravel(),
-        }
-    )
+    if keep_pieces == "longest" or split is None:
+        pieces, names = pieces[:1], [run]
+    else:
+        pieces = sorted(pieces)
+        names = [f"{run}_t{lo}" for lo, _ in pieces]
+    frames = [
+        _piece_table(name, ids, (pos_grid, spd_grid, line_grid), lo, hi, source, limits)
+        for name, (lo, hi) in zip(names, pieces, strict=True)
+    ]
+    out = frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
+    if keep_pieces == "all" and split is not None:
+        dt = limits.dt_s
+        split["kept_s"] = [[round(lo * dt, 9), round((hi - 1) * dt, 9)] for lo, hi in pieces]
+        split["runs"] = names
     out.attrs["filled_samples"] = int(filled)
     if split is not None:
         out.attrs["split"] = split
     return out
+
+
+def _piece_table(
+    run: str,
+    ids: np.ndarray,
+    grids: tuple[np.ndarray, np.ndarray, np.ndarray],
+    lo: int,
+    hi: int,
+    source: object,
+    limits: ReaderLimits,
+) -> pd.DataFrame:
+    """The canonical table of the grid steps ``[lo, hi)`` of the (position, speed, source
+    line) grids, named ``run``, its spacing checked."""
+    pos, spd, line = (g[:, lo:hi] for g in grids)
+    n_steps = hi - lo
+    times = np.round(np.arange(n_steps) * limits.dt_s, 9)
+    _check_spacing(pos, line, times, run, source, limits)
+    n_veh = len(ids)
+    return pd.DataFrame(
+        {
+            "run": pd.Series([run] * (n_veh * n_steps), dtype=str),
+            "vehicle": np.repeat(ids, n_steps).astype(np.int64),
+            "time_s": np.tile(times, n_veh),
+            "position_m": pos.ravel(),
+            "speed_mps": spd.ravel(),
+        }
+    )
 
 
 #: one vehicle's samples: grid index ``m`` (time = t0 + m dt), position, speed, source rows
@@ -510,10 +547,12 @@ def _check_motion(
     limits: ReaderLimits,
     split_at_jumps: bool,
     t0: float,
-) -> tuple[int, int, dict[str, object] | None]:
+) -> tuple[list[tuple[int, int]], dict[str, object] | None]:
     """Position against speed: backward moves and position jumps (see validate_canonical).
 
-    Returns the kept grid slice ``[lo, hi)`` and the split record (None when not cut).
+    Returns the grid slices ``[lo, hi)`` of the pieces of at least ``min_duration_s``, the
+    longest first, the others in time order (one slice, the whole grid, when not cut), and
+    the split record (None when not cut).
     """
     dx, expected, bad = _motion_faults(pos_grid, spd_grid, limits)
     bad[:, given_cuts] = False  # a given cut (a leader change) explains the jump there
@@ -525,7 +564,7 @@ def _check_motion(
         raise _motion_error(j, k, ids, pos_grid, line_grid, dx, expected, source, limits, t0)
     steps = np.union1d(faults, given_cuts).astype(np.int64)
     if steps.size == 0:
-        return 0, n_steps, None
+        return [(0, n_steps)], None
     bounds = np.concatenate([[0], steps + 1, [n_steps]])
     lengths = np.diff(bounds)
     best = int(np.argmax(lengths))
@@ -557,4 +596,8 @@ def _check_motion(
         "pieces_s": pieces,
         "kept_s": [round(lo * dt, 9), round((hi - 1) * dt, 9)],
     }
-    return lo, hi, split
+    long_enough = (lengths - 1) * dt >= limits.min_duration_s - limits.dt_tol_s
+    others = [
+        (int(bounds[i]), int(bounds[i + 1])) for i in np.flatnonzero(long_enough) if i != best
+    ]
+    return [(lo, hi), *others], split
