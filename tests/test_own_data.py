@@ -318,6 +318,51 @@ def _snakemake(work: Path, *args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
+@pytest.mark.integration
+def test_keep_pieces_all_through_the_dag(tmp_path):
+    """``keep_pieces: all`` on a pairs data set: the pieces are listed when the DAG is built,
+    each kept piece is a run of the spine and Table 1, a file with no cut keeps its name, a
+    bad file is excluded and counted, and a second run has nothing to do."""
+    work = _workdir(tmp_path)
+    folder = work / "mine"
+    folder.mkdir()
+    t, x1, x2, v = _platoon(duration_s=60.0)
+    ids = np.where(np.arange(len(t)) < 150, 11, 12)  # a farther leader from 15 s on
+    _ngsim_pair(folder / "Vehicle_77.txt", ids, x1 + 25.0 * (ids == 12), x2, v)
+    _ngsim_pair(folder / "Vehicle_78.txt", np.full(len(t), 11), x1, x2, v)
+    bad = _ngsim_pair(folder / "Vehicle_79.txt", np.full(len(t), 11), x1, x2, v)
+    lines = bad.read_text().splitlines()
+    cells = lines[99].split()
+    cells[2] = "abc"  # line 100: the leader's position is not a number
+    lines[99] = " ".join(cells)
+    bad.write_text("\n".join(lines) + "\n")
+    (work / "my.yaml").write_text(
+        "datasets:\n  hefei: null\n  vicolungo: null\n  zalazone: null\n"
+        "  mine:\n    format: pairs\n    path: mine\n    pattern: 'Vehicle_*.txt'\n"
+        "    reader: {keep_pieces: all, min_duration_s: 10.0, on_bad_input: exclude}\n"
+        "tables: {table1: [mine], table2: []}\n"
+    )
+    (work / "fast.yaml").write_text(FAST)
+    res = _snakemake(work, "-c2", "tables", "--configfile", "my.yaml", "fast.yaml")
+    assert res.returncode == 0, res.stderr[-3000:]
+    newell = pd.read_parquet(work / "results" / "mine" / "newell.parquet")
+    assert sorted(newell["run"]) == ["Vehicle_77_t0", "Vehicle_77_t150", "Vehicle_78"]
+    canon = sorted(p.name for p in (work / "results" / "mine" / "canonical").glob("*.parquet"))
+    assert canon == [f"{r}.parquet" for r in ("Vehicle_77_t0", "Vehicle_77_t150", "Vehicle_78")] + [
+        "Vehicle_79.parquet"
+    ]
+    meta = read_metadata(work / "results" / "mine" / "canonical" / "Vehicle_79.parquet")
+    assert "line 100" in meta["rejected"]
+    assert (
+        "mine: 4 run(s) read, 3 kept, 1 excluded (1 non-numeric cell); "
+        "2 kept run(s) are pieces of runs cut at jumps or leader changes" in res.stderr
+    ), res.stderr[-3000:]
+    t1 = pd.read_parquet(work / "results" / "tables" / "table1.parquet")
+    assert len(t1) > 0
+    again = _snakemake(work, "-n", "tables", "--configfile", "my.yaml", "fast.yaml")
+    assert "Nothing to be done" in again.stdout + again.stderr, again.stderr[-2000:]
+
+
 def test_bad_tidy_files_leave_no_parquet(tmp_path):
     work = _workdir(tmp_path)
     files = _bad_tidy_files(work / "bad")

@@ -85,7 +85,7 @@ $defs:
         additionalProperties: {$ref: "#/$defs/bounds"}
       segments: {type: string, enum: [none, oscillation]}
       reader:
-        description: "overrides of the top-level reader.* for this data set, plus split_at_jumps and (pairs) time_column"
+        description: "overrides of the top-level reader.* for this data set, plus split_at_jumps, keep_pieces and (pairs) time_column"
         type: object
         additionalProperties: false
         properties:
@@ -100,6 +100,10 @@ $defs:
           split_at_jumps:
             description: "cut a run at a position jump (or backward move) and keep its longest piece, instead of stopping"
             type: boolean
+          keep_pieces:
+            description: "pieces of a run cut at jumps or leader changes: the longest (default), or all of at least min_duration_s, each its own run {run}_t{first step}"
+            type: string
+            enum: [longest, all]
           time_column:
             description: "pairs format: column 1 is a frame index or a time in s (auto: from its step)"
             type: string

@@ -148,13 +148,16 @@ def discover_runs(
                 f"'{ds['pattern']}' in '{ds['path']}'; expected at least one run file"
             )
         runs: dict[str, str] = {}
-        if ds["format"] in TRACK_FORMATS:
-            # a track file holds many runs (its leader-follower pieces): listed once, cached
-            limits = reader_settings(config, name)[0]
+        if multi_run(config, name):
+            # a track file holds many runs (its leader-follower pieces), and so does a run
+            # file whose pieces are kept (keep_pieces: all): listed once, cached
             cache = Path(config.get("results_dir", "results"))
             cache = (cache if cache.is_absolute() else base / cache) / ".pieces" / name
             for f in files:
-                for run in track_runs_cached(f, ds["format"], limits, cache):
+                reader = reader_params(config, name, run_name(f))
+                for run in track_runs_cached(
+                    f, ds["format"], reader["limits"], cache, reader["options"]
+                ):
                     if run in runs:
                         raise WavetimeInputError(
                             f"{source}: dataset '{name}': found run '{run}' in two files "
@@ -180,6 +183,42 @@ def discover_runs(
 #: formats whose file is a road section of many vehicles, cut into leader-follower runs
 TRACK_FORMATS = ("ngsim", "highd")
 
+#: OpenACC keys of a data set entry that are reader options
+OPENACC_OPTIONS = ("position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles")
+
+
+def multi_run(config: Mapping[str, Any], dataset: str) -> bool:
+    """Whether a data set's files each hold many runs, listed when the DAG is built: a track
+    format (its leader-follower pieces), or ``keep_pieces: all`` (the pieces of each run
+    cut at position jumps or leader changes, :func:`wavetime.io.validate_canonical`)."""
+    ds = config["datasets"][dataset]
+    if ds["format"] in TRACK_FORMATS:
+        return True
+    merged = dict(config.get("reader") or {}) | dict(ds.get("reader") or {})
+    return merged.get("keep_pieces", "longest") == "all"
+
+
+def reader_params(config: Mapping[str, Any], dataset: str, run: str | None) -> dict[str, Any]:
+    """Everything the reader of one run file needs (so a change reruns exactly that ingest):
+    ``reader.*`` with the data set's own ``reader: {...}`` over it (:func:`reader_settings`),
+    the OpenACC keys of the data set and the run's ``time_windows_s`` entry.
+
+    Returns
+    -------
+    dict
+        ``format, limits, options, on_bad_input``.
+    """
+    ds = config["datasets"][dataset]
+    limits, reader_opts, on_bad_input = reader_settings(config, dataset)
+    opts: dict[str, Any] = {}
+    if ds["format"] == "openacc":
+        opts = {k: ds[k] for k in OPENACC_OPTIONS if k in ds}
+        window = (ds.get("time_windows_s") or {}).get(run)
+        if window is not None:
+            opts["time_window_s"] = window
+    opts.update(reader_opts)
+    return {"format": ds["format"], "limits": limits, "options": opts, "on_bad_input": on_bad_input}
+
 
 def _sha256(path: str | os.PathLike[str]) -> str:
     import hashlib
@@ -196,26 +235,29 @@ def track_runs_cached(
     fmt: str,
     limits: Mapping[str, Any],
     cache_dir: str | os.PathLike[str],
+    options: Mapping[str, Any] | None = None,
 ) -> list[str]:
-    """The runs (kept leader-follower pieces) of a track file, cached in a sidecar.
+    """The runs of a file of many runs (:func:`multi_run`), cached in a sidecar.
 
     Reading an NGSIM or highD file and cutting it into pieces takes seconds
     (:func:`wavetime.pipeline.batch.track_runs`); the workflow needs the run names every
     time it builds its DAG. They are kept in ``{cache_dir}/{file name}.json`` with the
-    file's size, mtime and SHA-256 and the reader limits that cut it: the same size and
-    mtime (and limits) reuse the list; a changed mtime with the same size is checked by
-    the hash (a touch reuses it); anything else lists the pieces again.
+    file's size, mtime and SHA-256 and the reader limits and options that cut it: the same
+    size and mtime (and limits, options) reuse the list; a changed mtime with the same size
+    is checked by the hash (a touch reuses it); anything else lists the pieces again.
 
     Parameters
     ----------
     path
-        The track file.
+        The track file, or a run file of a ``keep_pieces: all`` data set.
     fmt
-        ``"ngsim"`` or ``"highd"``.
+        ``"ngsim"``, ``"highd"``, or a run-file format (``tidy``, ``pairs``, ``openacc``).
     limits
         :class:`wavetime.io.ReaderLimits` fields (with ``dt_s``).
     cache_dir
         Folder of the sidecars (the workflow uses ``{results_dir}/.pieces/{dataset}``).
+    options
+        The reader options of a run-file format (``keep_pieces``, ``split_at_jumps``, ...).
 
     Returns
     -------
@@ -229,6 +271,8 @@ def track_runs_cached(
 
     st = os.stat(path)
     key = {"format": fmt, "limits": _jsonable(dict(limits)), "size": st.st_size}
+    if options:
+        key["options"] = _jsonable(dict(options))
     side = Path(cache_dir) / f"{Path(path).name}.json"
     old: dict[str, Any] = {}
     if side.is_file():
@@ -244,7 +288,7 @@ def track_runs_cached(
         runs = list(old["runs"])
         summary = old.get("summary", {})
     else:
-        runs, summary = track_runs(Path(path), fmt, limits)
+        runs, summary = track_runs(Path(path), fmt, limits, options)
     record = key | {"mtime_ns": st.st_mtime_ns, "sha256": digest, "runs": runs}
     record["summary"] = summary
     with atomic_path(side) as tmp:
@@ -432,7 +476,7 @@ def resolve_dataset_defaults(
 
 
 #: data set ``reader:`` keys that are reader options, not :class:`~wavetime.io.ReaderLimits`
-READER_OPTION_KEYS = ("split_at_jumps", "time_column")
+READER_OPTION_KEYS = ("split_at_jumps", "time_column", "keep_pieces")
 
 
 def reader_settings(
@@ -444,7 +488,8 @@ def reader_settings(
     -------
     (limits, options, on_bad_input)
         ``limits``: :class:`~wavetime.io.ReaderLimits` fields (with ``dt_s``), ``options``:
-        ``split_at_jumps``/``time_column`` where set, ``on_bad_input``: stop | exclude.
+        ``split_at_jumps``/``time_column``/``keep_pieces`` where set, ``on_bad_input``:
+        stop | exclude.
     """
     merged = dict(config.get("reader") or {})
     merged.update(config["datasets"][dataset].get("reader") or {})

@@ -25,7 +25,8 @@ def _segment_params(dataset):
 
 
 def _track_files(dataset):
-    """{raw file: [runs]} of a track data set (its runs are the file's pieces)."""
+    """{raw file: [runs]} of a data set of many runs per file (its runs are the file's
+    pieces)."""
     files = {}
     for run in runs_of(dataset):
         files.setdefault(RUNS[dataset][run], []).append(run)
@@ -34,7 +35,8 @@ def _track_files(dataset):
 
 for _ds in DATASETS:
     _seg = config["datasets"][_ds].get("segments", "none")
-    _tracks = config["datasets"][_ds]["format"] in TRACK_FORMATS
+    # a file of many runs: a track file, or a run file whose pieces are kept (keep_pieces)
+    _tracks = multi_run(config, _ds)
     if _tracks:
         _batch_of = {r: k for k, b in enumerate(BATCHES[_ds]) for r in b}
         for _i, (_file, _fruns) in enumerate(sorted(_track_files(_ds).items())):
@@ -64,7 +66,8 @@ for _ds in DATASETS:
                     runtime=30,
                 params:
                     # small params: Snakemake stores them once per output file
-                    reader=reader_params(_ds, _fruns[0]),
+                    # the file's (an OpenACC time window is the file's run's)
+                    reader=reader_params(_ds, run_name(_file)),
                     batch_size=BATCH_SIZE,
                 script:
                     "../scripts/ingest_tracks.py"

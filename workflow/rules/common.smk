@@ -11,16 +11,17 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 from snakemake.exceptions import WorkflowError
 
 from wavetime.config import (
-    TRACK_FORMATS,
     check_reader_settings,
     check_references,
     discover_runs,
     drop_null_entries,
-    reader_settings,
+    multi_run,
+    reader_params as _reader_params,
     resolve_dataset_defaults,
     validate_config,
 )
 from wavetime.errors import WavetimeInputError
+from wavetime.io import run_name
 from wavetime.pipeline.batch import BATCH_TABLES, batches_of, ingest_records
 from wavetime.meta import config_hash
 
@@ -109,7 +110,7 @@ def runs_of(dataset):
 def _batches(dataset):
     """Batches of a data set's runs; a track data set's never span two files (each file's
     ingest job writes its batches' bundles)."""
-    if config["datasets"][dataset]["format"] not in TRACK_FORMATS:
+    if not multi_run(config, dataset):
         return batches_of(runs_of(dataset), BATCH_SIZE)
     files = {}
     for run in runs_of(dataset):
@@ -144,7 +145,7 @@ def canonical_inputs(dataset):
     """Every run's canonical table of a data set, as few files as there are: the bundles of a
     track data set, the per-run tables otherwise (wavetime.pipeline.batch.read_canonical).
     """
-    if config["datasets"][dataset]["format"] in TRACK_FORMATS:
+    if multi_run(config, dataset):
         return batch_tables("canonical", dataset)
     return per_run("{R}/{dataset}/canonical/{run}.parquet", dataset)
 
@@ -169,34 +170,9 @@ def per_run(pattern, dataset):
     return [pattern.format(R=R, dataset=dataset, run=r) for r in runs_of(dataset)]
 
 
-OPENACC_OPTIONS = [
-    "position_method",
-    "latlon_unit",
-    "max_jump_m",
-    "max_position_gap_s",
-    "vehicles",
-]
-
-
 def reader_params(dataset, run):
-    """Everything the reader of one run needs (so a change reruns exactly that ingest):
-    reader.* with the data set's own reader: {...} over it (wavetime.config.reader_settings).
-    """
-    ds = config["datasets"][dataset]
-    limits, reader_opts, on_bad_input = reader_settings(config, dataset)
-    opts = {}
-    if ds["format"] == "openacc":
-        opts = {k: ds[k] for k in OPENACC_OPTIONS if k in ds}
-        window = ds.get("time_windows_s", {}).get(run)
-        if window is not None:
-            opts["time_window_s"] = window
-    opts.update(reader_opts)
-    return {
-        "format": ds["format"],
-        "limits": limits,
-        "options": opts,
-        "on_bad_input": on_bad_input,
-    }
+    """Everything the reader of one run file needs (wavetime.config.reader_params)."""
+    return _reader_params(config, dataset, run)
 
 
 def batch_reader_params(dataset, runs):

@@ -179,11 +179,15 @@ def rejection_summary(records: Mapping[str, Sequence[Mapping[str, Any]]]) -> lis
     for ds in sorted(records):
         recs = list(records[ds])
         bad = [str(r["rejected"]) for r in recs if r.get("rejected")]
-        cut = sum(1 for r in recs if r.get("split") and not r.get("rejected"))
+        kept_split = [r["split"] for r in recs if r.get("split") and not r.get("rejected")]
+        cut = sum(1 for sp in kept_split if "runs" not in sp)  # longest piece kept
+        pieces = len(kept_split) - cut  # keep_pieces: all, one run per piece
         line = f"{ds}: {len(recs)} run(s) read, {len(recs) - len(bad)} kept, {len(bad)} excluded"
         if bad:
             line += " (" + ", ".join(f"{n} {r}" for r, n in rejection_counts(bad).items()) + ")"
         if cut:
             line += f"; {cut} kept run(s) cut at jumps or leader changes (longest piece kept)"
+        if pieces:
+            line += f"; {pieces} kept run(s) are pieces of runs cut at jumps or leader changes"
         lines.append(line)
     return lines

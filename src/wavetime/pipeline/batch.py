@@ -16,8 +16,9 @@ count.
 :func:`batches_of` cuts a data set's sorted runs into consecutive batches; :func:`run_batch`
 runs steps 2-5 over a batch (the pipeline functions of :mod:`wavetime.pipeline`);
 :func:`ingest_batch` is step 1 of a batch of run files; :func:`split_tracks` is the ingest
-of a track file (NGSIM, highD): the file is read once and every kept leader-follower piece
-written as its own canonical run, and each batch's pieces as one bundle;
+of a file of many runs (a track file, NGSIM or highD, or a run file whose pieces are kept,
+``keep_pieces: all``): the file is read once and every kept piece written as its own
+canonical run, and each batch's pieces as one bundle;
 :func:`read_canonical` reads canonical tables from either.
 """
 
@@ -253,9 +254,11 @@ def _canonical_inputs(
         path = str(inputs["bundle"][0])
         tables = read_canonical([path])
         meta = read_metadata(path)
+        by_run = meta.get("rejected_by_run") or {}  # track pieces carry no rejection
         for run in runs:
             source = f"{meta.get('source') or path} (run {run})"
-            yield run, tables[run], [], source  # track pieces carry no rejection
+            rej = [by_run[run]] if by_run.get(run) else []
+            yield run, tables[run], rej, source
         return
     for run, path in zip(runs, inputs["canonical"], strict=True):
         path = str(path)
@@ -293,14 +296,21 @@ def is_bundle(path: str | Path) -> bool:
 def ingest_records(paths: Sequence[str | Path]) -> list[dict[str, Any]]:
     """``{run, rejected, split}`` of every run of canonical tables and bundles, in order: what
     the end-of-run input summary counts (:func:`wavetime.io.rejection_summary`). Track
-    pieces (bundles) are never rejected one by one; a bundle is read once, not per run."""
+    pieces are never rejected one by one; the pieces of a ``keep_pieces: all`` run file
+    share its split record, and a refused file is its one rejected run. A bundle is read
+    once, not per run."""
     from ..meta import read_metadata
 
     out: list[dict[str, Any]] = []
     for p in paths:
         meta = read_metadata(p)
         if "runs" in meta:
-            out += [{"run": r, "rejected": None, "split": None} for r in meta["runs"]]
+            by_run = meta.get("rejected_by_run") or {}
+            split = meta.get("split")
+            out += [
+                {"run": r, "rejected": by_run.get(r), "split": None if by_run.get(r) else split}
+                for r in meta["runs"]
+            ]
         else:
             run = Path(p).name.removesuffix(".parquet")
             out.append({"run": run, "rejected": meta.get("rejected"), "split": meta.get("split")})
@@ -371,24 +381,68 @@ def _read_tracks(path: str | Path, fmt: str, limits: Any) -> pd.DataFrame:
     raise ValueError(f"not a track format: {fmt!r}")
 
 
-def track_runs(path: str | Path, fmt: str, limits: Mapping[str, Any]) -> tuple[list[str], dict]:
-    """The runs (kept leader-follower pieces) of one track file and the pairing summary.
+def track_runs(
+    path: str | Path,
+    fmt: str,
+    limits: Mapping[str, Any],
+    options: Mapping[str, Any] | None = None,
+) -> tuple[list[str], dict]:
+    """The runs of one file of many runs (:func:`wavetime.config.multi_run`) and a summary.
 
     Parameters
     ----------
     path
-        An NGSIM file or a highD ``*_tracks.csv``.
+        An NGSIM file or a highD ``*_tracks.csv`` (its kept leader-follower pieces), or a
+        run file read with ``keep_pieces: "all"`` (its kept pieces).
     fmt
-        ``"ngsim"`` or ``"highd"``.
+        ``"ngsim"``, ``"highd"``, ``"tidy"``, ``"pairs"`` or ``"openacc"``.
     limits
         :class:`wavetime.io.ReaderLimits` fields (``min_duration_s`` drops short pieces).
+    options
+        The reader options of a run-file format.
+
+    Returns
+    -------
+    (runs, summary)
+        The run names, sorted, and the pairing summary (track files) or ``{"kept": n,
+        "rejected": 0 | 1}``. A run file the reader refuses is listed as its one run
+        (:func:`wavetime.io.run_name`): its ingest job then stops or excludes it, by the
+        data set's ``on_bad_input``, as for any run file.
     """
-    from ..io import ReaderLimits, pairs_from_tracks
+    from ..config import TRACK_FORMATS
+    from ..io import ReaderLimits, pairs_from_tracks, run_name
 
     lim = ReaderLimits(**limits)
-    pieces = pairs_from_tracks(_read_tracks(path, fmt, lim), source=path, limits=lim)
-    kept = pieces.pieces.loc[pieces.pieces["kept"], "run"]
-    return sorted(str(r) for r in kept), dict(pieces.summary)
+    if fmt in TRACK_FORMATS:
+        pieces = pairs_from_tracks(_read_tracks(path, fmt, lim), source=path, limits=lim)
+        kept = pieces.pieces.loc[pieces.pieces["kept"], "run"]
+        return sorted(str(r) for r in kept), dict(pieces.summary)
+    reader = {"format": fmt, "limits": limits, "options": dict(options or {})}
+    tables, rejected, _ = _file_pieces(path, reader | {"on_bad_input": "exclude"})
+    if rejected:
+        return [run_name(path)], {"kept": 0, "rejected": 1}
+    return sorted(tables), {"kept": len(tables), "rejected": 0}
+
+
+def _file_pieces(
+    path: str | Path, reader: Mapping[str, Any]
+) -> tuple[dict[str, pd.DataFrame], str | None, dict | None]:
+    """``({run: canonical table}, rejection, split record)`` of a run file read with its
+    reader parameters (:func:`wavetime.io.read_or_reject`; ``keep_pieces: all`` gives one
+    run per kept piece)."""
+    from ..io import ReaderLimits, read_or_reject
+
+    df, rejected = read_or_reject(
+        path,
+        reader["format"],
+        ReaderLimits(**reader["limits"]),
+        reader["on_bad_input"],
+        **reader["options"],
+    )
+    if rejected:
+        return {}, rejected, None
+    tables = {str(r): g.reset_index(drop=True) for r, g in df.groupby("run", sort=False)}
+    return tables, None, df.attrs.get("split")
 
 
 def split_tracks(
@@ -421,11 +475,14 @@ def split_tracks(
     dict
         The pairing summary (pieces, kept, dropped short, ended by reason).
     """
+    from ..config import TRACK_FORMATS
     from ..errors import WavetimeInputError
     from ..io import ReaderLimits, pairs_from_tracks
     from ..meta import write_parquet
     from .batch_tables import write_batch_table
 
+    if reader["format"] not in TRACK_FORMATS:
+        return _split_run_file(path, runs, outputs, reader, bundles or {})
     lim = ReaderLimits(**reader["limits"])
     pieces = pairs_from_tracks(_read_tracks(path, reader["format"], lim), source=path, limits=lim)
     have = sorted(str(r) for r in pieces.pieces.loc[pieces.pieces["kept"], "run"])
@@ -443,3 +500,43 @@ def split_tracks(
         frames = {r: pieces.run_table(r) for r in members}
         write_batch_table(frames, dest, params=reader, extra=extra)
     return summary
+
+
+def _split_run_file(
+    path: str | Path,
+    runs: Sequence[str],
+    outputs: Sequence[str],
+    reader: Mapping[str, Any],
+    bundles: Mapping[str, Sequence[str]],
+) -> dict[str, int]:
+    """:func:`split_tracks` of a run file read with ``keep_pieces: all``: each kept piece
+    written as its own canonical run; a file refused under ``on_bad_input: exclude`` is its
+    one run, empty, carrying the message (as :func:`ingest_batch` writes it)."""
+    from ..io import empty_canonical, run_name
+    from ..meta import write_parquet
+    from .batch_tables import write_batch_table
+
+    tables, rejected, split = _file_pieces(path, reader)  # raises under on_bad_input: stop
+    if rejected:
+        print(
+            f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
+            file=sys.__stderr__,
+        )
+        tables = {run_name(path): empty_canonical()}
+    if sorted(tables) != sorted(runs):
+        raise WavetimeInputError(
+            f"{path}: found the run(s) {sorted(tables)}, the workflow expected {sorted(runs)}; "
+            "expected the file unchanged since its pieces were listed "
+            "(rerun Snakemake to list them again)"
+        )
+    extra: dict[str, Any] = {"source": str(path), "rejected": rejected, "units": CANONICAL_UNITS}
+    if split:
+        extra["split"] = split
+    for run, dest in zip(runs, outputs, strict=True):
+        write_parquet(tables[run], dest, params=reader, extra=extra)
+    for dest, members in bundles.items():
+        frames = {r: tables[r] for r in members}
+        carried = [rejected] if rejected else []
+        by_run = {r: rejected for r in members} if rejected else {}
+        write_batch_table(frames, dest, reader, carried, extra | {"rejected_by_run": by_run})
+    return {"kept": 0 if rejected else len(tables), "rejected": int(bool(rejected))}
