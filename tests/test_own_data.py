@@ -251,6 +251,31 @@ def test_ngsim_pair_layout_too_short_after_the_cut_is_refused(tmp_path):
     assert len(wio.read_pairs(path, wio.ReaderLimits(min_duration_s=20.0))) == 2 * 251
 
 
+def test_keep_pieces_all_on_the_real_ngsim_pairs_are_the_files_leader_stretches():
+    """The 12 NGSIM pair files of the Punzo package (``../shared/data``): with
+    ``keep_pieces="all"`` the runs are exactly the stretches of one leader id of at least
+    ``min_duration_s``, counted here from the raw column 1 (a file with none is refused)."""
+    folder = SHARED / "punzo_cfc" / "ngsim"
+    if not folder.is_dir():
+        pytest.skip(f"{folder} not found (set WAVETIME_SHARED to the shared folder)")
+    limits = wio.ReaderLimits(min_duration_s=15.0)
+    n_runs = 0
+    for f in sorted(folder.glob("Vehicle_*.txt")):
+        leader = np.loadtxt(f, usecols=0).astype(int)
+        bounds = np.r_[0, np.flatnonzero(np.diff(leader) != 0) + 1, leader.size]
+        starts = [a for a, b in zip(bounds[:-1], bounds[1:]) if (b - a - 1) * 0.1 >= 15 - 1e-9]
+        stem = f.name.removesuffix(".txt")
+        if not starts:
+            with pytest.raises(WavetimeInputError, match="a run cut into pieces"):
+                wio.read_pairs(f, limits, keep_pieces="all")
+            continue
+        want = [stem] if bounds.size == 2 else [f"{stem}_t{a}" for a in starts]
+        got = wio.read_pairs(f, limits, keep_pieces="all")
+        assert list(got["run"].unique()) == want, f.name
+        n_runs += len(want)
+    assert n_runs > 12  # more runs than files: some files give several pieces
+
+
 # ----------------------------------------------------------------- config
 def _base_config() -> dict:
     with open(REPO / "config" / "config.yaml") as fh:
