@@ -208,3 +208,39 @@ def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(small
         landscape_runs(iter_canonical([bundle]), reversed(newell), **grid)
     land = landscape_runs(iter_canonical([bundle]), newell, **grid)
     assert len(land) == 9 * len(runs) and set(land["run"]) == set(runs)
+
+
+def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp_path):
+    """A track file the reader refuses (a non-numeric v_Vel on line 51) is listed as its one
+    run; its ingest stops with the reader's message, or under on_bad_input: exclude writes
+    that run empty with the message, in its canonical table and in the bundle, which
+    run_batch and the input summary carry."""
+    from wavetime.errors import WavetimeInputError
+    from wavetime.pipeline.batch import ingest_records
+
+    good, _ = small_file
+    lines = good.read_text().splitlines()
+    col = lines[0].split(",").index("v_Vel")
+    cells = lines[50].split(",")
+    cells[col] = "abc"
+    lines[50] = ",".join(cells)
+    bad = tmp_path / "bad_section.csv"
+    bad.write_text("\n".join(lines) + "\n")
+    runs, summary = batch.track_runs(bad, "ngsim", LIMITS)
+    assert runs == ["bad_section"] and summary == {"kept": 0, "rejected": 1}
+    canon = [str(tmp_path / "c" / "bad_section.parquet")]
+    bundle = str(tmp_path / "bundle.parquet")
+    stop = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
+    with pytest.raises(WavetimeInputError, match=r"bad_section\.csv: line 51, column 'v_Vel'"):
+        split_tracks(bad, runs, canon, stop, {bundle: runs})
+    assert not os.path.exists(canon[0]) and not os.path.exists(bundle)
+    split_tracks(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
+    assert pd.read_parquet(canon[0]).empty
+    assert "line 51" in read_metadata(canon[0])["rejected"]
+    recs = ingest_records([bundle])
+    assert [r["run"] for r in recs] == ["bad_section"] and "line 51" in recs[0]["rejected"]
+    # what run_batch gets from the bundle: the empty run and its rejection, carried into
+    # every batch table it writes (as for a refused run file)
+    ((run, table, rejected, source),) = batch._canonical_inputs(runs, {"bundle": [bundle]})
+    assert run == "bad_section" and table.empty and source.startswith(str(bad))
+    assert len(rejected) == 1 and "line 51" in rejected[0]

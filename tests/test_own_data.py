@@ -263,7 +263,8 @@ def test_keep_pieces_all_on_the_real_ngsim_pairs_are_the_files_leader_stretches(
     for f in sorted(folder.glob("Vehicle_*.txt")):
         leader = np.loadtxt(f, usecols=0).astype(int)
         bounds = np.r_[0, np.flatnonzero(np.diff(leader) != 0) + 1, leader.size]
-        starts = [a for a, b in zip(bounds[:-1], bounds[1:]) if (b - a - 1) * 0.1 >= 15 - 1e-9]
+        pairs = zip(bounds[:-1], bounds[1:], strict=True)
+        starts = [a for a, b in pairs if (b - a - 1) * 0.1 >= 15 - 1e-9]
         stem = f.name.removesuffix(".txt")
         if not starts:
             with pytest.raises(WavetimeInputError, match="a run cut into pieces"):

@@ -405,16 +405,19 @@ def track_runs(
     -------
     (runs, summary)
         The run names, sorted, and the pairing summary (track files) or ``{"kept": n,
-        "rejected": 0 | 1}``. A run file the reader refuses is listed as its one run
-        (:func:`wavetime.io.run_name`): its ingest job then stops or excludes it, by the
-        data set's ``on_bad_input``, as for any run file.
+        "rejected": 0 | 1}``. A file the reader refuses (a track file or a run file) is
+        listed as its one run (:func:`wavetime.io.run_name`): its ingest job then stops or
+        excludes it, by the data set's ``on_bad_input``, as for any run file.
     """
     from ..config import TRACK_FORMATS
     from ..io import ReaderLimits, pairs_from_tracks, run_name
 
     lim = ReaderLimits(**limits)
     if fmt in TRACK_FORMATS:
-        pieces = pairs_from_tracks(_read_tracks(path, fmt, lim), source=path, limits=lim)
+        try:
+            pieces = pairs_from_tracks(_read_tracks(path, fmt, lim), source=path, limits=lim)
+        except WavetimeInputError:
+            return [run_name(path)], {"kept": 0, "rejected": 1}
         kept = pieces.pieces.loc[pieces.pieces["kept"], "run"]
         return sorted(str(r) for r in kept), dict(pieces.summary)
     reader = {"format": fmt, "limits": limits, "options": dict(options or {})}
@@ -484,7 +487,14 @@ def split_tracks(
     if reader["format"] not in TRACK_FORMATS:
         return _split_run_file(path, runs, outputs, reader, bundles or {})
     lim = ReaderLimits(**reader["limits"])
-    pieces = pairs_from_tracks(_read_tracks(path, reader["format"], lim), source=path, limits=lim)
+    try:
+        tracks = _read_tracks(path, reader["format"], lim)
+        pieces = pairs_from_tracks(tracks, source=path, limits=lim)
+    except WavetimeInputError as exc:
+        if reader["on_bad_input"] != "exclude":
+            raise
+        return _write_file_runs(path, {}, str(exc), None, runs, outputs, reader, bundles or {})
+    del tracks
     have = sorted(str(r) for r in pieces.pieces.loc[pieces.pieces["kept"], "run"])
     if have != sorted(runs):
         raise WavetimeInputError(
@@ -512,11 +522,27 @@ def _split_run_file(
     """:func:`split_tracks` of a run file read with ``keep_pieces: all``: each kept piece
     written as its own canonical run; a file refused under ``on_bad_input: exclude`` is its
     one run, empty, carrying the message (as :func:`ingest_batch` writes it)."""
+    tables, rejected, split = _file_pieces(path, reader)  # raises under on_bad_input: stop
+    return _write_file_runs(path, tables, rejected, split, runs, outputs, reader, bundles)
+
+
+def _write_file_runs(
+    path: str | Path,
+    tables: Mapping[str, pd.DataFrame],
+    rejected: str | None,
+    split: dict | None,
+    runs: Sequence[str],
+    outputs: Sequence[str],
+    reader: Mapping[str, Any],
+    bundles: Mapping[str, Sequence[str]],
+) -> dict[str, int]:
+    """Write the runs of a file of many runs: ``tables`` (one per run) or, for a file refused
+    under ``on_bad_input: exclude`` (``rejected``), its one run, empty, carrying the message
+    (as :func:`ingest_batch` writes a refused run file); each batch's also as a bundle."""
     from ..io import empty_canonical, run_name
     from ..meta import write_parquet
     from .batch_tables import write_batch_table
 
-    tables, rejected, split = _file_pieces(path, reader)  # raises under on_bad_input: stop
     if rejected:
         print(
             f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
