@@ -170,3 +170,47 @@ def test_same_bytes_whatever_the_batch_size_and_cores(tmp_path):
         got, want = ({k: v for k, v in h.items() if "batches" not in k} for h in (got, ref))
         assert got.keys() == want.keys(), key
         assert [k for k in want if want[k] != got[k]] == [], key
+
+
+def test_default_target_with_a_refused_file_excluded(tmp_path):
+    """An NGSIM data set alone, one of its two files refused (a non-numeric v_Vel), under
+    ``on_bad_input: exclude``: the default target (every table and figure) completes. The
+    refused file is one excluded run, counted in the summary; the figure picks avoid it;
+    Figs. 4-7 say that no 60 s window exists (the pieces last 30-60 s); Fig. 10 shows 4 of
+    the set's runs."""
+    wd = make_workdir(tmp_path / "wd")
+    folder = wd / "data" / "ngsim"
+    folder.mkdir(parents=True)
+    good = write_ngsim(synthetic_ngsim(n_per_lane=6, n_cutins=1, seed=2), folder / "good.csv")
+    lines = good.read_text().splitlines()
+    col = lines[0].split(",").index("v_Vel")
+    cells = lines[50].split(",")
+    cells[col] = "abc"
+    lines[50] = ",".join(cells)
+    (folder / "bad.csv").write_text("\n".join(lines) + "\n")
+    cfg = {
+        "datasets": {
+            "hefei": None,
+            "vicolungo": None,
+            "ngsim": {
+                "format": "ngsim",
+                "path": "data/ngsim",
+                "pattern": "*.csv",
+                "reader": {"on_bad_input": "exclude"},
+            },
+        },
+        "tables": {"table1": ["ngsim"], "table2": []},
+    }
+    (wd / "my.yaml").write_text(yaml.safe_dump(cfg))
+    cmd = [*_snakemake(), "-c2", "--configfile", "config/smoke.yaml", "my.yaml"]
+    cmd.append("--replace-workflow-config")
+    proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=1800)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-4000:]
+    assert "ngsim: 13 run(s) read, 12 kept, 1 excluded (1 non-numeric cell)" in out
+    assert "'run': 'bad'" not in out  # no default pick is the excluded run
+    res = wd / RESULTS
+    assert pd.read_parquet(res / "figures" / "pair_windows.parquet").empty
+    assert pd.read_parquet(res / "tables" / "table1.parquet").shape[0] > 0
+    for fig in ("fig04", "fig07", "fig10", "fig14"):
+        assert (res / "figures" / f"{fig}.png").stat().st_size > 0

@@ -327,6 +327,81 @@ def test_null_removes_any_shipped_entry_and_sections_follow_the_datasets_present
     assert len(notes) == 7 and all("removed" in n for n in notes)
 
 
+def test_default_picks_avoid_a_run_that_stands_for_a_refused_file(tmp_path):
+    """Figs. 3/8 and the SSA leader pick the first run of a data set, but not one that stands
+    for a file refused when its pieces were listed (refused_runs: the listing sidecars)."""
+    from wavetime.config import refused_runs, track_runs_cached
+
+    cfg = _base_config()
+    for name in ("hefei", "vicolungo", "zalazone"):
+        cfg["datasets"][name] = None
+    cfg["datasets"]["mine"] = {
+        "format": "pairs",
+        "path": str(tmp_path),
+        "pattern": "*.txt",
+        "reader": {"keep_pieces": "all"},
+    }
+    cfg["results_dir"] = str(tmp_path / "results")
+    cfg["tables"] = {"table1": ["mine"], "table2": []}
+    removed = drop_null_entries(cfg)
+    t, x1, x2, v = _platoon()
+    _ngsim_pair(tmp_path / "Vehicle_2.txt", np.full(len(t), 1), x1, x2, v)
+    bad = tmp_path / "Vehicle_1.txt"
+    bad.write_text("not a pair file\n")
+    cache = tmp_path / "results" / ".pieces" / "mine"
+    limits, options = {"dt_s": 0.1}, {"keep_pieces": "all"}
+    for f in (bad, tmp_path / "Vehicle_2.txt"):
+        track_runs_cached(f, "pairs", limits, cache, options)
+    avoid = refused_runs(cfg, tmp_path)
+    assert avoid == {"mine": {"Vehicle_1"}}
+    runs = {"mine": {"Vehicle_1": "x", "Vehicle_2": "y"}}
+    resolve_dataset_defaults(cfg, runs, removed["datasets"], avoid)
+    assert cfg["figures"]["fig03"] == {"dataset": "mine", "run": "Vehicle_2"}
+    assert cfg["ssa"]["leader"]["run"] == "Vehicle_2"
+
+
+def test_fig10_shows_at_most_four_runs_of_a_set():
+    from wavetime.pipeline import platoon_panels
+
+    runs = [f"r{i}" for i in range(6)]
+    std = pd.DataFrame(
+        {
+            "run": np.repeat(runs, 2),
+            "vehicle": np.tile([1, 2], 6),
+            "speed_std_emp_mps": 1.0,
+            "speed_std_sim_mps": 1.0,
+        }
+    )
+    length = pd.DataFrame(
+        {
+            "run": runs,
+            "time_s": 0.0,
+            "platoon_length_emp_m": 20.0,
+            "platoon_length_sim_mean_m": 20.0,
+        }
+    )
+    panels = platoon_panels(std, length, pd.DataFrame({"run": runs}), "set")
+    assert [p["label"] for p in panels] == [f"set r{i}" for i in range(4)]
+
+
+def test_platoon_calibration_of_a_set_whose_runs_were_all_excluded_says_so():
+    from wavetime.pipeline import platoon_calibration_experiment
+
+    empty = wio.empty_canonical()
+    with pytest.raises(WavetimeInputError, match="every one excluded at ingest"):
+        platoon_calibration_experiment(
+            [empty, empty],
+            name="mine",
+            window_start_s=20.0,
+            bounds={},
+            n_runs=2,
+            ga={},
+            seed=1,
+            dt_s=0.1,
+            l_veh_m=5.0,
+        )
+
+
 # ----------------------------------------------------------------- Snakemake runs
 def _workdir(tmp_path: Path) -> Path:
     """A working directory for a run: the repository's config/ linked, outputs inside."""

@@ -276,3 +276,50 @@ def test_newell_calibration_kwargs():
     )
     assert kw["tau_bounds_s"] == (0.1, 3.0) and kw["w_bounds_mps"] == (3, 8)
     assert kw["ga"].pop_size == 8 and kw["seed"] == 5 and kw["n_starts"] == 2
+
+
+def _moving_pair(duration_s: float) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """A canonical pair at 10 m/s and its tau~ table (1.2 s throughout), 0.1 s grid."""
+    t = np.round(np.arange(int(round(duration_s * 10)) + 1) * 0.1, 9)
+    canon = pd.DataFrame(
+        {
+            "run": "p",
+            "vehicle": np.repeat([1, 2], t.size),
+            "time_s": np.tile(t, 2),
+            "position_m": np.r_[20.0 + 10.0 * t, 10.0 * t],
+            "speed_mps": 10.0,
+        }
+    )
+    wtt = pd.DataFrame({"follower": 2, "segment": 0, "time_s": t, "tau_tilde_s": 1.2, "xi": 0.0})
+    return canon, wtt
+
+
+def test_no_window_anywhere_gives_empty_picks_and_a_figure_that_says_why():
+    """Pairs all shorter than figures.window_s (e.g. NGSIM pieces of 30-60 s), or excluded:
+    the windows table keeps its columns, the picks are empty, and Figs. 4-7 are drawn with
+    the reason instead of failing (without a note, no panel stays an error)."""
+    from wavetime.errors import WavetimeInputError
+    from wavetime.pipeline import figure_windows, no_window_note, window_series
+    from wavetime.pipeline.figures import WINDOW_COLUMNS
+    from wavetime.plots import fig07_xi, fig_tau_tilde_pairs
+
+    canon, wtt = _moving_pair(30.0)
+    keys = [("d", "p"), ("d", "x")]  # "x": a run excluded at ingest (empty tables)
+    got = figure_windows(
+        {keys[0]: canon, keys[1]: canon.iloc[:0]}, {keys[0]: wtt, keys[1]: wtt.iloc[:0]}, keys, 60.0
+    )
+    assert got.empty and list(got.columns) == WINDOW_COLUMNS
+    picks = select_figure_windows(got)
+    assert all(v.empty for v in picks.values())
+    series = window_series(picks["fig04"], {}, {})
+    assert series.empty and "tau_tilde_s" in series.columns
+    note = no_window_note(["d", "d"], 60.0)
+    assert "No window of 60 s" in note and "in d:" in note and "figures.window_s" in note
+    for plot in (fig_tau_tilde_pairs, fig07_xi):
+        fig = plot([], "Fig. 7 — x", note=note)
+        assert "No window of 60 s" in " ".join(t.get_text() for t in fig.axes[0].texts)
+        with pytest.raises(WavetimeInputError, match="0 panels"):
+            plot([], "Fig. 7 — x")
+    # a 70 s pair has one 60 s window
+    canon, wtt = _moving_pair(70.0)
+    assert len(figure_windows({keys[0]: canon}, {keys[0]: wtt}, keys[:1], 60.0)) == 1

@@ -386,10 +386,36 @@ def drop_null_entries(config: dict[str, Any]) -> dict[str, list[str]]:
     return removed
 
 
+def refused_runs(
+    config: Mapping[str, Any], base_dir: str | os.PathLike[str] = "."
+) -> dict[str, set[str]]:
+    """The runs that stand for a file the reader refused when its pieces were listed
+    (:func:`track_runs_cached`'s sidecars, ``summary.rejected``), per data set of many
+    runs per file (:func:`multi_run`): they will be empty, excluded or stopped at ingest."""
+    import json
+
+    base = Path(base_dir)
+    root = Path(config.get("results_dir", "results"))
+    root = (root if root.is_absolute() else base / root) / ".pieces"
+    out: dict[str, set[str]] = {}
+    for name in config["datasets"]:
+        if not multi_run(config, name):
+            continue
+        for side in sorted((root / name).glob("*.json")):
+            try:
+                rec = json.loads(side.read_text())
+            except (OSError, ValueError):
+                continue
+            if (rec.get("summary") or {}).get("rejected"):
+                out.setdefault(name, set()).update(rec.get("runs", []))
+    return out
+
+
 def resolve_dataset_defaults(
     config: dict[str, Any],
     runs: Mapping[str, Mapping[str, str]],
     removed: Sequence[str],
+    avoid: Mapping[str, set[str]] | None = None,
 ) -> list[str]:
     """Point the sections that name a data set at the data sets present, in place.
 
@@ -402,6 +428,8 @@ def resolve_dataset_defaults(
     ``platoon_calibration`` set on a removed data set is dropped, and with none left one
     set is made on the first OpenACC data set (a platoon; else the first data set). A
     reference to a data set that was never defined is left for :func:`check_references`.
+    A run in ``avoid`` (:func:`refused_runs`: a refused file) is not picked while the data
+    set has another.
 
     Returns
     -------
@@ -409,6 +437,12 @@ def resolve_dataset_defaults(
         One note per changed key (``"ssa.fit_datasets: [hefei] -> [mine] (...)"``).
     """
     gone = set(removed)
+    skip = avoid or {}
+
+    def first_run(d: str) -> str:
+        names = sorted(runs[d])
+        return next((r for r in names if r not in skip.get(d, set())), names[0])
+
     present = sorted(runs)
     if not gone or not present:
         return []
@@ -434,7 +468,7 @@ def resolve_dataset_defaults(
     for key in ("fig03", "fig08"):
         ref = figures.get(key)
         if isinstance(ref, Mapping) and ref.get("dataset") in gone:
-            new = {"dataset": first, "run": sorted(runs[first])[0]}
+            new = {"dataset": first, "run": first_run(first)}
             figures[key] = new
             notes.append(f"figures.{key}: {dict(ref)} -> {new} ({why})")
     pair = figures.get("pair_datasets")
@@ -451,7 +485,7 @@ def resolve_dataset_defaults(
     leader = ssa.get("leader")
     if isinstance(leader, Mapping) and leader.get("dataset") in gone:
         d = (ssa.get("fit_datasets") or [first])[0]
-        new = {"dataset": d, "run": sorted(runs[d])[0]}
+        new = {"dataset": d, "run": first_run(d)}
         ssa["leader"] = new
         notes.append(f"ssa.leader: {dict(leader)} -> {new} ({why})")
     pc = config.get("platoon_calibration") or {}

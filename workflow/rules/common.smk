@@ -17,6 +17,7 @@ from wavetime.config import (
     drop_null_entries,
     multi_run,
     reader_params as _reader_params,
+    refused_runs,
     resolve_dataset_defaults,
     validate_config,
 )
@@ -56,7 +57,10 @@ try:
     )
     # relative data set paths are relative to the working directory (-d), as rule inputs are
     RUNS = discover_runs(config, os.getcwd(), _CONFIG_SOURCE, check_refs=False)
-    for _note in resolve_dataset_defaults(config, RUNS, _REMOVED.get("datasets", [])):
+    _refused = refused_runs(config, os.getcwd())
+    for _note in resolve_dataset_defaults(
+        config, RUNS, _REMOVED.get("datasets", []), _refused
+    ):
         print(f"wavetime: note: {_note}", file=sys.stderr)
     check_references(config, RUNS, _CONFIG_SOURCE)
     check_reader_settings(config, _CONFIG_SOURCE)

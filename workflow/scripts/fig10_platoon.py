@@ -16,10 +16,13 @@ with user_errors(snakemake.log[0]):
         snakemake.params.pset,
     )
     write_parquet(std, snakemake.output.parquet)
+    n_runs = std["run"].nunique()
+    shown = f"; {len(panels)} of its {n_runs} runs shown" if len(panels) < n_runs else ""
     save_png(
         fig10_platoon(
             panels,
-            f"Fig. 10 — platoon oscillations, model calibrated by eq. 27 ({snakemake.params.pset})",
+            "Fig. 10 — platoon oscillations, model calibrated by eq. 27 "
+            f"({snakemake.params.pset}{shown})",
         ),
         snakemake.output.png,
     )

@@ -1,10 +1,12 @@
 """Rule figs_tau_tilde_pairs: Figs. 4-7 — pairs picked by the paper's criteria (section 3.2)."""
 
+import sys
+
 from wavetime.errors import user_errors
 from wavetime.meta import save_png, write_parquet
 from wavetime.pipeline import (
-    concat_sorted,
-    pair_windows,
+    figure_windows,
+    no_window_note,
     panels_from_series,
     select_figure_windows,
     window_series,
@@ -25,10 +27,11 @@ with user_errors(snakemake.log[0]):
     canon, wtt = read_pair_tables(
         snakemake.input.canon, p.canon_counts, snakemake.input.wtt, p.wtt_counts
     )
-    windows = concat_sorted(
-        [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=p.window_s) for k in keys],
-        ["dataset", "run", "follower", "t_start_s"],
-    )
+    windows = figure_windows(canon, wtt, keys, p.window_s)
+    note = None
+    if windows.empty:  # every pair shorter than a window, or excluded: say so, in the figures
+        note = no_window_note([k[0] for k in keys], p.window_s)
+        print(f"wavetime: note: Figs. 4-7: {note}", file=sys.stderr)
     # the figures' parameters (not how the inputs were cut into files)
     hashed = {"pairs": p.pairs, "window_s": p.window_s}
     write_parquet(windows, snakemake.output.windows, params=hashed)
@@ -43,4 +46,4 @@ with user_errors(snakemake.log[0]):
         write_parquet(series, pq, params=hashed)
         panels = panels_from_series(series)
         plot = fig07_xi if fig == "fig07" else fig_tau_tilde_pairs
-        save_png(plot(panels, TITLES[fig]), png)
+        save_png(plot(panels, TITLES[fig], note=note), png)

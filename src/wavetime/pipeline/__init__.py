@@ -20,6 +20,8 @@ passes around. Every function is pure: same inputs, same output rows in the same
 from .figures import (
     BAND_COLUMNS,
     TABLE3_UNITS,
+    figure_windows,
+    no_window_note,
     pair_windows,
     panels_from_series,
     platoon_panels,
@@ -105,6 +107,8 @@ __all__ = [
     "table_notes",
     "concat_sorted",
     # figures
+    "figure_windows",
+    "no_window_note",
     "pair_windows",
     "select_figure_windows",
     "window_series",

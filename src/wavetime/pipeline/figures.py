@@ -36,7 +36,7 @@ def pair_windows(
     """
     run = _run_of(canon)
     if not len(canon):
-        return pd.DataFrame()
+        return pd.DataFrame(columns=WINDOW_COLUMNS)
     speeds = canon.pivot(index="time_s", columns="vehicle", values="speed_mps")
     rows = []
     for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
@@ -64,8 +64,36 @@ def pair_windows(
                     "tau_tilde_mean_s": float(np.mean(tau[m])),
                 }
             )
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=WINDOW_COLUMNS)
 
+
+#: the columns of :func:`pair_windows` (also when no window qualifies)
+WINDOW_COLUMNS = [
+    "dataset",
+    "run",
+    "follower",
+    "segment",
+    "t_start_s",
+    "t_end_s",
+    "leader_speed_std_mps",
+    "leader_speed_mean_mps",
+    "tau_tilde_std_s",
+    "tau_tilde_mean_s",
+]
+#: the columns of :func:`window_series` (also when nothing is selected)
+SERIES_COLUMNS = [
+    "panel",
+    "dataset",
+    "run",
+    "follower",
+    "time_s",
+    "tau_tilde_s",
+    "xi",
+    "v_leader_mps",
+    "v_follower_mps",
+    "leader_speed_std_mps",
+    "tau_tilde_std_s",
+]
 
 _PAIR = ["dataset", "run", "follower"]
 
@@ -92,6 +120,34 @@ def _first_unseen_pairs(rankings: Sequence[pd.DataFrame]) -> pd.DataFrame:
     if not picks:
         return rankings[0].head(0).reset_index(drop=True)
     return pd.concat(picks, ignore_index=True)
+
+
+def figure_windows(
+    canon: Mapping[tuple[str, str], pd.DataFrame],
+    wtt: Mapping[tuple[str, str], pd.DataFrame],
+    pairs: Sequence[tuple[str, str]],
+    window_s: float,
+) -> pd.DataFrame:
+    """:func:`pair_windows` of every ``(dataset, run)`` of ``pairs``, in one table sorted by
+    ``dataset, run, follower, t_start_s``; with no window anywhere (every run shorter than
+    ``window_s``, or excluded), an empty table with the columns :data:`WINDOW_COLUMNS`."""
+    from .spine import concat_sorted
+
+    windows = concat_sorted(
+        [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=window_s) for k in pairs],
+        ["dataset", "run", "follower", "t_start_s"],
+    )
+    return windows if len(windows.columns) else pd.DataFrame(columns=WINDOW_COLUMNS)
+
+
+def no_window_note(datasets: Sequence[str], window_s: float) -> str:
+    """Why Figs. 4–7 have no panel (:func:`figure_windows` found no window)."""
+    return (
+        f"No window of {window_s:g} s with τ̃ defined throughout and the leader moving, in "
+        f"{', '.join(sorted(set(datasets)))}: every pair is shorter than that, was excluded, "
+        "or has τ̃ undefined or a standing leader in each window. "
+        "Lower figures.window_s to see shorter windows."
+    )
 
 
 def select_figure_windows(windows: pd.DataFrame) -> dict[str, pd.DataFrame]:
@@ -167,7 +223,7 @@ def window_series(
                 }
             )
         )
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=SERIES_COLUMNS)
 
 
 def panels_from_series(series: pd.DataFrame) -> list[dict[str, Any]]:
@@ -228,15 +284,23 @@ def table3_frames(
 
 
 def platoon_panels(
-    std_profile: pd.DataFrame, length: pd.DataFrame, example: pd.DataFrame, label: str
+    std_profile: pd.DataFrame,
+    length: pd.DataFrame,
+    example: pd.DataFrame,
+    label: str,
+    max_runs: int = 4,
 ) -> list[dict[str, Any]]:
     """Fig. 10 panels, one per run: std profile, platoon length, simulated trajectories.
 
     Inputs are :func:`platoon_calibration_experiment`'s ``std_profile``, ``length_series``
-    and ``example``; the panel keys are those of :func:`wavetime.plots.fig10_platoon`.
+    and ``example``; the panel keys are those of :func:`wavetime.plots.fig10_platoon`. A set
+    of more than ``max_runs`` runs (the figure's limit) shows its first ``max_runs`` runs in
+    sorted order; the parquet beside the figure keeps every run.
     """
     panels = []
-    for run, s in std_profile.groupby("run", sort=True):
+    for i, (run, s) in enumerate(std_profile.groupby("run", sort=True)):
+        if i >= max_runs:
+            break
         ln = length[length["run"] == run]
         panels.append(
             {

@@ -236,7 +236,8 @@ def platoon_calibration_experiment(
 
     Each run's targets (speed std per vehicle, mean platoon length) are taken from
     ``window_start_s`` to the end (:func:`wavetime.calibration.platoon_targets`); the model
-    is driven by the recorded leader (:func:`wavetime.calibration.calibrate_platoon`).
+    is driven by the recorded leader (:func:`wavetime.calibration.calibrate_platoon`). Runs
+    excluded at ingest (empty canonical tables) are left out.
 
     Returns
     -------
@@ -246,12 +247,22 @@ def platoon_calibration_experiment(
         ``std_profile``, ``length_series``, ``example`` (a simulated run, canonical table).
     """
     from ..calibration import calibrate_platoon, platoon_targets
+    from ..errors import input_error
     from ..ga import GAConfig
 
     runs = []
     for c in canons:
+        if not len(c):  # a run excluded at ingest (reader.on_bad_input: exclude)
+            continue
         t_end = float(c["time_s"].max())
         runs.append(platoon_targets(c, window=(window_start_s, t_end)))
+    if not runs:
+        raise input_error(
+            f"platoon_calibration.sets.{name}",
+            "runs",
+            f"{len(canons)} run(s), every one excluded at ingest",
+            "at least one run with data",
+        )
     res = calibrate_platoon(
         runs,
         bounds=_bounds(bounds),

@@ -38,6 +38,7 @@ from ._shared import (
     _style,
     _suptitle,
     _vehicle_colors,
+    _wrap,
 )
 
 # Symbol and unit of the Vasicek parameters of Eq. (7) (xi is dimensionless).
@@ -114,7 +115,9 @@ _TAU_PANEL_KEYS = (
 )
 
 
-def fig_tau_tilde_pairs(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
+def fig_tau_tilde_pairs(
+    panels: Sequence[Mapping[str, Any]], title: str, *, note: str | None = None
+) -> Figure:
     """Figs. 4-6 — :math:`\\tilde\\tau_n(t)`, :math:`v_n(t)`, :math:`v_{n-1}(t)` of follower pairs.
 
     :math:`\\tilde\\tau_n(t)` is the wave travel time of Eqs. (4)-(5) (Fig. 1), on the left axis
@@ -131,6 +134,8 @@ def fig_tau_tilde_pairs(panels: Sequence[Mapping[str, Any]], title: str) -> Figu
     title
         Figure title naming the artefact,
         e.g. ``"Fig. 4 — pairs with a fluctuating leader (Hefei)"``.
+    note
+        With no panel (no window qualified), the figure shows this text instead.
 
     Returns
     -------
@@ -139,7 +144,9 @@ def fig_tau_tilde_pairs(panels: Sequence[Mapping[str, Any]], title: str) -> Figu
     """
     who = "fig_tau_tilde_pairs input"
     title = _check_title(title, who)
-    panels = _panel_list(panels, who, max_n=8)
+    panels = _panel_list(panels, who, min_n=0 if note else 1, max_n=8)
+    if not panels:
+        return _note_figure(title, str(note))
     nrows, ncols = _grid(len(panels), 2)
     fig = _new_figure(5.6 * ncols, 3.0 * nrows + 0.7)
     axes = fig.subplots(nrows, ncols, squeeze=False)
@@ -171,7 +178,17 @@ def fig_tau_tilde_pairs(panels: Sequence[Mapping[str, Any]], title: str) -> Figu
     return _freeze_layout(fig)
 
 
-def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
+def _note_figure(title: str, note: str) -> Figure:
+    """A figure with no panel: its title and, in place of the panels, why there are none."""
+    fig = _new_figure(9.0, 2.6)
+    ax = fig.subplots()
+    ax.set_axis_off()
+    ax.text(0.5, 0.5, _wrap(note, 8.0, FS_LABEL), ha="center", va="center", fontsize=FS_LABEL)
+    _suptitle(fig, title)
+    return _freeze_layout(fig)
+
+
+def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str, *, note: str | None = None) -> Figure:
     """Fig. 7 — time series of ξ (Sect. 3.2).
 
     :math:`\\xi_n(t) = (\\tilde\\tau_n(t) - \\tilde\\tau_n(t-dt))/dt`.
@@ -183,6 +200,8 @@ def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
         Stacked vertically; a zero line marks the level :math:`\\xi_n` oscillates around.
     title
         Figure title; prefixed with "Fig. 7 — " if it does not start so.
+    note
+        With no panel (no window qualified), the figure shows this text instead.
 
     Returns
     -------
@@ -190,7 +209,9 @@ def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
     """
     who = "fig07_xi input"
     title = _artefact_title("Fig. 7", title, who)
-    panels = _panel_list(panels, who, max_n=6)
+    panels = _panel_list(panels, who, min_n=0 if note else 1, max_n=6)
+    if not panels:
+        return _note_figure(title, str(note))
     fig = _new_figure(9.0, 1.9 * len(panels) + 0.8)
     axes = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
     for i, (ax, p) in enumerate(zip(axes, panels, strict=True)):
