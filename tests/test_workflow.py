@@ -265,14 +265,23 @@ def test_kill_9_then_rerun_incomplete_gives_the_same_bytes(smoke_run, tmp_path):
     import time
 
     wd = make_workdir(tmp_path)
-    cmd = [*_snakemake(), "-c2", "--configfile", "config/smoke.yaml", "--replace-workflow-config"]
+    # the `tables` target (ingest, spine batches, gathers, Tables 1-2): the kill lands among
+    # running jobs all the same, and the resume is not a second whole smoke run
+    cmd = [
+        *_snakemake(),
+        "-c2",
+        "tables",
+        "--configfile",
+        "config/smoke.yaml",
+        "--replace-workflow-config",
+    ]
     proc = subprocess.Popen(
         cmd, cwd=wd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
     )
     deadline = time.time() + 300
     res = wd / "results-smoke"
-    while time.time() < deadline and len(list(res.rglob("*.parquet"))) < 8:
-        time.sleep(0.5)
+    while time.time() < deadline and len(list(res.rglob("*.parquet"))) < 5:
+        time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)  # the Snakemake process and its jobs
     proc.wait()
     # writers are atomic: whatever carries a final name after the kill is a complete file
@@ -283,11 +292,13 @@ def test_kill_9_then_rerun_incomplete_gives_the_same_bytes(smoke_run, tmp_path):
             pq.read_metadata(f)
     unlock = subprocess.run([*cmd, "--unlock"], cwd=wd, capture_output=True, text=True)
     assert unlock.returncode == 0, unlock.stderr[-2000:]
-    resumed = run_smoke(wd, "--rerun-incomplete")
+    resumed = subprocess.run(
+        [*cmd, "--rerun-incomplete"], cwd=wd, capture_output=True, text=True, timeout=900
+    )
     assert resumed.returncode == 0, resumed.stderr[-3000:]
     a, b = _hashes(smoke_run / "results-smoke"), _hashes(res)
-    assert a.keys() == b.keys()
-    assert [k for k in a if a[k] != b[k]] == []
+    assert "tables/table1.parquet" in b and len(b) >= 10 and b.keys() <= a.keys()
+    assert [k for k in b if a[k] != b[k]] == []
 
 
 def _with_bad_run(wd: Path, tmp_path: Path, on_bad_input: str) -> Path:
