@@ -181,7 +181,9 @@ def test_default_target_with_a_refused_file_excluded(tmp_path):
     wd = make_workdir(tmp_path / "wd")
     folder = wd / "data" / "ngsim"
     folder.mkdir(parents=True)
-    good = write_ngsim(synthetic_ngsim(n_per_lane=6, n_cutins=1, seed=2), folder / "good.csv")
+    # 6 pieces of >= 30 s: more than Fig. 10's 4 panels, few jobs (each run has its own
+    # trajectory calibration job)
+    good = write_ngsim(synthetic_ngsim(n_per_lane=4, n_cutins=1, seed=2), folder / "good.csv")
     lines = good.read_text().splitlines()
     col = lines[0].split(",").index("v_Vel")
     cells = lines[50].split(",")
@@ -207,10 +209,11 @@ def test_default_target_with_a_refused_file_excluded(tmp_path):
     proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=1800)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
-    assert "ngsim: 13 run(s) read, 12 kept, 1 excluded (1 non-numeric cell)" in out
+    assert "ngsim: 7 run(s) read, 6 kept, 1 excluded (1 non-numeric cell)" in out
     assert "'run': 'bad'" not in out  # no default pick is the excluded run
     res = wd / RESULTS
     assert pd.read_parquet(res / "figures" / "pair_windows.parquet").empty
     assert pd.read_parquet(res / "tables" / "table1.parquet").shape[0] > 0
     for fig in ("fig04", "fig07", "fig10", "fig14"):
         assert (res / "figures" / f"{fig}.png").stat().st_size > 0
+    assert pd.read_parquet(res / "figures" / "fig10.parquet")["run"].nunique() == 6
