@@ -10,8 +10,9 @@ pairs last 30 s or more) is written as a classic NGSIM CSV; then a
 fresh Python process times :func:`wavetime.io.read_ngsim_tracks` and
 :func:`wavetime.io.pairs_from_tracks` (``min_duration_s = 30``), gathers every kept piece's
 canonical table one at a time (as the ingest job, :func:`wavetime.pipeline.batch.split_tracks`)
-and reports its peak resident set size (``VmHWM``, the whole process: interpreter,
-numpy/pandas imports, file parse, pairing and the run tables). Times are wall clock on the
+and reports its peak resident set size (``VmHWM``, the whole process: interpreter, the
+imports of the ingest job, file parse, pairing and the run tables), also as it stood after
+the imports, the read and the pairing (which step sets the peak). Times are wall clock on the
 machine as it is.
 """
 
@@ -43,12 +44,16 @@ def _peak_rss_mib() -> float:
 
 def _child(path: str) -> None:
     from wavetime import io as wio
+    from wavetime.pipeline import batch  # noqa: F401  (what the ingest job imports)
 
+    hwm = {"imports": _peak_rss_mib()}
     t0 = time.perf_counter()
     tracks = wio.read_ngsim_tracks(path)
     t1 = time.perf_counter()
+    hwm["read"] = _peak_rss_mib()  # the peak so far (VmHWM only grows)
     res = wio.pairs_from_tracks(tracks, min_duration_s=30.0)
     t2 = time.perf_counter()
+    hwm["pair"] = _peak_rss_mib()
     n_track_rows = len(tracks)
     del tracks
     # what the ingest job does next (wavetime.pipeline.batch.split_tracks): one canonical
@@ -64,6 +69,7 @@ def _child(path: str) -> None:
                 "pair_s": t2 - t1,
                 "runs_s": t3 - t2,
                 "peak_rss_mib": rss,
+                "peak_after_mib": hwm,
                 "canonical_rows": n_rows,
                 **res.summary,
             }
@@ -106,7 +112,10 @@ def main() -> None:
                 f"(generate {t1 - t0:.1f} s, write {t2 - t1:.1f} s)\n"
                 f"        read {r['read_s']:.2f} s + pair {r['pair_s']:.2f} s = "
                 f"{r['read_s'] + r['pair_s']:.2f} s (+ every run's table "
-                f"{r['runs_s']:.2f} s), peak RSS {r['peak_rss_mib']:.0f} MiB; "
+                f"{r['runs_s']:.2f} s), peak RSS {r['peak_rss_mib']:.0f} MiB (after the "
+                f"imports {r['peak_after_mib']['imports']:.0f}, reading "
+                f"{r['peak_after_mib']['read']:.0f}, pairing "
+                f"{r['peak_after_mib']['pair']:.0f}); "
                 f"pieces {r['pieces']}, kept {r['kept']} (>= 30 s), dropped short "
                 f"{r['dropped_short']}, canonical rows {r['canonical_rows']}"
             )

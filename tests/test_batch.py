@@ -40,6 +40,18 @@ def small_file(tmp_path):
 
 
 LIMITS = {"dt_s": 0.1, "min_duration_s": 30.0}
+READER = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
+
+
+@pytest.fixture()
+def split_file(small_file, tmp_path):
+    """The small section's ingest (split_tracks): ``(runs, canonical paths, bundle)``."""
+    path, _ = small_file
+    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
+    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
+    bundle = str(tmp_path / "bundle.parquet")
+    split_tracks(path, runs, canon, READER, {bundle: runs})
+    return runs, canon, bundle
 
 
 def test_listing_is_cached_by_size_mtime_and_hash(small_file, tmp_path, monkeypatch):
@@ -67,19 +79,15 @@ def test_listing_is_cached_by_size_mtime_and_hash(small_file, tmp_path, monkeypa
     assert len(calls) == 3
 
 
-def test_split_and_batch_from_the_bundle(small_file, tmp_path):
+def test_split_and_batch_from_the_bundle(small_file, split_file, tmp_path):
     path, _ = small_file
-    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
-    reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
-    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
-    bundle = str(tmp_path / "bundle.parquet")
-    split_tracks(path, runs, canon, reader, {bundle: runs})
+    runs, canon, bundle = split_file
     one = pd.read_parquet(canon[0])
     from_bundle = batch.read_canonical([bundle])
     assert list(from_bundle) == runs
     pd.testing.assert_frame_equal(from_bundle[runs[0]], one)
     with pytest.raises(Exception, match="pieces"):
-        split_tracks(path, runs[:-1], canon[:-1], reader)
+        split_tracks(path, runs[:-1], canon[:-1], READER)
     names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
     outputs = {n: str(tmp_path / n / "0.parquet") for n in names}
     params = {
@@ -135,7 +143,7 @@ def _raise_bad_input(*args, **kwargs):
 
 
 def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
-    small_file, tmp_path, monkeypatch
+    small_file, split_file, tmp_path, monkeypatch
 ):
     """An error found in steps 2-5 (not at ingest) stops naming the run's input file, or under
     reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata."""
@@ -144,11 +152,7 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     from wavetime.meta import read_metadata, rejections
 
     path, _ = small_file
-    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
-    reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
-    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
-    bundle = str(tmp_path / "bundle.parquet")
-    split_tracks(path, runs, canon, reader, {bundle: runs})
+    runs, canon, bundle = split_file
     names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
     outputs = {n: str(tmp_path / n / "0.parquet") for n in names}
     params = {
@@ -183,7 +187,9 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     assert read_metadata(canon[0])["source"] == str(path)
 
 
-def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(small_file, tmp_path):
+def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(
+    small_file, split_file, tmp_path
+):
     """One reader of canonical files for the input summary and the landscape: a bundle lists
     its runs (read once), a per-run table gives its own rejection and split."""
     from wavetime.meta import write_parquet
@@ -191,11 +197,7 @@ def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(small
     from wavetime.pipeline.batch import ingest_records, is_bundle, iter_canonical
 
     path, _ = small_file
-    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
-    reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
-    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
-    bundle = str(tmp_path / "bundle.parquet")
-    split_tracks(path, runs, canon, reader, {bundle: runs})
+    runs, canon, bundle = split_file
     one = str(tmp_path / "x" / "excluded_run.parquet")
     write_parquet(pd.read_parquet(canon[0]).iloc[:0], one, extra={"rejected": "bad file"})
     assert is_bundle(bundle) and not is_bundle(canon[0])

@@ -151,8 +151,7 @@ def discover_runs(
         if multi_run(config, name):
             # a track file holds many runs (its leader-follower pieces), and so does a run
             # file whose pieces are kept (keep_pieces: all): listed once, cached
-            cache = Path(config.get("results_dir", "results"))
-            cache = (cache if cache.is_absolute() else base / cache) / ".pieces" / name
+            cache = _pieces_dir(config, base, name)
             for f in files:
                 reader = reader_params(config, name, run_name(f))
                 for run in track_runs_cached(
@@ -185,6 +184,12 @@ TRACK_FORMATS = ("ngsim", "highd")
 
 #: OpenACC keys of a data set entry that are reader options
 OPENACC_OPTIONS = ("position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles")
+
+
+def _pieces_dir(config: Mapping[str, Any], base: Path, dataset: str) -> Path:
+    """``{results_dir}/.pieces/{dataset}``: the sidecars of :func:`track_runs_cached`."""
+    root = Path(config.get("results_dir", "results"))
+    return (root if root.is_absolute() else base / root) / ".pieces" / dataset
 
 
 def multi_run(config: Mapping[str, Any], dataset: str) -> bool:
@@ -394,14 +399,11 @@ def refused_runs(
     runs per file (:func:`multi_run`): they will be empty, excluded or stopped at ingest."""
     import json
 
-    base = Path(base_dir)
-    root = Path(config.get("results_dir", "results"))
-    root = (root if root.is_absolute() else base / root) / ".pieces"
     out: dict[str, set[str]] = {}
     for name in config["datasets"]:
         if not multi_run(config, name):
             continue
-        for side in sorted((root / name).glob("*.json")):
+        for side in sorted(_pieces_dir(config, Path(base_dir), name).glob("*.json")):
             try:
                 rec = json.loads(side.read_text())
             except (OSError, ValueError):

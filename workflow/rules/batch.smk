@@ -24,22 +24,13 @@ def _segment_params(dataset):
     return config.get("segments", {}) if seg != "none" else {}
 
 
-def _track_files(dataset):
-    """{raw file: [runs]} of a data set of many runs per file (its runs are the file's
-    pieces)."""
-    files = {}
-    for run in runs_of(dataset):
-        files.setdefault(RUNS[dataset][run], []).append(run)
-    return files
-
-
 for _ds in DATASETS:
     _seg = config["datasets"][_ds].get("segments", "none")
     # a file of many runs: a track file, or a run file whose pieces are kept (keep_pieces)
     _tracks = multi_run(config, _ds)
     if _tracks:
         _batch_of = {r: k for k, b in enumerate(BATCHES[_ds]) for r in b}
-        for _i, (_file, _fruns) in enumerate(sorted(_track_files(_ds).items())):
+        for _i, (_file, _fruns) in enumerate(sorted(runs_by_file(_ds).items())):
             # every batch's canonical tables also in one bundle: the batch's single input
             # (batches of a track data set never span two files: common.smk)
             _bundles = {

@@ -111,14 +111,21 @@ def runs_of(dataset):
     return sorted(RUNS[dataset])
 
 
-def _batches(dataset):
-    """Batches of a data set's runs; a track data set's never span two files (each file's
-    ingest job writes its batches' bundles)."""
-    if not multi_run(config, dataset):
-        return batches_of(runs_of(dataset), BATCH_SIZE)
+def runs_by_file(dataset):
+    """{raw file: [runs]} of a data set (a file of many runs, wavetime.config.multi_run,
+    lists its pieces)."""
     files = {}
     for run in runs_of(dataset):
         files.setdefault(RUNS[dataset][run], []).append(run)
+    return files
+
+
+def _batches(dataset):
+    """Batches of a data set's runs; those of a data set of many runs per file never span
+    two files (each file's ingest job writes its batches' bundles)."""
+    if not multi_run(config, dataset):
+        return batches_of(runs_of(dataset), BATCH_SIZE)
+    files = runs_by_file(dataset)
     return [b for f in sorted(files) for b in batches_of(files[f], BATCH_SIZE)]
 
 

@@ -25,7 +25,7 @@ canonical run, and each batch's pieces as one bundle;
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -90,22 +90,34 @@ def batches_of(runs: Sequence[str], size: int) -> list[list[str]]:
     return [ordered[k : k + n] for k in range(0, len(ordered), n)]
 
 
-def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFrame, list[str]]:
+def _read_with(path: str | Path, reader: Mapping[str, Any]) -> tuple[pd.DataFrame, str | None]:
+    """:func:`wavetime.io.read_or_reject` of a run file with its reader parameters
+    (``format, limits, options, on_bad_input``, :func:`wavetime.config.reader_params`)."""
     from ..io import ReaderLimits, read_or_reject
-    from ..meta import write_parquet
 
-    df, rejected = read_or_reject(
-        raw,
+    return read_or_reject(
+        path,
         reader["format"],
         ReaderLimits(**reader["limits"]),
         reader["on_bad_input"],
         **reader["options"],
     )
+
+
+def _warn_excluded(message: str) -> None:
+    """The one warning line of a run left out under ``reader.on_bad_input: exclude``."""
+    print(
+        f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {message}",
+        file=sys.__stderr__,
+    )
+
+
+def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFrame, list[str]]:
+    from ..meta import write_parquet
+
+    df, rejected = _read_with(raw, reader)
     if rejected:
-        print(
-            f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
-            file=sys.__stderr__,
-        )
+        _warn_excluded(rejected)
     extra: dict[str, Any] = {"source": str(raw), "rejected": rejected, "units": CANONICAL_UNITS}
     if df.attrs.get("split"):
         # cut at position jumps or leader changes: the pieces and the one kept
@@ -229,10 +241,7 @@ def run_batch(
             msg = str(exc) if source in str(exc) else f"{source}: {exc}"
             if on_bad_input != "exclude":
                 raise WavetimeInputError(msg) from None
-            print(
-                f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {msg}",
-                file=sys.__stderr__,
-            )
+            _warn_excluded(msg)
             rej = [*rej, msg]
             frames = _chain(run, canon.iloc[:0], params, dataset)
         rejected += rej
@@ -433,15 +442,7 @@ def _file_pieces(
     """``({run: canonical table}, rejection, split record)`` of a run file read with its
     reader parameters (:func:`wavetime.io.read_or_reject`; ``keep_pieces: all`` gives one
     run per kept piece)."""
-    from ..io import ReaderLimits, read_or_reject
-
-    df, rejected = read_or_reject(
-        path,
-        reader["format"],
-        ReaderLimits(**reader["limits"]),
-        reader["on_bad_input"],
-        **reader["options"],
-    )
+    df, rejected = _read_with(path, reader)
     if rejected:
         return {}, rejected, None
     tables = {str(r): g.reset_index(drop=True) for r, g in df.groupby("run", sort=False)}
@@ -479,13 +480,11 @@ def split_tracks(
         The pairing summary (pieces, kept, dropped short, ended by reason).
     """
     from ..config import TRACK_FORMATS
-    from ..errors import WavetimeInputError
     from ..io import ReaderLimits, pairs_from_tracks
-    from ..meta import write_parquet
-    from .batch_tables import write_batch_table
 
+    bundles = bundles or {}
     if reader["format"] not in TRACK_FORMATS:
-        return _split_run_file(path, runs, outputs, reader, bundles or {})
+        return _split_run_file(path, runs, outputs, reader, bundles)
     lim = ReaderLimits(**reader["limits"])
     try:
         tracks = _read_tracks(path, reader["format"], lim)
@@ -493,22 +492,12 @@ def split_tracks(
     except WavetimeInputError as exc:
         if reader["on_bad_input"] != "exclude":
             raise
-        return _write_file_runs(path, {}, str(exc), None, runs, outputs, reader, bundles or {})
+        return _write_refused(path, str(exc), runs, outputs, reader, bundles)
     del tracks
-    have = sorted(str(r) for r in pieces.pieces.loc[pieces.pieces["kept"], "run"])
-    if have != sorted(runs):
-        raise WavetimeInputError(
-            f"{path}: found {len(have)} leader-follower pieces, the workflow expected "
-            f"{len(runs)}; expected the file unchanged since its pieces were listed "
-            "(rerun Snakemake to list them again)"
-        )
     summary = dict(pieces.summary)
+    have = [str(r) for r in pieces.pieces.loc[pieces.pieces["kept"], "run"]]
     extra = {"source": str(path), "rejected": None, "units": CANONICAL_UNITS, "pairing": summary}
-    for run, dest in zip(runs, outputs, strict=True):
-        write_parquet(pieces.run_table(run), dest, params=reader, extra=extra)
-    for dest, members in (bundles or {}).items():
-        frames = {r: pieces.run_table(r) for r in members}
-        write_batch_table(frames, dest, params=reader, extra=extra)
+    _write_file_runs(path, have, pieces.run_table, runs, outputs, reader, bundles, extra)
     return summary
 
 
@@ -523,46 +512,64 @@ def _split_run_file(
     written as its own canonical run; a file refused under ``on_bad_input: exclude`` is its
     one run, empty, carrying the message (as :func:`ingest_batch` writes it)."""
     tables, rejected, split = _file_pieces(path, reader)  # raises under on_bad_input: stop
-    return _write_file_runs(path, tables, rejected, split, runs, outputs, reader, bundles)
+    if rejected:
+        return _write_refused(path, rejected, runs, outputs, reader, bundles)
+    extra: dict[str, Any] = {"source": str(path), "rejected": None, "units": CANONICAL_UNITS}
+    if split:
+        extra["split"] = split
+    _write_file_runs(path, list(tables), tables.__getitem__, runs, outputs, reader, bundles, extra)
+    return {"kept": len(tables), "rejected": 0}
 
 
-def _write_file_runs(
+def _write_refused(
     path: str | Path,
-    tables: Mapping[str, pd.DataFrame],
-    rejected: str | None,
-    split: dict | None,
+    rejected: str,
     runs: Sequence[str],
     outputs: Sequence[str],
     reader: Mapping[str, Any],
     bundles: Mapping[str, Sequence[str]],
 ) -> dict[str, int]:
-    """Write the runs of a file of many runs: ``tables`` (one per run) or, for a file refused
-    under ``on_bad_input: exclude`` (``rejected``), its one run, empty, carrying the message
-    (as :func:`ingest_batch` writes a refused run file); each batch's also as a bundle."""
+    """A file of many runs refused under ``on_bad_input: exclude``: its one run
+    (:func:`wavetime.io.run_name`), empty, carrying the message, as :func:`ingest_batch`
+    writes a refused run file; the bundle carries it per run (``rejected_by_run``)."""
     from ..io import empty_canonical, run_name
+
+    _warn_excluded(rejected)
+    extra = {"source": str(path), "rejected": rejected, "units": CANONICAL_UNITS}
+    empty = empty_canonical()
+    _write_file_runs(path, [run_name(path)], lambda _: empty, runs, outputs, reader, bundles, extra)
+    return {"kept": 0, "rejected": 1}
+
+
+def _write_file_runs(
+    path: str | Path,
+    have: Sequence[str],
+    table: Callable[[str], pd.DataFrame],
+    runs: Sequence[str],
+    outputs: Sequence[str],
+    reader: Mapping[str, Any],
+    bundles: Mapping[str, Sequence[str]],
+    extra: Mapping[str, Any],
+) -> None:
+    """Write the runs ``have`` of a file of many runs (``table(run)`` gives each), after
+    checking they are the runs the DAG expects; each batch's also as one bundle (a refused
+    file's, ``extra["rejected"]``, also carried per run as ``rejected_by_run``)."""
     from ..meta import write_parquet
     from .batch_tables import write_batch_table
 
-    if rejected:
-        print(
-            f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {rejected}",
-            file=sys.__stderr__,
-        )
-        tables = {run_name(path): empty_canonical()}
-    if sorted(tables) != sorted(runs):
+    if sorted(have) != sorted(runs):
         raise WavetimeInputError(
-            f"{path}: found the run(s) {sorted(tables)}, the workflow expected {sorted(runs)}; "
-            "expected the file unchanged since its pieces were listed "
+            f"{path}: found {len(have)} leader-follower pieces or runs, the workflow expected "
+            f"{len(runs)}; expected the file unchanged since its pieces were listed "
             "(rerun Snakemake to list them again)"
         )
-    extra: dict[str, Any] = {"source": str(path), "rejected": rejected, "units": CANONICAL_UNITS}
-    if split:
-        extra["split"] = split
     for run, dest in zip(runs, outputs, strict=True):
-        write_parquet(tables[run], dest, params=reader, extra=extra)
+        write_parquet(table(run), dest, params=reader, extra=extra)
+    rejected = extra.get("rejected")
     for dest, members in bundles.items():
-        frames = {r: tables[r] for r in members}
-        carried = [rejected] if rejected else []
-        by_run = {r: rejected for r in members} if rejected else {}
-        write_batch_table(frames, dest, reader, carried, extra | {"rejected_by_run": by_run})
-    return {"kept": 0 if rejected else len(tables), "rejected": int(bool(rejected))}
+        frames = {r: table(r) for r in members}
+        meta, carried = dict(extra), []
+        if rejected:  # the refused file's one run
+            meta["rejected_by_run"] = dict.fromkeys(members, str(rejected))
+            carried = [str(rejected)]
+        write_batch_table(frames, dest, reader, carried, meta)

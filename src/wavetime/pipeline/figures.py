@@ -14,6 +14,35 @@ from ._shared import _run_of
 # --- step 7: figure data (Figs. 3-8) -------------------------------------------------------
 
 
+#: the columns of :func:`pair_windows` (also when no window qualifies)
+WINDOW_COLUMNS = [
+    "dataset",
+    "run",
+    "follower",
+    "segment",
+    "t_start_s",
+    "t_end_s",
+    "leader_speed_std_mps",
+    "leader_speed_mean_mps",
+    "tau_tilde_std_s",
+    "tau_tilde_mean_s",
+]
+#: the columns of :func:`window_series` (also when nothing is selected)
+SERIES_COLUMNS = [
+    "panel",
+    "dataset",
+    "run",
+    "follower",
+    "time_s",
+    "tau_tilde_s",
+    "xi",
+    "v_leader_mps",
+    "v_follower_mps",
+    "leader_speed_std_mps",
+    "tau_tilde_std_s",
+]
+
+
 def pair_windows(
     canon: pd.DataFrame,
     wtt: pd.DataFrame,
@@ -66,34 +95,6 @@ def pair_windows(
             )
     return pd.DataFrame(rows, columns=WINDOW_COLUMNS)
 
-
-#: the columns of :func:`pair_windows` (also when no window qualifies)
-WINDOW_COLUMNS = [
-    "dataset",
-    "run",
-    "follower",
-    "segment",
-    "t_start_s",
-    "t_end_s",
-    "leader_speed_std_mps",
-    "leader_speed_mean_mps",
-    "tau_tilde_std_s",
-    "tau_tilde_mean_s",
-]
-#: the columns of :func:`window_series` (also when nothing is selected)
-SERIES_COLUMNS = [
-    "panel",
-    "dataset",
-    "run",
-    "follower",
-    "time_s",
-    "tau_tilde_s",
-    "xi",
-    "v_leader_mps",
-    "v_follower_mps",
-    "leader_speed_std_mps",
-    "tau_tilde_std_s",
-]
 
 _PAIR = ["dataset", "run", "follower"]
 
