@@ -44,7 +44,7 @@ def _peak_rss_mib() -> float:
 
 def _child(path: str) -> None:
     from wavetime import io as wio
-    from wavetime.pipeline import batch  # noqa: F401  (what the ingest job imports)
+    from wavetime.pipeline import batch  # noqa: F401 - what the ingest job imports
 
     hwm = {"imports": _peak_rss_mib()}
     t0 = time.perf_counter()
