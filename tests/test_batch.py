@@ -79,6 +79,7 @@ def test_listing_is_cached_by_size_mtime_and_hash(small_file, tmp_path, monkeypa
     assert len(calls) == 3
 
 
+@pytest.mark.slow
 def test_split_and_batch_from_the_bundle(small_file, split_file, tmp_path):
     path, _ = small_file
     runs, canon, bundle = split_file

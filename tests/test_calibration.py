@@ -145,6 +145,7 @@ def synthetic_platoon():
     return true, runs
 
 
+@pytest.mark.slow
 def test_platoon_calibration_recovers_sigma_tilde(synthetic_platoon):
     true, runs = synthetic_platoon
     bounds = fixed_bounds(true, sigma_tilde_s=(0.0, 0.15))

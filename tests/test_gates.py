@@ -37,6 +37,7 @@ def test_ruff_format_is_clean():
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_mypy_is_clean():
     proc = _run(_tool("mypy"))
     assert proc.returncode == 0, proc.stdout[-4000:] + proc.stderr[-2000:]

@@ -16,6 +16,7 @@ def _run(*cmd: str) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, cwd=REPO, capture_output=True, text=True, timeout=600)
 
 
+@pytest.mark.slow
 def test_snakemake_lint_reports_nothing():
     proc = _run(str(BIN / "snakemake"), "--lint")
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -28,6 +29,7 @@ def test_snakefmt_check_passes():
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
 
 
+@pytest.mark.slow
 def test_slurm_profile_dry_runs():
     pytest.importorskip("snakemake_executor_plugin_slurm")
     proc = _run(

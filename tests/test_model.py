@@ -479,6 +479,7 @@ def _per_vehicle_checks(b, p):
     return df
 
 
+@pytest.mark.slow
 def test_bottleneck_without_rubbernecking_carries_free_flow():
     b = m.simulate_bottleneck(
         FIG11,

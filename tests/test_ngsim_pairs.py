@@ -285,6 +285,7 @@ def test_missing_preceding_column(classic, tmp_path):
         wio.read_ngsim_tracks(bad)
 
 
+@pytest.mark.slow
 def test_default_section_three_lanes_about_500_pairs(tmp_path):
     """The issue's done-when file: 3 lanes, ~500 pairs of >= 30 s, with cut-ins."""
     syn = synthetic_ngsim()

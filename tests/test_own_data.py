@@ -420,6 +420,7 @@ def _snakemake(work: Path, *args: str) -> subprocess.CompletedProcess[str]:
 
 
 @pytest.mark.integration
+@pytest.mark.slow
 def test_keep_pieces_all_through_the_dag(tmp_path):
     """``keep_pieces: all`` on a pairs data set: the pieces are listed when the DAG is built,
     each kept piece is a run of the spine and Table 1, a file with no cut keeps its name, a
@@ -464,6 +465,7 @@ def test_keep_pieces_all_through_the_dag(tmp_path):
     assert "Nothing to be done" in again.stdout + again.stderr, again.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_bad_tidy_files_leave_no_parquet(tmp_path):
     work = _workdir(tmp_path)
     files = _bad_tidy_files(work / "bad")
@@ -490,6 +492,7 @@ def _readme_example() -> tuple[str, str]:
 
 
 @pytest.mark.integration
+@pytest.mark.slow
 def test_readme_example_runs_as_printed(tmp_path):
     config_text, command = _readme_example()
     work = _workdir(tmp_path)
@@ -564,6 +567,7 @@ def test_six_configs_are_at_most_12_lines(name):
 
 
 @pytest.mark.integration
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(SIX))
 def test_six_real_datasets_run_through_tables(tmp_path, name):
     folder = SHARED / SIX[name][0]
@@ -589,6 +593,7 @@ def test_six_real_datasets_run_through_tables(tmp_path, name):
             assert np.abs(np.diff(x) - 0.05 * (s[1:] + s[:-1])).max() <= 5.0 + 1e-9
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("target", ["tables", "spine"])
 def test_named_targets_before_configfile_need_no_paths(tmp_path, target):
     config_text, _ = _readme_example()

@@ -287,6 +287,7 @@ def test_existing_figure_prefix_not_doubled():
     assert suptitle(fig) == "Fig. 9 — 40 km/h"
 
 
+@pytest.mark.slow
 def test_png_bytes_reproducible(figures, tmp_path: Path):
     # Every figure saved twice; the layout-sensitive ones (table, colour bars, twin axes —
     # constrained layout alone is not idempotent there) also rebuilt from the same inputs.
@@ -303,6 +304,7 @@ def test_png_bytes_reproducible(figures, tmp_path: Path):
             assert p1.read_bytes() == p3.read_bytes(), name
 
 
+@pytest.mark.slow
 def test_png_bytes_same_in_a_fresh_process(figures, tmp_path: Path):
     # Snakemake runs every job in its own process: bytes must not depend on process state
     # (hash salt, caches). fig14 has twin axes, the least stable layout.

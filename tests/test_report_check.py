@@ -112,6 +112,7 @@ def reports(tmp_path_factory) -> dict[str, Path]:
     return {"good": wd / "good.html", "bad": wd / "bad.html"}
 
 
+@pytest.mark.slow
 @needs_browser
 def test_good_report_has_no_problems_and_captions_are_templated(reports):
     html = reports["good"].read_text()
@@ -121,6 +122,7 @@ def test_good_report_has_no_problems_and_captions_are_templated(reports):
     assert report_check.check_report(reports["good"]) == []
 
 
+@pytest.mark.slow
 @needs_browser
 def test_bad_report_names_the_broken_image_and_the_missing_link_target(reports):
     problems = report_check.check_report(reports["bad"])

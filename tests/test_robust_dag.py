@@ -20,7 +20,7 @@ from test_workflow import _snakemake, make_workdir
 
 from wavetime.synthetic import synthetic_platoon, write_tidy_csv
 
-pytestmark = pytest.mark.integration
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
 SIGMA = 0.012
 VARIANTS = {

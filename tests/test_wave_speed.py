@@ -53,6 +53,7 @@ def test_interval_contains_an_optimum_between_grid_points():
     assert lo < 2.4 < hi and 2.0 < hi < 3.0
 
 
+@pytest.mark.slow
 def test_interval_covers_the_true_w_of_newell_followers_with_correlated_errors(leader):
     """Newell followers (tau = 1.2 s, w = 5.5 m/s) of a real leader, plus AR(1) position
     errors (phi = 0.95, 0.3 m: a driver's deviations lasting seconds). The profile interval with

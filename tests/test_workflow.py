@@ -23,7 +23,7 @@ from wavetime.pipeline.batch_tables import read_batch_runs
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = REPO / "config" / "smoke.yaml"
-pytestmark = pytest.mark.integration
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
 
 
 def _snakemake() -> list[str]:
