@@ -14,7 +14,9 @@ tau are right; how fast they come is measured here, because a timing assertion i
 depends on the machine's load.
 
 Prints the pairs, the wall time, the CPU time of the whole process tree, pairs/s of wall
-time, the load average, and the figure against issue 10's target (>= 10 pairs/s on 2 cores).
+time, the load average, pairs/s from the CPU time (``pairs / (CPU / cores)``: what the cores
+would give if nothing else ran on them), and the figure against issue 10's target (>= 10
+pairs/s on 2 cores).
 """
 
 from __future__ import annotations
@@ -65,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"wall            {wall:.1f} s")
     print(f"CPU (tree)      {cpu:.1f} s  ({cpu / pairs:.3f} s/pair)")
     print(f"pairs/s (wall)  {rate:.1f}")
+    print(f"pairs/s (CPU)   {pairs / (cpu / args.cores):.1f}  (pairs / (CPU / {args.cores} cores))")
     print(f"load average    {load}  (nproc {os.cpu_count()})")
     verdict = "met" if rate >= TARGET_PAIRS_PER_S else "NOT MET"
     print(f"target          >= {TARGET_PAIRS_PER_S:g} pairs/s on 2 cores: {verdict}")

@@ -1,5 +1,5 @@
-"""The robust OU fit of every shipped series at several of its own steps (README, "What α
-measures": the robust α also depends on its step). Reads ``results/*/wave_travel_time`` of a
+"""The robust OU fit of every shipped series at several of its own steps (docs/ALPHA.md:
+the robust α also depends on its step). Reads ``results/*/wave_travel_time`` of a
 finished ``snakemake -c2`` run and prints the median α per data set and step, and the seconds
 per series.
 

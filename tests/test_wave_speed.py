@@ -81,7 +81,7 @@ def test_a_weakly_identified_real_pair_has_a_wide_interval_and_a_bound_flag(lead
     t, xl, xf = leader
     fit = calibrate_newell(t, xl, xf, tau_bounds_s=TAU_B, w_bounds_mps=(3.0, 8.0), seed=0)
     ide = w_identification(t, xl, xf, fit, tau_bounds_s=TAU_B, w_bounds_mps=(3.0, 8.0))
-    # eq. 6 varies by a few % along the valley of this pair (README: w weakly identified),
+    # eq. 6 varies by a few % along the valley of this pair (docs/CHOICES.md: w weakly identified),
     # less than the 11 % its ~19 effective samples resolve
     prof = ide["profile"]["rmspe"]
     assert prof.max() / prof.min() < 1.05 and ide["m_eff"] < 40

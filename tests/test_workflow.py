@@ -328,7 +328,7 @@ def test_keep_going_one_bad_run_does_not_stop_the_others(tmp_path):
             "-c2",
             "--keep-going",
             # --keep-going goes on with the other *jobs*: with runs batched, a bad run stops its
-            # batch; one run per batch gives the per-run behaviour (README)
+            # batch; one run per batch gives the per-run behaviour (docs/YOUR_DATA.md)
             "--config",
             "batch_size=1",
             "--configfile",

@@ -1,6 +1,6 @@
 """The processing-robust OU fit, the Δt diagnostic and the adequacy tests, applied to whole runs.
 
-What α measures (README): the paper's Vasicek (eq. 14-16) on ξ = Δτ̃/Δt at Δt = 0.1 s is
+What α measures (docs/ALPHA.md): the paper's Vasicek (eq. 14-16) on ξ = Δτ̃/Δt at Δt = 0.1 s is
 dominated by the short-lag content that smoothing, GPS noise and the τ̃ extraction put into the
 data. Per series (``run, follower, segment``) of one run this module computes
 

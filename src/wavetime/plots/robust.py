@@ -1,4 +1,4 @@
-"""The Δt diagnostic figure (README "What α measures"): α and σ of eq. 14-16 against Δt."""
+"""The Δt diagnostic figure (docs/ALPHA.md, "What α measures"): α and σ of eq. 14-16 against Δt."""
 
 from __future__ import annotations
 

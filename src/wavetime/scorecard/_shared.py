@@ -57,5 +57,5 @@ def _require(df: Any, name: str, columns: tuple[str, ...] | list[str]) -> pd.Dat
 
 
 #: Suffix of the statistic of a scorecard row that compares the paper's number with our
-#: processing-robust estimator (Tables 1-2; README "What alpha measures").
+#: processing-robust estimator (Tables 1-2; docs/ALPHA.md).
 ROBUST_SUFFIX = " (robust fit)"
