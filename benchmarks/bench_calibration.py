@@ -33,6 +33,7 @@ import numpy as np
 from wavetime import calibration as C
 from wavetime.ga import GAConfig
 from wavetime.model import KMH, StochasticNewellParams
+from wavetime.results import row
 
 ROOT = Path(__file__).resolve().parents[1]
 HEFEI = ROOT / "data" / "raw" / "hefei"
@@ -97,17 +98,17 @@ def bench_trajectories(args: argparse.Namespace) -> None:
         r = C.calibrate_trajectory(tg, n_runs=args.runs, seed=1000 + k, threads=args.threads)
         w, c = time.perf_counter() - w0, time.process_time() - c0
         wall[name.split("/")[0]].append(w)
-        armpse.append(r["armpse"])
+        armpse.append(r.armpse)
         line = (
             f"  {name:28s} T={tg['n_samples']:5d}  {w:5.2f} s wall {c:5.2f} s cpu  "
-            f"evals {r['n_evals']:4d}  ARMPSE {r['armpse']:.5f}  {fmt_params(r)}"
+            f"evals {r.n_evals:4d}  ARMPSE {r.armpse:.5f}  {fmt_params(row(r))}"
         )
         if args.reference and name.startswith("hefei"):
             big = GAConfig(pop_size=48, generations=40, polish_evals=600)
             ref = C.calibrate_trajectory(
                 tg, n_runs=args.runs, ga=big, seed=1000 + k, threads=args.threads
             )
-            line += f"  | 3x GA: ARMPSE {ref['armpse']:.5f} ({ref['n_evals']} evals)"
+            line += f"  | 3x GA: ARMPSE {ref.armpse:.5f} ({ref.n_evals} evals)"
         print(line, flush=True)
     print("  ARMPSE statistics (Fig. 12b):")
     print(C.armpse_statistics(armpse).to_string(index=False, float_format=lambda v: f"{v:.5f}"))
@@ -143,13 +144,13 @@ def bench_platoon(args: argparse.Namespace) -> None:
         w = time.perf_counter() - w0
         label = "+".join(n.split("_")[-1].split(".")[0] for n in names)
         print(
-            f"  {label:24s} {w:6.2f} s  evals {r['n_evals']}  eq.27 {r['objective']:.4f}  "
-            f"{fmt_params(r)}",
+            f"  {label:24s} {w:6.2f} s  evals {r.n_evals}  eq.27 {r.objective:.4f}  "
+            f"{fmt_params(row(r))}",
             flush=True,
         )
         emp_length = {t["run"]: t["platoon_length_mean_m"] for t in targets}
-        for run, g in r["std_profile"].groupby("run", sort=True):
-            ls = r["length_series"]
+        for run, g in r.std_profile.groupby("run", sort=True):
+            ls = r.length_series
             sim_length = ls.loc[(ls["run"] == run) & ls["in_window"], "platoon_length_sim_mean_m"]
             print(
                 f"    {run}: speed std emp {np.round(g['speed_std_emp_mps'].to_numpy(), 2)} "

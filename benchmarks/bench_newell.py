@@ -156,8 +156,8 @@ def main() -> None:
         )
 
     n = len(rows)
-    ga_rm = np.array([r["ga1"]["rmspe"] for r in rows])
-    ga3_rm = np.array([r["ga3"]["rmspe"] for r in rows])
+    ga_rm = np.array([r["ga1"].rmspe for r in rows])
+    ga3_rm = np.array([r["ga3"].rmspe for r in rows])
     de_rm = np.array([r["de"].fun for r in rows])
     rel = (ga_rm - de_rm) / de_rm
     c1, c3, cd = (np.sum([r[k] for r in rows]) for k in ("c1", "c3", "cd"))

@@ -46,8 +46,8 @@ def main() -> None:
         best = min(best, (time.process_time() - c0) / len(pairs))
     for (name, *_, fit), r in zip(pairs, results, strict=True):
         print(
-            f"{name:16s} w={fit['w_mps']:.3f} [{r['w_low_mps']:.2f}, {r['w_high_mps']:.2f}] m/s "
-            f"at_bound={r['w_at_bound']} M_eff={r['m_eff']:.1f}"
+            f"{name:16s} w={fit.w_mps:.3f} [{r.w_low_mps:.2f}, {r.w_high_mps:.2f}] m/s "
+            f"at_bound={r.w_at_bound} M_eff={r.m_eff:.1f}"
         )
     print(f"w_identification: {best * 1e3:.1f} ms per pair (CPU, 1 thread, {os.cpu_count()} cores)")
 

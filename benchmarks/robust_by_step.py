@@ -36,7 +36,7 @@ def main() -> None:
             t0 = time.perf_counter()
             fits = [integrated_ou_mle(s, args.dt, step_s=step, min_obs=20) for s in series]
             per = (time.perf_counter() - t0) / max(len(series), 1)
-            alpha = [f["alpha"] for f in fits if f["valid"]]
+            alpha = [f.alpha for f in fits if f.valid]
             med = float(np.median(alpha)) if alpha else float("nan")
             cells.append(
                 f"step {step:g} s: alpha {med:.3g} ({len(alpha)}/{len(series)}, {per * 1e3:.0f} ms)"

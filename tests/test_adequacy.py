@@ -45,17 +45,17 @@ def test_adequacy_ou_passes_random_walk_fails():
     from wavetime.stats.vasicek import simulate_vasicek
 
     passes = [
-        ljung_box_vasicek(simulate_vasicek(0.5, 0.0, 0.012, 0.1, 3000, s), 0.1)["passes"]
+        ljung_box_vasicek(simulate_vasicek(0.5, 0.0, 0.012, 0.1, 3000, s), 0.1).passes
         for s in range(10)
     ]
     assert sum(passes) >= 8
     # KPSS has size 5 %: most, not all, stationary OU series get the verdict
     verdicts = [
-        stationarity_agreement(simulate_vasicek(0.5, 0.0, 0.012, 1.0, 3000, s))["verdict"]
+        stationarity_agreement(simulate_vasicek(0.5, 0.0, 0.012, 1.0, 3000, s)).verdict
         for s in range(10)
     ]
     assert verdicts.count("stationary") >= 7
     rw = np.cumsum(np.random.default_rng(2).standard_normal(3000))
     r = stationarity_agreement(rw)
-    assert r["verdict"] == "unit root"
-    assert not r["adf_rejects"] and r["kpss_rejects"]
+    assert r.verdict == "unit root"
+    assert not r.adf_rejects and r.kpss_rejects

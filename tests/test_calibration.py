@@ -152,33 +152,33 @@ def test_platoon_calibration_recovers_sigma_tilde(synthetic_platoon):
     ga = GAConfig(pop_size=10, generations=8, polish_evals=30)
     r = C.calibrate_platoon(runs, bounds=bounds, n_runs=20, ga=ga, seed=3)
     # the std profile grows like sqrt(n) w sigma~ (eq. 23-26): informative about sigma~
-    assert r["sigma_tilde_s"] == pytest.approx(0.055, rel=0.25)
-    assert r["free_parameters"] == ["sigma_tilde_s"]
+    assert r.sigma_tilde_s == pytest.approx(0.055, rel=0.25)
+    assert r.free_parameters == ["sigma_tilde_s"]
     for name in ("vmax_mps", "a_mps2", "tau_s", "s0_m", "tau_tilde_max_s"):
-        assert r[name] == getattr(true, name)
+        assert getattr(r, name) == getattr(true, name)
     # markedly better than a wrong sigma~ on the same common random numbers
     for wrong in (0.01, 0.12):
         p = M.StochasticNewellParams(
             **{**{n: getattr(true, n) for n in C.PARAM_NAMES}, "sigma_tilde_s": wrong}
         )
         ev = C.evaluate_platoon(runs, p, n_runs=20, seed=3)
-        assert ev["objective"] > 3 * r["objective"]
+        assert ev["objective"] > 3 * r.objective
     # the fused GA kernel and the full trajectories of simulate_platoon agree
-    assert r["objective_ga"] == pytest.approx(r["objective"], rel=1e-9)
+    assert r.objective_ga == pytest.approx(r.objective, rel=1e-9)
     # evaluate_platoon with the calibration's seed reproduces its objective exactly
-    ev = C.evaluate_platoon(runs, r["params"], n_runs=20, seed=3)
-    assert ev["objective"] == r["objective"]
-    assert ev["rmpse_per_run"] == r["rmpse_per_run"]
+    ev = C.evaluate_platoon(runs, r.params, n_runs=20, seed=3)
+    assert ev["objective"] == r.objective
+    assert ev["rmpse_per_run"] == r.rmpse_per_run
     # Fig. 10 data
-    prof = r["std_profile"]
+    prof = r.std_profile
     assert list(prof.columns) == ["run", "vehicle", "speed_std_emp_mps", "speed_std_sim_mps"]
     assert len(prof) == 3 * 6
     assert (np.diff(prof[prof["run"] == "syn0000"]["speed_std_sim_mps"].to_numpy()) > 0).all()
-    ls = r["length_series"]
+    ls = r.length_series
     assert len(ls) == 3 * runs[0]["time_s"].size
     assert (ls["platoon_length_sim_q05_m"] <= ls["platoon_length_sim_mean_m"] + 1e-9).all()
     assert (ls["platoon_length_sim_mean_m"] <= ls["platoon_length_sim_q95_m"] + 1e-9).all()
-    assert set(r["simulated_example"]["vehicle"]) == set(range(1, 7))
+    assert set(r.simulated_example["vehicle"]) == set(range(1, 7))
 
 
 def test_platoon_calibration_deterministic_and_table3_evaluation(synthetic_platoon):
@@ -187,10 +187,10 @@ def test_platoon_calibration_deterministic_and_table3_evaluation(synthetic_plato
     ga = GAConfig(pop_size=6, generations=2, polish_evals=0)
     a = C.calibrate_platoon(runs[:1], bounds=bounds, n_runs=5, ga=ga, seed=11)
     b = C.calibrate_platoon(runs[:1], bounds=bounds, n_runs=5, ga=ga, seed=11)
-    assert a["objective"] == b["objective"]
-    np.testing.assert_array_equal(a["params"].as_array(), b["params"].as_array())
-    np.testing.assert_array_equal(a["history"], b["history"])
-    assert a["n_evals"] == 6 + 2 * 4
+    assert a.objective == b.objective
+    np.testing.assert_array_equal(a.params.as_array(), b.params.as_array())
+    np.testing.assert_array_equal(a.history, b.history)
+    assert a.n_evals == 6 + 2 * 4
     # objective = mean of eq. 27 over runs, computed by hand from the profile/length outputs
     ev = C.evaluate_platoon(runs, true, n_runs=5, seed=11)
     vals = []
@@ -220,8 +220,8 @@ def test_platoon_window_end_before_record_end(synthetic_platoon):
         seed=2,
     )
     # the GA scores a simulation cut at the window's end; the outputs use the full record
-    assert r["objective_ga"] == pytest.approx(r["objective"], rel=1e-9)
-    assert len(r["length_series"]) == tg["time_s"].size
+    assert r.objective_ga == pytest.approx(r.objective, rel=1e-9)
+    assert len(r.length_series) == tg["time_s"].size
 
 
 def test_platoon_infeasible_box_and_bad_arguments(synthetic_platoon):
@@ -326,10 +326,10 @@ def test_trajectory_calibration_recovers_tau_and_s0_from_model_data():
     tg = synthetic_pair(TRUE)
     r = C.calibrate_trajectory(tg, n_runs=10, ga=SMALL_GA, seed=4, tau_tilde0="tau")
     # the well-identified parameters: the delay tau and the jam gap s0 (L + s0 = w tau~0)
-    assert r["tau_s"] == pytest.approx(TRUE.tau_s, abs=0.1)
-    assert r["s0_m"] == pytest.approx(TRUE.s0_m, abs=0.5)
+    assert r.tau_s == pytest.approx(TRUE.tau_s, abs=0.1)
+    assert r.s0_m == pytest.approx(TRUE.s0_m, abs=0.5)
     assert (
-        r["armpse"]
+        r.armpse
         < 0.2
         * C.calibrate_trajectory(
             tg,
@@ -340,12 +340,12 @@ def test_trajectory_calibration_recovers_tau_and_s0_from_model_data():
             ga=GAConfig(pop_size=4, generations=1, polish_evals=0),
             seed=4,
             tau_tilde0="tau",
-        )["armpse"]
+        ).armpse
     )
     # eq. 29 of the fused kernel equals the mean of eq. 28 recomputed from the public model API
-    assert r["rmpse_runs"].shape == (10,)
-    assert r["armpse"] == pytest.approx(r["rmpse_runs"].mean(), rel=1e-12)
-    assert r["tau_tilde0"] == "tau" and r["n_runs"] == 10 and len(r["free_parameters"]) == 6
+    assert r.rmpse_runs.shape == (10,)
+    assert r.armpse == pytest.approx(r.rmpse_runs.mean(), rel=1e-12)
+    assert r.tau_tilde0 == "tau" and r.n_runs == 10 and len(r.free_parameters) == 6
 
 
 def test_trajectory_calibration_deterministic_follower_exact():
@@ -353,12 +353,12 @@ def test_trajectory_calibration_deterministic_follower_exact():
     tg = synthetic_pair(exact)
     bounds = fixed_bounds(exact, tau_s=(0.5, 2.0), s0_m=(0.5, 5.0))
     r = C.calibrate_trajectory(tg, bounds=bounds, n_runs=3, ga=SMALL_GA, seed=2, tau_tilde0="tau")
-    assert r["tau_s"] == pytest.approx(1.2, abs=0.01)
-    assert r["s0_m"] == pytest.approx(2.5, abs=0.05)
-    assert r["armpse"] < 1e-4
+    assert r.tau_s == pytest.approx(1.2, abs=0.01)
+    assert r.s0_m == pytest.approx(2.5, abs=0.05)
+    assert r.armpse < 1e-4
     # with the default initial state tau~0 from the recorded spacing, tau is still recovered
     r2 = C.calibrate_trajectory(tg, bounds=bounds, n_runs=3, ga=SMALL_GA, seed=2)
-    assert r2["tau_s"] == pytest.approx(1.2, abs=0.05)
+    assert r2.tau_s == pytest.approx(1.2, abs=0.05)
 
 
 def test_trajectory_calibration_common_random_numbers_deterministic():
@@ -367,12 +367,12 @@ def test_trajectory_calibration_common_random_numbers_deterministic():
     ga = GAConfig(pop_size=8, generations=3, polish_evals=20)
     a = C.calibrate_trajectory(tg, bounds=bounds, n_runs=5, ga=ga, seed=21)
     b = C.calibrate_trajectory(tg, bounds=bounds, n_runs=5, ga=ga, seed=21)
-    assert a["armpse"] == b["armpse"]
-    np.testing.assert_array_equal(a["params"].as_array(), b["params"].as_array())
-    np.testing.assert_array_equal(a["rmpse_runs"], b["rmpse_runs"])
-    np.testing.assert_array_equal(a["history"], b["history"])
+    assert a.armpse == b.armpse
+    np.testing.assert_array_equal(a.params.as_array(), b.params.as_array())
+    np.testing.assert_array_equal(a.rmpse_runs, b.rmpse_runs)
+    np.testing.assert_array_equal(a.history, b.history)
     c = C.calibrate_trajectory(tg, bounds=bounds, n_runs=5, ga=ga, seed=22)
-    assert not np.array_equal(c["rmpse_runs"], a["rmpse_runs"])
+    assert not np.array_equal(c.rmpse_runs, a.rmpse_runs)
 
 
 def test_trajectory_band_columns_and_consistency():

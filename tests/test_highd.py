@@ -297,8 +297,8 @@ def test_newell_recording_pieces_and_calibration(tmp_path):
             seed=3,
             n_starts=1,
         )
-        assert fit["tau_s"] == pytest.approx(TAU, abs=0.02)
-        assert fit["w_mps"] == pytest.approx(W, abs=0.1)
+        assert fit.tau_s == pytest.approx(TAU, abs=0.02)
+        assert fit.w_mps == pytest.approx(W, abs=0.1)
 
 
 def test_highd_bad_input(tmp_path):

@@ -89,22 +89,22 @@ def test_smoothed_increment_covariance_matches_simulation():
 def test_mle_on_exact_series_and_level_invariance():
     tau, _ = simulate_integrated_ou(ALPHA, 0.003, SIGMA, 0.1, 20000, 11, tau0_s=2.0)
     r = integrated_ou_mle(tau, 0.1)
-    assert r["valid"], r["status"]
-    assert abs(r["noise_s"]) < 1e-3  # no measurement error in the data
-    assert r["alpha"] == pytest.approx(ALPHA, rel=0.25)
-    assert r["sigma"] == pytest.approx(SIGMA, rel=0.15)
-    assert r["alpha_low"] < r["alpha"] < r["alpha_high"]
-    assert r["dt_s"] == 1.0 and r["n_obs"] == 2000
+    assert r.valid, r.status
+    assert abs(r.noise_s) < 1e-3  # no measurement error in the data
+    assert r.alpha == pytest.approx(ALPHA, rel=0.25)
+    assert r.sigma == pytest.approx(SIGMA, rel=0.15)
+    assert r.alpha_low < r.alpha < r.alpha_high
+    assert r.dt_s == 1.0 and r.n_obs == 2000
     r2 = integrated_ou_mle(tau + 5.0, 0.1)
-    assert r2["alpha"] == pytest.approx(r["alpha"], rel=1e-6)
+    assert r2.alpha == pytest.approx(r.alpha, rel=1e-6)
 
 
 def test_statuses_and_errors():
-    assert integrated_ou_mle(np.ones(500), 0.1)["status"] == "constant series"
-    assert integrated_ou_mle(np.arange(50.0), 0.1)["status"].startswith("too short")
+    assert integrated_ou_mle(np.ones(500), 0.1).status == "constant series"
+    assert integrated_ou_mle(np.arange(50.0), 0.1).status.startswith("too short")
     bad = np.linspace(0, 1, 1000)
     bad[500] = np.nan
-    assert integrated_ou_mle(bad, 0.1)["status"].startswith("non-finite")
+    assert integrated_ou_mle(bad, 0.1).status.startswith("non-finite")
     with pytest.raises(WavetimeInputError):
         integrated_ou_mle(np.zeros(100), 0.1, step_s=0.25)
     with pytest.raises(WavetimeInputError):
@@ -131,7 +131,7 @@ def _fits(kw, alpha, calibrate=False, **fit_kw):
         xf = tr.loc[tr.vehicle == 2, "position_m"].to_numpy()
         w = 5.0
         if calibrate:
-            w = calibrate_newell(t, xl, xf, seed=1, n_starts=1)["w_mps"]
+            w = calibrate_newell(t, xl, xf, seed=1, n_starts=1).w_mps
         out.append(integrated_ou_mle(wave_travel_time(t, xl, xf, w), 0.1, **fit_kw))
     return out
 
@@ -144,14 +144,14 @@ def fits():
 def _check(res, alpha):
     # the bar is 15 %; 10 % keeps a margin (a median of 20 has a sampling error of
     # a few %)
-    ok = [r for r in res if r["valid"]]
+    ok = [r for r in res if r.valid]
     assert len(ok) >= 17
-    a = np.median([r["alpha"] for r in ok])
-    s = np.median([r["sigma"] for r in ok])
+    a = np.median([r.alpha for r in ok])
+    s = np.median([r.sigma for r in ok])
     assert a == pytest.approx(alpha, rel=0.10)
     assert s == pytest.approx(SIGMA, rel=0.10)
-    assert np.mean([r["alpha_low"] <= alpha <= r["alpha_high"] for r in ok]) >= 0.8
-    assert np.mean([r["sigma_low"] <= SIGMA <= r["sigma_high"] for r in ok]) >= 0.7
+    assert np.mean([r.alpha_low <= alpha <= r.alpha_high for r in ok]) >= 0.8
+    assert np.mean([r.sigma_low <= SIGMA <= r.sigma_high for r in ok]) >= 0.7
 
 
 @pytest.mark.parametrize("name", list(VARIANTS))
@@ -159,14 +159,14 @@ def test_recovery(fits, name):
     res, alpha = fits[name]
     # default smoothing_s="auto": unsmoothed data keep the white-error model (measured gains
     # <= 1.6 log-likelihood units against the 3 needed)
-    assert all(r["smoothing_points"] == 1 and r["smoothing_gain"] < 3.0 for r in res)
+    assert all(r.smoothing_points == 1 and r.smoothing_gain < 3.0 for r in res)
     _check(res, alpha)
 
 
 def test_recovery_smoothed_2s_unknown_span():
     # 2 s smoothing ignored: α̂ −54 %; "auto" finds it in every pair (gains 19-35) and uses it
     res = _fits({"smooth_s": 2.0}, ALPHA)
-    assert all(r["smoothing_s"] == pytest.approx(2.0) for r in res)
+    assert all(r.smoothing_s == pytest.approx(2.0) for r in res)
     _check(res, ALPHA)
     with pytest.raises(WavetimeInputError):
         integrated_ou_mle(np.zeros(100), 0.1, smoothing_s="yes")
@@ -180,7 +180,7 @@ def test_recovery_smoothed_1s():
     # unknown 1 s smoothing is not detectable at Δ = 1 s ("auto" keeps the white-error
     # model) and costs α̂ −9 %, σ̂ −7.5 %, σ coverage 70 % (module docstring)
     res = _fits({"smooth_s": 1.0}, ALPHA)
-    assert all(r["smoothing_points"] == 1 for r in res)
+    assert all(r.smoothing_points == 1 for r in res)
     _check(res, ALPHA)
 
 
@@ -188,7 +188,7 @@ def test_recovery_smoothed_1s():
 def test_recovery_smoothed_known_span(span):
     # the moving average in the model (smoothing_s): measured α̂ +3.5 % / +6.9 %
     res = _fits({"smooth_s": span}, ALPHA, smoothing_s=span)
-    assert all(r["smoothing_points"] == 2 * round(span / 0.2) + 1 for r in res)
+    assert all(r.smoothing_points == 2 * round(span / 0.2) + 1 for r in res)
     _check(res, ALPHA)
 
 
@@ -205,10 +205,10 @@ def test_estimate_is_a_local_maximum():
         xf = tr.loc[tr.vehicle == 2, "position_m"].to_numpy()
         tau = wave_travel_time(t, xl, xf, 5.0)
         r = integrated_ou_mle(tau, 0.1)
-        assert r["valid"], r["status"]
+        assert r.valid, r.status
         y = np.ascontiguousarray(tau[np.isfinite(tau)][::10])
-        la, ls = math.log(r["alpha"]), math.log(r["sigma"])
-        ll0 = _loglik_mu_profiled(y, la, ls, r["noise_var_s2"], 1.0)
-        assert ll0 == pytest.approx(r["loglik"], abs=1e-6)
+        la, ls = math.log(r.alpha), math.log(r.sigma)
+        ll0 = _loglik_mu_profiled(y, la, ls, r.noise_var_s2, 1.0)
+        assert ll0 == pytest.approx(r.loglik, abs=1e-6)
         for da in (-0.02, 0.02):
-            assert _loglik_mu_profiled(y, la + da, ls, r["noise_var_s2"], 1.0) < ll0
+            assert _loglik_mu_profiled(y, la + da, ls, r.noise_var_s2, 1.0) < ll0

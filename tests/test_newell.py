@@ -19,6 +19,7 @@ from wavetime.newell import (
     rmspe_conventional,
     rmspe_landscape,
 )
+from wavetime.results import row
 
 HEFEI_101 = Path(__file__).resolve().parents[1] / "data" / "raw" / "hefei" / "dataVehicle101.txt"
 
@@ -192,10 +193,10 @@ def synthetic101(pair101):
 def test_tau_w_recovered_from_a_deterministic_newell_follower(synthetic101):
     t, xl, xn, vmax = synthetic101
     res = calibrate_newell(t, xl, xn, vmax_mps=vmax, seed=12)
-    assert abs(res["tau_s"] - 1.2) < 0.05
-    assert abs(res["w_mps"] - 5.5) < 0.2
-    assert res["rmspe"] < 1e-6
-    assert set(res) >= {
+    assert abs(res.tau_s - 1.2) < 0.05
+    assert abs(res.w_mps - 5.5) < 0.2
+    assert res.rmspe < 1e-6
+    assert set(row(res)) >= {
         "tau_s",
         "w_mps",
         "rmspe",
@@ -206,10 +207,10 @@ def test_tau_w_recovered_from_a_deterministic_newell_follower(synthetic101):
         "n_evals",
         "collapsed",
     }
-    assert res["n_starts"] == 3 and not res["collapsed"] and res["vmax_mps"] == vmax
+    assert res.n_starts == 3 and not res.collapsed and res.vmax_mps == vmax
     # an exact Newell follower has one minimum: the three starts all find it
-    assert res["tau_s_spread"] < 0.01 and res["w_mps_spread"] < 0.05
-    assert res["rmspe_spread"] < 1e-6
+    assert res.tau_s_spread < 0.01 and res.w_mps_spread < 0.05
+    assert res.rmspe_spread < 1e-6
 
 
 def test_calibration_deterministic_and_spread_over_starts(pair101):
@@ -218,10 +219,10 @@ def test_calibration_deterministic_and_spread_over_starts(pair101):
     a = calibrate_newell(t, xl, xf, ga=cfg, seed=3, n_starts=3)
     b = calibrate_newell(t, xl, xf, ga=cfg, seed=3, n_starts=3)
     assert a == b
-    assert a["tau_s_spread"] > 0 and a["rmspe_spread"] > 0
+    assert a.tau_s_spread > 0 and a.rmspe_spread > 0
     one = calibrate_newell(t, xl, xf, ga=cfg, seed=3, n_starts=1)
-    assert one["tau_s_spread"] == 0.0 and one["n_evals"] * 3 == a["n_evals"]
-    assert a["rmspe"] <= one["rmspe"]  # the first start is among the three
+    assert one.tau_s_spread == 0.0 and one.n_evals * 3 == a.n_evals
+    assert a.rmspe <= one.rmspe  # the first start is among the three
 
 
 def test_calibration_real_pair_101_is_on_the_w_tau_valley(pair101):
@@ -240,9 +241,9 @@ def test_calibration_real_pair_101_is_on_the_w_tau_valley(pair101):
     de = differential_evolution(
         eq6, [(0.1, 3.0), (1.0, 10.0)], seed=1, tol=1e-10, atol=0, maxiter=300, popsize=30
     )
-    assert res["rmspe"] <= de.fun * (1 + 1e-6)
-    assert res["tau_s"] == pytest.approx(de.x[0], abs=0.01)
-    assert res["w_mps"] == pytest.approx(de.x[1], abs=0.05)
+    assert res.rmspe <= de.fun * (1 + 1e-6)
+    assert res.tau_s == pytest.approx(de.x[0], abs=0.01)
+    assert res.w_mps == pytest.approx(de.x[1], abs=0.05)
 
 
 def test_calibration_bad_bounds(pair101):

@@ -179,8 +179,8 @@ def test_newell_calibration_recovers_tau_and_w(syn, classic):
         xf = g.loc[g.vehicle == 2, "position_m"].to_numpy()
         t = g.loc[g.vehicle == 1, "time_s"].to_numpy()
         fit = calibrate_newell(t, xl, xf, w_bounds_mps=(1.0, 10.0), seed=7, n_starts=1)
-        assert fit["tau_s"] == pytest.approx(1.2, abs=0.02)
-        assert fit["w_mps"] == pytest.approx(5.0, abs=0.1)
+        assert fit.tau_s == pytest.approx(1.2, abs=0.02)
+        assert fit.w_mps == pytest.approx(5.0, abs=0.1)
 
 
 def test_platoons_are_intersections_of_pair_stretches(classic):

@@ -152,8 +152,8 @@ def test_keep_pieces_all_makes_each_piece_a_run_that_calibrates_to_the_truth(tmp
             want = clean.loc[clean.vehicle == veh, "position_m"].to_numpy()[window]
             np.testing.assert_allclose(x, want, rtol=0, atol=1e-6)
         fit = calibrate_newell(t, xl, xf, w_bounds_mps=(1.0, 10.0), seed=3, n_starts=1)
-        assert fit["tau_s"] == pytest.approx(1.2, abs=0.06), name
-        assert fit["w_mps"] == pytest.approx(5.0, abs=0.25), name
+        assert fit.tau_s == pytest.approx(1.2, abs=0.06), name
+        assert fit.w_mps == pytest.approx(5.0, abs=0.25), name
     # the default keeps the longest piece only, under the file's run name
     longest = wio.read_tidy(path, limits, split_at_jumps=True)
     assert list(longest["run"].unique()) == [run]

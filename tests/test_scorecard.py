@@ -229,8 +229,8 @@ def test_t_statistic_approximations_in_the_why_texts_hold():
     fits = [
         vasicek_mle(simulate_vasicek(alpha, 0.0, 0.03, dt, m + 1, seed=s), dt) for s in range(20)
     ]
-    t_sigma = np.mean([abs(f["t_sigma"]) for f in fits])
-    t_alpha = np.mean([abs(f["t_alpha"]) for f in fits])
+    t_sigma = np.mean([abs(f.t_sigma) for f in fits])
+    t_alpha = np.mean([abs(f.t_alpha) for f in fits])
     assert t_sigma == pytest.approx(math.sqrt(2 * m), rel=0.05)
     assert t_alpha == pytest.approx(math.sqrt(alpha * m * dt / 2), rel=0.10)
 

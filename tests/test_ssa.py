@@ -131,8 +131,8 @@ def test_regression_is_no_intercept_least_squares_by_hand():
     r2 = 1 - np.sum((y - lam * x) ** 2) / np.sum((y - y.mean()) ** 2)
     assert fit["r2"] == pytest.approx(r2, rel=1e-12)
     ou = vasicek_mle(y - lam * x, DT)
-    assert fit["zeta_alpha_per_s"] == pytest.approx(ou["alpha"], rel=1e-12)
-    assert fit["zeta_sigma"] == pytest.approx(ou["sigma"], rel=1e-12)
+    assert fit["zeta_alpha_per_s"] == pytest.approx(ou.alpha, rel=1e-12)
+    assert fit["zeta_sigma"] == pytest.approx(ou.sigma, rel=1e-12)
 
 
 def test_smoothing_is_a_centred_odd_moving_average():
@@ -276,8 +276,8 @@ def test_pure_ssa_regime_is_the_printed_equation():
     expect = lam * dv[np.maximum(m - k, 0)] + sim["zeta_mps2"][:-1]
     np.testing.assert_allclose(sim["acceleration_mps2"][:-1], expect, atol=1e-12)
     ou = vasicek_mle(sim["zeta_mps2"], DT)
-    assert ou["alpha"] == pytest.approx(alpha, rel=0.3)
-    assert ou["sigma"] == pytest.approx(sigma, rel=0.05)
+    assert ou.alpha == pytest.approx(alpha, rel=0.3)
+    assert ou.sigma == pytest.approx(sigma, rel=0.05)
 
 
 def test_upper_spacing_bound_pulls_a_distant_follower_in():
@@ -408,10 +408,10 @@ def test_ssa_xi_end_to_end(hefei_pairs, hefei_fit):
     )
     sim = simulate_ssa_pair(xl, vl, params, dt_s=DT, seed=0, x0_m=xf[0], v0_mps=vf[0])
     nw = calibrate_newell(t, xl, sim["position_m"], seed=1, n_starts=1)
-    out = ssa_wave_travel_time_analysis(sim, xl, t, nw["w_mps"], DT, {"regression": "c"})
-    assert out["w_mps"] == nw["w_mps"] and out["newell"] is None
+    out = ssa_wave_travel_time_analysis(sim, xl, t, nw.w_mps, DT, {"regression": "c"})
+    assert out["w_mps"] == nw.w_mps and out["newell"] is None
     assert out["n_obs"] > 2000
-    assert out["adf"]["status"] == "ok" and np.isfinite(out["adf_stat"])
+    assert out["adf"].status == "ok" and np.isfinite(out["adf_stat"])
     assert np.isfinite(out["p_value"])
     assert out["vasicek_valid"] and out["alpha_per_s"] > 0 and out["sigma"] > 0
     xi = out["xi"][out["xi_start"] : out["xi_stop"]]
@@ -420,5 +420,5 @@ def test_ssa_xi_end_to_end(hefei_pairs, hefei_fit):
     again = ssa_wave_travel_time_analysis(
         sim, xl, t, None, DT, {"regression": "c"}, newell_kwargs={"seed": 1, "n_starts": 1}
     )
-    assert again["w_mps"] == pytest.approx(nw["w_mps"])
+    assert again["w_mps"] == pytest.approx(nw.w_mps)
     assert again["alpha_per_s"] == pytest.approx(out["alpha_per_s"])

@@ -47,11 +47,11 @@ def _numeric_mle(x: np.ndarray, start: np.ndarray, include_initial: bool = False
 def test_closed_form_equals_numerical_maximum_of_conditional_likelihood() -> None:
     x = simulate_vasicek(0.8, 0.05, 0.04, DT, 4000, seed=11)
     fit = vasicek_mle(x, DT)
-    assert fit["valid"] and fit["status"] == "ok"
-    est = np.array([fit["alpha"], fit["mu"], fit["sigma"]])
+    assert fit.valid and fit.status == "ok"
+    est = np.array([fit.alpha, fit.mu, fit.sigma])
     num = _numeric_mle(x, est * np.array([1.4, 0.7, 1.2]))
     np.testing.assert_allclose(num, est, rtol=1e-6)
-    assert fit["loglik"] == pytest.approx(vasicek_loglik(est, x, DT), rel=1e-12)
+    assert fit.loglik == pytest.approx(vasicek_loglik(est, x, DT), rel=1e-12)
 
 
 def test_eta1_equals_printed_eq15_and_estimators_eq14_16() -> None:
@@ -63,12 +63,12 @@ def test_eta1_equals_printed_eq15_and_estimators_eq14_16() -> None:
     mu = np.mean(x1 - eta1 * x0) / (1 - eta1)
     eta2 = np.mean((x1 - eta1 * x0 - mu * (1 - eta1)) ** 2)
     alpha = -np.log(eta1) / DT
-    assert fit["eta1"] == pytest.approx(eta1, rel=1e-10)
-    assert fit["eta2"] == pytest.approx(eta2, rel=1e-10)
-    assert fit["mu"] == pytest.approx(mu, rel=1e-9)
-    assert fit["alpha"] == pytest.approx(alpha, rel=1e-9)
-    assert fit["sigma"] == pytest.approx(np.sqrt(2 * alpha * eta2 / (1 - eta1**2)), rel=1e-9)
-    assert fit["n_obs"] == 3000
+    assert fit.eta1 == pytest.approx(eta1, rel=1e-10)
+    assert fit.eta2 == pytest.approx(eta2, rel=1e-10)
+    assert fit.mu == pytest.approx(mu, rel=1e-9)
+    assert fit.alpha == pytest.approx(alpha, rel=1e-9)
+    assert fit.sigma == pytest.approx(np.sqrt(2 * alpha * eta2 / (1 - eta1**2)), rel=1e-9)
+    assert fit.n_obs == 3000
 
 
 def test_loglik_matches_gaussian_densities_of_eq11_12() -> None:
@@ -104,8 +104,8 @@ def test_printed_eq13_without_jacobian_is_unbounded_in_sigma() -> None:
 def test_initial_term_moves_optimum_by_small_fraction_of_se() -> None:
     x = simulate_vasicek(*TRUE, DT, 8000, seed=8)
     fit = vasicek_mle(x, DT)
-    est = np.array([fit["alpha"], fit["mu"], fit["sigma"]])
-    se = np.array([fit["se_alpha"], fit["se_mu"], fit["se_sigma"]])
+    est = np.array([fit.alpha, fit.mu, fit.sigma])
+    se = np.array([fit.se_alpha, fit.se_mu, fit.se_sigma])
     full = _numeric_mle(x, est, include_initial=True)
     shift = np.abs(full - est) / se
     assert np.all(shift < 0.2)
@@ -130,8 +130,8 @@ def _fd_hessian(theta: np.ndarray, x: np.ndarray, h: np.ndarray) -> np.ndarray:
 def test_analytic_hessian_matches_finite_differences(offset: tuple[float, float, float]) -> None:
     x = simulate_vasicek(0.6, 0.01, 0.04, DT, 2000, seed=5)
     fit = vasicek_mle(x, DT)
-    theta = np.array([fit["alpha"], fit["mu"], fit["sigma"]]) * np.array(offset)
-    se = np.array([fit["se_alpha"], fit["se_mu"], fit["se_sigma"]])
+    theta = np.array([fit.alpha, fit.mu, fit.sigma]) * np.array(offset)
+    se = np.array([fit.se_alpha, fit.se_mu, fit.se_sigma])
     ana = vasicek_hessian(theta, x, DT)
     num = _fd_hessian(theta, x, h=0.05 * se)
     scale = np.sqrt(np.outer(np.abs(np.diag(ana)), np.abs(np.diag(ana))))
@@ -198,10 +198,10 @@ def test_recovers_parameters_and_se_are_calibrated() -> None:
     z = []
     for rep in range(50):
         fit = vasicek_mle(simulate_vasicek(*TRUE, DT, 50_000, seed=1000 + rep), DT)
-        assert fit["valid"]
-        est = np.array([fit["alpha"], fit["mu"], fit["sigma"]])
-        se = np.array([fit["se_alpha"], fit["se_mu"], fit["se_sigma"]])
-        np.testing.assert_allclose(est / se, [fit["t_alpha"], fit["t_mu"], fit["t_sigma"]])
+        assert fit.valid
+        est = np.array([fit.alpha, fit.mu, fit.sigma])
+        se = np.array([fit.se_alpha, fit.se_mu, fit.se_sigma])
+        np.testing.assert_allclose(est / se, [fit.t_alpha, fit.t_mu, fit.t_sigma])
         z.append((est - np.array(TRUE)) / se)
     z = np.array(z)
     assert np.all(np.abs(z[0]) < 3.0)
@@ -215,29 +215,29 @@ def test_eta1_not_in_unit_interval_is_flagged() -> None:
     rng = np.random.default_rng(3)
     xi = np.diff(rng.standard_normal(3000))  # differenced noise: lag-1 correlation −1/2
     fit = vasicek_mle(xi, DT)
-    assert not fit["valid"] and fit["eta1"] < 0
-    assert fit["status"].startswith("eta1 outside (0,1): -0.")
-    assert np.isnan([fit["alpha"], fit["mu"], fit["sigma"], fit["t_alpha"]]).all()
+    assert not fit.valid and fit.eta1 < 0
+    assert fit.status.startswith("eta1 outside (0,1): -0.")
+    assert np.isnan([fit.alpha, fit.mu, fit.sigma, fit.t_alpha]).all()
     grow = 1.01 ** np.arange(200)
     fit = vasicek_mle(grow, DT)
-    assert not fit["valid"] and fit["status"] == "eta1 outside (0,1): 1.01"
+    assert not fit.valid and fit.status == "eta1 outside (0,1): 1.01"
 
 
 def test_constant_short_and_nonfinite_series_are_recorded_not_raised() -> None:
     const = np.r_[np.nan, np.full(500, 0.02)]
     a = adf_test(const, maxlag=20, autolag="AIC", alpha_level=0.05)
     v = vasicek_mle(const, DT)
-    assert a["status"] == "constant series" and a["mean_reverting"] is False
-    assert np.isnan(a["adf_stat"]) and a["used_lag"] == -1 and a["n_obs"] == 500
-    assert v["status"] == "constant series" and v["valid"] is False
+    assert a.status == "constant series" and a.mean_reverting is False
+    assert np.isnan(a.adf_stat) and a.used_lag == -1 and a.n_obs == 500
+    assert v.status == "constant series" and v.valid is False
     short = simulate_vasicek(*TRUE, DT, 20, seed=1)
-    assert adf_test(short)["status"] == "too short: n < 50"
-    assert vasicek_mle(short, DT)["status"] == "too short: n < 50"
+    assert adf_test(short).status == "too short: n < 50"
+    assert vasicek_mle(short, DT).status == "too short: n < 50"
     holed = simulate_vasicek(*TRUE, DT, 500, seed=1)
     holed[100] = np.nan
-    assert adf_test(holed)["status"] == "non-finite: 1 interior values"
-    assert vasicek_mle(holed, DT)["status"] == "non-finite: 1 interior values"
-    assert adf_test(np.full(10, np.nan))["status"].startswith("too short")
+    assert adf_test(holed).status == "non-finite: 1 interior values"
+    assert vasicek_mle(holed, DT).status == "non-finite: 1 interior values"
+    assert adf_test(np.full(10, np.nan)).status.startswith("too short")
 
 
 def test_leading_nan_are_stripped() -> None:
@@ -253,14 +253,14 @@ def test_adf_white_noise_rejects_random_walk_does_not_and_arch_agrees() -> None:
     walk = np.cumsum(rng.standard_normal(3000))
     wn = adf_test(noise, regression="c", maxlag=20, autolag="AIC", alpha_level=0.05)
     rw = adf_test(walk, regression="c", maxlag=20, autolag="AIC", alpha_level=0.05)
-    assert wn["status"] == "ok" and wn["mean_reverting"] and wn["p_value"] < 1e-6
-    assert rw["status"] == "ok" and not rw["mean_reverting"] and rw["p_value"] > 0.05
+    assert wn.status == "ok" and wn.mean_reverting and wn.p_value < 1e-6
+    assert rw.status == "ok" and not rw.mean_reverting and rw.p_value > 0.05
     ou = simulate_vasicek(*TRUE, DT, 3000, seed=9)
     for res in (wn, rw, adf_test(ou, maxlag=20, autolag=None), adf_test(ou, regression="ct")):
-        assert res["adf_stat"] == pytest.approx(res["adf_stat_arch"], rel=1e-8)
-        assert res["p_value"] == pytest.approx(res["p_value_arch"], rel=1e-5, abs=1e-12)
-        assert res["crit_5pct"] < -2.5
-    assert adf_test(ou, maxlag=20, autolag=None)["used_lag"] == 20
+        assert res.adf_stat == pytest.approx(res.adf_stat_for_p_arch, rel=1e-8)
+        assert res.p_value == pytest.approx(res.p_value_arch, rel=1e-5, abs=1e-12)
+        assert res.crit_5pct < -2.5
+    assert adf_test(ou, maxlag=20, autolag=None).used_lag == 20
 
 
 def test_simulate_vasicek_exact_discretisation() -> None:
@@ -352,7 +352,7 @@ def test_exclusion_summary_counts_by_reason() -> None:
 
 @pytest.mark.parametrize("regression", ["c", "ct", "n"])
 def test_adf_arch_columns_are_archs_full_adf(regression) -> None:
-    """adf_stat_arch / p_value_arch without arch's second regression are what arch's own
+    """adf_stat_for_p_arch / p_value_arch without arch's second regression are what arch's own
     ADF at the chosen lag returns (stat and p-value), on 40 series of several kinds."""
     from arch.unitroot import ADF
 
@@ -367,7 +367,7 @@ def test_adf_arch_columns_are_archs_full_adf(regression) -> None:
             x[i] = phi * x[i - 1] + e[i]
         x += 0.3 * k
         res = adf_test(x, regression=regression, maxlag=20, autolag="AIC")
-        assert res["status"] == "ok"
-        ref = ADF(x, lags=res["used_lag"], trend=regression)
-        assert res["adf_stat_arch"] == pytest.approx(float(ref.stat), rel=1e-9, abs=1e-12)
-        assert res["p_value_arch"] == pytest.approx(float(ref.pvalue), rel=1e-9, abs=1e-15)
+        assert res.status == "ok"
+        ref = ADF(x, lags=res.used_lag, trend=regression)
+        assert res.adf_stat_for_p_arch == pytest.approx(float(ref.stat), rel=1e-9, abs=1e-12)
+        assert res.p_value_arch == pytest.approx(float(ref.pvalue), rel=1e-9, abs=1e-15)

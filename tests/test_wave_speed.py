@@ -68,10 +68,10 @@ def test_interval_covers_the_true_w_of_newell_followers_with_correlated_errors(l
             t, xl, x, tau_bounds_s=TAU_B, w_bounds_mps=W_B, vmax_mps=25.0, seed=s
         )
         ide = w_identification(t, xl, x, fit, tau_bounds_s=TAU_B, w_bounds_mps=W_B)
-        assert ide["w_low_mps"] <= fit["w_mps"] <= ide["w_high_mps"]
-        assert not ide["w_at_bound"]
-        covered += ide["w_low_mps"] <= 5.5 <= ide["w_high_mps"]
-        lo, hi = w_interval(ide["profile"], fit["rmspe"], float(t.size), w_hat=fit["w_mps"])
+        assert ide.w_low_mps <= fit.w_mps <= ide.w_high_mps
+        assert not ide.w_at_bound
+        covered += ide.w_low_mps <= 5.5 <= ide.w_high_mps
+        lo, hi = w_interval(ide.profile, fit.rmspe, float(t.size), w_hat=fit.w_mps)
         naive_covered += lo <= 5.5 <= hi
     assert covered >= 15
     assert naive_covered < covered
@@ -83,10 +83,10 @@ def test_a_weakly_identified_real_pair_has_a_wide_interval_and_a_bound_flag(lead
     ide = w_identification(t, xl, xf, fit, tau_bounds_s=TAU_B, w_bounds_mps=(3.0, 8.0))
     # eq. 6 varies by a few % along the valley of this pair (docs/CHOICES.md: w weakly identified),
     # less than the 11 % its ~19 effective samples resolve
-    prof = ide["profile"]["rmspe"]
-    assert prof.max() / prof.min() < 1.05 and ide["m_eff"] < 40
-    assert ide["w_at_bound"] == (fit["w_mps"] <= 3.005 or fit["w_mps"] >= 7.995)
-    assert (ide["w_low_mps"], ide["w_high_mps"]) == (3.0, 8.0)
+    prof = ide.profile["rmspe"]
+    assert prof.max() / prof.min() < 1.05 and ide.m_eff < 40
+    assert ide.w_at_bound == (fit.w_mps <= 3.005 or fit.w_mps >= 7.995)
+    assert (ide.w_low_mps, ide.w_high_mps) == (3.0, 8.0)
 
 
 def test_pooled_w_of_a_platoon_with_one_wave_speed(leader):
@@ -98,8 +98,8 @@ def test_pooled_w_of_a_platoon_with_one_wave_speed(leader):
             t, xl, x, tau_bounds_s=TAU_B, w_bounds_mps=W_B, vmax_mps=25.0, seed=k
         )
         ide = w_identification(t, xl, x, fit, tau_bounds_s=TAU_B, w_bounds_mps=W_B)
-        profiles.append(ide["profile"])
-        m_effs.append(ide["m_eff"])
+        profiles.append(ide.profile)
+        m_effs.append(ide.m_eff)
         # at the true w, the re-minimised tau is the generating one
         tau_hat, _ = tau_at_w(t, xl, x, 5.0, tau_bounds_s=TAU_B, vmax_mps=25.0)
         assert tau_hat == pytest.approx(tau, abs=0.03)

@@ -20,6 +20,14 @@ import yaml
 
 from wavetime.meta import read_metadata
 from wavetime.pipeline.batch_tables import read_batch_runs
+from wavetime.results import (
+    ADEQUACY_TABLE,
+    ADF_TABLE,
+    NEWELL_TABLE,
+    ROBUST_TABLE,
+    VASICEK_TABLE,
+    columns,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 SMOKE = REPO / "config" / "smoke.yaml"
@@ -68,41 +76,10 @@ def smoke_run(tmp_path_factory):
     return wd
 
 
+#: the per-series tables of every data set and their columns, in order (wavetime.results)
 CONTRACT = {
-    "newell.parquet": {
-        "run",
-        "follower",
-        "tau_s",
-        "w_mps",
-        "rmspe",
-        "tau_s_spread",
-        "w_mps_spread",
-        "rmspe_spread",
-    },
-    "adf.parquet": {
-        "run",
-        "follower",
-        "segment",
-        "adf_stat",
-        "p_value",
-        "mean_reverting",
-        "adf_stat_arch",
-        "p_value_arch",
-        "status",
-    },
-    "vasicek.parquet": {
-        "run",
-        "follower",
-        "segment",
-        "alpha",
-        "mu",
-        "sigma",
-        "t_alpha",
-        "t_mu",
-        "t_sigma",
-        "valid",
-        "status",
-    },
+    t.name: columns(t)
+    for t in (NEWELL_TABLE, ADF_TABLE, VASICEK_TABLE, ROBUST_TABLE, ADEQUACY_TABLE)
 }
 
 
@@ -112,7 +89,7 @@ def test_outputs_follow_the_contract(smoke_run):
     for ds, spec in cfg["datasets"].items():
         for name, cols in CONTRACT.items():
             df = pd.read_parquet(res / ds / name)
-            assert cols <= set(df.columns), (ds, name, cols - set(df.columns))
+            assert list(df.columns) == cols, (ds, name, list(df.columns), cols)
             assert len(df) > 0
             meta = read_metadata(res / ds / name)
             assert meta["version"] and len(meta["config_hash"]) == 16

@@ -7,6 +7,8 @@ One module per concept:
 ``io``      readers of raw trajectories into the canonical tidy table
 ``meta``    deterministic Parquet/PNG writers, config hashing, atomic writes
 ``errors``  the user-facing input error and the script guard
+``checks``  the argument checks every estimator uses (arrays, pairs, seeds, counts)
+``results`` the estimators' result dataclasses and the output tables built from them
 ``ga``      the genetic algorithm (generic, vectorised over the population)
 ``newell``  Newell's car-following model and its calibration (eq. 1-3, 6)
 ``wave``    wave travel time and its rate (eq. 4-5, Fig. 1)

@@ -55,11 +55,13 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from .checks import check_pair
 from .errors import input_error
 from .ga import GAConfig, genetic_algorithm
 from .grid import DT_RTOL as DT_RTOL
-from .grid import SNAP_SAMPLES, constant_step, snap
+from .grid import SNAP_SAMPLES, snap
 from .meta import derive_seed
+from .results import NewellFit
 
 __all__ = [
     "rmspe",
@@ -68,6 +70,7 @@ __all__ = [
     "newell_rmspe_population",
     "spacing_errors",
     "calibrate_newell",
+    "NewellFit",
     "rmspe_landscape",
     "default_vmax_mps",
 ]
@@ -225,31 +228,14 @@ def _population_kernel(x_leader, x_follower, inv_d, dt_s, tau_s, w_mps, vmax_mps
 
 # --------------------------------------------------------------------------- validation
 _WHERE = "wavetime.newell"
+_PAIR = ("time_s", "x_leader_m", "x_follower_m")
 
 
-def _check_pair(
+def _checked_pair(
     time_s: Any, x_leader_m: Any, x_follower_m: Any
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """Validate a pair on a constant grid; return contiguous float arrays and ``dt``."""
-    t = np.ascontiguousarray(time_s, dtype=float)
-    xl = np.ascontiguousarray(x_leader_m, dtype=float)
-    xf = np.ascontiguousarray(x_follower_m, dtype=float)
-    if t.ndim != 1 or xl.shape != t.shape or xf.shape != t.shape:
-        raise input_error(
-            _WHERE,
-            "arguments 'time_s', 'x_leader_m', 'x_follower_m'",
-            f"shapes {t.shape}, {xl.shape}, {xf.shape}",
-            "three 1-D arrays of the same length",
-        )
-    if t.size < 3:
-        raise input_error(_WHERE, "argument 'time_s'", f"{t.size} sample(s)", "at least 3 samples")
-    for name, a in (("time_s", t), ("x_leader_m", xl), ("x_follower_m", xf)):
-        bad = ~np.isfinite(a)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
-            raise input_error(_WHERE, f"row {i} of '{name}'", repr(float(a[i])), "a finite value")
-    dt = constant_step(t, source=_WHERE)
-    return t, xl, xf, dt
+    """A pair of positions on a constant grid (:func:`wavetime.checks.check_pair`, >= 3 samples)."""
+    return check_pair(time_s, x_leader_m, x_follower_m, names=_PAIR, source=_WHERE, min_samples=3)
 
 
 def _first_eval_index(eval_start_s: float, dt: float, n: int) -> int:
@@ -308,7 +294,7 @@ def default_vmax_mps(time_s: np.ndarray, x_follower_m: np.ndarray) -> float:
         ``1.1 * max((x(t + L) - x(t)) / L)`` with ``L`` the whole number of samples closest to
         1 s (at least one); a lower floor of 1 m/s keeps it positive for a standing follower.
     """
-    t, _, xf, dt = _check_pair(time_s, x_follower_m, x_follower_m)
+    t, _, xf, dt = _checked_pair(time_s, x_follower_m, x_follower_m)
     lag = max(1, min(int(round(1.0 / dt)), t.size - 1))
     v = float(np.max((xf[lag:] - xf[:-lag]) / (lag * dt)))
     return max(1.1 * v, 1.0)
@@ -320,7 +306,7 @@ class _Prepared:
     __slots__ = ("xl", "xf", "inv_d", "dt", "vmax", "i0")
 
     def __init__(self, time_s, x_leader_m, x_follower_m, vmax_mps, eval_start_s):
-        _, self.xl, self.xf, self.dt = _check_pair(time_s, x_leader_m, x_follower_m)
+        _, self.xl, self.xf, self.dt = _checked_pair(time_s, x_leader_m, x_follower_m)
         self.vmax = _check_vmax(vmax_mps)
         self.i0 = _first_eval_index(float(eval_start_s), self.dt, self.xl.size)
         self.inv_d = _inverse_spacing(self.xl, self.xf, self.i0)
@@ -369,7 +355,7 @@ def newell_trajectory(
     WavetimeInputError
         Bad shapes, non-finite values, a non-constant grid, ``tau < dt`` or a bad ``vmax``.
     """
-    _, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
+    _, xl, xf, dt = _checked_pair(time_s, x_leader_m, x_follower_m)
     tau = float(tau_s)
     w = float(w_mps)
     if not (math.isfinite(tau) and tau >= dt * (1.0 - 1e-9)):
@@ -411,7 +397,7 @@ def spacing_errors(
     numpy.ndarray
         One relative spacing error per sample of the window.
     """
-    t, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
+    t, xl, xf, dt = _checked_pair(time_s, x_leader_m, x_follower_m)
     i0 = _first_eval_index(float(eval_start_s), dt, t.size)
     xn = newell_trajectory(t, xl, xf, tau_s, w_mps, vmax_mps)
     return _error_terms((xl - xf)[i0:], (xl - xn)[i0:])
@@ -500,7 +486,7 @@ def calibrate_newell(
     ga: GAConfig | None = None,
     seed: int,
     n_starts: int = 3,
-) -> dict[str, Any]:
+) -> NewellFit:
     """Calibrate Newell's ``(tau, w)`` of one pair by minimising eq. 6 with the GA (section 3.2).
 
     Each start is one :func:`wavetime.ga.genetic_algorithm` run (GA + Nelder-Mead polish) over
@@ -528,18 +514,18 @@ def calibrate_newell(
 
     Returns
     -------
-    dict
-        ``tau_s, w_mps, rmspe`` (best start), ``tau_s_spread, w_mps_spread, rmspe_spread``
-        (max - min over the starts), ``n_starts``, ``n_evals`` (total objective evaluations),
-        ``collapsed`` (any start ended with a collapsed population, see
-        :class:`wavetime.ga.GAResult`) and ``vmax_mps`` (the value used).
+    NewellFit
+        ``tau_s, w_mps, delta_m = tau_s·w_mps, rmspe`` (best start), ``tau_s_spread,
+        w_mps_spread, rmspe_spread`` (max - min over the starts), ``n_starts``, ``n_evals``
+        (total objective evaluations), ``collapsed`` (any start ended with a collapsed
+        population, see :class:`wavetime.ga.GAResult`) and ``vmax_mps`` (the value used).
     """
     ga = GAConfig() if ga is None else ga
     if int(n_starts) < 1:
         raise input_error(_WHERE, "argument 'n_starts'", repr(n_starts), "an integer >= 1")
     t_lo, t_hi = _check_bounds("tau_bounds_s", tau_bounds_s)
     w_lo, w_hi = _check_bounds("w_bounds_mps", w_bounds_mps)
-    t, xl, xf, dt = _check_pair(time_s, x_leader_m, x_follower_m)
+    t, xl, xf, dt = _checked_pair(time_s, x_leader_m, x_follower_m)
     if t_lo < dt * (1.0 - 1e-9):
         raise input_error(
             _WHERE,
@@ -561,18 +547,20 @@ def calibrate_newell(
     xs = np.array([r.x for r in results])
     fs = np.array([r.fun for r in results])
     best = int(np.argmin(fs))
-    return {
-        "tau_s": float(xs[best, 0]),
-        "w_mps": float(xs[best, 1]),
-        "rmspe": float(fs[best]),
-        "tau_s_spread": float(np.ptp(xs[:, 0])),
-        "w_mps_spread": float(np.ptp(xs[:, 1])),
-        "rmspe_spread": float(np.ptp(fs)),
-        "n_starts": int(n_starts),
-        "n_evals": int(sum(r.n_evals for r in results)),
-        "collapsed": bool(any(r.collapsed for r in results)),
-        "vmax_mps": float(vmax),
-    }
+    tau, w = float(xs[best, 0]), float(xs[best, 1])
+    return NewellFit(
+        tau_s=tau,
+        w_mps=w,
+        delta_m=tau * w,
+        rmspe=float(fs[best]),
+        tau_s_spread=float(np.ptp(xs[:, 0])),
+        w_mps_spread=float(np.ptp(xs[:, 1])),
+        rmspe_spread=float(np.ptp(fs)),
+        n_starts=int(n_starts),
+        n_evals=int(sum(r.n_evals for r in results)),
+        collapsed=bool(any(r.collapsed for r in results)),
+        vmax_mps=float(vmax),
+    )
 
 
 def rmspe_landscape(

@@ -32,7 +32,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from .arrays import as_finite_1d
+from .checks import as_finite_1d
 from .errors import input_error
 from .grid import constant_step
 
@@ -42,10 +42,6 @@ __all__ = [
     "oscillation_intervals",
     "wave_travel_time_table",
 ]
-
-
-def _as_1d(name: str, values: object, source: str) -> np.ndarray:
-    return as_finite_1d(values, name, source)
 
 
 def _check_time(time_s: np.ndarray, source: str) -> None:
@@ -91,9 +87,9 @@ def wave_travel_time(
         backwards by ``w·dt`` or more within one step (the root would not be unique; the
         message names the time), or a follower at or ahead of its leader.
     """
-    t = _as_1d("time_s", time_s, source)
-    xl = _as_1d("x_leader_m", x_leader_m, source)
-    xf = _as_1d("x_follower_m", x_follower_m, source)
+    t = as_finite_1d(time_s, "time_s", source)
+    xl = as_finite_1d(x_leader_m, "x_leader_m", source)
+    xf = as_finite_1d(x_follower_m, "x_follower_m", source)
     if not (xl.size == t.size and xf.size == t.size):
         raise input_error(
             source,
@@ -218,8 +214,8 @@ def oscillation_intervals(
         Assign a sample to interval *i* when ``start_i <= t < end_i`` (the last interval
         includes its end), as :func:`wave_travel_time_table` does.
     """
-    t = _as_1d("time_s", time_s, source)
-    v = _as_1d("v_leader_mps", v_leader_mps, source)
+    t = as_finite_1d(time_s, "time_s", source)
+    v = as_finite_1d(v_leader_mps, "v_leader_mps", source)
     if v.size != t.size:
         raise input_error(
             source, "arguments", f"lengths time={t.size}, speed={v.size}", "equal lengths"
@@ -306,7 +302,7 @@ def wave_travel_time_table(
         Columns ``time_s`` (float64), ``follower`` (int64), ``segment`` (int64),
         ``tau_tilde_s`` (float64), ``xi`` (float64), sorted by time.
     """
-    t = _as_1d("time_s", time_s, source)
+    t = as_finite_1d(time_s, "time_s", source)
     tau = wave_travel_time(t, x_leader, x_follower, w_mps, source=source)
     constant_step(t, source=source, what="'time_s'", dt_s=dt_s, rtol=0.0, atol=dt_tol_s)
     if segments is None:

@@ -28,13 +28,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .errors import input_error
 from .newell import newell_rmspe_population, spacing_errors
+from .results import NewellFit, WaveSpeedIdentification
 
 __all__ = [
     "CHI2_1_95",
@@ -204,12 +204,12 @@ def w_identification(
     time_s: np.ndarray,
     x_leader_m: np.ndarray,
     x_follower_m: np.ndarray,
-    fit: dict[str, Any],
+    fit: NewellFit,
     *,
     tau_bounds_s: Sequence[float],
     w_bounds_mps: Sequence[float],
     n_grid: int = 41,
-) -> dict[str, Any]:
+) -> WaveSpeedIdentification:
     """Profile, effective sample size, interval and bound flag of one calibrated pair.
 
     Parameters
@@ -224,7 +224,7 @@ def w_identification(
 
     Returns
     -------
-    dict
+    WaveSpeedIdentification
         ``w_low_mps, w_high_mps, w_at_bound, m_eff, tau_int_samples`` and ``profile`` (the
         :func:`w_profile` arrays, for pooling).
     """
@@ -234,28 +234,26 @@ def w_identification(
         time_s,
         x_leader_m,
         x_follower_m,
-        tau_s=fit["tau_s"],
-        w_mps=fit["w_mps"],
+        tau_s=fit.tau_s,
+        w_mps=fit.w_mps,
         tau_bounds_s=tau_bounds_s,
         w_bounds_mps=w_bounds_mps,
-        vmax_mps=fit["vmax_mps"],
+        vmax_mps=fit.vmax_mps,
         n_grid=n_grid,
     )
-    e = spacing_errors(
-        time_s, x_leader_m, x_follower_m, fit["tau_s"], fit["w_mps"], fit["vmax_mps"], t_hi
-    )
+    e = spacing_errors(time_s, x_leader_m, x_follower_m, fit.tau_s, fit.w_mps, fit.vmax_mps, t_hi)
     m_eff, tau_int = effective_sample_size(e)
-    low, high = w_interval(prof, fit["rmspe"], m_eff, w_hat=fit["w_mps"])
+    low, high = w_interval(prof, fit.rmspe, m_eff, w_hat=fit.w_mps)
     tol = AT_BOUND_FRAC * (w_hi - w_lo)
-    at_bound = bool(fit["w_mps"] <= w_lo + tol or fit["w_mps"] >= w_hi - tol)
-    return {
-        "w_low_mps": low,
-        "w_high_mps": high,
-        "w_at_bound": at_bound,
-        "m_eff": m_eff,
-        "tau_int_samples": tau_int,
-        "profile": prof,
-    }
+    at_bound = bool(fit.w_mps <= w_lo + tol or fit.w_mps >= w_hi - tol)
+    return WaveSpeedIdentification(
+        w_low_mps=low,
+        w_high_mps=high,
+        w_at_bound=at_bound,
+        m_eff=m_eff,
+        tau_int_samples=tau_int,
+        profile=prof,
+    )
 
 
 def pooled_w(profiles: Sequence[dict[str, np.ndarray]], m_effs: Sequence[float]) -> float:

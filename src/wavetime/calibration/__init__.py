@@ -78,6 +78,7 @@ from __future__ import annotations
 
 from ..model import PARAM_NAMES
 from ..model._shared import DT_RTOL as DT_RTOL
+from ..results import PlatoonFit, TrajectoryFit
 from ._shared import (
     DEFAULT_BOUNDS,
     DEFAULT_PLATOON_GA,
@@ -95,6 +96,8 @@ from .trajectory import (
 )
 
 __all__ = [
+    "PlatoonFit",
+    "TrajectoryFit",
     "PARAM_NAMES",
     "DEFAULT_BOUNDS",
     "DEFAULT_TRAJECTORY_GA",

@@ -35,18 +35,6 @@ DEFAULT_PLATOON_GA = GAConfig(pop_size=24, generations=25, polish_evals=300)
 
 
 # =========================================================================== helpers
-def _check_seed(seed: Any, where: str) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise input_error(where, "argument 'seed'", repr(seed), "an integer >= 0")
-    return int(seed)
-
-
-def _check_count(name: str, value: Any, where: str, low: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
-        raise input_error(where, f"argument '{name}'", repr(value), f"an integer >= {low}")
-    return int(value)
-
-
 def _check_dt_arg(dt_s: Any, data_dt_s: float, where: str) -> float:
     if (
         isinstance(dt_s, bool)

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
+from ..checks import check_count, check_seed
 from ..errors import input_error
 from ..ga import GAConfig, genetic_algorithm
 from ..meta import derive_seed
@@ -21,13 +22,12 @@ from ..model import (
     standard_normals,
 )
 from ..model._shared import DT_RTOL
+from ..results import PlatoonFit
 from ._shared import (
     _WHERE,
     DEFAULT_PLATOON_GA,
     _as_params,
-    _check_count,
     _check_dt_arg,
-    _check_seed,
     _expand,
     _ga_bookkeeping,
     _grid_step,
@@ -454,8 +454,8 @@ def evaluate_platoon(
         spatiotemporal diagram of Fig. 10 a3-c3).
     """
     where = f"{_WHERE}.evaluate_platoon"
-    seed = _check_seed(seed, where)
-    n_runs = _check_count("n_runs", n_runs, where)
+    seed = check_seed(seed, where)
+    n_runs = check_count("n_runs", n_runs, where)
     prs = _platoon_runs(runs, n_runs, seed, dt_s, where)
     p = _as_params(params, 5.0, where)
     values, prof, series, ex = _platoon_outputs(prs, p, threads)
@@ -478,7 +478,7 @@ def calibrate_platoon(
     dt_s: float = 0.1,
     l_veh_m: float = 5.0,
     threads: int | None = None,
-) -> dict[str, Any]:
+) -> PlatoonFit:
     """Calibrate one parameter set on platoon runs by minimising eq. 27 (section 6.1, Table 3).
 
     Every candidate drives, for each run, ``N - 1`` model followers behind the recorded leader
@@ -516,7 +516,7 @@ def calibrate_platoon(
 
     Returns
     -------
-    dict
+    PlatoonFit
         ``params`` (:class:`~wavetime.model.StochasticNewellParams`), the six values by name
         plus ``w_mps`` and ``tau_tilde_min_s``, ``objective`` (mean eq. 27 at the optimum,
         recomputed from full trajectories), ``objective_ga`` (the GA's value from the fused
@@ -526,8 +526,8 @@ def calibrate_platoon(
         free_parameters`` and ``n_runs, seed``.
     """
     where = f"{_WHERE}.calibrate_platoon"
-    seed = _check_seed(seed, where)
-    n_runs = _check_count("n_runs", n_runs, where)
+    seed = check_seed(seed, where)
+    n_runs = check_count("n_runs", n_runs, where)
     ga = DEFAULT_PLATOON_GA if ga is None else ga
     if not isinstance(ga, GAConfig):
         raise input_error(where, "argument 'ga'", type(ga).__name__, "a wavetime.ga.GAConfig")
@@ -551,18 +551,16 @@ def calibrate_platoon(
     best = _expand(res.x[None, :], box, free)[0]
     p = StochasticNewellParams.from_array(best, l_veh_m=l_veh)
     values, prof, series, ex = _platoon_outputs(prs, p, threads)
-    out: dict[str, Any] = {"params": p, **_params_dict(p)}
-    out.update(
-        {
-            "objective": float(np.mean(values)),
-            "objective_ga": float(res.fun),
-            "rmpse_per_run": {pr.run: v for pr, v in zip(prs, values, strict=True)},
-            "std_profile": prof,
-            "length_series": series,
-            "simulated_example": ex,
-            **_ga_bookkeeping(res, free),
-            "n_runs": n_runs,
-            "seed": seed,
-        }
+    named: dict[str, Any] = {**_params_dict(p), **_ga_bookkeeping(res, free)}
+    return PlatoonFit(
+        params=p,
+        objective=float(np.mean(values)),
+        objective_ga=float(res.fun),
+        rmpse_per_run={pr.run: v for pr, v in zip(prs, values, strict=True)},
+        std_profile=prof,
+        length_series=series,
+        simulated_example=ex,
+        n_runs=n_runs,
+        seed=seed,
+        **named,
     )
-    return out

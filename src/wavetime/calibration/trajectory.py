@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..checks import check_count, check_seed
 from ..errors import input_error
 from ..ga import GAConfig, genetic_algorithm
 from ..meta import derive_seed
@@ -18,13 +19,12 @@ from ..model import (
     standard_normals,
     trajectory_armpse_population,
 )
+from ..results import TrajectoryFit
 from ._shared import (
     _WHERE,
     DEFAULT_TRAJECTORY_GA,
     _as_params,
-    _check_count,
     _check_dt_arg,
-    _check_seed,
     _expand,
     _ga_bookkeeping,
     _grid_step,
@@ -131,7 +131,7 @@ def pair_trajectory_targets(
     runs = pd.unique(canon["run"].astype(str))
     if len(runs) != 1:
         raise input_error(where, "column 'run'", f"{len(runs)} runs", "exactly one run")
-    f = _check_count("follower", follower, where, low=2)
+    f = check_count("follower", follower, where, low=2)
     lead = canon[canon["vehicle"] == f - 1]
     foll = canon[canon["vehicle"] == f]
     if lead.empty or foll.empty:
@@ -288,7 +288,7 @@ def calibrate_trajectory(
     l_veh_m: float = 5.0,
     tau_tilde0: str = "spacing",
     threads: int | None = None,
-) -> dict[str, Any]:
+) -> TrajectoryFit:
     """Calibrate the model on one leader-follower pair by minimising the ARMPSE (eq. 28-29).
 
     The follower is simulated behind the recorded leader ``n_runs`` times (common random
@@ -325,7 +325,7 @@ def calibrate_trajectory(
 
     Returns
     -------
-    dict
+    TrajectoryFit
         ``params`` (:class:`~wavetime.model.StochasticNewellParams`), the six values by name
         plus ``w_mps`` and ``tau_tilde_min_s``, ``armpse`` (eq. 29 at the optimum),
         ``rmpse_runs`` ``(R,)`` (eq. 28 per run at the optimum; their mean is ``armpse``), the
@@ -335,8 +335,8 @@ def calibrate_trajectory(
     """
     where = f"{_WHERE}.calibrate_trajectory"
     _check_traj_targets(targets, where)
-    seed = _check_seed(seed, where)
-    n_runs = _check_count("n_runs", n_runs, where)
+    seed = check_seed(seed, where)
+    n_runs = check_count("n_runs", n_runs, where)
     ga = DEFAULT_TRAJECTORY_GA if ga is None else ga
     if not isinstance(ga, GAConfig):
         raise input_error(where, "argument 'ga'", type(ga).__name__, "a wavetime.ga.GAConfig")
@@ -375,19 +375,17 @@ def calibrate_trajectory(
     p = StochasticNewellParams.from_array(best, l_veh_m=l_veh)
     x_sim, _ = _simulate_follower(targets, p, normals, dt, tau_tilde0, threads)
     rmpse_runs = trajectory_rmpse_runs(targets["spacing_m"], xl[None, :] - x_sim)
-    out: dict[str, Any] = {"params": p, **_params_dict(p)}
-    out.update(
-        {
-            "armpse": float(res.fun),
-            "rmpse_runs": rmpse_runs,
-            **_ga_bookkeeping(res, free),
-            "n_runs": n_runs,
-            "seed": seed,
-            "tau_tilde0": tau_tilde0,
-            "n_samples": int(xl.size),
-        }
+    named: dict[str, Any] = {**_params_dict(p), **_ga_bookkeeping(res, free)}
+    return TrajectoryFit(
+        params=p,
+        armpse=float(res.fun),
+        rmpse_runs=rmpse_runs,
+        n_runs=n_runs,
+        seed=seed,
+        tau_tilde0=tau_tilde0,
+        n_samples=int(xl.size),
+        **named,
     )
-    return out
 
 
 def _quantile_label(q: float) -> str:
@@ -421,7 +419,7 @@ def simulate_trajectory_band(
         From :func:`trajectory_targets`.
     params
         :class:`~wavetime.model.StochasticNewellParams`, a mapping of :data:`PARAM_NAMES` or
-        6 values (e.g. ``calibrate_trajectory(...)["params"]``).
+        6 values (e.g. ``calibrate_trajectory(...).params``).
     n_runs, seed, dt_s
         Runs, seed of the normals, grid step (must equal the targets' step).
     quantiles
@@ -439,8 +437,8 @@ def simulate_trajectory_band(
     """
     where = f"{_WHERE}.simulate_trajectory_band"
     _check_traj_targets(targets, where)
-    seed = _check_seed(seed, where)
-    n_runs = _check_count("n_runs", n_runs, where)
+    seed = check_seed(seed, where)
+    n_runs = check_count("n_runs", n_runs, where)
     dt = _check_dt_arg(dt_s, float(targets["dt_s"]), where)
     tau_tilde0 = _check_tau_tilde0(tau_tilde0, where)
     try:

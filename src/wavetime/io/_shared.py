@@ -19,8 +19,9 @@ import numpy as np
 import pandas as pd
 
 from ..errors import WavetimeInputError, input_error
+from ..results import CANONICAL_TABLE, columns
 
-CANONICAL_COLUMNS = ("run", "vehicle", "time_s", "position_m", "speed_mps")
+CANONICAL_COLUMNS = tuple(columns(CANONICAL_TABLE))
 NGSIM_COLUMNS = ("vehicle_id", "lane", "time_s", "position_m", "speed_mps")
 #: reserved column a reader may pass to :func:`validate_canonical`: the 1-based line of
 #: each row in the source file, used in error messages (dropped from the result).

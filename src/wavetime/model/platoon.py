@@ -9,11 +9,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..checks import check_seed
 from ..errors import input_error
 from ._shared import _WHERE, _check_dt, _n_steps, _numba_threads
 from .kernels import _grid_map, _leader_nodes, _platoon_kernel
 from .params import StochasticNewellParams
-from .rng import _check_seed, standard_normals
+from .rng import standard_normals
 
 
 # =========================================================================== leader
@@ -304,7 +305,7 @@ def simulate_platoon(
 
     p = params
     n_k = _n_steps((n_t - 1) * dt_s, p.tau_s)
-    _check_seed(seed)
+    check_seed(seed, _WHERE)
     if common_normals is None:
         normals = standard_normals(seed, (n_runs, n_f, n_k))
     else:

@@ -11,18 +11,11 @@ about 1.25e8 with the in-kernel generator; ``standard_normals`` costs ~12 ns per
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
+from ..checks import check_seed
 from ..errors import input_error
 from ._shared import _WHERE
-
-
-def _check_seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise input_error(_WHERE, "argument 'seed'", repr(seed), "an integer >= 0")
-    return int(seed)
 
 
 def standard_normals(seed: int, shape: tuple[int, ...]) -> np.ndarray:
@@ -52,7 +45,7 @@ def standard_normals(seed: int, shape: tuple[int, ...]) -> np.ndarray:
         raise input_error(
             _WHERE, "argument 'shape'", repr(shape), "a non-empty tuple of sizes >= 0"
         )
-    seed = _check_seed(seed)
+    seed = check_seed(seed, _WHERE)
     out = np.empty((shape[0], int(np.prod(shape[1:], dtype=np.int64))))
     for row, child in zip(out, np.random.SeedSequence(seed).spawn(shape[0]), strict=True):
         np.random.default_rng(child).standard_normal(out=row)
@@ -68,7 +61,7 @@ def _bottleneck_draws(
     at step ``k`` for the vehicle in ring slot ``s`` (at most one vehicle per slot and step),
     uniform ``[i]`` is vehicle ``i``'s rubbernecking draw (used once, on entering the zone).
     """
-    noise, rub = np.random.SeedSequence(_check_seed(seed)).spawn(2)
+    noise, rub = np.random.SeedSequence(check_seed(seed, _WHERE)).spawn(2)
     z = np.random.default_rng(noise).standard_normal((n_steps, n_slots))
     u = np.random.default_rng(rub).random(n_ids)
     return z, u

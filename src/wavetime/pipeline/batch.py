@@ -32,6 +32,7 @@ from typing import Any
 import pandas as pd
 
 from ..errors import WavetimeInputError
+from ..results import CANONICAL_TABLE, NEWELL_TABLE, ROBUST_TABLE, WTT_TABLE, units
 
 __all__ = [
     "BATCH_TABLES",
@@ -63,18 +64,10 @@ BATCH_TABLES: dict[str, str] = {
     "adequacy": "adequacy",
 }
 
-CANONICAL_UNITS = {"time_s": "s", "position_m": "m", "speed_mps": "m/s"}
-NEWELL_UNITS = {
-    "tau_s": "s",
-    "w_mps": "m/s",
-    "delta_m": "m",
-    "rmspe": "eq. 6 as printed",
-    "w_low_mps": "m/s, 95 % profile-likelihood interval of w",
-    "w_high_mps": "m/s",
-    "m_eff": "effective number of independent spacing errors",
-}
-WTT_UNITS = {"time_s": "s", "tau_tilde_s": "s", "xi": "s/s"}
-ROBUST_UNITS = {"alpha": "1/s", "sigma": "1/sqrt(s)", "noise_s": "s", "dt_s": "s", "w_mps": "m/s"}
+CANONICAL_UNITS = units(CANONICAL_TABLE)
+NEWELL_UNITS = units(NEWELL_TABLE)
+WTT_UNITS = units(WTT_TABLE)
+ROBUST_UNITS = units(ROBUST_TABLE)
 
 
 def batches_of(runs: Sequence[str], size: int) -> list[list[str]]:

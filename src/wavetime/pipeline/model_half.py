@@ -24,6 +24,7 @@ from ..model import (
     simulate_platoon,
     speed_std_theory,
 )
+from ..results import TRAJECTORY_TABLE, columns, row
 
 
 def model_params(values: Mapping[str, float], l_veh_m: float = 5.0) -> StochasticNewellParams:
@@ -246,7 +247,7 @@ def platoon_calibration_experiment(
         tau_tilde_max_s, w_mps, objective, n_runs_data, n_vehicles, n_evals``),
         ``std_profile``, ``length_series``, ``example`` (a simulated run, canonical table).
     """
-    from ..calibration import calibrate_platoon, platoon_targets
+    from ..calibration import PARAM_NAMES, calibrate_platoon, platoon_targets
     from ..errors import input_error
     from ..ga import GAConfig
 
@@ -273,34 +274,21 @@ def platoon_calibration_experiment(
         l_veh_m=l_veh_m,
         threads=threads,
     )
-    row: dict[str, Any] = {"set": name}
-    row.update(
+    table3: dict[str, Any] = {"set": name}
+    table3.update({k: float(getattr(res, k)) for k in (*PARAM_NAMES, "w_mps")})
+    table3.update(
         {
-            k: float(res[k])
-            for k in (
-                "vmax_mps",
-                "a_mps2",
-                "tau_s",
-                "sigma_tilde_s",
-                "s0_m",
-                "tau_tilde_max_s",
-                "w_mps",
-            )
-        }
-    )
-    row.update(
-        {
-            "objective": float(res["objective"]),
+            "objective": float(res.objective),
             "n_runs_data": len(runs),
             "n_vehicles": ",".join(str(int(r["n_vehicles"])) for r in runs),
-            "n_evals": int(res["n_evals"]),
+            "n_evals": int(res.n_evals),
         }
     )
     return {
-        "table3": pd.DataFrame([row]),
-        "std_profile": res["std_profile"],
-        "length_series": res["length_series"],
-        "example": res["simulated_example"],
+        "table3": pd.DataFrame([table3]),
+        "std_profile": res.std_profile,
+        "length_series": res.length_series,
+        "example": res.simulated_example,
     }
 
 
@@ -344,39 +332,8 @@ def trajectory_calibration_run(
             l_veh_m=l_veh_m,
             threads=threads,
         )
-        row = {"run": run, "follower": int(follower)}
-        row.update(
-            {
-                k: float(res[k])
-                for k in ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tilde_max_s")
-            }
-        )
-        row.update(
-            {
-                "armpse": float(res["armpse"]),
-                "n_samples": int(res["n_samples"]),
-                "n_evals": int(res["n_evals"]),
-                "seed": int(s),
-            }
-        )
-        rows.append(row)
-    return pd.DataFrame(
-        rows,
-        columns=[
-            "run",
-            "follower",
-            "vmax_mps",
-            "a_mps2",
-            "tau_s",
-            "sigma_tilde_s",
-            "s0_m",
-            "tau_tilde_max_s",
-            "armpse",
-            "n_samples",
-            "n_evals",
-            "seed",
-        ],
-    )
+        rows.append({"run": run, "follower": int(follower), **row(res)})
+    return pd.DataFrame(rows, columns=columns(TRAJECTORY_TABLE))
 
 
 def pick_trajectory_examples(calib: pd.DataFrame, n: int = 2) -> pd.DataFrame:

@@ -23,38 +23,18 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
+from ..results import (
+    ADEQUACY_TABLE,
+    LJUNG_BOX_RENAME,
+    ROBUST_TABLE,
+    IntegratedOUFit,
+    columns,
+    row,
+)
 from .spine import wave_travel_time_run
 
-#: The keys of :func:`wavetime.stats.integrated_ou_mle`'s result that go into ou_robust.parquet.
-_FIT_KEYS = [
-    "alpha",
-    "mu",
-    "sigma",
-    "alpha_low",
-    "alpha_high",
-    "sigma_low",
-    "sigma_high",
-    "noise_s",
-    "dt_s",
-    "n_obs",
-    "loglik",
-    "valid",
-    "status",
-]
-ROBUST_COLUMNS = [
-    "run",
-    "follower",
-    "segment",
-    *_FIT_KEYS,
-    "w_mps",
-    "w_low_mps",
-    "w_high_mps",
-    "alpha_at_w_low",
-    "alpha_at_w_high",
-    "sigma_at_w_low",
-    "sigma_at_w_high",
-    "smoothing_s",
-]
+#: ou_robust.parquet's columns (:data:`wavetime.results.ROBUST_TABLE`)
+ROBUST_COLUMNS = columns(ROBUST_TABLE)
 INTERVAL_COLUMNS = [
     "run",
     "follower",
@@ -67,26 +47,8 @@ INTERVAL_COLUMNS = [
     "valid",
     "status",
 ]
-#: The keys of :func:`wavetime.stats.stationarity_agreement`'s result in adequacy.parquet.
-_AGREEMENT_KEYS = [
-    "adf_p",
-    "pp_p",
-    "kpss_p",
-    "adf_rejects",
-    "pp_rejects",
-    "kpss_rejects",
-    "verdict",
-]
-ADEQUACY_COLUMNS = [
-    "run",
-    "follower",
-    "segment",
-    "ljung_box_stat",
-    "ljung_box_p",
-    "ljung_box_lags",
-    "ljung_box_passes",
-    *_AGREEMENT_KEYS,
-]
+#: adequacy.parquet's columns (:data:`wavetime.results.ADEQUACY_TABLE`)
+ADEQUACY_COLUMNS = columns(ADEQUACY_TABLE)
 
 
 def _empty(columns: Sequence[str]) -> pd.DataFrame:
@@ -138,7 +100,7 @@ def robust_run(
     """
     from ..stats import integrated_ou_mle
 
-    def fit(tau: np.ndarray, smoothing: float | str = smoothing_s) -> dict[str, Any]:
+    def fit(tau: np.ndarray, smoothing: float | str = smoothing_s) -> IntegratedOUFit:
         return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing)
 
     at_w: dict[str, dict[tuple[int, int], np.ndarray]] = {}
@@ -155,7 +117,7 @@ def robust_run(
         res = fit(tau)
         # the ends of the w interval move w only: the processing model (the moving-average
         # span "auto" adopted for the pair's own w) is held, not searched again
-        held = float(res["smoothing_s"]) if smoothing_s == "auto" and res["valid"] else smoothing_s
+        held = float(res.smoothing_s) if smoothing_s == "auto" and res.valid else smoothing_s
         lo = fit(at_w["w_low_mps"][(follower, segment)], held)
         hi = fit(at_w["w_high_mps"][(follower, segment)], held)
         rows.append(
@@ -163,15 +125,15 @@ def robust_run(
                 "run": run,
                 "follower": follower,
                 "segment": segment,
-                **{k: res[k] for k in _FIT_KEYS},
+                **row(res),
                 "w_mps": float(by_f.loc[follower, "w_mps"]),
                 "w_low_mps": float(by_f.loc[follower, "w_low_mps"]),
                 "w_high_mps": float(by_f.loc[follower, "w_high_mps"]),
-                "alpha_at_w_low": lo["alpha"],
-                "alpha_at_w_high": hi["alpha"],
-                "sigma_at_w_low": lo["sigma"],
-                "sigma_at_w_high": hi["sigma"],
-                "smoothing_s": float(res.get("smoothing_s", 0.0)),
+                "alpha_at_w_low": lo.alpha,
+                "alpha_at_w_high": hi.alpha,
+                "sigma_at_w_low": lo.sigma,
+                "sigma_at_w_high": hi.sigma,
+                "smoothing_s": float(res.smoothing_s),
             }
         )
     if not rows:
@@ -229,11 +191,8 @@ def adequacy_run(
                 "run": run,
                 "follower": int(follower),
                 "segment": int(segment),
-                "ljung_box_stat": lb["statistic"],
-                "ljung_box_p": lb["p_value"],
-                "ljung_box_lags": int(lb["lags"]),
-                "ljung_box_passes": bool(lb["passes"]),
-                **{k: st[k] for k in _AGREEMENT_KEYS},
+                **row(lb, LJUNG_BOX_RENAME),
+                **row(st),
             }
         )
     if not rows:

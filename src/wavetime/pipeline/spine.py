@@ -15,31 +15,13 @@ import numpy as np
 import pandas as pd
 
 from ..meta import derive_seed
+from ..results import ADF_TABLE, NEWELL_TABLE, VASICEK_TABLE, WTT_TABLE, columns, row
 from ._shared import _run_of
 
 SERIES_KEYS = ["run", "follower", "segment"]
-NEWELL_COLUMNS = [
-    "run",
-    "follower",
-    "tau_s",
-    "w_mps",
-    "delta_m",
-    "rmspe",
-    "tau_s_spread",
-    "w_mps_spread",
-    "rmspe_spread",
-    "n_starts",
-    "n_evals",
-    "collapsed",
-    "n_samples",
-    "w_low_mps",
-    "w_high_mps",
-    "w_at_bound",
-    "m_eff",
-    "w_pair_mps",
-    "w_pooled",
-]
-WTT_COLUMNS = ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
+#: newell.parquet's columns (:data:`wavetime.results.NEWELL_TABLE`)
+NEWELL_COLUMNS = columns(NEWELL_TABLE)
+WTT_COLUMNS = columns(WTT_TABLE)
 
 
 def pairs_of(canon: pd.DataFrame) -> Iterator[tuple[int, pd.DataFrame, pd.DataFrame]]:
@@ -159,37 +141,25 @@ def calibrate_run(
             n_grid=w_profile_points,
         )
         profiles.append(ide)
-        series.append((t, xl, xf, float(res["vmax_mps"])))
+        series.append((t, xl, xf, res.vmax_mps))
         rows.append(
             {
                 "run": run,
                 "follower": follower,
-                "tau_s": float(res["tau_s"]),
-                "w_mps": float(res["w_mps"]),
-                "delta_m": float(res["tau_s"] * res["w_mps"]),
-                "rmspe": float(res["rmspe"]),
-                "tau_s_spread": float(res["tau_s_spread"]),
-                "w_mps_spread": float(res["w_mps_spread"]),
-                "rmspe_spread": float(res["rmspe_spread"]),
-                "n_starts": int(res["n_starts"]),
-                "n_evals": int(res["n_evals"]),
-                "collapsed": bool(res.get("collapsed", False)),
+                **row(res),
                 "n_samples": int(len(foll)),
-                "w_low_mps": float(ide["w_low_mps"]),
-                "w_high_mps": float(ide["w_high_mps"]),
-                "w_at_bound": bool(ide["w_at_bound"]),
-                "m_eff": float(ide["m_eff"]),
-                "w_pair_mps": float(res["w_mps"]),
+                **row(ide),
+                "w_pair_mps": res.w_mps,
                 "w_pooled": False,
             }
         )
     if pool_w and rows:
-        w = pooled_w([p["profile"] for p in profiles], [p["m_eff"] for p in profiles])
+        w = pooled_w([p.profile for p in profiles], [p.m_eff for p in profiles])
         w_lo, w_hi = (float(b) for b in w_bounds_mps)
         tol = 1e-3 * (w_hi - w_lo)
-        for row, (t, xl, xf, vmax) in zip(rows, series, strict=True):
+        for r, (t, xl, xf, vmax) in zip(rows, series, strict=True):
             tau, val = tau_at_w(t, xl, xf, w, tau_bounds_s=tau_bounds_s, vmax_mps=vmax)
-            row.update(
+            r.update(
                 tau_s=tau,
                 w_mps=w,
                 delta_m=tau * w,
@@ -402,55 +372,26 @@ def stationarity_run(
             alpha_level=adf.get("alpha_level", 0.05),
         )
         v = vasicek_mle(xi, dt_s)
-        row = {
+        out = {
             "run": run,
             "follower": int(follower),
             "segment": int(segment),
             "n_undefined": int(g["tau_tilde_s"].isna().sum()),
         }
-        row.update({f"adf_{k}" if k in ("status", "n_obs") else k: a[k] for k in a})
-        row.update({f"vasicek_{k}" if k in ("status", "n_obs") else k: v[k] for k in v})
-        rows.append(row)
+        out.update({f"adf_{k}" if k in _SHARED else k: x for k, x in row(a).items()})
+        out.update({f"vasicek_{k}" if k in _SHARED else k: x for k, x in row(v).items()})
+        rows.append(out)
     if not rows:
         return pd.DataFrame(columns=sorted(set(ADF_COLUMNS) | set(VASICEK_COLUMNS)))
     return pd.DataFrame(rows)
 
 
-ADF_COLUMNS = [
-    "run",
-    "follower",
-    "segment",
-    "adf_n_obs",
-    "adf_stat",
-    "p_value",
-    "used_lag",
-    "adf_stat_arch",
-    "p_value_arch",
-    "crit_5pct",
-    "mean_reverting",
-    "adf_status",
-    "n_undefined",
-]
-VASICEK_COLUMNS = [
-    "run",
-    "follower",
-    "segment",
-    "vasicek_n_obs",
-    "alpha",
-    "mu",
-    "sigma",
-    "t_alpha",
-    "t_mu",
-    "t_sigma",
-    "se_alpha",
-    "se_mu",
-    "se_sigma",
-    "eta1",
-    "eta2",
-    "loglik",
-    "valid",
-    "vasicek_status",
-]
+#: the columns both tables have, prefixed in the per-series stationarity rows
+_SHARED = ("n_obs", "status")
+#: adf.parquet's and vasicek.parquet's columns (:mod:`wavetime.results`), prefixed as in the
+#: stationarity rows
+ADF_COLUMNS = [f"adf_{c}" if c in _SHARED else c for c in columns(ADF_TABLE)]
+VASICEK_COLUMNS = [f"vasicek_{c}" if c in _SHARED else c for c in columns(VASICEK_TABLE)]
 
 
 def split_stationarity(stats: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:

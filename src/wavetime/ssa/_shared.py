@@ -6,15 +6,10 @@ from typing import Any
 
 import numpy as np
 
-from ..arrays import as_finite_1d
 from ..errors import input_error
 
 _MIN_OBS = 20
 _TOL = 1e-6
-
-
-def _as_series(x: Any, name: str, source: str) -> np.ndarray:
-    return as_finite_1d(x, name, source)
 
 
 def _positive(value: Any, name: str, source: str, *, allow_zero: bool = False) -> float:

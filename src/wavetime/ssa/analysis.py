@@ -7,10 +7,11 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import as_finite_1d
 from ..errors import input_error
 from ..stats import adf_test, vasicek_mle
 from ..wave import wave_travel_time, wave_travel_time_rate
-from ._shared import _MIN_OBS, _as_series, _positive
+from ._shared import _MIN_OBS, _positive
 
 
 # --------------------------------------------------------------------------------------------
@@ -71,14 +72,15 @@ def ssa_wave_travel_time_analysis(
     Returns
     -------
     dict
-        ``w_mps``, ``newell`` (the calibration dict, or None), ``tau_tilde_s`` and ``xi``
-        (shape ``(T,)``), ``xi_start``/``xi_stop`` (the analysed slice), ``n_obs``, ``adf`` and
-        ``vasicek`` (the full dicts), and the summary ``adf_stat``, ``p_value``,
+        ``w_mps``, ``newell`` (the :class:`~wavetime.newell.NewellFit`, or None),
+        ``tau_tilde_s`` and ``xi`` (shape ``(T,)``), ``xi_start``/``xi_stop`` (the analysed
+        slice), ``n_obs``, ``adf`` and ``vasicek`` (:class:`~wavetime.stats.ADFTest`,
+        :class:`~wavetime.stats.VasicekFit`), and the summary ``adf_stat``, ``p_value``,
         ``mean_reverting``, ``alpha_per_s``, ``mu``, ``sigma``, ``vasicek_valid``.
     """
     src = "ssa_wave_travel_time_analysis"
-    t = _as_series(time_s, "time_s", src)
-    xl = _as_series(leader_position_m, "leader_position_m", src)
+    t = as_finite_1d(time_s, "time_s", src)
+    xl = as_finite_1d(leader_position_m, "leader_position_m", src)
     if "position_m" not in sim:
         raise input_error(
             src,
@@ -86,7 +88,7 @@ def ssa_wave_travel_time_analysis(
             f"keys {sorted(sim)}",
             "the output of simulate_ssa_pair (with 'position_m')",
         )
-    xf = _as_series(sim["position_m"], "sim['position_m']", src)
+    xf = as_finite_1d(sim["position_m"], "sim['position_m']", src)
     if not (t.size == xl.size == xf.size):
         raise input_error(
             src,
@@ -99,8 +101,8 @@ def ssa_wave_travel_time_analysis(
     if w_mps is None:
         from ..newell import calibrate_newell
 
-        newell = dict(calibrate_newell(t, xl, xf, **dict(newell_kwargs or {})))
-        w = float(newell["w_mps"])
+        newell = calibrate_newell(t, xl, xf, **dict(newell_kwargs or {}))
+        w = newell.w_mps
     else:
         w = _positive(w_mps, "w_mps", src)
     tau_tilde = np.asarray(wave_travel_time(t, xl, xf, w), dtype=float)
@@ -114,8 +116,8 @@ def ssa_wave_travel_time_analysis(
             f"{seg.size} consecutive finite xi values",
             f"at least {_MIN_OBS} (is w_mps = {w} sensible for this pair?)",
         )
-    adf = dict(adf_test(seg, **dict(adf_kwargs or {})))
-    ou = dict(vasicek_mle(seg, dt))
+    adf = adf_test(seg, **dict(adf_kwargs or {}))
+    ou = vasicek_mle(seg, dt)
     return {
         "w_mps": w,
         "newell": newell,
@@ -126,11 +128,11 @@ def ssa_wave_travel_time_analysis(
         "n_obs": int(seg.size),
         "adf": adf,
         "vasicek": ou,
-        "adf_stat": float(adf["adf_stat"]),
-        "p_value": float(adf["p_value"]),
-        "mean_reverting": bool(adf["mean_reverting"]),
-        "alpha_per_s": float(ou["alpha"]),
-        "mu": float(ou["mu"]),
-        "sigma": float(ou["sigma"]),
-        "vasicek_valid": bool(ou.get("valid", True)),
+        "adf_stat": float(adf.adf_stat),
+        "p_value": float(adf.p_value),
+        "mean_reverting": bool(adf.mean_reverting),
+        "alpha_per_s": float(ou.alpha),
+        "mu": float(ou.mu),
+        "sigma": float(ou.sigma),
+        "vasicek_valid": bool(ou.valid),
     }

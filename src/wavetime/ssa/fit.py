@@ -11,37 +11,31 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..checks import check_pair
 from ..errors import input_error
-from ..grid import constant_step
-from ..stats import vasicek_mle
-from ._shared import _MIN_OBS, _TOL, _as_series, _lag_steps, _positive
+from ..stats import VasicekFit, vasicek_mle
+from ._shared import _MIN_OBS, _TOL, _lag_steps, _positive
 
 _DEFAULT_LAG_GRID_S = np.arange(0.0, 3.01, 0.1)
 
 
-def _check_pair(
+def _speed_pair(
     time_s: Any, v_leader_mps: Any, v_follower_mps: Any, dt_s: float, source: str
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    t = _as_series(time_s, "time_s", source)
-    vl = _as_series(v_leader_mps, "v_leader_mps", source)
-    vf = _as_series(v_follower_mps, "v_follower_mps", source)
-    if not (t.size == vl.size == vf.size):
-        raise input_error(
-            source,
-            "arguments 'time_s', 'v_leader_mps', 'v_follower_mps'",
-            f"lengths {t.size}, {vl.size}, {vf.size}",
-            "equal lengths",
-        )
-    if t.size >= 2:
-        # tolerance: relative to max(1 s, dt), plus the rounding of large absolute times
-        scale = max(1.0, dt_s)
-        constant_step(
-            t,
-            source=source,
-            dt_s=dt_s,
-            rtol=_TOL * scale / dt_s,
-            atol=1e-9 * float(np.abs(t).max()),
-        )
+    """The pair's speeds on the grid of step ``dt_s`` (:func:`wavetime.checks.check_pair`)."""
+    t = np.asarray(time_s, dtype=float)
+    # tolerance: relative to max(1 s, dt), plus the rounding of large absolute times
+    atol = 1e-9 * float(np.abs(t).max()) if t.ndim == 1 and t.size else 0.0
+    t, vl, vf, _ = check_pair(
+        time_s,
+        v_leader_mps,
+        v_follower_mps,
+        names=("time_s", "v_leader_mps", "v_follower_mps"),
+        source=source,
+        dt_s=dt_s,
+        rtol=_TOL * max(1.0, dt_s) / dt_s,
+        atol=atol,
+    )
     return t, vl, vf
 
 
@@ -95,8 +89,8 @@ def _lag_grid(
     return np.array([_lag_steps(g, dt_s, "lag_grid_s", source) for g in grid])
 
 
-def _ou_fit(zeta: np.ndarray, dt_s: float) -> dict[str, Any]:
-    return dict(vasicek_mle(zeta, dt_s))
+def _ou_fit(zeta: np.ndarray, dt_s: float) -> VasicekFit:
+    return vasicek_mle(zeta, dt_s)
 
 
 # --------------------------------------------------------------------------------------------
@@ -111,7 +105,7 @@ def _pair_design(
     difference: str,
     source: str,
 ) -> tuple[np.ndarray, np.ndarray]:
-    _, vl, vf = _check_pair(time_s, v_leader_mps, v_follower_mps, dt_s, source)
+    _, vl, vf = _speed_pair(time_s, v_leader_mps, v_follower_mps, dt_s, source)
     return _follower_acceleration(vf, dt_s, smooth_s, difference), vl - vf
 
 
@@ -241,12 +235,12 @@ def fit_speed_adaptation(
         "lambda_per_s": reg["lambda"],
         "lag_s": reg["k"] * dt_s,
         "r2": reg["r2"],
-        "zeta_alpha_per_s": float(ou["alpha"]),
-        "zeta_mu": float(ou["mu"]),
-        "zeta_sigma": float(ou["sigma"]),
+        "zeta_alpha_per_s": float(ou.alpha),
+        "zeta_mu": float(ou.mu),
+        "zeta_sigma": float(ou.sigma),
         "n_obs": int(idx.size),
-        "zeta_valid": bool(ou.get("valid", True)),
-        "zeta_status": str(ou.get("status", "")),
+        "zeta_valid": bool(ou.valid),
+        "zeta_status": str(ou.status),
         "lag_grid_s": steps * dt_s,
         "r2_by_lag": reg["r2_by_lag"],
         "lambda_by_lag": reg["lambda_by_lag"],
@@ -334,11 +328,11 @@ def fit_speed_adaptation_pairs(
                 "pair": name,
                 "n_obs": int(idx.size),
                 "r2": 1.0 - float(zeta @ zeta) / sst if sst > 0 else np.nan,
-                "zeta_alpha_per_s": float(ou["alpha"]),
-                "zeta_mu": float(ou["mu"]),
-                "zeta_sigma": float(ou["sigma"]),
-                "zeta_valid": bool(ou.get("valid", True)),
-                "zeta_status": str(ou.get("status", "")),
+                "zeta_alpha_per_s": float(ou.alpha),
+                "zeta_mu": float(ou.mu),
+                "zeta_sigma": float(ou.sigma),
+                "zeta_valid": bool(ou.valid),
+                "zeta_status": str(ou.status),
             }
         )
     per_pair = pd.DataFrame(rows)

@@ -12,8 +12,9 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import as_finite_1d
 from ..errors import input_error
-from ._shared import _as_series, _lag_steps, _positive
+from ._shared import _lag_steps, _positive
 
 #: Which rule set the follower's speed at each step of :func:`simulate_ssa_pair`.
 BOUND_CODES: dict[int, str] = {
@@ -205,8 +206,8 @@ def _simulation_inputs(
     src = "simulate_ssa_pair"
     if not isinstance(params, SSAParams):
         raise input_error(src, "argument 'params'", type(params).__name__, "an SSAParams")
-    xl = _as_series(leader_position_m, "leader_position_m", src)
-    vl = _as_series(leader_speed_mps, "leader_speed_mps", src)
+    xl = as_finite_1d(leader_position_m, "leader_position_m", src)
+    vl = as_finite_1d(leader_speed_mps, "leader_speed_mps", src)
     if xl.size != vl.size or xl.size < 2:
         raise input_error(
             src,

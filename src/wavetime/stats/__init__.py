@@ -7,11 +7,14 @@ What is computed, and the choices made where the paper is ambiguous or inconsist
   other non-finite value makes the series "non-finite" (a recorded outcome, not an error).
   ``n_obs`` is the number of ξ samples used (``M + 1`` in the paper's notation).
 * **ADF** (section 3.2, "follows the mean reversion process"): ``statsmodels`` ``adfuller``
-  (regression, maxlag and autolag as configured), cross-checked with ``arch.unitroot.ADF``
-  run with the *same* lag count and trend, so both statistics come from the same regression.
-  A series is mean-reverting when the statsmodels p-value is below ``alpha_level``. Constant,
-  too short or non-finite series get a status and ``mean_reverting=False``, never an
-  exception.
+  (regression, maxlag and autolag as configured) is the one regression run. arch's ADF is
+  *not* run: its p-value function (``arch.unitroot.unitroot.mackinnonp``, what
+  ``arch.unitroot.ADF(x, lags=used_lag, trend=regression).pvalue`` returns) is evaluated at
+  statsmodels' statistic (``adf_stat_for_p_arch``, ``p_value_arch``); arch's ADF with the same
+  lag count and trend fits the same regression, so its statistic is statsmodels' (checked by
+  ``tests/test_stats.py`` against arch's full ``ADF``). A series is mean-reverting when the
+  statsmodels p-value is below ``alpha_level``. Constant, too short or non-finite series get
+  a status and ``mean_reverting=False``, never an exception.
 * **Vasicek closed form** (eq. 14-16): η₁ (eq. 15) is the OLS slope of ξ(m) on ξ(m−1)
   (computed from centred sums, algebraically identical to eq. 15), μ̂ and η₂ (eq. 16) as
   printed, α̂ = −log(η₁)/dt, σ̂ = sqrt(2α̂η₂/(1−η₁²)). It requires η₁ ∈ (0, 1); otherwise the
@@ -38,6 +41,13 @@ What is computed, and the choices made where the paper is ambiguous or inconsist
   series although 618 of 624 were mean-reverting).
 """
 
+from ..results import (
+    ADFTest,
+    IntegratedOUFit,
+    LjungBoxTest,
+    StationarityAgreement,
+    VasicekFit,
+)
 from .adequacy import ljung_box_vasicek, stationarity_agreement
 from .adf import adf_test
 from .bootstrap import median_interval
@@ -47,6 +57,11 @@ from .tables import exclusion_summary, mean_reverting_share, summary_table
 from .vasicek import simulate_vasicek, vasicek_hessian, vasicek_loglik, vasicek_mle
 
 __all__ = [
+    "ADFTest",
+    "IntegratedOUFit",
+    "LjungBoxTest",
+    "StationarityAgreement",
+    "VasicekFit",
     "adf_test",
     "vasicek_mle",
     "vasicek_loglik",

@@ -16,6 +16,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..results import LjungBoxTest, StationarityAgreement
 from ._shared import _series
 from .adf import adf_test
 from .vasicek import vasicek_mle
@@ -25,12 +26,12 @@ __all__ = ["ljung_box_vasicek", "stationarity_agreement"]
 
 def ljung_box_vasicek(
     xi: np.ndarray, dt_s: float, *, lags: int = 10, level: float = 0.05
-) -> dict[str, Any]:
+) -> LjungBoxTest:
     """Ljung–Box test of the eq. 11 residuals ξ(m) − a − b ξ(m−1) of the eq. 14-16 fit.
 
     Returns
     -------
-    dict
+    LjungBoxTest
         ``statistic, p_value, lags, passes`` (p >= ``level``: residuals white), ``status``
         (that of the Vasicek fit; NaN and ``passes=False`` when it is not valid).
     """
@@ -42,27 +43,27 @@ def ljung_box_vasicek(
         "p_value": np.nan,
         "lags": int(lags),
         "passes": False,
-        "status": fit["status"],
+        "status": fit.status,
     }
-    if not fit["valid"]:
-        return out
+    if not fit.valid:
+        return LjungBoxTest(**out)
     x, _ = _series(xi, 3)
-    b = float(np.exp(-fit["alpha"] * dt_s))
-    res = x[1:] - fit["mu"] * (1.0 - b) - b * x[:-1]
+    b = float(np.exp(-fit.alpha * dt_s))
+    res = x[1:] - fit.mu * (1.0 - b) - b * x[:-1]
     lb = acorr_ljungbox(res, lags=[int(lags)], model_df=1)
     stat, p = float(lb["lb_stat"].iloc[0]), float(lb["lb_pvalue"].iloc[0])
     out.update(statistic=stat, p_value=p, passes=bool(p >= level))
-    return out
+    return LjungBoxTest(**out)
 
 
 def stationarity_agreement(
     xi: np.ndarray, *, regression: Literal["n", "c", "ct"] = "c", level: float = 0.05
-) -> dict[str, Any]:
+) -> StationarityAgreement:
     """ADF, Phillips–Perron and KPSS on one series and whether they agree (module doc).
 
     Returns
     -------
-    dict
+    StationarityAgreement
         ``adf_p, pp_p, kpss_p, adf_rejects, pp_rejects, kpss_rejects, verdict, status``.
     """
     from arch.unitroot import PhillipsPerron
@@ -80,7 +81,7 @@ def stationarity_agreement(
         "status": status,
     }
     if status != "ok":
-        return out
+        return StationarityAgreement(**out)
     # statsmodels' p-value is all that is used here: arch's re-run is skipped
     adf = adf_test(x, regression=regression, alpha_level=level, with_arch=False)
     try:
@@ -91,8 +92,8 @@ def stationarity_agreement(
             kpss_p = float(kpss(x, regression="c" if regression != "ct" else "ct", nlags="auto")[1])
     except (ValueError, np.linalg.LinAlgError) as exc:
         out["status"] = f"test failed: {exc}"
-        return out
-    a_rej = bool(adf["p_value"] < level)
+        return StationarityAgreement(**out)
+    a_rej = bool(adf.p_value < level)
     p_rej = bool(pp_p < level)
     k_rej = bool(kpss_p < level)
     if a_rej and p_rej and not k_rej:
@@ -102,7 +103,7 @@ def stationarity_agreement(
     else:
         verdict = "conflict"
     out.update(
-        adf_p=float(adf["p_value"]),
+        adf_p=float(adf.p_value),
         pp_p=pp_p,
         kpss_p=kpss_p,
         adf_rejects=a_rej,
@@ -110,4 +111,4 @@ def stationarity_agreement(
         kpss_rejects=k_rej,
         verdict=verdict,
     )
-    return out
+    return StationarityAgreement(**out)

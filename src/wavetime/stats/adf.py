@@ -6,6 +6,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from ..results import ADFTest
 from ._shared import _series
 
 
@@ -18,7 +19,7 @@ def adf_test(
     alpha_level: float = 0.05,
     min_obs: int = 50,
     with_arch: bool = True,
-) -> dict[str, Any]:
+) -> ADFTest:
     """Augmented Dickey-Fuller test of a ξₙ series (section 3.2).
 
     Parameters
@@ -38,12 +39,12 @@ def adf_test(
     min_obs
         Series shorter than this are not tested (status ``"too short: n < min_obs"``).
     with_arch
-        Also give arch's p-value at the chosen lag (``adf_stat_arch``, ``p_value_arch``);
+        Also give arch's p-value at the chosen lag (``adf_stat_for_p_arch``, ``p_value_arch``);
         ``False`` leaves them NaN (a caller that needs only statsmodels' p-value). arch's
         ``ADF(x, lags=used_lag, trend=regression)`` fits the same Dickey-Fuller regression
         on the same sample as statsmodels, so its statistic is statsmodels' (equal to
         1e-14 on the NGSIM and Hefei series); what differs is the p-value function. So
-        ``adf_stat_arch`` is the statistic and ``p_value_arch`` is arch's
+        ``adf_stat_for_p_arch`` is that statistic and ``p_value_arch`` is arch's
         ``mackinnonp(stat, regression, num_unit_roots=1)``, exactly what ``ADF.pvalue``
         returns, without arch's second regression: that re-run cost 3-5 ms per series, three
         quarters of the test (measured on the NGSIM pieces before the change;
@@ -52,8 +53,8 @@ def adf_test(
 
     Returns
     -------
-    dict
-        ``n_obs, adf_stat, p_value, used_lag, adf_stat_arch, p_value_arch, crit_5pct,
+    ADFTest
+        ``n_obs, adf_stat, p_value, used_lag, adf_stat_for_p_arch, p_value_arch, crit_5pct,
         mean_reverting, status``. ``status`` is ``"ok"``, ``"constant series"``,
         ``"too short: n < …"``, ``"non-finite: …"`` or ``"adf failed: …"``; when not ``"ok"``
         the numbers are NaN, ``used_lag`` is -1 and ``mean_reverting`` is False.
@@ -67,14 +68,14 @@ def adf_test(
         "adf_stat": np.nan,
         "p_value": np.nan,
         "used_lag": -1,
-        "adf_stat_arch": np.nan,
+        "adf_stat_for_p_arch": np.nan,
         "p_value_arch": np.nan,
         "crit_5pct": np.nan,
         "mean_reverting": False,
         "status": status,
     }
     if status != "ok":
-        return out
+        return ADFTest(**out)
     try:
         fast = _ic_lag(x, maxlag, regression, autolag)
         if fast is None:
@@ -90,17 +91,17 @@ def adf_test(
             p_arch = float(mackinnonp(stat_arch, regression=regression, num_unit_roots=1))
     except (ValueError, np.linalg.LinAlgError) as exc:
         out["status"] = f"adf failed: {exc}"
-        return out
+        return ADFTest(**out)
     out.update(
         adf_stat=float(res.statistic),
         p_value=float(res.pvalue),
         used_lag=lag,
-        adf_stat_arch=stat_arch,
+        adf_stat_for_p_arch=stat_arch,
         p_value_arch=p_arch,
         crit_5pct=float(res.critical_values["5%"]),
         mean_reverting=bool(res.pvalue < alpha_level),
     )
-    return out
+    return ADFTest(**out)
 
 
 def _ic_lag(x: np.ndarray, maxlag: int | None, regression: str, autolag: str | None) -> int | None:

@@ -74,12 +74,12 @@ def vasicek_by_interval(
         rows.append(
             {
                 "dt_s": step,
-                "alpha": r["alpha"],
-                "mu": r["mu"],
-                "sigma": r["sigma"],
-                "n_obs": r["n_obs"],
-                "valid": r["valid"],
-                "status": r["status"],
+                "alpha": r.alpha,
+                "mu": r.mu,
+                "sigma": r.sigma,
+                "n_obs": r.n_obs,
+                "valid": r.valid,
+                "status": r.status,
             }
         )
     return pd.DataFrame(rows)

@@ -147,6 +147,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import input_error
+from ..results import IntegratedOUFit
 
 __all__ = [
     "integrated_ou_mle",
@@ -525,7 +526,7 @@ def integrated_ou_mle(
     min_obs: int = 30,
     signed_noise: bool = True,
     smoothing_s: float | str = "auto",
-) -> dict[str, Any]:
+) -> IntegratedOUFit:
     """Fit eq. 7 to ξ through τ̃ = ∫ξ observed with white error (exact Kalman likelihood).
 
     Parameters
@@ -554,7 +555,7 @@ def integrated_ou_mle(
 
     Returns
     -------
-    dict
+    IntegratedOUFit
         ``alpha, mu, sigma`` (eq. 7), ``alpha_low, alpha_high, sigma_low, sigma_high`` (95 %
         intervals, log-scale Wald from the observed information), ``noise_var_s2`` (the
         error variance s² of τ̃ [s²], signed), ``noise_s`` (``sign(s²)·sqrt|s²|`` [s]),
@@ -616,13 +617,13 @@ def integrated_ou_mle(
         "status": status,
     }
     if status != "ok":
-        return out
+        return IntegratedOUFit(**out)
     if y.size < max(int(min_obs), 4):
         out["status"] = f"too short: n < {max(int(min_obs), 4)}"
-        return out
+        return IntegratedOUFit(**out)
     if np.all(y == y[0]) or np.ptp(np.diff(y)) == 0.0:
         out["status"] = "constant series"
-        return out
+        return IntegratedOUFit(**out)
 
     lam0 = _LAMBDA_SCALE * d**3  # λ = λ0·sinh(p): signed, log-like on both sides of 0
     try:
@@ -645,10 +646,10 @@ def integrated_ou_mle(
             out["smoothing_s"] = (smooth[0] - 1) * float(dt_s)
     except (ValueError, FloatingPointError, ArithmeticError) as exc:
         out["status"] = f"optimizer failed: {exc}"
-        return out
+        return IntegratedOUFit(**out)
     if not (np.all(np.isfinite(res.x)) and np.isfinite(res.fun) and res.fun < 1e299):
         out["status"] = f"optimizer failed: {res.message}"
-        return out
+        return IntegratedOUFit(**out)
     log_a = float(res.x[0])
     lam = lam0 * math.sinh(float(res.x[1])) if signed_noise else 0.0
     ll, mu, sig2 = _profiled(y, math.exp(log_a), lam, d, smooth)
@@ -664,10 +665,10 @@ def integrated_ou_mle(
     )
     if not res.success:
         out["status"] = f"optimizer failed: {res.message}"
-        return out
+        return IntegratedOUFit(**out)
     if log_a <= _LOG_ALPHA_BOUNDS[0] + 1e-6 or log_a >= _LOG_ALPHA_BOUNDS[1] - 1e-6:
         out["status"] = f"alpha at bound: {alpha:.6g}"
-        return out
+        return IntegratedOUFit(**out)
     # observed information in (log α, log σ, p), μ profiled; the (log α, log σ) block of
     # its inverse does not depend on how the error variance is parametrised
     log_sig = 0.5 * math.log(sig2)
@@ -694,7 +695,7 @@ def integrated_ou_mle(
         _intervals(out, fun2, theta[:2])
         if out["valid"]:
             out["status"] = "ok (intervals conditional on noise_s)"
-    return out
+    return IntegratedOUFit(**out)
 
 
 def _maximise(

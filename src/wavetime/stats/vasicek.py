@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import input_error
+from ..results import VasicekFit
 from ._shared import _LOG_2PI, _series
 
 
@@ -174,7 +175,7 @@ def vasicek_hessian(
     return jac.T @ h_phi @ jac + grad_phi[0] * d2a + grad_phi[1] * d2b + grad_phi[2] * d2v
 
 
-def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, Any]:
+def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> VasicekFit:
     """Closed-form Vasicek MLE (eq. 14-16) with t-statistics from the observed information.
 
     Parameters
@@ -188,9 +189,9 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
 
     Returns
     -------
-    dict
-        ``n_obs, alpha, mu, sigma, eta1, eta2, t_alpha, t_mu, t_sigma, se_alpha, se_mu,
-        se_sigma, loglik, valid, status``. ``loglik`` is the conditional log-likelihood at the
+    VasicekFit
+        ``n_obs, alpha, mu, sigma, t_alpha, t_mu, t_sigma, se_alpha, se_mu, se_sigma, eta1,
+        eta2, loglik, valid, status``. ``loglik`` is the conditional log-likelihood at the
         estimate. When ``valid`` is False (status ``"eta1 outside (0,1): <value>"``,
         ``"eta2 not positive: <value>"``, ``"constant series"``, ``"too short: …"``,
         ``"non-finite: …"``) the estimates, SEs, t-statistics and loglik are NaN; η₁, η₂ are
@@ -213,38 +214,38 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
         "alpha": nan,
         "mu": nan,
         "sigma": nan,
-        "eta1": nan,
-        "eta2": nan,
         "t_alpha": nan,
         "t_mu": nan,
         "t_sigma": nan,
         "se_alpha": nan,
         "se_mu": nan,
         "se_sigma": nan,
+        "eta1": nan,
+        "eta2": nan,
         "loglik": nan,
         "valid": False,
         "status": status,
     }
     if status != "ok":
-        return out
+        return VasicekFit(**out)
     x0, x1 = x[:-1], x[1:]
     c0 = x0 - x0.mean()
     den = float(c0 @ c0)
     if den == 0.0:
         out["status"] = "constant series"
-        return out
+        return VasicekFit(**out)
     eta1 = float(c0 @ (x1 - x1.mean())) / den  # eq. 15
     out["eta1"] = eta1
     if not (0.0 < eta1 < 1.0):
         out["status"] = f"eta1 outside (0,1): {eta1:.6g}"
-        return out
+        return VasicekFit(**out)
     mu = float(np.mean(x1 - eta1 * x0)) / (1.0 - eta1)  # eq. 14
     res = x1 - eta1 * x0 - mu * (1.0 - eta1)
     eta2 = float(res @ res) / res.size  # eq. 16
     out["eta2"] = eta2
     if not eta2 > 0.0:
         out["status"] = f"eta2 not positive: {eta2:.6g}"
-        return out
+        return VasicekFit(**out)
     alpha = -np.log(eta1) / dt_s  # eq. 14
     sigma = float(np.sqrt(2.0 * alpha * eta2 / (1.0 - eta1**2)))  # eq. 14
     theta = np.array([alpha, mu, sigma])
@@ -258,7 +259,7 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
         out.update(
             alpha=alpha, mu=mu, sigma=sigma, status="observed information not positive definite"
         )
-        return out
+        return VasicekFit(**out)
     se = np.sqrt(var)
     t = theta / se
     out.update(
@@ -275,7 +276,7 @@ def vasicek_mle(xi: np.ndarray, dt_s: float, *, min_obs: int = 50) -> dict[str, 
         valid=True,
         status="ok",
     )
-    return out
+    return VasicekFit(**out)
 
 
 def simulate_vasicek(
