@@ -79,7 +79,7 @@ segments:
   min_interval_s: 40.0
   onset_fraction: 0.8     # oscillation onset: speed still above v_min + 0.8 (v_peak - v_min)
 
-# ADF tests on xi (statsmodels adfuller, cross-checked with arch.unitroot.ADF)
+# ADF tests on xi (statsmodels adfuller; arch's p-value function at its statistic)
 adf:
   regression: c           # constant, no trend
   maxlag: 20
