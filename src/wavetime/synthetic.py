@@ -15,8 +15,15 @@ Construction (every vehicle on a fine grid ``fine_dt_s``, then sampled at ``dt_s
   linearly interpolated on the *fine* grid (error ``a·fine_dt²/8``, a few µm·s⁻² × 1e-4).
   The grid starts ``warmup_s`` before ``t = 0`` so that ``t − τ̃`` stays inside it; the
   output is cropped to ``[0, duration_s]``.
+* **τ̃ mean-reverting (``kappa`` > 0):** ξₙ and τ̃ₙ are instead the state (u, y) of the OUF /
+  CAR(2) process of :mod:`wavetime.tau_models` (du = −(α+κ)u dt − ακ y dt + σ dW, dy = u dt),
+  drawn with its exact (Van Loan) transition on the fine grid from the stationary law, and
+  τ̃ₙ = ``tau0_s`` + y (``mu`` must be 0).
 * **Speeds** are the centred differences (``numpy.gradient``) of the *output* positions on
-  the ``dt_s`` grid, so they are consistent with the processed positions.
+  the ``dt_s`` grid, so they are consistent with the processed positions; or, with
+  ``speed_noise_mps`` set, as a GNSS receiver reports them (Doppler): the true speed (centred
+  differences on the fine grid, before any processing) plus white noise of that std drawn
+  independently of the position noise, clipped at 0 (never negative).
 * **Processing options**, applied in this order to the ``dt_s`` positions of every vehicle:
   white Gaussian noise of std ``position_noise_m``; then a centred moving average over
   ``smooth_s`` seconds (``2·round(smooth_s/(2 dt)) + 1`` samples, computed before cropping
@@ -138,6 +145,28 @@ def _per_follower(name: str, value: float | Sequence[float], nf: int) -> list[fl
     return vals
 
 
+def _ouf_fine(
+    rng: np.random.Generator, n: int, alpha: float, kappa: float, sigma: float, h: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Exact draw of the OUF state (y, u) on a grid of step ``h``, stationary start."""
+    from .tau_models.family import stationary_cov, transition
+
+    rates = (alpha * kappa, alpha + kappa)
+    f, q = transition("ouf", rates, sigma, h)
+    root = np.linalg.cholesky(q + 1e-30 * np.eye(2))
+    eta = rng.standard_normal((n, 2)) @ root.T
+    eta[0] = rng.standard_normal(2) @ np.linalg.cholesky(stationary_cov("ouf", rates, sigma)).T
+    y = np.empty(n)
+    u = np.empty(n)
+    y0, u0 = float(eta[0, 0]), float(eta[0, 1])
+    f00, f01, f10, f11 = (float(v) for v in f.ravel())
+    y[0], u[0] = y0, u0
+    for k in range(1, n):
+        y0, u0 = f00 * y0 + f01 * u0 + eta[k, 0], f10 * y0 + f11 * u0 + eta[k, 1]
+        y[k], u[k] = y0, u0
+    return y, u
+
+
 def _follower_fine(
     tf: np.ndarray,
     x_prev: np.ndarray,
@@ -149,6 +178,7 @@ def _follower_fine(
     w_mps: float,
     warm_per: float,
     who: str,
+    y_fine: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A follower on the fine grid ``tf``: its positions (eq. 4-5, NaN before ``start``) and τ̃.
 
@@ -156,8 +186,11 @@ def _follower_fine(
     predecessor ``x_prev`` is interpolated linearly. τ̃ must stay in ``(0.05, warm_per - 1)`` s
     from ``start`` on, else an error naming ``who``.
     """
-    integ = np.concatenate(([0.0], np.cumsum(0.5 * (xi[1:] + xi[:-1]) * h)))
-    tau = tau0 + integ - integ[n_pre]
+    if y_fine is None:
+        integ = np.concatenate(([0.0], np.cumsum(0.5 * (xi[1:] + xi[:-1]) * h)))
+        tau = tau0 + integ - integ[n_pre]
+    else:  # τ̃ given (OUF): tau0 is its mean
+        tau = tau0 + y_fine
     seg = slice(start, None)
     lo, hi = float(np.min(tau[seg])), float(np.max(tau[seg]))
     if lo <= 0.05 or hi >= warm_per - 1.0:
@@ -182,6 +215,7 @@ def _vehicle_table(
     half_w: int,
     position_noise_m: float,
     rng_noise: np.random.Generator,
+    doppler: tuple[np.ndarray, float, np.random.Generator] | None = None,
 ) -> pd.DataFrame:
     """One vehicle's canonical rows from its ``dt``-sampled positions (with the smoothing margin).
 
@@ -196,7 +230,11 @@ def _vehicle_table(
     if half_w > 0:
         x = _moving_average(x, 2 * half_w + 1)
     x = x[half_w : half_w + n_out]
-    speed = np.gradient(x, dt)
+    if doppler is None:
+        speed = np.gradient(x, dt)
+    else:  # GNSS Doppler: true speed + independent noise, never negative
+        v_true, sd, rng_v = doppler
+        speed = np.maximum(v_true + sd * rng_v.standard_normal(n_out), 0.0)
     return pd.DataFrame(
         {
             "run": run,
@@ -239,6 +277,8 @@ def synthetic_platoon(
     periods_s: Sequence[float] = (90.0, 23.0),
     position_noise_m: float = 0.0,
     smooth_s: float = 0.0,
+    kappa: float | Sequence[float] = 0.0,
+    speed_noise_mps: float | None = None,
     x0_m: float = 1000.0,
     seed: int | np.random.SeedSequence = 0,
     run: str = "synthetic",
@@ -266,6 +306,13 @@ def synthetic_platoon(
         Std of white Gaussian noise added to every output position [m] (0: none).
     smooth_s
         Span of a centred moving average of the (noisy) positions [s] (0: none).
+    kappa
+        τ̃'s mean-reversion rate κ [1/s] (one value or one per follower); 0 (default): the
+        paper's model, ξ an OU and τ̃ its integral; > 0: (τ̃, ξ) an OUF with rates α, κ
+        (module docstring; needs ``mu`` = 0; ``tau0_s`` is then τ̃'s mean).
+    speed_noise_mps
+        None (default): speeds are centred differences of the output positions; a number:
+        GNSS Doppler speeds, the true speed plus independent noise of this std, clipped at 0.
     x0_m
         Leader position at ``t = 0`` [m].
     seed
@@ -306,6 +353,16 @@ def synthetic_platoon(
     mus = _per_follower("mu", mu, nf)
     sigmas = _per_follower("sigma", sigma, nf)
     tau0s = _per_follower("tau0_s", tau0_s, nf)
+    kappas = _per_follower("kappa", kappa, nf)
+    for ka, mu_j in zip(kappas, mus, strict=True):
+        if not (np.isfinite(ka) and ka >= 0 and (ka == 0 or mu_j == 0)):
+            raise input_error(
+                _WHERE, "argument 'kappa'", f"kappa={ka}, mu={mu_j}", "kappa >= 0, mu = 0 if > 0"
+            )
+    if speed_noise_mps is not None and not speed_noise_mps >= 0:
+        raise input_error(
+            _WHERE, "argument 'speed_noise_mps'", repr(speed_noise_mps), "None or a value >= 0"
+        )
     for a, s, t0 in zip(alphas, sigmas, tau0s, strict=True):
         _check_positive("alpha", a)
         _check_positive("sigma", s)
@@ -329,12 +386,17 @@ def synthetic_platoon(
     taus_fine = []
     xis_fine = []
     for j in range(nf):
-        xi = _ou_fine(
-            np.random.default_rng(children[1 + j]), tf.size, alphas[j], mus[j], sigmas[j], h
-        )
+        rng_j = np.random.default_rng(children[1 + j])
+        y_fine = None
+        if kappas[j] > 0:
+            y_fine, xi = _ouf_fine(rng_j, tf.size, alphas[j], kappas[j], sigmas[j], h)
+        else:
+            xi = _ou_fine(rng_j, tf.size, alphas[j], mus[j], sigmas[j], h)
         start = max(n_pre - int(round((nf - j) * warm_per / h)), 0)
         who = f"follower {j + 2} (seed {ss.entropy})"
-        xf, tau = _follower_fine(tf, x_prev, xi, tau0s[j], n_pre, start, h, w_mps, warm_per, who)
+        xf, tau = _follower_fine(
+            tf, x_prev, xi, tau0s[j], n_pre, start, h, w_mps, warm_per, who, y_fine
+        )
         xs_fine.append(xf)
         taus_fine.append(tau)
         xis_fine.append(xi)
@@ -346,14 +408,24 @@ def synthetic_platoon(
     idx = lo_i + np.arange(n_out + 2 * half_w) * k_fine
     rng_noise = np.random.default_rng(children[-1])
     t_out = np.arange(n_out) * dt
+    out_idx = n_pre + np.arange(n_out) * k_fine
+    rng_speed = None if speed_noise_mps is None else np.random.default_rng(ss.spawn(1)[0])
+
+    def doppler(xf: np.ndarray) -> tuple[np.ndarray, float, np.random.Generator] | None:
+        if rng_speed is None or speed_noise_mps is None:
+            return None
+        v_true = np.gradient(xf, h)[out_idx]
+        return v_true, float(speed_noise_mps), rng_speed
+
     traj = pd.concat(
         [
-            _vehicle_table(run, v, t_out, xf[idx], dt, half_w, float(position_noise_m), rng_noise)
+            _vehicle_table(
+                run, v, t_out, xf[idx], dt, half_w, float(position_noise_m), rng_noise, doppler(xf)
+            )
             for v, xf in enumerate(xs_fine, start=1)
         ],
         ignore_index=True,
     )
-    out_idx = n_pre + np.arange(n_out) * k_fine
     truth = pd.concat(
         [
             _truth_table(run, j + 2, t_out, tau[out_idx], xi[out_idx])
@@ -371,6 +443,8 @@ def synthetic_platoon(
         "mu": mus,
         "sigma": sigmas,
         "tau0_s": tau0s,
+        "kappa": kappas,
+        "speed_noise_mps": speed_noise_mps,
         "position_noise_m": float(position_noise_m),
         "smooth_s": float(smooth_s),
         "seed": ss.entropy,

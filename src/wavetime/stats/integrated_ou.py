@@ -338,6 +338,17 @@ def _band_sums(y, alpha, g, d):  # pragma: no cover - numba
     return s_logd, s_ww, s_wg, s_gg
 
 
+def _smoothing_arg(where: str, smoothing_s: float | str) -> tuple[bool, float]:
+    """``(auto, span)`` of a ``smoothing_s`` argument: ``"auto"`` or a span >= 0 s."""
+    auto = isinstance(smoothing_s, str)
+    if auto and smoothing_s != "auto":
+        raise input_error(where, "argument 'smoothing_s'", repr(smoothing_s), "'auto' or a span")
+    span = 0.0 if auto else float(smoothing_s)
+    if not (np.isfinite(span) and span >= 0):
+        raise input_error(where, "argument 'smoothing_s'", repr(smoothing_s), "a span >= 0 s")
+    return auto, span
+
+
 def _ma_points(smoothing_s: float, dt: float) -> int:
     """Points of a centred moving average over ``smoothing_s`` on the grid ``dt`` (as in
     :mod:`wavetime.synthetic`): ``2·round(h/(2 dt)) + 1``, 1 for none."""
@@ -586,12 +597,7 @@ def integrated_ou_mle(
     tau = np.asarray(tau_tilde_s, dtype=float)
     if tau.ndim != 1:
         raise input_error(_WHERE, "argument 'tau_tilde_s'", f"shape {tau.shape}", "a 1-D array")
-    auto = isinstance(smoothing_s, str)
-    if auto and smoothing_s != "auto":
-        raise input_error(_WHERE, "argument 'smoothing_s'", repr(smoothing_s), "'auto' or a span")
-    span = 0.0 if auto else float(smoothing_s)
-    if not (np.isfinite(span) and span >= 0):
-        raise input_error(_WHERE, "argument 'smoothing_s'", repr(smoothing_s), "a span >= 0 s")
+    auto, span = _smoothing_arg(_WHERE, smoothing_s)
     d = k * float(dt_s)
     smooth = (_ma_points(span, float(dt_s)), float(dt_s))
     x, status = _series(tau)

@@ -1,0 +1,202 @@
+"""Which process τ̃ follows: fit every member to a series and select one (the rule below).
+
+Selection rule (``selected``: exactly one row per series)
+--------------------------------------------------------
+1. **Speed regressor.** On the most general member, ``ouf+speed`` against ``ouf``: a
+   likelihood-ratio test of b = 0 at 5 % (χ²₁, b is interior); the speed variants compete
+   only if it rejects, else the plain ones. (A 5 % test, not AICc, so that a τ̃ without state
+   dependence keeps the plain members in ≥ 95 % of series.)
+2. **The unit-root boundary.** ``iou`` against ``ouf`` (κ = 0 is a unit root for τ̃): LR =
+   2(ℓ_ouf − ℓ_iou) against the 5 % critical value tabulated by simulation for the record
+   length (:mod:`wavetime.tau_models.critical`). Below it ``ouf`` is
+   dropped (the data do not show mean reversion of τ̃), above it ``iou`` is dropped. Plain
+   AICc here would pick ``ouf`` for most series of the paper's model (same parameter count).
+3. **AICc among the rest** (the survivor of 2 and ``ou``), valid fits only.
+
+Invalid fits (:mod:`wavetime.tau_models.fit`) do not compete in 3, except that an invalid
+``ouf`` still loses step 2 by its likelihood (a κ the data cannot identify is evidence for
+``iou``). When no candidate is valid the rule runs on all fits with a finite log-likelihood;
+when none has one, ``iou`` (the paper's model) carries the flag, invalid.
+
+Smoothing
+---------
+``smoothing_s="auto"`` detects a moving average of the positions once per series, with the
+plain ``ouf`` (the most general member): the spans of :func:`wavetime.stats.integrated_ou_mle`
+(0.5 - 3 s) are tried and the best adopted when its log-likelihood beats none by more than 3
+(the robust fit's rule); every member is then fitted with the same span, so their
+likelihoods stay comparable.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..errors import input_error
+from ..stats.integrated_ou import (
+    _AUTO_GAIN,
+    _AUTO_SPANS_S,
+    _ma_points,
+    _series,
+    _smoothing_arg,
+)
+from .critical import critical_value
+from .fit import Series, fit_member, member_names, optimum
+from .results import MemberFit
+
+__all__ = ["compare_series", "prepare_series", "select"]
+
+_WHERE = "wavetime.tau_models.compare_series"
+_CHI2_1_95 = 3.841458820694124
+
+
+def _subsample_step(dt_s: float, step_s: float) -> int:
+    if not (np.isfinite(dt_s) and dt_s > 0):
+        raise input_error(_WHERE, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
+    k = int(round(step_s / dt_s)) if np.isfinite(step_s) and step_s > 0 else 0
+    if k < 1 or abs(k * dt_s - step_s) > 1e-6 * step_s:
+        raise input_error(
+            _WHERE, "argument 'step_s'", repr(step_s), f"a whole multiple of dt_s = {dt_s} s"
+        )
+    return k
+
+
+def prepare_series(
+    tau_tilde_s: np.ndarray,
+    dt_s: float,
+    step_s: float,
+    speed_mps: np.ndarray | None = None,
+    smoothing_s: float = 0.0,
+) -> tuple[Series, str]:
+    """Strip leading/trailing NaN, subsample every ``step_s``; a status other than ``"ok"``
+    when the series is unusable (interior non-finite values, also in the speed)."""
+    k = _subsample_step(dt_s, step_s)
+    tau = np.asarray(tau_tilde_s, dtype=float)
+    if tau.ndim != 1:
+        raise input_error(_WHERE, "argument 'tau_tilde_s'", f"shape {tau.shape}", "a 1-D array")
+    v = None
+    if speed_mps is not None:
+        v = np.asarray(speed_mps, dtype=float)
+        if v.shape != tau.shape:
+            raise input_error(
+                _WHERE, "argument 'speed_mps'", f"shape {v.shape}", f"the shape of tau {tau.shape}"
+            )
+    keep = np.flatnonzero(~np.isnan(tau))
+    lo, hi = (int(keep[0]), int(keep[-1]) + 1) if keep.size else (0, 0)
+    x, status = _series(tau)
+    y = np.ascontiguousarray(x[::k])
+    vs = None if v is None else np.ascontiguousarray(v[lo:hi][::k])
+    if vs is not None and status == "ok" and not np.all(np.isfinite(vs)):
+        status = f"non-finite speed: {int(np.count_nonzero(~np.isfinite(vs)))} values"
+    smooth = (_ma_points(float(smoothing_s), float(dt_s)), float(dt_s))
+    return Series(y, vs, k * float(dt_s), float(dt_s), smooth), status
+
+
+def _detect_smoothing(series: Series) -> tuple[tuple[int, float], MemberFit]:
+    """The span adopted by the rule of the module docstring, and the ``ouf`` fit at it."""
+    base = fit_member(series, "ouf", intervals=False)
+    best, best_ll, best_fit = series.smooth, base.loglik, base
+    if not math.isfinite(base.loglik):
+        return series.smooth, base
+    th = optimum(base)
+    for span in _AUTO_SPANS_S:
+        m = _ma_points(span, series.dt_s)
+        if m <= 1 or (m - 1) * series.dt_s >= 0.25 * series.duration_s:
+            continue
+        cand = Series(series.y, series.v, series.step_s, series.dt_s, (m, series.dt_s))
+        fit = fit_member(cand, "ouf", start=th, intervals=False)
+        if math.isfinite(fit.loglik) and fit.loglik > best_ll:
+            best, best_ll, best_fit = cand.smooth, fit.loglik, fit
+    if best_ll - base.loglik > _AUTO_GAIN:
+        return best, best_fit
+    return series.smooth, base
+
+
+def select(fits: Sequence[MemberFit], *, level: float = 0.05) -> list[MemberFit]:
+    """Set ``selected`` on one fit of a series by the rule of the module docstring."""
+    by = {f.model: f for f in fits}
+
+    def ll(name: str) -> float:
+        f = by.get(name)
+        return f.loglik if f is not None and math.isfinite(f.loglik) else -math.inf
+
+    suffix = ""
+    speed = "ouf+speed" in by and by["ouf+speed"].valid and by["ouf"].valid
+    if speed and 2.0 * (ll("ouf+speed") - ll("ouf")) > _CHI2_1_95:
+        suffix = "+speed"
+    crit = critical_value(by[f"iou{suffix}"].n_obs, level)
+    lr = 2.0 * (ll(f"ouf{suffix}") - ll(f"iou{suffix}"))
+    keep = [f"ouf{suffix}" if lr > crit else f"iou{suffix}", f"ou{suffix}"]
+    pool = [by[k] for k in keep if by[k].valid]
+    if not pool:
+        pool = [by[k] for k in keep if math.isfinite(by[k].loglik)]
+    winner = min(pool, key=lambda f: f.aicc).model if pool else "iou"
+    return [f.replace(selected=f.model == winner) for f in fits]
+
+
+def compare_series(
+    tau_tilde_s: np.ndarray,
+    dt_s: float,
+    *,
+    step_s: float = 1.0,
+    speed_mps: np.ndarray | None = None,
+    smoothing_s: float | str = "auto",
+    min_obs: int = 30,
+    labels: dict[str, Any] | None = None,
+) -> list[MemberFit]:
+    """Fit ``iou``, ``ou``, ``ouf`` (and their ``+speed`` variants) to one τ̃ series and select.
+
+    Parameters
+    ----------
+    tau_tilde_s
+        τ̃ₙ(t) [s] on the data grid (leading/trailing NaN stripped), as
+        :func:`wavetime.wave.wave_travel_time` gives it.
+    dt_s, step_s
+        Data step and model step [s]; ``step_s`` a whole multiple of ``dt_s``.
+    speed_mps
+        The follower's speed on the same grid (None: no speed variants).
+    smoothing_s
+        ``"auto"``, or the known span [s] of a moving average of the positions (0: none).
+    min_obs
+        Fewer subsampled values: every row invalid, status ``"too short: …"``.
+    labels
+        ``run, follower, segment`` put on every row.
+
+    Returns
+    -------
+    list of MemberFit
+        One per member, exactly one with ``selected``.
+    """
+    auto, span = _smoothing_arg(_WHERE, smoothing_s)
+    series, status = prepare_series(tau_tilde_s, dt_s, step_s, speed_mps, span)
+    names = member_names(speed_mps is not None)
+    lab = dict(labels or {})
+    if status == "ok" and series.y.size < max(int(min_obs), 8):
+        status = f"too short: n < {max(int(min_obs), 8)}"
+    if status == "ok" and (np.ptp(series.y) == 0.0 or np.ptp(np.diff(series.y)) == 0.0):
+        status = "constant series"
+    if status != "ok":
+        rows = [
+            MemberFit(model=m, step_s=series.step_s, n_obs=int(series.y.size), status=status, **lab)
+            for m in names
+        ]
+        return [r.replace(selected=r.model == "iou") for r in rows]
+    warm: dict[str, np.ndarray] = {}
+    if auto:
+        smooth, ouf0 = _detect_smoothing(series)
+        series = Series(series.y, series.v, series.step_s, series.dt_s, smooth)
+        if math.isfinite(ouf0.loglik):
+            warm["ouf"] = optimum(ouf0)  # the detection's ouf optimum at the adopted span
+    fits: dict[str, MemberFit] = {}
+    for m in names:
+        # the +speed variant starts from its plain member's optimum; ouf's grid from iou's p
+        plain = fits.get(m.split("+")[0])
+        start = optimum(plain) if plain is not None and math.isfinite(plain.loglik) else None
+        start = warm.get(m, start)
+        hint = fits["iou"] if m == "ouf" and math.isfinite(fits["iou"].loglik) else None
+        p_hint = float(optimum(hint)[-1]) if hint is not None else None
+        fits[m] = fit_member(series, m, start=start, p_hint=p_hint).replace(**lab)
+    return select(list(fits.values()))

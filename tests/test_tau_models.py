@@ -1,0 +1,383 @@
+"""The τ̃ model family (wavetime.tau_models): exact discretisation, likelihood, fits, the
+selection rule and its boundary test, pooled fits, variograms — checked against independent
+derivations (ouf.md, integrated_ou.md, dense Gaussian likelihoods, statsmodels) and on
+synthetic platoons built from the paper's definition of τ̃."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import toeplitz
+from scipy.stats import multivariate_normal
+
+from wavetime.stats.integrated_ou import integrated_ou_loglik, integrated_ou_transition
+from wavetime.synthetic import synthetic_platoon
+from wavetime.tau_models import (
+    MemberFit,
+    columns,
+    compare_series,
+    critical_value,
+    fit_member,
+    prepare_series,
+    simulate_member,
+    stationary_cov,
+    to_frame,
+    transition,
+    units,
+)
+from wavetime.tau_models import _kernels as K
+from wavetime.tau_models.likelihood import increment_loglik, statsmodels_loglik
+from wavetime.tau_models.pooled import pooled_compare
+from wavetime.tau_models.variogram import (
+    empirical_semivariogram,
+    model_semivariogram,
+    variogram_table,
+)
+from wavetime.wave import wave_travel_time
+
+OUF = {"alpha": 0.5, "kappa": 0.08, "sigma": 0.03}
+IOU = {"alpha": 0.5, "sigma": 0.012}
+
+
+# --- the family: Van Loan, stationary law, structure functions (ouf.md) ---------------------
+
+
+def test_van_loan_matches_closed_form_and_stationary_law():
+    # iou: integrated_ou.md's closed form F, Q
+    f, q = transition("iou", (0.5,), 0.012, 1.0)
+    f_ref, _, q_ref = integrated_ou_transition(0.5, 0.0, 0.012, 1.0)
+    np.testing.assert_allclose(f, f_ref, rtol=1e-12)
+    np.testing.assert_allclose(q, q_ref, rtol=1e-9)
+    # ouf: P = F P Fᵀ + Q for the stationary P of ouf.md (κ 0.08, α 0.5, σ 0.03, Δ 1 s)
+    r = (0.5 * 0.08, 0.58)
+    f, q = transition("ouf", r, 0.03, 1.0)
+    p = stationary_cov("ouf", r, 0.03)
+    assert p[0, 0] == pytest.approx(0.03**2 / (2 * 0.5 * 0.08 * 0.58))
+    np.testing.assert_allclose(f @ p @ f.T + q, p, atol=1e-17)
+    # ou: the AR(1) of an OU
+    f, q = transition("ou", (0.1,), 0.02, 2.0)
+    assert f[0, 0] == pytest.approx(math.exp(-0.2))
+    assert q[0, 0] == pytest.approx(0.02**2 * (1 - math.exp(-0.4)) / 0.2)
+
+
+def test_ouf_autocorrelation_matches_the_notes():
+    # ouf.md: 1 − ρ = 0.017 / 0.22 / 0.47 / 0.76 / 0.89 at h = 1 / 5 / 10 / 20 / 30 s
+    a0, a1 = 0.04, 0.58
+    var = 1.0 / (2 * a0 * a1)
+    got = [K.structure(2, a0, a1, h) / (2 * var) for h in (1, 5, 10, 20, 30)]
+    np.testing.assert_allclose(got, [0.017, 0.22, 0.47, 0.76, 0.89], atol=0.006)
+    # complex roots: D(τ) from the state-space autocovariance e^{Aτ} P
+    a0, a1 = 0.02, 0.1
+    p = stationary_cov("ouf", (a0, a1), 1.0)
+    for h in (0.5, 3.0, 17.0):
+        f, _ = transition("ouf", (a0, a1), 1.0, h)
+        d_ref = 2 * (p[0, 0] - (f @ p)[0, 0])
+        assert K.structure(2, a0, a1, h) == pytest.approx(d_ref, rel=1e-9)
+
+
+# --- the likelihood ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("member", "r", "sig"),
+    [
+        ("iou", (0.5,), 0.012),
+        ("ou", (0.1,), 0.02),
+        ("ouf", (0.04, 0.58), 0.03),
+        ("ouf", (0.02, 0.1), 0.03),
+    ],
+)
+@pytest.mark.parametrize("m", [1, 11, 21])
+def test_banded_likelihood_equals_dense_gaussian(member, r, sig, m):
+    rng = np.random.default_rng(3)
+    y, _ = simulate_member(member, r, sig, 1.0, 120, rng)
+    y = y[0] + 2e-3 * rng.standard_normal(120)
+    x = np.diff(y)
+    kind = {"iou": 0, "ou": 1, "ouf": 2}[member]
+    lam = 4e-6 / sig**2
+    g = K.increment_gammas(kind, r[0], r[1] if kind == 2 else 0.0, lam, 1.0, 0.1, m, x.size)
+    dense = multivariate_normal(np.zeros(x.size), toeplitz(g * sig**2)).logpdf(x)
+    got = increment_loglik(member, r, sig, 4e-6, x, np.zeros((x.size, 0)), 1.0, (m, 0.1))
+    assert got == pytest.approx(dense, abs=1e-7)
+
+
+@pytest.mark.parametrize(
+    ("member", "r", "sig"),
+    [("iou", (0.5,), 0.012), ("ou", (0.1,), 0.02), ("ouf", (0.04, 0.58), 0.03)],
+)
+def test_likelihood_equals_statsmodels_state_space(member, r, sig):
+    rng = np.random.default_rng(4)
+    y, _ = simulate_member(member, r, sig, 1.0, 200, rng)
+    y = y[0] + 3e-3 * rng.standard_normal(200)
+    got = increment_loglik(member, r, sig, 9e-6, np.diff(y), np.zeros((199, 0)), 1.0)
+    ref = statsmodels_loglik(member, r, sig, 3e-3, y, 1.0) + 0.5 * math.log(2 * math.pi)
+    assert got == pytest.approx(ref, abs=1e-6)
+
+
+def test_iou_likelihood_is_the_robust_fits_diffuse_likelihood():
+    rng = np.random.default_rng(5)
+    y, _ = simulate_member("iou", (0.5,), 0.012, 1.0, 150, rng, mu=0.002)
+    y = y[0] + 1e-3 * rng.standard_normal(150)
+    ref = integrated_ou_loglik(y, 1.0, 0.5, 0.002, 0.012, 1e-3)
+    xmat = np.full((149, 1), 1.0)
+    got = increment_loglik(
+        "iou", (0.5,), 0.012, 1e-6, np.diff(y), xmat, 1.0, beta=np.array([0.002])
+    )
+    assert got == pytest.approx(ref, abs=1e-8)
+
+
+# --- fits, validity, selection ---------------------------------------------------------------
+
+
+def _series_of(member, r, sig, n, seed, noise=3e-4):
+    rng = np.random.default_rng(seed)
+    y, _ = simulate_member(member, r, sig, 1.0, n, rng)
+    return y[0] + noise * rng.standard_normal(n)
+
+
+def test_fit_is_a_local_maximum_and_rows_have_the_declared_columns():
+    y = _series_of("ouf", (0.04, 0.58), 0.03, 400, 11)
+    s, status = prepare_series(y, 1.0, 1.0)
+    assert status == "ok"
+    f = fit_member(s, "ouf")
+    assert f.valid, f.status
+    x = np.diff(s.y)
+    nv = math.copysign(f.noise_s**2, f.noise_s)
+    ll0 = increment_loglik("ouf", (f.a0, f.a1), f.sigma, nv, x, np.zeros((x.size, 0)), 1.0)
+    assert ll0 == pytest.approx(f.loglik, abs=1e-6)
+    for da0, da1 in ((1.05, 1), (0.95, 1), (1, 1.05), (1, 0.95)):
+        r = (f.a0 * da0, f.a1 * da1)
+        assert increment_loglik("ouf", r, f.sigma, nv, x, np.zeros((x.size, 0)), 1.0) < ll0
+    frame = to_frame([f], MemberFit)
+    assert list(frame.columns) == columns(MemberFit)
+    need = ["run", "follower", "segment", "model", "alpha", "kappa", "sigma", "sigma_tau"]
+    need += ["tau_sd_s", "noise_s", "step_s", "n_obs", "loglik", "n_params", "aicc", "bic"]
+    need += ["selected", "valid", "status"]
+    assert set(need) <= set(frame.columns)
+    for c in ("alpha", "kappa", "sigma", "sigma_tau"):
+        assert {f"{c}_low", f"{c}_high"} <= set(frame.columns)
+    assert units(MemberFit)["alpha"] == "1/s"
+
+
+def test_exactly_one_selected_and_unusable_series_are_flagged():
+    y = _series_of("iou", (0.5,), 0.012, 300, 12)
+    v = 10 + np.sin(np.arange(300) / 7.0)
+    fits = compare_series(y, 1.0, speed_mps=v, labels={"run": "r", "follower": 2, "segment": 0})
+    assert [f.model for f in fits] == ["iou", "ou", "ouf", "iou+speed", "ou+speed", "ouf+speed"]
+    assert sum(f.selected for f in fits) == 1
+    assert all(f.run == "r" and f.follower == 2 for f in fits)
+    short = compare_series(y[:20], 1.0)
+    assert sum(f.selected for f in short) == 1
+    assert not any(f.valid for f in short) and short[0].status.startswith("too short")
+    const = compare_series(np.full(100, 1.5), 1.0)
+    assert {f.status for f in const} == {"constant series"}
+
+
+def test_no_silently_absurd_rate_on_short_or_white_rate_series():
+    # τ̃ an OU (no memory in ξ): iou's α and ouf's α run away -> flagged, not reported valid
+    y = _series_of("ou", (0.1,), 0.02, 300, 13)
+    fits = {f.model: f for f in compare_series(y, 1.0)}
+    assert fits["ou"].valid and fits["ou"].selected
+    for m in ("iou", "ouf"):
+        f = fits[m]
+        assert not f.valid or f.alpha * f.step_s <= 10, f
+    # 40 s records (NGSIM pieces): every valid rate is inside the resolvable range
+    for seed in range(5):
+        y = _series_of("ouf", (0.04, 0.58), 0.03, 40, 20 + seed)
+        for f in compare_series(y, 1.0):
+            if f.valid:
+                for r in (f.alpha, f.kappa):
+                    if math.isfinite(r) and r > 0:
+                        assert r * f.step_s <= 10 and r * 39 >= 0.1
+                        assert f.model.startswith("iou") or r < 5
+
+
+def test_speed_regressor_recovers_state_dependence():
+    rng = np.random.default_rng(14)
+    n = 400
+    v = 12 + np.cumsum(rng.standard_normal(n)) * 0.3
+    y = _series_of("ouf", (0.04, 0.58), 0.03, n, 15) + 0.02 * (v - v.mean())
+    fits = {f.model: f for f in compare_series(y, 1.0, speed_mps=v)}
+    f = fits["ouf+speed"]
+    assert f.speed_coef_low < 0.02 < f.speed_coef_high
+    assert fits["ouf+speed"].selected
+    assert 0 < f.speed_share < 1
+
+
+# --- the boundary test ------------------------------------------------------------------------
+
+
+def test_critical_values_are_tabulated_with_their_generator():
+    from wavetime.tau_models import _critical_table
+    from wavetime.tau_models.critical import SEED
+
+    tab = _critical_table.TABLE
+    assert tab["seed"] == SEED and tab["reps"] >= 100
+    c = [critical_value(n) for n in (30, 100, 300, 1000)]
+    assert all(1.0 < v < 8.0 for v in c)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("alpha", "n"), [(0.5, 300), (0.25, 150)])
+def test_boundary_test_has_its_size_on_the_papers_model(alpha, n):
+    """Fresh simulations of the paper's model (not the table's seed): the 5 % test rejects
+    κ = 0 in 5 % of series (binomial 99 % range for 200 series: 1.5 - 10 %)."""
+    from wavetime.tau_models.critical import simulate_lr
+
+    lr = simulate_lr(n, alpha, 200, np.random.default_rng(777))
+    size = float(np.mean(lr > critical_value(n)))
+    assert 0.015 <= size <= 0.10, size
+
+
+# --- truth on synthetic platoons (x_n(t) = x_{n-1}(t - τ̃_n(t)) - w τ̃_n(t)) -------------------
+
+
+def _platoon_series(truth, *, noise_m, smooth_s, n_runs, duration_s=400.0, seed0=0):
+    """τ̃ (at the true w) and GNSS-like Doppler speeds of 2 followers per synthetic run."""
+    kw = dict(OUF) if truth == "ouf" else dict(IOU)
+    kw.update(position_noise_m=noise_m, smooth_s=smooth_s, speed_noise_mps=0.05, tau0_s=2.0)
+    out = []
+    for seed in range(seed0, seed0 + n_runs):
+        run = synthetic_platoon(n_followers=2, duration_s=duration_s, seed=seed, **kw)
+        tr = run.trajectories
+        for f in (2, 3):
+            lead, fol = tr[tr.vehicle == f - 1], tr[tr.vehicle == f]
+            tau = wave_travel_time(
+                fol.time_s.to_numpy(), lead.position_m.to_numpy(), fol.position_m.to_numpy(), 5.0
+            )
+            out.append((tau, fol.speed_mps.to_numpy()))
+    return out
+
+
+def _selected(fits):
+    return next(f for f in fits if f.selected)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("noise_m", "smooth_s"), [(0.0, 0.0), (0.005, 0.0), (0.005, 1.0)])
+def test_truth_ouf_platoons(noise_m, smooth_s):
+    """τ̃ from an OUF (κ 0.08, α 0.5 1/s): ouf selected for >= 80 % of 20 series, rate medians
+    within 25 %, σ within 20 %, 95 % intervals cover >= 80 %; speeds are Doppler-like."""
+    data = _platoon_series("ouf", noise_m=noise_m, smooth_s=smooth_s, n_runs=10)
+    res = [compare_series(tau, 0.1, speed_mps=v, smoothing_s="auto") for tau, v in data]
+    share = np.mean([_selected(f).model.split("+")[0] == "ouf" for f in res])
+    assert share >= 0.8, share
+    if smooth_s > 0:
+        # a 1 s average is not detectable at a 1 s step (the signed error absorbs it, at a
+        # cost: sigma 10 % low, its intervals cover 71 %, measured); the known span is exact
+        auto = [next(f for f in fits if f.model == "ouf") for fits in res]
+        assert abs(np.median([f.sigma for f in auto if f.valid]) / OUF["sigma"] - 1) <= 0.2
+        res = [compare_series(tau, 0.1, speed_mps=v, smoothing_s=smooth_s) for tau, v in data]
+        assert np.mean([_selected(f).model.split("+")[0] == "ouf" for f in res]) >= 0.8
+    ouf = [next(f for f in fits if f.model == "ouf") for fits in res]
+    ok = [f for f in ouf if f.valid and not math.isfinite(f.period_s)]
+    assert len(ok) >= 16
+    for name, tol in (("alpha", 0.25), ("kappa", 0.25), ("sigma", 0.20)):
+        med = float(np.median([getattr(f, name) for f in ok]))
+        assert abs(med / OUF[name] - 1) <= tol, (name, med)
+        cover = np.mean(
+            [getattr(f, name + "_low") <= OUF[name] <= getattr(f, name + "_high") for f in ok]
+        )
+        assert cover >= 0.8, (name, cover)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("noise_m", "smooth_s"), [(0.0, 0.0), (0.005, 0.0), (0.005, 1.0)])
+def test_truth_paper_model_platoons(noise_m, smooth_s):
+    """τ̃ from the paper's model (κ = 0, far from τ̃'s bounds): iou selected for >= 70 %."""
+    data = _platoon_series("iou", noise_m=noise_m, smooth_s=smooth_s, n_runs=10, seed0=100)
+    res = [compare_series(tau, 0.1, speed_mps=v, smoothing_s="auto") for tau, v in data]
+    share = np.mean([_selected(f).model.split("+")[0] == "iou" for f in res])
+    assert share >= 0.7, share
+    iou = [next(f for f in fits if f.model == "iou") for fits in res]
+    med = float(np.median([f.alpha for f in iou if f.valid]))
+    assert abs(med / IOU["alpha"] - 1) <= 0.25, med
+
+
+@pytest.mark.slow
+def test_step_invariance_on_truth():
+    """A model that describes the data gives rates that do not move with the step."""
+    data = _platoon_series("ouf", noise_m=0.005, smooth_s=0.0, n_runs=6, seed0=200)
+    med = {}
+    for step in (0.5, 1.0, 2.0):
+        fits = [
+            next(
+                f for f in compare_series(t, 0.1, step_s=step, smoothing_s=0.0) if f.model == "ouf"
+            )
+            for t, _ in data
+        ]
+        med[step] = (np.median([f.alpha for f in fits]), np.median([f.kappa for f in fits]))
+    for step in (0.5, 2.0):
+        for j in (0, 1):
+            assert abs(med[step][j] / med[1.0][j] - 1) < 0.25, med
+
+
+def test_doppler_speeds_are_nonnegative_and_independent_of_position_noise():
+    slow = {"v0_mps": 1.5, "amplitudes_mps": (1.0,), "periods_s": (20.0,), **OUF}
+    a, b = (
+        synthetic_platoon(duration_s=60, seed=1, position_noise_m=e, speed_noise_mps=0.1, **slow)
+        for e in (0.05, 0.0)
+    )
+    va, vb = a.trajectories.speed_mps.to_numpy(), b.trajectories.speed_mps.to_numpy()
+    assert va.min() >= 0.0
+    np.testing.assert_array_equal(va, vb)  # position noise does not enter the speeds
+    assert a.truth.tau_tilde_s.std() > 0
+
+
+# --- pooled fits and variograms --------------------------------------------------------------
+
+
+@pytest.mark.slow
+def test_pooled_fit_identifies_rates_from_short_series():
+    """60 pieces of 60 s each (too short alone): the pooled ouf recovers α, κ within 25 %
+    (with 20 pieces the κ interval is about ×3 wide: measured 0.07 - 0.11 over seeds)."""
+    series = [
+        prepare_series(_series_of("ouf", (0.04, 0.58), 0.03, 60, 40 + i), 1.0, 1.0)[0]
+        for i in range(60)
+    ]
+    fits = {f.model: f for f in pooled_compare(series, group="g")}
+    f = fits["ouf"]
+    assert f.valid, f.status
+    assert fits["ouf"].selected
+    assert abs(f.alpha / 0.5 - 1) < 0.25 and abs(f.kappa / 0.08 - 1) < 0.25, f
+    assert f.alpha_low < 0.5 < f.alpha_high and f.kappa_low < 0.08 < f.kappa_high
+
+
+def test_model_semivariogram_is_the_expected_empirical_one():
+    """γ of the observed samples (noise, smoothing, drift) against the empirical mean over
+    exact simulations of the same model: the same statistic (ouf.md's trap)."""
+    rng = np.random.default_rng(50)
+    for member, r, sig in (("ouf", (0.04, 0.58), 0.03), ("iou", (0.5,), 0.012)):
+        y, _ = simulate_member(member, r, sig, 1.0, 200, rng, n_series=400)
+        y = y + 2e-3 * rng.standard_normal(y.shape)
+        emp = empirical_semivariogram(y, 60).mean(axis=0)
+        base = MemberFit(model=member, step_s=1.0, noise_s=2e-3, smoothing_s=0.0, mu=0.0)
+        if member == "ouf":
+            base = base.replace(a0=r[0], a1=r[1], sigma=sig)
+        else:
+            base = base.replace(alpha=r[0], sigma=sig)
+        mod = model_semivariogram(base, np.arange(1, 61) * 1.0, 0.1)
+        np.testing.assert_allclose(emp, mod, rtol=0.12)
+    # the population semivariogram of ouf.md (no noise): γ = Var y (1 − ρ)
+    f = MemberFit(model="ouf", a0=0.04, a1=0.58, sigma=0.03, noise_s=0.0, step_s=1.0)
+    var = 0.03**2 / (2 * 0.04 * 0.58)
+    got = model_semivariogram(f, np.array([1.0, 10.0, 30.0]), 0.1) / var
+    np.testing.assert_allclose(got, [0.017, 0.47, 0.89], atol=0.006)
+
+
+def test_variogram_table_shapes_and_bands():
+    ys = [_series_of("ouf", (0.04, 0.58), 0.03, n, 60 + n) for n in (120, 160, 200)]
+    fits = [compare_series(y, 1.0, smoothing_s=0.0) for y in ys]
+    tab = variogram_table(ys, fits, step_s=1.0, dt_s=1.0, n_boot=20, seed=1, dataset="d")
+    assert set(tab["curve"]) == {"empirical", "selected", "iou"}
+    emp = tab[tab.curve == "empirical"]
+    assert emp.lag_s.max() == 100 and emp.n_series.iloc[-1] == 1 and emp.n_series.iloc[0] == 3
+    sel = tab[tab.curve == "selected"]
+    assert np.all(sel.band_low_s2 <= sel.band_high_s2)
+    inside = np.mean(
+        (emp.median_s2.to_numpy() >= sel.band_low_s2.to_numpy())
+        & (emp.median_s2.to_numpy() <= sel.band_high_s2.to_numpy())
+    )
+    assert inside > 0.5
