@@ -54,14 +54,30 @@ def increment_gammas(kind, r1, r2, lam, d, dt, m, nlag):  # pragma: no cover - n
     """γ(0 … nlag−1) of the increments of the m-point moving average of τ̃ sampled every d,
     plus white error of variance λ on the samples (γ(0) += 2λ, γ(1) −= λ)."""
     g = np.zeros(nlag)
-    for j in range(nlag):
-        acc = 0.0
-        for ell in range(-(m - 1), m):
-            tau = j * d + ell * dt
-            c = 0.5 * (structure(kind, r1, r2, tau + d) + structure(kind, r1, r2, tau - d))
-            c -= structure(kind, r1, r2, tau)
-            acc += (m - abs(ell)) * c
-        g[j] = acc / (m * m)
+    kk = int(round(d / dt)) if m > 1 else 0
+    if m > 1 and abs(kk * dt - d) <= 1e-9 * d:
+        # every argument is on the dt grid: D once per grid point (|D| is even), not 3(2m−1)
+        # times per lag
+        top = (nlag - 1) * kk + (m - 1) + kk
+        dg = np.empty(top + 1)
+        for i in range(top + 1):
+            dg[i] = structure(kind, r1, r2, i * dt)
+        for j in range(nlag):
+            acc = 0.0
+            for ell in range(-(m - 1), m):
+                i0 = j * kk + ell
+                c = 0.5 * (dg[abs(i0 + kk)] + dg[abs(i0 - kk)]) - dg[abs(i0)]
+                acc += (m - abs(ell)) * c
+            g[j] = acc / (m * m)
+    else:
+        for j in range(nlag):
+            acc = 0.0
+            for ell in range(-(m - 1), m):
+                tau = j * d + ell * dt
+                c = 0.5 * (structure(kind, r1, r2, tau + d) + structure(kind, r1, r2, tau - d))
+                c -= structure(kind, r1, r2, tau)
+                acc += (m - abs(ell)) * c
+            g[j] = acc / (m * m)
     g[0] += 2.0 * lam
     if nlag > 1:
         g[1] -= lam
