@@ -104,6 +104,37 @@ def test_every_schema_key_is_documented_in_config_readme():
     )
 
 
+def _config_key_paths(node: Any, prefix: str = "") -> Iterator[str]:
+    """Every key path of a config file (a dict nested in dicts), dotted."""
+    if isinstance(node, Mapping):
+        for key, sub in node.items():
+            path = f"{prefix}.{key}" if prefix else str(key)
+            yield path
+            yield from _config_key_paths(sub, path)
+
+
+def _matches(path: str, pattern: str) -> bool:
+    """A config key path against a schema key path whose ``<>`` matches any one key."""
+    a, b = path.split("."), pattern.split(".")
+    return len(a) == len(b) and all(q in (PLACEHOLDER, k) for k, q in zip(a, b, strict=True))
+
+
+def test_every_config_file_key_is_a_documented_schema_key():
+    """config.yaml and smoke.yaml use only key paths the schema walk (and so config/README.md)
+    covers: no key hides in a part of the schema that allows any name."""
+    schema = yaml.safe_load(SCHEMA.read_text(encoding="utf-8"))
+    patterns = set(schema_key_paths(schema))
+    tokens = documented_tokens(CONFIG_README.read_text(encoding="utf-8"))
+    for name in ("config.yaml", "smoke.yaml"):
+        config = yaml.safe_load((REPO / "config" / name).read_text(encoding="utf-8"))
+        paths = list(_config_key_paths(config))
+        assert len(paths) > 50
+        loose = [p for p in paths if not any(_matches(p, q) for q in patterns)]
+        assert not loose, f"config/{name}: key paths not in the schema: {loose}"
+        undocumented = [p for p in paths if not any(_matches(p, q) for q in tokens)]
+        assert not undocumented, f"config/{name}: not in config/README.md: {undocumented}"
+
+
 def test_readme_is_short_and_holds_the_two_commands():
     text = README.read_text(encoding="utf-8")
     n = len(text.splitlines())
