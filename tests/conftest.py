@@ -9,12 +9,41 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import gzip
+import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 RAW = Path(__file__).resolve().parents[1] / "data" / "raw"
+
+
+@pytest.fixture(autouse=True)
+def _snakemake_runs_are_marked_slow(request, monkeypatch):
+    """A test not marked ``slow`` that starts Snakemake in a subprocess fails, naming the mark.
+
+    ``pytest -m "not slow"`` is the edit loop (docs/DEVELOPING.md); every Snakemake run
+    belongs to the slow part. (A module- or session-scoped fixture that runs Snakemake is set
+    up before this fixture and is not seen: mark its tests slow too.)
+    """
+    if request.node.get_closest_marker("slow") is not None:
+        return
+    real_init = subprocess.Popen.__init__
+
+    def init(self, args, *rest, **kwargs):
+        if isinstance(args, (str, bytes)):
+            words = os.fsdecode(args).split()
+        else:
+            words = [os.fsdecode(w) for w in ([args] if isinstance(args, os.PathLike) else args)]
+        if any(Path(w).name == "snakemake" for w in words):
+            pytest.fail(
+                f"{request.node.nodeid} runs Snakemake ({' '.join(words)[:120]}"
+                "): mark it @pytest.mark.slow (docs/DEVELOPING.md)",
+                pytrace=False,
+            )
+        real_init(self, args, *rest, **kwargs)
+
+    monkeypatch.setattr(subprocess.Popen, "__init__", init)
 
 
 @pytest.fixture(scope="session")

@@ -15,10 +15,13 @@
 from __future__ import annotations
 
 import re
+import subprocess
+import sys
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
@@ -187,3 +190,13 @@ def test_every_benchmark_is_listed():
     scripts = [p.name for p in sorted((REPO / "benchmarks").glob("*.py"))]
     missing = [s for s in scripts if not s.startswith("_") and f"`{s}`" not in text]
     assert not missing, f"benchmarks/README.md does not list {missing}"
+
+
+def test_a_snakemake_run_in_a_test_not_marked_slow_fails():
+    """conftest.py's guard: this test is not marked slow, so starting Snakemake fails it
+    (the command is refused before it starts); another command runs as usual."""
+    with pytest.raises(pytest.fail.Exception, match="mark it @pytest.mark.slow"):
+        subprocess.run([sys.executable, "-m", "snakemake", "--version"], check=False)
+    with pytest.raises(pytest.fail.Exception, match="runs Snakemake"):
+        subprocess.run("snakemake -n", shell=True, check=False)
+    assert subprocess.run([sys.executable, "-c", "pass"], check=False).returncode == 0
