@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import WavetimeInputError, input_error
+from ..errors import Reason, WavetimeInputError, input_error
 from ..results import CANONICAL_TABLE, columns
 
 CANONICAL_COLUMNS = tuple(columns(CANONICAL_TABLE))
@@ -62,6 +62,15 @@ class ReaderLimits:
         Largest accepted backward move in one step (``x_{k+1} < x_k - max_backward_m`` is
         an error). Keep it below ``w dt`` for the smallest wave speed ``w`` calibrated,
         so that the wave equation (eq. 4) has a unique root.
+    negative_speed_tol_mps
+        GNSS-like speeds: a speed in ``[-negative_speed_tol_mps, 0)`` (a receiver at
+        standstill reports -0.02 m/s) is set to 0 and counted (``attrs["zeroed_speeds"]``);
+        a speed below ``-negative_speed_tol_mps`` is an error. 0.5 m/s is well above the
+        Doppler noise at standstill (a few cm/s) and well below any real reversing.
+    stationary_speed_mps
+        A leader-follower pair whose leader's mean speed over the run is below this is
+        *stationary* (a queue at a signal), flagged at ingest and counted
+        (:func:`wavetime.io._cuts.stationary_pairs`).
     """
 
     dt_s: float = 0.1
@@ -73,28 +82,51 @@ class ReaderLimits:
     spacing_tol_m: float = 0.0
     max_step_error_m: float = 5.0
     max_backward_m: float = 0.1
+    negative_speed_tol_mps: float = 0.5
+    stationary_speed_mps: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise input_error("ReaderLimits", f"field '{f.name}'", repr(value), "a number")
+                raise input_error(
+                    "ReaderLimits",
+                    f"field '{f.name}'",
+                    repr(value),
+                    "a number",
+                    reason=Reason.BAD_VALUE,
+                )
             if not math.isfinite(value) or value < 0:
                 raise input_error(
-                    "ReaderLimits", f"field '{f.name}'", repr(value), "a finite number >= 0"
+                    "ReaderLimits",
+                    f"field '{f.name}'",
+                    repr(value),
+                    "a finite number >= 0",
+                    reason=Reason.BAD_VALUE,
                 )
         if self.dt_s <= 0:
-            raise input_error("ReaderLimits", "field 'dt_s'", repr(self.dt_s), "a step > 0")
+            raise input_error(
+                "ReaderLimits",
+                "field 'dt_s'",
+                repr(self.dt_s),
+                "a step > 0",
+                reason=Reason.BAD_VALUE,
+            )
         if self.dt_tol_s >= self.dt_s / 2:
             raise input_error(
                 "ReaderLimits",
                 "field 'dt_tol_s'",
                 repr(self.dt_tol_s),
                 f"less than dt_s/2 = {self.dt_s / 2:g}",
+                reason=Reason.BAD_VALUE,
             )
         if int(self.min_vehicles) != self.min_vehicles or self.min_vehicles < 1:
             raise input_error(
-                "ReaderLimits", "field 'min_vehicles'", repr(self.min_vehicles), "an integer >= 1"
+                "ReaderLimits",
+                "field 'min_vehicles'",
+                repr(self.min_vehicles),
+                "an integer >= 1",
+                reason=Reason.BAD_VALUE,
             )
 
 
@@ -108,19 +140,31 @@ def _read_text(path: str | Path) -> str:
     try:
         raw = p.read_bytes()
     except FileNotFoundError:
-        raise input_error(p, "file", "no such file", "an existing trajectory file") from None
+        raise input_error(
+            p, "file", "no such file", "an existing trajectory file", reason=Reason.FILE
+        ) from None
     except IsADirectoryError:
-        raise input_error(p, "file", "a directory", "a trajectory file") from None
+        raise input_error(
+            p, "file", "a directory", "a trajectory file", reason=Reason.FILE
+        ) from None
     if raw[:2] == b"\x1f\x8b":
         try:
             raw = gzip.decompress(raw)
         except (OSError, EOFError, zlib.error) as exc:
             raise input_error(
-                p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
+                p,
+                "gzip stream",
+                f"a corrupt or truncated gzip file ({exc})",
+                "a valid gzip file",
+                reason=Reason.FILE,
             ) from None
     if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
         raise input_error(
-            p, "line 1", "a UTF-16 byte-order mark", "UTF-8 text (a UTF-8 BOM is accepted)"
+            p,
+            "line 1",
+            "a UTF-16 byte-order mark",
+            "UTF-8 text (a UTF-8 BOM is accepted)",
+            reason=Reason.FILE,
         )
     if raw.startswith(b"\xef\xbb\xbf"):
         raw = raw[3:]
@@ -134,6 +178,7 @@ def _read_text(path: str | Path) -> str:
             f"line {line}",
             f"bytes that are not UTF-8 ({bad!r} at byte {exc.start})",
             "UTF-8 text (a UTF-8 BOM is accepted)",
+            reason=Reason.FILE,
         ) from None
 
 
@@ -197,8 +242,11 @@ def _parser_error(path: Path, exc: Exception, expected: str) -> WavetimeInputErr
             f"line {m.group(2)}",
             f"{m.group(3)} fields (the header/first row has {m.group(1)})",
             expected,
+            reason=Reason.LAYOUT,
         )
-    return input_error(path, "file", f"text that cannot be parsed ({msg.strip()})", expected)
+    return input_error(
+        path, "file", f"text that cannot be parsed ({msg.strip()})", expected, reason=Reason.LAYOUT
+    )
 
 
 def _drop_blank_rows(df: pd.DataFrame) -> pd.DataFrame:
@@ -258,7 +306,11 @@ def _require_columns(
     if len(set(present)) != len(present):
         dup = next(c for c in present if present.count(c) > 1)
         raise input_error(
-            path, f"column '{dup}'", "the column name twice in the header", "each column name once"
+            path,
+            f"column '{dup}'",
+            "the column name twice in the header",
+            "each column name once",
+            reason=Reason.LAYOUT,
         )
     extra = [c for c in present if c not in required]
     for name in required:
@@ -275,6 +327,7 @@ def _require_columns(
             f"column '{name}'",
             f"{hint}; header has {present}",
             f"a column named '{name}'{what} (required: {', '.join(required)})",
+            reason=Reason.MISSING_COLUMN,
         )
 
 
@@ -285,7 +338,7 @@ def _numeric(
     if pd.api.types.is_bool_dtype(s):
         name = label or column
         where = name if name.startswith("column ") else f"column '{name}'"
-        raise input_error(path, where, "true/false values", "numbers")
+        raise input_error(path, where, "true/false values", "numbers", reason=Reason.NON_NUMERIC)
     if pd.api.types.is_numeric_dtype(s):
         return s.to_numpy(dtype=np.float64, na_value=np.nan)
     text = s.astype(str).str.strip()
@@ -302,6 +355,7 @@ def _numeric(
             _where(lines, i, column=label or column),
             f"non-numeric value {value!r}{hint}",
             "a number",
+            reason=Reason.NON_NUMERIC,
         )
     return num.to_numpy(dtype=np.float64, na_value=np.nan)
 
@@ -320,7 +374,9 @@ def _finite(
         found = (
             "an empty cell or NaN" if np.isnan(values[i]) else f"an infinite value ({values[i]})"
         )
-        raise input_error(path, _where(lines, i, column=column), found, expected)
+        raise input_error(
+            path, _where(lines, i, column=column), found, expected, reason=Reason.EMPTY_CELL
+        )
 
 
 def _check_delimiter(path: Path, line: str, line_no: int, expected_sep: str, expected: str) -> None:
@@ -340,4 +396,5 @@ def _check_delimiter(path: Path, line: str, line_no: int, expected_sep: str, exp
                 f"a single field {line[:80]!r}: the delimiter looks wrong (the line splits on "
                 f"{label} into {k} fields)",
                 expected,
+                reason=Reason.LAYOUT,
             )

@@ -8,7 +8,7 @@ from typing import Any
 
 import pandas as pd
 
-from ..errors import WavetimeInputError, input_error
+from ..errors import Reason, WavetimeInputError, carried_message, input_error, reason_of
 from ._shared import _DEFAULT_LIMITS, ReaderLimits
 from .openacc import read_openacc
 from .pairs import read_pairs
@@ -51,12 +51,18 @@ def read_trajectories(
         ``latlon_unit``, ``max_position_gap_s``, ``max_jump_m``, ``time_window_s``.
     """
     if fmt not in _READERS:
-        raise input_error(path, "format", repr(fmt), f"one of {sorted(_READERS)}")
+        raise input_error(
+            path, "format", repr(fmt), f"one of {sorted(_READERS)}", reason=Reason.BAD_OPTION
+        )
     unknown = sorted(set(options) - set(_READER_OPTIONS[fmt]))
     if unknown:
         allowed = ", ".join(_READER_OPTIONS[fmt]) or "none"
         raise input_error(
-            path, f"format '{fmt}' options", f"unknown option(s) {unknown}", f"options: {allowed}"
+            path,
+            f"format '{fmt}' options",
+            f"unknown option(s) {unknown}",
+            f"options: {allowed}",
+            reason=Reason.BAD_OPTION,
         )
     return _READERS[fmt](path, limits, **options)
 
@@ -89,7 +95,8 @@ def read_or_reject(
         ``"stop"``: a :class:`~wavetime.errors.WavetimeInputError` propagates (the step fails
         with its one-line message). ``"exclude"``: the run is kept out of the analysis — an
         empty canonical table is returned with the message, which downstream steps carry in
-        their metadata so the tables count the run as excluded, and why.
+        their metadata so the tables count the run as excluded, and why (the message ends
+        with its reason code, :func:`wavetime.errors.carried_message`).
 
     Returns
     -------
@@ -98,57 +105,37 @@ def read_or_reject(
     """
     if on_bad_input not in ("stop", "exclude"):
         raise input_error(
-            "config", "key 'reader.on_bad_input'", repr(on_bad_input), "'stop' or 'exclude'"
+            "config",
+            "key 'reader.on_bad_input'",
+            repr(on_bad_input),
+            "'stop' or 'exclude'",
+            reason=Reason.BAD_OPTION,
         )
     try:
         return read_trajectories(path, fmt, limits, **options), None
     except WavetimeInputError as exc:
         if on_bad_input == "stop":
             raise
-        return empty_canonical(), str(exc)
-
-
-#: (pattern in a reader's message, reason) — the first match names the reason of a rejection
-_REASONS = (
-    ("a backward move of", "backward move"),
-    ("a position jump", "position jump"),
-    ("a run cut into pieces", "pieces shorter than min_duration_s"),
-    ("a gap of", "gap longer than max_gap_s"),
-    ("without a usable position", "GNSS dropout"),
-    ("a sampling step of", "sampling step is not dt_s"),
-    ("a median step of", "sampling step is not dt_s"),
-    ("a run of", "run shorter than min_duration_s"),
-    ("follower (vehicle", "follower ahead of its leader"),
-    ("ahead of the leader", "follower ahead of its leader"),
-    ("speed", "speed out of range"),
-    ("no column", "missing column"),
-    ("non-numeric", "non-numeric cell"),
-    ("empty cell or NaN", "empty cell or NaN"),
-    ("vehicle(s)", "too few or missing vehicles"),
-    ("vehicles [", "too few or missing vehicles"),
-    ("degrees", "lat/lon in degrees"),
-)
+        return empty_canonical(), carried_message(exc)
 
 
 def rejection_reason(message: str) -> str:
-    """A short reason for a reader's rejection message (for counts by reason).
+    """The reason of a carried rejection message, as the summary prints it.
 
     Parameters
     ----------
     message
-        A :class:`~wavetime.errors.WavetimeInputError` message.
+        A rejection as carried in metadata (:func:`read_or_reject`,
+        :func:`wavetime.errors.carried_message`): it ends with the reader's reason code.
 
     Returns
     -------
     str
-        E.g. ``"position jump"``, ``"gap longer than max_gap_s"``; ``"other bad input"``
-        when no known pattern matches.
+        The :attr:`wavetime.errors.Reason.label` of that code (e.g. ``"position jump"``,
+        ``"gap longer than max_gap_s"``); ``"other bad input"`` for a message without a
+        code. The code is the one the reader raised; the text is never searched.
     """
-    found = message.split(": found ", 1)[-1]
-    for pattern, reason in _REASONS:
-        if pattern in found:
-            return reason
-    return "other bad input"
+    return reason_of(message).label
 
 
 def rejection_counts(messages: Sequence[str]) -> dict[str, int]:
@@ -160,24 +147,40 @@ def rejection_counts(messages: Sequence[str]) -> dict[str, int]:
     return dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0])))
 
 
-def rejection_summary(records: Mapping[str, Sequence[Mapping[str, Any]]]) -> list[str]:
+def rejection_summary(
+    records: Mapping[str, Sequence[Mapping[str, Any]]],
+    files: Mapping[str, Sequence[Mapping[str, Any]]] | None = None,
+) -> list[str]:
     """The end-of-run summary: runs read, kept, excluded, counted by reason, per data set.
 
     Parameters
     ----------
     records
         ``{dataset: [{"run": ..., "rejected": message or None, "split": dict or None}]}``
-        (the ingest metadata of every run that was read).
+        (the ingest metadata of every run that was read); a record may also carry
+        ``"stationary"`` (the run's stationary pairs, :func:`validate_canonical`) and
+        ``"zeroed_speeds"`` (small negative speeds set to 0).
+    files
+        ``{dataset: [file summary]}`` of the files of many runs (track files, run files
+        cut into pieces): ``file`` (name) and, where known, ``pieces, kept,
+        dropped_short, stationary, zeroed_speeds``, ``faults`` (``{reason code: n}``:
+        rows, records or stretches left out under ``on_bad_input: exclude``) and
+        ``groups`` (``[{"label": ..., "kept": n}]``: the recording periods and locations
+        a track file was split into).
 
     Returns
     -------
     list of str
         One line per data set (``"hefei: 10 runs read, 10 kept, 0 excluded"``), with the
-        excluded runs counted by reason and the runs cut at jumps or leader changes.
+        excluded runs counted by reason, the runs cut at jumps or leader changes, the
+        stationary pairs flagged, and per data set of many-run files the pieces dropped
+        as shorter than ``min_duration_s``, the faults left out (by reason), the files
+        that yielded no run (by name) and the periods/locations each file was split into.
     """
+    files = files or {}
     lines = []
-    for ds in sorted(records):
-        recs = list(records[ds])
+    for ds in sorted(set(records) | set(files)):
+        recs = list(records.get(ds, []))
         bad = [str(r["rejected"]) for r in recs if r.get("rejected")]
         kept_split = [r["split"] for r in recs if r.get("split") and not r.get("rejected")]
         cut = sum(1 for sp in kept_split if "runs" not in sp)  # longest piece kept
@@ -189,5 +192,56 @@ def rejection_summary(records: Mapping[str, Sequence[Mapping[str, Any]]]) -> lis
             line += f"; {cut} kept run(s) cut at jumps or leader changes (longest piece kept)"
         if pieces:
             line += f"; {pieces} kept run(s) are pieces of runs cut at jumps or leader changes"
+        dropped = _dropped_run_pieces(kept_split)
+        stationary = sum(1 for r in recs if r.get("stationary") and not r.get("rejected"))
+        zeroed = sum(int(r.get("zeroed_speeds") or 0) for r in recs)
+        line += _files_part(list(files.get(ds, [])), dropped, stationary, zeroed)
         lines.append(line)
     return lines
+
+
+def _dropped_run_pieces(splits: Sequence[Mapping[str, Any]]) -> int:
+    """Pieces of cut run files left out as shorter than ``min_duration_s`` (each file once)."""
+    seen: dict[str, int] = {}
+    for sp in splits:
+        key = repr(sp.get("runs") or sp)
+        kept = sp.get("runs")
+        n_kept = len(kept) if kept else 1
+        seen[key] = max(0, len(sp.get("pieces_s") or []) - n_kept)
+    return sum(seen.values())
+
+
+def _files_part(
+    files: Sequence[Mapping[str, Any]], dropped: int, stationary: int, zeroed: int
+) -> str:
+    """The many-run files' part of a summary line (:func:`rejection_summary`)."""
+    out = ""
+    dropped += sum(int(f.get("dropped_short") or 0) for f in files)
+    stationary += sum(int(f.get("stationary") or 0) for f in files)
+    zeroed += sum(int(f.get("zeroed_speeds") or 0) for f in files)
+    if dropped:
+        out += f"; {dropped} piece(s) dropped as shorter than min_duration_s"
+    if stationary:
+        out += f"; {stationary} stationary pair(s) flagged (leader hardly moves)"
+    if zeroed:
+        out += f"; {zeroed} small negative speed(s) set to 0"
+    faults: dict[str, int] = {}
+    for f in files:
+        for code, n in (f.get("faults") or {}).items():
+            label = Reason(code).label if code in _CODES else str(code)
+            faults[label] = faults.get(label, 0) + int(n)
+    if faults:
+        items = sorted(faults.items(), key=lambda kv: (-kv[1], kv[0]))
+        out += "; left out under exclude: " + ", ".join(f"{n} {r}" for r, n in items)
+    empty = [str(f["file"]) for f in files if f.get("kept") == 0]
+    if empty:
+        out += f"; {len(empty)} file(s) yielded no run: {', '.join(sorted(empty))}"
+    for f in files:
+        groups = f.get("groups") or []
+        if len(groups) > 1:
+            parts = ", ".join(f"{g['label']} {g.get('kept', 0)} run(s)" for g in groups)
+            out += f"; {f['file']} split into {len(groups)} periods/locations ({parts})"
+    return out
+
+
+_CODES = {r.value for r in Reason}

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.ndimage import median_filter
 from scipy.optimize import isotonic_regression
 
-from ..errors import input_error
+from ..errors import Reason, input_error
 from ._shared import _where
 
 if TYPE_CHECKING:
@@ -150,6 +150,7 @@ def _fuse(
             f"columns E{i}, N{i}",
             f"no usable position for vehicle {i}",
             "E/N fixes on the platoon path",
+            reason=Reason.GNSS_DROPOUT,
         )
     bounded = np.r_[-1, np.flatnonzero(inlier), n]
     for a, b in zip(bounded[:-1], bounded[1:], strict=True):
@@ -176,6 +177,7 @@ def _fuse(
                 f"position gaps of at most max_position_gap_s = {max_position_gap_s:g} s "
                 "(bridged by the speed integral); select other vehicles with vehicles=, or use "
                 "position_method='speed'",
+                reason=Reason.GNSS_DROPOUT,
             )
     # the low-frequency part from GNSS (running median of r over the inliers), the rest
     # from the speed integral
@@ -202,6 +204,7 @@ def _fuse(
             f"GNSS positions and Doppler speed agreeing to max_jump_m = {max_jump_m:g} m per "
             f"{_PATH_MISMATCH_WINDOW_S:g} s; leave the vehicle out with vehicles=, or raise "
             "max_jump_m to keep the GNSS positions as recorded",
+            reason=Reason.POSITION_JUMP,
         )
     return isotonic_regression(integral + r_full, increasing=True).x
 
@@ -233,6 +236,7 @@ def _path_positions(
             f"columns E{lead}, N{lead}",
             "a leader that never moves 5 m from its first position",
             "a moving platoon (or use position_method='speed')",
+            reason=Reason.GNSS_GEOMETRY,
         )
     u0 = lead_pts[moved[0]] - lead_pts[0]
     u0 /= np.hypot(*u0)
@@ -255,6 +259,7 @@ def _path_positions(
             found,
             "the last vehicle to drive through the leader's starting point, so the path behind "
             "the leader is known (or use position_method='speed')",
+            reason=Reason.GNSS_GEOMETRY,
         )
     ext = last_pts[: reach[0]]
     ext = ext[_travel_thin(t[last_rows][: reach[0]], num[f"Speed{last}"][last_rows][: reach[0]])]
@@ -264,7 +269,11 @@ def _path_positions(
     S -= S[len(ext)]
     if len(V) < 2:
         raise input_error(
-            p, f"columns E{lead}, N{lead}", "a path of fewer than 2 points", "a moving platoon"
+            p,
+            f"columns E{lead}, N{lead}",
+            "a path of fewer than 2 points",
+            "a moving platoon",
+            reason=Reason.GNSS_GEOMETRY,
         )
 
     coarse = _thin(V, _PATH_COARSE_M)
@@ -302,6 +311,7 @@ def _path_positions(
                 f"vehicle {i} more than {_PATH_MAX_SPACING_M:g} m behind vehicle {i - 1} along "
                 "the path",
                 "car-following spacings (or use position_method='speed')",
+                reason=Reason.GNSS_GEOMETRY,
             )
         s_proj = np.full(len(r_all), np.nan)
         s_proj[hx] = s_xy
@@ -351,6 +361,7 @@ def _speed_positions(
                     f"columns E{i}, N{i}, E{j}, N{j}",
                     f"no row where vehicles {j} and {i} both have a position",
                     "E/N for the initial offset",
+                    reason=Reason.GNSS_DROPOUT,
                 )
             chord = np.hypot(
                 num[f"E{j}"][common] - num[f"E{i}"][common],

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import Reason, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     LINE_COLUMN,
@@ -67,11 +67,13 @@ def _read_csv(p: Path, required: Sequence[str], expected: str) -> tuple[pd.DataF
     try:
         header = pd.read_csv(p, nrows=0, encoding="utf-8-sig")
     except FileNotFoundError:
-        raise input_error(p, "file", "no such file", expected) from None
+        raise input_error(p, "file", "no such file", expected, reason=Reason.FILE) from None
     except pd.errors.EmptyDataError:
-        raise input_error(p, "file", "an empty file", expected) from None
+        raise input_error(p, "file", "an empty file", expected, reason=Reason.FILE) from None
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
-        raise input_error(p, "line 1", f"an unreadable header ({exc})", expected) from None
+        raise input_error(
+            p, "line 1", f"an unreadable header ({exc})", expected, reason=Reason.LAYOUT
+        ) from None
     names = [str(c) for c in header.columns]
     for name in required:
         if name not in names:
@@ -82,6 +84,7 @@ def _read_csv(p: Path, required: Sequence[str], expected: str) -> tuple[pd.DataF
                 f"column '{name}'",
                 f"no such column{hint}; header has {names}",
                 f"a column '{name}' ({expected})",
+                reason=Reason.MISSING_COLUMN,
             )
     try:
         df = pd.read_csv(p, usecols=list(required), encoding="utf-8-sig")
@@ -89,10 +92,12 @@ def _read_csv(p: Path, required: Sequence[str], expected: str) -> tuple[pd.DataF
         raise _parser_error(p, exc, expected) from None
     except UnicodeDecodeError as exc:
         raise input_error(
-            p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text"
+            p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text", reason=Reason.FILE
         ) from None
     if df.empty:
-        raise input_error(p, "line 1", "a header row only, no data rows", expected)
+        raise input_error(
+            p, "line 1", "a header row only, no data rows", expected, reason=Reason.LAYOUT
+        )
     return df, np.arange(len(df), dtype=np.int64) + 2
 
 
@@ -107,7 +112,13 @@ def _numbers(
             bad = np.flatnonzero(v != np.round(v))
             if bad.size:
                 i = int(bad[0])
-                raise input_error(p, _where(lines, i, column=str(col)), f"{v[i]:g}", "an integer")
+                raise input_error(
+                    p,
+                    _where(lines, i, column=str(col)),
+                    f"{v[i]:g}",
+                    "an integer",
+                    reason=Reason.BAD_VALUE,
+                )
         out[str(col)] = v
     return out
 
@@ -159,7 +170,13 @@ def read_highd(
     dt = float(dt_s)
     fps = float(frame_rate_hz)
     if not (np.isfinite(dt) and dt > 0 and np.isfinite(fps) and fps > 0):
-        raise input_error(p, "arguments", f"dt_s={dt_s!r}, frame_rate_hz={frame_rate_hz!r}", "> 0")
+        raise input_error(
+            p,
+            "arguments",
+            f"dt_s={dt_s!r}, frame_rate_hz={frame_rate_hz!r}",
+            "> 0",
+            reason=Reason.BAD_OPTION,
+        )
     df, lines = _read_csv(p, _TRACK_COLS, "a highD tracks file")
     v = _numbers(p, df, lines, ("frame", "id", "precedingId", "laneId"))
     del df
@@ -185,6 +202,7 @@ def read_highd(
             f"line {int(lines[i + 1])}",
             f"vehicle {int(vid[i])} at frame {int(frame[i])} again (also line {int(lines[i])})",
             "one row per vehicle and frame",
+            reason=Reason.DUPLICATE_RECORD,
         )
     out = _resample(vid, frame, front, speed, lead, lane, lines, dt, fps)
     if lanes is not None:
@@ -197,6 +215,7 @@ def read_highd(
                 "column 'laneId'",
                 f"no rows in lane(s) {absent} (lanes present: {present})",
                 f"rows in lanes {wanted}",
+                reason=Reason.BAD_OPTION,
             )
         out = out.loc[out["lane"].isin(wanted)].reset_index(drop=True)
     out.attrs.update(dt_s=dt, source=str(p), frame_rate_hz=fps)
@@ -207,7 +226,11 @@ def _meta_of(p: Path) -> Path:
     name = p.name
     if "_tracks" not in name:
         raise input_error(
-            p, "file name", f"{name!r} without '_tracks'", "{id}_tracks.csv, or give meta_path"
+            p,
+            "file name",
+            f"{name!r} without '_tracks'",
+            "{id}_tracks.csv, or give meta_path",
+            reason=Reason.LAYOUT,
         )
     i = name.rindex("_tracks")
     return p.with_name(name[:i] + "_tracksMeta" + name[i + len("_tracks") :])
@@ -227,13 +250,23 @@ def _directions(
     bad = np.flatnonzero((mdir != 1) & (mdir != 2))
     if bad.size:
         i = int(bad[0])
-        raise input_error(m, _where(mlines, i, column="drivingDirection"), f"{mdir[i]}", "1 or 2")
+        raise input_error(
+            m,
+            _where(mlines, i, column="drivingDirection"),
+            f"{mdir[i]}",
+            "1 or 2",
+            reason=Reason.BAD_VALUE,
+        )
     o = np.argsort(mid, kind="stable")
     mid_s, mdir_s = mid[o], mdir[o]
     rep = np.flatnonzero(mid_s[1:] == mid_s[:-1])
     if rep.size:
         raise input_error(
-            m, "column 'id'", f"vehicle {int(mid_s[rep[0]])} twice", "one row per vehicle"
+            m,
+            "column 'id'",
+            f"vehicle {int(mid_s[rep[0]])} twice",
+            "one row per vehicle",
+            reason=Reason.DUPLICATE_RECORD,
         )
     j = np.minimum(np.searchsorted(mid_s, vid), mid_s.size - 1)
     missing = np.flatnonzero(mid_s[j] != vid)
@@ -244,6 +277,7 @@ def _directions(
             _where(lines, i, column="id"),
             f"vehicle {int(vid[i])}, absent from {m.name}",
             "every vehicle of the tracks file in its tracksMeta file",
+            reason=Reason.LAYOUT,
         )
     return mdir_s[j]
 
@@ -258,6 +292,7 @@ def _check_speed(p: Path, speed: np.ndarray, lines: np.ndarray, limits: ReaderLi
             f"a speed of {speed[i]:g} m/s along the driving direction",
             f"0 <= speed <= max_speed_mps = {limits.max_speed_mps:g} m/s "
             "(xVelocity < 0 for drivingDirection 1, > 0 for 2)",
+            reason=Reason.SPEED_TOO_HIGH,
         )
 
 

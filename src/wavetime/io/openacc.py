@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import Reason, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     CANONICAL_COLUMNS,
@@ -56,6 +56,7 @@ def _parse_openacc(path: str | Path) -> _OpenACC:
             "file",
             "an empty file",
             "OpenACC metadata rows, a header starting with 'Time', data rows",
+            reason=Reason.FILE,
         )
     head = _lines_head(text, 12)
     header_idx = None
@@ -72,12 +73,14 @@ def _parse_openacc(path: str | Path) -> _OpenACC:
                     f"line {i + 1}",
                     f"a header separated by ';' ({line[:60]!r}...): the delimiter looks wrong",
                     "comma-separated columns",
+                    reason=Reason.LAYOUT,
                 )
         raise input_error(
             p,
             "lines 1-11",
             "no header row starting with 'Time'",
             "OpenACC layout: metadata rows (Date, Vehicle_order, ...), then 'Time,Speed1,...'",
+            reason=Reason.LAYOUT,
         )
     meta_rows = []
     for line in head[:header_idx]:
@@ -97,7 +100,11 @@ def _parse_openacc(path: str | Path) -> _OpenACC:
     if len(set(cols)) != len(cols):
         dup = next(c for c in cols if cols.count(c) > 1)
         raise input_error(
-            p, f"line {header_idx + 1}, column '{dup}'", "the column name twice", "each column once"
+            p,
+            f"line {header_idx + 1}, column '{dup}'",
+            "the column name twice",
+            "each column once",
+            reason=Reason.LAYOUT,
         )
     lines_all = np.arange(len(data), dtype=np.int64) + header_idx + 2
     keep = _drop_blank_rows(data).index
@@ -109,6 +116,7 @@ def _parse_openacc(path: str | Path) -> _OpenACC:
             f"line {header_idx + 1}",
             "a header row only, no data rows",
             "10 Hz data rows below the header",
+            reason=Reason.LAYOUT,
         )
     present = sorted(int(m.group(1)) for c in cols if (m := re.fullmatch(r"Speed(\d+)", c)))
     if not present:
@@ -118,6 +126,7 @@ def _parse_openacc(path: str | Path) -> _OpenACC:
             f"line {header_idx + 1} (header)",
             "no Speed<i> column" + (f" (closest: '{near}')" if near else ""),
             "columns Speed1, Speed2, ... (one per vehicle)",
+            reason=Reason.MISSING_COLUMN,
         )
     return _OpenACC(p, meta_rows, data, lines, present)
 
@@ -140,7 +149,11 @@ def _meta_dict(acc: _OpenACC) -> dict[str, Any]:
             out["date"] = f"{y:04d}-{mth:02d}-{d:02d}"
         except (ValueError, TypeError):
             raise input_error(
-                p, "metadata row 'Date'", repr(",".join(date)), "Date,DD,MM,YYYY"
+                p,
+                "metadata row 'Date'",
+                repr(",".join(date)),
+                "Date,DD,MM,YYYY",
+                reason=Reason.LAYOUT,
             ) from None
     out["vehicle_order"] = [v for v in rows.get("vehicle_order", []) if v]
     nv = rows.get("number_of_vehicles")
@@ -149,7 +162,11 @@ def _meta_dict(acc: _OpenACC) -> dict[str, Any]:
             out["number_of_vehicles"] = int(float(nv[0]))
         except ValueError:
             raise input_error(
-                p, "metadata row 'Number_of_vehicles'", repr(nv[0]), "an integer"
+                p,
+                "metadata row 'Number_of_vehicles'",
+                repr(nv[0]),
+                "an integer",
+                reason=Reason.LAYOUT,
             ) from None
     acc_flag = rows.get("acc")
     if acc_flag and acc_flag[0] != "":
@@ -157,7 +174,11 @@ def _meta_dict(acc: _OpenACC) -> dict[str, Any]:
             out["acc"] = int(float(acc_flag[0]))
         except ValueError:
             raise input_error(
-                p, "metadata row 'ACC'", repr(acc_flag[0]), "0 (human), 1 (ACC), 2 (mixed) or blank"
+                p,
+                "metadata row 'ACC'",
+                repr(acc_flag[0]),
+                "0 (human), 1 (ACC), 2 (mixed) or blank",
+                reason=Reason.LAYOUT,
             ) from None
     ds = rows.get("distance_setting")
     if ds:
@@ -225,11 +246,16 @@ def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]
             "not a real leader-follower pair)",
             "vehicles 1..N without holes; select a contiguous block with vehicles=, e.g. "
             + " or ".join(f"vehicles={b}" for b in blocks),
+            reason=Reason.VEHICLE_MISSING,
         )
     sel = [int(v) for v in vehicles]
     if not sel:
         raise input_error(
-            p, "argument 'vehicles'", "an empty selection", f"a contiguous block of {present}"
+            p,
+            "argument 'vehicles'",
+            "an empty selection",
+            f"a contiguous block of {present}",
+            reason=Reason.BAD_OPTION,
         )
     unknown = [v for v in sel if v not in present]
     if unknown:
@@ -238,6 +264,7 @@ def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]
             "argument 'vehicles'",
             f"vehicle(s) {unknown} with no Speed<i> column",
             f"platoon positions among {present}",
+            reason=Reason.BAD_OPTION,
         )
     if sel != list(range(sel[0], sel[0] + len(sel))):
         raise input_error(
@@ -247,6 +274,7 @@ def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]
             "consecutive platoon positions in increasing order (contiguous blocks: "
             + ", ".join(map(str, blocks))
             + ")",
+            reason=Reason.BAD_OPTION,
         )
     return sel
 
@@ -264,6 +292,7 @@ def _numeric_block(acc: _OpenACC, columns: Sequence[str]) -> dict[str, np.ndarra
                 _where(acc.lines, i, column=c),
                 f"an infinite value ({values[i]})",
                 "a finite number or an empty cell",
+                reason=Reason.EMPTY_CELL,
             )
         out[c] = values
     return out
@@ -273,7 +302,11 @@ def _check_latlon(acc: _OpenACC, unit: str) -> None:
     """Reject Lat/Lon outside the range of ``unit`` (radians per the OpenACC notes)."""
     if unit not in ("rad", "deg"):
         raise input_error(
-            acc.path, "argument 'latlon_unit'", repr(unit), "'rad' (OpenACC documentation) or 'deg'"
+            acc.path,
+            "argument 'latlon_unit'",
+            repr(unit),
+            "'rad' (OpenACC documentation) or 'deg'",
+            reason=Reason.BAD_OPTION,
         )
     lat_max, lon_max = (math.pi / 2, math.pi) if unit == "rad" else (90.0, 180.0)
     for c in acc.data.columns:
@@ -295,12 +328,14 @@ def _check_latlon(acc: _OpenACC, unit: str) -> None:
                     "like degrees",
                     "radians, as the OpenACC documentation specifies (a file known to store "
                     "degrees, like the ZalaZone campaign, is read with latlon_unit='deg')",
+                    reason=Reason.LATLON_DEGREES,
                 )
             raise input_error(
                 acc.path,
                 _where(acc.lines, i, column=c),
                 f"{values[i]:.8g}",
                 f"degrees within +-{limit:g} (latlon_unit='deg')",
+                reason=Reason.BAD_VALUE,
             )
 
 
@@ -415,7 +450,11 @@ def read_openacc(
     p = acc.path
     if position_method not in ("path", "speed"):
         raise input_error(
-            p, "argument 'position_method'", repr(position_method), "'path' or 'speed'"
+            p,
+            "argument 'position_method'",
+            repr(position_method),
+            "'path' or 'speed'",
+            reason=Reason.BAD_OPTION,
         )
     sel = _select_vehicles(acc, vehicles)
     _check_vehicle_columns(acc, sel)
@@ -472,7 +511,13 @@ def _check_vehicle_columns(acc: _OpenACC, sel: list[int]) -> None:
     p = acc.path
     cols = list(acc.data.columns)
     if "Time" not in cols:
-        raise input_error(p, "column 'Time'", "no column 'Time'", "a column named 'Time'")
+        raise input_error(
+            p,
+            "column 'Time'",
+            "no column 'Time'",
+            "a column named 'Time'",
+            reason=Reason.MISSING_COLUMN,
+        )
     for i in sel:
         need = [f"Speed{i}", f"E{i}", f"N{i}"]
         missing = [c for c in need if c not in cols]
@@ -483,6 +528,7 @@ def _check_vehicle_columns(acc: _OpenACC, sel: list[int]) -> None:
                 f"Speed{i} but no column(s) {', '.join(missing)}",
                 f"Speed{i}, E{i} and N{i} for every vehicle read "
                 "(a vehicle without data has no columns at all)",
+                reason=Reason.MISSING_COLUMN,
             )
 
 
@@ -506,6 +552,7 @@ def _check_time_column(acc: _OpenACC, time_all: np.ndarray, limits: ReaderLimits
             _where(acc.lines, k + 1, column="Time"),
             what,
             "Time increasing from row to row",
+            reason=Reason.TIME_ORDER,
         )
 
 
@@ -540,6 +587,7 @@ def _kept_rows(
                 "argument 'time_window_s'",
                 f"[{lo}, {hi}]",
                 "[start, end] with end > start (s after the first row)",
+                reason=Reason.BAD_OPTION,
             )
         rel = time_all - time_all[0]
         all_ok &= (rel >= lo - 1e-9) & (rel <= hi + 1e-9)
@@ -550,6 +598,7 @@ def _kept_rows(
             "data rows",
             "no row where every selected vehicle has data",
             "rows with Speed (and E, N) of all vehicles",
+            reason=Reason.GNSS_DROPOUT,
         )
     first, last = int(ok_rows[0]), int(ok_rows[-1])
     span = np.arange(first, last + 1)
@@ -606,6 +655,7 @@ def openacc_ivs_check(
             "argument 'vehicles'",
             f"{list(vehicles)}",
             f"one file suffix per canonical vehicle {ids}",
+            reason=Reason.BAD_OPTION,
         )
     suffix = {k: int(s) for k, s in zip(ids, vehicles, strict=True)}
     wide_x = df_canonical.pivot(index="time_s", columns="vehicle", values="position_m").sort_index()
@@ -613,7 +663,11 @@ def openacc_ivs_check(
     s1 = suffix[ids[0]]
     if f"Speed{s1}" not in acc.data.columns:
         raise input_error(
-            p, f"column 'Speed{s1}'", "no such column", "the file df_canonical was read from"
+            p,
+            f"column 'Speed{s1}'",
+            "no such column",
+            "the file df_canonical was read from",
+            reason=Reason.MISSING_COLUMN,
         )
     file_v = _numeric(p, acc.data[f"Speed{s1}"], f"Speed{s1}", acc.lines)
     can_v = wide_v[ids[0]].to_numpy()
@@ -624,6 +678,7 @@ def openacc_ivs_check(
             "data rows",
             f"{n_f} rows, fewer than the {n_c} samples of df_canonical",
             "the file df_canonical was read from",
+            reason=Reason.LAYOUT,
         )
     K = min(n_c, 300)
     win = np.lib.stride_tricks.sliding_window_view(file_v, K)[: n_f - n_c + 1]
@@ -636,6 +691,7 @@ def openacc_ivs_check(
             f"column 'Speed{s1}'",
             "no alignment with vehicle 1's speed_mps in df_canonical",
             "df_canonical read from this file (check vehicles=)",
+            reason=Reason.OTHER,
         )
     rows = np.arange(o, o + n_c)
     out = []

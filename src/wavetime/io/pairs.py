@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import Reason, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     LINE_COLUMN,
@@ -57,7 +57,11 @@ def _time_from_column1(
     """
     if time_column not in TIME_COLUMN_CHOICES:
         raise input_error(
-            p, "option 'time_column'", repr(time_column), f"one of {list(TIME_COLUMN_CHOICES)}"
+            p,
+            "option 'time_column'",
+            repr(time_column),
+            f"one of {list(TIME_COLUMN_CHOICES)}",
+            reason=Reason.BAD_OPTION,
         )
     dt, tol = limits.dt_s, limits.dt_tol_s
     step = float(np.median(np.diff(col1))) if col1.size > 1 else float("nan")
@@ -78,6 +82,7 @@ def _time_from_column1(
                 f"a frame index or a time in s sampled at dt_s (if the data are sampled every "
                 f"{step:.6g} s, set dt_s: {step:.6g}; to force a reading set "
                 f"{key}: frame or seconds)",
+                reason=Reason.SAMPLING_STEP,
             )
     elif time_column == "frame" and not looks_frame and looks_seconds:
         raise input_error(
@@ -85,6 +90,7 @@ def _time_from_column1(
             f"line {int(lines[0])}, column 1 (frame)",
             f"a median step of {step:.6g}, which is dt_s: column 1 looks like a time in seconds",
             f"frames numbered 1, 2, 3, ... with {key}: frame (set it to seconds or auto)",
+            reason=Reason.SAMPLING_STEP,
         )
     if time_column == "frame":
         return (col1 - col1[0]) * dt
@@ -146,12 +152,14 @@ def read_pairs(
         + f" (or the {_N_NGSIM_PAIR}-column NGSIM pair layout)"
     )
     if first is None:
-        raise input_error(p, "file", "an empty file", expected)
+        raise input_error(p, "file", "an empty file", expected, reason=Reason.FILE)
     n_lead, line = first
     _check_delimiter(p, line, n_lead + 1, " ", expected)
     n_fields = len(line.split())
     if n_fields not in (len(_PAIRS_COLUMNS), _N_NGSIM_PAIR):
-        raise input_error(p, f"line {n_lead + 1}", f"{n_fields} fields", expected)
+        raise input_error(
+            p, f"line {n_lead + 1}", f"{n_fields} fields", expected, reason=Reason.LAYOUT
+        )
     try:
         df = pd.read_csv(
             io.StringIO(text),
@@ -192,6 +200,7 @@ def read_pairs(
                 f"line {int(lines[i])}, column 8 (follower id)",
                 f"follower id {foll[i]:g} after {foll[0]:g}",
                 "one follower per file",
+                reason=Reason.LAYOUT,
             )
         time = np.arange(len(foll), dtype=np.float64) * NGSIM_FRAME_S
         lead_id = col["leader id"]

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import Reason, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     CANONICAL_COLUMNS,
@@ -67,6 +67,7 @@ def read_tidy(
             "file",
             "an empty file",
             f"a header row ({','.join(CANONICAL_COLUMNS)}) and data rows",
+            reason=Reason.FILE,
         )
     n_lead, header = first
     expected_header = f"comma-separated columns {', '.join(CANONICAL_COLUMNS)}"
@@ -87,6 +88,7 @@ def read_tidy(
             "file",
             "an empty file",
             f"a header row ({','.join(CANONICAL_COLUMNS)}) and data rows",
+            reason=Reason.FILE,
         ) from None
     except pd.errors.ParserError as exc:
         raise _parser_error(
@@ -100,6 +102,10 @@ def read_tidy(
     df[LINE_COLUMN] = lines[keep]
     if df.empty:
         raise input_error(
-            p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
+            p,
+            f"line {n_lead + 1}",
+            "a header row only, no data rows",
+            "data rows below the header",
+            reason=Reason.LAYOUT,
         )
     return validate_canonical(df, p, limits, split_at_jumps=split_at_jumps, keep_pieces=keep_pieces)

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pandas as pd
 
-from ..errors import WavetimeInputError, input_error
+from ..errors import Reason, input_error
+from ._cuts import _check_motion, _grid_cuts, stationary_pairs
 from ._shared import (
     _DEFAULT_LIMITS,
     CANONICAL_COLUMNS,
@@ -25,6 +28,9 @@ def validate_canonical(
     split_at_jumps: bool = False,
     cuts: np.ndarray | None = None,
     keep_pieces: str = "longest",
+    *,
+    split_at_gaps: bool = False,
+    source_vehicles: Sequence[int] | None = None,
 ) -> pd.DataFrame:
     """Check a candidate canonical table and return it sorted, gap-filled and typed.
 
@@ -69,6 +75,16 @@ def validate_canonical(
         at ``k * dt_s`` after the run's); each piece's ``time_s`` starts at 0, and its
         spacing is checked on its own. A run that is not cut keeps its name. The record
         ``attrs["split"]`` then has ``kept_s`` per kept piece and the piece ``runs``.
+    split_at_gaps
+        Instead of raising on a gap longer than ``max_gap_s``, cut the run around it: the
+        samples inside the gap are left out for every vehicle and every piece of at least
+        ``min_duration_s`` is kept as its own run, named as with ``keep_pieces="all"``
+        (``attrs["split"]["n_gaps"]`` counts the gaps). Vehicles that start late or end
+        early are then cut to the stretch all of them share.
+    source_vehicles
+        The source file's number of each vehicle ``1..N`` (e.g. the OpenACC suffixes of a
+        ``vehicles=`` selection): messages name the file's numbers, not the platoon
+        positions.
 
     Returns
     -------
@@ -78,6 +94,9 @@ def validate_canonical(
         piece, then vehicle and ``time_s``); ``time_s = k * dt_s`` from 0
         at the run's first sample (paper: ``t = m dt``, section 3.1); gaps up to
         ``max_gap_s`` linearly interpolated (their count in ``attrs["filled_samples"]``).
+        ``attrs["zeroed_speeds"]``: small negative speeds set to 0
+        (``limits.negative_speed_tol_mps``); ``attrs["stationary_pairs"]``: the stationary
+        pairs of each kept run (:func:`wavetime.io._cuts.stationary_pairs`).
 
     Raises
     ------
@@ -87,51 +106,120 @@ def validate_canonical(
     if not isinstance(df, pd.DataFrame):
         raise TypeError(f"validate_canonical expects a pandas DataFrame, got {type(df).__name__}")
     if len(df) == 0:
-        raise input_error(source, "data", "no data rows", "one row per vehicle and time step")
+        raise input_error(
+            source,
+            "data",
+            "no data rows",
+            "one row per vehicle and time step",
+            reason=Reason.LAYOUT,
+        )
+    if keep_pieces not in ("longest", "all"):
+        raise input_error(
+            source,
+            "option 'keep_pieces'",
+            repr(keep_pieces),
+            "'longest' or 'all'",
+            reason=Reason.BAD_OPTION,
+        )
     _require_columns(source, list(df.columns), CANONICAL_COLUMNS)
     work = df.reset_index(drop=True)
     lines = _source_lines(work)
     run = _check_run(work, source, lines)
     vehicle, time, position, speed = _check_numbers(work, source, lines)
+    speed = speed.copy()  # small negative speeds are set to 0 below
     ids = np.unique(vehicle)
     _check_vehicles(ids, source, limits)
-    _check_speed(speed, vehicle, time, source, lines, limits)
+    labels = _labels(ids, source_vehicles, source)
+    zeroed = _check_speed(speed, vehicle, time, source, lines, limits, labels)
     t0 = float(time.min())
     per_vehicle: dict[int, _VehicleSamples] = {}
+    gaps: list[tuple[int, int]] = []
     for v in ids:
         rows = np.flatnonzero(vehicle == v)
-        m = _check_vehicle_time(time, rows, int(v), t0, source, lines, limits)
+        m, long_gaps = _check_vehicle_time(
+            time, rows, labels[int(v) - 1], t0, source, lines, limits, split_at_gaps
+        )
+        gaps += long_gaps
         per_vehicle[int(v)] = (m, position[rows], speed[rows], rows)
-    ref = _check_common_span(per_vehicle, t0, source, limits)
-    pos_grid, spd_grid, line_grid, filled = _fill_grid(per_vehicle, ids, ref, lines)
+    ref = _check_common_span(per_vehicle, t0, source, limits, labels, split_at_gaps)
+    pos_grid, spd_grid, line_grid, present = _fill_grid(per_vehicle, ids, ref, lines)
     n_steps = ref[1] - ref[0] + 1
+    holes = _holes(gaps, ref)
     given_cuts = _grid_cuts(cuts, vehicle, time, t0, ref, limits)
-    if not split_at_jumps and given_cuts.size == 0:
+    if not split_at_jumps and given_cuts.size == 0 and not holes:
         # the follower-ahead check first, as before the motion check existed
         times = np.round(np.arange(n_steps) * limits.dt_s, 9)
-        _check_spacing(pos_grid, line_grid, times, run, source, limits)
-    if keep_pieces not in ("longest", "all"):
-        raise input_error(source, "option 'keep_pieces'", repr(keep_pieces), "'longest' or 'all'")
+        _check_spacing(pos_grid, line_grid, times, run, source, limits, labels)
     pieces, split = _check_motion(
-        pos_grid, spd_grid, line_grid, ids, given_cuts, source, limits, split_at_jumps, t0
+        pos_grid,
+        spd_grid,
+        line_grid,
+        labels,
+        given_cuts,
+        source,
+        limits,
+        split_at_jumps,
+        t0,
+        holes,
     )
-    if keep_pieces == "longest" or split is None:
+    every_piece = keep_pieces == "all" or split_at_gaps
+    if not every_piece or split is None:
         pieces, names = pieces[:1], [run]
     else:
         pieces = sorted(pieces)
         names = [f"{run}_t{lo}" for lo, _ in pieces]
     frames = [
-        _piece_table(name, ids, (pos_grid, spd_grid, line_grid), lo, hi, source, limits)
+        _piece_table(name, ids, (pos_grid, spd_grid, line_grid), lo, hi, source, limits, labels)
         for name, (lo, hi) in zip(names, pieces, strict=True)
     ]
     out = frames[0] if len(frames) == 1 else pd.concat(frames, ignore_index=True)
-    if keep_pieces == "all" and split is not None:
-        dt = limits.dt_s
+    dt = limits.dt_s
+    if every_piece and split is not None:
         split["kept_s"] = [[round(lo * dt, 9), round((hi - 1) * dt, 9)] for lo, hi in pieces]
         split["runs"] = names
-    out.attrs["filled_samples"] = int(filled)
+    out.attrs["filled_samples"] = int(sum(int((~present[:, lo:hi]).sum()) for lo, hi in pieces))
+    if zeroed:
+        out.attrs["zeroed_speeds"] = zeroed
+    stationary = [
+        {"run": name, **pair}
+        for name, (lo, hi) in zip(names, pieces, strict=True)
+        for pair in stationary_pairs(pos_grid[:, lo:hi], dt, labels, limits)
+    ]
+    if stationary:
+        out.attrs["stationary_pairs"] = stationary
     if split is not None:
         out.attrs["split"] = split
+    return out
+
+
+def _labels(ids: np.ndarray, source_vehicles: Sequence[int] | None, source: object) -> list[int]:
+    """The source file's number of each vehicle ``1..N`` (messages name these)."""
+    if source_vehicles is None:
+        return [int(v) for v in ids]
+    labels = [int(v) for v in source_vehicles]
+    if len(labels) != len(ids):
+        raise input_error(
+            source,
+            "argument 'source_vehicles'",
+            f"{labels}",
+            f"one source number per vehicle 1..{len(ids)}",
+            reason=Reason.BAD_OPTION,
+        )
+    return labels
+
+
+def _holes(gaps: Sequence[tuple[int, int]], ref: tuple[int, int]) -> list[tuple[int, int]]:
+    """The long gaps ``(a, b)`` (absolute grid indices of the samples around them) as
+    merged holes on the run's grid (relative to ``ref[0]``), inside the run."""
+    out: list[tuple[int, int]] = []
+    for a, b in sorted(gaps):
+        a, b = max(a, ref[0]) - ref[0], min(b, ref[1]) - ref[0]
+        if b - a < 2:
+            continue
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
     return out
 
 
@@ -143,13 +231,14 @@ def _piece_table(
     hi: int,
     source: object,
     limits: ReaderLimits,
+    labels: Sequence[int],
 ) -> pd.DataFrame:
     """The canonical table of the grid steps ``[lo, hi)`` of the (position, speed, source
     line) grids, named ``run``, its spacing checked."""
     pos, spd, line = (g[:, lo:hi] for g in grids)
     n_steps = hi - lo
     times = np.round(np.arange(n_steps) * limits.dt_s, 9)
-    _check_spacing(pos, line, times, run, source, limits)
+    _check_spacing(pos, line, times, run, source, limits, labels)
     n_veh = len(ids)
     return pd.DataFrame(
         {
@@ -184,6 +273,7 @@ def _check_run(work: pd.DataFrame, source: object, lines: np.ndarray | None) -> 
             _where(lines, int(missing_run[0]), column="run"),
             "an empty run name",
             "a run identifier",
+            reason=Reason.EMPTY_CELL,
         )
     run_values = pd.unique(run_text)
     if len(run_values) > 1:
@@ -193,6 +283,7 @@ def _check_run(work: pd.DataFrame, source: object, lines: np.ndarray | None) -> 
             _where(lines, i, column="run"),
             f"a second run {run_values[1]!r} (the first rows are run {run_values[0]!r})",
             "one run per file (split the file by run)",
+            reason=Reason.LAYOUT,
         )
     return str(run_values[0])
 
@@ -211,6 +302,7 @@ def _check_numbers(
             _where(lines, i, column="vehicle"),
             f"vehicle {vehicle[i]:g}",
             "an integer platoon position >= 1 (1 = leader)",
+            reason=Reason.BAD_VALUE,
         )
     time = _numeric(source, work["time_s"], "time_s", lines)
     position = _numeric(source, work["position_m"], "position_m", lines)
@@ -229,6 +321,7 @@ def _check_vehicles(ids: np.ndarray, source: object, limits: ReaderLimits) -> No
             f"only {len(ids)} vehicle(s) ({', '.join(map(str, ids))})",
             f"at least min_vehicles = {limits.min_vehicles} "
             "(a leader, vehicle 1, and its follower(s))",
+            reason=Reason.TOO_FEW_VEHICLES,
         )
     if not np.array_equal(ids, np.arange(1, len(ids) + 1)):
         raise input_error(
@@ -237,6 +330,7 @@ def _check_vehicles(ids: np.ndarray, source: object, limits: ReaderLimits) -> No
             f"vehicles {ids.tolist()}",
             f"platoon positions 1..{len(ids)} without holes "
             "(1 = leader; a follower's leader is vehicle - 1)",
+            reason=Reason.VEHICLE_MISSING,
         )
 
 
@@ -247,26 +341,37 @@ def _check_speed(
     source: object,
     lines: np.ndarray | None,
     limits: ReaderLimits,
-) -> None:
-    """``0 <= speed <= max_speed_mps``."""
-    neg = np.flatnonzero(speed < 0)
+    labels: Sequence[int],
+) -> int:
+    """``-negative_speed_tol_mps <= speed <= max_speed_mps``; speeds in
+    ``[-negative_speed_tol_mps, 0)`` are set to 0 in place (GNSS noise at standstill).
+    Returns how many were."""
+    tol = limits.negative_speed_tol_mps
+    neg = np.flatnonzero(speed < -tol)
     if neg.size:
         i = int(neg[0])
         raise input_error(
             source,
-            _where(lines, i, vehicle[i], time[i], "speed_mps"),
+            _where(lines, i, labels[int(vehicle[i]) - 1], time[i], "speed_mps"),
             f"a negative speed {speed[i]:g} m/s",
-            "speed >= 0 m/s",
+            f"speed >= 0 m/s (speeds down to -negative_speed_tol_mps = {-tol:g} m/s are "
+            "GNSS noise at standstill and are set to 0)",
+            reason=Reason.NEGATIVE_SPEED,
         )
+    small = speed < 0
+    zeroed = int(small.sum())
+    speed[small] = 0.0
     fast = np.flatnonzero(speed > limits.max_speed_mps)
     if fast.size:
         i = int(fast[0])
         raise input_error(
             source,
-            _where(lines, i, vehicle[i], time[i], "speed_mps"),
+            _where(lines, i, labels[int(vehicle[i]) - 1], time[i], "speed_mps"),
             f"speed {speed[i]:g} m/s",
             f"speed <= max_speed_mps = {limits.max_speed_mps:g} m/s (is it km/h or ft/s?)",
+            reason=Reason.SPEED_TOO_HIGH,
         )
+    return zeroed
 
 
 def _check_vehicle_time(
@@ -277,7 +382,8 @@ def _check_vehicle_time(
     source: object,
     lines: np.ndarray | None,
     limits: ReaderLimits,
-) -> np.ndarray:
+    split_at_gaps: bool = False,
+) -> tuple[np.ndarray, list[tuple[int, int]]]:
     """Check one vehicle's times (rows ``rows``, in source order); return its grid index.
 
     In order: time going backwards, a duplicate timestamp, a median step other than
@@ -308,6 +414,7 @@ def _check_vehicle_time(
             at(k + 1),
             f"time going backwards: {t[k + 1]:.6g} s after {t[k]:.6g} s ({line_of(k)})",
             "time_s increasing within each vehicle",
+            reason=Reason.TIME_ORDER,
         )
     dup = np.flatnonzero(np.abs(d) <= tol)
     if dup.size:
@@ -317,6 +424,7 @@ def _check_vehicle_time(
             at(k + 1),
             f"a duplicate timestamp {t[k + 1]:.6g} s (also on {line_of(k)})",
             "one sample per vehicle and time step",
+            reason=Reason.TIME_ORDER,
         )
     if d.size:
         med = float(np.median(d))
@@ -326,6 +434,7 @@ def _check_vehicle_time(
                 f"column 'time_s', vehicle {v}",
                 f"a sampling step of {med:.6g} s (median of {d.size} steps)",
                 f"dt_s = {dt:g} s (resample the data first, or set dt_s)",
+                reason=Reason.SAMPLING_STEP,
             )
         k_steps = np.rint(d / dt)
         off = np.flatnonzero(np.abs(d - k_steps * dt) > tol)
@@ -336,6 +445,7 @@ def _check_vehicle_time(
                 at(k + 1),
                 f"a step of {d[k]:.6g} s from time_s {t[k]:.6g} ({line_of(k)})",
                 f"a whole multiple of dt_s = {dt:g} s (tolerance dt_tol_s = {tol:g} s)",
+                reason=Reason.SAMPLING_STEP,
             )
     m = np.rint((t - t0) / dt)
     off_grid = np.flatnonzero(np.abs(t - t0 - m * dt) > tol)
@@ -348,9 +458,13 @@ def _check_vehicle_time(
             f"by {t[k] - t0 - m[k] * dt:+.3g} s",
             f"all samples of all vehicles on one grid of step dt_s = {dt:g} s "
             f"(tolerance {tol:g} s)",
+            reason=Reason.SAMPLING_STEP,
         )
     dm = np.diff(m)
     big = np.flatnonzero(dm * dt > limits.max_gap_s + tol)
+    if split_at_gaps:
+        gaps = [(int(m[k]), int(m[k + 1])) for k in big]
+        return m.astype(np.int64), gaps
     if big.size:
         k = int(big[0])
         raise input_error(
@@ -359,38 +473,53 @@ def _check_vehicle_time(
             f"a gap of {dm[k] * dt:.6g} s ({int(dm[k]) - 1} missing samples) "
             f"after time_s {t[k]:.6g} ({line_of(k)})",
             f"gaps of at most max_gap_s = {limits.max_gap_s:g} s "
-            "(shorter gaps are filled by linear interpolation)",
+            "(shorter gaps are filled by linear interpolation; "
+            "datasets.<name>.reader: {split_at_gaps: true} cuts the run there and keeps "
+            "every piece of at least min_duration_s)",
+            reason=Reason.GAP_TOO_LONG,
         )
-    return m.astype(np.int64)
+    return m.astype(np.int64), []
 
 
 def _check_common_span(
-    per_vehicle: dict[int, _VehicleSamples], t0: float, source: object, limits: ReaderLimits
+    per_vehicle: dict[int, _VehicleSamples],
+    t0: float,
+    source: object,
+    limits: ReaderLimits,
+    labels: Sequence[int],
+    split_at_gaps: bool = False,
 ) -> tuple[int, int]:
-    """Every vehicle spans vehicle 1's first to last sample, at least ``min_duration_s``.
+    """Every vehicle spans vehicle 1's first to last sample, at least ``min_duration_s``
+    (with ``split_at_gaps``: the stretch all vehicles share).
 
     Returns the (first, last) grid index of the run.
     """
     dt, tol = limits.dt_s, limits.dt_tol_s
     spans = {v: (int(m[0]), int(m[-1])) for v, (m, _, _, _) in per_vehicle.items()}
     ref = spans[1]
+    if split_at_gaps:
+        ref = (max(s[0] for s in spans.values()), min(s[1] for s in spans.values()))
+        spans = {}
     for v, span in spans.items():
         if span != ref:
             raise input_error(
                 source,
                 "column 'time_s'",
-                f"vehicle {v} spans time_s {span[0] * dt + t0:.6g} to {span[1] * dt + t0:.6g} s "
-                f"but vehicle 1 spans {ref[0] * dt + t0:.6g} to {ref[1] * dt + t0:.6g} s",
+                f"vehicle {labels[v - 1]} spans time_s {span[0] * dt + t0:.6g} to "
+                f"{span[1] * dt + t0:.6g} s but vehicle {labels[0]} spans "
+                f"{ref[0] * dt + t0:.6g} to {ref[1] * dt + t0:.6g} s",
                 "all vehicles of a run on the same time grid (same first and last sample)",
+                reason=Reason.VEHICLE_MISSING,
             )
-    n_steps = ref[1] - ref[0] + 1
-    duration = (n_steps - 1) * dt
+    n_steps = max(ref[1] - ref[0] + 1, 0)
+    duration = max(n_steps - 1, 0) * dt
     if duration < limits.min_duration_s - tol:
         raise input_error(
             source,
             "column 'time_s'",
             f"a run of {duration:.6g} s ({n_steps} samples)",
             f"at least min_duration_s = {limits.min_duration_s:g} s",
+            reason=Reason.RUN_TOO_SHORT,
         )
     return ref
 
@@ -400,11 +529,12 @@ def _fill_grid(
     ids: np.ndarray,
     ref: tuple[int, int],
     lines: np.ndarray | None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Positions and speeds on the run's grid (gaps linearly interpolated), source lines.
 
-    Returns ``(position, speed, line)`` arrays of shape ``(n_vehicles, n_steps)`` (line
-    ``-1`` where filled or unknown) and the number of filled samples.
+    Returns ``(position, speed, line, present)`` arrays of shape ``(n_vehicles,
+    n_steps)`` (line ``-1`` where filled or unknown; ``present`` False where filled).
+    Samples outside ``ref`` are left out.
     """
     grid = np.arange(ref[0], ref[1] + 1)
     n_steps = grid.size
@@ -412,10 +542,13 @@ def _fill_grid(
     pos_grid = np.empty((n_veh, n_steps))
     spd_grid = np.empty((n_veh, n_steps))
     line_grid = np.full((n_veh, n_steps), -1, dtype=np.int64)
-    filled = 0
+    present = np.zeros((n_veh, n_steps), dtype=bool)
     for j, v in enumerate(ids):
         m, x, s, rows = per_vehicle[int(v)]
-        filled += n_steps - m.size
+        inside = (m >= ref[0]) & (m <= ref[1])
+        if not inside.all():
+            m, x, s, rows = m[inside], x[inside], s[inside], rows[inside]
+        present[j, m - ref[0]] = True
         if m.size == n_steps:
             pos_grid[j], spd_grid[j] = x, s
         else:
@@ -423,7 +556,7 @@ def _fill_grid(
             spd_grid[j] = np.interp(grid, m, s)
         if lines is not None:
             line_grid[j, m - ref[0]] = lines[rows]
-    return pos_grid, spd_grid, line_grid, filled
+    return pos_grid, spd_grid, line_grid, present
 
 
 def _check_spacing(
@@ -433,6 +566,7 @@ def _check_spacing(
     run: str,
     source: object,
     limits: ReaderLimits,
+    labels: Sequence[int],
 ) -> None:
     """Every follower behind its leader: ``x(n-1) - x(n) > -spacing_tol_m`` (eq. 6's d_n)."""
     n_steps = pos_grid.shape[1]
@@ -441,7 +575,7 @@ def _check_spacing(
     if not bad.any():
         return
     j, k = map(int, np.argwhere(bad)[0])
-    follower = j + 2
+    follower, leader = labels[j + 1], labels[j]
     count, frac = int(bad[j].sum()), float(bad[j].mean())
     line_txt = f", line {line_grid[j + 1, k]}" if line_grid[j + 1, k] > 0 else ""
     hint = (
@@ -451,153 +585,12 @@ def _check_spacing(
     )
     raise input_error(
         source,
-        f"run '{run}', vehicles {follower - 1} -> {follower}, time_s {times[k]:.6g}{line_txt}",
+        f"run '{run}', vehicles {leader} -> {follower}, time_s {times[k]:.6g}{line_txt}",
         f"follower (vehicle {follower}) position_m {pos_grid[j + 1, k]:.6g} >= leader "
-        f"(vehicle {follower - 1}) position_m {pos_grid[j, k]:.6g} "
+        f"(vehicle {leader}) position_m {pos_grid[j, k]:.6g} "
         f"(spacing {spacing[j, k]:.3g} m; at {count} of {n_steps} samples){hint}",
         "every follower behind its leader: position_m(n) < position_m(n-1)"
         + (f" + spacing_tol_m = {limits.spacing_tol_m:g} m" if limits.spacing_tol_m else "")
         + " (vehicle 1 = leader, positions increasing in the direction of travel)",
+        reason=Reason.FOLLOWER_AHEAD,
     )
-
-
-def _grid_cuts(
-    cuts: np.ndarray | None,
-    vehicle: np.ndarray,
-    time: np.ndarray,
-    t0: float,
-    ref: tuple[int, int],
-    limits: ReaderLimits,
-) -> np.ndarray:
-    """Grid steps ``k`` (cut between samples ``k`` and ``k + 1``) from per-row ``cuts``."""
-    if cuts is None:
-        return np.array([], dtype=np.int64)
-    rows = np.flatnonzero(np.asarray(cuts, dtype=bool))
-    m = np.rint((time[rows] - t0) / limits.dt_s).astype(np.int64) - ref[0]
-    return np.unique(m[m > 0] - 1)
-
-
-def _motion_faults(
-    pos_grid: np.ndarray, spd_grid: np.ndarray, limits: ReaderLimits
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per vehicle and step: the position change, the speeds' distance, and a fault flag."""
-    dx = np.diff(pos_grid, axis=1)
-    expected = 0.5 * (spd_grid[:, 1:] + spd_grid[:, :-1]) * limits.dt_s
-    tol = limits.dt_tol_s * 1e-3  # float noise only
-    bad = (dx < -limits.max_backward_m - tol) | (
-        np.abs(dx - expected) > limits.max_step_error_m + tol
-    )
-    return dx, expected, bad
-
-
-def _motion_error(
-    j: int,
-    k: int,
-    ids: np.ndarray,
-    pos_grid: np.ndarray,
-    line_grid: np.ndarray,
-    dx: np.ndarray,
-    expected: np.ndarray,
-    source: object,
-    limits: ReaderLimits,
-    t0: float,
-    tail: str = "",
-) -> WavetimeInputError:
-    """The one-line error of the fault of vehicle ``ids[j]`` between samples ``k``, ``k+1``."""
-    v = int(ids[j])
-    line = int(line_grid[j, k + 1])
-    prev = int(line_grid[j, k])
-    t = t0 + (k + 1) * limits.dt_s
-    where = (f"line {line} " if line > 0 else "") + f"(vehicle {v}, time_s {t:.6g})"
-    lines_txt = f" (lines {prev} -> {line})" if line > 0 and prev > 0 else ""
-    move = (
-        f"position_m {pos_grid[j, k]:.6g} -> {pos_grid[j, k + 1]:.6g} in one step of "
-        f"{limits.dt_s:g} s{lines_txt}"
-    )
-    hint = (
-        " (a leader change in a pair file, or a GPS jump: "
-        "datasets.<name>.reader: {split_at_jumps: true} cuts the run there and keeps its "
-        "longest piece; or correct the file)"
-    )
-    if dx[j, k] < -limits.max_backward_m:
-        return input_error(
-            source,
-            where,
-            f"a backward move of {-dx[j, k]:.3g} m ({move}){tail}",
-            f"at most reader.max_backward_m = {limits.max_backward_m:g} m back per step "
-            "(positions increase in the direction of travel)" + hint,
-        )
-    return input_error(
-        source,
-        where,
-        f"a position jump of {dx[j, k]:+.3g} m ({move}) where the recorded speeds give "
-        f"{expected[j, k]:+.3g} m{tail}",
-        f"the position change within reader.max_step_error_m = {limits.max_step_error_m:g} m "
-        "of the speeds' distance (v_k + v_k+1) dt / 2" + hint,
-    )
-
-
-def _check_motion(
-    pos_grid: np.ndarray,
-    spd_grid: np.ndarray,
-    line_grid: np.ndarray,
-    ids: np.ndarray,
-    given_cuts: np.ndarray,
-    source: object,
-    limits: ReaderLimits,
-    split_at_jumps: bool,
-    t0: float,
-) -> tuple[list[tuple[int, int]], dict[str, object] | None]:
-    """Position against speed: backward moves and position jumps (see validate_canonical).
-
-    Returns the grid slices ``[lo, hi)`` of the pieces of at least ``min_duration_s``, the
-    longest first, the others in time order (one slice, the whole grid, when not cut), and
-    the split record (None when not cut).
-    """
-    dx, expected, bad = _motion_faults(pos_grid, spd_grid, limits)
-    bad[:, given_cuts] = False  # a given cut (a leader change) explains the jump there
-    n_steps = pos_grid.shape[1]
-    faults = np.flatnonzero(bad.any(axis=0))
-    if faults.size and not split_at_jumps:
-        k = int(faults[0])
-        j = int(np.flatnonzero(bad[:, k])[0])
-        raise _motion_error(j, k, ids, pos_grid, line_grid, dx, expected, source, limits, t0)
-    steps = np.union1d(faults, given_cuts).astype(np.int64)
-    if steps.size == 0:
-        return [(0, n_steps)], None
-    bounds = np.concatenate([[0], steps + 1, [n_steps]])
-    lengths = np.diff(bounds)
-    best = int(np.argmax(lengths))
-    lo, hi = int(bounds[best]), int(bounds[best + 1])
-    dt = limits.dt_s
-    pieces = [round(float((n - 1) * dt), 9) for n in lengths]
-    if (hi - lo - 1) * dt < limits.min_duration_s - limits.dt_tol_s:
-        tail = (
-            f"; cut at {steps.size} step(s), the longest piece lasts {pieces[best]:g} s"
-            f" (pieces {pieces} s), shorter than min_duration_s = {limits.min_duration_s:g} s"
-        )
-        if faults.size:
-            k = int(faults[0])
-            j = int(np.flatnonzero(bad[:, k])[0])
-            raise _motion_error(
-                j, k, ids, pos_grid, line_grid, dx, expected, source, limits, t0, tail
-            )
-        raise input_error(
-            source,
-            "column 'time_s'",
-            f"a run cut into pieces of {pieces} s",
-            f"a piece of at least min_duration_s = {limits.min_duration_s:g} s "
-            "(lower datasets.<name>.reader.min_duration_s to keep shorter pieces)",
-        )
-    split = {
-        "t0_s": round(t0, 9),
-        "n_cuts": int(steps.size),
-        "n_jumps": int(faults.size),
-        "pieces_s": pieces,
-        "kept_s": [round(lo * dt, 9), round((hi - 1) * dt, 9)],
-    }
-    long_enough = (lengths - 1) * dt >= limits.min_duration_s - limits.dt_tol_s
-    others = [
-        (int(bounds[i]), int(bounds[i + 1])) for i in np.flatnonzero(long_enough) if i != best
-    ]
-    return [(lo, hi), *others], split
