@@ -101,7 +101,8 @@ from .dispatch import (
     rejection_summary,
 )
 from .highd import HIGHD_FRAME_RATE_HZ, read_highd
-from .ngsim import TRACK_COLUMNS, read_ngsim, read_ngsim_tracks
+from .ngsim import TRACK_COLUMNS, read_ngsim
+from .ngsim_tracks import PERIOD_TOLERANCE_MS, read_ngsim_tracks
 from .openacc import openacc_ivs_check, openacc_metadata, read_openacc
 from .pairs import read_pairs
 from .pairs_from_tracks import TrackPieces, pairs_from_tracks, platoons_from_tracks
@@ -120,6 +121,7 @@ __all__ = [
     "read_ngsim",
     "read_ngsim_tracks",
     "TRACK_COLUMNS",
+    "PERIOD_TOLERANCE_MS",
     "TrackPieces",
     "read_highd",
     "HIGHD_FRAME_RATE_HZ",

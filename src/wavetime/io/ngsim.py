@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import gzip
 import io
 import re
-import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -13,7 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import WavetimeInputError, input_error
+from ..errors import Reason, WavetimeInputError, input_error
 from ._shared import (
     _DEFAULT_LIMITS,
     FT_TO_M,
@@ -171,7 +169,7 @@ def _first_line_layout(p: Path, text: str, expected: str) -> tuple[int, str, lis
     """
     first = _first_content_line(text)
     if first is None:
-        raise input_error(p, "file", "an empty file", expected)
+        raise input_error(p, "file", "an empty file", expected, reason=Reason.FILE)
     n_lead, line = first
     tokens = re.split(r"[,\s]+", line.strip())
     headerless = bool(re.fullmatch(r"[-+]?\d+(\.\d*)?", tokens[0]))
@@ -181,6 +179,7 @@ def _first_line_layout(p: Path, text: str, expected: str) -> tuple[int, str, lis
             f"line {n_lead + 1}",
             f"{line[:60]!r}: the delimiter looks wrong (';')",
             "comma- or whitespace-separated columns",
+            reason=Reason.LAYOUT,
         )
     sep = "," if "," in line else r"\s+"
     return n_lead, line, tokens, headerless, sep
@@ -205,6 +204,7 @@ def _columns_by_name(
                 f"column '{canonical}'",
                 f"no such column{hint}; header has {names}",
                 f"a column '{canonical}' ({expected})",
+                reason=Reason.MISSING_COLUMN,
             )
         src[key] = (by_norm[key], str(by_norm[key]))
     return by_norm, src
@@ -218,6 +218,7 @@ def _one_location(p: Path, column: Any, locations: Any) -> None:
             f"column '{column}'",
             f"several locations {sorted(locations)}",
             "one location per file (filter the export first)",
+            reason=Reason.LAYOUT,
         )
 
 
@@ -232,6 +233,7 @@ def _wanted_lanes(p: Path, lanes: Sequence[int], present: Any, label: str) -> li
             f"column '{label}'",
             f"no rows in lane(s) {absent} (lanes present: {found})",
             f"rows in lanes {wanted}",
+            reason=Reason.BAD_OPTION,
         )
     return wanted
 
@@ -245,6 +247,7 @@ def _conflict_error(
         f"line {line}",
         f"vehicle {vehicle} at frame {frame} again, with other values (first on line {first_line})",
         "one row per vehicle and frame",
+        reason=Reason.DUPLICATE_RECORD,
     )
 
 
@@ -254,18 +257,27 @@ def _too_few_fields(p: Path, n_lead: int, n_fields: int) -> WavetimeInputError:
         f"line {n_lead + 1}",
         f"{n_fields} fields without a header",
         "the 18 classic NGSIM columns (or a header row)",
+        reason=Reason.LAYOUT,
     )
 
 
 def _header_only(p: Path, n_lead: int) -> WavetimeInputError:
     return input_error(
-        p, f"line {n_lead + 1}", "a header row only, no data rows", "data rows below the header"
+        p,
+        f"line {n_lead + 1}",
+        "a header row only, no data rows",
+        "data rows below the header",
+        reason=Reason.LAYOUT,
     )
 
 
 def _gzip_error(p: Path, exc: BaseException) -> WavetimeInputError:
     return input_error(
-        p, "gzip stream", f"a corrupt or truncated gzip file ({exc})", "a valid gzip file"
+        p,
+        "gzip stream",
+        f"a corrupt or truncated gzip file ({exc})",
+        "a valid gzip file",
+        reason=Reason.FILE,
     )
 
 
@@ -287,16 +299,25 @@ def _ngsim_values(
         bad = np.flatnonzero(v != np.round(v))
         if bad.size:
             i = int(bad[0])
-            raise input_error(p, _where(lines, i, column=src[key][1]), f"{v[i]:g}", "an integer")
+            raise input_error(
+                p,
+                _where(lines, i, column=src[key][1]),
+                f"{v[i]:g}",
+                "an integer",
+                reason=Reason.BAD_VALUE,
+            )
     speed = values["vvel"] * FT_TO_M
-    neg = np.flatnonzero(speed < 0)
+    tol = limits.negative_speed_tol_mps
+    neg = np.flatnonzero(speed < -tol)
+    values["vvel"] = np.where(speed < 0, 0.0, values["vvel"])  # GNSS-like noise: set to 0
     if neg.size:
         i = int(neg[0])
         raise input_error(
             p,
             _where(lines, i, column=src["vvel"][1]),
-            f"a negative speed {values['vvel'][i]:g} ft/s",
-            "v_Vel >= 0 (ft/s)",
+            f"a negative speed {speed[i] / FT_TO_M:g} ft/s",
+            f"v_Vel >= 0 (ft/s; down to -negative_speed_tol_mps = {-tol:g} m/s is set to 0)",
+            reason=Reason.NEGATIVE_SPEED,
         )
     fast = np.flatnonzero(speed > limits.max_speed_mps)
     if fast.size:
@@ -307,6 +328,7 @@ def _ngsim_values(
             f"{values['vvel'][i]:g} ft/s",
             f"v_Vel <= {limits.max_speed_mps / FT_TO_M:.4g} ft/s "
             f"(max_speed_mps = {limits.max_speed_mps:g} m/s)",
+            reason=Reason.SPEED_TOO_HIGH,
         )
     return values
 
@@ -323,237 +345,3 @@ TRACK_COLUMNS = (
     "speed_mps",
     "leader_id",
 )
-_TRACK_REQUIRED = {**_NGSIM_REQUIRED, "preceding": "Preceding"}
-_TRACK_POSITIONS = {**_NGSIM_POSITIONS, "preceding": 14}
-_HEAD_BYTES = 1 << 16
-_CHUNK_ROWS = 500_000
-
-
-def read_ngsim_tracks(
-    path: str | Path, lanes: Sequence[int] | None = None, *, limits: ReaderLimits = _DEFAULT_LIMITS
-) -> pd.DataFrame:
-    """Read an NGSIM file as a *track table*: every vehicle with its lane and its leader.
-
-    The sibling of :func:`read_ngsim` for leader-follower pairs
-    (:func:`wavetime.io.pairs_from_tracks`): the same layouts (classic CSV with header,
-    data.transportation.gov CSV, headerless whitespace ``trajectories-*.txt`` where
-    ``Preceding`` is column 15, i.e. index 14 of ``Vehicle_ID, Frame_ID, Total_Frames,
-    Global_Time, Local_X, Local_Y, Global_X, Global_Y, v_Length, v_Width, v_Class, v_Vel,
-    v_Acc, Lane_ID, Preceding, Following, Space_Headway, Time_Headway``), the same unit
-    conversion (feet and ft/s to m and m/s, ``FT_TO_M = 0.3048`` exactly) and the same cell
-    checks, plus ``Preceding`` (an integer ``>= 0``; 0 = no leader). ``Local_Y`` is the
-    front bumper's distance along the section, increasing in the direction of travel.
-
-    Built for files of millions of rows: the file is parsed once by the pandas C parser,
-    only the six columns used are kept (``usecols``), and duplicate detection is a sort,
-    not a hash of all rows.
-
-    Parameters
-    ----------
-    path
-        The file (plain or gzip, detected by its magic bytes). One location per file.
-    lanes
-        Keep only rows in these ``Lane_ID`` values.
-    limits
-        ``max_speed_mps`` is checked.
-
-    Returns
-    -------
-    pandas.DataFrame
-        :data:`TRACK_COLUMNS` and ``_source_line`` (1-based line in the file):
-        ``vehicle_id, lane, frame`` (= ``Frame_ID``, int64), ``time_s = (Frame_ID - first
-        Frame_ID of the file) * 0.1``, ``position_m = Local_Y * 0.3048``, ``speed_mps =
-        v_Vel * 0.3048``, ``leader_id`` (= ``Preceding``, int64, 0 = none); sorted by
-        ``vehicle_id, frame``; exact duplicate rows dropped, a (vehicle, frame) given twice
-        with other values is an error. ``attrs``: ``dt_s = 0.1`` (the NGSIM frame) and
-        ``source`` (the path).
-    """
-    p = Path(path)
-    expected = (
-        "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID, Preceding"
-    )
-    c, src = _read_track_table(p, expected, limits)
-    vid, frame = c["vid"], c["frame"]
-    if vid.size > 1:
-        step_ok = (vid[1:] > vid[:-1]) | ((vid[1:] == vid[:-1]) & (frame[1:] >= frame[:-1]))
-        if not step_ok.all():
-            order = np.lexsort((c["line"], frame, vid))
-            for name in list(c):  # one column at a time: one extra column of memory
-                c[name] = c[name][order]
-            del order
-    vid, frame = c["vid"], c["frame"]
-    same = (vid[1:] == vid[:-1]) & (frame[1:] == frame[:-1])
-    if same.any():
-        equal = np.ones(same.size, dtype=bool)
-        for name in ("lane", "leader", "pos", "spd"):
-            equal &= c[name][1:] == c[name][:-1]
-        conflict = np.flatnonzero(same & ~equal)
-        if conflict.size:
-            k = int(conflict[0])
-            raise _conflict_error(
-                p, int(c["line"][k + 1]), int(vid[k]), int(frame[k]), int(c["line"][k])
-            )
-        keep = np.r_[True, ~same]
-        for name in list(c):
-            c[name] = c[name][keep]
-    frame0 = int(c["frame"].min())
-    if lanes is not None:
-        wanted = _wanted_lanes(p, lanes, np.unique(c["lane"]), src["laneid"][1])
-        keep = np.isin(c["lane"], wanted)
-        for name in list(c):
-            c[name] = c[name][keep]
-    out = pd.DataFrame(
-        {
-            "vehicle_id": c["vid"],
-            "lane": c["lane"],
-            "frame": c["frame"],
-            "time_s": np.round((c["frame"] - frame0) * NGSIM_FRAME_S, 9),
-            "position_m": c["pos"],
-            "speed_mps": c["spd"],
-            "leader_id": c["leader"],
-            LINE_COLUMN: c["line"],
-        },
-        copy=False,
-    )
-    out.attrs["dt_s"] = NGSIM_FRAME_S
-    out.attrs["source"] = str(p)
-    return out
-
-
-def _read_head(p: Path) -> tuple[str, bool]:
-    """The first ``_HEAD_BYTES`` of the file, decoded (lossy at the cut), and whether gzip."""
-    try:
-        with open(p, "rb") as fh:
-            raw = fh.read(_HEAD_BYTES)
-    except FileNotFoundError:
-        raise input_error(p, "file", "no such file", "an existing trajectory file") from None
-    except IsADirectoryError:
-        raise input_error(p, "file", "a directory", "a trajectory file") from None
-    gz = raw[:2] == b"\x1f\x8b"
-    if gz:
-        try:
-            with gzip.open(p, "rb") as fh:
-                raw = fh.read(_HEAD_BYTES)
-        except (OSError, EOFError, zlib.error) as exc:
-            raise _gzip_error(p, exc) from None
-    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        raise input_error(
-            p, "line 1", "a UTF-16 byte-order mark", "UTF-8 text (a UTF-8 BOM is accepted)"
-        )
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]
-    return raw.decode("utf-8", errors="replace"), gz
-
-
-def _read_track_table(
-    p: Path, expected: str, limits: ReaderLimits
-) -> tuple[dict[str, np.ndarray], dict[str, tuple[Any, str]]]:
-    """Parse only the six columns used, straight from the file, in chunks.
-
-    Each chunk is checked (:func:`_ngsim_values`, ``Preceding`` an integer ``>= 0`` and not
-    the vehicle itself) and converted at once, so the peak memory is the result plus one
-    chunk. Returns the arrays ``vid, frame, lane, leader`` (int64), ``pos, spd`` (m, m/s)
-    and ``line`` (1-based source line), and ``{role: (column key, label for messages)}``.
-    """
-    head, gz = _read_head(p)
-    n_lead, line, tokens, headerless, sep = _first_line_layout(p, head, expected)
-    location = None
-    if headerless:
-        if len(tokens) < 15:
-            raise _too_few_fields(p, n_lead, len(tokens))
-        src: dict[str, tuple[Any, str]] = {
-            key: (pos, f"column {pos + 1} ({_TRACK_REQUIRED[key]})")
-            for key, pos in _TRACK_POSITIONS.items()
-        }
-        usecols: list[Any] = sorted(pos for pos, _ in src.values())
-    else:
-        names = [t.strip().strip('"') for t in (line.split(",") if sep == "," else line.split())]
-        by_norm, src = _columns_by_name(p, names, _TRACK_REQUIRED, expected)
-        usecols = [c for c, _ in src.values()]
-        location = by_norm.get("location")
-        if location is not None:
-            usecols.append(location)
-    parts: dict[str, list[np.ndarray]] = {
-        k: [] for k in ("vid", "frame", "lane", "leader", "pos", "spd", "line")
-    }
-    locs: set[str] = set()
-    line0 = n_lead + (1 if headerless else 2)
-    try:
-        reader = pd.read_csv(
-            p,
-            sep=sep,
-            header=None if headerless else 0,
-            skiprows=n_lead,
-            skip_blank_lines=False,
-            usecols=usecols,
-            compression="gzip" if gz else None,
-            encoding="utf-8-sig",
-            chunksize=_CHUNK_ROWS,
-        )
-        with reader:
-            for chunk in reader:
-                lines = np.arange(len(chunk), dtype=np.int64) + line0
-                line0 += len(chunk)
-                if chunk.isna().to_numpy().any():
-                    keep = _drop_blank_rows(chunk).index
-                    chunk, lines = chunk.loc[keep].reset_index(drop=True), lines[keep]
-                if location is not None:
-                    locs.update(chunk[location].dropna().astype(str).unique())
-                _track_chunk(p, chunk, src, lines, limits, parts)
-    except pd.errors.ParserError as exc:
-        raise _parser_error(p, exc, expected) from None
-    except UnicodeDecodeError as exc:
-        raise input_error(
-            p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text"
-        ) from None
-    except (OSError, EOFError, zlib.error) as exc:
-        raise _gzip_error(p, exc) from None
-    if not parts["vid"] or sum(a.size for a in parts["vid"]) == 0:
-        if headerless:
-            raise input_error(p, "file", "no data rows", expected)
-        raise _header_only(p, n_lead)
-    _one_location(p, location, locs)
-    out = {}
-    for k in list(parts):  # concatenate one column at a time, freeing its chunks
-        out[k] = np.concatenate(parts.pop(k))
-    return out, src
-
-
-def _track_chunk(
-    p: Path,
-    chunk: pd.DataFrame,
-    src: dict[str, tuple[Any, str]],
-    lines: np.ndarray,
-    limits: ReaderLimits,
-    parts: dict[str, list[np.ndarray]],
-) -> None:
-    """Check one chunk and append its converted columns to ``parts``."""
-    values = _ngsim_values(p, chunk, src, lines, limits)
-    lead = values["preceding"]
-    bad = np.flatnonzero((lead != np.round(lead)) | (lead < 0))
-    if bad.size:
-        i = int(bad[0])
-        raise input_error(
-            p,
-            _where(lines, i, column=src["preceding"][1]),
-            f"{lead[i]:g}",
-            "an integer vehicle id >= 0 (0 = no preceding vehicle)",
-        )
-    vid = values["vehicleid"].astype(np.int64)
-    leader = lead.astype(np.int64)
-    self_lead = np.flatnonzero(leader == vid)
-    if self_lead.size:
-        i = int(self_lead[0])
-        raise input_error(
-            p,
-            _where(lines, i, column=src["preceding"][1]),
-            f"vehicle {vid[i]} preceded by itself",
-            "the id of another vehicle, or 0",
-        )
-    parts["vid"].append(vid)
-    parts["frame"].append(values["frameid"].astype(np.int64))
-    parts["lane"].append(values["laneid"].astype(np.int64))
-    parts["leader"].append(leader)
-    parts["pos"].append(values["localy"] * FT_TO_M)
-    parts["spd"].append(values["vvel"] * FT_TO_M)
-    parts["line"].append(lines)

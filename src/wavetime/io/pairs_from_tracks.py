@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from ..errors import input_error
+from ..errors import Reason, input_error
 from ._shared import _DEFAULT_LIMITS, CANONICAL_COLUMNS, LINE_COLUMN, ReaderLimits, run_name
 from .ngsim import TRACK_COLUMNS
 
@@ -95,12 +95,18 @@ class TrackPieces:
     pieces
         One row per piece, kept or not: ``run, vehicles`` (ids, leader first, ``-``-joined),
         ``leader_id, follower_id`` (the first and last vehicle), ``lane, start_frame,
-        end_frame, n_samples, duration_s, kept``, ``table_start, table_rows`` (the piece's
-        rows in :attr:`table`; -1, 0 if dropped) and for pairs ``ended_by`` (one of
-        :data:`END_REASONS`).
+        end_frame, n_samples, duration_s, kept, stationary`` (a kept piece whose leader's
+        mean speed is below ``limits.stationary_speed_mps``: a queue at a signal),
+        ``table_start, table_rows`` (the piece's rows in :attr:`table`; -1, 0 if dropped),
+        ``group`` (the period/location label, for a track file of several) and for pairs
+        ``ended_by`` (one of :data:`END_REASONS`).
     summary
         ``pieces, kept, dropped_short, samples_kept`` and, for pairs,
-        ``ended_by_<reason>`` for every reason (all pieces).
+        ``ended_by_<reason>`` for every reason (all pieces); where not zero,
+        ``stationary`` (kept stationary pieces), ``faults`` (``{reason code: n}`` left out
+        under ``exclude``), ``zeroed_speeds``, and ``groups`` (``[{"label", "location",
+        "period", "first_global_time_ms", "kept"}]``) for a file of several periods or
+        locations.
 
     Notes
     -----
@@ -113,7 +119,7 @@ class TrackPieces:
 
     pieces: pd.DataFrame
     _rows: _PieceRows = field(repr=False, compare=False)
-    summary: dict[str, int] = field(default_factory=dict)
+    summary: dict[str, Any] = field(default_factory=dict)
 
     @cached_property
     def table(self) -> pd.DataFrame:
@@ -183,6 +189,7 @@ class _Tracks:
                 f"column '{missing[0]}'",
                 f"no such column; the table has {list(map(str, tracks.columns))}",
                 f"a track table with {', '.join(TRACK_COLUMNS)}",
+                reason=Reason.MISSING_COLUMN,
             )
         t_dt = tracks.attrs.get("dt_s")
         if t_dt is not None and abs(float(t_dt) - dt_s) > limits.dt_tol_s:
@@ -191,10 +198,23 @@ class _Tracks:
                 "argument 'dt_s'",
                 f"dt_s = {dt_s:g} s for a track table sampled every {float(t_dt):g} s",
                 f"dt_s = {float(t_dt):g} s (the track table's attrs['dt_s'])",
+                reason=Reason.BAD_OPTION,
             )
         self.source = source
         vid = tracks["vehicle_id"].to_numpy(np.int64)
         frame = tracks["frame"].to_numpy(np.int64)
+        leader = tracks["leader_id"].to_numpy(np.int64)
+        # several recording periods or locations (read_ngsim_tracks' ``group``): each its own
+        # vehicle ids, told apart inside by ``group * id_base + id``
+        labels = [str(g["label"]) for g in tracks.attrs.get("groups") or []]
+        self.id_base = 0
+        self.labels: list[str] = []
+        if "group" in tracks.columns and len(labels) > 1:
+            group = tracks["group"].to_numpy(np.int64)
+            self.id_base = int(max(vid.max(initial=0), leader.max(initial=0))) + 1
+            self.labels = labels
+            vid = group * self.id_base + vid
+            leader = np.where(leader != 0, group * self.id_base + leader, 0)
         if LINE_COLUMN in tracks.columns:
             line = tracks[LINE_COLUMN].to_numpy(np.int64)
         else:
@@ -207,23 +227,37 @@ class _Tracks:
         cols: dict[str, np.ndarray] = {}
         for name, dtype in (
             ("lane", np.int64),
-            ("leader_id", np.int64),
             ("position_m", np.float64),
             ("speed_mps", np.float64),
         ):
             cols[name] = tracks[name].to_numpy(dtype)
+        cols["leader_id"] = leader
+        if "piece_start" in tracks.columns:
+            cols["piece_start"] = tracks["piece_start"].to_numpy(bool)
         if order is not None:
             vid, frame, line = vid[order], frame[order], line[order]
             cols = {k: v[order] for k, v in cols.items()}
         self.vid, self.frame, self.line = vid, frame, line
         self.lane, self.leader = cols["lane"], cols["leader_id"]
         self.pos, self.spd = cols["position_m"], cols["speed_mps"]
+        self.brk = cols.get("piece_start")
         self._check_values(limits)
         self.lrow, self.state = self._link()
 
+    def source_id(self, v: Any) -> Any:
+        """The file's ``Vehicle_ID`` of internal id(s) ``v``."""
+        return v % self.id_base if self.id_base else v
+
+    def group_label(self, v: int) -> str:
+        """The recording period/location of internal id ``v`` ("" for a one-group file)."""
+        return self.labels[int(v) // self.id_base] if self.id_base else ""
+
     def where(self, i: int) -> str:
         line = int(self.line[i])
-        ctx = f"vehicle {int(self.vid[i])}, frame {int(self.frame[i])}"
+        g = self.group_label(int(self.vid[i]))
+        ctx = f"vehicle {int(self.source_id(self.vid[i]))}, frame {int(self.frame[i])}" + (
+            f", {g}" if g else ""
+        )
         return f"line {line} ({ctx})" if line > 0 else ctx
 
     def _check_values(self, limits: ReaderLimits) -> None:
@@ -232,7 +266,11 @@ class _Tracks:
             if bad.size:
                 i = int(bad[0])
                 raise input_error(
-                    self.source, f"{self.where(i)}, {name}", f"{v[i]}", "a finite number"
+                    self.source,
+                    f"{self.where(i)}, {name}",
+                    f"{v[i]}",
+                    "a finite number",
+                    reason=Reason.EMPTY_CELL,
                 )
         bad = np.flatnonzero((self.spd < 0) | (self.spd > limits.max_speed_mps))
         if bad.size:
@@ -242,12 +280,17 @@ class _Tracks:
                 f"{self.where(i)}, speed",
                 f"speed {self.spd[i]:g} m/s",
                 f"0 <= speed <= max_speed_mps = {limits.max_speed_mps:g} m/s",
+                reason=Reason.SPEED_TOO_HIGH,
             )
         dup = np.flatnonzero((self.vid[1:] == self.vid[:-1]) & (self.frame[1:] == self.frame[:-1]))
         if dup.size:
             i = int(dup[0]) + 1
             raise input_error(
-                self.source, self.where(i), "a second sample", "one row per vehicle and frame"
+                self.source,
+                self.where(i),
+                "a second sample",
+                "one row per vehicle and frame",
+                reason=Reason.DUPLICATE_RECORD,
             )
 
     def _link(self) -> tuple[np.ndarray, np.ndarray]:
@@ -292,6 +335,8 @@ def _runs(tr: _Tracks, mat: np.ndarray) -> np.ndarray:
     cont = (tr.frame[r1] == tr.frame[r0] + 1) & (tr.lane[r1] == tr.lane[r0])
     for j in range(mat.shape[1]):
         cont &= tr.vid[mat[1:, j]] == tr.vid[mat[:-1, j]]
+        if tr.brk is not None:  # a trajectory cut where its frames are consecutive
+            cont &= ~tr.brk[mat[1:, j]]
     return np.flatnonzero(np.r_[True, ~cont])
 
 
@@ -315,11 +360,16 @@ def _build(
     min_duration_s: float,
     limits: ReaderLimits,
     name: Any,
-) -> tuple[_PieceRows, pd.DataFrame, np.ndarray]:
-    """Cut, filter and check; returns the kept pieces' rows, the pieces and each piece's
-    last row."""
+    exclude: bool = False,
+) -> tuple[_PieceRows, pd.DataFrame, np.ndarray, int]:
+    """Cut, filter and check; returns the kept pieces' rows, the pieces, each piece's
+    last row and (under ``exclude``) the stretches left out with a follower ahead of its
+    leader."""
     mat = _chains(tr, k)
     tr.lrow = np.empty(0, tr.lrow.dtype)  # no longer needed; free it before the output
+    n_ahead = 0
+    if exclude:
+        mat, n_ahead = _drop_ahead(tr, mat, limits)
     rows = mat[:, -1]
     starts = _runs(tr, mat)
     n_pieces = starts.size
@@ -328,8 +378,17 @@ def _build(
     duration = np.round((n_samp - 1) * dt_s, 9)
     kept = duration >= min_duration_s - limits.dt_tol_s
     start_frame = tr.frame[rows[starts]]
-    mem_first = tr.vid[mat[starts]]
-    names = np.array([name(m, int(f)) for m, f in zip(mem_first, start_frame, strict=True)], object)
+    internal = tr.vid[mat[starts]]
+    mem_first = tr.source_id(internal)
+    groups = [tr.group_label(int(m[0])) for m in internal]
+    names = np.array(
+        [name(m, int(f), g) for m, f, g in zip(mem_first, start_frame, groups, strict=True)],
+        object,
+    )
+    travel = tr.pos[mat[ends, :-1]] - tr.pos[mat[starts, :-1]]  # each leader's, per piece
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = travel / np.maximum(duration, 1e-12)[:, None]
+    stationary = kept & (mean < limits.stationary_speed_mps).any(axis=1)
     pieces = pd.DataFrame(
         {
             "run": names,
@@ -342,8 +401,11 @@ def _build(
             "n_samples": n_samp,
             "duration_s": duration,
             "kept": kept,
+            "stationary": stationary,
         }
     )
+    if tr.labels:
+        pieces.insert(1, "group", groups)
     kept_idx = np.flatnonzero(kept)
     for p in kept_idx:  # one slice per kept piece (not per frame)
         _check_spacing(tr, mat[starts[p] : ends[p] + 1], limits)
@@ -354,7 +416,20 @@ def _build(
     t_start[kept_idx] = np.cumsum(k * n_k) - k * n_k
     pieces["table_start"], pieces["table_rows"] = t_start, t_rows
     rows_of = _PieceRows(k, dt_s, tr.pos, tr.spd, mat, starts[kept_idx], n_k)
-    return rows_of, pieces, rows[ends]
+    return rows_of, pieces, rows[ends], n_ahead
+
+
+def _drop_ahead(tr: _Tracks, mat: np.ndarray, limits: ReaderLimits) -> tuple[np.ndarray, int]:
+    """Under ``exclude``: leave out the chain rows where a follower is level with or ahead
+    of its leader (the piece is cut there); returns the rows kept and the number of
+    stretches left out."""
+    bad = np.zeros(mat.shape[0], dtype=bool)
+    for j in range(1, mat.shape[1]):
+        bad |= tr.pos[mat[:, j - 1]] - tr.pos[mat[:, j]] <= -limits.spacing_tol_m
+    if not bad.any():
+        return mat, 0
+    n_stretches = int((bad & ~np.r_[False, bad[:-1]]).sum())
+    return mat[~bad], n_stretches
 
 
 def _check_spacing(tr: _Tracks, kmat: np.ndarray, limits: ReaderLimits) -> None:
@@ -369,10 +444,11 @@ def _check_spacing(tr: _Tracks, kmat: np.ndarray, limits: ReaderLimits) -> None:
             raise input_error(
                 tr.source,
                 tr.where(f),
-                f"follower {int(tr.vid[f])} at position_m {tr.pos[f]:.6g} level with or ahead "
-                f"of its leader {int(tr.vid[ld])} at {tr.pos[ld]:.6g} "
+                f"follower {int(tr.source_id(tr.vid[f]))} at position_m {tr.pos[f]:.6g} level "
+                f"with or ahead of its leader {int(tr.source_id(tr.vid[ld]))} at {tr.pos[ld]:.6g} "
                 f"(spacing {gap[i]:.3g} m; leader's line {int(tr.line[ld])})",
                 "every follower behind its leader (positions increasing along the road)",
+                reason=Reason.FOLLOWER_AHEAD,
             )
 
 
@@ -386,10 +462,18 @@ def _prepare(
     src = source if source is not None else tracks.attrs.get("source", "track table")
     dt = float(tracks.attrs.get("dt_s", limits.dt_s)) if dt_s is None else float(dt_s)
     if not (np.isfinite(dt) and dt > 0):
-        raise input_error(src, "argument 'dt_s'", repr(dt_s), "a step > 0 s")
+        raise input_error(
+            src, "argument 'dt_s'", repr(dt_s), "a step > 0 s", reason=Reason.BAD_OPTION
+        )
     min_d = limits.min_duration_s if min_duration_s is None else float(min_duration_s)
     if not (np.isfinite(min_d) and min_d >= 0):
-        raise input_error(src, "argument 'min_duration_s'", repr(min_duration_s), "a number >= 0")
+        raise input_error(
+            src,
+            "argument 'min_duration_s'",
+            repr(min_duration_s),
+            "a number >= 0",
+            reason=Reason.BAD_OPTION,
+        )
     return _Tracks(tracks, src, dt, limits), dt, min_d, run_name(str(src))
 
 
@@ -400,6 +484,7 @@ def pairs_from_tracks(
     min_duration_s: float | None = None,
     source: str | Path | None = None,
     limits: ReaderLimits = _DEFAULT_LIMITS,
+    on_bad_input: str = "stop",
 ) -> TrackPieces:
     """Cut a track table into leader-follower pair pieces (module docstring).
 
@@ -421,7 +506,13 @@ def pairs_from_tracks(
         The file named in messages and whose :func:`wavetime.io.run_name` prefixes the run
         names; ``None`` -> ``tracks.attrs["source"]``.
     limits
-        ``max_speed_mps``, ``spacing_tol_m`` and ``dt_tol_s`` are used.
+        ``max_speed_mps``, ``spacing_tol_m``, ``dt_tol_s`` and ``stationary_speed_mps``
+        are used.
+    on_bad_input
+        ``"stop"``: a follower level with or ahead of its leader in a kept piece is an
+        error; ``"exclude"``: those frames are left out (the piece is cut there) and
+        counted (``summary["faults"]``). The track file's own faults are the reader's
+        (:func:`wavetime.io.read_ngsim_tracks`).
 
     Returns
     -------
@@ -430,17 +521,36 @@ def pairs_from_tracks(
         ``ended_by``) and ``summary``.
     """
     tr, dt, min_d, stem = _prepare(tracks, dt_s, min_duration_s, source, limits)
+    exclude = _policy(on_bad_input, tr.source)
 
-    def name(m: np.ndarray, f: int) -> str:
-        return f"{stem}_f{int(m[1])}_l{int(m[0])}_t{f}"
+    def name(m: np.ndarray, f: int, group: str) -> str:
+        return f"{_prefix(stem, group)}_f{int(m[1])}_l{int(m[0])}_t{f}"
 
-    rows, pieces, last = _build(tr, 2, dt, min_d, limits, name)
+    rows, pieces, last, n_ahead = _build(tr, 2, dt, min_d, limits, name, exclude)
     pieces["ended_by"] = _end_reasons(tr, last)
-    summary = _summary(pieces)
+    summary = _summary(pieces, tracks, n_ahead)
     counts = pieces["ended_by"].value_counts()
     for reason in END_REASONS:
         summary[f"ended_by_{reason}"] = int(counts.get(reason, 0))
     return TrackPieces(pieces, rows, summary)
+
+
+def _prefix(stem: str, group: str) -> str:
+    """The run-name prefix: the file's stem, and its period/location when it has several."""
+    return f"{stem}_{group}" if group else stem
+
+
+def _policy(on_bad_input: str, source: object) -> bool:
+    """Whether ``on_bad_input`` is ``"exclude"`` (``"stop"`` otherwise; else an error)."""
+    if on_bad_input not in ("stop", "exclude"):
+        raise input_error(
+            source,
+            "argument 'on_bad_input'",
+            repr(on_bad_input),
+            "'stop' or 'exclude'",
+            reason=Reason.BAD_OPTION,
+        )
+    return on_bad_input == "exclude"
 
 
 def _end_reasons(tr: _Tracks, last: np.ndarray) -> np.ndarray:
@@ -458,14 +568,41 @@ def _end_reasons(tr: _Tracks, last: np.ndarray) -> np.ndarray:
     return reason
 
 
-def _summary(pieces: pd.DataFrame) -> dict[str, int]:
+def _summary(pieces: pd.DataFrame, tracks: pd.DataFrame, n_ahead: int) -> dict[str, Any]:
+    """The pieces' counts, the stationary ones, and what the read left out (the track
+    table's ``attrs``: ``faults``, ``zeroed_speeds``, ``groups``)."""
     kept = int(pieces["kept"].sum())
-    return {
+    out: dict[str, Any] = {
         "pieces": len(pieces),
         "kept": kept,
         "dropped_short": len(pieces) - kept,
         "samples_kept": int(pieces["table_rows"].sum()),
     }
+    stationary = int(pieces["stationary"].sum())
+    if stationary:
+        out["stationary"] = stationary
+    faults = dict(tracks.attrs.get("faults") or {})
+    if n_ahead:
+        code = Reason.FOLLOWER_AHEAD.value
+        faults[code] = faults.get(code, 0) + n_ahead
+    if faults:
+        out["faults"] = dict(sorted(faults.items()))
+    if tracks.attrs.get("zeroed_speeds"):
+        out["zeroed_speeds"] = int(tracks.attrs["zeroed_speeds"])
+    groups = tracks.attrs.get("groups") or []
+    if len(groups) > 1:
+        by = pieces.loc[pieces["kept"], "group"].value_counts()
+        out["groups"] = [
+            {
+                "label": g["label"],
+                "location": g["location"],
+                "period": g["period"],
+                "first_global_time_ms": g["first_global_time_ms"],
+                "kept": int(by.get(g["label"], 0)),
+            }
+            for g in groups
+        ]
+    return out
 
 
 def platoons_from_tracks(
@@ -476,6 +613,7 @@ def platoons_from_tracks(
     min_duration_s: float | None = None,
     source: str | Path | None = None,
     limits: ReaderLimits = _DEFAULT_LIMITS,
+    on_bad_input: str = "stop",
 ) -> TrackPieces:
     """Cut a track table into platoon pieces of ``n_vehicles`` chained vehicles.
 
@@ -497,12 +635,17 @@ def platoons_from_tracks(
     """
     if isinstance(n_vehicles, bool) or int(n_vehicles) != n_vehicles or n_vehicles < 3:
         raise input_error(
-            "platoons_from_tracks", "argument 'n_vehicles'", repr(n_vehicles), "an integer >= 3"
+            "platoons_from_tracks",
+            "argument 'n_vehicles'",
+            repr(n_vehicles),
+            "an integer >= 3",
+            reason=Reason.BAD_OPTION,
         )
     tr, dt, min_d, stem = _prepare(tracks, dt_s, min_duration_s, source, limits)
+    exclude = _policy(on_bad_input, tr.source)
 
-    def name(m: np.ndarray, f: int) -> str:
-        return f"{stem}_p{'-'.join(str(int(v)) for v in m)}_t{f}"
+    def name(m: np.ndarray, f: int, group: str) -> str:
+        return f"{_prefix(stem, group)}_p{'-'.join(str(int(v)) for v in m)}_t{f}"
 
-    rows, pieces, _ = _build(tr, int(n_vehicles), dt, min_d, limits, name)
-    return TrackPieces(pieces, rows, _summary(pieces))
+    rows, pieces, _, n_ahead = _build(tr, int(n_vehicles), dt, min_d, limits, name, exclude)
+    return TrackPieces(pieces, rows, _summary(pieces, tracks, n_ahead))
