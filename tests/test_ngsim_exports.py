@@ -209,9 +209,7 @@ def test_under_exclude_each_fault_costs_only_the_pieces_it_touches(name, rows, t
 
     def touches(piece, hits=touched):
         fol, lead, s, e = piece
-        return any(
-            (v == fol or (as_leader and v == lead)) and s <= fr <= e for v, fr in hits
-        )
+        return any((v == fol or (as_leader and v == lead)) and s <= fr <= e for v, fr in hits)
 
     before, after = _kept(clean), _kept(res)
     untouched = {p for p in before if not touches(p)}
