@@ -570,7 +570,7 @@ def _(h):
 
 @case("pairs_negative_speed", "line 31", "vehicle 2", "column 'speed_mps'", "a negative speed")
 def _(h):
-    p = h.pairs_lines(lambda ls: _set(ls, 30, 4, "-0.50000"))
+    p = h.pairs_lines(lambda ls: _set(ls, 30, 4, "-0.60000"))
     return p, lambda: wio.read_pairs(p)
 
 

@@ -16,11 +16,12 @@ from .tidy import read_tidy
 
 _READERS = {"tidy": read_tidy, "pairs": read_pairs, "openacc": read_openacc}
 _READER_OPTIONS = {
-    "tidy": ("split_at_jumps", "keep_pieces"),
-    "pairs": ("time_column", "split_at_jumps", "keep_pieces"),
+    "tidy": ("split_at_jumps", "keep_pieces", "split_at_gaps"),
+    "pairs": ("time_column", "split_at_jumps", "keep_pieces", "split_at_gaps"),
     "openacc": (
         "split_at_jumps",
         "keep_pieces",
+        "split_at_gaps",
         "position_method",
         "vehicles",
         "latlon_unit",
@@ -45,7 +46,8 @@ def read_trajectories(
     limits
         Passed to the reader.
     **options
-        Format options: every format accepts ``split_at_jumps`` and ``keep_pieces``;
+        Format options: every format accepts ``split_at_jumps``, ``keep_pieces`` and
+        ``split_at_gaps``;
         ``pairs`` also
         ``time_column``; ``openacc`` also ``position_method``, ``vehicles``,
         ``latlon_unit``, ``max_position_gap_s``, ``max_jump_m``, ``time_window_s``.

@@ -124,7 +124,8 @@ def _fuse(
     max_jump_m: float,
     dt: float,
     tol: float,
-) -> np.ndarray:
+    cut_dropouts: bool = False,
+) -> tuple[np.ndarray, np.ndarray]:
     """Robust arc length of vehicle ``i`` from its projected fixes and its Doppler speed.
 
     ``r = s_proj - I`` (projected arc length minus the trapezoidal speed integral ``I``)
@@ -133,6 +134,10 @@ def _fuse(
     running median of ``r`` (``_PATH_MEDIAN_S`` window) are outliers; ``r`` is linearly
     interpolated across them (so the gap is bridged by the speed integral), and the result
     ``I + r`` is made non-decreasing by isotonic regression.
+
+    A stretch longer than ``max_position_gap_s`` without a usable fix is an error, or with
+    ``cut_dropouts`` (``split_at_gaps``) left out: the second array returned marks its
+    samples (True = no position there), so the run is cut around it.
     """
     p = acc.path
     n = len(t)
@@ -153,6 +158,7 @@ def _fuse(
             reason=Reason.GNSS_DROPOUT,
         )
     bounded = np.r_[-1, np.flatnonzero(inlier), n]
+    dropout = np.zeros(n, dtype=bool)
     for a, b in zip(bounded[:-1], bounded[1:], strict=True):
         if b - a <= 1:
             continue
@@ -160,6 +166,9 @@ def _fuse(
         t_b = t[b] if b < n else t[-1]
         if t_b - t_a > max_position_gap_s + tol:
             lo, hi = a + 1, b - 1
+            if cut_dropouts:
+                dropout[lo : hi + 1] = True
+                continue
             kinds = []
             seg = slice(lo, hi + 1)
             if (~np.isfinite(s_proj[seg])).any():
@@ -191,6 +200,9 @@ def _fuse(
     ahead = np.interp(t + _PATH_MISMATCH_WINDOW_S, t, r_full)
     mismatch = np.abs(ahead - r_full)
     mismatch[t + _PATH_MISMATCH_WINDOW_S > t[-1] + tol] = 0.0
+    if dropout.any():  # bridged only to place the fixes around it; left out below
+        near = np.interp(t + _PATH_MISMATCH_WINDOW_S, t, dropout.astype(float)) > 0
+        mismatch[dropout | near] = 0.0
     bad = np.flatnonzero(mismatch > max_jump_m)
     if bad.size:
         k = int(bad[0])
@@ -206,7 +218,7 @@ def _fuse(
             "max_jump_m to keep the GNSS positions as recorded",
             reason=Reason.POSITION_JUMP,
         )
-    return isotonic_regression(integral + r_full, increasing=True).x
+    return isotonic_regression(integral + r_full, increasing=True).x, dropout
 
 
 def _path_positions(
@@ -220,8 +232,10 @@ def _path_positions(
     max_jump_m: float,
     dt: float,
     tol: float,
+    cut_dropouts: bool = False,
 ) -> dict[int, np.ndarray]:
-    """Arc length along the platoon path for each selected vehicle (see read_openacc)."""
+    """Arc length along the platoon path for each selected vehicle (see read_openacc);
+    NaN where a GNSS dropout is left out (``cut_dropouts``, :func:`_fuse`)."""
     p = acc.path
     lead = sel[0]
     last = sel[-1]
@@ -281,6 +295,7 @@ def _path_positions(
         coarse = np.r_[coarse, len(V) - 1]
     Vc, Sc = V[coarse], S[coarse]
     positions: dict[int, np.ndarray] = {}
+    dropouts: dict[int, np.ndarray] = {}
     # the previous vehicle's times and arc lengths (sel[0], the leader, sets them first)
     prev_t: np.ndarray = np.empty(0)
     prev_s: np.ndarray = np.empty(0)
@@ -317,7 +332,7 @@ def _path_positions(
         s_proj[hx] = s_xy
         lat_full = np.full(len(r_all), np.inf)
         lat_full[hx] = lateral
-        s = _fuse(
+        s, dropout = _fuse(
             acc,
             i,
             t[r_all],
@@ -329,9 +344,13 @@ def _path_positions(
             max_jump_m,
             dt,
             tol,
+            cut_dropouts,
         )
         positions[i] = s
         prev_t, prev_s = t[r_all], s
+        dropouts[i] = dropout
+    for i, dropout in dropouts.items():
+        positions[i] = np.where(dropout, np.nan, positions[i])
     return positions
 
 

@@ -226,8 +226,15 @@ def openacc_metadata(path: str | Path) -> dict[str, Any]:
     return out
 
 
-def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]:
-    """The contiguous block of platoon positions to read (see :func:`read_openacc`)."""
+def _select_vehicles(
+    acc: _OpenACC, vehicles: Sequence[int] | None, cut_at_hole: bool = False, min_vehicles: int = 2
+) -> list[int]:
+    """The contiguous block of platoon positions to read (see :func:`read_openacc`).
+
+    With ``cut_at_hole`` (``split_at_gaps``) and no ``vehicles``, a file whose vehicles
+    have a hole keeps the block ahead of it (the first block of at least
+    ``min_vehicles``): the pairs ahead of a missing vehicle are real pairs.
+    """
     p, present = acc.path, acc.present
     blocks: list[list[int]] = []
     for i in present:
@@ -238,6 +245,10 @@ def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]
     if vehicles is None:
         if present == list(range(1, len(present) + 1)):
             return present
+        if cut_at_hole:
+            for b in blocks:
+                if len(b) >= min_vehicles:
+                    return b
         missing = sorted(set(range(1, present[-1] + 1)) - set(present))
         raise input_error(
             p,
@@ -245,7 +256,8 @@ def _select_vehicles(acc: _OpenACC, vehicles: Sequence[int] | None) -> list[int]
             f"vehicles {present} (no columns for vehicle(s) {missing}: a pair across the hole is "
             "not a real leader-follower pair)",
             "vehicles 1..N without holes; select a contiguous block with vehicles=, e.g. "
-            + " or ".join(f"vehicles={b}" for b in blocks),
+            + " or ".join(f"vehicles={b}" for b in blocks)
+            + ", or split_at_gaps: true (keeps the pairs ahead of the hole)",
             reason=Reason.VEHICLE_MISSING,
         )
     sel = [int(v) for v in vehicles]
@@ -351,6 +363,7 @@ def read_openacc(
     time_window_s: Sequence[float] | None = None,
     split_at_jumps: bool = False,
     keep_pieces: str = "longest",
+    split_at_gaps: bool = False,
 ) -> pd.DataFrame:
     """Read a JRC OpenACC platoon file into the canonical table.
 
@@ -440,11 +453,18 @@ def read_openacc(
     keep_pieces
         ``"longest"`` or ``"all"``: which pieces of a cut run are kept
         (:func:`validate_canonical`).
+    split_at_gaps
+        A fault costs only what it touches: a gap longer than ``max_gap_s`` and a GNSS
+        dropout longer than ``max_position_gap_s`` cut the run around them (every piece of
+        at least ``min_duration_s`` kept as its own run, :func:`validate_canonical`); a
+        vehicle missing from the file (a hole in the ``Speed<i>`` columns, or a vehicle
+        without any speed) cuts the platoon there and keeps the pairs ahead of it
+        (``attrs["source_vehicles"]`` says which).
 
     Returns
     -------
     pandas.DataFrame
-        The canonical table.
+        The canonical table; messages name the file's vehicle numbers (the suffixes).
     """
     acc = _parse_openacc(path)
     p = acc.path
@@ -456,10 +476,12 @@ def read_openacc(
             "'path' or 'speed'",
             reason=Reason.BAD_OPTION,
         )
-    sel = _select_vehicles(acc, vehicles)
+    sel = _select_vehicles(acc, vehicles, split_at_gaps, limits.min_vehicles)
     _check_vehicle_columns(acc, sel)
     _check_latlon(acc, latlon_unit)
     num = _numeric_block(acc, ["Time"] + [f"{q}{i}" for i in sel for q in ("Speed", "E", "N")])
+    if split_at_gaps and vehicles is None:
+        sel = _ahead_of_silent(sel, num, limits.min_vehicles)
     _check_time_column(acc, num["Time"], limits)
     t, rows, have_xy, xy_ok = _kept_rows(acc, sel, num, position_method, time_window_s)
     if position_method == "path":
@@ -474,6 +496,7 @@ def read_openacc(
             max_jump_m,
             limits.dt_s,
             limits.dt_tol_s,
+            split_at_gaps,
         )
     else:
         positions = _speed_positions(acc, sel, num, t, rows, xy_ok)
@@ -482,6 +505,9 @@ def read_openacc(
     parts = []
     for k, i in enumerate(sel, start=1):
         r = rows[i]
+        ok = np.isfinite(positions[i])  # False in a GNSS dropout left out (split_at_gaps)
+        if not ok.all():
+            r, positions[i] = r[ok], positions[i][ok]
         parts.append(
             pd.DataFrame(
                 {
@@ -500,10 +526,22 @@ def read_openacc(
         limits,
         split_at_jumps=split_at_jumps,
         keep_pieces=keep_pieces,
+        split_at_gaps=split_at_gaps,
+        source_vehicles=sel,
     )
     out.attrs["source_vehicles"] = list(sel)
     out.attrs["position_method"] = position_method
     return out
+
+
+def _ahead_of_silent(sel: list[int], num: dict[str, np.ndarray], min_vehicles: int) -> list[int]:
+    """The vehicles ahead of the first one without any speed (``split_at_gaps``): a
+    vehicle missing from the data cuts the platoon there (at least ``min_vehicles`` kept;
+    otherwise all, and the reader's message names the silent vehicle)."""
+    for k, i in enumerate(sel):
+        if not np.isfinite(num[f"Speed{i}"]).any():
+            return sel[:k] if k >= min_vehicles else sel
+    return sel
 
 
 def _check_vehicle_columns(acc: _OpenACC, sel: list[int]) -> None:

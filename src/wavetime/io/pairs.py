@@ -104,6 +104,7 @@ def read_pairs(
     time_column: str = "auto",
     split_at_jumps: bool = False,
     keep_pieces: str = "longest",
+    split_at_gaps: bool = False,
 ) -> pd.DataFrame:
     """Read a Punzo-format leader-follower file (Hefei, Naples, AstaZero, NGSIM pairs).
 
@@ -135,6 +136,9 @@ def read_pairs(
     keep_pieces
         ``"longest"`` or ``"all"``: which pieces of a cut run are kept
         (:func:`validate_canonical`).
+    split_at_gaps
+        Passed to :func:`validate_canonical` (cut around gaps longer than ``max_gap_s``,
+        keep every piece of at least ``min_duration_s``).
 
     Returns
     -------
@@ -221,5 +225,11 @@ def read_pairs(
     )
     both = None if cuts is None else np.concatenate([cuts, cuts])
     return validate_canonical(
-        out, p, limits, split_at_jumps=split_at_jumps, cuts=both, keep_pieces=keep_pieces
+        out,
+        p,
+        limits,
+        split_at_jumps=split_at_jumps,
+        cuts=both,
+        keep_pieces=keep_pieces,
+        split_at_gaps=split_at_gaps,
     )

@@ -31,6 +31,7 @@ def read_tidy(
     *,
     split_at_jumps: bool = False,
     keep_pieces: str = "longest",
+    split_at_gaps: bool = False,
 ) -> pd.DataFrame:
     """Read the user's own tidy CSV (schema in the module docstring) into the canonical table.
 
@@ -46,6 +47,9 @@ def read_tidy(
     keep_pieces
         ``"longest"`` or ``"all"``: which pieces of a cut run are kept
         (:func:`validate_canonical`).
+    split_at_gaps
+        Passed to :func:`validate_canonical` (cut around gaps longer than ``max_gap_s``,
+        keep every piece of at least ``min_duration_s``).
 
     Returns
     -------
@@ -108,4 +112,11 @@ def read_tidy(
             "data rows below the header",
             reason=Reason.LAYOUT,
         )
-    return validate_canonical(df, p, limits, split_at_jumps=split_at_jumps, keep_pieces=keep_pieces)
+    return validate_canonical(
+        df,
+        p,
+        limits,
+        split_at_jumps=split_at_jumps,
+        keep_pieces=keep_pieces,
+        split_at_gaps=split_at_gaps,
+    )
