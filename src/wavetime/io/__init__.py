@@ -75,6 +75,21 @@ Choices (documented here because the paper does not fix them)
   to about 0.1 m (std) on the Vicolungo human runs, where integrating the speed alone
   (``"speed"``) drifts by 7-34 m (std) and even puts followers ahead of their leaders.
 * The OpenACC vehicle-specification CSVs carry no vehicle lengths, so no length is read.
+* GNSS-like speeds: a speed in ``[-negative_speed_tol_mps, 0)`` (default 0.5 m/s; a
+  receiver at standstill reports -0.02 m/s) is set to 0 and counted
+  (``attrs["zeroed_speeds"]``); below it the file is refused.
+* A *stationary pair* (a queue at a signal) is one whose leader's mean speed over the run
+  is below ``stationary_speed_mps`` (default 1 m/s): flagged at ingest
+  (``attrs["stationary_pairs"]``, the ``stationary`` column of track pieces) and counted.
+* Faults cost only what they touch: ``split_at_gaps`` (tidy, pairs, OpenACC) cuts a run
+  around a gap longer than ``max_gap_s`` (and an OpenACC GNSS dropout longer than
+  ``max_position_gap_s``) and keeps every piece of at least ``min_duration_s``; an
+  OpenACC vehicle missing from the file keeps the pairs ahead of it. NGSIM exports:
+  :mod:`wavetime.io.ngsim_tracks` (periods, locations, and every real-export fault by
+  rule under ``on_bad_input``).
+* Every refusal carries a reason code (:class:`wavetime.errors.Reason`); a refusal
+  carried in metadata ends with it (``[reason: gap_too_long]``) and the summaries count
+  by it (:func:`rejection_reason`), never by the message text.
 
 Every bad input raises :class:`wavetime.errors.WavetimeInputError` whose message names the
 file, the line (1-based, as in a text editor) or column, what was found and what was
