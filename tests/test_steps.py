@@ -158,10 +158,12 @@ def test_table_notes_count_exclusions_and_rejected_runs():
             {"excluded_from_table": False, "n_series": 9, "reason": "valid"},
             {"excluded_from_table": True, "n_series": 1, "reason": "eta1 outside (0,1)"},
         ],
-        "rejected_runs": [
-            "a.csv: line 3: found a gap of 2 s (19 missing samples); expected y",
-            "b.csv: line 9: found a position jump of +40 m; expected z",
-            "c.csv: line 5: found a gap of 3 s (29 missing samples); expected y",
+        "rejected_runs": [  # as carried: each ends with the reader's reason code
+            "a.csv: line 3: found a gap of 2 s (19 missing samples); expected y "
+            "[reason: gap_too_long]",
+            "b.csv: line 9: found a position jump of +40 m; expected z [reason: position_jump]",
+            "c.csv: line 5: found a gap of 3 s (29 missing samples); expected y "
+            "[reason: gap_too_long]",
         ],
     }
     # counts by reason, most frequent first, not one line per file
