@@ -1,6 +1,6 @@
 # wavetime — full reproduction of Tian et al. on the shipped data.
 # Point it at your own data with `snakemake -c2 --configfile my.yaml` (see README).
-# Which keys rerun which jobs: README, "What reruns when".
+# Every key: config/README.md. Which keys rerun which jobs: docs/RERUNS.md.
 
 results_dir: results
 seed: 20190618            # every random draw derives from this (wavetime.meta.derive_seed)
@@ -52,7 +52,7 @@ datasets:
 # Newell calibration by GA (section 3.2, eq. 1-3, 6)
 newell:
   tau_bounds_s: [0.1, 3.0]
-  # eq. 6 identifies w only weakly (a long curved valley, see README): the bounds carry the
+  # eq. 6 identifies w only weakly (a long curved valley, docs/CHOICES.md): the bounds carry the
   # physics. 3-8 m/s = 11-29 km/h, the range of observed congested wave speeds; with
   # 1 m/s as lower bound half the Hefei pairs sit on it (delta = w tau below a car length).
   w_bounds_mps: [3.0, 8.0]
@@ -86,7 +86,7 @@ adf:
   autolag: AIC            # null: use maxlag exactly
   alpha_level: 0.05
 
-# The processing-robust OU fit of xi (README "What alpha measures"): tau~ as the integral of an
+# The processing-robust OU fit of xi (docs/ALPHA.md): tau~ as the integral of an
 # OU xi observed with measurement error, exact likelihood at step_s (wavetime.stats.integrated_ou),
 # and the paper's eq. 14-16 at each interval of the dt diagnostic (figures/ou_by_interval.png)
 ou_robust:
@@ -146,7 +146,7 @@ bottleneck:
     path: null            # standard NGSIM trajectory CSV to add them
     lanes: [1, 5]
 
-# Fig. 14 - SSA-type comparison model (sec. 7; reconstructed, see README)
+# Fig. 14 - SSA-type comparison model (sec. 7; reconstructed, docs/CHOICES.md)
 ssa:
   fit_datasets: [hefei]           # lambda, delay and OU residual fitted on these pairs
   leader: {dataset: hefei, run: dataVehicle101}
@@ -184,7 +184,7 @@ trajectory_calibration:
   bounds: *model_bounds
   ga: *model_ga
 
-# Robustness of Tables 1-2 (README "Sensitivity"): w scaled (tau held: tau~ depends on w only)
+# Robustness of Tables 1-2 (docs/SCORECARD.md): w scaled (tau held: tau~ depends on w only)
 # and other ADF lag rules
 sensitivity:
   position_noise_m: [0.005, 0.01]   # white noise added to positions (GPS-like)

@@ -34,7 +34,7 @@ newell:
   landscape: {tau_s: [0.1, 3.0, 12], w_mps: [1.0, 10.0, 10]}
 segments: {min_drop_mps: 3.0, min_interval_s: 40.0, onset_fraction: 0.8}
 adf: {regression: c, maxlag: 20, autolag: AIC, alpha_level: 0.05}
-# The processing-robust OU fit of xi (README "What alpha measures"): tau~ as the integral of an
+# The processing-robust OU fit of xi (docs/ALPHA.md): tau~ as the integral of an
 # OU xi observed with measurement error, exact likelihood at step_s (wavetime.stats.integrated_ou),
 # and the paper's eq. 14-16 at each interval of the dt diagnostic (figures/ou_by_interval.png)
 ou_robust:
