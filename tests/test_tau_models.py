@@ -15,6 +15,7 @@ from scipy.stats import multivariate_normal
 from wavetime.stats.integrated_ou import integrated_ou_loglik, integrated_ou_transition
 from wavetime.synthetic import synthetic_platoon
 from wavetime.tau_models import (
+    TAU_MODELS_TABLE,
     MemberFit,
     columns,
     compare_series,
@@ -150,8 +151,8 @@ def test_fit_is_a_local_maximum_and_rows_have_the_declared_columns():
     for da0, da1 in ((1.05, 1), (0.95, 1), (1, 1.05), (1, 0.95)):
         r = (f.a0 * da0, f.a1 * da1)
         assert increment_loglik("ouf", r, f.sigma, nv, x, np.zeros((x.size, 0)), 1.0) < ll0
-    frame = to_frame([f], MemberFit)
-    assert list(frame.columns) == columns(MemberFit)
+    frame = to_frame([f], TAU_MODELS_TABLE)
+    assert list(frame.columns) == columns(TAU_MODELS_TABLE)
     need = ["run", "follower", "segment", "model", "alpha", "kappa", "sigma", "sigma_tau"]
     need += ["tau_sd_s", "noise_s", "step_s", "n_obs", "loglik", "n_params", "aicc", "bic"]
     need += ["selected", "valid", "status"]

@@ -19,8 +19,9 @@ a table's ``units`` (so the outputs keep their bytes); a field without a unit ha
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # types only: no pandas / numpy import at run time
@@ -38,11 +39,14 @@ __all__ = [
     "PlatoonFit",
     "StationarityAgreement",
     "Table",
+    "TauModelFit",
+    "TauPooledFit",
     "TrajectoryFit",
     "VasicekFit",
     "WaveSpeedIdentification",
     "ADEQUACY_TABLE",
     "CANONICAL_TABLE",
+    "TAU_MODELS_TABLE",
     "TRAJECTORY_TABLE",
     "WTT_TABLE",
     "LJUNG_BOX_RENAME",
@@ -60,9 +64,10 @@ __all__ = [
 ]
 
 
-def col(unit: str = "", doc: str = "", *, table: bool = True) -> Any:
-    """A result field with its unit and meaning (``table=False``: never a table column)."""
-    return field(metadata={"unit": unit, "doc": doc, "table": table})
+def col(unit: str = "", doc: str = "", *, table: bool = True, default: Any = MISSING) -> Any:
+    """A result field with its unit and meaning (``table=False``: never a table column;
+    ``default``: the field's default, for results filled in steps)."""
+    return field(default=default, metadata={"unit": unit, "doc": doc, "table": table})
 
 
 @dataclass(frozen=True)
@@ -326,6 +331,109 @@ class TrajectoryFit(_ModelCalibration):
 # ------------------------------------------------------------------ the output tables
 
 #: adequacy.parquet's names of the :class:`LjungBoxTest` fields
+# ------------------------------------------------------------------ the τ̃ model family
+
+
+def _c(unit: str, doc: str, default: Any = math.nan, *, table: bool = True) -> Any:
+    return col(unit, doc, table=table, default=default)
+
+
+class _Replace:
+    """``replace(**changes)``: a copy with changes (``dataclasses.replace``), typed loosely."""
+
+    def replace(self, **changes: Any) -> Any:
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]  # - self is a dataclass
+
+
+@dataclass(frozen=True)
+class TauModelFit(_Replace):
+    """One member of the τ̃ model family fitted to one series (a row of ``tau_models.parquet``;
+    :func:`wavetime.tau_models.compare_series`)."""
+
+    run: str = _c("", "run label", "", table=False)
+    follower: int = _c("", "follower vehicle id", -1, table=False)
+    segment: int = _c("", "segment index", 0, table=False)
+    model: str = _c("", "member: iou, ou, ouf; '+speed' with the follower's speed regressor", "")
+    alpha: float = _c("1/s", "xi's mean-reversion rate (complex ouf roots: the damping rate)")
+    alpha_low: float = _c("1/s", "95 % interval of alpha, lower end")
+    alpha_high: float = _c("1/s", "95 % interval of alpha, upper end")
+    kappa: float = _c("1/s", "tau~'s mean-reversion rate (0 for iou; complex: damping rate)")
+    kappa_low: float = _c("1/s", "95 % interval of kappa, lower end")
+    kappa_high: float = _c("1/s", "95 % interval of kappa, upper end")
+    sigma: float = _c("1/sqrt(s)", "diffusion of xi (eq. 7's sigma); NaN for ou")
+    sigma_low: float = _c("1/sqrt(s)", "95 % interval of sigma, lower end")
+    sigma_high: float = _c("1/sqrt(s)", "95 % interval of sigma, upper end")
+    sigma_tau: float = _c("sqrt(s)", "diffusion of tau~ itself (ou only)")
+    sigma_tau_low: float = _c("sqrt(s)", "95 % interval of sigma_tau, lower end")
+    sigma_tau_high: float = _c("sqrt(s)", "95 % interval of sigma_tau, upper end")
+    mu: float = _c("", "mean of xi (iou only; ds/s)")
+    a0: float = _c("1/s^2", "CAR(2) coefficient a0 = alpha*kappa (ouf)")
+    a1: float = _c("1/s", "CAR(2) coefficient a1 = alpha + kappa (ouf)")
+    period_s: float = _c("s", "period of tau~'s damped oscillation (complex ouf roots)")
+    tau_sd_s: float = _c("s", "stationary standard deviation of tau~ (NaN for iou)")
+    speed_coef: float = _c("s^2/m", "b of tau~ = m + b (v - mean v) + process (+speed models)")
+    speed_coef_low: float = _c("s^2/m", "95 % interval of b (conditional on the rates), lower")
+    speed_coef_high: float = _c("s^2/m", "95 % interval of b, upper end")
+    speed_share: float = _c("", "share of the sample variance of tau~ explained by b (v - mean v)")
+    noise_s: float = _c("s", "signed sd of tau~'s white error: sign(s2) sqrt|s2|")
+    smoothing_s: float = _c("s", "support of the moving average in the model (0: none)", 0.0)
+    step_s: float = _c("s", "step of the model (tau~ subsampled every step_s)")
+    n_obs: int = _c("", "number of subsampled tau~ values", 0)
+    loglik: float = _c("", "log-likelihood of the n_obs - 1 increments")
+    n_params: int = _c("", "number of estimated parameters", 0)
+    aicc: float = _c("", "AICc on the n_obs - 1 increments")
+    bic: float = _c("", "BIC on the n_obs - 1 increments")
+    selected: bool = _c("", "the member chosen for this series (exactly one per series)", False)
+    valid: bool = _c("", "the data identify this fit (rates inside their resolvable range)", False)
+    status: str = _c("", "'ok' or why not valid", "")
+
+
+#: TauModelFit's columns a pooled fit reports too (units, docs from there)
+_POOLED_SHARED = [
+    "model",
+    "alpha",
+    "alpha_low",
+    "alpha_high",
+    "kappa",
+    "kappa_low",
+    "kappa_high",
+    "sigma",
+    "sigma_tau",
+    "period_s",
+    "tau_sd_s",
+    "noise_s",
+    "step_s",
+    "n_obs",
+    "loglik",
+    "n_params",
+    "aicc",
+    "selected",
+    "valid",
+    "status",
+]
+
+
+def _pooled_type() -> type:
+    shared = {f.name: f for f in dataclasses.fields(TauModelFit)}
+    specs: list[tuple[str, Any, Any]] = [
+        ("group", str, _c("", "data set or group name", "")),
+        ("n_series", int, _c("", "series in the group", 0)),
+    ]
+    for name in _POOLED_SHARED:
+        f = shared[name]
+        specs.append((name, f.type, field(default=f.default, metadata=f.metadata)))
+    doc = "One member fitted to a group of series sharing rates, σ and the error (summed loglik)."
+    return dataclasses.make_dataclass(
+        "TauPooledFit", specs, bases=(_Replace,), frozen=True, namespace={"__doc__": doc}
+    )
+
+
+#: A pooled fit (:func:`wavetime.tau_models.pooled.pooled_fit`): ``group, n_series`` and the
+#: columns :data:`_POOLED_SHARED` of :class:`TauModelFit` (``n_obs``: all samples; ``n_params``:
+#: shared parameters + one drift per series for ``iou``).
+TauPooledFit: Any = _pooled_type()
+
+
 LJUNG_BOX_RENAME = {
     "statistic": "ljung_box_stat",
     "p_value": "ljung_box_p",
@@ -399,6 +507,8 @@ WTT_TABLE = Table.of(
     Column("tau_tilde_s", "s", "wave travel time τ̃ (NaN where undefined)"),
     Column("xi", "s/s", "its rate ξ = dτ̃/dt (NaN at the first defined sample)"),
 )
+#: ``tau_models.parquet``: one row per (run, follower, segment, model) (issue 17)
+TAU_MODELS_TABLE = Table.of("tau_models.parquet", SERIES_KEY, from_fields(TauModelFit))
 #: every output table laid out here, by name
 TABLES = {
     t.name: t
@@ -411,5 +521,6 @@ TABLES = {
         ROBUST_TABLE,
         ADEQUACY_TABLE,
         TRAJECTORY_TABLE,
+        TAU_MODELS_TABLE,
     )
 }

@@ -24,7 +24,7 @@ from .compare import compare_series, prepare_series, select
 from .critical import critical_value
 from .family import MEMBERS, Rates, rates_from_car2, simulate_member, stationary_cov, transition
 from .fit import Series, fit_member, member_names
-from .results import MemberFit, PooledFit, columns, to_frame, units
+from .results import TAU_MODELS_TABLE, MemberFit, PooledFit, columns, to_frame, units
 
 __all__ = [
     "MEMBERS",
@@ -32,6 +32,7 @@ __all__ = [
     "PooledFit",
     "Rates",
     "Series",
+    "TAU_MODELS_TABLE",
     "columns",
     "compare_series",
     "critical_value",

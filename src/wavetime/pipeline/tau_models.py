@@ -1,0 +1,278 @@
+"""Which process τ̃ follows, applied to whole runs and data sets (issue 17).
+
+Per run (a batch step): every τ̃ series (``run, follower, segment``) with its follower's speed
+is passed to :func:`wavetime.tau_models.compare_series` (``tau_models`` rows, one per member),
+and the plain members are refitted at the other steps of ``steps_s`` with the smoothing span
+adopted at the main step held (the step-invariance rows). Per data set (after the gather):
+the pooled fits, the "which process" table, the semivariograms and the step-invariance
+summary.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from ..results import TAU_MODELS_TABLE, TauModelFit
+from ..tau_models import compare_series, prepare_series, select, to_frame
+from ..tau_models.pooled import pooled_compare
+from ..tau_models.results import PooledFit
+from ..tau_models.variogram import variogram_table
+
+__all__ = [
+    "STEP_COLUMNS",
+    "WHICH_PARAMETERS",
+    "fits_from_frame",
+    "pooled_dataset",
+    "step_invariance_table",
+    "tau_models_run",
+    "tau_series",
+    "variogram_dataset",
+    "which_process_table",
+]
+
+#: the step-invariance rows (``tau_models_steps``): the plain members at each step
+STEP_COLUMNS = [
+    "run",
+    "follower",
+    "segment",
+    "model",
+    "step_s",
+    "alpha",
+    "kappa",
+    "sigma",
+    "sigma_tau",
+    "period_s",
+    "n_obs",
+    "selected",
+    "valid",
+    "status",
+]
+#: the parameters summarised in the "which process" table
+WHICH_PARAMETERS = ("alpha", "kappa", "sigma", "sigma_tau", "tau_sd_s", "period_s")
+
+
+def tau_series(
+    wtt: pd.DataFrame, canon: pd.DataFrame | None = None
+) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray | None]]:
+    """``{(follower, segment): (τ̃, follower's speed or None)}`` of one run, on τ̃'s grid."""
+    speeds: dict[int, pd.Series] = {}
+    if canon is not None and len(canon):
+        for veh, g in canon.groupby("vehicle", sort=True):
+            speeds[int(veh)] = g.set_index(g["time_s"].round(6))["speed_mps"]
+    out = {}
+    for (f, s), g in wtt.groupby(["follower", "segment"], sort=True):
+        tau = g["tau_tilde_s"].to_numpy(dtype=float)
+        v = None
+        if int(f) in speeds:
+            v = speeds[int(f)].reindex(g["time_s"].round(6).to_numpy()).to_numpy(dtype=float)
+        out[(int(f), int(s))] = (tau, v)
+    return out
+
+
+def tau_models_run(
+    wtt: pd.DataFrame,
+    canon: pd.DataFrame | None,
+    *,
+    run: str,
+    dt_s: float,
+    step_s: float = 1.0,
+    steps_s: Sequence[float] = (0.5, 1.0, 2.0),
+    smoothing_s: float | str = "auto",
+    min_obs: int = 30,
+    speed: bool = True,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The model comparison of every τ̃ series of one run, and its step invariance.
+
+    Parameters
+    ----------
+    wtt, canon
+        The run's τ̃ table (``time_s, follower, segment, tau_tilde_s``) and canonical table
+        (for the followers' speeds; None or ``speed=False``: no ``+speed`` members).
+    run, dt_s
+        Run name and data step [s].
+    step_s, smoothing_s, min_obs
+        Passed to :func:`wavetime.tau_models.compare_series`.
+    steps_s
+        Steps of the step-invariance rows (the plain members refitted, the span held).
+
+    Returns
+    -------
+    fits, steps
+        :data:`wavetime.results.TAU_MODELS_TABLE` rows and :data:`STEP_COLUMNS` rows.
+    """
+    rows: list[TauModelFit] = []
+    step_rows: list[dict[str, Any]] = []
+    for (f, s), (tau, v) in tau_series(wtt, canon if speed else None).items():
+        lab = {"run": run, "follower": f, "segment": s}
+        fits = compare_series(
+            tau,
+            dt_s,
+            step_s=step_s,
+            speed_mps=v,
+            smoothing_s=smoothing_s,
+            min_obs=min_obs,
+            labels=lab,
+        )
+        rows += fits
+        span = fits[0].smoothing_s if fits[0].valid or math.isfinite(fits[0].loglik) else 0.0
+        for st in steps_s:
+            if abs(st - step_s) < 1e-9:
+                at = select([x for x in fits if "+" not in x.model])
+            else:
+                at = compare_series(
+                    tau, dt_s, step_s=st, smoothing_s=span, min_obs=min_obs, labels=lab
+                )
+            step_rows += [{c: getattr(x, c) for c in STEP_COLUMNS} for x in at]
+    fits_df = to_frame(rows, TAU_MODELS_TABLE)
+    steps_df = pd.DataFrame(step_rows, columns=STEP_COLUMNS)
+    return fits_df, steps_df
+
+
+def fits_from_frame(df: pd.DataFrame) -> dict[tuple[str, int, int], list[TauModelFit]]:
+    """The rows of a ``tau_models`` table back as result objects, per series."""
+    names = {f.name for f in dataclasses.fields(TauModelFit)}
+    out: dict[tuple[str, int, int], list[TauModelFit]] = {}
+    for rec in df.to_dict("records"):
+        kw = {k: v for k, v in rec.items() if k in names}
+        key = (str(rec["run"]), int(rec["follower"]), int(rec["segment"]))
+        out.setdefault(key, []).append(TauModelFit(**kw))
+    return out
+
+
+def _prepared(
+    series: Mapping[tuple[str, int, int], np.ndarray],
+    fits: Mapping[tuple[str, int, int], list[TauModelFit]],
+    *,
+    dt_s: float,
+    step_s: float,
+) -> tuple[list[Any], list[list[TauModelFit]]]:
+    prepared, fit_lists = [], []
+    for key, tau in series.items():
+        rows = fits.get(key)
+        if not rows or not any(math.isfinite(r.loglik) for r in rows):
+            continue
+        s, status = prepare_series(tau, dt_s, step_s, None, rows[0].smoothing_s)
+        if status == "ok":
+            prepared.append(s)
+            fit_lists.append(rows)
+    return prepared, fit_lists
+
+
+def pooled_dataset(
+    series: Mapping[tuple[str, int, int], np.ndarray],
+    fits: Mapping[tuple[str, int, int], list[TauModelFit]],
+    *,
+    dt_s: float,
+    step_s: float,
+    group: str,
+) -> pd.DataFrame:
+    """The pooled fits of a data set's series (each with its adopted smoothing span)."""
+    prepared, _ = _prepared(series, fits, dt_s=dt_s, step_s=step_s)
+    return to_frame(pooled_compare(prepared, group=group), PooledFit)
+
+
+def variogram_dataset(
+    series: Mapping[tuple[str, int, int], np.ndarray],
+    fits: Mapping[tuple[str, int, int], list[TauModelFit]],
+    *,
+    dt_s: float,
+    step_s: float,
+    n_boot: int,
+    seed: int,
+    dataset: str,
+) -> pd.DataFrame:
+    """:func:`wavetime.tau_models.variogram.variogram_table` of a data set."""
+    prepared, fit_lists = _prepared(series, fits, dt_s=dt_s, step_s=step_s)
+    if not prepared:
+        return pd.DataFrame()
+    return variogram_table(
+        [s.y for s in prepared],
+        fit_lists,
+        step_s=step_s,
+        dt_s=dt_s,
+        n_boot=n_boot,
+        seed=seed,
+        dataset=dataset,
+    )
+
+
+def which_process_table(
+    fits: pd.DataFrame, pooled: pd.DataFrame, *, dataset: str, n_boot: int, seed: int
+) -> pd.DataFrame:
+    """Per data set: the share of series each member wins, the winner's parameter medians
+    with percentile-bootstrap intervals (resampling series), and the pooled fits.
+
+    Returns
+    -------
+    pandas.DataFrame
+        ``dataset, kind ("series" | "pooled"), model, n_series, n_won, share`` and
+        ``{p}, {p}_low, {p}_high`` for p in :data:`WHICH_PARAMETERS` (series rows: the median
+        over the series the member wins, with its 95 % bootstrap interval; pooled rows: the
+        pooled estimate, its Wald interval where there is one), ``aicc`` (pooled), ``valid``.
+    """
+    from ..stats import median_interval
+
+    sel = fits[fits["selected"].astype(bool)]
+    n = int(len(sel))
+    rows = []
+    models = list(dict.fromkeys(fits["model"].tolist()))
+    for k, m in enumerate(models):
+        won = sel[sel["model"] == m]
+        row: dict[str, Any] = {
+            "dataset": dataset,
+            "kind": "series",
+            "model": m,
+            "n_series": n,
+            "n_won": int(len(won)),
+            "share": len(won) / n if n else math.nan,
+        }
+        for j, p in enumerate(WHICH_PARAMETERS):
+            ci = median_interval(won[p].to_numpy(dtype=float), n_boot, seed + 10 * k + j)
+            row.update({p: ci["median"], f"{p}_low": ci["low"], f"{p}_high": ci["high"]})
+        row.update(
+            aicc=math.nan, valid=bool(won["valid"].astype(bool).all()) if len(won) else False
+        )
+        rows.append(row)
+    for rec in pooled.to_dict("records"):
+        row = {
+            "dataset": dataset,
+            "kind": "pooled",
+            "model": rec["model"],
+            "n_series": int(rec["n_series"]),
+            "n_won": int(bool(rec["selected"])),
+            "share": math.nan,
+        }
+        for p in WHICH_PARAMETERS:
+            row[p] = rec.get(p, math.nan)
+            row[f"{p}_low"] = rec.get(f"{p}_low", math.nan)
+            row[f"{p}_high"] = rec.get(f"{p}_high", math.nan)
+        row.update(aicc=rec["aicc"], valid=bool(rec["valid"]))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def step_invariance_table(steps: pd.DataFrame, *, dataset: str) -> pd.DataFrame:
+    """Median and interquartile range over valid series of each plain member's rates and σ at
+    each step: a model that describes the data gives rates that do not move with the step."""
+    rows = []
+    ok = steps[steps["valid"].astype(bool)]
+    for (m, st), g in ok.groupby(["model", "step_s"], sort=True):
+        row: dict[str, Any] = {
+            "dataset": dataset,
+            "model": m,
+            "step_s": float(st),
+            "n_valid": int(len(g)),
+        }
+        for p in ("alpha", "kappa", "sigma", "sigma_tau"):
+            v = g[p].to_numpy(dtype=float)
+            v = v[np.isfinite(v)]
+            q = np.quantile(v, [0.25, 0.5, 0.75]) if v.size else [math.nan] * 3
+            row.update({p: float(q[1]), f"{p}_q25": float(q[0]), f"{p}_q75": float(q[2])})
+        rows.append(row)
+    return pd.DataFrame(rows)

@@ -1,0 +1,89 @@
+"""The τ̃ model comparison applied to runs and data sets (wavetime.pipeline.tau_models) and its
+figures: a synthetic OUF platoon through the per-run step, the data-set tables and the plots."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from wavetime.pipeline.tau_models import (
+    STEP_COLUMNS,
+    fits_from_frame,
+    pooled_dataset,
+    step_invariance_table,
+    tau_models_run,
+    tau_series,
+    variogram_dataset,
+    which_process_table,
+)
+from wavetime.plots.tau_models import tau_steps_plot, tau_variogram_plot
+from wavetime.results import TAU_MODELS_TABLE, columns
+from wavetime.synthetic import synthetic_platoon
+from wavetime.wave import wave_travel_time
+
+
+@pytest.fixture(scope="module")
+def run_tables():
+    out = []
+    for seed in (1, 2):
+        truth = {"alpha": 0.5, "kappa": 0.08, "sigma": 0.03}
+        gnss = {"position_noise_m": 0.005, "speed_noise_mps": 0.05}
+        r = synthetic_platoon(
+            n_followers=2, duration_s=200, seed=seed, run=f"r{seed}", **truth, **gnss
+        )
+        tr = r.trajectories
+        parts = []
+        for f in (2, 3):
+            lead, fol = tr[tr.vehicle == f - 1], tr[tr.vehicle == f]
+            t = fol.time_s.to_numpy()
+            tau = wave_travel_time(t, lead.position_m.to_numpy(), fol.position_m.to_numpy(), 5.0)
+            parts.append(
+                pd.DataFrame({"time_s": t, "follower": f, "segment": 0, "tau_tilde_s": tau})
+            )
+        out.append((f"r{seed}", pd.concat(parts, ignore_index=True), tr))
+    return out
+
+
+def test_tau_models_run_rows_steps_and_selection(run_tables):
+    run, wtt, canon = run_tables[0]
+    fits, steps = tau_models_run(wtt, canon, run=run, dt_s=0.1, steps_s=(0.5, 1.0, 2.0))
+    assert list(fits.columns) == columns(TAU_MODELS_TABLE)
+    assert len(fits) == 2 * 6  # two followers, six members
+    assert fits.groupby(["follower", "segment"])["selected"].sum().tolist() == [1, 1]
+    assert list(steps.columns) == STEP_COLUMNS
+    assert sorted(steps.step_s.unique()) == [0.5, 1.0, 2.0]
+    assert len(steps) == 2 * 3 * 3
+    assert steps.groupby(["follower", "step_s"])["selected"].sum().eq(1).all()
+    # without the canonical table: no speed members
+    plain, _ = tau_models_run(wtt, None, run=run, dt_s=0.1, steps_s=())
+    assert set(plain.model) == {"iou", "ou", "ouf"}
+    # speeds follow τ̃'s grid
+    (tau, v), _ = tau_series(wtt, canon).values()
+    assert tau.shape == v.shape and np.all(v >= 0)
+
+
+def test_dataset_tables_and_figures(run_tables):
+    f_parts, s_parts, series = [], [], {}
+    for run, wtt, canon in run_tables:
+        f, s = tau_models_run(wtt, canon, run=run, dt_s=0.1)
+        f_parts.append(f)
+        s_parts.append(s)
+        for (fo, se), (tau, _) in tau_series(wtt).items():
+            series[(run, fo, se)] = tau
+    fits = pd.concat(f_parts, ignore_index=True)
+    objs = fits_from_frame(fits)
+    assert len(objs) == 4 and all(len(v) == 6 for v in objs.values())
+    pooled = pooled_dataset(series, objs, dt_s=0.1, step_s=1.0, group="syn")
+    assert list(pooled.model) == ["iou", "ou", "ouf"] and pooled.selected.sum() == 1
+    which = which_process_table(fits, pooled, dataset="syn", n_boot=50, seed=3)
+    ser = which[which.kind == "series"]
+    assert ser.share.sum() == pytest.approx(1.0) and ser.n_won.sum() == 4
+    won = ser[ser.n_won > 0]
+    assert np.all(won.alpha_low <= won.alpha) or won.alpha.isna().all()
+    steps = step_invariance_table(pd.concat(s_parts, ignore_index=True), dataset="syn")
+    assert {"iou", "ouf"} <= set(steps.model)
+    var = variogram_dataset(series, objs, dt_s=0.1, step_s=1.0, n_boot=20, seed=4, dataset="syn")
+    assert set(var.curve) == {"empirical", "selected", "iou"}
+    for fig in (tau_variogram_plot(var, "τ̃ semivariogram"), tau_steps_plot(steps, "steps")):
+        assert fig.axes
