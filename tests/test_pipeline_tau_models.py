@@ -87,3 +87,30 @@ def test_dataset_tables_and_figures(run_tables):
     assert set(var.curve) == {"empirical", "selected", "iou"}
     for fig in (tau_variogram_plot(var, "τ̃ semivariogram"), tau_steps_plot(steps, "steps")):
         assert fig.axes
+
+
+def test_scorecard_row_for_the_papers_ou_claim():
+    from pathlib import Path
+
+    from wavetime import scorecard as sc
+
+    paper = sc.load_paper_numbers(
+        Path(__file__).resolve().parents[1] / "data/paper/paper_numbers.csv"
+    )
+    df = pd.DataFrame(
+        {
+            "dataset": ["a"] * 3 + ["b"] * 3,
+            "model": ["iou", "ouf", "ouf+speed", "iou+speed", "ouf", "ou"],
+            "selected": [False, True, False, True, False, True],
+        }
+    )
+    card = sc.build_scorecard(paper, tau_models=df)
+    row = card[(card.artefact == "Sec. 3.2") & (card.quantity == "xi_ou_process")].iloc[0]
+    assert row.paper == 1.0 and row.ours == pytest.approx(1 / 3)
+    assert "not supported" in row.why and "a: iou 0 of 1" in row.why and "b: iou 1 of 2" in row.why
+    row2 = (
+        sc.build_scorecard(paper)
+        .set_index(["artefact", "quantity"])
+        .loc[("Sec. 3.2", "xi_ou_process")]
+    )
+    assert np.isnan(row2.ours) and row2.why.startswith("not computed")

@@ -296,6 +296,27 @@ def _intervals_value(df: pd.DataFrame | None, statistic: str) -> float:
     raise _Missing(f"unknown statistic '{statistic}' for the intervals")
 
 
+def _tau_models_value(df: pd.DataFrame | None) -> tuple[float, str]:
+    """Share of series whose selected τ̃ model is the paper's (``iou``, with or without the
+    speed regressor), and the verdict with the counts per member and data set."""
+    if df is None:
+        raise _Missing("no tau_models input")
+    sel = df[df["selected"].astype(bool)]
+    if not len(sel):
+        raise _Missing("tau_models has no series")
+    base = sel["model"].astype(str).str.split("+").str[0]
+    share = float((base == "iou").mean())
+    counts = ", ".join(f"{m} {int(n)}" for m, n in base.value_counts().sort_index().items())
+    per = ""
+    if "dataset" in sel:
+        per = "; " + ", ".join(
+            f"{d}: iou {int((b == 'iou').sum())} of {len(b)}"
+            for d, b in base.groupby(sel["dataset"].astype(str), sort=True)
+        )
+    verdict = "supported" if share >= 0.5 else "not supported"
+    return share, f" — {verdict} on our data: of {len(sel)} series {counts}{per}"
+
+
 # =========================================================================== the scorecard
 @dataclass(frozen=True)
 class _Inputs:
@@ -313,6 +334,7 @@ class _Inputs:
     fig13: pd.DataFrame | None
     ssa: Mapping[str, Any] | None
     intervals: pd.DataFrame | None
+    tau_models: pd.DataFrame | None = None
 
 
 def _optional(df: pd.DataFrame | None, name: str, columns: list[str]) -> pd.DataFrame | None:
@@ -368,6 +390,8 @@ def _our_value(art: str, q: str, s: str, inp: _Inputs) -> tuple[float, str]:
         return _ssa_value(inp.ssa, q), ""
     if art == "Sec. 4":
         return _intervals_value(inp.intervals, s), ""
+    if art == "Sec. 3.2" and q == "xi_ou_process":
+        return _tau_models_value(inp.tau_models)
     raise _Missing(f"no source for artefact '{art}'")
 
 
@@ -446,6 +470,7 @@ def build_scorecard(
     fig13: pd.DataFrame | None = None,
     intervals: pd.DataFrame | None = None,
     table3_set: str | None = None,
+    tau_models: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
     """Put our value beside every number of the paper (Tables 1-3, Figs. 4-6, 9, 11-14, sec. 4).
 
@@ -492,6 +517,10 @@ def build_scorecard(
         Section 4 oscillation intervals, one row each, column ``leader_min_speed_mps``.
     table3_set
         Which ``set`` of ``table3`` is compared with the paper's Table 3 (see ``table3``).
+    tau_models
+        The gathered ``tau_models.parquet`` rows (with a ``dataset`` column where several
+        data sets are stacked): the paper's claim "ξ is an OU process" (sec. 3.2) is
+        supported when its model (``iou``) is selected for at least half of the series.
 
     Returns
     -------
@@ -524,6 +553,7 @@ def build_scorecard(
         intervals=_optional(intervals, "intervals", ["leader_min_speed_mps"]),
         fig09=_optional(fig09, "fig09", []),
         ssa=ssa,
+        tau_models=_optional(tau_models, "tau_models", ["model", "selected"]),
     )
     _check_meta("table1_meta", table1_meta)
     _check_meta("table2_meta", table2_meta)

@@ -117,6 +117,13 @@ WHY: dict[tuple[str, str, str], str] = {
         "different pair: ours is our example pair ({statistic}) calibrated by eq. 28-29 on "
         "{dataset}; the paper's examples are two of its 160 trajectories"
     ),
+    ("Sec. 3.2", "xi_ou_process", "*"): (
+        "a model comparison, not an estimate: each series of {dataset} is fitted by the "
+        "continuous-time family of wavetime.tau_models (iou = the paper's eq. 7, ou, ouf; exact "
+        "likelihood with measurement error and smoothing) and one member selected (AICc, with "
+        "a unit-root test of the right size across iou-ouf); ours is the share the paper's "
+        "model wins"
+    ),
     ("Fig. 14", "*", "*"): (
         "reconstructed SSA: the SSA model's equations and parameters (Tian et al. 2019) are not "
         "available; ours is the SSA-type model of wavetime.ssa ({dataset}), so its xi statistics "
