@@ -13,6 +13,7 @@ from wavetime.pipeline.tau_models import (
     pooled_dataset,
     step_invariance_table,
     tau_models_run,
+    tau_models_steps_run,
     tau_series,
     variogram_dataset,
     which_process_table,
@@ -47,7 +48,8 @@ def run_tables():
 
 def test_tau_models_run_rows_steps_and_selection(run_tables):
     run, wtt, canon = run_tables[0]
-    fits, steps = tau_models_run(wtt, canon, run=run, dt_s=0.1, steps_s=(0.5, 1.0, 2.0))
+    fits = tau_models_run(wtt, canon, run=run, dt_s=0.1)
+    steps = tau_models_steps_run(wtt, fits, run=run, dt_s=0.1, steps_s=(0.5, 1.0, 2.0))
     assert list(fits.columns) == columns(TAU_MODELS_TABLE)
     assert len(fits) == 2 * 6  # two followers, six members
     assert fits.groupby(["follower", "segment"])["selected"].sum().tolist() == [1, 1]
@@ -56,7 +58,7 @@ def test_tau_models_run_rows_steps_and_selection(run_tables):
     assert len(steps) == 2 * 3 * 3
     assert steps.groupby(["follower", "step_s"])["selected"].sum().eq(1).all()
     # without the canonical table: no speed members
-    plain, _ = tau_models_run(wtt, None, run=run, dt_s=0.1, steps_s=())
+    plain = tau_models_run(wtt, None, run=run, dt_s=0.1)
     assert set(plain.model) == {"iou", "ou", "ouf"}
     # speeds follow τ̃'s grid
     (tau, v), _ = tau_series(wtt, canon).values()
@@ -66,7 +68,8 @@ def test_tau_models_run_rows_steps_and_selection(run_tables):
 def test_dataset_tables_and_figures(run_tables):
     f_parts, s_parts, series = [], [], {}
     for run, wtt, canon in run_tables:
-        f, s = tau_models_run(wtt, canon, run=run, dt_s=0.1)
+        f = tau_models_run(wtt, canon, run=run, dt_s=0.1)
+        s = tau_models_steps_run(wtt, f, run=run, dt_s=0.1)
         f_parts.append(f)
         s_parts.append(s)
         for (fo, se), (tau, _) in tau_series(wtt).items():

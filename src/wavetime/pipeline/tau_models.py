@@ -1,9 +1,10 @@
 """Which process τ̃ follows, applied to whole runs and data sets (issue 17).
 
-Per run (a batch step): every τ̃ series (``run, follower, segment``) with its follower's speed
-is passed to :func:`wavetime.tau_models.compare_series` (``tau_models`` rows, one per member),
-and the plain members are refitted at the other steps of ``steps_s`` with the smoothing span
-adopted at the main step held (the step-invariance rows). Per data set (after the gather):
+Per run (two batch steps): every τ̃ series (``run, follower, segment``) with its follower's
+speed is passed to :func:`wavetime.tau_models.compare_series` (:func:`tau_models_run`: rows
+of ``tau_models``, one per member), and the plain members are refitted at the other steps of
+``steps_s`` with the smoothing span adopted at the main step held
+(:func:`tau_models_steps_run`: the step-invariance rows). Per data set (after the gather):
 the pooled fits, the "which process" table, the semivariograms and the step-invariance
 summary.
 """
@@ -31,6 +32,7 @@ __all__ = [
     "pooled_dataset",
     "step_invariance_table",
     "tau_models_run",
+    "tau_models_steps_run",
     "tau_series",
     "variogram_dataset",
     "which_process_table",
@@ -82,12 +84,11 @@ def tau_models_run(
     run: str,
     dt_s: float,
     step_s: float = 1.0,
-    steps_s: Sequence[float] = (0.5, 1.0, 2.0),
     smoothing_s: float | str = "auto",
     min_obs: int = 30,
     speed: bool = True,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The model comparison of every τ̃ series of one run, and its step invariance.
+) -> pd.DataFrame:
+    """The model comparison of every τ̃ series of one run.
 
     Parameters
     ----------
@@ -98,19 +99,16 @@ def tau_models_run(
         Run name and data step [s].
     step_s, smoothing_s, min_obs
         Passed to :func:`wavetime.tau_models.compare_series`.
-    steps_s
-        Steps of the step-invariance rows (the plain members refitted, the span held).
 
     Returns
     -------
-    fits, steps
-        :data:`wavetime.results.TAU_MODELS_TABLE` rows and :data:`STEP_COLUMNS` rows.
+    pandas.DataFrame
+        :data:`wavetime.results.TAU_MODELS_TABLE` rows.
     """
     rows: list[TauModelFit] = []
-    step_rows: list[dict[str, Any]] = []
     for (f, s), (tau, v) in tau_series(wtt, canon if speed else None).items():
         lab = {"run": run, "follower": f, "segment": s}
-        fits = compare_series(
+        rows += compare_series(
             tau,
             dt_s,
             step_s=step_s,
@@ -119,19 +117,44 @@ def tau_models_run(
             min_obs=min_obs,
             labels=lab,
         )
-        rows += fits
-        span = fits[0].smoothing_s if fits[0].valid or math.isfinite(fits[0].loglik) else 0.0
+    return to_frame(rows, TAU_MODELS_TABLE)
+
+
+def tau_models_steps_run(
+    wtt: pd.DataFrame,
+    fits: pd.DataFrame,
+    *,
+    run: str,
+    dt_s: float,
+    steps_s: Sequence[float] = (0.5, 1.0, 2.0),
+    min_obs: int = 30,
+) -> pd.DataFrame:
+    """Step invariance: the plain members of every series of one run at each of ``steps_s``,
+    with the smoothing span adopted by the comparison (``fits``, this run's ``tau_models``
+    rows) held; at the comparison's own step its rows are reused (reselected without the
+    speed members).
+
+    Returns
+    -------
+    pandas.DataFrame
+        :data:`STEP_COLUMNS` rows.
+    """
+    by = fits_from_frame(fits) if len(fits) else {}
+    rows: list[dict[str, Any]] = []
+    for (f, s), (tau, _) in tau_series(wtt).items():
+        main = by.get((run, f, s), [])
+        span = main[0].smoothing_s if main else 0.0
+        lab = {"run": run, "follower": f, "segment": s}
         for st in steps_s:
-            if abs(st - step_s) < 1e-9:
-                at = select([x for x in fits if "+" not in x.model])
+            plain = [x for x in main if "+" not in x.model]
+            if plain and abs(st - plain[0].step_s) < 1e-9:
+                at = select(plain)
             else:
                 at = compare_series(
                     tau, dt_s, step_s=st, smoothing_s=span, min_obs=min_obs, labels=lab
                 )
-            step_rows += [{c: getattr(x, c) for c in STEP_COLUMNS} for x in at]
-    fits_df = to_frame(rows, TAU_MODELS_TABLE)
-    steps_df = pd.DataFrame(step_rows, columns=STEP_COLUMNS)
-    return fits_df, steps_df
+            rows += [{c: getattr(x, c) for c in STEP_COLUMNS} for x in at]
+    return pd.DataFrame(rows, columns=STEP_COLUMNS)
 
 
 def fits_from_frame(df: pd.DataFrame) -> dict[tuple[str, int, int], list[TauModelFit]]:
