@@ -63,6 +63,13 @@ Choices made where the paper is silent, ambiguous or inconsistent (each is teste
 * **Rubbernecking bottleneck (section 6.2).** See :func:`simulate_bottleneck` for the braking
   rule, the removal at ``L`` and the inflow boundary (point queue fed at the initial flow).
 
+Beyond the paper (issue 19): tau~ may follow a linear Gaussian process instead of eq. 19's walk
+(:class:`TauProcess`: ``iou``, ``ou``, ``ouf``, exact discretisation, the model's bounds kept;
+``simulate_platoon(..., tau_process=)``), and :func:`simulate_chain` runs a platoon from a
+recorded initial state behind a recorded leader for the walk, a linear tau~ process or Laval,
+Toth & Zhou (2014)'s random-acceleration Newell model (:class:`LavalParams`,
+:func:`estimate_laval`).
+
 Random numbers: numpy ``Generator`` streams (:func:`standard_normals`: one stream per run,
 ``SeedSequence(seed).spawn(R)``), drawn before the numba kernels run, so results are
 independent of the number of threads. ``common_normals`` replaces them by caller-given normals.
@@ -72,7 +79,9 @@ from __future__ import annotations
 
 from ._shared import SNAP_SAMPLES as SNAP_SAMPLES
 from .bottleneck import BottleneckSimulation, simulate_bottleneck
+from .chain import chain_normals_shape, simulate_chain
 from .kernels import tau_steps
+from .laval import LAVAL_PUBLISHED, LavalFit, LavalParams, estimate_laval
 from .params import KMH as KMH
 from .params import PARAM_NAMES, StochasticNewellParams
 from .platoon import Leader, PlatoonSimulation, simulate_platoon
@@ -82,6 +91,7 @@ from .population import (
     trajectory_armpse_population,
 )
 from .rng import standard_normals
+from .tau_process import TAU_PROCESS_KINDS, TauProcess
 from .theory import speed_std_theory
 
 __all__ = [
@@ -98,4 +108,12 @@ __all__ = [
     "standard_normals",
     "tau_steps",
     "PARAM_NAMES",
+    "TauProcess",
+    "TAU_PROCESS_KINDS",
+    "LavalParams",
+    "LavalFit",
+    "LAVAL_PUBLISHED",
+    "estimate_laval",
+    "simulate_chain",
+    "chain_normals_shape",
 ]

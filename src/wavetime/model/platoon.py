@@ -233,6 +233,7 @@ def simulate_platoon(
     initial: str = "equilibrium",
     common_normals: np.ndarray | None = None,
     threads: int | None = None,
+    tau_process: Any = None,
 ) -> PlatoonSimulation:
     """Simulate a platoon behind a leader with the stochastic Newell model (eq. 17-20).
 
@@ -266,6 +267,12 @@ def simulate_platoon(
         ``common_normals = standard_normals(seed, (R, N, K))``.
     threads
         Number of numba threads for this call (``None`` = numba's current setting).
+    tau_process
+        ``None`` (the paper's eq. 19) or a :class:`~wavetime.model.TauProcess`; a linear member
+        (``iou``, ``ou``, ``ouf``) runs :func:`~wavetime.model.simulate_chain` from the same
+        initial state (tau~_0 = the process mean, or ``tau~0`` of the params for ``iou``),
+        drawing ``standard_normals(seed, chain_normals_shape(R, N, K, tau_process))``;
+        ``common_normals`` must then have that shape.
 
     Returns
     -------
@@ -306,6 +313,10 @@ def simulate_platoon(
     p = params
     n_k = _n_steps((n_t - 1) * dt_s, p.tau_s)
     check_seed(seed, _WHERE)
+    if tau_process is not None and tau_process.linear:
+        return _platoon_linear_tau(
+            ld, n_f, p, n_runs, seed, dt_s, n_t, initial, common_normals, threads, tau_process
+        )
     if common_normals is None:
         normals = standard_normals(seed, (n_runs, n_f, n_k))
     else:
@@ -376,3 +387,42 @@ def simulate_platoon(
         dt_s=float(dt_s),
         n_tau_steps=n_k,
     )
+
+
+def _platoon_linear_tau(
+    ld: Leader,
+    n_f: int,
+    p: StochasticNewellParams,
+    n_runs: int,
+    seed: int,
+    dt_s: float,
+    n_t: int,
+    initial: str,
+    common_normals: np.ndarray | None,
+    threads: int | None,
+    process: Any,
+) -> PlatoonSimulation:
+    """:func:`simulate_platoon` with a linear tau~ process: the chain from its initial state."""
+    from .chain import simulate_chain  # chain imports this module
+
+    xl, vl = ld.on_grid(dt_s, n_t)
+    v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])
+    mean = p.tau_tilde0_s if math.isnan(process.mean_s) else process.mean_s
+    tt0 = min(max(mean, p.tau_tilde_min_s), p.tau_tilde_max_s)
+    gap = v0 * p.tau_s + p.w_mps * tt0 if initial == "equilibrium" else p.w_mps * tt0
+    vf0 = v0 if initial == "equilibrium" else 0.0
+    sim = simulate_chain(
+        xl,
+        xl[0] - gap * np.arange(1, n_f + 1),
+        np.full(n_f, vf0),
+        p,
+        n_runs=n_runs,
+        seed=seed,
+        dt_s=dt_s,
+        process=process,
+        tau_tilde0_s=np.full(n_f, tt0),
+        normals=common_normals,
+        threads=threads,
+    )
+    sim.speed_mps[:, 0, :] = vl
+    return sim

@@ -1,0 +1,122 @@
+"""Empirical oscillation growth: sigma_v(n) by platoon position, its bands and its shape.
+
+``sigma_v(n)`` is the standard deviation over time (ddof 0) of the speed of the vehicle at
+platoon position ``n`` over the run, the statistic of eq. 27 / Fig. 10 (and of
+:func:`wavetime.calibration.platoon_targets`). Bands:
+
+* **one run** - moving-block bootstrap in time (blocks of ``block_s``, the same blocks for every
+  position, so a resampled curve is a curve), 5-95 % quantiles;
+* **pooled** - ``sqrt(mean over runs of sigma_v(n)^2)`` over the runs that have position ``n``
+  (the run-average variance), runs resampled, 5-95 %.
+
+**Growth shape.** ``sigma_v ~ c n^p`` fitted by least squares on ``log sigma`` against ``log
+n`` over the followers, ``n = position - 1`` (the car number of the theorem, leader 0); eq. 26
+is ``p = 1/2``. ``p`` with its bootstrap interval (the same resamples): *concave* if the
+interval lies below 1, *convex* if above, *linear* otherwise (the issue's three shapes). The
+√n of eq. 26 is drawn through the first follower: ``sigma_v(1) sqrt(n)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from ._results import GrowthShape, SpeedSd
+from .platoons import Platoon
+
+
+def speed_sd(speed_mps: np.ndarray) -> np.ndarray:
+    """``(V,)`` time std (ddof 0) of each row of ``(V, T)`` speeds."""
+    return np.asarray(speed_mps, dtype=float).std(axis=-1)
+
+
+def block_bootstrap_sd(
+    speed_mps: np.ndarray, block: int, n_boot: int, rng: np.random.Generator
+) -> np.ndarray:
+    """``(n_boot, V)`` sigma_v of moving-block resamples of the time axis (common blocks)."""
+    v = np.asarray(speed_mps, dtype=float)
+    t = v.shape[1]
+    block = max(1, min(int(block), t))
+    n_blocks = math.ceil(t / block)
+    starts = rng.integers(0, t - block + 1, size=(n_boot, n_blocks))
+    idx = (starts[:, :, None] + np.arange(block)[None, None, :]).reshape(n_boot, -1)[:, :t]
+    out = np.empty((n_boot, v.shape[0]))
+    for b in range(n_boot):
+        out[b] = v[:, idx[b]].std(axis=1)
+    return out
+
+
+def growth_exponent(sd_by_position: np.ndarray) -> float:
+    """``p`` of ``log sd = c + p log n`` over followers ``n = 1..N`` (positions 2..N+1)."""
+    s = np.asarray(sd_by_position, dtype=float)[1:]
+    n = np.arange(1, s.size + 1, dtype=float)
+    ok = np.isfinite(s) & (s > 0)
+    if ok.sum() < 2:
+        return math.nan
+    return float(np.polyfit(np.log(n[ok]), np.log(s[ok]), 1)[0])
+
+
+def _shape(low: float, high: float) -> str:
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return "undetermined"
+    if high < 1.0:
+        return "concave"
+    if low > 1.0:
+        return "convex"
+    return "linear"
+
+
+def growth_shape(run: str, source: str, sd: np.ndarray, boot: np.ndarray) -> GrowthShape:
+    """The :class:`GrowthShape` of one sigma_v curve and its bootstrap curves ``(B, V)``."""
+    p = growth_exponent(sd)
+    ps = np.array([growth_exponent(b) for b in boot])
+    ps = ps[np.isfinite(ps)]
+    lo, hi = (np.quantile(ps, [0.05, 0.95]) if ps.size else (math.nan, math.nan))
+    n_f = int(np.asarray(sd).size - 1)
+    ratio = float(sd[-1] / sd[1]) if n_f >= 1 and sd[1] > 0 else math.nan
+    return GrowthShape(
+        run, source, p, float(lo), float(hi), _shape(float(lo), float(hi)), ratio,
+        math.sqrt(n_f), n_f,
+    )
+
+
+def _rows(run: str, source: str, sd: np.ndarray, boot: np.ndarray) -> list[SpeedSd]:
+    lo, hi = np.nanquantile(boot, [0.05, 0.95], axis=0)
+    return [
+        SpeedSd(run, i + 1, float(sd[i]), float(lo[i]), float(hi[i]), source)
+        for i in range(sd.size)
+    ]
+
+
+def pooled_sd(curves: Sequence[np.ndarray], n_positions: int | None = None) -> np.ndarray:
+    """``sqrt(mean over runs of sd^2)`` per position (runs shorter than the longest count only
+    at the positions they have; ``n_positions``: the output length, default the longest)."""
+    v = n_positions or max(c.size for c in curves)
+    stack = np.full((len(curves), v), np.nan)
+    for i, c in enumerate(curves):
+        stack[i, : c.size] = c
+    return np.sqrt(np.nanmean(stack**2, axis=0))
+
+
+def observed_growth(
+    platoons: Sequence[Platoon], *, block_s: float, n_boot: int, rng: np.random.Generator
+) -> tuple[list[SpeedSd], list[GrowthShape]]:
+    """sigma_v(n) per run (block bootstrap) and pooled (runs resampled), with growth shapes."""
+    rows: list[SpeedSd] = []
+    shapes: list[GrowthShape] = []
+    curves = []
+    for p in platoons:
+        sd = speed_sd(p.speed_mps)
+        boot = block_bootstrap_sd(p.speed_mps, round(block_s / p.dt_s), n_boot, rng)
+        rows += _rows(p.run, "observed", sd, boot)
+        shapes.append(growth_shape(p.run, "observed", sd, boot))
+        curves.append(sd)
+    if curves:
+        sd = pooled_sd(curves)
+        pick = rng.integers(0, len(curves), size=(n_boot, len(curves)))
+        boot = np.array([pooled_sd([curves[i] for i in row], sd.size) for row in pick])
+        rows += _rows("pooled", "observed", sd, boot)
+        shapes.append(growth_shape("pooled", "observed", sd, boot))
+    return rows, shapes
