@@ -52,8 +52,8 @@ def _step_chain(xl_nodes, x, v, tt, z, n_k, mode, vmax, a, tau, w, ttmin, ttmax,
     """One follower, nodes ``1..n_k`` from node 0 (``x[0], v[0], tt[0]`` filled).
 
     ``c``: mode 0 ``[eps_sd]``; mode 1 ``[m, F00, F01, F10, F11, L00, L10, L11, u0_sd]``
-    (``m`` NaN: this follower's ``tau~_0``; ``z[0]`` draws ``u_0``, ``z[1 + 2k], z[2 + 2k]`` step ``k``); mode 2 ``[u, e^{-beta tau},
-    beta, sd(xi)]``.
+    (``m`` NaN: this follower's ``tau~_0``; ``z[0]`` draws ``u_0``, ``z[1 + 2k], z[2 + 2k]``
+    step ``k``); mode 2 ``[u, e^{-beta tau}, beta, sd(xi)]``.
     """
     xp = x[0]
     vp = v[0]
@@ -139,7 +139,9 @@ def _chain_kernel(
             if math.isnan(t0):
                 t0 = (xa[0] - v_pred * tau - x0s[n - 1]) / w
             tb[0] = _clip(t0, ttmin, ttmax)
-            _step_chain(xa, xb, vb, tb, normals[r, n - 1], n_k, mode, vmax, a, tau, w, ttmin, ttmax, c)
+            _step_chain(
+                xa, xb, vb, tb, normals[r, n - 1], n_k, mode, vmax, a, tau, w, ttmin, ttmax, c
+            )
             _expand(xb, vb, tb, kidx, fr, out_x[r, n], out_v[r, n], out_tt[r, n - 1])
             xa[:] = xb
             v_pred = v0s[n - 1]
@@ -218,7 +220,9 @@ def simulate_chain(
     """
     where = f"{_WHERE}.simulate_chain"
     if not isinstance(params, StochasticNewellParams):
-        raise input_error(where, "argument 'params'", type(params).__name__, "StochasticNewellParams")
+        raise input_error(
+            where, "argument 'params'", type(params).__name__, "StochasticNewellParams"
+        )
     if laval is not None and process is not None and process.linear:
         raise input_error(where, "argument 'process'", process.kind, "None with 'laval'")
     _check_dt(dt_s, params.tau_s, where)

@@ -30,11 +30,11 @@ its free branch - in :mod:`wavetime.prediction`, those whose displacement stayed
 ``margin_m`` short of the congested bound ``x_{n-1}(t_k) - delta`` with a time headway above a
 free-flow threshold (steps of drivers who are following would fit the following, not the
 desired acceleration: measured on the ZalaZone platoons, the car-following steps give beta
-0.01-0.03 1/s and sigma~ 0.25-0.42, and with them the model drifts tens of metres off). The paper's own estimation text was not
-available to this project (only its equations, through the published implementation); the
-estimator applies the model's definition of xi to the drivers' unconstrained steps, which is
-what the two parameters describe. With fewer than ``min_steps`` free steps the published
-values are kept and the status says so.
+0.01-0.03 1/s and sigma~ 0.25-0.42, and with them the model drifts tens of metres off).
+The paper's own estimation text was not available to this project (only its equations,
+through the published implementation); the estimator applies the model's definition of xi
+to the drivers' unconstrained steps, which is what the two parameters describe. With fewer
+than ``min_steps`` free steps the published values are kept and the status says so.
 """
 
 from __future__ import annotations

@@ -96,7 +96,9 @@ class TauProcess:
                     f"a finite number {'> 0' if low > 0 else '>= 0'} for kind '{self.kind}'",
                 )
         if not (math.isnan(self.mean_s) or _finite_ge(self.mean_s, 0.0)):
-            raise input_error(where, "field 'mean_s'", repr(self.mean_s), "NaN or a finite time >= 0")
+            raise input_error(
+                where, "field 'mean_s'", repr(self.mean_s), "NaN or a finite time >= 0"
+            )
 
     @property
     def linear(self) -> bool:

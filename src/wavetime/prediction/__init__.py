@@ -35,6 +35,7 @@ from .estimate import ModelSpec, estimate_models
 from .growth import (
     block_bootstrap_sd,
     growth_exponent,
+    growth_exponents,
     growth_shape,
     observed_growth,
     pooled_sd,
@@ -65,6 +66,7 @@ __all__ = [
     "estimate_models",
     "frame",
     "growth_exponent",
+    "growth_exponents",
     "growth_shape",
     "observed_growth",
     "pooled_sd",

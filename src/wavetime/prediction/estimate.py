@@ -227,9 +227,7 @@ def estimate_models(
     xi, v = [], []
     for p in others:
         rows = newell[newell["run"].astype(str) == p.run]
-        x1, v1 = _free_steps(
-            p, tau, rows, settings.laval_margin_m, settings.laval_free_headway_s
-        )
+        x1, v1 = _free_steps(p, tau, rows, settings.laval_margin_m, settings.laval_free_headway_s)
         xi.append(x1)
         v.append(v1)
     fit = estimate_laval(

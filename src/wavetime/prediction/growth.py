@@ -19,6 +19,7 @@ interval lies below 1, *convex* if above, *linear* otherwise (the issue's three 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -50,12 +51,24 @@ def block_bootstrap_sd(
 
 def growth_exponent(sd_by_position: np.ndarray) -> float:
     """``p`` of ``log sd = c + p log n`` over followers ``n = 1..N`` (positions 2..N+1)."""
-    s = np.asarray(sd_by_position, dtype=float)[1:]
-    n = np.arange(1, s.size + 1, dtype=float)
+    return float(growth_exponents(np.asarray(sd_by_position, dtype=float)[None, :])[0])
+
+
+def growth_exponents(curves: np.ndarray) -> np.ndarray:
+    """:func:`growth_exponent` of each row of ``(B, V)`` (least squares, positions with a
+    non-positive or missing sd left out; NaN with fewer than two)."""
+    s = np.asarray(curves, dtype=float)[:, 1:]
+    x = np.broadcast_to(np.log(np.arange(1, s.shape[1] + 1, dtype=float)), s.shape)
     ok = np.isfinite(s) & (s > 0)
-    if ok.sum() < 2:
-        return math.nan
-    return float(np.polyfit(np.log(n[ok]), np.log(s[ok]), 1)[0])
+    y = np.where(ok, np.log(np.where(ok, s, 1.0)), 0.0)
+    w = ok.astype(float)
+    n = w.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mx = (w * x).sum(axis=1) / n
+        my = (w * y).sum(axis=1) / n
+        dx = (x - mx[:, None]) * w
+        p = (dx * (y - my[:, None])).sum(axis=1) / (dx * dx).sum(axis=1)
+    return np.where(n >= 2, p, np.nan)
 
 
 def _shape(low: float, high: float) -> str:
@@ -71,14 +84,21 @@ def _shape(low: float, high: float) -> str:
 def growth_shape(run: str, source: str, sd: np.ndarray, boot: np.ndarray) -> GrowthShape:
     """The :class:`GrowthShape` of one sigma_v curve and its bootstrap curves ``(B, V)``."""
     p = growth_exponent(sd)
-    ps = np.array([growth_exponent(b) for b in boot])
+    ps = growth_exponents(boot)
     ps = ps[np.isfinite(ps)]
-    lo, hi = (np.quantile(ps, [0.05, 0.95]) if ps.size else (math.nan, math.nan))
+    lo, hi = np.quantile(ps, [0.05, 0.95]) if ps.size else (math.nan, math.nan)
     n_f = int(np.asarray(sd).size - 1)
     ratio = float(sd[-1] / sd[1]) if n_f >= 1 and sd[1] > 0 else math.nan
     return GrowthShape(
-        run, source, p, float(lo), float(hi), _shape(float(lo), float(hi)), ratio,
-        math.sqrt(n_f), n_f,
+        run,
+        source,
+        p,
+        float(lo),
+        float(hi),
+        _shape(float(lo), float(hi)),
+        ratio,
+        math.sqrt(n_f),
+        n_f,
     )
 
 
@@ -97,7 +117,9 @@ def pooled_sd(curves: Sequence[np.ndarray], n_positions: int | None = None) -> n
     stack = np.full((len(curves), v), np.nan)
     for i, c in enumerate(curves):
         stack[i, : c.size] = c
-    return np.sqrt(np.nanmean(stack**2, axis=0))
+    with warnings.catch_warnings():  # a position no resampled run has: NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return np.sqrt(np.nanmean(stack**2, axis=0))
 
 
 def observed_growth(

@@ -137,8 +137,7 @@ def _band_frame(platoon: Platoon, model: str, sim: PlatoonSimulation) -> pd.Data
 def _model_sd_rows(run: str, model: str, per_run: np.ndarray, sd: np.ndarray) -> list[SpeedSd]:
     lo, hi = np.quantile(per_run, [0.05, 0.95], axis=0)
     return [
-        SpeedSd(run, i + 1, float(sd[i]), float(lo[i]), float(hi[i]), model)
-        for i in range(sd.size)
+        SpeedSd(run, i + 1, float(sd[i]), float(lo[i]), float(hi[i]), model) for i in range(sd.size)
     ]
 
 
@@ -187,8 +186,8 @@ def predict_dataset(
 
         specs = estimate_models(
             others,
-            rows_of(newell),  # type: ignore[arg-type]
-            rows_of(robust),  # type: ignore[arg-type]
+            rows_of(newell),
+            rows_of(robust),
             rows_of(tau_models),
             settings,
         )
@@ -213,5 +212,9 @@ def predict_dataset(
             for i in range(sd.size)
         ]
     return Prediction(
-        scores, sd_rows, shapes, params, pd.concat(bands, ignore_index=True) if bands else pd.DataFrame()
+        scores,
+        sd_rows,
+        shapes,
+        params,
+        pd.concat(bands, ignore_index=True) if bands else pd.DataFrame(),
     )

@@ -63,7 +63,9 @@ class PredictionSettings:
         where = "config 'prediction'"
         bad = [m for m in self.models if m not in MODEL_NAMES]
         if bad or not self.models:
-            raise input_error(where, "key 'models'", repr(list(self.models)), f"names of {MODEL_NAMES}")
+            raise input_error(
+                where, "key 'models'", repr(list(self.models)), f"names of {MODEL_NAMES}"
+            )
         for name in ("n_runs", "n_boot", "laval_min_steps"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 1:
@@ -84,7 +86,10 @@ class PredictionSettings:
         extra = sorted(set(section) - known)
         if extra:
             raise input_error(
-                "config 'prediction'", f"key '{extra[0]}'", "an unknown key", f"one of {sorted(known)}"
+                "config 'prediction'",
+                f"key '{extra[0]}'",
+                "an unknown key",
+                f"one of {sorted(known)}",
             )
         kw = dict(section)
         if "models" in kw:

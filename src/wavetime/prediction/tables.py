@@ -8,7 +8,7 @@ import pandas as pd
 from ._results import ModelSummary
 
 #: Scores of the table and whether lower is better (coverage: closest to nominal is best).
-SCORES = {
+SCORES: dict[str, str | float] = {
     "crps_position_m": "low",
     "crps_speed_mps": "low",
     "cover50": 0.5,
@@ -45,8 +45,9 @@ def summarise_scores(
         elif rule == "abs":
             key = {m: abs(meds[m]) for m in models}
         else:
-            key = {m: abs(meds[m] - float(rule)) for m in models}
-        order = sorted(models, key=lambda m: (np.inf if np.isnan(key[m]) else key[m]))
+            nominal = float(rule)
+            key = {m: abs(meds[m] - nominal) for m in models}
+        order = sorted(models, key=lambda m: np.inf if np.isnan(key[m]) else key[m])
         rank = {m: i + 1 for i, m in enumerate(order)}
         out += [ModelSummary(m, score, med, lo, hi, n, rank[m]) for m, med, lo, hi, n in rows]
     return out
