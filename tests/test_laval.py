@@ -43,6 +43,7 @@ def _free_platoon(n_runs=400, n_steps=80, v0=10.0, seed=3):
     return sim, lv
 
 
+@pytest.mark.slow
 def test_free_flow_speed_mean_and_variance_follow_the_ar1_derivation():
     """Independent derivation: with v_k the step speed, eq. 5a makes v an AR(1),
     v_{k+1} - u = c (v_k - u) + eta_k / tau with c = (1 - e^{-beta tau})/(beta tau) and

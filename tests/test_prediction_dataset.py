@@ -19,6 +19,8 @@ from wavetime.prediction import (
     predict_dataset,
 )
 
+pytestmark = pytest.mark.slow  # three leave-one-run-out passes
+
 RUNS = ["a", "b", "c"]
 ALPHA = {"a": 0.4, "b": 0.5, "c": 0.6}  # per run, so leave-one-run-out medians are known
 

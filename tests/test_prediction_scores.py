@@ -46,6 +46,7 @@ def test_growth_shape_classifies_concave_linear_convex():
         assert g.sqrt_n_ratio == pytest.approx(np.sqrt(10))
 
 
+@pytest.mark.slow
 def test_observed_growth_finds_sqrt_n_in_the_papers_model():
     """Truth from the theorem (eq. 26): behind a constant-speed leader sigma_v grows as sqrt(n)."""
     p = StochasticNewellParams.from_paper_table3()

@@ -10,6 +10,8 @@ import pytest
 from wavetime.model import LavalParams, StochasticNewellParams, TauProcess, simulate_chain
 from wavetime.prediction import FollowerScore, ModelSpec, Platoon, frame, score_simulation
 
+pytestmark = pytest.mark.slow  # ~40 platoons x 5 models x R = 200
+
 DT, DURATION, N_F = 0.1, 240.0, 4
 
 

@@ -43,6 +43,7 @@ def _tau_series(process, n_runs=60, duration=600.0, seed=5):
     return sim.tau_tilde_s[:, 0, ::10], sim  # at the model nodes
 
 
+@pytest.mark.slow
 def test_kernel_tau_follows_the_ouf_law_of_the_notes():
     tt, sim = _tau_series(OUF)
     y = tt[:, 100:] - tt[:, :1]  # the mean is the follower's tau~_0
