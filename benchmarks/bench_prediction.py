@@ -83,18 +83,23 @@ def main() -> None:
     t0 = time.perf_counter()
     predict_dataset(first[0][:2], *first[1:], PredictionSettings(n_runs=2, n_boot=2, seed=1))
     print(f"warm-up (compile / cache load): {time.perf_counter() - t0:.1f} s")
-    total = 0.0
+    total = total_cpu = 0.0
     for ds, (platoons, newell, robust, tau) in data.items():
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         pred = predict_dataset(platoons, newell, robust, tau, settings, threads=args.threads)
-        dt = time.perf_counter() - t0
+        dt, cpu = time.perf_counter() - t0, time.process_time() - c0
         total += dt
+        total_cpu += cpu
         samples = sum(p.time_s.size * (p.n_vehicles - 1) for p in platoons)
         print(
             f"{ds}: {len(platoons)} runs, {samples} follower-samples, {len(settings.models)} "
-            f"models x R = {args.runs}: {dt:.1f} s ({len(pred.scores)} follower scores)"
+            f"models x R = {args.runs}: {dt:.1f} s wall, {cpu:.1f} s CPU "
+            f"({len(pred.scores)} follower scores)"
         )
-    print(f"all data sets: {total:.1f} s (target <= 60 s on 2 cores)")
+    print(
+        f"all data sets: {total:.1f} s wall, {total_cpu:.1f} s CPU (target <= 60 s on 2 cores); "
+        f"load average {os.getloadavg()[0]:.1f}"
+    )
     _kernel_rates(args.threads)
 
 
