@@ -29,6 +29,13 @@ def test_van_loan_matches_closed_form_iou_and_stationarity():
     p = np.diag([0.03**2 / (2 * a0 * a1), 0.03**2 / (2 * a1)])
     np.testing.assert_allclose(f @ p @ f.T + q, p, atol=1e-15)
     assert OUF.tau_sd_s() == pytest.approx(np.sqrt(p[0, 0]))
+    # complex roots (issue 17 reports the damping rate and the period): a0 = a1^2/4 + omega^2
+    osc = TauProcess("ouf", alpha=0.05, kappa=0.05, sigma=0.02, period_s=45.0)
+    a0, a1 = osc.car2()
+    assert a0 == pytest.approx(0.0025 + (2 * np.pi / 45.0) ** 2) and a1 == pytest.approx(0.1)
+    f, q = osc.transition(1.0)
+    p = np.diag([0.02**2 / (2 * a0 * a1), 0.02**2 / (2 * a1)])
+    np.testing.assert_allclose(f @ p @ f.T + q, p, atol=1e-15)
     # ou: scalar OU transition
     f, q = TauProcess("ou", kappa=0.2, sigma_tau=0.1).transition(2.0)
     assert f[0, 0] == pytest.approx(np.exp(-0.4))

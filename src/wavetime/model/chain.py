@@ -27,13 +27,13 @@ from typing import Any
 import numpy as np
 from numba import njit, prange
 
+from ..checks import check_seed
 from ..errors import input_error
 from ._shared import _WHERE, _check_dt, _n_steps, _numba_threads
 from .kernels import _expand, _grid_map, _leader_nodes
 from .laval import LavalParams
 from .params import StochasticNewellParams
 from .platoon import PlatoonSimulation
-from ..checks import check_seed
 from .rng import standard_normals
 from .tau_process import TauProcess
 

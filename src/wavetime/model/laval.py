@@ -44,7 +44,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize
 
 from ..errors import input_error
 from ._shared import _WHERE
@@ -144,6 +143,8 @@ def estimate_laval(
     -------
     LavalFit
     """
+    from scipy.optimize import minimize  # only the estimation needs it (import cost)
+
     xi = np.asarray(xi_m, dtype=float).ravel()
     v = np.asarray(speed_prev_mps, dtype=float).ravel()
     ok = np.isfinite(xi) & np.isfinite(v)

@@ -16,14 +16,17 @@ The three linear members are simulated with their **exact discretisation** over 
 ``tau``: ``s_{k+1} = F s_k + L z_k`` with ``s = (y, u)``, ``F = exp(A tau)`` and ``L L^T = Q =
 int_0^tau e^{As} B B^T e^{A^T s} ds`` by Van Loan's block exponential (ouf.md: with ``M =
 exp([[-A, B B^T], [0, A^T]] tau)``, ``F = M22^T``, ``Q = M22^T M12``), computed once per
-parameter set with :func:`scipy.linalg.expm`. The noise is drawn from the same numpy streams
-as the walk's (:func:`~wavetime.model.standard_normals`), so simulations stay deterministic.
+parameter set by :func:`wavetime.tau_models.family.transition`, the function issue 17's fits
+use. ``ouf`` with complex roots (a damped oscillation of tau~) is given by its damping rate
+and ``period_s``, as ``tau_models.parquet`` reports it. The noise is drawn from the same
+numpy streams as the walk's (:func:`~wavetime.model.standard_normals`), so simulations stay
+deterministic.
 
 **Choices (documented, tested).** The bounds of eq. 19 are kept: the tau~ that enters eq. 18 is
 ``clip(m + y, tau~_min, tau~_max)``; the latent state ``(y, u)`` itself is not clipped (clipping
 it would turn the linear process into a different, sticky one; with mean reversion the bounds
 are rarely met). The start: ``y_0 = tau~_0 - m`` (tau~_0 observed or the equilibrium value),
-``u_0`` drawn from its stationary law ``N(0, sigma^2 / (2 (alpha + kappa)))`` (stationary ``u``
+``u_0`` drawn from its stationary law ``N(0, sigma^2 / (2 a1))`` (stationary ``u``
 is uncorrelated with ``y``; for ``ou``, ``u`` carries no state and is 0).
 """
 
@@ -33,7 +36,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 from ..errors import input_error
 from ._shared import _WHERE
@@ -68,6 +70,10 @@ class TauProcess:
     mean_s
         The mean ``m`` of tau~ (s) for ``ou`` and ``ouf``; NaN: the caller's default (the
         model's equilibrium ``tau``).
+    period_s
+        ``ouf`` with complex roots (issue 17's tables): the period of tau~'s damped
+        oscillation; ``alpha = kappa`` is then the damping rate ``a1/2`` and ``a0 = a1^2/4 +
+        (2 pi / period)^2``. NaN: real roots.
     """
 
     kind: str = "walk"
@@ -76,6 +82,7 @@ class TauProcess:
     sigma: float = math.nan
     sigma_tau: float = math.nan
     mean_s: float = math.nan
+    period_s: float = math.nan
 
     def __post_init__(self) -> None:
         where = f"{_WHERE}.TauProcess"
@@ -95,6 +102,12 @@ class TauProcess:
                     repr(getattr(self, name)),
                     f"a finite number {'> 0' if low > 0 else '>= 0'} for kind '{self.kind}'",
                 )
+        if not (
+            math.isnan(self.period_s) or (self.kind == "ouf" and _finite_ge(self.period_s, 1e-9))
+        ):
+            raise input_error(
+                where, "field 'period_s'", repr(self.period_s), "NaN, or a period > 0 for 'ouf'"
+            )
         if not (math.isnan(self.mean_s) or _finite_ge(self.mean_s, 0.0)):
             raise input_error(
                 where, "field 'mean_s'", repr(self.mean_s), "NaN or a finite time >= 0"
@@ -105,16 +118,21 @@ class TauProcess:
         """True for the linear Gaussian members (``iou``, ``ou``, ``ouf``)."""
         return self.kind != "walk"
 
-    def drift_matrix(self) -> tuple[np.ndarray, np.ndarray]:
-        """``A`` and ``B`` of ``ds = A s dt + B dW``, ``s = (y, u)`` (ouf.md)."""
-        if self.kind == "ou":
-            return np.array([[-self.kappa, 0.0], [0.0, 0.0]]), np.array([self.sigma_tau, 0.0])
-        kappa = 0.0 if self.kind == "iou" else self.kappa
-        a1, a0 = self.alpha + kappa, self.alpha * kappa
-        return np.array([[0.0, 1.0], [-a0, -a1]]), np.array([0.0, self.sigma])
+    def car2(self) -> tuple[float, float]:
+        """``(a0, a1)`` of ``du = -a1 u dt - a0 y dt + sigma dW`` (``iou``: ``a0 = 0``)."""
+        if self.kind == "iou":
+            return 0.0, self.alpha
+        a1 = self.alpha + self.kappa
+        if math.isnan(self.period_s):
+            return self.alpha * self.kappa, a1
+        return 0.25 * a1 * a1 + (2.0 * math.pi / self.period_s) ** 2, a1
 
     def transition(self, step_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """Exact ``F`` and ``Q`` over ``step_s`` by Van Loan's block exponential (ouf.md).
+        """Exact ``F`` and ``Q`` of the state ``(y, u)`` over ``step_s``.
+
+        Van Loan's block exponential (ouf.md), computed by
+        :func:`wavetime.tau_models.family.transition` (issue 17's fits use the same one);
+        ``ou``'s scalar state is embedded with ``u = 0``.
 
         Returns
         -------
@@ -125,29 +143,30 @@ class TauProcess:
             raise input_error(
                 f"{_WHERE}.TauProcess.transition", "field 'kind'", "'walk'", "a linear member"
             )
-        a, b = self.drift_matrix()
-        m = np.zeros((4, 4))
-        m[:2, :2] = -a
-        m[:2, 2:] = np.outer(b, b)
-        m[2:, 2:] = a.T
-        e = expm(m * float(step_s))
-        f = e[2:, 2:].T
-        q = f @ e[:2, 2:]
-        return f, 0.5 * (q + q.T)
+        from ..tau_models.family import transition as _van_loan  # not at import: its package
+
+        if self.kind == "ou":
+            f1, q1 = _van_loan("ou", (self.kappa,), self.sigma_tau, step_s)
+            f, q = np.zeros((2, 2)), np.zeros((2, 2))
+            f[0, 0], q[0, 0] = f1[0, 0], q1[0, 0]
+            return f, q
+        a0, a1 = self.car2()
+        if self.kind == "iou":
+            return _van_loan("iou", (a1,), self.sigma, step_s)
+        return _van_loan("ouf", (a0, a1), self.sigma, step_s)
 
     def rate_sd(self) -> float:
         """Stationary standard deviation of ``u = xi``: ``sigma / sqrt(2 (alpha + kappa))``."""
         if self.kind in ("walk", "ou"):
             return 0.0
-        kappa = 0.0 if self.kind == "iou" else self.kappa
-        return self.sigma / math.sqrt(2.0 * (self.alpha + kappa))
+        return self.sigma / math.sqrt(2.0 * self.car2()[1])
 
     def tau_sd_s(self) -> float:
         """Stationary standard deviation of tau~ (s); ``inf`` for ``walk`` and ``iou``."""
         if self.kind == "ou":
             return self.sigma_tau / math.sqrt(2.0 * self.kappa)
         if self.kind == "ouf":
-            a1, a0 = self.alpha + self.kappa, self.alpha * self.kappa
+            a0, a1 = self.car2()
             return self.sigma / math.sqrt(2.0 * a0 * a1)
         return math.inf
 

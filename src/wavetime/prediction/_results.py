@@ -1,32 +1,31 @@
 """Result types of :mod:`wavetime.prediction`; table columns come from their fields, here only.
 
-Each output row is a frozen dataclass whose fields carry unit and meaning (:func:`col`), and a
-table's columns are :func:`columns` of its row type (the pattern of ``wavetime.results``).
+Each output row is a frozen dataclass whose fields carry unit and meaning
+(:func:`wavetime.results.col`), and a table's columns are :func:`wavetime.results.columns` of
+its row type, its Parquet ``units`` :func:`wavetime.results.units`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import pandas as pd
 
+from ..results import col, columns, units
 
-def col(unit: str = "", doc: str = "") -> Any:
-    """A result field with its unit and meaning."""
-    return field(metadata={"unit": unit, "doc": doc})
-
-
-def columns(cls: type) -> list[str]:
-    """Column names of a row type (its fields, in order)."""
-    return [f.name for f in dataclasses.fields(cls)]
-
-
-def units(cls: type) -> dict[str, str]:
-    """``{column: unit}`` of the fields that have a unit."""
-    return {f.name: f.metadata["unit"] for f in dataclasses.fields(cls) if f.metadata.get("unit")}
+__all__ = [
+    "FollowerScore",
+    "GrowthShape",
+    "ModelParams",
+    "ModelSummary",
+    "SpeedSd",
+    "columns",
+    "frame",
+    "units",
+]
 
 
 def frame(rows: Iterable[Any], cls: type) -> pd.DataFrame:

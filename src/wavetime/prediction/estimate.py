@@ -160,24 +160,31 @@ def _median(df: pd.DataFrame, col: str) -> float:
 def _tau_member(tau_models: pd.DataFrame | None, robust: pd.DataFrame) -> tuple[TauProcess, str]:
     """The selected member of issue 17 on these rows and its median parameters."""
     if tau_models is not None and not tau_models.empty:
-        valid = tau_models[tau_models["valid"].astype(bool)]
+        valid = tau_models[tau_models["valid"].astype(bool)].copy()
+        # a '+speed' member is its process plus a regressor on the speed, which the model
+        # cannot carry: its process parameters stand for it
+        valid["model"] = valid["model"].astype(str).str.split("+").str[0]
         sel = valid[valid["selected"].astype(bool)]
         if not sel.empty:
-            member = Counter(sel["model"].astype(str)).most_common(1)[0][0]
-            rows = valid[valid["model"].astype(str) == member]
-            kw = {
-                "alpha": _median(rows, "alpha"),
-                "kappa": _median(rows, "kappa"),
-                "sigma": _median(rows, "sigma"),
-                "sigma_tau": _median(rows, "sigma_tau"),
-            }
+            member = Counter(sel["model"]).most_common(1)[0][0]
+            rows = valid[valid["model"] == member]
+            kw = {}
+            if member == "ouf" and "period_s" in rows.columns:
+                # real and complex roots do not mix in a median: the larger group speaks
+                cplx = np.isfinite(pd.to_numeric(rows["period_s"], errors="coerce"))
+                rows = rows[cplx] if 2 * int(cplx.sum()) > len(rows) else rows[~cplx]
+                if 2 * int(cplx.sum()) > len(cplx):
+                    kw["period_s"] = _median(rows, "period_s")
+            for name in ("alpha", "kappa", "sigma", "sigma_tau"):
+                kw[name] = _median(rows, name)
             need = {"iou": ("alpha", "sigma"), "ou": ("kappa", "sigma_tau")}.get(
                 member, ("alpha", "kappa", "sigma")
             )
             if member in ("iou", "ou", "ouf") and all(math.isfinite(kw[k]) for k in need):
-                n = int(sel["model"].astype(str).eq(member).sum())
+                n = int(sel["model"].eq(member).sum())
+                extra = {"period_s": kw["period_s"]} if "period_s" in kw else {}
                 return (
-                    TauProcess(member, **{k: kw[k] for k in need}),
+                    TauProcess(member, **{k: kw[k] for k in need}, **extra),
                     f"tau_models: {member} selected for {n} of {len(sel)} series",
                 )
     ok = robust[robust["valid"].astype(bool)]
