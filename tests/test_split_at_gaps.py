@@ -129,3 +129,45 @@ def test_reasons_are_codes_not_words_of_the_message(tmp_path, openacc_text, writ
     assert wio.rejection_reason(msg) == "GNSS positions off the platoon"
     assert wio.rejection_counts([msg, msg]) == {"GNSS positions off the platoon": 2}
     assert wio.rejection_reason("a message without a code") == "other bad input"
+
+
+def test_a_gnss_latlon_file_without_east_north_reads_like_the_enu_one(
+    tmp_path, openacc_text, write_openacc
+):
+    def dropout(cols):
+        for q in ("Lat2", "Lon2", "E2", "N2"):
+            cols[q][300:390] = np.nan  # 9 s without a fix
+
+    full = openacc_text(n_vehicles=3, duration_s=100.0, edit=dropout)
+    enu = wio.read_openacc(write_openacc(tmp_path / "enu.csv", full), split_at_gaps=True)
+    no_en = openacc_text(
+        n_vehicles=3,
+        duration_s=100.0,
+        edit=dropout,
+        drop_columns=tuple(f"{q}{i}" for i in (1, 2, 3) for q in ("E", "N")),
+    )
+    for name, text in (("latlon.csv", no_en), ("latlon_deg.csv", None)):
+        if text is None:  # the same file in degrees
+            text = openacc_text(
+                n_vehicles=3,
+                duration_s=100.0,
+                degrees=True,
+                edit=dropout,
+                drop_columns=tuple(f"{q}{i}" for i in (1, 2, 3) for q in ("E", "N")),
+            )
+            df = wio.read_openacc(
+                write_openacc(tmp_path / name, text), split_at_gaps=True, latlon_unit="deg"
+            )
+        else:
+            df = wio.read_openacc(write_openacc(tmp_path / name, text), split_at_gaps=True)
+        assert sorted(df["run"].str.split("_t").str[-1]) == sorted(
+            enu["run"].str.split("_t").str[-1]
+        )
+        for run in df["run"].unique():
+            a = df[df["run"] == run].pivot(index="time_s", columns="vehicle", values="position_m")
+            b_run = "enu_t" + run.split("_t")[-1]
+            b = enu[enu["run"] == b_run].pivot(
+                index="time_s", columns="vehicle", values="position_m"
+            )
+            spacing_a, spacing_b = a[1] - a[2], b[1] - b[2]
+            np.testing.assert_allclose(spacing_a, spacing_b, atol=0.05)  # metres

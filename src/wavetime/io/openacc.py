@@ -369,7 +369,9 @@ def read_openacc(
 
     Columns are found by name (their order differs between campaigns): ``Time``,
     ``Speed<i>``, ``E<i>``, ``N<i>`` are required for every selected vehicle ``i``;
-    ``Lat<i>/Lon<i>``, when present, are range-checked (``latlon_unit``).
+    ``Lat<i>/Lon<i>``, when present, are range-checked (``latlon_unit``). A GNSS file with
+    ``Lat<i>/Lon<i>`` but no ``E<i>/N<i>`` columns (a receiver's latitude/longitude put in
+    the OpenACC layout) is read through its local plane (:func:`_enu_from_latlon`).
     ``time_s = Time - Time`` of the first kept row; ``run`` = :func:`run_name` of
     the file (``X.csv.gz`` -> ``X``); ``speed_mps`` = the recorded (Doppler) ``Speed<i>``.
 
@@ -477,8 +479,9 @@ def read_openacc(
             reason=Reason.BAD_OPTION,
         )
     sel = _select_vehicles(acc, vehicles, split_at_gaps, limits.min_vehicles)
-    _check_vehicle_columns(acc, sel)
     _check_latlon(acc, latlon_unit)
+    _enu_from_latlon(acc, sel, latlon_unit)
+    _check_vehicle_columns(acc, sel)
     num = _numeric_block(acc, ["Time"] + [f"{q}{i}" for i in sel for q in ("Speed", "E", "N")])
     if split_at_gaps and vehicles is None:
         sel = _ahead_of_silent(sel, num, limits.min_vehicles)
@@ -544,6 +547,36 @@ def _ahead_of_silent(sel: list[int], num: dict[str, np.ndarray], min_vehicles: i
     return sel
 
 
+#: mean Earth radius (IUGG), m: the local plane of :func:`_enu_from_latlon`
+EARTH_RADIUS_M = 6_371_008.8
+
+
+def _enu_from_latlon(acc: _OpenACC, sel: list[int], unit: str) -> None:
+    """A GNSS file with ``Lat<i>/Lon<i>`` but no ``E<i>/N<i>``: add the local east/north
+    coordinates (m) of every selected vehicle, in place.
+
+    The local plane is the equirectangular one about the first fix of the first selected
+    vehicle ``(lat0, lon0)``: ``E = R cos(lat0) (lon - lon0)``, ``N = R (lat - lat0)``,
+    ``R = 6 371 008.8 m``; over the few kilometres of a car-following run it departs from
+    the ENU plane by ``(d / R)^2`` relative (< 1 mm per km), far below GNSS noise.
+    ``latlon_unit`` says radians or degrees. A row without Lat/Lon has no E/N (a dropout).
+    """
+    cols = set(acc.data.columns)
+    need = [i for i in sel if f"E{i}" not in cols and f"N{i}" not in cols]
+    if not need or not all(f"Lat{i}" in cols and f"Lon{i}" in cols for i in need):
+        return
+    scale = 1.0 if unit == "rad" else np.pi / 180.0
+    lat = {i: _numeric(acc.path, acc.data[f"Lat{i}"], f"Lat{i}", acc.lines) * scale for i in sel}
+    lon = {i: _numeric(acc.path, acc.data[f"Lon{i}"], f"Lon{i}", acc.lines) * scale for i in sel}
+    ok = np.flatnonzero(np.isfinite(lat[sel[0]]) & np.isfinite(lon[sel[0]]))
+    if not ok.size:
+        return  # no fix at all: the reader's dropout message names the vehicle
+    lat0, lon0 = lat[sel[0]][ok[0]], lon[sel[0]][ok[0]]
+    for i in need:
+        acc.data[f"E{i}"] = EARTH_RADIUS_M * np.cos(lat0) * (lon[i] - lon0)
+        acc.data[f"N{i}"] = EARTH_RADIUS_M * (lat[i] - lat0)
+
+
 def _check_vehicle_columns(acc: _OpenACC, sel: list[int]) -> None:
     """``Time``, and ``Speed<i>, E<i>, N<i>`` of every selected vehicle, are columns."""
     p = acc.path
@@ -564,7 +597,7 @@ def _check_vehicle_columns(acc: _OpenACC, sel: list[int]) -> None:
                 p,
                 f"columns of vehicle {i}",
                 f"Speed{i} but no column(s) {', '.join(missing)}",
-                f"Speed{i}, E{i} and N{i} for every vehicle read "
+                f"Speed{i}, E{i} and N{i} (or Lat{i} and Lon{i}) for every vehicle read "
                 "(a vehicle without data has no columns at all)",
                 reason=Reason.MISSING_COLUMN,
             )
