@@ -621,7 +621,7 @@ def _(h):
     "Speed3, E3 and N3",
 )
 def _(h):
-    p = h.openacc(drop_columns=("E3", "N3"))
+    p = h.openacc(drop_columns=("E3", "N3", "Lat3", "Lon3"))  # lat/lon alone would do
     return p, lambda: wio.read_openacc(p)
 
 

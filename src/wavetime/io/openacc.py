@@ -560,11 +560,14 @@ def _enu_from_latlon(acc: _OpenACC, sel: list[int], unit: str) -> None:
     ``R = 6 371 008.8 m``; over the few kilometres of a car-following run it departs from
     the ENU plane by ``(d / R)^2`` relative (< 1 mm per km), far below GNSS noise.
     ``latlon_unit`` says radians or degrees. A row without Lat/Lon has no E/N (a dropout).
+    When one vehicle lacks E/N, every selected vehicle's E/N is taken from this plane, so
+    all positions share one frame.
     """
     cols = set(acc.data.columns)
     need = [i for i in sel if f"E{i}" not in cols and f"N{i}" not in cols]
-    if not need or not all(f"Lat{i}" in cols and f"Lon{i}" in cols for i in need):
+    if not need or not all(f"Lat{i}" in cols and f"Lon{i}" in cols for i in sel):
         return
+    need = list(sel)  # one plane for all: E/N of the others are replaced too
     scale = 1.0 if unit == "rad" else np.pi / 180.0
     lat = {i: _numeric(acc.path, acc.data[f"Lat{i}"], f"Lat{i}", acc.lines) * scale for i in sel}
     lon = {i: _numeric(acc.path, acc.data[f"Lon{i}"], f"Lon{i}", acc.lines) * scale for i in sel}
