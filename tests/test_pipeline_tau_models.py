@@ -12,10 +12,12 @@ from wavetime.pipeline.tau_models import (
     fits_from_frame,
     pooled_dataset,
     step_invariance_table,
+    tau_models_dataset,
     tau_models_run,
     tau_models_steps_run,
     tau_series,
     variogram_dataset,
+    which_process_display,
     which_process_table,
 )
 from wavetime.plots.tau_models import tau_steps_plot, tau_variogram_plot
@@ -90,6 +92,20 @@ def test_dataset_tables_and_figures(run_tables):
     assert set(var.curve) == {"empirical", "selected", "iou"}
     for fig in (tau_variogram_plot(var, "τ̃ semivariogram"), tau_steps_plot(steps, "steps")):
         assert fig.axes
+    shown = which_process_display(which)
+    assert "syn: ouf (pooled)" in shown.index and "won" in shown.columns
+    every = tau_models_dataset(
+        fits,
+        pd.concat(s_parts),
+        series,
+        dataset="syn",
+        dt_s=0.1,
+        step_s=1.0,
+        n_boot=20,
+        variogram_boot=10,
+        seed=5,
+    )
+    assert set(every) == {"which", "pooled", "variogram", "steps"}
 
 
 def test_scorecard_row_for_the_papers_ou_claim():

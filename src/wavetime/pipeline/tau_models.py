@@ -34,7 +34,9 @@ __all__ = [
     "tau_models_run",
     "tau_models_steps_run",
     "tau_series",
+    "tau_models_dataset",
     "variogram_dataset",
+    "which_process_display",
     "which_process_table",
 ]
 
@@ -299,3 +301,69 @@ def step_invariance_table(steps: pd.DataFrame, *, dataset: str) -> pd.DataFrame:
             row.update({p: float(q[1]), f"{p}_q25": float(q[0]), f"{p}_q75": float(q[2])})
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def which_process_display(which: pd.DataFrame) -> pd.DataFrame:
+    """The "which process τ̃ follows" table as printed: one row per data set and member that
+    wins a series (and the pooled fits), the share won and the medians with their intervals."""
+
+    def cell(r: Mapping[str, Any], p: str) -> str:
+        v, lo, hi = r[p], r[f"{p}_low"], r[f"{p}_high"]
+        if not (isinstance(v, float) and math.isfinite(v)):
+            return "–"
+        if isinstance(lo, float) and math.isfinite(lo) and math.isfinite(hi):
+            return f"{v:.3g} [{lo:.3g}, {hi:.3g}]"
+        return f"{v:.3g}"
+
+    rows = {}
+    for r in which.to_dict("records"):
+        if r["kind"] == "series" and not r["n_won"]:
+            continue
+        won = (
+            f"{r['n_won']} of {r['n_series']}"
+            if r["kind"] == "series"
+            else ("selected" if r["n_won"] else f"AICc {r['aicc']:.1f}")
+        )
+        label = f"{r['dataset']}: {r['model']}" + (" (pooled)" if r["kind"] == "pooled" else "")
+        rows[label] = {
+            "won": won,
+            "alpha (1/s)": cell(r, "alpha"),
+            "kappa (1/s)": cell(r, "kappa"),
+            "sigma": cell(r, "sigma"),
+            "period (s)": cell(r, "period_s"),
+            "sd of tau~ (s)": cell(r, "tau_sd_s"),
+        }
+    return pd.DataFrame.from_dict(rows, orient="index")
+
+
+def tau_models_dataset(
+    fits: pd.DataFrame,
+    steps: pd.DataFrame,
+    series: Mapping[tuple[str, int, int], np.ndarray],
+    *,
+    dataset: str,
+    dt_s: float,
+    step_s: float,
+    n_boot: int,
+    variogram_boot: int,
+    seed: int,
+) -> dict[str, pd.DataFrame]:
+    """The data-set tables of the comparison: ``which`` (:func:`which_process_table`, with the
+    pooled fits), ``pooled``, ``variogram`` (:func:`variogram_dataset`) and ``steps``
+    (:func:`step_invariance_table`). ``series``: the data set's τ̃ by (run, follower, segment)."""
+    objs = fits_from_frame(fits)
+    pooled = pooled_dataset(series, objs, dt_s=dt_s, step_s=step_s, group=dataset)
+    return {
+        "which": which_process_table(fits, pooled, dataset=dataset, n_boot=n_boot, seed=seed),
+        "pooled": pooled,
+        "variogram": variogram_dataset(
+            series,
+            objs,
+            dt_s=dt_s,
+            step_s=step_s,
+            n_boot=variogram_boot,
+            seed=seed + 1,
+            dataset=dataset,
+        ),
+        "steps": step_invariance_table(steps, dataset=dataset),
+    }
