@@ -382,3 +382,12 @@ def test_variogram_table_shapes_and_bands():
         & (emp.median_s2.to_numpy() <= sel.band_high_s2.to_numpy())
     )
     assert inside > 0.5
+
+
+def test_auto_smoothing_detects_a_2s_average():
+    """A 2 s moving average of the positions is found by smoothing_s="auto" (the robust fit's
+    rule); ignored it would cost ouf's α 75 % (measured: 0.12 instead of 0.5)."""
+    data = _platoon_series("ouf", noise_m=0.0, smooth_s=2.0, n_runs=2, duration_s=300.0)
+    ouf = [next(f for f in compare_series(t, 0.1) if f.model == "ouf") for t, _ in data]
+    assert all(f.smoothing_s == pytest.approx(2.0) for f in ouf)
+    assert abs(np.median([f.alpha for f in ouf]) / OUF["alpha"] - 1) < 0.3

@@ -102,6 +102,9 @@ def _detect_smoothing(series: Series) -> tuple[tuple[int, float], MemberFit]:
     if not math.isfinite(base.loglik):
         return series.smooth, base
     th = optimum(base)
+    # a negative error variance that fits no smoothing can be too negative for a moving
+    # average (not positive definite): start the candidates from no error instead
+    th[-1] = max(float(th[-1]), 0.0)
     for span in _AUTO_SPANS_S:
         m = _ma_points(span, series.dt_s)
         if m <= 1 or (m - 1) * series.dt_s >= 0.25 * series.duration_s:
