@@ -459,10 +459,11 @@ def _track_chunk(
             Reason.EMPTY_CELL,
         )
         bad |= empty
-        names = text.fillna("").to_numpy(dtype=object)
-        for name in pd.unique(names[~bad]):
+        codes, uniques = pd.factorize(text.fillna("").to_numpy(dtype=object))
+        for name in pd.unique(uniques[np.unique(codes[~bad])]) if (~bad).any() else []:
             loc_codes.setdefault(str(name), len(loc_codes))
-        loc = np.array([loc_codes.get(str(x), 0) for x in names], dtype=np.int64)
+        to_global = np.array([loc_codes.get(str(u), 0) for u in uniques], dtype=np.int64)
+        loc = to_global[codes] if to_global.size else np.zeros(n, dtype=np.int64)
     bad |= _value_faults(p, values, src, lines, limits, faults, bad)
     keep = ~bad
     if bad.any():
