@@ -3,6 +3,8 @@ parameters, issue 17's tau_models table, output columns, determinism."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -122,3 +124,51 @@ def test_without_tau_models_falls_back_to_the_iou_fit():
     par = frame(pred.params, ModelParams)
     assert set(par["model"]) == {"tau_iou"}
     assert par["note"].str.contains("robust iou fit").all()
+
+
+def test_pipeline_tables_figure_and_scorecard_row(tmp_path):
+    from wavetime import scorecard as sc
+    from wavetime.meta import save_png
+    from wavetime.pipeline.prediction import prediction_tables
+    from wavetime.plots.prediction import prediction_plot, prediction_table_plot
+
+    canon = {}
+    for p in _platoons():
+        n, t = p.position_m.shape
+        canon[p.run] = pd.DataFrame(
+            {
+                "run": p.run,
+                "vehicle": np.repeat(np.arange(1, n + 1), t),
+                "time_s": np.tile(p.time_s, n),
+                "position_m": p.position_m.ravel(),
+                "speed_mps": p.speed_mps.ravel(),
+            }
+        )
+    newell, robust, tau = _tables()
+    s = PredictionSettings(n_runs=20, n_boot=30, seed=2)
+    out = prediction_tables(canon, newell, robust, tau, s)
+    summary = out["summary"]
+    assert set(summary["score"]) >= {"crps_position_m", "cover90", "sd_error_mps"}
+    assert summary.groupby("score")["rank"].apply(lambda r: sorted(r) == list(range(1, 7))).all()
+    save_png(prediction_plot(out["bands"], out["speed_sd_by_position"], "t"), tmp_path / "f.png")
+    save_png(prediction_table_plot(summary, "t"), tmp_path / "t.png")
+    assert (tmp_path / "f.png").stat().st_size > 0
+    # the scorecard's Fig. 10 row from the stacked tables
+    paper = sc.load_paper_numbers(
+        Path(__file__).resolve().parents[1] / "data/paper/paper_numbers.csv"
+    )
+    card = sc.build_scorecard(
+        paper,
+        prediction_scores=out["platoon_scores"].assign(dataset="syn"),
+        prediction_growth=out["growth"].assign(dataset="syn"),
+    )
+    row = card[card["quantity"] == "oscillation_growth"].iloc[0]
+    sco = out["platoon_scores"]
+    paper_rows = sco[sco["model"] == "paper"]
+    expect = np.median(paper_rows["sd_error_mps"].abs() / paper_rows["sd_obs_mps"])
+    assert row["ours"] == pytest.approx(expect)
+    assert "on our data: syn: observed" in row["why"]
+    empty = out["platoon_scores"].iloc[:0]
+    assert prediction_tables({}, newell, robust, tau, s)["platoon_scores"].columns.equals(
+        empty.columns
+    )

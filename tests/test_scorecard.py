@@ -71,6 +71,7 @@ def test_paper_numbers_have_every_artefact_with_finite_values(paper):
         ("Fig. 14", 3),
         ("Fig. 9", 2),
         ("Fig. 12", 2),
+        ("Fig. 10", 1),
     ):
         assert (paper["artefact"] == art).sum() == n_expected, art
     for art in ("Table 1", "Table 2"):
@@ -80,7 +81,7 @@ def test_paper_numbers_have_every_artefact_with_finite_values(paper):
     qualitative = paper["note"].str.startswith("qualitative")
     assert np.isfinite(paper.loc[~qualitative, "paper"]).all()
     assert paper.loc[qualitative, "paper"].isna().all()
-    assert set(paper.loc[qualitative, "artefact"]) == {"Fig. 9", "Fig. 12"}
+    assert set(paper.loc[qualitative, "artefact"]) == {"Fig. 9", "Fig. 10", "Fig. 12"}
     assert paper["page_ref"].str.contains(r"md lines? \d+").all()
 
 
@@ -529,7 +530,7 @@ def test_summary_and_html(paper):
     text = sc.scorecard_summary(card)
     n = len(paper)
     assert text.startswith(f"**Paper vs ours.** {n} numbers from the paper: 18 computed")
-    assert "6 not comparable" in text and "3 qualitative" in text
+    assert "6 not comparable" in text and "4 qualitative" in text
     rd = card["relative_difference"].abs().dropna()  # no robust rows: T1 has none
     assert f"{int((rd <= 0.1).sum())} agree within 10 %" in text
     assert "Tables 1-2 also set 18 of the paper's numbers beside our" in text

@@ -55,7 +55,7 @@ class GrowthShape:
     exponent: float = col(doc="p of the log-log least-squares fit over followers n = 1..N")
     exponent_low: float = col(doc="5 % quantile of p: observed, bootstrap; a model, its runs")
     exponent_high: float = col(doc="95 % quantile of p (as exponent_low)")
-    shape: str = col(doc="concave (p < 1), convex (p > 1), linear (interval covers 1)")
+    shape: str = col(doc="no growth (interval reaches 0), concave (< 1), convex (> 1), linear")
     growth_ratio: float = col(doc="sd at the last follower / sd at the first")
     sqrt_n_ratio: float = col(doc="the ratio eq. 26 gives, sqrt(N)")
     n_followers: int = col(doc="followers N")

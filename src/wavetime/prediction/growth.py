@@ -11,9 +11,10 @@ platoon position ``n`` over the run, the statistic of eq. 27 / Fig. 10 (and of
 
 **Growth shape.** ``sigma_v ~ c n^p`` fitted by least squares on ``log sigma`` against ``log
 n`` over the followers, ``n = position - 1`` (the car number of the theorem, leader 0); eq. 26
-is ``p = 1/2``. ``p`` with its bootstrap interval (the same resamples): *concave* if the
-interval lies below 1, *convex* if above, *linear* otherwise (the issue's three shapes). The
-√n of eq. 26 is drawn through the first follower: ``sigma_v(1) sqrt(n)``.
+is ``p = 1/2``. ``p`` with its bootstrap interval (the same resamples): *no growth* if the
+interval reaches 0 or lies below 0.1 (less than a 26 % rise over a tenfold n), else
+*concave* if it lies below 1, *convex* if above, *linear* otherwise (the issue's three
+shapes). The √n of eq. 26 is drawn through the first follower: ``sigma_v(1) sqrt(n)``.
 """
 
 from __future__ import annotations
@@ -74,6 +75,8 @@ def growth_exponents(curves: np.ndarray) -> np.ndarray:
 def _shape(low: float, high: float) -> str:
     if not (math.isfinite(low) and math.isfinite(high)):
         return "undetermined"
+    if low <= 0.0 or high < 0.1:
+        return "no growth"
     if high < 1.0:
         return "concave"
     if low > 1.0:

@@ -99,8 +99,8 @@ class Prediction:
         ``platoon_scores`` rows (:class:`FollowerScore`).
     speed_sd
         ``speed_sd_by_position`` rows: observed (per run and pooled, bootstrap bands) and each
-        model's predicted sigma_v (per run; pooled over runs; bands: 5-95 % over the ``R``
-        simulated runs).
+        model's predicted sigma_v (per run, bands 5-95 % over the ``R`` simulated runs; pooled,
+        bands by resampling the held-out runs as for the observed).
     growth
         Growth shape of every curve (:class:`GrowthShape`).
     params
@@ -207,10 +207,14 @@ def predict_dataset(
                 bands.append(_band_frame(held, spec.name, sim))
     for model, cs in curves.items():
         sd = pooled_sd(cs)
+        pick = rng.integers(0, len(cs), size=(settings.n_boot, len(cs)))
+        boot = np.array([pooled_sd([cs[i] for i in row], sd.size) for row in pick])
+        lo, hi = np.nanquantile(boot, [0.05, 0.95], axis=0)
         sd_rows += [
-            SpeedSd("pooled", i + 1, float(sd[i]), float("nan"), float("nan"), model)
+            SpeedSd("pooled", i + 1, float(sd[i]), float(lo[i]), float(hi[i]), model)
             for i in range(sd.size)
         ]
+        shapes.append(growth_shape("pooled", model, sd, boot))
     return Prediction(
         scores,
         sd_rows,

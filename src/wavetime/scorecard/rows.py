@@ -317,6 +317,44 @@ def _tau_models_value(df: pd.DataFrame | None) -> tuple[float, str]:
     return share, f" — {verdict} on our data: of {len(sel)} series {counts}{per}"
 
 
+#: The model whose prediction the Fig. 10 claim is scored on, and the tolerance of "agrees".
+GROWTH_MODEL, GROWTH_TOLERANCE = "paper", 0.25
+
+
+def _growth_value(scores: pd.DataFrame | None, growth: pd.DataFrame | None) -> tuple[float, str]:
+    """The paper's claim that the model reproduces the concave growth of the oscillations
+    (sec. 6.1, Fig. 10), on our platoons (issue 19): the median over data sets and followers
+    of ``|predicted - observed| / observed`` sigma_v of the paper's model (Table 3) driven by
+    the real leader, and a verdict with each data set's observed and predicted growth shape.
+
+    Supported when that median is at most :data:`GROWTH_TOLERANCE` and the pooled predicted
+    shape equals the observed one in every data set.
+    """
+    if scores is None or growth is None:
+        raise _Missing("no prediction input")
+    sc = scores[scores["model"].astype(str) == GROWTH_MODEL]
+    if not len(sc):
+        raise _Missing(f"no '{GROWTH_MODEL}' rows in the platoon scores")
+    rel_all = (sc["sd_error_mps"].abs() / sc["sd_obs_mps"]).to_numpy(dtype=float)
+    med = float(np.nanmedian(rel_all))
+    parts, same = [], True
+    pooled = growth[growth["run"].astype(str) == "pooled"]
+    for ds, g in pooled.groupby(pooled["dataset"].astype(str), sort=True):
+        by = g.set_index(g["source"].astype(str))
+        if "observed" not in by.index or GROWTH_MODEL not in by.index:
+            continue
+        obs, mod = by.loc["observed"], by.loc[GROWTH_MODEL]
+        rel = sc.loc[sc["dataset"].astype(str) == ds]
+        err = float(np.nanmedian(rel["sd_error_mps"].abs() / rel["sd_obs_mps"]))
+        same &= bool(obs["shape"] == mod["shape"])
+        parts.append(
+            f"{ds}: observed {obs['shape']} (exponent {obs['exponent']:.2f}), predicted "
+            f"{mod['shape']} ({mod['exponent']:.2f}), median error {err:.0%}"
+        )
+    verdict = "supported" if med <= GROWTH_TOLERANCE and same else "not supported"
+    return med, f" — {verdict} on our data: " + "; ".join(parts)
+
+
 # =========================================================================== the scorecard
 @dataclass(frozen=True)
 class _Inputs:
@@ -335,6 +373,8 @@ class _Inputs:
     ssa: Mapping[str, Any] | None
     intervals: pd.DataFrame | None
     tau_models: pd.DataFrame | None = None
+    prediction_scores: pd.DataFrame | None = None
+    prediction_growth: pd.DataFrame | None = None
 
 
 def _optional(df: pd.DataFrame | None, name: str, columns: list[str]) -> pd.DataFrame | None:
@@ -392,6 +432,8 @@ def _our_value(art: str, q: str, s: str, inp: _Inputs) -> tuple[float, str]:
         return _intervals_value(inp.intervals, s), ""
     if art == "Sec. 3.2" and q == "xi_ou_process":
         return _tau_models_value(inp.tau_models)
+    if art == "Fig. 10" and q == "oscillation_growth":
+        return _growth_value(inp.prediction_scores, inp.prediction_growth)
     raise _Missing(f"no source for artefact '{art}'")
 
 
@@ -471,6 +513,8 @@ def build_scorecard(
     intervals: pd.DataFrame | None = None,
     table3_set: str | None = None,
     tau_models: pd.DataFrame | None = None,
+    prediction_scores: pd.DataFrame | None = None,
+    prediction_growth: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
     """Put our value beside every number of the paper (Tables 1-3, Figs. 4-6, 9, 11-14, sec. 4).
 
@@ -521,6 +565,11 @@ def build_scorecard(
         The gathered ``tau_models.parquet`` rows (with a ``dataset`` column where several
         data sets are stacked): the paper's claim "ξ is an OU process" (sec. 3.2) is
         supported when its model (``iou``) is selected for at least half of the series.
+    prediction_scores, prediction_growth
+        The stacked ``platoon_scores.parquet`` and ``prediction_growth.parquet`` of the platoon
+        data sets (issue 19; column ``dataset``): the claim of Fig. 10 that the model
+        reproduces the concave growth of the oscillations, scored by the paper's model driven
+        by the real leader (:func:`_growth_value`).
 
     Returns
     -------
@@ -554,6 +603,16 @@ def build_scorecard(
         fig09=_optional(fig09, "fig09", []),
         ssa=ssa,
         tau_models=_optional(tau_models, "tau_models", ["model", "selected"]),
+        prediction_scores=_optional(
+            prediction_scores,
+            "prediction_scores",
+            ["dataset", "model", "sd_error_mps", "sd_obs_mps"],
+        ),
+        prediction_growth=_optional(
+            prediction_growth,
+            "prediction_growth",
+            ["dataset", "run", "source", "shape", "exponent"],
+        ),
     )
     _check_meta("table1_meta", table1_meta)
     _check_meta("table2_meta", table2_meta)

@@ -124,6 +124,12 @@ WHY: dict[tuple[str, str, str], str] = {
         "a unit-root test of the right size across iou-ouf); ours is the share the paper's "
         "model wins"
     ),
+    ("Fig. 10", "oscillation_growth", "*"): (
+        "qualitative in the paper ('increases in a concave way ... agrees with the experimental "
+        "results quite well', fitted to the data it is compared with); ours is a prediction: "
+        "the paper's model (Table 3) driven by each run's real leader, R runs from the recorded "
+        "initial state, its sigma_v(n) against the observed one ({dataset})"
+    ),
     ("Fig. 14", "*", "*"): (
         "reconstructed SSA: the SSA model's equations and parameters (Tian et al. 2019) are not "
         "available; ours is the SSA-type model of wavetime.ssa ({dataset}), so its xi statistics "
