@@ -22,14 +22,17 @@ from wavetime.tau_models import compare_series, simulate_member
 from wavetime.tau_models.likelihood import increment_loglik, statsmodels_loglik
 
 
-def _series(n_series: int) -> list[tuple[np.ndarray, np.ndarray]]:
+def _series(n_series: int, smooth_points: int = 1) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Half ouf, half iou series of 3000 samples at 0.1 s with 0.3 ms error; optionally the
+    τ̃ smoothed by a centred moving average of ``smooth_points`` samples (real data: 2-3 s)."""
     rng = np.random.default_rng(0)
     out = []
     for k in range(n_series):
         member, r, sig = (("ouf", (0.04, 0.58), 0.03), ("iou", (0.5,), 0.012))[k % 2]
-        y, _ = simulate_member(member, r, sig, 0.1, 3000, rng)
+        y, _ = simulate_member(member, r, sig, 0.1, 3000 + smooth_points, rng)
+        y = np.convolve(y[0], np.ones(smooth_points) / smooth_points, mode="valid")[:3000]
         v = 12 + np.cumsum(rng.standard_normal(3000)) * 0.05
-        out.append((2.0 + y[0] + 3e-4 * rng.standard_normal(3000), v))
+        out.append((2.0 + y + 3e-4 * rng.standard_normal(3000), v))
     return out
 
 
@@ -37,11 +40,16 @@ def main() -> None:
     data = _series(20)
     compare_series(data[0][0], 0.1, speed_mps=data[0][1])  # numba compile / cache load
     timings = {}
-    for label, kw in (("auto smoothing, +speed", {"speed": True}), ("auto, no speed", {})):
+    smoothed = _series(20, smooth_points=21)
+    for label, series, speed in (
+        ("auto smoothing, +speed", data, True),
+        ("auto, no speed", data, False),
+        ("auto, +speed, 2 s average in the data", smoothed, True),
+    ):
         t0 = time.process_time()
-        for tau, v in data:
-            compare_series(tau, 0.1, speed_mps=v if kw else None)
-        timings[label] = (time.process_time() - t0) / len(data) * 1e3
+        for tau, v in series:
+            compare_series(tau, 0.1, speed_mps=v if speed else None)
+        timings[label] = (time.process_time() - t0) / len(series) * 1e3
     y = np.ascontiguousarray(data[0][0][::10])
     x = np.diff(y)
     xm = np.zeros((x.size, 0))

@@ -51,6 +51,9 @@ __all__ = ["compare_series", "prepare_series", "select"]
 
 _WHERE = "wavetime.tau_models.compare_series"
 _CHI2_1_95 = 3.841458820694124
+#: Nelder-Mead tolerances of the smoothing screen: log-likelihoods to 1e-3 decide a gain of 3
+#: (the adopted span's fit is then refined by the member fits, which start from it)
+_SCREEN_TOL = (1e-2, 1e-3)
 
 
 def _subsample_step(dt_s: float, step_s: float) -> int:
@@ -97,7 +100,7 @@ def prepare_series(
 
 def _detect_smoothing(series: Series) -> tuple[tuple[int, float], MemberFit]:
     """The span adopted by the rule of the module docstring, and the ``ouf`` fit at it."""
-    base = fit_member(series, "ouf", intervals=False)
+    base = fit_member(series, "ouf", intervals=False, tol=_SCREEN_TOL)
     best, best_ll, best_fit = series.smooth, base.loglik, base
     if not math.isfinite(base.loglik):
         return series.smooth, base
@@ -110,7 +113,7 @@ def _detect_smoothing(series: Series) -> tuple[tuple[int, float], MemberFit]:
         if m <= 1 or (m - 1) * series.dt_s >= 0.25 * series.duration_s:
             continue
         cand = Series(series.y, series.v, series.step_s, series.dt_s, (m, series.dt_s))
-        fit = fit_member(cand, "ouf", start=th, intervals=False)
+        fit = fit_member(cand, "ouf", start=th, intervals=False, tol=_SCREEN_TOL)
         if math.isfinite(fit.loglik) and fit.loglik > best_ll:
             best, best_ll, best_fit = cand.smooth, fit.loglik, fit
     if best_ll - base.loglik > _AUTO_GAIN:

@@ -154,6 +154,7 @@ def _maximise(
     x: np.ndarray,
     p_hint: float | None,
     start: np.ndarray | None = None,
+    tol: tuple[float, float] = (1e-4, 1e-6),
 ) -> _Opt:
     """Coarse grid, then Nelder-Mead (``_kernels.nelder_mead``: scipy's algorithm, compiled,
     because scipy's Python loop cost ~7 ms per fit, more than the likelihood itself)."""
@@ -171,7 +172,7 @@ def _maximise(
     h = 0.3 if start is None else 0.05  # a warm start needs a smaller first simplex
     step = np.where(best + h <= b[:, 1], h, -h)
     th, f, nfev, conv = _kernels.nelder_mead(
-        kind, best, step, b[:, 0], b[:, 1], lam0, x, xmat, d, dt, m, h0, 1e-4, 1e-6, 4000
+        kind, best, step, b[:, 0], b[:, 1], lam0, x, xmat, d, dt, m, h0, tol[0], tol[1], 4000
     )
     return _Opt(np.asarray(th), float(f), int(nfev), bool(conv))
 
@@ -255,6 +256,7 @@ def fit_member(
     p_hint: float | None = None,
     start: np.ndarray | None = None,
     intervals: bool = True,
+    tol: tuple[float, float] = (1e-4, 1e-6),
 ) -> MemberFit:
     """Fit one member (``"iou"``, ``"ou"``, ``"ouf"``, optionally ``"+speed"``) to a series.
 
@@ -270,6 +272,9 @@ def fit_member(
         Optional start θ (skips the coarse grid): :func:`optimum` of a related fit.
     intervals
         False: only the optimum (no information, ``status`` "ok (no intervals)").
+    tol
+        Nelder-Mead's ``(xatol, fatol)`` (θ and log-likelihood); a screening fit may use a
+        looser one.
 
     Returns
     -------
@@ -287,7 +292,7 @@ def fit_member(
     k_par = {"iou": 4, "ou": 3, "ouf": 4}[base] + int(speed)
     out = out.replace(n_params=k_par)
     try:
-        res = _maximise(series, base, xmat, x, p_hint, start)
+        res = _maximise(series, base, xmat, x, p_hint, start, tol)
     except (ValueError, FloatingPointError, ArithmeticError) as exc:
         return out.replace(status=f"optimizer failed: {exc}")
     if not (np.all(np.isfinite(res.x)) and res.fun < 1e299):
