@@ -182,7 +182,7 @@ def test_readme_links_every_doc():
     linked = {(REPO / t.split("#", 1)[0]).resolve() for t in _relative_links(text)}
     docs = [*sorted((REPO / "docs").glob("*.md")), CONFIG_README, REPO / "benchmarks/README.md"]
     unlinked = [str(p.relative_to(REPO)) for p in docs if p.resolve() not in linked]
-    assert not unlinked, f"README.md does not link {unlinked}"
+    assert not unlinked, f"README.md does not link {unlinked} (add a row to 'Where to read more')"
 
 
 def test_every_benchmark_is_listed():
