@@ -97,6 +97,7 @@ _CHUNK_ROWS = 500_000
 #: one recording period
 PERIOD_TOLERANCE_MS = 10_000.0
 _POLICIES = ("stop", "exclude")
+_BLOCK = 1 << 20  # rows per block of the whole-table checks (bounds their temporaries)
 
 
 @dataclass
@@ -109,6 +110,8 @@ class _Faults:
     zeroed: int = 0
     #: source lines of the rows left out (a hole they open is not counted again)
     dropped: list[np.ndarray] = field(default_factory=list)
+    #: the first row's period clock (frames): ``clock`` is stored relative to it
+    clock_base: float | None = None
 
     def found(self, mask: np.ndarray, lines: np.ndarray, reason: Reason, error: Any) -> None:
         """Record the rows ``mask``; under ``stop`` raise ``error(i)`` of the first by line."""
@@ -186,7 +189,7 @@ def read_ngsim_tracks(
         "an NGSIM trajectory table with Vehicle_ID, Frame_ID, Local_Y, v_Vel, Lane_ID, Preceding"
     )
     c, src, locations = _read_track_table(p, expected, limits, faults)
-    groups = _groups(c, locations)
+    groups = _groups(c, locations, faults.clock_base)
     _sort(c)
     _duplicates(p, c, faults)
     cut = _record_faults(p, c, limits, faults)
@@ -305,8 +308,9 @@ def _read_track_table(
 
     Each chunk is checked (:func:`_track_chunk`) and converted at once, so the peak memory
     is the result plus two chunks. Returns the arrays ``vid, frame, lane, leader`` (int64),
-    ``pos, spd`` (m, m/s), ``line`` (1-based source line), ``gtime`` (``Global_Time``,
-    ms, NaN without the column) and ``loc`` (location code, 0 without the column),
+    ``pos, spd`` (m, m/s), ``line`` (1-based source line) and, with those columns, ``clock``
+    (``Global_Time / 100 ms - Frame_ID`` less the first row's, int32) and ``loc``
+    (location code, int16),
     ``{role: (column key, label for messages)}`` and the location names (None without
     the column).
     """
@@ -333,9 +337,10 @@ def _read_track_table(
     tail = _unterminated_tail(p, gz)
     n_tail = len(tail.split(",")) if sep == "," else len(tail.split())
     truncated = bool(tail.strip()) and n_tail < n_fields
-    parts: dict[str, list[np.ndarray]] = {
-        k: [] for k in ("vid", "frame", "lane", "leader", "pos", "spd", "line", "gtime", "loc")
-    }
+    names_ = ["vid", "frame", "lane", "leader", "pos", "spd", "line"]
+    names_ += ["clock"] if "globaltime" in extra else []
+    names_ += ["loc"] if "location" in extra else []
+    parts: dict[str, list[np.ndarray]] = {k: [] for k in names_}
     loc_codes: dict[str, int] = {}
     line0 = n_lead + (1 if headerless else 2)
     try:
@@ -434,7 +439,6 @@ def _track_chunk(
         _row_fault(faults, p, v, label, lines, empty, Reason.EMPTY_CELL)
         bad |= empty
         values[key] = v
-    gtime = np.full(n, np.nan)
     if "globaltime" in extra:
         gtime, nonnum = _coerce(chunk[extra["globaltime"]])
         label = "Global_Time" if isinstance(extra["globaltime"], str) else "column 4 (Global_Time)"
@@ -445,7 +449,6 @@ def _track_chunk(
         empty = ~np.isfinite(gtime) & ~bad
         _row_fault(faults, p, gtime, label, lines, empty, Reason.EMPTY_CELL)
         bad |= empty
-    loc = np.zeros(n, dtype=np.int64)
     if "location" in extra:
         text = chunk[extra["location"]].astype("string").str.strip()
         empty = (text.isna() | (text == "")).to_numpy(dtype=bool) & ~bad
@@ -462,8 +465,8 @@ def _track_chunk(
         codes, uniques = pd.factorize(text.fillna("").to_numpy(dtype=object))
         for name in pd.unique(uniques[np.unique(codes[~bad])]) if (~bad).any() else []:
             loc_codes.setdefault(str(name), len(loc_codes))
-        to_global = np.array([loc_codes.get(str(u), 0) for u in uniques], dtype=np.int64)
-        loc = to_global[codes] if to_global.size else np.zeros(n, dtype=np.int64)
+        to_global = np.array([loc_codes.get(str(u), 0) for u in uniques], dtype=np.int16)
+        loc = to_global[codes] if to_global.size else np.zeros(n, dtype=np.int16)
     bad |= _value_faults(p, values, src, lines, limits, faults, bad)
     keep = ~bad
     if bad.any():
@@ -479,8 +482,14 @@ def _track_chunk(
     spd[small] = 0.0
     parts["spd"].append(spd)
     parts["line"].append(lines[keep])
-    parts["gtime"].append(gtime[keep])
-    parts["loc"].append(loc[keep])
+    if "globaltime" in extra:
+        # the period's clock at frame 0, in frames (0.1 s) after the file's first: int32
+        clock = np.rint(gtime[keep] / (NGSIM_FRAME_S * 1000.0)) - values["frameid"][keep]
+        if faults.clock_base is None and clock.size:
+            faults.clock_base = float(clock[0])
+        parts["clock"].append((clock - (faults.clock_base or 0.0)).astype(np.int32))
+    if "location" in extra:
+        parts["loc"].append(loc[keep])
 
 
 def _coerce(s: pd.Series) -> tuple[np.ndarray, np.ndarray]:
@@ -610,30 +619,36 @@ def _slug(name: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", name.lower()).strip("-") or "location"
 
 
-def _groups(c: dict[str, np.ndarray], locations: list[str] | None) -> list[dict[str, Any]]:
+def _groups(
+    c: dict[str, np.ndarray], locations: list[str] | None, faults_base: float | None = None
+) -> list[dict[str, Any]]:
     """Assign each row its (location, period) group (``c["group"]``, module docstring);
     return the groups, ordered by location name, then start time."""
-    loc = c["loc"]
-    gtime = c["gtime"]
-    offset = gtime - c["frame"] * (NGSIM_FRAME_S * 1000.0)
+    n = c["vid"].size
+    loc = c.pop("loc", np.zeros(n, dtype=np.int16))
+    clock = c.pop("clock", None)  # Global_Time / 100 ms - Frame_ID, less the first row's
+    tol = PERIOD_TOLERANCE_MS / (NGSIM_FRAME_S * 1000.0)
     names = locations if locations is not None else [""]
-    group = np.zeros(loc.size, dtype=np.int64)
+    group = np.zeros(n, dtype=np.int32)
     out: list[dict[str, Any]] = []
     for code in sorted(range(len(names)), key=lambda k: names[k]):
         sel = np.flatnonzero(loc == code)
         if not sel.size:
             continue
-        off = offset[sel]
-        if np.isfinite(off).all():
+        if clock is not None:
+            off = clock[sel]
             u = np.unique(off)
-            starts = u[np.r_[True, np.diff(u) > PERIOD_TOLERANCE_MS]]
+            starts = u[np.r_[True, np.diff(u) > tol]]
             period = np.searchsorted(starts, off, side="right") - 1
         else:
-            starts, period = np.array([np.nan]), np.zeros(sel.size, dtype=np.int64)
+            starts, period = np.zeros(1), np.zeros(sel.size, dtype=np.int64)
         for k in range(len(starts)):
             rows = sel[period == k]
             group[rows] = len(out)
-            g0 = float(np.nanmin(gtime[rows])) if np.isfinite(gtime[rows]).any() else None
+            g0 = None
+            if clock is not None:  # the group's first Global_Time (to the 100 ms)
+                t0 = int((clock[rows].astype(np.int64) + c["frame"][rows]).min())
+                g0 = (t0 + (faults_base or 0.0)) * NGSIM_FRAME_S * 1000.0
             label = f"p{k + 1}" if locations is None else f"{_slug(names[code])}_p{k + 1}"
             out.append(
                 {
@@ -645,7 +660,6 @@ def _groups(c: dict[str, np.ndarray], locations: list[str] | None) -> list[dict[
                 }
             )
     c["group"] = group
-    del c["gtime"], c["loc"]
     return out
 
 
@@ -718,18 +732,41 @@ def _record_faults(
     n = c["vid"].size
     if n < 2:
         return None
-    same = _same_record(c)
-    df = np.diff(c["frame"])
-    dx = np.diff(c["pos"])
-    spd = c["spd"]
-    expected = 0.5 * (spd[1:] + spd[:-1]) * NGSIM_FRAME_S * df
-    reuse = same & (dx < -limits.max_step_error_m)
-    gap = same & (df > 1) & ~reuse
-    jump = same & (df == 1) & ~reuse & (np.abs(dx - expected) > limits.max_step_error_m)
-    line, vid, frame = c["line"], c["vid"], c["frame"]
+    line, vid, frame, pos, spd = c["line"], c["vid"], c["frame"], c["pos"], c["spd"]
+    found: dict[str, list[np.ndarray]] = {"reuse": [], "gap": [], "jump": []}
+    for lo in range(0, n - 1, _BLOCK):  # steps k = lo .. hi-1, a block at a time (memory)
+        hi = min(n - 1, lo + _BLOCK)
+        sl = slice(lo, hi + 1)
+        same = (c["group"][sl][1:] == c["group"][sl][:-1]) & (vid[sl][1:] == vid[sl][:-1])
+        d_f = np.diff(frame[sl])
+        d_x = np.diff(pos[sl])
+        exp = 0.5 * (spd[sl][1:] + spd[sl][:-1]) * NGSIM_FRAME_S * d_f
+        reuse_b = same & (d_x < -limits.max_step_error_m)
+        found["reuse"].append(np.flatnonzero(reuse_b) + lo)
+        found["gap"].append(np.flatnonzero(same & (d_f > 1) & ~reuse_b) + lo)
+        bad = same & (d_f == 1) & ~reuse_b & (np.abs(d_x - exp) > limits.max_step_error_m)
+        found["jump"].append(np.flatnonzero(bad) + lo)
+    at = {key: np.concatenate(v) for key, v in found.items()}
+
+    def as_mask(idx: np.ndarray) -> np.ndarray:
+        out = np.zeros(n - 1, dtype=bool)
+        out[idx] = True
+        return out
+
+    reuse, gap, jump = as_mask(at["reuse"]), as_mask(at["gap"]), as_mask(at["jump"])
+
+    def step(k: int) -> tuple[int, float, float]:
+        """Frames, metres and the speeds' metres of step ``k`` (rows ``k`` -> ``k + 1``)."""
+        d_f = int(frame[k + 1] - frame[k])
+        return (
+            d_f,
+            float(pos[k + 1] - pos[k]),
+            0.5 * float(spd[k + 1] + spd[k]) * NGSIM_FRAME_S * d_f,
+        )
 
     def error(kind: Reason) -> Callable[[int], WavetimeInputError]:
         def make(k: int) -> WavetimeInputError:
+            d_f, d_x, exp = step(k)
             where = f"line {int(line[k + 1])} (vehicle {int(vid[k])}, frame {int(frame[k + 1])})"
             prev = f"line {int(line[k])}, frame {int(frame[k])}"
             tail = "; on_bad_input: exclude cuts the trajectory there)"
@@ -737,7 +774,7 @@ def _record_faults(
                 return input_error(
                     p,
                     where,
-                    f"vehicle {int(vid[k])} again {-dx[k]:.3g} m behind where its record was "
+                    f"vehicle {int(vid[k])} again {-d_x:.3g} m behind where its record was "
                     f"({prev}): a Vehicle_ID reused for a second vehicle",
                     "one vehicle per Vehicle_ID in a recording period (its positions "
                     f"never more than max_step_error_m = {limits.max_step_error_m:g} m back" + tail,
@@ -747,7 +784,7 @@ def _record_faults(
                 return input_error(
                     p,
                     where,
-                    f"{int(df[k]) - 1} frame(s) missing inside vehicle {int(vid[k])}'s "
+                    f"{d_f - 1} frame(s) missing inside vehicle {int(vid[k])}'s "
                     f"trajectory (its previous record: {prev})",
                     "one row per frame from a vehicle's first frame to its last (NGSIM "
                     "trajectories are not interpolated" + tail,
@@ -756,8 +793,8 @@ def _record_faults(
             return input_error(
                 p,
                 where,
-                f"a position jump of {dx[k]:+.3g} m in one frame where v_Vel gives "
-                f"{expected[k]:+.3g} m ({prev})",
+                f"a position jump of {d_x:+.3g} m in one frame where v_Vel gives "
+                f"{exp:+.3g} m ({prev})",
                 f"the move within max_step_error_m = {limits.max_step_error_m:g} m of the "
                 "speeds' distance (v_k + v_k+1) dt / 2" + tail,
                 reason=kind,
@@ -787,7 +824,7 @@ def _record_faults(
         Reason.FRAMES_MISSING,
         error(Reason.FRAMES_MISSING),
     )
-    cut = np.r_[False, (reuse | jump) & (df == 1)]
+    cut = np.r_[False, (reuse | jump) & (np.diff(frame) == 1)]
     return cut if cut.any() else None
 
 
@@ -821,10 +858,13 @@ def _absent_leaders(
     f0 = int(frame.min())
     span = int(frame.max()) - f0 + 1
     m = int(max(vid.max(), lead.max())) + 1
-    key = (g * m + vid) * span + (frame - f0)
-    lkey = (g * m + lead) * span + (frame - f0)
-    pos = np.minimum(np.searchsorted(key, lkey), n - 1)
-    absent = has & (key[pos] != lkey)
+    key = (g.astype(np.int64) * m + vid) * span + (frame - f0)
+    absent = np.zeros(n, dtype=bool)
+    for lo in range(0, n, _BLOCK):  # a block of rows at a time (memory)
+        sl = slice(lo, lo + _BLOCK)
+        lkey = (g[sl].astype(np.int64) * m + lead[sl]) * span + (frame[sl] - f0)
+        at = np.minimum(np.searchsorted(key, lkey), n - 1)
+        absent[sl] = has[sl] & (key[at] != lkey)
     if not absent.any():
         return
     line = c["line"]
