@@ -248,4 +248,9 @@ def test_a_stationary_pair_is_flagged_and_counted():
     res = wio.pairs_from_tracks(df, min_duration_s=30.0)
     p = res.pieces.set_index("follower_id")
     assert bool(p.loc[2, "stationary"]) and not bool(p.loc[4, "stationary"])
-    assert res.summary["stationary"] == 1
+    assert not bool(p.loc[2, "kept"]) and bool(p.loc[4, "kept"])  # left out, counted
+    assert res.summary["stationary"] == 1 and res.summary["dropped_short"] == 0
+    keep = wio.pairs_from_tracks(
+        df, min_duration_s=30.0, limits=wio.ReaderLimits(stationary_speed_mps=0.0)
+    )
+    assert keep.summary["kept"] == 2

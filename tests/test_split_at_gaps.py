@@ -76,6 +76,25 @@ def test_a_stationary_pair_is_flagged_at_ingest(tmp_path, write_tidy):
     (pair,) = df.attrs["stationary_pairs"]
     assert (pair["leader"], pair["follower"]) == (1, 2)
     assert pair["leader_travel_m"] == pytest.approx(0.95)
+    # the pipeline's read leaves the run out, under either policy, with its reason
+    p = tmp_path / "queue.csv"
+    for policy in ("stop", "exclude"):
+        table, msg = wio.read_or_reject(p, "tidy", on_bad_input=policy)
+        assert table.empty and msg is not None
+        assert wio.rejection_reason(msg) == "stationary pair (leader hardly moves)"
+        assert "moves 0.95 m" in msg and "stationary_speed_mps: 0 keeps it" in msg
+    keep = wio.read_or_reject(p, "tidy", wio.ReaderLimits(stationary_speed_mps=0.0))
+    assert keep[1] is None and len(keep[0]) == len(df)
+
+
+def test_a_platoon_with_one_stationary_pair_is_kept_and_flagged(tmp_path, write_tidy):
+    t = np.round(np.arange(341) * 0.1, 10)
+    rows = [("q", 1, tk, 300.0 + 10.0 * tk, 10.0) for tk in t]
+    rows += [("q", 2, tk, 100.0 + 0.02 * tk, 0.02) for tk in t]  # stopped far behind
+    rows += [("q", 3, tk, 92.0, 0.0) for tk in t]
+    table, msg = wio.read_or_reject(write_tidy(tmp_path / "p.csv", rows), "tidy")
+    assert msg is None and table["vehicle"].nunique() == 3
+    assert [(s["leader"], s["follower"]) for s in table.attrs["stationary_pairs"]] == [(2, 3)]
 
 
 # ----------------------------------------------------------------------------- OpenACC

@@ -47,6 +47,7 @@ class Reason(str, Enum):
     LATLON_DEGREES = "latlon_degrees"
     BAD_VALUE = "bad_value"
     BAD_OPTION = "bad_option"
+    STATIONARY = "stationary"
     OTHER = "other"
 
     @property
@@ -83,6 +84,7 @@ _LABELS = {
     Reason.LATLON_DEGREES: "lat/lon in degrees",
     Reason.BAD_VALUE: "value out of range",
     Reason.BAD_OPTION: "bad reader option",
+    Reason.STATIONARY: "stationary pair (leader hardly moves)",
     Reason.OTHER: "other bad input",
 }
 

@@ -103,7 +103,10 @@ def read_or_reject(
     Returns
     -------
     (table, message)
-        ``message`` is None for an accepted run.
+        ``message`` is None for an accepted run. A run all of whose pairs are stationary
+        (``limits.stationary_speed_mps``) is left out under either policy, with a message
+        (reason ``stationary``); the pieces of a file of several runs that are, are dropped
+        (``attrs["stationary_runs_left_out"]``).
     """
     if on_bad_input not in ("stop", "exclude"):
         raise input_error(
@@ -114,11 +117,59 @@ def read_or_reject(
             reason=Reason.BAD_OPTION,
         )
     try:
-        return read_trajectories(path, fmt, limits, **options), None
+        df = read_trajectories(path, fmt, limits, **options)
     except WavetimeInputError as exc:
         if on_bad_input == "stop":
             raise
         return empty_canonical(), carried_message(exc)
+    return _without_stationary_runs(df, path, limits)
+
+
+def _without_stationary_runs(
+    df: pd.DataFrame, path: str | Path, limits: ReaderLimits
+) -> tuple[pd.DataFrame, str | None]:
+    """Leave out the runs of ``df`` all of whose pairs are stationary (a queue at a signal:
+    no wave for eq. 4; :func:`wavetime.io._cuts.stationary_pairs`), under either policy:
+    not an error, a run that carries nothing to analyse. Returns the rest (or an empty
+    table and the carried message, reason ``stationary``, when nothing is left)."""
+    flagged = df.attrs.get("stationary_pairs") or []
+    if not flagged:
+        return df, None
+    n_pairs = {str(r): int(g["vehicle"].nunique()) - 1 for r, g in df.groupby("run", sort=False)}
+    by_run: dict[str, list[dict[str, Any]]] = {}
+    for pair in flagged:
+        by_run.setdefault(str(pair["run"]), []).append(pair)
+    gone = [r for r, pairs in by_run.items() if len(pairs) == n_pairs.get(r, -1)]
+    if not gone:
+        return df, None
+    first = by_run[gone[0]][0]
+    message = carried_message(
+        input_error(
+            path,
+            f"run '{gone[0]}'" + (f" and {len(gone) - 1} more" if len(gone) > 1 else ""),
+            f"a stationary pair: the leader (vehicle {first['leader']}) moves "
+            f"{first['leader_travel_m']:.3g} m, a mean speed of "
+            f"{first['leader_mean_speed_mps']:.3g} m/s",
+            f"a leader mean speed of at least reader.stationary_speed_mps = "
+            f"{limits.stationary_speed_mps:g} m/s (a queue at a signal carries no wave for "
+            "eq. 4: the run is left out; stationary_speed_mps: 0 keeps it)",
+            reason=Reason.STATIONARY,
+        )
+    )
+    keep = ~df["run"].astype(str).isin(gone)
+    if not keep.any():
+        return empty_canonical(), message
+    out = df.loc[keep].reset_index(drop=True)
+    out.attrs = dict(df.attrs)
+    out.attrs["stationary_runs_left_out"] = gone
+    split = out.attrs.get("split")
+    if split and "runs" in split:
+        kept = [i for i, r in enumerate(split["runs"]) if r not in gone]
+        split = dict(split)
+        split["runs"] = [split["runs"][i] for i in kept]
+        split["kept_s"] = [split["kept_s"][i] for i in kept]
+        out.attrs["split"] = split
+    return out, None
 
 
 def rejection_reason(message: str) -> str:

@@ -15,7 +15,9 @@ paper's analyses need leader-follower pairs on a common grid (section 3.1; the s
 * A **platoon piece** (:func:`platoons_from_tracks`) of ``K >= 3`` vehicles is a maximal run
   of consecutive frames where ``v_K`` follows ``v_{K-1}``, which follows ``v_{K-2}``, ... ,
   which follows ``v_1``, every link a valid pair at that frame, the same vehicles throughout.
-* Pieces shorter than ``min_duration_s`` (``(n_samples - 1) * dt_s``) are dropped and counted.
+* Pieces shorter than ``min_duration_s`` (``(n_samples - 1) * dt_s``) are dropped and counted;
+  so are *stationary* pieces (a leader whose mean speed over the piece is below
+  ``stationary_speed_mps``, a queue at a signal: no wave for eq. 4 to travel).
 
 Each kept piece becomes one canonical run (``run, vehicle, time_s, position_m, speed_mps``,
 vehicle 1 = the leader, ``time_s`` from 0 on the piece's grid), named deterministically
@@ -95,15 +97,16 @@ class TrackPieces:
     pieces
         One row per piece, kept or not: ``run, vehicles`` (ids, leader first, ``-``-joined),
         ``leader_id, follower_id`` (the first and last vehicle), ``lane, start_frame,
-        end_frame, n_samples, duration_s, kept, stationary`` (a kept piece whose leader's
-        mean speed is below ``limits.stationary_speed_mps``: a queue at a signal),
+        end_frame, n_samples, duration_s, kept, stationary`` (a piece long enough whose
+        leader's mean speed is below ``limits.stationary_speed_mps``, a queue at a signal:
+        not kept, as it carries no wave for eq. 4; ``stationary_speed_mps = 0`` keeps it),
         ``table_start, table_rows`` (the piece's rows in :attr:`table`; -1, 0 if dropped),
         ``group`` (the period/location label, for a track file of several) and for pairs
         ``ended_by`` (one of :data:`END_REASONS`).
     summary
         ``pieces, kept, dropped_short, samples_kept`` and, for pairs,
         ``ended_by_<reason>`` for every reason (all pieces); where not zero,
-        ``stationary`` (kept stationary pieces), ``faults`` (``{reason code: n}`` left out
+        ``stationary`` (stationary pieces left out), ``faults`` (``{reason code: n}`` left out
         under ``exclude``), ``zeroed_speeds``, and ``groups`` (``[{"label", "location",
         "period", "first_global_time_ms", "kept"}]``) for a file of several periods or
         locations.
@@ -388,7 +391,9 @@ def _build(
     travel = tr.pos[mat[ends, :-1]] - tr.pos[mat[starts, :-1]]  # each leader's, per piece
     with np.errstate(divide="ignore", invalid="ignore"):
         mean = travel / np.maximum(duration, 1e-12)[:, None]
+    # a queue at a signal carries no wave (eq. 4): left out like a short piece, counted
     stationary = kept & (mean < limits.stationary_speed_mps).any(axis=1)
+    kept &= ~stationary
     pieces = pd.DataFrame(
         {
             "run": names,
@@ -575,7 +580,7 @@ def _summary(pieces: pd.DataFrame, tracks: pd.DataFrame, n_ahead: int) -> dict[s
     out: dict[str, Any] = {
         "pieces": len(pieces),
         "kept": kept,
-        "dropped_short": len(pieces) - kept,
+        "dropped_short": len(pieces) - kept - int(pieces["stationary"].sum()),
         "samples_kept": int(pieces["table_rows"].sum()),
     }
     stationary = int(pieces["stationary"].sum())
