@@ -242,6 +242,9 @@ def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp
     assert "line 51" in read_metadata(canon[0])["rejected"]
     recs = ingest_records([bundle])
     assert [r["run"] for r in recs] == ["bad_section"] and "line 51" in recs[0]["rejected"]
+    from wavetime.io import rejection_reason
+
+    assert rejection_reason(recs[0]["rejected"]) == "non-numeric cell"  # its code, carried
     # what run_batch gets from the bundle: the empty run and its rejection, carried into
     # every batch table it writes (as for a refused run file)
     ((run, table, rejected, source),) = batch._canonical_inputs(runs, {"bundle": [bundle]})

@@ -31,7 +31,7 @@ from typing import Any
 
 import pandas as pd
 
-from ..errors import WavetimeInputError
+from ..errors import WavetimeInputError, carried_message
 from ..results import CANONICAL_TABLE, NEWELL_TABLE, ROBUST_TABLE, WTT_TABLE, units
 
 __all__ = [
@@ -234,6 +234,7 @@ def run_batch(
             msg = str(exc) if source in str(exc) else f"{source}: {exc}"
             if on_bad_input != "exclude":
                 raise WavetimeInputError(msg) from None
+            msg = carried_message(WavetimeInputError(msg, exc.reason))  # with its reason code
             _warn_excluded(msg)
             rej = [*rej, msg]
             frames = _chain(run, canon.iloc[:0], params, dataset)
@@ -485,7 +486,7 @@ def split_tracks(
     except WavetimeInputError as exc:
         if reader["on_bad_input"] != "exclude":
             raise
-        return _write_refused(path, str(exc), runs, outputs, reader, bundles)
+        return _write_refused(path, carried_message(exc), runs, outputs, reader, bundles)
     del tracks
     summary = dict(pieces.summary)
     have = [str(r) for r in pieces.pieces.loc[pieces.pieces["kept"], "run"]]
