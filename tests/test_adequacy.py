@@ -35,9 +35,9 @@ def test_median_interval_coverage():
     for k in range(200):
         x = rng.exponential(1.0, 60)
         r = median_interval(x, 400, seed=k)
-        hits += r["low"] <= math.log(2.0) <= r["high"]
+        hits += r.low <= math.log(2.0) <= r.high
     assert 0.88 <= hits / 200 <= 0.995
-    assert median_interval(np.array([np.nan]), 10, 0)["n"] == 0
+    assert median_interval(np.array([np.nan]), 10, 0).n == 0
 
 
 def test_adequacy_ou_passes_random_walk_fails():

@@ -15,6 +15,7 @@ from wavetime.stats import (
     adf_test,
     integrated_ou_mle,
     ljung_box_vasicek,
+    median_interval,
     simulate_vasicek,
     stationarity_agreement,
     vasicek_mle,
@@ -81,6 +82,7 @@ def test_the_gathered_units_are_what_the_tables_always_carried():
 def test_estimators_return_frozen_dataclasses_whose_fields_fill_their_table():
     xi = simulate_vasicek(0.5, 0.0, 0.03, 0.1, 2000, seed=4)
     tau = np.cumsum(xi) * 0.1
+    assert isinstance(median_interval(xi, 20, seed=1), R.MedianInterval)
     cases = [
         (adf_test(xi), R.ADFTest, R.ADF_TABLE),
         (vasicek_mle(xi, 0.1), R.VasicekFit, R.VASICEK_TABLE),

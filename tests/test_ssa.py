@@ -78,13 +78,13 @@ def _read_hefei(path: Path) -> tuple[np.ndarray, ...]:
 def test_lambda_and_lag_recovered_central_difference(seed):
     t, vl, vf = _synthetic_pair(0.4, 1.0, 1.0, 0.15, seed)
     fit = fit_speed_adaptation(t, vl, vf, smooth_s=0.0)
-    assert fit["lambda_per_s"] == pytest.approx(0.4, rel=0.05)
+    assert fit.lambda_per_s == pytest.approx(0.4, rel=0.05)
     # the central difference is the acceleration half a step earlier: tau within one step
-    assert abs(fit["lag_s"] - 1.0) <= DT + 1e-9
-    assert fit["r2"] > 0.9
+    assert abs(fit.lag_s - 1.0) <= DT + 1e-9
+    assert fit.r2 > 0.9
     # a defined at samples 1..n-2, and the largest lag of the grid (30 steps) needs m >= 30
-    assert fit["n_obs"] == (t.size - 2) - 30 + 1
-    assert fit["zeta_valid"]
+    assert fit.n_obs == (t.size - 2) - 30 + 1
+    assert fit.zeta_valid
 
 
 def test_forward_difference_recovers_all_parameters():
@@ -93,11 +93,11 @@ def test_forward_difference_recovers_all_parameters():
     for seed in range(3):
         t, vl, vf = _synthetic_pair(0.4, 1.0, 1.0, 0.15, seed)
         fit = fit_speed_adaptation(t, vl, vf, smooth_s=0.0, difference="forward")
-        assert fit["lag_s"] == pytest.approx(1.0)
-        assert fit["lambda_per_s"] == pytest.approx(0.4, rel=0.03)
-        assert abs(fit["zeta_mu"]) < 0.03
-        alphas.append(fit["zeta_alpha_per_s"])
-        sigmas.append(fit["zeta_sigma"])
+        assert fit.lag_s == pytest.approx(1.0)
+        assert fit.lambda_per_s == pytest.approx(0.4, rel=0.03)
+        assert abs(fit.zeta_mu) < 0.03
+        alphas.append(fit.zeta_alpha_per_s)
+        sigmas.append(fit.zeta_sigma)
     assert np.mean(alphas) == pytest.approx(1.0, rel=0.2)
     assert np.mean(sigmas) == pytest.approx(0.15, rel=0.05)
 
@@ -105,15 +105,15 @@ def test_forward_difference_recovers_all_parameters():
 def test_lag_choice_is_the_r2_maximiser_on_common_samples():
     t, vl, vf = _synthetic_pair(0.6, 2.0, 1.5, 0.1, 3)
     fit = fit_speed_adaptation(t, vl, vf, smooth_s=0.0, difference="forward")
-    assert fit["lag_s"] == pytest.approx(2.0)
-    j = int(np.argmax(fit["r2_by_lag"]))
-    assert fit["lag_grid_s"][j] == pytest.approx(fit["lag_s"])
-    assert fit["r2"] == pytest.approx(fit["r2_by_lag"][j])
+    assert fit.lag_s == pytest.approx(2.0)
+    j = int(np.argmax(fit.r2_by_lag))
+    assert fit.lag_grid_s[j] == pytest.approx(fit.lag_s)
+    assert fit.r2 == pytest.approx(fit.r2_by_lag[j])
     # a fixed lag is used as given (and fitted on its own, larger sample)
     fixed = fit_speed_adaptation(t, vl, vf, smooth_s=0.0, difference="forward", lag_s=0.5)
-    assert fixed["lag_s"] == pytest.approx(0.5)
-    assert fixed["n_obs"] == t.size - 1 - 5
-    assert fixed["r2"] < fit["r2"]
+    assert fixed.lag_s == pytest.approx(0.5)
+    assert fixed.n_obs == t.size - 1 - 5
+    assert fixed.r2 < fit.r2
 
 
 def test_regression_is_no_intercept_least_squares_by_hand():
@@ -127,12 +127,12 @@ def test_regression_is_no_intercept_least_squares_by_hand():
     m = np.arange(3, n - 1)
     y, x = a[m - 1], (vl - vf)[m - 3]
     lam = (x @ y) / (x @ x)
-    assert fit["lambda_per_s"] == pytest.approx(lam, rel=1e-12)
+    assert fit.lambda_per_s == pytest.approx(lam, rel=1e-12)
     r2 = 1 - np.sum((y - lam * x) ** 2) / np.sum((y - y.mean()) ** 2)
-    assert fit["r2"] == pytest.approx(r2, rel=1e-12)
+    assert fit.r2 == pytest.approx(r2, rel=1e-12)
     ou = vasicek_mle(y - lam * x, DT)
-    assert fit["zeta_alpha_per_s"] == pytest.approx(ou.alpha, rel=1e-12)
-    assert fit["zeta_sigma"] == pytest.approx(ou.sigma, rel=1e-12)
+    assert fit.zeta_alpha_per_s == pytest.approx(ou.alpha, rel=1e-12)
+    assert fit.zeta_sigma == pytest.approx(ou.sigma, rel=1e-12)
 
 
 def test_smoothing_is_a_centred_odd_moving_average():
@@ -150,19 +150,19 @@ def test_pooled_fit_over_pairs():
     pooled = fit_speed_adaptation_pairs(
         pairs, smooth_s=0.0, difference="forward", names=["a", "b", "c"]
     )
-    assert pooled["lag_s"] == pytest.approx(1.2)
-    assert pooled["lambda_per_s"] == pytest.approx(0.5, rel=0.05)
-    assert pooled["n_pairs"] == 3 and pooled["n_valid_zeta"] == 3
-    pp = pooled["per_pair"]
+    assert pooled.lag_s == pytest.approx(1.2)
+    assert pooled.lambda_per_s == pytest.approx(0.5, rel=0.05)
+    assert pooled.n_pairs == 3 and pooled.n_valid_zeta == 3
+    pp = pooled.per_pair
     assert list(pp["pair"]) == ["a", "b", "c"]
-    assert pooled["n_obs"] == int(pp["n_obs"].sum())
-    assert pooled["zeta_alpha_per_s"] == pytest.approx(np.median(pp["zeta_alpha_per_s"]))
-    assert pooled["zeta_sigma"] == pytest.approx(np.median(pp["zeta_sigma"]))
+    assert pooled.n_obs == int(pp["n_obs"].sum())
+    assert pooled.zeta_alpha_per_s == pytest.approx(np.median(pp["zeta_alpha_per_s"]))
+    assert pooled.zeta_sigma == pytest.approx(np.median(pp["zeta_sigma"]))
     # a single pair pooled is the single-pair fit
     one = fit_speed_adaptation_pairs(pairs[:1], smooth_s=0.0, difference="forward")
     single = fit_speed_adaptation(*pairs[0], smooth_s=0.0, difference="forward")
     for key in ("lambda_per_s", "lag_s", "r2", "zeta_alpha_per_s", "zeta_sigma", "n_obs"):
-        assert one[key] == pytest.approx(single[key], rel=1e-12)
+        assert getattr(one, key) == pytest.approx(getattr(single, key), rel=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -379,17 +379,17 @@ def hefei_fit(hefei_pairs):
 def test_hefei_lambda_positive_and_plausible(hefei_pairs, hefei_fit):
     # measured (smooth_s = 0.5 s, central difference, grid 0..3 s): pooled lambda = 0.280 1/s,
     # tau = 1.2 s, R² = 0.49; zeta: alpha = 0.086 1/s, mu = -0.012, sigma = 0.15 (medians)
-    assert 0.1 < hefei_fit["lambda_per_s"] < 1.0
-    assert 0.5 <= hefei_fit["lag_s"] <= 2.0
-    assert hefei_fit["r2"] > 0.3
-    assert hefei_fit["n_valid_zeta"] == 10
-    assert 0.0 < hefei_fit["zeta_alpha_per_s"] < 1.0
-    assert 0.05 < hefei_fit["zeta_sigma"] < 0.5
+    assert 0.1 < hefei_fit.lambda_per_s < 1.0
+    assert 0.5 <= hefei_fit.lag_s <= 2.0
+    assert hefei_fit.r2 > 0.3
+    assert hefei_fit.n_valid_zeta == 10
+    assert 0.0 < hefei_fit.zeta_alpha_per_s < 1.0
+    assert 0.05 < hefei_fit.zeta_sigma < 0.5
     for name, (t, _, _, vl, vf) in hefei_pairs.items():
         one = fit_speed_adaptation(t, vl, vf, source=name)
-        assert 0.05 < one["lambda_per_s"] < 1.5, name
-        assert one["r2"] > 0.3, name
-        assert one["zeta_valid"] and one["zeta_alpha_per_s"] > 0, name
+        assert 0.05 < one.lambda_per_s < 1.5, name
+        assert one.r2 > 0.3, name
+        assert one.zeta_valid and one.zeta_alpha_per_s > 0, name
 
 
 def test_ssa_xi_end_to_end(hefei_pairs, hefei_fit):

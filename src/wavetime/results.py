@@ -2,18 +2,20 @@
 
 Every core estimator returns one of the dataclasses below (as statsmodels' ``ADFuller``-style
 results and arch's ``ADF`` do) instead of a dict; each field carries its unit and meaning in
-its metadata (:func:`col`). The per-series output tables (``newell.parquet``,
-``adf.parquet``, ``vasicek.parquet``, ``ou_robust.parquet``, ``adequacy.parquet``) are
-:class:`Table` layouts assembled from those fields plus a few table-level columns, so a
-table's column names (:func:`columns`) and units (:func:`units`, the Parquet ``units``
+its metadata (:func:`col`). The output tables (:data:`TABLES`: the canonical and τ̃ tables,
+``newell``, ``adf``, ``vasicek``, ``ou_robust``, ``adequacy``, ``stochastic_calibration``,
+``tau_models``) are
+:class:`Table` layouts assembled from those fields plus a few table-level columns, so a table's
+column names (:func:`columns`) and units (:func:`units`, the batch tables' Parquet ``units``
 metadata) are written once, here; ``docs/DESIGN.md``'s output-contract tables are checked
-against them by ``tests/test_results.py``.
+against them by ``tests/test_results.py``. :func:`row` turns a result into a table row.
 
 This module imports nothing heavier than the standard library, so the workflow layer can read
 the layouts without importing numba, statsmodels or matplotlib.
 
-Only the units that the tables' metadata has always carried are set on the fields that go into
-a table's ``units`` (so the outputs keep their bytes); a field without a unit has ``""``.
+On the columns of the tables that record units (canonical, τ̃, newell, ou_robust) only the
+units their metadata always carried are set (so the outputs keep their bytes); there, a field
+without a unit has ``""`` and its meaning gives the unit in brackets.
 """
 
 from __future__ import annotations
@@ -35,8 +37,11 @@ __all__ = [
     "Column",
     "IntegratedOUFit",
     "LjungBoxTest",
+    "MedianInterval",
     "NewellFit",
     "PlatoonFit",
+    "SpeedAdaptationFit",
+    "SpeedAdaptationPoolFit",
     "StationarityAgreement",
     "Table",
     "TauModelFit",
@@ -45,17 +50,17 @@ __all__ = [
     "VasicekFit",
     "WaveSpeedIdentification",
     "ADEQUACY_TABLE",
-    "CANONICAL_TABLE",
-    "TAU_MODELS_TABLE",
-    "TRAJECTORY_TABLE",
-    "WTT_TABLE",
-    "LJUNG_BOX_RENAME",
-    "SERIES_KEY",
     "ADF_TABLE",
+    "CANONICAL_TABLE",
     "NEWELL_TABLE",
     "ROBUST_TABLE",
+    "TAU_MODELS_TABLE",
+    "TRAJECTORY_TABLE",
     "VASICEK_TABLE",
+    "WTT_TABLE",
     "TABLES",
+    "LJUNG_BOX_RENAME",
+    "SERIES_KEY",
     "col",
     "columns",
     "from_fields",
@@ -113,6 +118,8 @@ class Table:
 
     @classmethod
     def of(cls, name: str, *parts: Column | Iterable[Column]) -> Table:
+        """The table ``name`` of the columns ``parts`` (columns or groups of them), in order;
+        a name twice is an error."""
         flat: list[Column] = []
         for p in parts:
             flat.extend([p] if isinstance(p, Column) else p)
@@ -248,6 +255,18 @@ class IntegratedOUFit:
     smoothing_gain: float = col(doc="auto only: log-likelihood gain of the span", table=False)
 
 
+@dataclass(frozen=True)
+class MedianInterval:
+    """Percentile bootstrap interval of a median (:func:`wavetime.stats.median_interval`)."""
+
+    median: float = col(doc="the sample median")
+    low: float = col(doc="the interval's low end")
+    high: float = col(doc="the interval's high end")
+    n: int = col(doc="finite values")
+    n_boot: int = col(doc="bootstrap resamples")
+    level: float = col(doc="coverage")
+
+
 # ------------------------------------------------------------------ adequacy
 
 
@@ -276,6 +295,43 @@ class StationarityAgreement:
     kpss_rejects: bool = col(doc="kpss_p < level")
     verdict: str = col(doc="'stationary', 'unit root', 'conflict' or 'not tested'")
     status: str = col(doc="'ok' or why not tested", table=False)
+
+
+# ------------------------------------------------------------------ the SSA model (section 7)
+
+
+@dataclass(frozen=True)
+class _SpeedAdaptation:
+    """What both fits of the SSA speed-adaptation regression report (section 7)."""
+
+    lambda_per_s: float = col("1/s", "sensitivity λ of the speed adaptation")
+    lag_s: float = col("s", "reaction delay (the lag of best R²)")
+    r2: float = col(doc="R² of the pooled regression at that lag")
+    zeta_alpha_per_s: float = col("1/s", "OU rate of the residual ζ (eq. 14-16)")
+    zeta_mu: float = col("m/s²", "OU mean of ζ")
+    zeta_sigma: float = col(doc="OU volatility of ζ [m/s^2.5]")
+    n_obs: int = col(doc="regression samples")
+    lag_grid_s: np.ndarray = col("s", "the lags tried", table=False)
+    r2_by_lag: np.ndarray = col(doc="R² at each lag", table=False)
+    lambda_by_lag: np.ndarray = col(doc="λ at each lag", table=False)
+
+
+@dataclass(frozen=True)
+class SpeedAdaptationFit(_SpeedAdaptation):
+    """The SSA regression of one pair (:func:`wavetime.ssa.fit_speed_adaptation`)."""
+
+    zeta_valid: bool = col(doc="the OU fit of ζ is valid")
+    zeta_status: str = col(doc="its status")
+
+
+@dataclass(frozen=True)
+class SpeedAdaptationPoolFit(_SpeedAdaptation):
+    """One λ and lag for many pairs, ζ's OU parameters the medians over the pairs
+    (:func:`wavetime.ssa.fit_speed_adaptation_pairs`)."""
+
+    n_pairs: int = col(doc="pairs pooled")
+    n_valid_zeta: int = col(doc="pairs whose OU fit of ζ is valid")
+    per_pair: pd.DataFrame = col(doc="per pair: n_obs, r2 and ζ's OU fit", table=False)
 
 
 # ------------------------------------------------------------------ the model's calibrations

@@ -193,12 +193,12 @@ def ssa_experiment(
         }
     )
     summary = {
-        "lambda_per_s": float(fit["lambda_per_s"]),
-        "lag_s": float(fit["lag_s"]),
-        "r2": float(fit["r2"]),
-        "zeta_alpha_per_s": float(fit["zeta_alpha_per_s"]),
-        "zeta_sigma": float(fit["zeta_sigma"]),
-        "n_pairs": int(fit.get("n_pairs", 0)),
+        "lambda_per_s": float(fit.lambda_per_s),
+        "lag_s": float(fit.lag_s),
+        "r2": float(fit.r2),
+        "zeta_alpha_per_s": float(fit.zeta_alpha_per_s),
+        "zeta_sigma": float(fit.zeta_sigma),
+        "n_pairs": int(fit.n_pairs),
         "w_mps": float(res["w_mps"]),
         "n_obs": int(res["n_obs"]),
         "adf_stat": float(res["adf_stat"]),

@@ -212,8 +212,8 @@ def _with_median_intervals(
     lows, highs = [], []
     for k, p in enumerate(table["parameter"]):
         ci = median_interval(fits[p].to_numpy(dtype=float), n_boot, seed + k)
-        lows.append(ci["low"])
-        highs.append(ci["high"])
+        lows.append(ci.low)
+        highs.append(ci.high)
     return table.assign(median_low=lows, median_high=highs)
 
 

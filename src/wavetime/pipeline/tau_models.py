@@ -259,7 +259,7 @@ def which_process_table(
         }
         for j, p in enumerate(WHICH_PARAMETERS):
             ci = median_interval(won[p].to_numpy(dtype=float), n_boot, seed + 10 * k + j)
-            row.update({p: ci["median"], f"{p}_low": ci["low"], f"{p}_high": ci["high"]})
+            row.update({p: ci.median, f"{p}_low": ci.low, f"{p}_high": ci.high})
         row.update(
             aicc=math.nan, valid=bool(won["valid"].astype(bool).all()) if len(won) else False
         )

@@ -100,6 +100,7 @@ pair; :math:`w` is given, or calibrated with :func:`wavetime.newell.calibrate_ne
 
 from __future__ import annotations
 
+from ..results import SpeedAdaptationFit, SpeedAdaptationPoolFit
 from .analysis import ssa_wave_travel_time_analysis
 from .fit import fit_speed_adaptation, fit_speed_adaptation_pairs
 from .simulate import BOUND_CODES, SSAParams, simulate_ssa_pair
@@ -107,6 +108,8 @@ from .simulate import BOUND_CODES, SSAParams, simulate_ssa_pair
 __all__ = [
     "BOUND_CODES",
     "SSAParams",
+    "SpeedAdaptationFit",
+    "SpeedAdaptationPoolFit",
     "fit_speed_adaptation",
     "fit_speed_adaptation_pairs",
     "simulate_ssa_pair",

@@ -13,6 +13,7 @@ import pandas as pd
 
 from ..checks import check_pair
 from ..errors import input_error
+from ..results import SpeedAdaptationFit, SpeedAdaptationPoolFit
 from ..stats import VasicekFit, vasicek_mle
 from ._shared import _MIN_OBS, _TOL, _lag_steps, _positive
 
@@ -183,7 +184,7 @@ def fit_speed_adaptation(
     smooth_s: float = 0.5,
     difference: str = "central",
     source: str = "<arrays>",
-) -> dict[str, Any]:
+) -> SpeedAdaptationFit:
     """Fit the speed-adaptation regression of section 7 on one leader–follower pair.
 
     :math:`a_n(t) = \\lambda\\,\\Delta v_n(t-\\tau) + \\zeta(t)` with
@@ -211,7 +212,7 @@ def fit_speed_adaptation(
 
     Returns
     -------
-    dict
+    SpeedAdaptationFit
         ``lambda_per_s``, ``lag_s``, ``r2``, ``zeta_alpha_per_s``, ``zeta_mu``, ``zeta_sigma``,
         ``n_obs`` (samples in the regression), plus ``zeta_valid``, ``zeta_status`` (from
         :func:`~wavetime.stats.vasicek_mle`), ``lag_grid_s``, ``r2_by_lag``, ``lambda_by_lag``.
@@ -231,20 +232,20 @@ def fit_speed_adaptation(
     idx = reg["idxs"][0]
     zeta = a[idx] - reg["lambda"] * dv[idx - reg["k"]]
     ou = _ou_fit(zeta, dt_s)
-    return {
-        "lambda_per_s": reg["lambda"],
-        "lag_s": reg["k"] * dt_s,
-        "r2": reg["r2"],
-        "zeta_alpha_per_s": float(ou.alpha),
-        "zeta_mu": float(ou.mu),
-        "zeta_sigma": float(ou.sigma),
-        "n_obs": int(idx.size),
-        "zeta_valid": bool(ou.valid),
-        "zeta_status": str(ou.status),
-        "lag_grid_s": steps * dt_s,
-        "r2_by_lag": reg["r2_by_lag"],
-        "lambda_by_lag": reg["lambda_by_lag"],
-    }
+    return SpeedAdaptationFit(
+        lambda_per_s=reg["lambda"],
+        lag_s=reg["k"] * dt_s,
+        r2=reg["r2"],
+        zeta_alpha_per_s=float(ou.alpha),
+        zeta_mu=float(ou.mu),
+        zeta_sigma=float(ou.sigma),
+        n_obs=int(idx.size),
+        zeta_valid=bool(ou.valid),
+        zeta_status=str(ou.status),
+        lag_grid_s=steps * dt_s,
+        r2_by_lag=reg["r2_by_lag"],
+        lambda_by_lag=reg["lambda_by_lag"],
+    )
 
 
 def fit_speed_adaptation_pairs(
@@ -256,7 +257,7 @@ def fit_speed_adaptation_pairs(
     smooth_s: float = 0.5,
     difference: str = "central",
     names: Sequence[str] | None = None,
-) -> dict[str, Any]:
+) -> SpeedAdaptationPoolFit:
     """Fit one :math:`\\lambda` and one :math:`\\tau` pooled over several pairs (section 7).
 
     The pooled no-intercept least squares of :math:`a_n(t)` on :math:`\\Delta v_n(t-\\tau)`
@@ -278,7 +279,7 @@ def fit_speed_adaptation_pairs(
 
     Returns
     -------
-    dict
+    SpeedAdaptationPoolFit
         ``lambda_per_s``, ``lag_s``, ``r2`` (pooled), ``zeta_alpha_per_s``, ``zeta_mu``,
         ``zeta_sigma`` (medians over valid per-pair fits, NaN if none is valid), ``n_obs``
         (pooled samples), ``n_pairs``, ``n_valid_zeta``, ``lag_grid_s``, ``r2_by_lag``,
@@ -341,18 +342,18 @@ def fit_speed_adaptation_pairs(
     def _median(col: str) -> float:
         return float(np.median(ok[col])) if len(ok) else float("nan")
 
-    return {
-        "lambda_per_s": lam,
-        "lag_s": k * dt_s,
-        "r2": reg["r2"],
-        "zeta_alpha_per_s": _median("zeta_alpha_per_s"),
-        "zeta_mu": _median("zeta_mu"),
-        "zeta_sigma": _median("zeta_sigma"),
-        "n_obs": int(sum(idx.size for idx in reg["idxs"])),
-        "n_pairs": len(pairs),
-        "n_valid_zeta": int(len(ok)),
-        "lag_grid_s": steps * dt_s,
-        "r2_by_lag": reg["r2_by_lag"],
-        "lambda_by_lag": reg["lambda_by_lag"],
-        "per_pair": per_pair,
-    }
+    return SpeedAdaptationPoolFit(
+        lambda_per_s=lam,
+        lag_s=k * dt_s,
+        r2=reg["r2"],
+        zeta_alpha_per_s=_median("zeta_alpha_per_s"),
+        zeta_mu=_median("zeta_mu"),
+        zeta_sigma=_median("zeta_sigma"),
+        n_obs=int(sum(idx.size for idx in reg["idxs"])),
+        n_pairs=len(pairs),
+        n_valid_zeta=int(len(ok)),
+        lag_grid_s=steps * dt_s,
+        r2_by_lag=reg["r2_by_lag"],
+        lambda_by_lag=reg["lambda_by_lag"],
+        per_pair=per_pair,
+    )

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..checks import as_finite_1d
 from ..errors import input_error
+from ..results import SpeedAdaptationFit, SpeedAdaptationPoolFit, row
 from ._shared import _lag_steps, _positive
 
 #: Which rule set the follower's speed at each step of :func:`simulate_ssa_pair`.
@@ -108,17 +109,20 @@ class SSAParams:
             object.__setattr__(self, f.name, val)
 
     @classmethod
-    def from_fit(cls, fit: Mapping[str, Any], **bounds: float) -> SSAParams:
-        """Build the parameters from a :func:`fit_speed_adaptation` (``_pairs``) result.
+    def from_fit(
+        cls, fit: SpeedAdaptationFit | SpeedAdaptationPoolFit | Mapping[str, Any], **bounds: float
+    ) -> SSAParams:
+        """Build the parameters from a :func:`fit_speed_adaptation` (``_pairs``) result, or a
+        mapping of the same names.
 
         ``lambda_per_s``, ``lag_s``, ``zeta_alpha_per_s`` and ``zeta_sigma`` come from
         ``fit`` (the fitted :math:`\\mu_\\zeta` is not used: the simulated OU has mean 0);
         ``bounds`` gives the other fields (``vmax_mps``, ``a_max_mps2``, ``b_max_mps2``,
         ``s_jam_m``, ``time_gap_s``, optionally ``l_veh_m``, ``time_gap_max_s``).
         """
-        missing = [
-            k for k in ("lambda_per_s", "lag_s", "zeta_alpha_per_s", "zeta_sigma") if k not in fit
-        ]
+        values = fit if isinstance(fit, Mapping) else row(fit)
+        names = ("lambda_per_s", "lag_s", "zeta_alpha_per_s", "zeta_sigma")
+        missing = [k for k in names if k not in values]
         if missing:
             raise input_error(
                 "SSAParams.from_fit",
@@ -126,13 +130,7 @@ class SSAParams:
                 f"no keys {missing}",
                 "the output of fit_speed_adaptation(_pairs)",
             )
-        return cls(
-            lambda_per_s=fit["lambda_per_s"],
-            lag_s=fit["lag_s"],
-            zeta_alpha_per_s=fit["zeta_alpha_per_s"],
-            zeta_sigma=fit["zeta_sigma"],
-            **bounds,
-        )
+        return cls(**{k: values[k] for k in names}, **bounds)
 
 
 def simulate_ssa_pair(

@@ -45,6 +45,7 @@ from ..results import (
     ADFTest,
     IntegratedOUFit,
     LjungBoxTest,
+    MedianInterval,
     StationarityAgreement,
     VasicekFit,
 )
@@ -60,6 +61,7 @@ __all__ = [
     "ADFTest",
     "IntegratedOUFit",
     "LjungBoxTest",
+    "MedianInterval",
     "StationarityAgreement",
     "VasicekFit",
     "adf_test",

@@ -7,13 +7,14 @@ from typing import Any
 import numpy as np
 
 from ..errors import input_error
+from ..results import MedianInterval
 
 __all__ = ["median_interval"]
 
 
 def median_interval(
     values: np.ndarray, n_boot: int, seed: int, level: float = 0.95
-) -> dict[str, Any]:
+) -> MedianInterval:
     """Percentile bootstrap of the median, resampling the series (one value each) with replacement.
 
     Parameters
@@ -29,7 +30,7 @@ def median_interval(
 
     Returns
     -------
-    dict
+    MedianInterval
         ``median, low, high, n, n_boot, level``; NaN numbers when no finite value is given.
     """
     where = "wavetime.stats.median_interval"
@@ -48,10 +49,10 @@ def median_interval(
         "level": float(level),
     }
     if x.size == 0:
-        return out
+        return MedianInterval(**out)
     rng = np.random.default_rng(seed)
     idx = rng.integers(0, x.size, size=(int(n_boot), x.size))
     meds = np.median(x[idx], axis=1)
     lo, hi = np.quantile(meds, [(1.0 - level) / 2.0, (1.0 + level) / 2.0])
     out.update(median=float(np.median(x)), low=float(lo), high=float(hi))
-    return out
+    return MedianInterval(**out)
