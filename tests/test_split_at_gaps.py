@@ -190,3 +190,19 @@ def test_a_gnss_latlon_file_without_east_north_reads_like_the_enu_one(
             )
             spacing_a, spacing_b = a[1] - a[2], b[1] - b[2]
             np.testing.assert_allclose(spacing_a, spacing_b, atol=0.05)  # metres
+
+
+def test_the_summary_names_files_that_yield_nothing_and_counts_short_pieces():
+    files = [
+        {"file": "p1.csv", "pieces": 6, "kept": 1, "dropped_short": 5, "stationary": 1},
+        {"file": "p2.csv", "pieces": 3, "kept": 0, "dropped_short": 3},
+        {"file": "bad.csv", "kept": 0, "rejected": 1},
+        {"file": "x.csv", "kept": 4, "faults": {"non_numeric": 2, "frames_missing": 1}},
+    ]
+    recs = [{"run": f"r{i}", "rejected": None, "split": None} for i in range(5)]
+    (line,) = wio.rejection_summary({"ngsim": recs}, {"ngsim": files})
+    assert line.startswith("ngsim: 5 run(s) read, 5 kept, 0 excluded")
+    assert "8 piece(s) dropped as shorter than min_duration_s" in line
+    assert "1 stationary piece(s) left out (leader hardly moves)" in line
+    assert "left out under exclude: 2 non-numeric cell, 1 frames missing inside" in line
+    assert "1 file(s) yielded no run: p2.csv" in line  # the refused one is an excluded run

@@ -219,7 +219,8 @@ def rejection_summary(
         dropped_short, stationary, zeroed_speeds``, ``faults`` (``{reason code: n}``:
         rows, records or stretches left out under ``on_bad_input: exclude``) and
         ``groups`` (``[{"label": ..., "kept": n}]``: the recording periods and locations
-        a track file was split into).
+        a track file was split into); ``rejected: 1`` marks a file refused as a whole (its
+        one run is counted among the excluded, not as a file that yielded nothing).
 
     Returns
     -------
@@ -270,12 +271,14 @@ def _files_part(
     """The many-run files' part of a summary line (:func:`rejection_summary`)."""
     out = ""
     dropped += sum(int(f.get("dropped_short") or 0) for f in files)
-    stationary += sum(int(f.get("stationary") or 0) for f in files)
+    left_out = sum(int(f.get("stationary") or 0) for f in files)
     zeroed += sum(int(f.get("zeroed_speeds") or 0) for f in files)
     if dropped:
         out += f"; {dropped} piece(s) dropped as shorter than min_duration_s"
+    if left_out:
+        out += f"; {left_out} stationary piece(s) left out (leader hardly moves)"
     if stationary:
-        out += f"; {stationary} stationary pair(s) flagged (leader hardly moves)"
+        out += f"; {stationary} kept run(s) with a stationary pair (flagged)"
     if zeroed:
         out += f"; {zeroed} small negative speed(s) set to 0"
     faults: dict[str, int] = {}
@@ -286,7 +289,7 @@ def _files_part(
     if faults:
         items = sorted(faults.items(), key=lambda kv: (-kv[1], kv[0]))
         out += "; left out under exclude: " + ", ".join(f"{n} {r}" for r, n in items)
-    empty = [str(f["file"]) for f in files if f.get("kept") == 0]
+    empty = [str(f["file"]) for f in files if f.get("kept") == 0 and not f.get("rejected")]
     if empty:
         out += f"; {len(empty)} file(s) yielded no run: {', '.join(sorted(empty))}"
     for f in files:
