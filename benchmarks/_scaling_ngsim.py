@@ -181,14 +181,15 @@ def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> d
 
 def dag_at(n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10) -> float:
     """Dry-run time of the spine on ``n_runs`` runs of ``files`` placeholder NGSIM files whose
-    cached piece lists (``{results}/.pieces``) name the runs (wavetime.config.track_runs_cached
-    trusts a sidecar of the same size, mtime and limits)."""
-    from wavetime.config import reader_settings
+    cached piece lists (``{results}/.pieces``) name the runs
+    (wavetime.workflow.discovery.track_runs_cached trusts a sidecar of the same size, mtime
+    and limits)."""
+    from wavetime.workflow import Settings
 
     wd = _workdir(root, batch_size)
     cfg = yaml.safe_load((wd / "config" / "smoke.yaml").read_text())
     cfg.update(yaml.safe_load((wd / "ngsim.yaml").read_text()))
-    limits = reader_settings(cfg, "ngsim")[0]
+    limits = Settings.from_config(cfg).read_settings("ngsim").limits
     ReaderLimits(**limits)  # the same fields the workflow passes
     side = wd / "results-smoke" / ".pieces" / "ngsim"
     side.mkdir(parents=True)

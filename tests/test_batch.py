@@ -1,5 +1,5 @@
 """Batching helpers (wavetime.pipeline.batch) and the cached piece listing of track files
-(wavetime.config.track_runs_cached)."""
+(wavetime.workflow.discovery.track_runs_cached)."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import pandas as pd
 import pytest
 
 import wavetime.pipeline.batch as batch
-from wavetime.config import track_runs_cached
 from wavetime.meta import read_metadata
 from wavetime.pipeline.batch import batches_of, reader_of, run_batch, split_tracks
 from wavetime.pipeline.batch_tables import read_batch_runs
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
+from wavetime.workflow.discovery import track_runs_cached
 
 
 def test_batches_are_consecutive_sorted_runs():
@@ -65,17 +65,25 @@ def test_listing_is_cached_by_size_mtime_and_hash(small_file, tmp_path, monkeypa
 
     monkeypatch.setattr(batch, "track_runs", counting)
     cache = tmp_path / "cache"
-    first = track_runs_cached(path, "ngsim", LIMITS, cache)
+    first = track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs)
     assert len(calls) == 1 and first == sorted(first) and len(first) > 0
-    assert track_runs_cached(path, "ngsim", LIMITS, cache) == first and len(calls) == 1
+    assert (
+        track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs) == first
+        and len(calls) == 1
+    )
     st = os.stat(path)
     os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a touch: same bytes
-    assert track_runs_cached(path, "ngsim", LIMITS, cache) == first and len(calls) == 1
-    fewer = track_runs_cached(path, "ngsim", LIMITS | {"min_duration_s": 55.0}, cache)
+    assert (
+        track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs) == first
+        and len(calls) == 1
+    )
+    fewer = track_runs_cached(
+        path, "ngsim", LIMITS | {"min_duration_s": 55.0}, cache, batch.track_runs
+    )
     assert len(calls) == 2 and set(fewer) <= set(first)  # other limits: listed again
     with open(path, "a") as fh:  # an edit: listed again
         fh.write("\n")
-    track_runs_cached(path, "ngsim", LIMITS, cache)
+    track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs)
     assert len(calls) == 3
 
 

@@ -10,8 +10,9 @@ import pytest
 import yaml
 
 from wavetime import io as wio
-from wavetime.config import discover_runs, run_name, validate_config
 from wavetime.errors import WavetimeInputError
+from wavetime.workflow.config import check_references, validate_config
+from wavetime.workflow.discovery import discover_runs, run_name
 
 REPO = Path(__file__).resolve().parents[1]
 SCHEMA = REPO / "config/schema/config.schema.yaml"
@@ -82,13 +83,13 @@ def test_dataset_with_no_files(cfg):
 def test_table_naming_unknown_dataset(cfg):
     bad = _mutate(cfg, ("tables", "table1"), ["hefie"])
     with pytest.raises(WavetimeInputError, match=r"tables\.table1.*'hefie'.*expected one of"):
-        discover_runs(bad, REPO)
+        check_references(bad, discover_runs(bad, REPO))
 
 
 def test_figure_naming_unknown_run(cfg):
     bad = _mutate(cfg, ("figures", "fig03"), {"dataset": "vicolungo", "run": "nope"})
     with pytest.raises(WavetimeInputError, match=r"figures\.fig03\.run.*'nope'"):
-        discover_runs(bad, REPO)
+        check_references(bad, discover_runs(bad, REPO))
 
 
 @pytest.mark.parametrize(

@@ -20,14 +20,14 @@ import pytest
 import yaml
 
 from wavetime import io as wio
-from wavetime.config import (
-    check_reader_settings,
-    drop_null_entries,
-    reader_settings,
-    resolve_dataset_defaults,
-)
 from wavetime.errors import WavetimeInputError
 from wavetime.meta import read_metadata
+from wavetime.workflow import Settings
+from wavetime.workflow.config import (
+    check_reader_settings,
+    drop_null_entries,
+    resolve_dataset_defaults,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("WAVETIME_SHARED", REPO.parent / "shared")) / "data"
@@ -290,11 +290,12 @@ def test_per_dataset_reader_overrides_only_that_dataset():
         "on_bad_input": "exclude",
         "split_at_jumps": True,
     }
-    limits, opts, policy = reader_settings(cfg, "hefei")
-    assert limits["max_gap_s"] == 6.0 and policy == "exclude"
-    assert opts == {"split_at_jumps": True}
-    limits, opts, policy = reader_settings(cfg, "vicolungo")
-    assert limits["max_gap_s"] == 1.0 and policy == "stop" and opts == {}
+    rs = Settings.from_config(cfg).read_settings("hefei")
+    assert rs.limits["max_gap_s"] == 6.0 and rs.on_bad_input == "exclude"
+    assert rs.options == {"split_at_jumps": True}
+    rs = Settings.from_config(cfg).read_settings("vicolungo")
+    assert rs.limits["max_gap_s"] == 1.0 and rs.on_bad_input == "stop"
+    assert rs.options == {"position_method": "path"}
 
 
 def test_backward_limit_must_stay_below_the_wave_step():
@@ -330,7 +331,8 @@ def test_null_removes_any_shipped_entry_and_sections_follow_the_datasets_present
 def test_default_picks_avoid_a_run_that_stands_for_a_refused_file(tmp_path):
     """Figs. 3/8 and the SSA leader pick the first run of a data set, but not one that stands
     for a file refused when its pieces were listed (refused_runs: the listing sidecars)."""
-    from wavetime.config import refused_runs, track_runs_cached
+    from wavetime.pipeline.batch import track_runs
+    from wavetime.workflow.discovery import refused_runs, track_runs_cached
 
     cfg = _base_config()
     for name in ("hefei", "vicolungo", "zalazone"):
@@ -351,7 +353,7 @@ def test_default_picks_avoid_a_run_that_stands_for_a_refused_file(tmp_path):
     cache = tmp_path / "results" / ".pieces" / "mine"
     limits, options = {"dt_s": 0.1}, {"keep_pieces": "all"}
     for f in (bad, tmp_path / "Vehicle_2.txt"):
-        track_runs_cached(f, "pairs", limits, cache, options)
+        track_runs_cached(f, "pairs", limits, cache, track_runs, options)
     avoid = refused_runs(cfg, tmp_path)
     assert avoid == {"mine": {"Vehicle_1"}}
     runs = {"mine": {"Vehicle_1": "x", "Vehicle_2": "y"}}

@@ -83,7 +83,7 @@ $defs:
         description: "run -> [start, end] (s after the file's first row) to read"
         type: object
         additionalProperties: {$ref: "#/$defs/bounds"}
-      segments: {type: string, enum: [none, oscillation]}
+      segments: {type: string, enum: [none, oscillation], default: none}
       reader:
         description: "overrides of the top-level reader.* for this data set, plus split_at_jumps, keep_pieces and (pairs) time_column"
         type: object
@@ -112,22 +112,23 @@ properties:
   results_dir: {type: string}
   seed: {type: integer, minimum: 0}
   batch_size:
-    description: "runs per job of each per-run spine step (ingest, newell_calibrate, wave_travel_time, stationarity, ou_robust); outputs do not depend on it"
+    description: "runs per job of each per-run step (ingest and steps 2-5: Newell, wave travel time, ADF/Vasicek, the robust fit, the dt diagnostic, the adequacy tests); outputs do not depend on it"
     type: integer
     minimum: 1
+    default: 250
   dt_s: {$ref: "#/$defs/posnum"}
   reader:
     type: object
     additionalProperties: false
     properties:
-      dt_tol_s: {$ref: "#/$defs/posnum"}
-      max_speed_mps: {$ref: "#/$defs/posnum"}
-      max_gap_s: {type: number, minimum: 0}
-      min_duration_s: {type: number, minimum: 0}
-      min_vehicles: {type: integer, minimum: 2}
-      max_step_error_m: {$ref: "#/$defs/posnum"}
-      max_backward_m: {type: number, minimum: 0}
-      on_bad_input: {type: string, enum: [stop, exclude]}
+      dt_tol_s: {$ref: "#/$defs/posnum", default: 0.001}
+      max_speed_mps: {$ref: "#/$defs/posnum", default: 70.0}
+      max_gap_s: {type: number, minimum: 0, default: 1.0}
+      min_duration_s: {type: number, minimum: 0, default: 30.0}
+      min_vehicles: {type: integer, minimum: 2, default: 2}
+      max_step_error_m: {$ref: "#/$defs/posnum", default: 5.0}
+      max_backward_m: {type: number, minimum: 0, default: 0.1}
+      on_bad_input: {type: string, enum: [stop, exclude], default: stop}
   datasets:
     type: object
     minProperties: 1
@@ -140,53 +141,59 @@ properties:
     properties:
       tau_bounds_s: {$ref: "#/$defs/bounds"}
       w_bounds_mps: {$ref: "#/$defs/bounds"}
-      vmax_mps: {type: [number, "null"]}
+      vmax_mps: {type: [number, "null"], default: null}
       n_starts: {type: integer, minimum: 1}
       ga: {$ref: "#/$defs/ga"}
       landscape:
         type: object
         additionalProperties: false
         properties:
-          tau_s: {$ref: "#/$defs/grid"}
-          w_mps: {$ref: "#/$defs/grid"}
+          tau_s: {$ref: "#/$defs/grid", default: [0.1, 3.0, 59]}
+          w_mps: {$ref: "#/$defs/grid", default: [1.0, 10.0, 46]}
       pool_w:
         description: "one wave speed per run (platoon): the w maximising the pairs' summed eq. 6 profile likelihood"
         type: boolean
-      w_profile_points: {type: integer, minimum: 3}
+        default: false
+      w_profile_points: {type: integer, minimum: 3, default: 41}
   segments:
     type: object
     additionalProperties: false
     properties:
-      min_drop_mps: {$ref: "#/$defs/posnum"}
-      min_interval_s: {$ref: "#/$defs/posnum"}
-      onset_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      min_drop_mps: {$ref: "#/$defs/posnum", default: 3.0}
+      min_interval_s: {$ref: "#/$defs/posnum", default: 40.0}
+      onset_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.8}
   adf:
     type: object
     additionalProperties: false
     properties:
-      regression: {type: string, enum: [n, c, ct, ctt]}
-      maxlag: {type: [integer, "null"], minimum: 0}
-      autolag: {type: [string, "null"], enum: [AIC, BIC, t-stat, null]}
-      alpha_level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      regression: {type: string, enum: [n, c, ct, ctt], default: c}
+      maxlag: {type: [integer, "null"], minimum: 0, default: 20}
+      autolag: {type: [string, "null"], enum: [AIC, BIC, t-stat, null], default: AIC}
+      alpha_level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
   ou_robust:
     description: "the processing-robust OU fit of xi (integrated OU + measurement error) and the dt diagnostic"
     type: object
     additionalProperties: false
     properties:
-      step_s: {$ref: "#/$defs/posnum"}
-      min_obs: {type: integer, minimum: 10}
+      step_s: {$ref: "#/$defs/posnum", default: 1.0}
+      min_obs: {type: integer, minimum: 10, default: 30}
       smoothing_s:
         description: "span of a known centred moving average of the positions (s), 0 for none, or auto"
         oneOf: [{const: auto}, {type: number, minimum: 0}]
-      intervals_s: {type: array, items: {$ref: "#/$defs/posnum"}, minItems: 1}
-      n_boot: {type: integer, minimum: 100}
-      ljung_box_lags: {type: integer, minimum: 1}
+        default: auto
+      intervals_s:
+        type: array
+        items: {$ref: "#/$defs/posnum"}
+        minItems: 1
+        default: [0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
+      n_boot: {type: integer, minimum: 100, default: 2000}
+      ljung_box_lags: {type: integer, minimum: 1, default: 10}
   tables:
     type: object
     additionalProperties: false
     properties:
-      table1: {type: array, items: {type: string}}
-      table2: {type: array, items: {type: string}}
+      table1: {type: array, items: {type: string}, default: []}
+      table2: {type: array, items: {type: string}, default: []}
   figures:
     type: object
     additionalProperties: false
@@ -194,7 +201,7 @@ properties:
       fig03: {$ref: "#/$defs/runref"}
       fig08: {$ref: "#/$defs/runref"}
       pair_datasets: {type: array, items: {type: string}, minItems: 1}
-      window_s: {$ref: "#/$defs/posnum"}
+      window_s: {$ref: "#/$defs/posnum", default: 60.0}
   model:
     type: object
     additionalProperties: false
@@ -241,8 +248,8 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          path: {type: [string, "null"]}
-          lanes: {type: array, items: {type: integer}}
+          path: {type: [string, "null"], default: null}
+          lanes: {type: array, items: {type: integer}, default: [1, 5]}
   ssa:
     type: object
     additionalProperties: false
@@ -291,7 +298,7 @@ properties:
     required: [w_scales, adf_variants]
     properties:
       w_scales: {type: array, items: {$ref: "#/$defs/posnum"}, minItems: 1}
-      position_noise_m: {type: array, items: {$ref: "#/$defs/posnum"}}
+      position_noise_m: {type: array, items: {$ref: "#/$defs/posnum"}, default: []}
       adf_variants:
         type: object
         additionalProperties:

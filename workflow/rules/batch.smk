@@ -19,23 +19,40 @@ def _paths(folder, dataset, runs):
     return [f"{R}/{dataset}/{folder}/{r}.parquet" for r in runs]
 
 
-def _segment_params(dataset):
-    seg = config["datasets"][dataset].get("segments", "none")
-    return config.get("segments", {}) if seg != "none" else {}
+def _spine_params(dataset):
+    """Steps 2-5's parameters, by step: what each batch table's config_hash is made of."""
+    wave = to_params(wave_travel_time_step(S, dataset))
+    newell = newell_step(S)
+    return {
+        "newell": {
+            "newell": newell.calibration(),
+            "identification": {
+                "pool_w": newell.pool_w,
+                "w_profile_points": newell.w_profile_points,
+            },
+        },
+        "wave_travel_time": wave,
+        "stationarity": to_params(adf_vasicek_step(S)),
+        "ou_robust": {
+            "dt_s": S.dt_s,
+            "robust": to_params(S.ou_robust),
+            "regression": S.adf.regression,
+            "segments": wave["segments"],
+            "segment_params": wave["segment_params"],
+        },
+    }
 
 
 for _ds in DATASETS:
-    _seg = config["datasets"][_ds].get("segments", "none")
     # a file of many runs: a track file, or a run file whose pieces are kept (keep_pieces)
     _tracks = multi_run(config, _ds)
     if _tracks:
-        _batch_of = {r: k for k, b in enumerate(BATCHES[_ds]) for r in b}
         for _i, (_file, _fruns) in enumerate(sorted(runs_by_file(_ds).items())):
             # every batch's canonical tables also in one bundle: the batch's single input
             # (batches of a track data set never span two files: common.smk)
             _bundles = {
                 batch_table("canonical", _ds, _k): BATCHES[_ds][_k]
-                for _k in sorted({_batch_of[r] for r in _fruns})
+                for _k in sorted({BATCH_OF[_ds][r] for r in _fruns})
             }
 
             rule:
@@ -110,29 +127,8 @@ for _ds in DATASETS:
             params:
                 dataset=_ds,
                 runs=_runs,
-                on_bad_input=reader_params(_ds, _runs[0])["on_bad_input"],
+                on_bad_input=S.read_settings(_ds).on_bad_input,
                 # each step's own parameters: what its outputs' config_hash is made of
-                newell={
-                    "newell": newell_params(),
-                    "identification": {
-                        "pool_w": config["newell"].get("pool_w", False),
-                        "w_profile_points": config["newell"].get(
-                            "w_profile_points", 41
-                        ),
-                    },
-                },
-                wave_travel_time={
-                    "dt_s": config["dt_s"],
-                    "segments": _seg,
-                    "segment_params": _segment_params(_ds),
-                },
-                stationarity={"dt_s": config["dt_s"], "adf": config["adf"]},
-                ou_robust={
-                    "dt_s": config["dt_s"],
-                    "robust": config["ou_robust"],
-                    "regression": config["adf"]["regression"],
-                    "segments": _seg,
-                    "segment_params": _segment_params(_ds),
-                },
+                **_spine_params(_ds),
             script:
                 "../scripts/spine_batch.py"

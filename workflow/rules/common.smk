@@ -10,21 +10,23 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from snakemake.exceptions import WorkflowError
 
-from wavetime.config import (
+# the workflow layer alone: no science is imported to build the DAG
+from wavetime.errors import WavetimeInputError
+from wavetime.workflow import Settings, to_params
+from wavetime.workflow.batching import BATCH_TABLES, dataset_batches
+from wavetime.workflow.config import (
     check_reader_settings,
     check_references,
-    discover_runs,
     drop_null_entries,
-    multi_run,
-    reader_params as _reader_params,
-    refused_runs,
     resolve_dataset_defaults,
     validate_config,
 )
-from wavetime.errors import WavetimeInputError
-from wavetime.io import run_name
-from wavetime.pipeline.batch import BATCH_TABLES, batches_of, ingest_records
-from wavetime.meta import config_hash
+from wavetime.workflow.discovery import discover_runs, multi_run, refused_runs, run_name
+from wavetime.workflow.steps import (
+    adf_vasicek_step,
+    newell_step,
+    wave_travel_time_step,
+)
 
 
 # where the config came from, for error messages: Snakemake's own record of the config files
@@ -46,6 +48,14 @@ _CONFIG_SOURCE = " + ".join(
 # calibration set, ...; see README)
 _REMOVED = drop_null_entries(config)
 
+def _list_file_runs(path, fmt, limits, options):
+    """The pieces of a file of many runs whose cached list is stale: the reader is imported
+    here, only then (it imports scipy)."""
+    from wavetime.pipeline.batch import track_runs
+
+    return track_runs(path, fmt, limits, options)
+
+
 # one validation, against config/schema/config.schema.yaml (JSON schema, draft 2020-12), with
 # messages that name the key and the config file; then the sections that name a removed
 # data set are pointed at the data sets present (one line each)
@@ -56,7 +66,7 @@ try:
         _CONFIG_SOURCE,
     )
     # relative data set paths are relative to the working directory (-d), as rule inputs are
-    RUNS = discover_runs(config, os.getcwd(), _CONFIG_SOURCE, check_refs=False)
+    RUNS = discover_runs(config, os.getcwd(), _CONFIG_SOURCE, _list_file_runs)
     _refused = refused_runs(config, os.getcwd())
     for _note in resolve_dataset_defaults(
         config, RUNS, _REMOVED.get("datasets", []), _refused
@@ -67,22 +77,10 @@ try:
 except WavetimeInputError as exc:
     raise WorkflowError(f"wavetime: error: {exc}") from None
 
+# every rule's params come from these settings, built once (wavetime.workflow.settings)
+S = Settings.from_config(config)
 
-def _canonical(obj):
-    """Key-sorted copy: Snakemake compares params by their repr, so the order of keys in a
-    config file must not matter (only values trigger reruns)."""
-    if isinstance(obj, dict):
-        return {k: _canonical(obj[k]) for k in sorted(obj)}
-    if isinstance(obj, list):
-        return [_canonical(v) for v in obj]
-    return obj
-
-
-_sorted_config = _canonical(dict(config))
-config.clear()
-config.update(_sorted_config)
-
-R = config["results_dir"]
+R = S.results_dir
 DATASETS = sorted(RUNS)
 
 
@@ -99,7 +97,7 @@ MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 # cluster too (one SLURM job per batch). The per-run rules left (sensitivity_run,
 # trajectory_calibration) share the group "spine": `--group-components spine=N`
 # (workflow/profiles/slurm) merges N of them into one SLURM job.
-BATCH_SIZE = int(config.get("batch_size", 250))
+BATCH_SIZE = S.batch_size
 
 
 def raw_file(wildcards):
@@ -112,25 +110,20 @@ def runs_of(dataset):
 
 
 def runs_by_file(dataset):
-    """{raw file: [runs]} of a data set (a file of many runs, wavetime.config.multi_run,
-    lists its pieces)."""
+    """{raw file: [runs]} of a data set (a file of many runs, wavetime.workflow.discovery.
+    multi_run, lists its pieces)."""
     files = {}
     for run in runs_of(dataset):
         files.setdefault(RUNS[dataset][run], []).append(run)
     return files
 
 
-def _batches(dataset):
-    """Batches of a data set's runs; those of a data set of many runs per file never span
-    two files (each file's ingest job writes its batches' bundles)."""
-    if not multi_run(config, dataset):
-        return batches_of(runs_of(dataset), BATCH_SIZE)
-    files = runs_by_file(dataset)
-    return [b for f in sorted(files) for b in batches_of(files[f], BATCH_SIZE)]
-
-
-BATCHES = {ds: _batches(ds) for ds in DATASETS}
-BATCH_OF = {ds: {r: k for k, b in enumerate(BATCHES[ds]) for r in b} for ds in DATASETS}
+# batches of every data set and each run's batch (wavetime.workflow.batching)
+BATCHES, BATCH_OF = {}, {}
+for _ds in DATASETS:
+    BATCHES[_ds], BATCH_OF[_ds] = dataset_batches(
+        RUNS[_ds], BATCH_SIZE, multi_run(config, _ds)
+    )
 
 
 # Steps 2-5 write one batch table per step and batch (wavetime.pipeline.batch_tables):
@@ -182,19 +175,18 @@ def per_run(pattern, dataset):
 
 
 def reader_params(dataset, run):
-    """Everything the reader of one run file needs (wavetime.config.reader_params)."""
-    return _reader_params(config, dataset, run)
+    """Everything the reader of one run file needs (Settings.read_settings)."""
+    return to_params(S.read_settings(dataset, run))
 
 
 def batch_reader_params(dataset, runs):
     """The reader parameters of a batch, compactly (wavetime.pipeline.batch.reader_of gives
     each run's): the data set's, and the OpenACC time windows of the batch's runs."""
-    windows = config["datasets"][dataset].get("time_windows_s", {})
-    if config["datasets"][dataset]["format"] != "openacc":
-        windows = {}
+    ds = S.datasets[dataset]
+    windows = ds.time_windows_s if ds.format == "openacc" else {}
     return {
         "base": reader_params(dataset, None),
-        "windows": {r: windows[r] for r in runs if windows.get(r) is not None},
+        "windows": {r: list(windows[r]) for r in runs if windows.get(r) is not None},
     }
 
 
@@ -211,23 +203,31 @@ def spine_outputs():
     return out
 
 
+def table_names():
+    """The tables of Tables 1-2 that name a data set (a table naming none is skipped)."""
+    return [t for t, names in to_params(S.tables).items() if names]
+
+
+def table_datasets(table):
+    return list(getattr(S.tables, table))
+
+
 def table_outputs():
     """Tables 1-2 of the tables that name a data set (the `tables` target)."""
-    out = []
-    for table, names in config["tables"].items():
-        if names:
-            out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
-        else:
+    for table, names in to_params(S.tables).items():
+        if not names:
             print(
                 f"wavetime: note: tables.{table} names no data set: {table} is skipped",
                 file=sys.stderr,
             )
-    return out
+    return [f"{R}/tables/{t}.{ext}" for t in table_names() for ext in ("parquet", "png")]
 
 
 def _rejection_summary():
     """The end-of-run lines: per data set, runs read, kept, excluded by reason."""
+    # after the run only: the readers' summary and the tables' metadata (pyarrow)
     from wavetime.io import rejection_summary
+    from wavetime.pipeline.batch import ingest_records
 
     records = {}
     for ds in DATASETS:
@@ -250,21 +250,12 @@ onerror:
 
 
 def all_outputs():
-    out = []
-    for ds in DATASETS:
+    out = spine_outputs() + table_outputs()
+    for table in table_names():
         out += [
-            f"{R}/{ds}/newell.parquet",
-            f"{R}/{ds}/adf.parquet",
-            f"{R}/{ds}/vasicek.parquet",
+            f"{R}/tables/sensitivity_{table}.parquet",
+            f"{R}/figures/sensitivity_{table}.png",
         ]
-        out += batch_tables("wave_travel_time", ds)
-    for table, names in config["tables"].items():
-        if names:
-            out += [f"{R}/tables/{table}.parquet", f"{R}/tables/{table}.png"]
-            out += [
-                f"{R}/tables/sensitivity_{table}.parquet",
-                f"{R}/figures/sensitivity_{table}.png",
-            ]
     out += expand(
         f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"]
     )
@@ -273,39 +264,27 @@ def all_outputs():
         f"{R}/figures/{{fig}}.{{ext}}", fig=MODEL_FIGURES, ext=["png", "parquet"]
     )
     out += [f"{R}/tables/table3.parquet", f"{R}/tables/table3.png"]
-    if config["tables"].get("table1") and config["tables"].get("table2"):
+    if S.tables.table1 and S.tables.table2:
         out += [f"{R}/tables/scorecard.parquet", f"{R}/tables/scorecard.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     out += [f"{R}/figures/ou_by_interval.png", f"{R}/figures/ou_by_interval.parquet"]
     return out
 
 
-def newell_params():
-    n = config["newell"]
-    return {
-        "tau_bounds_s": n["tau_bounds_s"],
-        "w_bounds_mps": n["w_bounds_mps"],
-        "vmax_mps": n.get("vmax_mps"),
-        "n_starts": n["n_starts"],
-        "ga": n["ga"],
-        "seed": config["seed"],
-    }
-
-
 def fig_run_inputs(fig):
-    ref = config["figures"][fig]
+    ref = getattr(S.figures, fig)
     return {
-        "canon": f"{R}/{ref['dataset']}/canonical/{ref['run']}.parquet",
-        "wtt": run_batch_table("wave_travel_time", ref["dataset"], ref["run"]),
+        "canon": f"{R}/{ref.dataset}/canonical/{ref.run}.parquet",
+        "wtt": run_batch_table("wave_travel_time", ref.dataset, ref.run),
     }
 
 
 def ngsim_input():
-    path = (config["bottleneck"].get("ngsim") or {}).get("path")
+    path = S.bottleneck.ngsim.path
     return [path] if path else []
 
 
 def pset_runs(pset):
-    s = config["platoon_calibration"]["sets"][pset]
-    runs = s.get("runs") or runs_of(s["dataset"])
-    return [f"{R}/{s['dataset']}/canonical/{r}.parquet" for r in runs]
+    s = S.platoon_calibration.sets[pset]
+    runs = s.runs or runs_of(s.dataset)
+    return [f"{R}/{s.dataset}/canonical/{r}.parquet" for r in runs]

@@ -19,13 +19,13 @@ rule fig03_spatiotemporal:
     conda:
         "../../envs/environment.yaml"
     params:
-        ref=config["figures"]["fig03"],
+        ref=to_params(S.figures.fig03),
     script:
         "../scripts/fig03.py"
 
 
 _PAIR_CANON, _PAIR_CANON_COUNTS, _PAIR_WTT, _PAIR_WTT_COUNTS = pair_table_inputs(
-    config["figures"]["pair_datasets"]
+    S.figures.pair_datasets
 )
 
 
@@ -57,10 +57,10 @@ rule figs_tau_tilde_pairs:
     conda:
         "../../envs/environment.yaml"
     params:
-        pairs=[[d, r] for d in config["figures"]["pair_datasets"] for r in runs_of(d)],
+        pairs=[[d, r] for d in S.figures.pair_datasets for r in runs_of(d)],
         canon_counts=_PAIR_CANON_COUNTS,
         wtt_counts=_PAIR_WTT_COUNTS,
-        window_s=config["figures"]["window_s"],
+        window_s=S.figures.window_s,
     script:
         "../scripts/figs_tau_tilde.py"
 
@@ -84,7 +84,7 @@ rule fig08_oscillation:
     conda:
         "../../envs/environment.yaml"
     params:
-        ref=config["figures"]["fig08"],
+        ref=to_params(S.figures.fig08),
     script:
         "../scripts/fig08.py"
 

@@ -20,10 +20,10 @@ rule fig09_sqrt_n:
         mem_mb=1000,
         runtime=10,
     params:
-        model=config["model"],
-        sqrt_n=config["sqrt_n"],
-        seed=config["seed"],
-        dt_s=config["dt_s"],
+        model=to_params(S.model),
+        sqrt_n=to_params(S.sqrt_n),
+        seed=S.seed,
+        dt_s=S.dt_s,
     script:
         "../scripts/fig09_sqrt_n.py"
 
@@ -36,19 +36,19 @@ rule bottleneck_case:
     benchmark:
         f"{R}/benchmarks/model/bottleneck_{{case}}.tsv"
     wildcard_constraints:
-        case="|".join(config["bottleneck"]["cases"]),
+        case="|".join(S.bottleneck.cases),
     conda:
         "../../envs/environment.yaml"
     params:
-        bottleneck=lambda wc: {
+        bottleneck={
             k: v
-            for k, v in config["bottleneck"].items()
+            for k, v in to_params(S.bottleneck).items()
             if k not in ("cases", "ngsim")
         },
-        case=lambda wc: config["bottleneck"]["cases"][wc.case],
-        l_veh_m=config["model"]["l_veh_m"],
-        seed=config["seed"],
-        dt_s=config["dt_s"],
+        case=lambda wc: to_params(S.bottleneck.cases[wc.case]),
+        l_veh_m=S.model.l_veh_m,
+        seed=S.seed,
+        dt_s=S.dt_s,
     script:
         "../scripts/bottleneck_case.py"
 
@@ -57,7 +57,7 @@ rule fig11_bottleneck:
     input:
         cases=expand(
             f"{R}/model/bottleneck_{{case}}.parquet",
-            case=list(config["bottleneck"]["cases"]),
+            case=list(S.bottleneck.cases),
         ),
         ngsim=ngsim_input(),
     output:
@@ -73,8 +73,8 @@ rule fig11_bottleneck:
     conda:
         "../../envs/environment.yaml"
     params:
-        cases=list(config["bottleneck"]["cases"]),
-        lanes=(config["bottleneck"].get("ngsim") or {}).get("lanes", [1, 5]),
+        cases=list(S.bottleneck.cases),
+        lanes=list(S.bottleneck.ngsim.lanes),
     script:
         "../scripts/fig11_bottleneck.py"
 
@@ -83,10 +83,10 @@ rule fig14_ssa:
     input:
         fit=lambda wc: [
             f
-            for d in config["ssa"]["fit_datasets"]
+            for d in S.ssa.fit_datasets
             for f in per_run("{R}/{dataset}/canonical/{run}.parquet", d)
         ],
-        leader=f"{R}/{config['ssa']['leader']['dataset']}/canonical/{config['ssa']['leader']['run']}.parquet",
+        leader=f"{R}/{S.ssa.leader.dataset}/canonical/{S.ssa.leader.run}.parquet",
     output:
         png=report(
             f"{R}/figures/fig14.png",
@@ -103,11 +103,11 @@ rule fig14_ssa:
     conda:
         "../../envs/environment.yaml"
     params:
-        ssa=config["ssa"],
-        newell=newell_params(),
-        adf=config["adf"],
-        dt_s=config["dt_s"],
-        l_veh_m=config["model"]["l_veh_m"],
+        ssa=to_params(S.ssa),
+        newell=newell_step(S).calibration(),
+        adf=to_params(S.adf),
+        dt_s=S.dt_s,
+        l_veh_m=S.model.l_veh_m,
     script:
         "../scripts/fig14_ssa.py"
 
@@ -115,7 +115,7 @@ rule fig14_ssa:
 # Table 3 + Fig. 10 - platoon oscillation calibration (eq. 27), one job per set of runs
 
 
-PSETS = list(config["platoon_calibration"]["sets"])
+PSETS = list(S.platoon_calibration.sets)
 
 
 rule platoon_calibration:
@@ -139,12 +139,12 @@ rule platoon_calibration:
         mem_mb=1000,
         runtime=30,
     params:
-        calib=lambda wc: {
-            k: v for k, v in config["platoon_calibration"].items() if k != "sets"
+        calib={
+            k: v for k, v in to_params(S.platoon_calibration).items() if k != "sets"
         },
-        seed=config["seed"],
-        dt_s=config["dt_s"],
-        l_veh_m=config["model"]["l_veh_m"],
+        seed=S.seed,
+        dt_s=S.dt_s,
+        l_veh_m=S.model.l_veh_m,
     script:
         "../scripts/platoon_calibration.py"
 
@@ -165,7 +165,7 @@ rule table3:
     conda:
         "../../envs/environment.yaml"
     params:
-        paper=config["model"]["paper_table3"],
+        paper=to_params(S.model.paper_table3),
     script:
         "../scripts/table3.py"
 
@@ -216,16 +216,16 @@ rule trajectory_calibration:
         mem_mb=600,
         runtime=20,
     params:
-        calib=config["trajectory_calibration"],
-        seed=config["seed"],
-        dt_s=config["dt_s"],
-        l_veh_m=config["model"]["l_veh_m"],
+        calib=to_params(S.trajectory_calibration),
+        seed=S.seed,
+        dt_s=S.dt_s,
+        l_veh_m=S.model.l_veh_m,
     script:
         "../scripts/trajectory_calibration.py"
 
 
 TRAJ_KEYS = [
-    [d, r] for d in config["trajectory_calibration"]["datasets"] for r in runs_of(d)
+    [d, r] for d in S.trajectory_calibration.datasets for r in runs_of(d)
 ]
 
 
@@ -254,8 +254,8 @@ rule figs_trajectory_calibration:
         "../../envs/environment.yaml"
     params:
         pairs=TRAJ_KEYS,
-        n_runs=config["trajectory_calibration"]["n_runs"],
-        dt_s=config["dt_s"],
-        l_veh_m=config["model"]["l_veh_m"],
+        n_runs=S.trajectory_calibration.n_runs,
+        dt_s=S.dt_s,
+        l_veh_m=S.model.l_veh_m,
     script:
         "../scripts/figs_trajectory_calibration.py"

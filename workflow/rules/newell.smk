@@ -31,7 +31,7 @@ rule newell_identifiability:
     conda:
         "../../envs/environment.yaml"
     params:
-        grid=config["newell"]["landscape"],
-        vmax_mps=config["newell"].get("vmax_mps"),
+        grid=to_params(S.newell.landscape),
+        vmax_mps=S.newell.vmax_mps,
     script:
         "../scripts/newell_identifiability.py"

@@ -2,7 +2,7 @@
 
 
 _INT_CANON, _INT_CANON_COUNTS, _INT_WTT, _INT_WTT_COUNTS = pair_table_inputs(
-    config["tables"]["table2"]
+    S.tables.table2
 )
 
 
@@ -36,10 +36,10 @@ rule scorecard:
         "../../envs/environment.yaml"
     params:
         datasets={
-            "Table 1": ", ".join(config["tables"]["table1"]),
-            "Table 2": ", ".join(config["tables"]["table2"]),
-            "Table 3": ", ".join(config["platoon_calibration"]["sets"]),
-            "Fig. 12": ", ".join(config["trajectory_calibration"]["datasets"]),
+            "Table 1": ", ".join(S.tables.table1),
+            "Table 2": ", ".join(S.tables.table2),
+            "Table 3": ", ".join(S.platoon_calibration.sets),
+            "Fig. 12": ", ".join(S.trajectory_calibration.datasets),
             "*": "simulation",
         },
         canon_counts=_INT_CANON_COUNTS,

@@ -17,16 +17,12 @@ rule sensitivity_run:
         mem_mb=500,
         runtime=10,
     params:
-        dt_s=config["dt_s"],
-        segments=lambda wc: config["datasets"][wc.dataset].get("segments", "none"),
-        segment_params=lambda wc: (
-            config.get("segments", {})
-            if config["datasets"][wc.dataset].get("segments", "none") != "none"
-            else {}
-        ),
-        adf=config["adf"],
-        sensitivity=config["sensitivity"],
-        seed=config["seed"],
+        dt_s=S.dt_s,
+        segments=lambda wc: wave_travel_time_step(S, wc.dataset).segments,
+        segment_params=lambda wc: wave_travel_time_step(S, wc.dataset).segment_params,
+        adf=to_params(S.adf),
+        sensitivity=to_params(S.sensitivity),
+        seed=S.seed,
     script:
         "../scripts/sensitivity_run.py"
 
@@ -35,7 +31,7 @@ rule sensitivity_table:
     input:
         lambda wc: [
             f
-            for d in config["tables"][wc.table]
+            for d in table_datasets(wc.table)
             for f in per_run("{R}/{dataset}/sensitivity/{run}.parquet", d)
         ],
     output:
@@ -54,6 +50,6 @@ rule sensitivity_table:
     conda:
         "../../envs/environment.yaml"
     params:
-        datasets=lambda wc: config["tables"][wc.table],
+        datasets=lambda wc: table_datasets(wc.table),
     script:
         "../scripts/sensitivity_table.py"

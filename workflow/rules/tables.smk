@@ -3,19 +3,13 @@
 
 rule paper_table:
     input:
-        vasicek=lambda wc: [
-            f"{R}/{d}/vasicek.parquet" for d in config["tables"][wc.table]
-        ],
-        adf=lambda wc: [f"{R}/{d}/adf.parquet" for d in config["tables"][wc.table]],
-        robust=lambda wc: [
-            f"{R}/{d}/ou_robust.parquet" for d in config["tables"][wc.table]
-        ],
+        vasicek=lambda wc: [f"{R}/{d}/vasicek.parquet" for d in table_datasets(wc.table)],
+        adf=lambda wc: [f"{R}/{d}/adf.parquet" for d in table_datasets(wc.table)],
+        robust=lambda wc: [f"{R}/{d}/ou_robust.parquet" for d in table_datasets(wc.table)],
         adequacy=lambda wc: [
-            f"{R}/{d}/adequacy.parquet" for d in config["tables"][wc.table]
+            f"{R}/{d}/adequacy.parquet" for d in table_datasets(wc.table)
         ],
-        newell=lambda wc: [
-            f"{R}/{d}/newell.parquet" for d in config["tables"][wc.table]
-        ],
+        newell=lambda wc: [f"{R}/{d}/newell.parquet" for d in table_datasets(wc.table)],
     output:
         parquet=f"{R}/tables/{{table}}.parquet",
         png=report(
@@ -32,8 +26,8 @@ rule paper_table:
     conda:
         "../../envs/environment.yaml"
     params:
-        datasets=lambda wc: config["tables"][wc.table],
-        n_boot=config["ou_robust"]["n_boot"],
-        seed=config["seed"],
+        datasets=lambda wc: table_datasets(wc.table),
+        n_boot=S.ou_robust.n_boot,
+        seed=S.seed,
     script:
         "../scripts/paper_table.py"

@@ -7,7 +7,6 @@ from __future__ import annotations
 import difflib
 import gzip
 import math
-import os
 import re
 import zlib
 from collections.abc import Sequence
@@ -20,6 +19,13 @@ import pandas as pd
 
 from ..errors import Reason, WavetimeInputError, input_error
 from ..results import CANONICAL_TABLE, columns
+
+# the run naming rule and the reader limits' defaults are the workflow's too (run discovery,
+# the config's reader section): they live in the science-free wavetime.workflow
+from ..workflow.discovery import COMPRESSION_SUFFIXES as COMPRESSION_SUFFIXES
+from ..workflow.discovery import DATA_SUFFIXES as DATA_SUFFIXES
+from ..workflow.discovery import run_name as run_name
+from ..workflow.settings import READER_LIMIT_DEFAULTS as _DEFAULTS
 
 CANONICAL_COLUMNS = tuple(columns(CANONICAL_TABLE))
 NGSIM_COLUMNS = ("vehicle_id", "lane", "time_s", "position_m", "speed_mps")
@@ -73,17 +79,17 @@ class ReaderLimits:
         (:func:`wavetime.io._cuts.stationary_pairs`).
     """
 
-    dt_s: float = 0.1
-    dt_tol_s: float = 1e-3
-    max_speed_mps: float = 70.0
-    max_gap_s: float = 1.0
-    min_duration_s: float = 30.0
-    min_vehicles: int = 2
-    spacing_tol_m: float = 0.0
-    max_step_error_m: float = 5.0
-    max_backward_m: float = 0.1
-    negative_speed_tol_mps: float = 0.5
-    stationary_speed_mps: float = 1.0
+    dt_s: float = float(_DEFAULTS["dt_s"])
+    dt_tol_s: float = float(_DEFAULTS["dt_tol_s"])
+    max_speed_mps: float = float(_DEFAULTS["max_speed_mps"])
+    max_gap_s: float = float(_DEFAULTS["max_gap_s"])
+    min_duration_s: float = float(_DEFAULTS["min_duration_s"])
+    min_vehicles: int = int(_DEFAULTS["min_vehicles"])
+    spacing_tol_m: float = float(_DEFAULTS["spacing_tol_m"])
+    max_step_error_m: float = float(_DEFAULTS["max_step_error_m"])
+    max_backward_m: float = float(_DEFAULTS["max_backward_m"])
+    negative_speed_tol_mps: float = float(_DEFAULTS["negative_speed_tol_mps"])
+    stationary_speed_mps: float = float(_DEFAULTS["stationary_speed_mps"])
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -193,43 +199,6 @@ def _first_content_line(text: str, max_lines: int = 1000) -> tuple[int, str] | N
         if line.strip():
             return i, line
     return None
-
-
-#: compression suffixes stripped by :func:`run_name` (the readers decode gzip only)
-COMPRESSION_SUFFIXES = (".gz", ".bz2", ".xz", ".zip")
-#: data suffixes stripped by :func:`run_name`, after a compression suffix
-DATA_SUFFIXES = (".csv", ".tsv", ".txt", ".dat")
-
-
-def run_name(path: str | os.PathLike[str]) -> str:
-    """Return the run identifier of a raw file: its name without its file suffixes.
-
-    The one rule used both by run discovery (:func:`wavetime.config.discover_runs`, the
-    ``{run}`` wildcard) and by the readers (the ``run`` column), so that
-    ``canonical/{run}.parquet`` always holds the run its path names. Of the file name
-    (directories dropped), strip at most one compression suffix (``.gz``, ``.bz2``,
-    ``.xz``, ``.zip``), then at most one data suffix (``.csv``, ``.tsv``, ``.txt``,
-    ``.dat``); both case-insensitive. Nothing else is stripped, so dots inside a run
-    name survive (``run_2019.03.01.csv`` -> ``run_2019.03.01``) and an unknown suffix
-    stays part of the name (``run.json`` -> ``run.json``).
-
-    ``.tar`` is neither: a tar archive bundles several files and is not one run file,
-    so it is not stripped (``a.csv.tar`` -> ``a.csv.tar``, ``a.tar.gz`` -> ``a.tar``);
-    unpack archives before pointing a dataset at them. A name that would become empty
-    (``.csv``) is kept whole.
-
-    Examples: ``data/raw/hefei/dataVehicle101.txt`` -> ``dataVehicle101``;
-    ``JRC-VC_280219_part2.csv.gz`` -> ``JRC-VC_280219_part2``; ``a.tsv.gz`` -> ``a``;
-    ``a.dat`` -> ``a``.
-    """
-    name = Path(path).name
-    stem = name
-    for group in (COMPRESSION_SUFFIXES, DATA_SUFFIXES):
-        for suffix in group:
-            if stem.lower().endswith(suffix):
-                stem = stem[: -len(suffix)]
-                break
-    return stem or name
 
 
 def _parser_error(path: Path, exc: Exception, expected: str) -> WavetimeInputError:

@@ -33,6 +33,8 @@ import pandas as pd
 
 from ..errors import WavetimeInputError, carried_message
 from ..results import CANONICAL_TABLE, NEWELL_TABLE, ROBUST_TABLE, WTT_TABLE, units
+from ..workflow.batching import BATCH_TABLES, batches_of
+from ..workflow.discovery import TRACK_FORMATS
 
 __all__ = [
     "BATCH_TABLES",
@@ -50,42 +52,16 @@ __all__ = [
     "track_runs",
 ]
 
-#: the batch tables steps 2-5 write (name -> folder under ``{results}/{dataset}/batches``),
-#: each ``{k}.parquet`` for batch ``k`` (:mod:`wavetime.pipeline.batch_tables`); the workflow
-#: names its outputs from this. A track data set's canonical bundles are
-#: ``batches/canonical/{k}.parquet``; every canonical table is also written per run,
-#: ``{results}/{dataset}/canonical/{run}.parquet``
-BATCH_TABLES: dict[str, str] = {
-    "newell": "newell",
-    "wtt": "wave_travel_time",
-    "stats": "stats",
-    "robust": "ou_robust",
-    "by_interval": "ou_by_interval",
-    "adequacy": "adequacy",
-}
-
 CANONICAL_UNITS = units(CANONICAL_TABLE)
 NEWELL_UNITS = units(NEWELL_TABLE)
 WTT_UNITS = units(WTT_TABLE)
 ROBUST_UNITS = units(ROBUST_TABLE)
 
 
-def batches_of(runs: Sequence[str], size: int) -> list[list[str]]:
-    """Consecutive batches of ``size`` runs of the sorted ``runs`` (the last may be short).
-
-    Adding or removing a run changes the inputs of its batch and of the batches after it in
-    sort order, so those (and only those) rerun.
-    """
-    if int(size) < 1:
-        raise ValueError(f"batch size must be >= 1, got {size!r}")
-    ordered = sorted(runs)
-    n = int(size)
-    return [ordered[k : k + n] for k in range(0, len(ordered), n)]
-
-
 def _read_with(path: str | Path, reader: Mapping[str, Any]) -> tuple[pd.DataFrame, str | None]:
     """:func:`wavetime.io.read_or_reject` of a run file with its reader parameters
-    (``format, limits, options, on_bad_input``, :func:`wavetime.config.reader_params`)."""
+    (``format, limits, options, on_bad_input``: ``Settings.read_settings``,
+    :mod:`wavetime.workflow.settings`)."""
     from ..io import ReaderLimits, read_or_reject
 
     return read_or_reject(
@@ -390,7 +366,8 @@ def track_runs(
     limits: Mapping[str, Any],
     options: Mapping[str, Any] | None = None,
 ) -> tuple[list[str], dict]:
-    """The runs of one file of many runs (:func:`wavetime.config.multi_run`) and a summary.
+    """The runs and a summary of one file of many runs
+    (:func:`wavetime.workflow.discovery.multi_run`).
 
     Parameters
     ----------
@@ -412,7 +389,6 @@ def track_runs(
         listed as its one run (:func:`wavetime.io.run_name`): its ingest job then stops or
         excludes it, by the data set's ``on_bad_input``, as for any run file.
     """
-    from ..config import TRACK_FORMATS
     from ..io import ReaderLimits, pairs_from_tracks, run_name
 
     lim = ReaderLimits(**limits)
@@ -473,7 +449,6 @@ def split_tracks(
     dict
         The pairing summary (pieces, kept, dropped short, ended by reason).
     """
-    from ..config import TRACK_FORMATS
     from ..io import ReaderLimits, pairs_from_tracks
 
     bundles = bundles or {}

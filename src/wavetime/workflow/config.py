@@ -1,27 +1,35 @@
-"""Configuration checking and run discovery for the pipeline.
+"""Checking the config before the DAG is built: the schema, ``null`` entries, references.
 
 The workflow validates its config with :func:`validate_config` (JSON schema
-``config/schema/config.schema.yaml``, draft-07, ``additionalProperties: false``) and then
-enumerates the runs of every dataset with :func:`discover_runs`. Both raise
-:class:`~wavetime.errors.WavetimeInputError` with one line naming the key, what was found
-and what was expected — a misspelt key gets the closest valid name suggested.
+``config/schema/config.schema.yaml``, draft 2020-12, ``additionalProperties: false``), drops
+the entries a ``--configfile`` set to ``null`` (:func:`drop_null_entries`), points the
+sections that name a removed data set at the data sets present
+(:func:`resolve_dataset_defaults`) and checks every reference to a data set or run
+(:func:`check_references`) and the reader limits against the wave equation
+(:func:`check_reader_settings`). Each raises :class:`~wavetime.errors.WavetimeInputError`
+with one line naming the key, what was found and what was expected; a misspelt key gets
+the closest valid name suggested.
 """
 
 from __future__ import annotations
 
 import difflib
-import glob
 import os
 import re
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any
 
-import jsonschema
-import yaml
+from ..errors import WavetimeInputError
+from .settings import READER_LIMIT_DEFAULTS, Dataset, Reader, from_params, read_settings
 
-from .errors import WavetimeInputError
-from .io import run_name
+__all__ = [
+    "NULLABLE_ENTRIES",
+    "check_reader_settings",
+    "check_references",
+    "drop_null_entries",
+    "resolve_dataset_defaults",
+    "validate_config",
+]
 
 
 def _key_path(parts: Any) -> str:
@@ -48,7 +56,7 @@ def validate_config(
     config
         The loaded configuration mapping.
     schema_path
-        Path to the YAML/JSON draft-07 schema.
+        Path to the YAML/JSON schema (draft 2020-12).
     source
         Name of the config file(s), for the message.
 
@@ -58,6 +66,10 @@ def validate_config(
         On the first (most relevant) violation: misspelt/unknown key (with suggestion),
         missing required key, wrong type or out-of-range value.
     """
+    # only the Snakefile validates (jobs import this package for its settings alone)
+    import jsonschema
+    import yaml
+
     with open(schema_path) as fh:
         schema = yaml.safe_load(fh)
     validator = jsonschema.validators.validator_for(schema)(schema)
@@ -94,211 +106,6 @@ def validate_config(
             f"{source}: {where}: found {err.instance!r}; expected one of {err.validator_value}"
         )
     raise WavetimeInputError(f"{source}: {where}: found {err.instance!r}; expected {err.message}")
-
-
-def discover_runs(
-    config: Mapping[str, Any],
-    base_dir: str | os.PathLike[str] = ".",
-    source: str = "config",
-    check_refs: bool = True,
-) -> dict[str, dict[str, str]]:
-    """Enumerate the raw run files of every configured dataset.
-
-    Parameters
-    ----------
-    config
-        A validated configuration.
-    base_dir
-        Directory that relative dataset paths are resolved against.
-    source
-        Name of the config file(s), for messages.
-    check_refs
-        Also check the tables, figures and model sections' references
-        (:func:`check_references`).
-
-    Returns
-    -------
-    dict
-        ``{dataset: {run: path}}``, runs sorted by name, each named by
-        :func:`wavetime.io.run_name` (the rule the readers use for the ``run`` column);
-        paths as written in the config joined with the file name (relative paths stay
-        relative).
-
-    Raises
-    ------
-    WavetimeInputError
-        A dataset path that does not exist, a pattern that matches no file, two files that
-        map to the same run name, or a table/figure naming an unknown dataset or run.
-    """
-    base = Path(base_dir)
-    out: dict[str, dict[str, str]] = {}
-    for name, ds in config["datasets"].items():
-        folder = Path(ds["path"])
-        resolved = folder if folder.is_absolute() else base / folder
-        if not resolved.is_dir():
-            raise WavetimeInputError(
-                f"{source}: key 'datasets.{name}.path': found '{ds['path']}', which does not "
-                f"exist or is not a folder; expected a folder of run files"
-            )
-        files = sorted(glob.glob(str(resolved / ds["pattern"])))
-        files = [f for f in files if os.path.isfile(f)]
-        if not files:
-            raise WavetimeInputError(
-                f"{source}: key 'datasets.{name}.pattern': found no file matching "
-                f"'{ds['pattern']}' in '{ds['path']}'; expected at least one run file"
-            )
-        runs: dict[str, str] = {}
-        if multi_run(config, name):
-            # a track file holds many runs (its leader-follower pieces), and so does a run
-            # file whose pieces are kept (keep_pieces: all): listed once, cached
-            cache = _pieces_dir(config, base, name)
-            for f in files:
-                reader = reader_params(config, name, run_name(f))
-                for run in track_runs_cached(
-                    f, ds["format"], reader["limits"], cache, reader["options"]
-                ):
-                    if run in runs:
-                        raise WavetimeInputError(
-                            f"{source}: dataset '{name}': found run '{run}' in two files "
-                            f"({runs[run]}, {f}); expected file names that differ"
-                        )
-                    runs[run] = str(folder / Path(f).name)
-            out[name] = dict(sorted(runs.items()))
-            continue
-        for f in files:
-            run = run_name(f)
-            if run in runs:
-                raise WavetimeInputError(
-                    f"{source}: dataset '{name}': found two files for run '{run}' "
-                    f"({runs[run]}, {f}); expected one file per run"
-                )
-            runs[run] = str(folder / Path(f).name)
-        out[name] = runs
-    if check_refs:
-        check_references(config, out, source)
-    return out
-
-
-#: formats whose file is a road section of many vehicles, cut into leader-follower runs
-TRACK_FORMATS = ("ngsim", "highd")
-
-#: OpenACC keys of a data set entry that are reader options
-OPENACC_OPTIONS = ("position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles")
-
-
-def _pieces_dir(config: Mapping[str, Any], base: Path, dataset: str) -> Path:
-    """``{results_dir}/.pieces/{dataset}``: the sidecars of :func:`track_runs_cached`."""
-    root = Path(config.get("results_dir", "results"))
-    return (root if root.is_absolute() else base / root) / ".pieces" / dataset
-
-
-def multi_run(config: Mapping[str, Any], dataset: str) -> bool:
-    """Whether a data set's files each hold many runs, listed when the DAG is built: a track
-    format (its leader-follower pieces), or ``keep_pieces: all`` (the pieces of each run
-    cut at position jumps or leader changes, :func:`wavetime.io.validate_canonical`)."""
-    ds = config["datasets"][dataset]
-    if ds["format"] in TRACK_FORMATS:
-        return True
-    merged = dict(config.get("reader") or {}) | dict(ds.get("reader") or {})
-    return merged.get("keep_pieces", "longest") == "all"
-
-
-def reader_params(config: Mapping[str, Any], dataset: str, run: str | None) -> dict[str, Any]:
-    """Everything the reader of one run file needs (so a change reruns exactly that ingest):
-    ``reader.*`` with the data set's own ``reader: {...}`` over it (:func:`reader_settings`),
-    the OpenACC keys of the data set and the run's ``time_windows_s`` entry.
-
-    Returns
-    -------
-    dict
-        ``format, limits, options, on_bad_input``.
-    """
-    ds = config["datasets"][dataset]
-    limits, reader_opts, on_bad_input = reader_settings(config, dataset)
-    opts: dict[str, Any] = {}
-    if ds["format"] == "openacc":
-        opts = {k: ds[k] for k in OPENACC_OPTIONS if k in ds}
-        window = (ds.get("time_windows_s") or {}).get(run)
-        if window is not None:
-            opts["time_window_s"] = window
-    opts.update(reader_opts)
-    return {"format": ds["format"], "limits": limits, "options": opts, "on_bad_input": on_bad_input}
-
-
-def _sha256(path: str | os.PathLike[str]) -> str:
-    import hashlib
-
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 22), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-def track_runs_cached(
-    path: str | os.PathLike[str],
-    fmt: str,
-    limits: Mapping[str, Any],
-    cache_dir: str | os.PathLike[str],
-    options: Mapping[str, Any] | None = None,
-) -> list[str]:
-    """The runs of a file of many runs (:func:`multi_run`), cached in a sidecar.
-
-    Reading an NGSIM or highD file and cutting it into pieces takes seconds
-    (:func:`wavetime.pipeline.batch.track_runs`); the workflow needs the run names every
-    time it builds its DAG. They are kept in ``{cache_dir}/{file name}.json`` with the
-    file's size, mtime and SHA-256 and the reader limits and options that cut it: the same
-    size and mtime (and limits, options) reuse the list; a changed mtime with the same size
-    is checked by the hash (a touch reuses it); anything else lists the pieces again.
-
-    Parameters
-    ----------
-    path
-        The track file, or a run file of a ``keep_pieces: all`` data set.
-    fmt
-        ``"ngsim"``, ``"highd"``, or a run-file format (``tidy``, ``pairs``, ``openacc``).
-    limits
-        :class:`wavetime.io.ReaderLimits` fields (with ``dt_s``).
-    cache_dir
-        Folder of the sidecars (the workflow uses ``{results_dir}/.pieces/{dataset}``).
-    options
-        The reader options of a run-file format (``keep_pieces``, ``split_at_jumps``, ...).
-
-    Returns
-    -------
-    list of str
-        The run names, sorted.
-    """
-    import json
-
-    from .meta import _jsonable, atomic_path
-    from .pipeline.batch import track_runs
-
-    st = os.stat(path)
-    key = {"format": fmt, "limits": _jsonable(dict(limits)), "size": st.st_size}
-    if options:
-        key["options"] = _jsonable(dict(options))
-    side = Path(cache_dir) / f"{Path(path).name}.json"
-    old: dict[str, Any] = {}
-    if side.is_file():
-        try:
-            old = json.loads(side.read_text())
-        except (OSError, ValueError):
-            old = {}
-    same = bool(old) and all(old.get(k) == v for k, v in key.items())
-    if same and old.get("mtime_ns") == st.st_mtime_ns:
-        return list(old["runs"])
-    digest = _sha256(path)
-    if same and old.get("sha256") == digest:
-        runs = list(old["runs"])
-        summary = old.get("summary", {})
-    else:
-        runs, summary = track_runs(Path(path), fmt, limits, options)
-    record = key | {"mtime_ns": st.st_mtime_ns, "sha256": digest, "runs": runs}
-    record["summary"] = summary
-    with atomic_path(side) as tmp:
-        tmp.write_text(json.dumps(record, sort_keys=True))
-    return runs
 
 
 def check_references(
@@ -389,28 +196,6 @@ def drop_null_entries(config: dict[str, Any]) -> dict[str, list[str]]:
             for k in [k for k, v in windows.items() if v is None]:
                 del windows[k]
     return removed
-
-
-def refused_runs(
-    config: Mapping[str, Any], base_dir: str | os.PathLike[str] = "."
-) -> dict[str, set[str]]:
-    """The runs that stand for a file the reader refused when its pieces were listed
-    (:func:`track_runs_cached`'s sidecars, ``summary.rejected``), per data set of many
-    runs per file (:func:`multi_run`): they will be empty, excluded or stopped at ingest."""
-    import json
-
-    out: dict[str, set[str]] = {}
-    for name in config["datasets"]:
-        if not multi_run(config, name):
-            continue
-        for side in sorted(_pieces_dir(config, Path(base_dir), name).glob("*.json")):
-            try:
-                rec = json.loads(side.read_text())
-            except (OSError, ValueError):
-                continue
-            if (rec.get("summary") or {}).get("rejected"):
-                out.setdefault(name, set()).update(rec.get("runs", []))
-    return out
 
 
 def resolve_dataset_defaults(
@@ -511,30 +296,6 @@ def resolve_dataset_defaults(
     return notes
 
 
-#: data set ``reader:`` keys that are reader options, not :class:`~wavetime.io.ReaderLimits`
-READER_OPTION_KEYS = ("split_at_jumps", "time_column", "keep_pieces")
-
-
-def reader_settings(
-    config: Mapping[str, Any], dataset: str
-) -> tuple[dict[str, Any], dict[str, Any], str]:
-    """The reader settings of one data set: ``reader.*`` with ``datasets.X.reader`` over it.
-
-    Returns
-    -------
-    (limits, options, on_bad_input)
-        ``limits``: :class:`~wavetime.io.ReaderLimits` fields (with ``dt_s``), ``options``:
-        ``split_at_jumps``/``time_column``/``keep_pieces`` where set, ``on_bad_input``:
-        stop | exclude.
-    """
-    merged = dict(config.get("reader") or {})
-    merged.update(config["datasets"][dataset].get("reader") or {})
-    on_bad_input = str(merged.pop("on_bad_input", "stop"))
-    options = {k: merged.pop(k) for k in READER_OPTION_KEYS if k in merged}
-    merged["dt_s"] = config["dt_s"]
-    return merged, options, on_bad_input
-
-
 def check_reader_settings(config: Mapping[str, Any], source: str = "config") -> None:
     """A backward move the readers accept must be one the wave equation accepts.
 
@@ -547,13 +308,12 @@ def check_reader_settings(config: Mapping[str, Any], source: str = "config") -> 
     WavetimeInputError
         ``max_backward_m >= w_low * dt_s`` for some data set, naming the key.
     """
-    from .io import ReaderLimits
-
     w_low = float(config["newell"]["w_bounds_mps"][0])
     limit = w_low * float(config["dt_s"])
+    reader = from_params(Reader, config.get("reader"))
     for name in sorted(config["datasets"]):
-        limits, _, _ = reader_settings(config, name)
-        back = float(limits.get("max_backward_m", ReaderLimits.max_backward_m))
+        rs = read_settings(reader, from_params(Dataset, config["datasets"][name]), config["dt_s"])
+        back = float(rs.limits.get("max_backward_m", READER_LIMIT_DEFAULTS["max_backward_m"]))
         if back >= limit * (1 - 1e-9):
             own = "max_backward_m" in (config["datasets"][name].get("reader") or {})
             key = f"datasets.{name}.reader.max_backward_m" if own else "reader.max_backward_m"
