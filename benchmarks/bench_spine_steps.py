@@ -8,8 +8,8 @@ A synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthetic_ngsim`, 3 l
 Newell's rule) is cut into its leader-follower pieces of >= 30 s
 (:func:`wavetime.pipeline.batch.track_runs`, :func:`~wavetime.pipeline.batch.split_tracks`),
 and every piece goes through the functions a spine batch calls
-(:func:`wavetime.pipeline.batch.run_batch`'s chain) with the production ``newell``, ``adf``
-and ``ou_robust`` sections of ``config/config.yaml``. Printed: process CPU time per pair of
+(:func:`wavetime.pipeline.batch.run_batch`'s chain, and the τ̃ model comparison of issue 17 with
+its defaults) with the production ``newell``, ``adf`` and ``ou_robust`` sections of ``config/config.yaml``. Printed: process CPU time per pair of
 each step (the first three pieces are a warm-up: numba's cache load), and their sum — the
 science part of ``bench_scaling.py --ngsim``'s job CPU per pair (the rest is ingest, start-up
 and Parquet I/O). One thread (``OPENBLAS_NUM_THREADS=1`` is set before numpy is imported).
@@ -44,6 +44,7 @@ def main() -> int:
     import wavetime.pipeline.batch as batch
     from wavetime.pipeline.robust import adequacy_run, by_interval_run, robust_run
     from wavetime.pipeline.spine import calibrate_run, stationarity_run, wave_travel_time_run
+    from wavetime.pipeline.tau_models import tau_models_run, tau_models_steps_run
     from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 
     full = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
@@ -106,6 +107,8 @@ def main() -> int:
             lags=rob["ljung_box_lags"],
             regression=full["adf"]["regression"],
         )
+        tm = timed("tau_models comparison", tau_models_run, wtt, c, run=run, dt_s=0.1)
+        timed("tau_models steps 0.5/1/2 s", tau_models_steps_run, wtt, tm, run=run, dt_s=0.1)
         if i == WARM_UP - 1:
             cpu.clear()
     pairs = len(runs) - WARM_UP
