@@ -8,11 +8,12 @@ A synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthetic_ngsim`, 3 l
 Newell's rule) is cut into its leader-follower pieces of >= 30 s
 (:func:`wavetime.pipeline.batch.track_runs`, :func:`~wavetime.pipeline.batch.split_tracks`),
 and every piece goes through the functions a spine batch calls
-(:func:`wavetime.pipeline.batch.run_batch`'s chain, and the τ̃ model comparison of issue 17 with
-its defaults) with the production ``newell``, ``adf`` and ``ou_robust`` sections of ``config/config.yaml``. Printed: process CPU time per pair of
-each step (the first three pieces are a warm-up: numba's cache load), and their sum — the
-science part of ``bench_scaling.py --ngsim``'s job CPU per pair (the rest is ingest, start-up
-and Parquet I/O). One thread (``OPENBLAS_NUM_THREADS=1`` is set before numpy is imported).
+(:func:`wavetime.pipeline.batch.run_batch`'s chain, and the τ̃ model comparison of issue 17
+with its defaults) with the production ``newell``, ``adf`` and ``ou_robust`` sections of
+``config/config.yaml``. Printed: process CPU time per pair of each step (the first three
+pieces are a warm-up: numba's cache load), and their sum — the science part of
+``bench_scaling.py --ngsim``'s job CPU per pair (the rest is ingest, start-up and Parquet
+I/O). One thread (``OPENBLAS_NUM_THREADS=1`` is set before numpy is imported).
 """
 
 from __future__ import annotations
