@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import importlib
 import re
 import subprocess
 import sys
@@ -190,6 +191,57 @@ def test_every_benchmark_is_listed():
     scripts = [p.name for p in sorted((REPO / "benchmarks").glob("*.py"))]
     missing = [s for s in scripts if not s.startswith("_") and f"`{s}`" not in text]
     assert not missing, f"benchmarks/README.md does not list {missing}"
+
+
+def _resolves(dotted: str) -> bool:
+    """Whether ``wavetime.x.y`` names a module, or an attribute reached from the longest
+    importable module prefix."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj: Any = importlib.import_module(".".join(parts[:i]))
+        except ModuleNotFoundError:
+            continue
+        for name in parts[i:]:
+            if not hasattr(obj, name):
+                return False
+            obj = getattr(obj, name)
+        return True
+    return False
+
+
+def _named_objects(md: Path) -> set[str]:
+    """``wavetime.…`` names in backticks, and the README outputs map's function column
+    (written without the ``wavetime.`` prefix)."""
+    text = md.read_text(encoding="utf-8")
+    names = {
+        m.group(1)
+        for t in re.findall(r"`([^`\n]+)`", text)
+        if (m := re.match(r"^(wavetime(?:\.[A-Za-z_][A-Za-z0-9_]*)+)", t))
+    }
+    if md == README:
+        section = text.split("## Outputs", 1)[1].split("\n## ", 1)[0]
+        for line in section.splitlines():
+            cells = line.split("|")
+            if len(cells) > 4:
+                for t in re.findall(r"`([a-z_]+(?:\.[A-Za-z_][A-Za-z0-9_]*)+)`", cells[3]):
+                    names.add(f"wavetime.{t}")
+    return names
+
+
+def test_named_functions_and_modules_exist():
+    """Every ``wavetime.…`` name the docs cite is importable, so a rename shows up here
+    (docs/DESIGN.md, the interface contract, is left to its own tests)."""
+    assert _resolves("wavetime.io.read_tidy") and not _resolves("wavetime.io.no_such_reader")
+    files = [p for p in _markdown_files() if p.name != "DESIGN.md"]
+    missing = sorted(
+        f"{md.relative_to(REPO)}: {name}"
+        for md in files
+        for name in _named_objects(md)
+        if not _resolves(name)
+    )
+    assert len({n for md in files for n in _named_objects(md)}) > 50
+    assert not missing, missing
 
 
 def test_a_snakemake_run_in_a_test_not_marked_slow_fails():
