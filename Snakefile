@@ -40,6 +40,6 @@ rule tables:
         table_outputs(),
 
 
-rule spine:
+rule analysis:
     input:
-        spine_outputs(),
+        analysis_outputs(),

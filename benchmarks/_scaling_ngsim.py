@@ -10,9 +10,11 @@ targets ``newell, adf, vasicek, ou_robust`` ``.parquet``. Measured:
   ``{results}/.pieces``; second: from the cache);
 * **wall** and **CPU** of the run: the whole process tree (``RUSAGE_CHILDREN``), Snakemake's
   own (psutil), and *job CPU* = tree - Snakemake;
-* **start-up + imports per job**: a fresh interpreter importing what a batch job imports
+* **start-up + imports per job**: for each kind of job (ingest, each batch step, the
+  gathers and the table) a fresh interpreter importing what its script imports
   (``snakemake.script`` for the script preamble, ``wavetime.pipeline.batch`` and the science
-  modules it calls: numba, statsmodels, arch), CPU measured, times the number of jobs;
+  its step calls: :data:`STEP_IMPORTS`), CPU measured, times the number of jobs of that kind
+  in the dry run;
 * **peak RSS of any job**: ``max_rss`` of the jobs' benchmark TSVs.
 
 The 10^5 prediction is ``DAG build at 10^5`` (a dry run on 10 placeholder files whose cached
@@ -41,13 +43,25 @@ from wavetime.meta import _jsonable
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = ("newell", "adf", "vasicek", "ou_robust")
-IMPORTS = (
-    "import snakemake.script, pandas, pyarrow.parquet, wavetime.pipeline.batch, "
-    "wavetime.pipeline, wavetime.newell, wavetime.wave_speed, wavetime.wave, wavetime.stats; "
-    "from statsmodels.tsa.stattools import adfuller, kpss; "
-    "from statsmodels.stats.diagnostic import acorr_ljungbox; "
-    "from arch.unitroot import ADF, PhillipsPerron"
+_BASE = "import snakemake.script, pandas, pyarrow.parquet, wavetime.pipeline.batch"
+_STATS = (
+    "; from statsmodels.tsa.stattools import adfuller, kpss"
+    "; from statsmodels.stats.diagnostic import acorr_ljungbox"
+    "; from arch.unitroot import ADF, PhillipsPerron"
 )
+#: what a job of each kind imports (workflow/scripts/batch_step.py and the step's science,
+#: wavetime.pipeline.batch.RUN_STEPS; the ingest; the gathers and the table)
+STEP_IMPORTS = {
+    "ingest": f"{_BASE}, wavetime.io",
+    "newell": f"{_BASE}, wavetime.pipeline.spine, wavetime.newell, wavetime.wave_speed",
+    "wave_travel_time": f"{_BASE}, wavetime.pipeline.spine, wavetime.wave",
+    "adf_vasicek": f"{_BASE}, wavetime.pipeline.spine, wavetime.stats{_STATS}",
+    "ou_robust": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats",
+    "ou_by_interval": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats",
+    "adequacy": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats{_STATS}",
+    "other": f"{_BASE}, wavetime.pipeline, wavetime.stats, wavetime.plots{_STATS}",
+}
+_KIND = re.compile(r"^(ingest|" + "|".join(k for k in STEP_IMPORTS if k != "ingest") + r")_")
 TARGET = {
     "job CPU per pair (s)": 0.1,
     "start-up share of job CPU": 0.10,
@@ -113,15 +127,30 @@ def _timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
     return wall, cpu, proc.stdout + proc.stderr
 
 
-def startup_cpu_s() -> float:
-    """CPU of a fresh interpreter that imports what a batch job imports (median of 3)."""
-    vals = []
-    for _ in range(3):
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([sys.executable, "-c", IMPORTS], check=True)
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        vals.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
-    return sorted(vals)[1]
+def startup_cpu_s() -> dict[str, float]:
+    """CPU of a fresh interpreter importing what a job of each kind imports (median of 3)."""
+    out = {}
+    for kind, imports in STEP_IMPORTS.items():
+        vals = []
+        for _ in range(3):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            subprocess.run([sys.executable, "-c", imports], check=True)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            vals.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+        out[kind] = sorted(vals)[1]
+    return out
+
+
+def job_kinds(dry_run: str) -> dict[str, int]:
+    """Jobs of each kind of :data:`STEP_IMPORTS` in a dry run's log."""
+    counts: dict[str, int] = {}
+    for line in dry_run.splitlines():
+        m = re.match(r"^\s*(?:local)?rule (\w+):", line)
+        if m:
+            k = _KIND.match(m.group(1))
+            kind = k.group(1) if k else "other"
+            counts[kind] = counts.get(kind, 0) + 1
+    return counts
 
 
 def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> dict:
@@ -162,8 +191,10 @@ def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> d
     pairs = len(pd.read_parquet(res / "ngsim" / "newell.parquet"))
     tsv = [pd.read_csv(f, sep="\t") for f in sorted((res / "benchmarks").rglob("*.tsv"))]
     max_rss = max(float(pd.to_numeric(t["max_rss"], errors="coerce").max()) for t in tsv)
-    n_jobs = sum(1 for line in dry.splitlines() if re.match(r"^\s*(local)?rule \w+:", line))
+    kinds = job_kinds(dry)
+    n_jobs = sum(kinds.values())
     return {
+        "kinds": kinds,
         "n": n,
         "pairs": pairs,
         "cores": cores,
@@ -213,14 +244,15 @@ def dag_at(n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10
     return wall
 
 
-def report(rows: list[dict], dag_1e5: float | None, startup: float, predict: int) -> str:
+def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], predict: int) -> str:
+    shown = ", ".join(f"{k} {v:.2f}" for k, v in startup.items())
     lines = [
-        f"start-up + imports of one job (fresh interpreter): {startup:.2f} s CPU",
+        f"start-up + imports of one job (fresh interpreter), s CPU: {shown}",
         "pairs  cores  batch  jobs  DAG first/cached s  wall s  pairs/s  job CPU s/pair"
         "  start-up share  Snakemake CPU s  peak job RSS MiB",
     ]
     for r in rows:
-        share = startup * r["jobs"] / r["job_cpu_s"]
+        share = sum(startup[k] * n for k, n in r["kinds"].items()) / r["job_cpu_s"]
         r["startup_share"] = share
         lines.append(
             f"{r['pairs']:5d}  {r['cores']:5d}  {r['batch_size']:5d}  {r['jobs']:4d}  "

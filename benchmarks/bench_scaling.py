@@ -31,11 +31,11 @@ For every ``N`` of ``--pairs`` (``--quick``: 10 and 50) it
    time and peak RSS (sampled with psutil every 0.1 s: ``RUSAGE_CHILDREN``'s ``ru_maxrss``
    would be the largest *descendant*, i.e. a job), the peak RSS of the whole process tree,
    and, from the benchmark TSVs Snakemake writes under ``results/benchmarks/`` for the
-   rules with ``benchmark:`` (``newell_calibrate``, ``stationarity``), the sum of the ``s``
+   rules with ``benchmark:`` (the batch steps ``{step}_<dataset>_<k>``), the sum of the ``s``
    and ``cpu_time`` columns and the maximum ``max_rss``; per-rule wall times of every job
    come from the timestamps in Snakemake's log (1 s resolution). A second Snakemake run
-   with ``--forcerun newell_gather stationarity_gather paper_table`` times the three
-   jobs that are not per-run (its wall minus the dry run's).
+   with ``--forcerun gather adf_vasicek_gather paper_table`` times the five
+   jobs that are not per-run (four gathers and Table 1) (its wall minus the dry run's).
 
 It prints one row per ``N``, a per-rule breakdown of the largest ``N``, a least-squares fit
 ``wall = a + b N`` (``a``: fixed overhead — Snakemake start-up, DAG, the gathers' fixed
@@ -131,8 +131,20 @@ REPO = Path(__file__).resolve().parents[1]
 DATASET = "synth"
 RESULTS = "results"
 DT_S = 0.1
-SPINE_PER_RUN_RULES = ("ingest", "newell_calibrate", "wave_travel_time", "stationarity")
-GATHER_RULES = ("newell_gather", "stationarity_gather", "paper_table")
+#: the per-run steps, one job per step and batch (workflow/rules/batch.smk)
+PER_RUN_RULES = (
+    "ingest",
+    "newell",
+    "wave_travel_time",
+    "adf_vasicek",
+    "ou_robust",
+    "ou_by_interval",
+    "adequacy",
+)
+GATHER_RULES = ("gather", "adf_vasicek_gather", "paper_table")
+#: the jobs of GATHER_RULES for the targets: the newell, ou_robust and adequacy gathers, ADF /
+#: Vasicek's, Table 1
+GATHER_JOBS = 5
 
 
 # ----------------------------------------------------------------------------- data
@@ -551,7 +563,7 @@ def measure(n_pairs: int, args: argparse.Namespace, root: Path) -> Result:
             f"{failure_report(wd, proc.log)}"
         )
     again = run_cmd([*base, *targets(), "--forcerun", *GATHER_RULES], wd, root / "gather.log")
-    if again.rc != 0 or n_jobs(again.log) != len(GATHER_RULES):
+    if again.rc != 0 or n_jobs(again.log) != GATHER_JOBS:
         raise RuntimeError(f"re-running the gathers failed\n{failure_report(wd, again.log)}")
     res = Result(
         pairs=n_pairs,
@@ -675,7 +687,7 @@ def report(
   dry-run s         `snakemake -n -q rules` on the same data (parse + DAG only)
   gathers s         wall of a second run with --forcerun of the 2 gathers + table, minus
                     the dry run (they run on the head node/cluster after all per-run jobs)
-  bench s/pair      sum of the benchmark TSVs' `s` column (newell_calibrate + stationarity
+  bench s/pair      sum of the benchmark TSVs' `s` column (the batch steps
                     jobs: the rules with `benchmark:`) / pairs
   bench cpu/pair    same for the TSVs' `cpu_time` column
   tree CPU s/pair   user+sys CPU of Snakemake and all its jobs (RUSAGE_CHILDREN) / pairs
@@ -742,7 +754,7 @@ def report(
 
     P = args.predict
     runs_p = math.ceil(P / per)
-    jobs_p = len(SPINE_PER_RUN_RULES) * runs_p + 3
+    jobs_p = len(PER_RUN_RULES) * runs_p + GATHER_JOBS
     # marginal costs: least-squares lines through all sizes
     job_cpu = np.array([max(r.proc.tree_cpu_s - r.proc.own_cpu_s, 0.0) for r in results])
     cpu_a, cpu_pp = linfit(n, job_cpu)
@@ -795,7 +807,7 @@ Prediction for {P:,} pairs ({runs_p:,} runs, {jobs_p:,} jobs):
             f"{args.cores - 1} to the jobs: {t_sat:,.0f} s = {t_sat / 3600:.1f} h"
         )
     print(f"""  cluster: {args.slots} concurrent 1-core slots. A cluster job = the per-run jobs
-  (ingest, newell_calibrate, wave_travel_time, stationarity) of batch_size runs, one after
+  (ingest and steps 2-5, {", ".join(PER_RUN_RULES[1:])}) of batch_size runs, one after
   another on one core: {args.job_overhead_s:g} s (queue + start-up) + batch_size x {per} pairs
   x {cpu_pp:.3f} s. Wall = DAG build {dag_p:,.0f} s + waves x cluster job + gathers and table
   {gather_p:,.0f} s. Snakemake's scheduling CPU runs on the head node alongside the jobs (its

@@ -9,11 +9,13 @@ import pandas as pd
 import pytest
 
 import wavetime.pipeline.batch as batch
-from wavetime.meta import read_metadata
-from wavetime.pipeline.batch import batches_of, reader_of, run_batch, split_tracks
+from wavetime.meta import config_hash, read_metadata
+from wavetime.pipeline.batch import batches_of, reader_of, run_step, split_tracks
 from wavetime.pipeline.batch_tables import read_batch_runs
+from wavetime.pipeline.spine import calibrate_run as _REAL_CALIBRATE
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 from wavetime.workflow.discovery import track_runs_cached
+from wavetime.workflow.steps import BATCH_STEPS
 
 
 def test_batches_are_consecutive_sorted_runs():
@@ -97,52 +99,63 @@ def test_split_and_batch_from_the_bundle(small_file, split_file, tmp_path):
     pd.testing.assert_frame_equal(from_bundle[runs[0]], one)
     with pytest.raises(Exception, match="pieces"):
         split_tracks(path, runs[:-1], canon[:-1], READER)
-    names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
-    outputs = {n: str(tmp_path / n / "0.parquet") for n in names}
-    params = {
-        "newell": {
-            "newell": {
-                "tau_bounds_s": [0.1, 3.0],
-                "w_bounds_mps": [3.0, 8.0],
-                "vmax_mps": None,
-                "n_starts": 1,
-                "ga": {"pop_size": 8, "generations": 3},
-                "seed": 1,
-            },
-            "identification": {"pool_w": False, "w_profile_points": 11},
-        },
-        "wave_travel_time": {"dt_s": 0.1, "segments": "none", "segment_params": {}},
-        "stationarity": {"dt_s": 0.1, "adf": {"regression": "c", "maxlag": 10}},
-        "ou_robust": {
-            "dt_s": 0.1,
-            "robust": {
-                "step_s": 1.0,
-                "min_obs": 20,
-                "smoothing_s": 0.0,
-                "intervals_s": [0.1, 1.0],
-                "ljung_box_lags": 5,
-            },
-            "regression": "c",
-            "segments": "none",
-            "segment_params": {},
-        },
-    }
-    run_batch(runs[:2], {"bundle": [bundle]}, outputs, params, dataset="s")
-    for n in names:
+    outputs = _run_steps(runs[:2], bundle, tmp_path)
+    for n in STEPS:
         tables = read_batch_runs(outputs[n])
         assert list(tables) == runs[:2], n
         assert read_metadata(outputs[n])["runs"] == runs[:2]
+        assert read_metadata(outputs[n])["config_hash"] == config_hash(PARAMS[n])
     newell = read_batch_runs(outputs["newell"])
     assert [list(newell[r]["run"]) for r in runs[:2]] == [[runs[0]], [runs[1]]]
-    wtt = read_batch_runs(outputs["wtt"])[runs[1]]
+    wtt = read_batch_runs(outputs["wave_travel_time"])[runs[1]]
     assert list(wtt.columns) == ["time_s", "follower", "segment", "tau_tilde_s", "xi"]
     # the same tables as a batch of one run each: the batching changes no value
-    one = {n: str(tmp_path / "one" / n / "0.parquet") for n in names}
-    run_batch(runs[1:2], {"bundle": [bundle]}, one, params, dataset="s")
-    for n in names:
+    one = _run_steps(runs[1:2], bundle, tmp_path / "one")
+    for n in STEPS:
         pd.testing.assert_frame_equal(
             read_batch_runs(one[n])[runs[1]], read_batch_runs(outputs[n])[runs[1]]
         )
+
+
+#: the batch steps in order, and settings small enough for a test
+STEPS = list(BATCH_STEPS)
+PARAMS = {
+    "newell": {
+        "tau_bounds_s": [0.1, 3.0],
+        "w_bounds_mps": [3.0, 8.0],
+        "vmax_mps": None,
+        "n_starts": 1,
+        "ga": {"pop_size": 8, "generations": 3},
+        "seed": 1,
+        "pool_w": False,
+        "w_profile_points": 11,
+    },
+    "wave_travel_time": {"dt_s": 0.1, "segments": "none", "segment_params": {}},
+    "adf_vasicek": {"dt_s": 0.1, "adf": {"regression": "c", "maxlag": 10}},
+    "ou_robust": {
+        "dt_s": 0.1,
+        "step_s": 1.0,
+        "min_obs": 20,
+        "smoothing_s": 0.0,
+        "segments": "none",
+        "segment_params": {},
+    },
+    "ou_by_interval": {"dt_s": 0.1, "intervals_s": [0.1, 1.0]},
+    "adequacy": {"dt_s": 0.1, "ljung_box_lags": 5, "regression": "c"},
+}
+
+
+def _run_steps(runs, bundle, root, on_bad_input="stop"):
+    """Every batch step over ``runs`` of a bundle, each reading the earlier ones' tables, as
+    the workflow's rules do: ``{step: batch table}``."""
+    outputs = {n: str(root / n / "0.parquet") for n in STEPS}
+    for n in STEPS:
+        inputs = {
+            ("bundle" if r == "canonical" else r): [bundle if r == "canonical" else outputs[r]]
+            for r in BATCH_STEPS[n].reads
+        }
+        run_step(n, runs, inputs, outputs[n], PARAMS[n], dataset="s", on_bad_input=on_bad_input)
+    return outputs
 
 
 def _raise_bad_input(*args, **kwargs):
@@ -155,43 +168,35 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     small_file, split_file, tmp_path, monkeypatch
 ):
     """An error found in steps 2-5 (not at ingest) stops naming the run's input file, or under
-    reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata."""
+    reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata
+    (the later steps carry it)."""
     import wavetime.pipeline.spine as spine
     from wavetime.errors import WavetimeInputError
     from wavetime.meta import read_metadata, rejections
 
     path, _ = small_file
     runs, canon, bundle = split_file
-    names = ["newell", "wtt", "stats", "robust", "by_interval", "adequacy"]
-    outputs = {n: str(tmp_path / n / "0.parquet") for n in names}
-    params = {
-        "newell": {"newell": {}, "identification": {}},
-        "wave_travel_time": {},
-        "stationarity": {},
-        "ou_robust": {},
-    }
     monkeypatch.setattr(spine, "calibrate_run", _raise_bad_input)
     with pytest.raises(WavetimeInputError, match=r"section\.csv \(run .*follower 2"):
-        run_batch(runs[:1], {"bundle": [bundle]}, outputs, params, dataset="s")
-    assert not os.path.exists(outputs["newell"])
+        _run_steps(runs[:1], bundle, tmp_path)
+    assert not os.path.exists(tmp_path / "newell" / "0.parquet")
     calls = []
 
-    def fake_chain(run, canon, p, dataset):
-        calls.append((run, len(canon)))
+    def fake_calibrate(canon, **kwargs):
+        calls.append(len(canon))
         if len(canon):
             _raise_bad_input()
-        return {n: pd.DataFrame({"run": pd.Series([], dtype=object)}) for n in names}
+        return _REAL_CALIBRATE(canon, **kwargs)
 
-    monkeypatch.setattr(batch, "_chain", fake_chain)
-    run_batch(runs[:2], {"bundle": [bundle]}, outputs, params, dataset="s", on_bad_input="exclude")
+    monkeypatch.setattr(spine, "calibrate_run", fake_calibrate)
+    outputs = _run_steps(runs[:2], bundle, tmp_path, on_bad_input="exclude")
     # each run tried once, then left out with an empty table
-    assert [c[0] for c in calls] == [runs[0], runs[0], runs[1], runs[1]]
-    assert [c[1] for c in calls][1::2] == [0, 0]
-    for n in names:
+    assert len(calls) == 4 and calls[1::2] == [0, 0] and min(calls[0::2]) > 0
+    for n in STEPS:
         meta = read_metadata(outputs[n])
-        assert meta["runs"] == runs[:2] and len(meta["rejected"]) == 2
+        assert meta["runs"] == runs[:2] and len(meta["rejected"]) == 2, n
         assert all("section.csv" in m and "tau~ <= 0" in m for m in meta["rejected"])
-        assert all(len(t) == 0 for t in read_batch_runs(outputs[n]).values())
+        assert all(len(t) == 0 for t in read_batch_runs(outputs[n]).values()), n
     assert len(rejections(outputs["adequacy"])) == 2  # what the gathers count
     assert read_metadata(canon[0])["source"] == str(path)
 
@@ -225,7 +230,7 @@ def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp
     """A track file the reader refuses (a non-numeric v_Vel on line 51) is listed as its one
     run; its ingest stops with the reader's message, or under on_bad_input: exclude writes
     that run empty with the message, in its canonical table and in the bundle, which
-    run_batch and the input summary carry."""
+    the batch steps and the input summary carry."""
     from wavetime.errors import WavetimeInputError
     from wavetime.pipeline.batch import ingest_records
 
@@ -253,7 +258,7 @@ def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp
     from wavetime.io import rejection_reason
 
     assert rejection_reason(recs[0]["rejected"]) == "non-numeric cell"  # its code, carried
-    # what run_batch gets from the bundle: the empty run and its rejection, carried into
+    # what the batch steps get from the bundle: the empty run and its rejection, carried into
     # every batch table it writes (as for a refused run file)
     ((run, table, rejected, source),) = batch._canonical_inputs(runs, {"bundle": [bundle]})
     assert run == "bad_section" and table.empty and source.startswith(str(bad))

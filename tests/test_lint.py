@@ -45,5 +45,5 @@ def test_slurm_profile_dry_runs():
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = proc.stdout + proc.stderr
     assert "Job stats" in out
-    # the profile batches runs: the smoke's 3 runs (spine=50) form one group job, not three
-    assert out.count("Group job spine") == 1, out.count("Group job spine")
+    # the profile batches runs: the smoke's 3 runs (per_run=50) form one group job, not three
+    assert out.count("Group job per_run") == 1, out.count("Group job per_run")

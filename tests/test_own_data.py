@@ -476,7 +476,7 @@ def test_bad_tidy_files_leave_no_parquet(tmp_path):
         "  bad: {format: tidy, path: bad, pattern: '*.csv'}\n"
         "tables: {table1: [bad], table2: []}\n"
     )
-    res = _snakemake(work, "-c1", "spine", "--keep-going", "--configfile", "bad.yaml")
+    res = _snakemake(work, "-c1", "analysis", "--keep-going", "--configfile", "bad.yaml")
     assert res.returncode != 0
     for path, line in files.values():
         assert f"bad/{path.name}: line {line} (vehicle" in res.stderr, res.stderr[-3000:]
@@ -596,7 +596,7 @@ def test_six_real_datasets_run_through_tables(tmp_path, name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("target", ["tables", "spine"])
+@pytest.mark.parametrize("target", ["tables", "analysis"])
 def test_named_targets_before_configfile_need_no_paths(tmp_path, target):
     config_text, _ = _readme_example()
     work = _workdir(tmp_path)
@@ -608,7 +608,7 @@ def test_named_targets_before_configfile_need_no_paths(tmp_path, target):
     res = _snakemake(work, "-n", target, "--configfile", "my.yaml")
     assert res.returncode == 0, res.stderr[-3000:]
     out = res.stdout + res.stderr
-    assert "spine_mine_0" in out and ("paper_table" in out) == (target == "tables")
+    assert "newell_mine_0" in out and ("paper_table" in out) == (target == "tables")
     # the shipped sections that named a removed data set now use 'mine', one line each
     notes = [ln for ln in res.stderr.splitlines() if ln.startswith("wavetime: note:")]
     assert any(ln.startswith("wavetime: note: ssa.fit_datasets:") for ln in notes)

@@ -144,8 +144,11 @@ def test_report_renders_in_a_headless_browser(smoke_run):
     assert check_report(report) == []
 
 
-#: steps 1-5 run per batch (workflow/rules/batch.smk): rule spine_<dataset>_<k>
-_BATCH_RULE = re.compile(r"^(spine|ingest|ingest_tracks)_.+_\d+$")
+#: steps 1-5 run per batch (workflow/rules/batch.smk): rule {step}_<dataset>_<k>
+_BATCH_RULE = re.compile(
+    r"^(ingest|ingest_tracks|newell|wave_travel_time|adf_vasicek|ou_robust|ou_by_interval"
+    r"|adequacy)_.+_\d+$"
+)
 
 
 def _job_counts(dry_run_stdout: str) -> dict[str, int]:
@@ -178,8 +181,12 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run, tmp_path):
     counts = _job_counts(proc.stdout)
     # the one run's chain, then the hefei gathers/table and the figures that read hefei runs
     # the batch holding the run: its ingest (step 1) and steps 2-5
-    assert counts.get("ingest") == 1 and counts.get("spine") == 1, counts
-    for rule in ["newell_gather", "stationarity_gather", "newell_identifiability"]:
+    assert counts.get("ingest") == 1, counts
+    for step in ["newell", "wave_travel_time", "adf_vasicek", "ou_robust", "adequacy"]:
+        assert counts.get(step) == 1, (step, counts)
+    # the gathers of hefei's newell, ou_robust, ou_by_interval and adequacy
+    assert counts.get("gather") == 4, counts
+    for rule in ["adf_vasicek_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)
     assert counts.get("paper_table") == 1  # table1 only: table2 is vicolungo
     for rule in [
@@ -208,7 +215,7 @@ def test_same_bytes_on_one_core_at_one_run_per_job(smoke_run, tmp_path):
     wd = make_workdir(tmp_path)
     proc = run_smoke(wd, "--config", "batch_size=1", cores=1)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "spine_hefei_1" in proc.stdout + proc.stderr  # one job per Hefei run
+    assert "newell_hefei_1" in proc.stdout + proc.stderr  # one job per Hefei run
     a, b = _hashes(smoke_run / "results-smoke"), _hashes(wd / "results-smoke")
     a, b = ({k: v for k, v in h.items() if "/batches/" not in k} for h in (a, b))
     assert a.keys() == b.keys() and len(a) > 20
@@ -224,11 +231,15 @@ def test_changing_one_config_value_reruns_exactly_its_jobs(smoke_run, tmp_path):
     cmd = [*_snakemake(), "-n", "--configfile", str(changed), "--replace-workflow-config"]
     proc = subprocess.run(cmd, cwd=smoke_run, capture_output=True, text=True, timeout=300)
     counts = _job_counts(proc.stdout)
-    # adf.* reaches the spine batches (steps 2-5 are one job per batch: one per data set
-    # here, 2 + 1 runs) and the sensitivity runs through params; nothing else upstream
-    assert counts.get("spine") == 2 and counts.get("sensitivity_run") == 3, counts
+    # adf.* reaches the ADF/Vasicek batches (one per data set here, 2 + 1 runs) and the
+    # sensitivity runs through params; nothing upstream (tests/test_reruns.py: every key)
+    assert counts.get("adf_vasicek") == 2 and counts.get("sensitivity_run") == 3, counts
     for rule in [
         "ingest",
+        "newell",
+        "wave_travel_time",
+        "ou_robust",
+        "adequacy",
         "trajectory_calibration",
         "platoon_calibration",
         "fig09_sqrt_n",

@@ -1,46 +1,16 @@
-# Steps 1-5 per batch of runs: ingest, Newell GA (section 3.2, eq. 1-3, 6), tau~ and xi
-# (eq. 4-5), ADF/Vasicek (eq. 7-16) and the robust OU fit. One job per (data set, batch of
-# `batch_size` runs) instead of five per run, so Python start-up and imports are paid once
-# per batch and a run's tables pass from step to step in memory (docs/DESIGN.md,
-# "Batching"). Step 1 writes one canonical table per run ({dataset}/canonical/{run}.parquet,
-# rules ingest_<dataset>_<k>); steps 2-5 write one batch table per step
-# ({dataset}/batches/{step}/{k}.parquet, rules spine_<dataset>_<k>), which the gathers read:
-# the DAG then holds one path per run, not seven (10^5 pairs: a dry run in seconds, not
-# minutes). A track file (format ngsim | highd) is ingested by one job per file: it is read
-# once, each of its leader-follower pieces written as a canonical run and each batch's
-# pieces as one bundle (batches/canonical/{k}.parquet), the spine batch's single input.
-
-
-def _rule_name(step, dataset, k):
-    return f"{step}_{re.sub(r'[^A-Za-z0-9_]', '_', dataset)}_{k}"
-
-
-def _paths(folder, dataset, runs):
-    return [f"{R}/{dataset}/{folder}/{r}.parquet" for r in runs]
-
-
-def _spine_params(dataset):
-    """Steps 2-5's parameters, by step: what each batch table's config_hash is made of."""
-    wave = to_params(wave_travel_time_step(S, dataset))
-    newell = newell_step(S)
-    return {
-        "newell": {
-            "newell": newell.calibration(),
-            "identification": {
-                "pool_w": newell.pool_w,
-                "w_profile_points": newell.w_profile_points,
-            },
-        },
-        "wave_travel_time": wave,
-        "stationarity": to_params(adf_vasicek_step(S)),
-        "ou_robust": {
-            "dt_s": S.dt_s,
-            "robust": to_params(S.ou_robust),
-            "regression": S.adf.regression,
-            "segments": wave["segments"],
-            "segment_params": wave["segment_params"],
-        },
-    }
+# Steps 1-5 per batch of runs: ingest, then one rule per step and batch: Newell GA (section
+# 3.2, eq. 1-3, 6), tau~ and xi (eq. 4-5), ADF/Vasicek (eq. 7-16), the robust OU fit, the
+# dt diagnostic and the adequacy tests (wavetime.workflow.steps.BATCH_STEPS). A job runs
+# one step over `batch_size` runs, so Python start-up and imports are paid once per step and
+# batch, and each rule's params are exactly that step's settings (a change reruns that step
+# and what reads it, docs/RERUNS.md). Step 1 writes one canonical table per run
+# ({dataset}/canonical/{run}.parquet, rules ingest_<dataset>_<k>); each later step one batch
+# table ({dataset}/batches/{step}/{k}.parquet, rules {step}_<dataset>_<k>), which the next
+# steps and the gathers read: the DAG holds one path per run, not seven (10^5 pairs: a dry
+# run in seconds, not minutes). A track file (format ngsim | highd) is ingested by one job
+# per file: it is read once, each of its leader-follower pieces written as a canonical run
+# and each batch's pieces as one bundle (batches/canonical/{k}.parquet), the single
+# canonical input of the batch's steps.
 
 
 for _ds in DATASETS:
@@ -104,31 +74,30 @@ for _ds in DATASETS:
                 script:
                     "../scripts/ingest_batch.py"
 
-        rule:
-            name:
-                _rule_name("spine", _ds, _k)
-            input:
-                **(
-                    {"bundle": [batch_table("canonical", _ds, _k)]}
-                    if _tracks
-                    else {"canonical": _paths("canonical", _ds, _runs)}
-                ),
-            output:
-                **{n: batch_table(step, _ds, _k) for n, step in BATCH_TABLES.items()},
-            log:
-                f"{R}/logs/spine/{_ds}/batch_{_k}.log",
-            benchmark:
-                f"{R}/benchmarks/spine/{_ds}/batch_{_k}.tsv"
-            conda:
-                "../../envs/environment.yaml"
-            resources:
-                mem_mb=1000,
-                runtime=10 + len(_runs),
-            params:
-                dataset=_ds,
-                runs=_runs,
-                on_bad_input=S.read_settings(_ds).on_bad_input,
-                # each step's own parameters: what its outputs' config_hash is made of
-                **_spine_params(_ds),
-            script:
-                "../scripts/spine_batch.py"
+        for _step in BATCH_STEPS:
+
+            rule:
+                name:
+                    _rule_name(_step, _ds, _k)
+                input:
+                    **_step_inputs(_step, _ds, _k, _tracks),
+                output:
+                    batch_table(_step, _ds, _k),
+                log:
+                    f"{R}/logs/{_step}/{_ds}/batch_{_k}.log",
+                benchmark:
+                    f"{R}/benchmarks/{_step}/{_ds}/batch_{_k}.tsv"
+                conda:
+                    "../../envs/environment.yaml"
+                resources:
+                    mem_mb=1000,
+                    runtime=5 + len(_runs),
+                params:
+                    step=_step,
+                    dataset=_ds,
+                    runs=_runs,
+                    on_bad_input=S.read_settings(_ds).on_bad_input,
+                    # exactly the step's settings: also its output's config_hash
+                    settings=to_params(batch_step_settings(S, _step, _ds)),
+                script:
+                    "../scripts/batch_step.py"

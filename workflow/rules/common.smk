@@ -13,7 +13,7 @@ from snakemake.exceptions import WorkflowError
 # the workflow layer alone: no science is imported to build the DAG
 from wavetime.errors import WavetimeInputError
 from wavetime.workflow import Settings, to_params
-from wavetime.workflow.batching import BATCH_TABLES, dataset_batches
+from wavetime.workflow.batching import dataset_batches
 from wavetime.workflow.config import (
     check_reader_settings,
     check_references,
@@ -23,8 +23,11 @@ from wavetime.workflow.config import (
 )
 from wavetime.workflow.discovery import discover_runs, multi_run, refused_runs, run_name
 from wavetime.workflow.steps import (
+    BATCH_STEPS,
     adf_vasicek_step,
+    batch_step_settings,
     newell_step,
+    trajectory_calibration_step,
     wave_travel_time_step,
 )
 
@@ -47,6 +50,7 @@ _CONFIG_SOURCE = " + ".join(
 # an entry set to null in a --configfile removes a shipped one (a data set, a platoon
 # calibration set, ...; see README)
 _REMOVED = drop_null_entries(config)
+
 
 def _list_file_runs(path, fmt, limits, options):
     """The pieces of a file of many runs whose cached list is stale: the reader is imported
@@ -94,8 +98,8 @@ MODEL_FIGURES = ["fig09", "fig10", "fig11", "fig12", "fig13", "fig14"]
 
 
 # Batching (docs/DESIGN.md): steps 1-5 run `batch_size` runs per job (batch.smk), on a
-# cluster too (one SLURM job per batch). The per-run rules left (sensitivity_run,
-# trajectory_calibration) share the group "spine": `--group-components spine=N`
+# cluster too (one SLURM job per step and batch). The per-run rules left (sensitivity_run,
+# trajectory_calibration) share the group "per_run": `--group-components per_run=N`
 # (workflow/profiles/slurm) merges N of them into one SLURM job.
 BATCH_SIZE = S.batch_size
 
@@ -127,8 +131,8 @@ for _ds in DATASETS:
 
 
 # Steps 2-5 write one batch table per step and batch (wavetime.pipeline.batch_tables):
-# {R}/{dataset}/batches/{step}/{k}.parquet, step one of BATCH_TABLES.values(); a track data
-# set's canonical bundles are batches/canonical/{k}.parquet (docs/DESIGN.md, "Batching")
+# {R}/{dataset}/batches/{step}/{k}.parquet, step one of BATCH_STEPS; a track data set's
+# canonical bundles are batches/canonical/{k}.parquet (docs/DESIGN.md, "Batching")
 
 
 def batch_table(step, dataset, k):
@@ -190,8 +194,8 @@ def batch_reader_params(dataset, runs):
     }
 
 
-def spine_outputs():
-    """Steps 1-5 of every data set (the `spine` target)."""
+def analysis_outputs():
+    """Steps 1-5 of the analysis of every data set (the `analysis` target)."""
     out = []
     for ds in DATASETS:
         out += [
@@ -220,7 +224,9 @@ def table_outputs():
                 f"wavetime: note: tables.{table} names no data set: {table} is skipped",
                 file=sys.stderr,
             )
-    return [f"{R}/tables/{t}.{ext}" for t in table_names() for ext in ("parquet", "png")]
+    return [
+        f"{R}/tables/{t}.{ext}" for t in table_names() for ext in ("parquet", "png")
+    ]
 
 
 def _rejection_summary():
@@ -250,14 +256,14 @@ onerror:
 
 
 def all_outputs():
-    out = spine_outputs() + table_outputs()
+    out = analysis_outputs() + table_outputs()
     for table in table_names():
         out += [
             f"{R}/tables/sensitivity_{table}.parquet",
             f"{R}/figures/sensitivity_{table}.png",
         ]
     out += expand(
-        f"{R}/figures/{{fig}}.{{ext}}", fig=SPINE_FIGURES, ext=["png", "parquet"]
+        f"{R}/figures/{{fig}}.{{ext}}", fig=DATA_FIGURES, ext=["png", "parquet"]
     )
     out += [f"{R}/figures/newell_landscape.png"]
     out += expand(
@@ -288,3 +294,26 @@ def pset_runs(pset):
     s = S.platoon_calibration.sets[pset]
     runs = s.runs or runs_of(s.dataset)
     return [f"{R}/{s.dataset}/canonical/{r}.parquet" for r in runs]
+
+
+# the per-run batch rules of batch.smk: their names, outputs and inputs
+def _rule_name(step, dataset, k):
+    return f"{step}_{re.sub(r'[^A-Za-z0-9_]', '_', dataset)}_{k}"
+
+
+def _paths(folder, dataset, runs):
+    return [f"{R}/{dataset}/{folder}/{r}.parquet" for r in runs]
+
+
+def _step_inputs(step, dataset, k, tracks):
+    """What one step of batch k reads (BATCH_STEPS[step].reads): the canonical tables (or
+    the bundle) and the batch tables of earlier steps."""
+    out = {}
+    for name in BATCH_STEPS[step].reads:
+        if name != "canonical":
+            out[name] = [batch_table(name, dataset, k)]
+        elif tracks:
+            out["bundle"] = [batch_table("canonical", dataset, k)]
+        else:
+            out["canonical"] = _paths("canonical", dataset, BATCHES[dataset][k])
+    return out

@@ -1,11 +1,12 @@
 # Step 7 — Figures 3-8 (PNG + the data behind each as Parquet) and the RMSPE landscape.
 
-SPINE_FIGURES = ["fig03", "fig04", "fig05", "fig06", "fig07", "fig08"]
+DATA_FIGURES = ["fig03", "fig04", "fig05", "fig06", "fig07", "fig08"]
 
 
 rule fig03_spatiotemporal:
     input:
-        **fig_run_inputs("fig03"),
+        # the run's trajectories alone (its tau~ would rerun Fig. 3 for nothing)
+        canon=fig_run_inputs("fig03")["canon"],
     output:
         png=report(
             f"{R}/figures/fig03.png",

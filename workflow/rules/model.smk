@@ -139,9 +139,7 @@ rule platoon_calibration:
         mem_mb=1000,
         runtime=30,
     params:
-        calib={
-            k: v for k, v in to_params(S.platoon_calibration).items() if k != "sets"
-        },
+        calib={k: v for k, v in to_params(S.platoon_calibration).items() if k != "sets"},
         seed=S.seed,
         dt_s=S.dt_s,
         l_veh_m=S.model.l_veh_m,
@@ -209,14 +207,14 @@ rule trajectory_calibration:
     benchmark:
         f"{R}/benchmarks/trajectory_calibration/{{dataset}}/{{run}}.tsv"
     group:
-        "spine"
+        "per_run"
     conda:
         "../../envs/environment.yaml"
     resources:
         mem_mb=600,
         runtime=20,
     params:
-        calib=to_params(S.trajectory_calibration),
+        calib=to_params(trajectory_calibration_step(S)),
         seed=S.seed,
         dt_s=S.dt_s,
         l_veh_m=S.model.l_veh_m,
@@ -224,9 +222,7 @@ rule trajectory_calibration:
         "../scripts/trajectory_calibration.py"
 
 
-TRAJ_KEYS = [
-    [d, r] for d in S.trajectory_calibration.datasets for r in runs_of(d)
-]
+TRAJ_KEYS = [[d, r] for d in S.trajectory_calibration.datasets for r in runs_of(d)]
 
 
 rule figs_trajectory_calibration:

@@ -1,19 +1,29 @@
 # Step 2 — Newell calibration by a genetic algorithm (section 3.2, eq. 1-3 and 6): the
-# per-run step is generated per batch in batch.smk; here its gather (of the batch tables) and
-# the landscape.
+# per-run step is generated per batch in batch.smk; here the gathers of the batch steps'
+# tables into one table per data set and step, and the landscape.
+
+#: the batch steps gathered into {dataset}/{step}.parquet, and each one's row order
+GATHERED = {
+    "newell": ["run", "follower"],
+    "ou_robust": ["run", "follower", "segment"],
+    "ou_by_interval": ["run", "follower", "segment", "dt_s"],
+    "adequacy": ["run", "follower", "segment"],
+}
 
 
-rule newell_gather:
+rule gather:
     input:
-        lambda wc: batch_tables("newell", wc.dataset),
+        lambda wc: batch_tables(wc.step, wc.dataset),
     output:
-        f"{R}/{{dataset}}/newell.parquet",
+        f"{R}/{{dataset}}/{{step}}.parquet",
     log:
-        f"{R}/logs/newell_gather/{{dataset}}.log",
+        f"{R}/logs/gather/{{step}}/{{dataset}}.log",
+    wildcard_constraints:
+        step="|".join(GATHERED),
     conda:
         "../../envs/environment.yaml"
     params:
-        sort_by=["run", "follower"],
+        sort_by=lambda wc: GATHERED[wc.step],
     script:
         "../scripts/gather.py"
 

@@ -10,7 +10,7 @@ rule sensitivity_run:
     log:
         f"{R}/logs/sensitivity/{{dataset}}/{{run}}.log",
     group:
-        "spine"
+        "per_run"
     conda:
         "../../envs/environment.yaml"
     resources:

@@ -3,9 +3,13 @@
 
 rule paper_table:
     input:
-        vasicek=lambda wc: [f"{R}/{d}/vasicek.parquet" for d in table_datasets(wc.table)],
+        vasicek=lambda wc: [
+            f"{R}/{d}/vasicek.parquet" for d in table_datasets(wc.table)
+        ],
         adf=lambda wc: [f"{R}/{d}/adf.parquet" for d in table_datasets(wc.table)],
-        robust=lambda wc: [f"{R}/{d}/ou_robust.parquet" for d in table_datasets(wc.table)],
+        robust=lambda wc: [
+            f"{R}/{d}/ou_robust.parquet" for d in table_datasets(wc.table)
+        ],
         adequacy=lambda wc: [
             f"{R}/{d}/adequacy.parquet" for d in table_datasets(wc.table)
         ],

@@ -1,4 +1,4 @@
-"""Rule fig14_ssa: the SSA-type model's tau~ and xi, analysed by the spine (Fig. 14, sec. 7)."""
+"""Rule fig14_ssa: the SSA-type model's tau~ and xi, analysed as the data are (Fig. 14, sec. 7)."""
 
 import pandas as pd
 

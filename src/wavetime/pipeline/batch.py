@@ -1,25 +1,25 @@
-"""The per-run spine steps applied to a batch of runs in one process (``docs/DESIGN.md``,
-"Batching").
+"""The per-run steps of the analysis applied to a batch of runs in one process
+(``docs/DESIGN.md``, "Batching").
 
-The per-run steps of the spine (ingest, Newell calibration, wave travel time, ADF/Vasicek,
-the robust OU fit) run as one job per *batch* of runs rather than five jobs per run, so
-Python start-up and imports are paid once per batch, and each run's tables pass from step
-to step in memory (each is written once, never read back). Step 1 writes each run's
-canonical table (``canonical/{run}.parquet``); steps 2-5 write one *batch table* per step
-(``batches/{step}/{k}.parquet``, :mod:`wavetime.pipeline.batch_tables`), so the DAG of
-10⁵ pairs holds 10⁵ + 6 x (number of batches) paths rather than 7 x 10⁵. The provenance of
-every table (``config_hash`` of the step's own parameters, the carried input rejections,
-units) depends only on its runs, never on the batch they were computed in, so the gathered
-tables (and everything after them) are the same bytes whatever the batch size and core
-count.
+The per-run steps (ingest, Newell calibration, wave travel time, ADF/Vasicek, the robust OU
+fit, the Δt diagnostic, the adequacy tests) run as one job per step and *batch* of runs
+rather than one job per step and run, so Python start-up and imports are paid once per step
+and batch, and each job's ``params`` are exactly its step's settings
+(:data:`wavetime.workflow.steps.BATCH_STEPS`). Step 1 writes each run's canonical table
+(``canonical/{run}.parquet``); each later step one *batch table* per batch
+(``batches/{step}/{k}.parquet``, :mod:`wavetime.pipeline.batch_tables`), which the next
+steps read, so the DAG of 10⁵ pairs holds 10⁵ + 6 x (number of batches) paths rather than
+7 x 10⁵. The provenance of every table (``config_hash`` of the step's own settings, the
+carried input rejections, units) depends only on its runs, never on the batch they were
+computed in, so the gathered tables (and everything after them) are the same bytes whatever
+the batch size and core count.
 
-:func:`batches_of` cuts a data set's sorted runs into consecutive batches; :func:`run_batch`
-runs steps 2-5 over a batch (the pipeline functions of :mod:`wavetime.pipeline`);
-:func:`ingest_batch` is step 1 of a batch of run files; :func:`split_tracks` is the ingest
-of a file of many runs (a track file, NGSIM or highD, or a run file whose pieces are kept,
-``keep_pieces: all``): the file is read once and every kept piece written as its own
-canonical run, and each batch's pieces as one bundle;
-:func:`read_canonical` reads canonical tables from either.
+:func:`run_step` runs one step over a batch (:data:`RUN_STEPS`: the pipeline function of
+each); :func:`ingest_batch` is step 1 of a batch of run files; :func:`split_tracks` is the
+ingest of a file of many runs (a track file, NGSIM or highD, or a run file whose pieces are
+kept, ``keep_pieces: all``): the file is read once and every kept piece written as its own
+canonical run, and each batch's pieces as one bundle; :func:`read_canonical` reads
+canonical tables from either.
 """
 
 from __future__ import annotations
@@ -33,11 +33,20 @@ import pandas as pd
 
 from ..errors import WavetimeInputError, carried_message
 from ..results import CANONICAL_TABLE, NEWELL_TABLE, ROBUST_TABLE, WTT_TABLE, units
-from ..workflow.batching import BATCH_TABLES, batches_of
+from ..workflow.batching import batches_of
 from ..workflow.discovery import TRACK_FORMATS
+from ..workflow.settings import from_params, to_params
+from ..workflow.steps import (
+    BATCH_STEPS,
+    AdequacyStep,
+    AdfVasicekStep,
+    NewellStep,
+    OuByIntervalStep,
+    OuRobustStep,
+    WaveTravelTimeStep,
+)
 
 __all__ = [
-    "BATCH_TABLES",
     "batches_of",
     "ingest_batch",
     "reader_of",
@@ -46,8 +55,8 @@ __all__ = [
     "iter_canonical",
     "read_pair_tables",
     "read_canonical",
-    "run_batch",
-    "step_params",
+    "RUN_STEPS",
+    "run_step",
     "split_tracks",
     "track_runs",
 ]
@@ -96,131 +105,168 @@ def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFram
 
 
 #: units of the batch tables that have some (metadata ``units``)
-_UNITS = {"newell": NEWELL_UNITS, "wtt": WTT_UNITS, "robust": ROBUST_UNITS}
+_UNITS = {"newell": NEWELL_UNITS, "wave_travel_time": WTT_UNITS, "ou_robust": ROBUST_UNITS}
 
 
-def step_params(p: Mapping[str, Mapping[str, Any]]) -> dict[str, dict[str, Any]]:
-    """The parameters hashed into each batch table's ``config_hash``: exactly those a job of
-    one step and one run hashed into its output (so the gathers' provenance is unchanged)."""
-    out = {
-        "newell": dict(p["newell"]["newell"]) | dict(p["newell"]["identification"]),
-        "wtt": dict(p["wave_travel_time"]),
-        "stats": dict(p["stationarity"]),
-    }
-    for name in ("robust", "by_interval", "adequacy"):
-        out[name] = dict(p["ou_robust"])
-    return out
+# The science of each batch step, one run at a time: (settings, {table: the run's table},
+# run, dataset) -> the run's table. Each imports its science when called: a step's job then
+# imports only what that step needs (job start-up is paid once per step and batch).
+def _newell(step: NewellStep, t: Mapping[str, pd.DataFrame], run: str, dataset: str) -> Any:
+    from .spine import calibrate_run
+
+    return calibrate_run(t["canonical"], dataset=dataset, **to_params(step))
 
 
-def _chain(
-    run: str,
-    canon: pd.DataFrame,
-    p: Mapping[str, Mapping[str, Any]],
-    dataset: str,
-) -> dict[str, pd.DataFrame]:
-    """Steps 2-5 of one run, each table passed on in memory: ``{batch table name: table}``."""
-    from .robust import adequacy_run, by_interval_run, robust_run
-    from .spine import calibrate_run, stationarity_run, wave_travel_time_run
+def _wave_travel_time(
+    step: WaveTravelTimeStep, t: Mapping[str, pd.DataFrame], run: str, _: str
+) -> Any:
+    from .spine import wave_travel_time_run
 
-    q = step_params(p)["newell"]
-    newell = calibrate_run(canon, dataset=dataset, **q)
-    w = p["wave_travel_time"]
-    wtt = wave_travel_time_run(
+    # a run left out by the Newell step (no pairs calibrated) has no tau~
+    canon = t["canonical"] if len(t["newell"]) else t["canonical"].iloc[:0]
+    return wave_travel_time_run(
         canon,
-        newell,
-        dt_s=w["dt_s"],
-        segments=w["segments"],
-        segment_params=dict(w["segment_params"]),
+        t["newell"],
+        dt_s=step.dt_s,
+        segments=step.segments,
+        segment_params=dict(step.segment_params),
     )
-    s = p["stationarity"]
-    stats = stationarity_run(wtt, run=run, dt_s=s["dt_s"], adf=dict(s["adf"]))
-    r = p["ou_robust"]
-    rob = r["robust"]
-    robust = robust_run(
+
+
+def _adf_vasicek(step: AdfVasicekStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
+    from .spine import stationarity_run
+
+    return stationarity_run(t["wave_travel_time"], run=run, dt_s=step.dt_s, adf=to_params(step.adf))
+
+
+def _ou_robust(step: OuRobustStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
+    from .robust import robust_run
+
+    wtt, canon, newell = t["wave_travel_time"], t["canonical"], t["newell"]
+    if not len(wtt):  # no tau~ (a run left out by an earlier step): no series to fit
+        canon, newell = canon.iloc[:0], newell.iloc[:0]
+    return robust_run(
         wtt,
         canon,
         newell,
         run=run,
-        dt_s=r["dt_s"],
-        step_s=rob["step_s"],
-        min_obs=rob["min_obs"],
-        smoothing_s=rob.get("smoothing_s", "auto"),
-        segments=r["segments"],
-        segment_params=dict(r["segment_params"]),
+        dt_s=step.dt_s,
+        step_s=step.step_s,
+        min_obs=step.min_obs,
+        smoothing_s=step.smoothing_s,
+        segments=step.segments,
+        segment_params=dict(step.segment_params),
     )
-    intervals = by_interval_run(wtt, run=run, dt_s=r["dt_s"], intervals_s=rob["intervals_s"])
-    adequacy = adequacy_run(
-        wtt, run=run, dt_s=r["dt_s"], lags=rob["ljung_box_lags"], regression=r["regression"]
-    )
-    return {
-        "newell": newell,
-        "wtt": wtt,
-        "stats": stats,
-        "robust": robust,
-        "by_interval": intervals,
-        "adequacy": adequacy,
-    }
 
 
-def run_batch(
+def _ou_by_interval(step: OuByIntervalStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
+    from .robust import by_interval_run
+
+    return by_interval_run(
+        t["wave_travel_time"], run=run, dt_s=step.dt_s, intervals_s=list(step.intervals_s)
+    )
+
+
+def _adequacy(step: AdequacyStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
+    from .robust import adequacy_run
+
+    return adequacy_run(
+        t["wave_travel_time"],
+        run=run,
+        dt_s=step.dt_s,
+        lags=step.ljung_box_lags,
+        regression=step.regression,
+    )
+
+
+#: each batch step of :data:`wavetime.workflow.steps.BATCH_STEPS`: its settings class and
+#: the function of one run
+RUN_STEPS: dict[str, tuple[type, Callable[..., pd.DataFrame]]] = {
+    "newell": (NewellStep, _newell),
+    "wave_travel_time": (WaveTravelTimeStep, _wave_travel_time),
+    "adf_vasicek": (AdfVasicekStep, _adf_vasicek),
+    "ou_robust": (OuRobustStep, _ou_robust),
+    "ou_by_interval": (OuByIntervalStep, _ou_by_interval),
+    "adequacy": (AdequacyStep, _adequacy),
+}
+
+
+def run_step(
+    step: str,
     runs: Sequence[str],
     inputs: Mapping[str, Sequence[str]],
-    outputs: Mapping[str, str],
+    output: str,
     params: Mapping[str, Any],
     *,
     dataset: str,
     on_bad_input: str = "stop",
 ) -> None:
-    """Run steps 2-5 of the spine over a batch of runs, writing one batch table per step.
+    """Run one step of the analysis over a batch of runs, writing its batch table.
 
     Parameters
     ----------
+    step
+        A name of :data:`wavetime.workflow.steps.BATCH_STEPS` (and :data:`RUN_STEPS`).
     runs
         The batch's runs, in order.
     inputs
-        ``{"canonical": [canonical table per run]}`` (aligned with ``runs``), or
-        ``{"bundle": [path]}``: the batch's canonical tables in one batch table, written by
-        :func:`split_tracks` beside the per-run ones.
-    outputs
-        ``{name: path}`` of the batch tables, for every name of :data:`BATCH_TABLES`
-        (:mod:`wavetime.pipeline.batch_tables`).
+        What the step reads (``BATCH_STEPS[step].reads``): ``{"canonical": [canonical table
+        per run]}`` (aligned with ``runs``) or ``{"bundle": [path]}`` (the batch's canonical
+        tables in one batch table, written by :func:`split_tracks`), and ``{earlier step:
+        [its batch table]}``.
+    output
+        The batch table to write (:mod:`wavetime.pipeline.batch_tables`).
     params
-        Each step's parameters, those a job of one run and step would hash into its output's
-        ``config_hash`` (:func:`step_params`): ``newell`` (``{"newell": ...,
-        "identification": ...}``), ``wave_travel_time``, ``stationarity``, ``ou_robust``.
+        The step's settings as the rule passes them
+        (:func:`wavetime.workflow.settings.to_params`); also the output's ``config_hash``.
     dataset
         The data set (it enters the GA seeds, :func:`wavetime.meta.derive_seed`).
     on_bad_input
         ``reader.on_bad_input`` of the data set. A :class:`~wavetime.errors.WavetimeInputError`
-        raised by steps 2-5 of a run is re-raised naming the run's input file (``stop``), or
-        the run is left out like a rejected one: its tables are empty and the message is
-        carried in the batch tables' ``rejected`` metadata, so the gathers and tables count
-        it (``exclude``).
+        raised by the step for a run is re-raised naming the run's input (``stop``), or the
+        run is left out like a rejected one: its table is empty and the message is carried
+        in the batch table's ``rejected`` metadata, so the later steps, the gathers and the
+        tables count it (``exclude``). The input rejections are carried from the canonical
+        tables, or from the first batch table the step reads.
     """
-    from .batch_tables import write_batch_table
+    from ..meta import read_metadata
+    from .batch_tables import read_batch_runs, write_batch_table
 
-    tables: dict[str, dict[str, pd.DataFrame]] = {name: {} for name in BATCH_TABLES}
+    cls, fn = RUN_STEPS[step]
+    settings: Any = from_params(cls, params)
+    earlier = [name for name in BATCH_STEPS[step].reads if name != "canonical"]
+    tables = {name: read_batch_runs(inputs[name][0]) for name in earlier}
     rejected: list[str] = []
-    for run, canon, rej, source in _canonical_inputs(runs, inputs):
+    if earlier:
+        rejected = list(read_metadata(inputs[earlier[0]][0]).get("rejected", []))
+    sources: Iterator[tuple[str, pd.DataFrame | None, list[str], str]]
+    if "canonical" in BATCH_STEPS[step].reads:
+        sources = _canonical_inputs(runs, inputs)
+    else:
+        where = inputs[earlier[0]][0]
+        sources = ((run, None, [], f"{where} (run {run})") for run in runs)
+    out: dict[str, pd.DataFrame] = {}
+    for run, canon, rej, source in sources:
+        frames = {name: tables[name][run] for name in earlier}
+        if canon is not None:
+            frames["canonical"] = canon
+        own: list[str] = []
         try:
-            frames = _chain(run, canon, params, dataset)
+            out[run] = fn(settings, frames, run, dataset)
         except WavetimeInputError as exc:
-            # bad input found after ingest (steps 2-5): the house policy applies here too, and
-            # the message always names the input file
+            # bad input found after ingest: the house policy applies here too, and the
+            # message always names the input
             msg = str(exc) if source in str(exc) else f"{source}: {exc}"
             if on_bad_input != "exclude":
                 raise WavetimeInputError(msg) from None
             msg = carried_message(WavetimeInputError(msg, exc.reason))  # with its reason code
             _warn_excluded(msg)
-            rej = [*rej, msg]
-            frames = _chain(run, canon.iloc[:0], params, dataset)
-        rejected += rej
-        for name, frame in frames.items():
-            tables[name][run] = frame
-    hashed = step_params(params)
-    for name in BATCH_TABLES:
-        extra = {"units": _UNITS[name]} if name in _UNITS else None
-        write_batch_table(tables[name], outputs[name], hashed[name], rejected, extra)
+            own = [msg]
+            out[run] = fn(settings, {k: v.iloc[:0] for k, v in frames.items()}, run, dataset)
+        # an earlier step's batch table carries the canonical tables' rejections already
+        rejected += own if earlier else [*rej, *own]
+    extra = {"units": _UNITS[step]} if step in _UNITS else None
+    write_batch_table(out, output, params, rejected, extra)
 
 
 def _canonical_inputs(
@@ -442,7 +488,7 @@ def split_tracks(
     bundles
         ``{bundle path: [runs]}``: also write each batch's canonical tables as one batch table
         (:mod:`wavetime.pipeline.batch_tables`; the spine batch's single input,
-        :func:`run_batch`).
+        :func:`run_step`).
 
     Returns
     -------

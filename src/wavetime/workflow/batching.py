@@ -1,30 +1,19 @@
 """Batching: the runs of a data set cut into consecutive batches, one job per step and batch.
 
 The per-run steps (ingest and steps 2-5 of the analysis) run ``batch_size`` runs per job
-(``docs/DESIGN.md``, "Batching"), so start-up and imports are paid once per batch, and each
-step writes one *batch table* per batch (``{results}/{dataset}/batches/{folder}/{k}.parquet``,
-:mod:`wavetime.pipeline.batch_tables`). The gathered tables are the same bytes whatever the
-batch size.
+(``docs/DESIGN.md``, "Batching"), so start-up and imports are paid once per step and batch,
+and each step writes one *batch table* per batch (``{results}/{dataset}/batches/{step}/{k}``
+``.parquet``, step one of :data:`wavetime.workflow.steps.BATCH_STEPS`;
+:mod:`wavetime.pipeline.batch_tables`). A data set of many runs per file also has its
+canonical bundles, ``batches/canonical/{k}.parquet``. The gathered tables are the same bytes
+whatever the batch size.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-__all__ = ["BATCH_TABLES", "Batches", "batches_of", "dataset_batches"]
-
-#: the batch tables of steps 2-5 (name -> folder under ``{results}/{dataset}/batches``), each
-#: ``{k}.parquet`` for batch ``k``; the workflow names its outputs from this. A data set of
-#: many runs per file also has its canonical bundles, ``batches/canonical/{k}.parquet``;
-#: every canonical table is also written per run, ``{results}/{dataset}/canonical/{run}.parquet``
-BATCH_TABLES: dict[str, str] = {
-    "newell": "newell",
-    "wtt": "wave_travel_time",
-    "stats": "stats",
-    "robust": "ou_robust",
-    "by_interval": "ou_by_interval",
-    "adequacy": "adequacy",
-}
+__all__ = ["batches_of", "dataset_batches"]
 
 
 def batches_of(runs: Sequence[str], size: int) -> list[list[str]]:
@@ -56,6 +45,3 @@ def dataset_batches(
     else:
         batches = batches_of(list(runs), size)
     return batches, {r: k for k, b in enumerate(batches) for r in b}
-
-
-Batches = list[list[str]]

@@ -9,17 +9,29 @@ is also the outputs' ``config_hash``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .settings import GA, Adf, Settings, to_params
+from .settings import GA, Adf, ModelBounds, Settings, to_params
 
 __all__ = [
+    "BATCH_STEPS",
+    "AdequacyStep",
     "AdfVasicekStep",
+    "BatchStep",
     "NewellStep",
+    "OuByIntervalStep",
+    "OuRobustStep",
+    "TrajectoryCalibrationStep",
     "WaveTravelTimeStep",
+    "adequacy_step",
     "adf_vasicek_step",
+    "batch_step_settings",
     "newell_step",
+    "ou_by_interval_step",
+    "ou_robust_step",
+    "trajectory_calibration_step",
     "wave_travel_time_step",
 ]
 
@@ -91,3 +103,102 @@ class AdfVasicekStep:
 
 def adf_vasicek_step(s: Settings) -> AdfVasicekStep:
     return AdfVasicekStep(dt_s=s.dt_s, adf=s.adf)
+
+
+@dataclass(frozen=True)
+class OuRobustStep:
+    """Step 5, the processing-robust OU fit of each τ̃ series (integrated OU + measurement
+    error, :func:`wavetime.stats.integrated_ou_mle`), at the pair's w and at the ends of its w
+    interval (τ̃ re-extracted there with the same segments)."""
+
+    dt_s: float
+    step_s: float
+    min_obs: int
+    smoothing_s: float | str
+    segments: str = "none"
+    segment_params: dict[str, float] = field(default_factory=dict)
+
+
+def ou_robust_step(s: Settings, dataset: str) -> OuRobustStep:
+    wave = wave_travel_time_step(s, dataset)
+    r = s.ou_robust
+    return OuRobustStep(
+        dt_s=s.dt_s,
+        step_s=r.step_s,
+        min_obs=r.min_obs,
+        smoothing_s=r.smoothing_s,
+        segments=wave.segments,
+        segment_params=wave.segment_params,
+    )
+
+
+@dataclass(frozen=True)
+class OuByIntervalStep:
+    """The Δt diagnostic: the paper's eq. 14-16 of each series at each interval."""
+
+    dt_s: float
+    intervals_s: tuple[float, ...]
+
+
+def ou_by_interval_step(s: Settings) -> OuByIntervalStep:
+    return OuByIntervalStep(dt_s=s.dt_s, intervals_s=s.ou_robust.intervals_s)
+
+
+@dataclass(frozen=True)
+class AdequacyStep:
+    """The adequacy of the Vasicek model: Ljung-Box on its residuals, the ADF verdict's
+    agreement (``regression`` of the ADF test)."""
+
+    dt_s: float
+    ljung_box_lags: int
+    regression: str
+
+
+def adequacy_step(s: Settings) -> AdequacyStep:
+    return AdequacyStep(
+        dt_s=s.dt_s, ljung_box_lags=s.ou_robust.ljung_box_lags, regression=s.adf.regression
+    )
+
+
+@dataclass(frozen=True)
+class BatchStep:
+    """A per-run step of the analysis run per batch of runs (one rule per data set and
+    batch, ``{step}_{dataset}_{k}``, writing ``batches/{step}/{k}.parquet``).
+
+    ``reads`` names the per-run tables the step reads, in the order its function takes
+    them: ``canonical`` and the batch tables of earlier steps; ``settings`` builds its
+    settings from :class:`Settings` and the data set (``None``: the step takes none)."""
+
+    reads: tuple[str, ...]
+    settings: Callable[[Settings, str], Any]
+
+
+#: the per-run steps 2-5, in order (the science of each: :data:`wavetime.pipeline.batch.RUN_STEPS`)
+BATCH_STEPS: dict[str, BatchStep] = {
+    "newell": BatchStep(("canonical",), lambda s, d: newell_step(s)),
+    "wave_travel_time": BatchStep(("canonical", "newell"), wave_travel_time_step),
+    "adf_vasicek": BatchStep(("wave_travel_time",), lambda s, d: adf_vasicek_step(s)),
+    "ou_robust": BatchStep(("wave_travel_time", "canonical", "newell"), ou_robust_step),
+    "ou_by_interval": BatchStep(("wave_travel_time",), lambda s, d: ou_by_interval_step(s)),
+    "adequacy": BatchStep(("wave_travel_time",), lambda s, d: adequacy_step(s)),
+}
+
+
+def batch_step_settings(s: Settings, step: str, dataset: str) -> Any:
+    """The settings of one batch step for one data set."""
+    return BATCH_STEPS[step].settings(s, dataset)
+
+
+@dataclass(frozen=True)
+class TrajectoryCalibrationStep:
+    """Figs. 12-13, the stochastic trajectory calibration of one run's pairs (eq. 28-29);
+    which data sets are calibrated is the rule's inputs, not a setting of the step."""
+
+    n_runs: int
+    bounds: ModelBounds
+    ga: GA
+
+
+def trajectory_calibration_step(s: Settings) -> TrajectoryCalibrationStep:
+    t = s.trajectory_calibration
+    return TrajectoryCalibrationStep(n_runs=t.n_runs, bounds=t.bounds, ga=t.ga)

@@ -1,4 +1,4 @@
-"""Rule stationarity_gather: the dataset's adf.parquet and vasicek.parquet."""
+"""Rule adf_vasicek_gather: the data set's adf.parquet and vasicek.parquet."""
 
 import pandas as pd
 
