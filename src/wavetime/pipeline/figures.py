@@ -72,8 +72,7 @@ def pair_windows(
         t = g["time_s"].to_numpy()
         tau = g["tau_tilde_s"].to_numpy()
         vl = speeds[int(follower) - 1].reindex(t).to_numpy()
-        edges = np.arange(t[0], t[-1] + 1e-9, window_s)
-        for a, b in zip(edges[:-1], edges[1:], strict=True):
+        for a, b in _defined_windows(t, tau, window_s):
             m = (t >= a) & (t < b)
             if m.sum() < 2 or not np.isfinite(tau[m]).all():
                 continue
@@ -94,6 +93,24 @@ def pair_windows(
                 }
             )
     return pd.DataFrame(rows, columns=WINDOW_COLUMNS)
+
+
+def _defined_windows(t: np.ndarray, tau: np.ndarray, window_s: float) -> list[tuple[float, float]]:
+    """Consecutive windows ``[a, a + window_s)`` inside each stretch where τ̃ is defined.
+
+    τ̃ (eq. 4) is undefined at a series' start, until the leader has passed the follower's
+    position, and wherever the leader has not; so each window starts at the first sample of
+    a stretch of defined τ̃ (not at the series' first sample) and ends within it.
+    """
+    idx = np.flatnonzero(np.isfinite(tau))
+    if not idx.size:
+        return []
+    cut = np.flatnonzero(np.diff(idx) > 1)
+    out = []
+    for s, e in zip(np.r_[idx[0], idx[cut + 1]], np.r_[idx[cut], idx[-1]], strict=True):
+        edges = np.arange(t[s], t[e] + 1e-9, window_s)
+        out += [(float(a), float(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+    return out
 
 
 _PAIR = ["dataset", "run", "follower"]

@@ -95,6 +95,21 @@ def _wrap(text: str, width_in: float, fontsize: float) -> str:
     return re.sub("\x00(\\d+)\x00", lambda m: parts[int(m.group(1))], out)
 
 
+def _wrap_panel_title(text: str, width_in: float, fontsize: float) -> str:
+    """Wrap a panel title to ``width_in`` inches, breaking after spaces, ``_`` and ``-``
+    (a run name such as ``export_peachtree_p1_f1234_l1230_t5678`` has no spaces), so the
+    titles of neighbouring panels never run into each other."""
+    chars = max(12, int(width_in * 72.0 / (0.6 * fontsize)))
+    lines, cur = [], ""
+    for tok in re.split(r"(?<=[ _-])", text):
+        if cur and len(cur) + len(tok.rstrip()) > chars:
+            lines.append(cur.rstrip())
+            cur = ""
+        cur += tok
+    lines.append(cur.rstrip())
+    return "\n".join(line for line in lines if line)
+
+
 def _check_title(title: Any, who: str) -> str:
     if not isinstance(title, str) or not title.strip():
         raise input_error(

@@ -40,6 +40,7 @@ from ._shared import (
     _speed_norm,
     _style,
     _suptitle,
+    _wrap_panel_title,
 )
 
 
@@ -236,14 +237,32 @@ def fig10_platoon(
             ls="--",
             label="simulation",
         )
-        _style(a1, "car number (–)", "speed std (m/s)", f"({tag}1) {p['label']}")
+        # each title wrapped to its column (row 3 is narrowed by the colour bar): titles of
+        # neighbouring panels never run into each other
+        width = 3.7 - 1.2 / k
+        _style(
+            a1,
+            "car number (–)",
+            "speed std (m/s)",
+            _wrap_panel_title(f"({tag}1) {p['label']}", width, FS_TITLE),
+        )
         _legend(a1, loc="upper left")
         a2.plot(t_emp, l_emp, color=OKABE_ITO["blue"], lw=1.1, label="empirical")
         a2.plot(t, l_sim, color=OKABE_ITO["vermillion"], lw=1.1, ls="--", label="simulation")
-        _style(a2, TIME_LABEL, "platoon length (m)", f"({tag}2) platoon length")
+        _style(
+            a2,
+            TIME_LABEL,
+            "platoon length (m)",
+            _wrap_panel_title(f"({tag}2) platoon length", width, FS_TITLE),
+        )
         _legend(a2, loc="best")
         _draw_spatiotemporal(a3, p["traj"], norm, _SPEED_CMAP)
-        _style(a3, TIME_LABEL, "position (m)", f"({tag}3) simulated spatiotemporal diagram")
+        _style(
+            a3,
+            TIME_LABEL,
+            "position (m)",
+            _wrap_panel_title(f"({tag}3) simulated spatiotemporal diagram", width - 0.6, FS_TITLE),
+        )
     cb = fig.colorbar(ScalarMappable(norm=norm, cmap=_SPEED_CMAP), ax=list(axes[2, :]), shrink=0.9)
     cb.set_label(SPEED_LABEL, fontsize=FS_LABEL)
     cb.ax.tick_params(labelsize=FS_TICK)
