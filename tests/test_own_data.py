@@ -386,22 +386,37 @@ def test_fig10_shows_at_most_four_runs_of_a_set():
     assert [p["label"] for p in panels] == [f"set r{i}" for i in range(4)]
 
 
-def test_platoon_calibration_of_a_set_whose_runs_were_all_excluded_says_so():
+def test_platoon_calibration_of_a_set_with_no_usable_run_says_why():
     from wavetime.pipeline import platoon_calibration_experiment
 
     empty = wio.empty_canonical()
-    with pytest.raises(WavetimeInputError, match="every one excluded at ingest"):
-        platoon_calibration_experiment(
-            [empty, empty],
-            name="mine",
-            window_start_s=20.0,
-            bounds={},
-            n_runs=2,
-            ga={},
-            seed=1,
-            dt_s=0.1,
-            l_veh_m=5.0,
-        )
+    t = np.round(np.arange(401) * 0.1, 9)  # a queue: the follower stands still throughout
+    queue = pd.DataFrame(
+        {
+            "run": "queue",
+            "vehicle": np.repeat([1, 2, 3], t.size),
+            "time_s": np.tile(t, 3),
+            "position_m": np.r_[100.0 + 0.01 * t, np.full(t.size, 92.0), np.full(t.size, 84.0)],
+            "speed_mps": np.r_[np.full(t.size, 0.01), np.zeros(t.size), np.zeros(t.size)],
+        }
+    )
+    out = platoon_calibration_experiment(
+        [empty, queue],
+        name="mine",
+        window_start_s=20.0,
+        bounds={},
+        n_runs=2,
+        ga={},
+        seed=1,
+        dt_s=0.1,
+        l_veh_m=5.0,
+    )
+    assert out["note"].startswith("platoon_calibration set mine: no run usable for eq. 27")
+    assert "a run excluded at ingest" in out["note"]
+    assert "run queue:" in out["note"] and "a constant speed in the window" in out["note"]
+    assert len(out["left_out"]) == 2
+    for key in ("table3", "std_profile", "length_series", "example"):
+        assert out[key].empty and len(out[key].columns) > 2
 
 
 # ----------------------------------------------------------------- Snakemake runs

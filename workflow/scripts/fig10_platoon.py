@@ -3,7 +3,7 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import save_png, write_parquet
+from wavetime.meta import read_metadata, save_png, write_parquet
 from wavetime.pipeline import platoon_panels
 from wavetime.plots import fig10_platoon
 
@@ -15,7 +15,8 @@ with user_errors(snakemake.log[0]):
         pd.read_parquet(snakemake.input.example),
         snakemake.params.pset,
     )
-    write_parquet(std, snakemake.output.parquet)
+    note = read_metadata(snakemake.input.std_profile).get("note")  # no run usable: why
+    write_parquet(std, snakemake.output.parquet, extra={"note": note} if note else None)
     n_runs = std["run"].nunique()
     shown = f"; {len(panels)} of its {n_runs} runs shown" if len(panels) < n_runs else ""
     save_png(
@@ -23,6 +24,7 @@ with user_errors(snakemake.log[0]):
             panels,
             "Fig. 10 — platoon oscillations, model calibrated by eq. 27 "
             f"({snakemake.params.pset}{shown})",
+            note=note if not panels else None,
         ),
         snakemake.output.png,
     )

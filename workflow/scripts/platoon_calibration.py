@@ -1,5 +1,7 @@
 """Rule platoon_calibration: one stochastic-model parameter set for a set of runs (eq. 27)."""
 
+import sys
+
 import pandas as pd
 
 from wavetime.errors import user_errors
@@ -22,10 +24,16 @@ with user_errors(snakemake.log[0]):
         l_veh_m=p.l_veh_m,
         threads=snakemake.threads,
     )
+    # runs eq. 27 cannot use are left out with their reason; a set with none says so (note)
+    extra = {"note": out["note"], "left_out": out["left_out"]} if out["left_out"] else None
+    for line in out["left_out"]:
+        print(f"wavetime: note: platoon_calibration {pset}: left out {line}", file=sys.stderr)
+    if out["note"]:
+        print(f"wavetime: note: {out['note']}", file=sys.stderr)
     for key, path in [
         ("table3", snakemake.output.table),
         ("std_profile", snakemake.output.std_profile),
         ("length_series", snakemake.output.length),
         ("example", snakemake.output.example),
     ]:
-        write_parquet(out[key], path, params=dict(p))
+        write_parquet(out[key], path, params=dict(p), extra=extra)

@@ -3,14 +3,23 @@
 import pandas as pd
 
 from wavetime.errors import user_errors
-from wavetime.meta import save_png, write_parquet
+from wavetime.meta import read_metadata, save_png, write_parquet
 from wavetime.pipeline import table3_frames
 from wavetime.plots import render_table
 
 with user_errors(snakemake.log[0]):
-    ours = pd.concat([pd.read_parquet(f) for f in snakemake.input], ignore_index=True)
+    frames = [pd.read_parquet(f) for f in snakemake.input]
+    ours = pd.concat([f for f in frames if len(f)] or frames[:1], ignore_index=True)
     table, shown, notes = table3_frames(snakemake.params.paper, ours)
-    write_parquet(table, snakemake.output.parquet, params=dict(snakemake.params))
+    # a set with no run usable for eq. 27 has no row: its note says why
+    left = [n for f in snakemake.input if (n := read_metadata(f).get("note"))]
+    notes = "; ".join([x for x in (notes, *left) if x])
+    write_parquet(
+        table,
+        snakemake.output.parquet,
+        params=dict(snakemake.params),
+        extra={"notes": left} if left else None,
+    )
     save_png(
         render_table(
             shown,

@@ -238,32 +238,35 @@ def platoon_calibration_experiment(
     Each run's targets (speed std per vehicle, mean platoon length) are taken from
     ``window_start_s`` to the end (:func:`wavetime.calibration.platoon_targets`); the model
     is driven by the recorded leader (:func:`wavetime.calibration.calibrate_platoon`). Runs
-    excluded at ingest (empty canonical tables) are left out.
+    excluded at ingest (empty canonical tables) are left out, and so are runs eq. 27 cannot
+    use (no sample after ``window_start_s``, a vehicle at constant speed in the window, ...:
+    :func:`~wavetime.calibration.platoon_targets` refuses them), each with its reason.
 
     Returns
     -------
     dict
         ``table3`` (one row: ``set, vmax_mps, a_mps2, tau_s, sigma_tilde_s, s0_m,
         tau_tilde_max_s, w_mps, objective, n_runs_data, n_vehicles, n_evals``),
-        ``std_profile``, ``length_series``, ``example`` (a simulated run, canonical table).
+        ``std_profile``, ``length_series``, ``example`` (a simulated run, canonical table),
+        ``left_out`` (one line per run left out, with its reason) and ``note`` (None, or,
+        when no run is usable, the one-line reason; the tables are then empty).
     """
     from ..calibration import PARAM_NAMES, calibrate_platoon, platoon_targets
-    from ..errors import input_error
+    from ..errors import WavetimeInputError
     from ..ga import GAConfig
 
-    runs = []
+    runs, left_out = [], []
     for c in canons:
         if not len(c):  # a run excluded at ingest (reader.on_bad_input: exclude)
+            left_out.append("a run excluded at ingest")
             continue
         t_end = float(c["time_s"].max())
-        runs.append(platoon_targets(c, window=(window_start_s, t_end)))
+        try:
+            runs.append(platoon_targets(c, window=(window_start_s, t_end)))
+        except WavetimeInputError as exc:  # this run cannot enter eq. 27; the others can
+            left_out.append(f"run {c['run'].iloc[0]}: {exc}")
     if not runs:
-        raise input_error(
-            f"platoon_calibration.sets.{name}",
-            "runs",
-            f"{len(canons)} run(s), every one excluded at ingest",
-            "at least one run with data",
-        )
+        return _no_platoon_calibration(name, len(canons), window_start_s, left_out)
     res = calibrate_platoon(
         runs,
         bounds=_bounds(bounds),
@@ -289,7 +292,56 @@ def platoon_calibration_experiment(
         "std_profile": res.std_profile,
         "length_series": res.length_series,
         "example": res.simulated_example,
+        "left_out": left_out,
+        "note": None,
     }
+
+
+#: the columns of the platoon calibration's outputs (:func:`platoon_calibration_experiment`)
+PLATOON_COLUMNS = {
+    "table3": (
+        "set",
+        "vmax_mps",
+        "a_mps2",
+        "tau_s",
+        "sigma_tilde_s",
+        "s0_m",
+        "tau_tilde_max_s",
+        "w_mps",
+        "objective",
+        "n_runs_data",
+        "n_vehicles",
+        "n_evals",
+    ),
+    "std_profile": ("run", "vehicle", "speed_std_emp_mps", "speed_std_sim_mps"),
+    "length_series": (
+        "run",
+        "time_s",
+        "in_window",
+        "platoon_length_emp_m",
+        "platoon_length_sim_mean_m",
+        "platoon_length_sim_q05_m",
+        "platoon_length_sim_q95_m",
+    ),
+    "example": ("run", "vehicle", "time_s", "position_m", "speed_mps"),
+}
+
+
+def _no_platoon_calibration(
+    name: str, n_runs: int, window_start_s: float, left_out: list[str]
+) -> dict[str, Any]:
+    """The outputs of a set with no run eq. 27 can use: empty tables and a one-line note."""
+    note = (
+        f"platoon_calibration set {name}: no run usable for eq. 27 (window from "
+        f"{window_start_s:g} s), {n_runs} run(s) left out: " + "; ".join(left_out)
+    )
+    dtype: dict[str, Any] = {"set": object, "run": object, "n_vehicles": object}
+    dtype |= {"in_window": bool, "vehicle": "int64", "n_runs_data": "int64", "n_evals": "int64"}
+    out: dict[str, Any] = {
+        key: pd.DataFrame({c: pd.Series([], dtype=dtype.get(c, float)) for c in cols})
+        for key, cols in PLATOON_COLUMNS.items()
+    }
+    return out | {"left_out": left_out, "note": note}
 
 
 def trajectory_calibration_run(

@@ -33,6 +33,7 @@ from ._shared import (
     _freeze_layout,
     _legend,
     _new_figure,
+    _note_figure,
     _panel_list,
     _require_frame,
     _require_keys,
@@ -166,6 +167,7 @@ def fig10_platoon(
     title: str,
     *,
     speed_range_mps: tuple[float, float] | None = None,
+    note: str | None = None,
 ) -> Figure:
     """Fig. 10 — platoon simulations vs the 25-car experiment, one column per leader speed.
 
@@ -186,6 +188,9 @@ def fig10_platoon(
         Figure title; prefixed with "Fig. 10 — " if it does not start so.
     speed_range_mps
         Colour-scale limits of row 3; default 0 … ceil(max simulated speed).
+    note
+        With no panels: the one-line reason, drawn in place of the panels (a set with no
+        run usable for eq. 27).
 
     Returns
     -------
@@ -193,7 +198,9 @@ def fig10_platoon(
     """
     who = "fig10_platoon input"
     title = _artefact_title("Fig. 10", title, who)
-    panels = _panel_list(panels, who, max_n=4)
+    panels = _panel_list(panels, who, min_n=0 if note else 1, max_n=4)
+    if not panels:
+        return _note_figure(title, str(note))
     keys = (
         "label",
         "vehicle",

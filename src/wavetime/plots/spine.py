@@ -30,6 +30,7 @@ from ._shared import (
     _grid,
     _legend,
     _new_figure,
+    _note_figure,
     _panel_list,
     _require_frame,
     _require_keys,
@@ -38,7 +39,6 @@ from ._shared import (
     _style,
     _suptitle,
     _vehicle_colors,
-    _wrap,
 )
 
 # Symbol and unit of the Vasicek parameters of Eq. (7) (xi is dimensionless).
@@ -174,16 +174,6 @@ def fig_tau_tilde_pairs(
         _legend(ax2, [h1, h2, h3], loc="best")  # on the twin: it is drawn last, so on top
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_axis_off()
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
-
-
-def _note_figure(title: str, note: str) -> Figure:
-    """A figure with no panel: its title and, in place of the panels, why there are none."""
-    fig = _new_figure(9.0, 2.6)
-    ax = fig.subplots()
-    ax.set_axis_off()
-    ax.text(0.5, 0.5, _wrap(note, 8.0, FS_LABEL), ha="center", va="center", fontsize=FS_LABEL)
     _suptitle(fig, title)
     return _freeze_layout(fig)
 
