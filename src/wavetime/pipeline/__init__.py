@@ -32,6 +32,7 @@ from .figures import (
     window_series,
 )
 from .model_half import (
+    PLATOON_COLUMNS,
     bottleneck_experiment,
     model_params,
     pick_trajectory_examples,
@@ -128,6 +129,7 @@ __all__ = [
     "bottleneck_experiment",
     "ssa_experiment",
     "platoon_calibration_experiment",
+    "PLATOON_COLUMNS",
     "trajectory_calibration_run",
     "pick_trajectory_examples",
     "trajectory_band_frames",
