@@ -226,13 +226,11 @@ def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(
     assert len(land) == 9 * len(runs) and set(land["run"]) == set(runs)
 
 
-def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp_path):
-    """A track file the reader refuses (a non-numeric v_Vel on line 51) is listed as its one
-    run; its ingest stops with the reader's message, or under on_bad_input: exclude writes
-    that run empty with the message, in its canonical table and in the bundle, which
-    the batch steps and the input summary carry."""
+def test_a_track_file_fault_stops_its_ingest_or_costs_only_what_it_touches(small_file, tmp_path):
+    """A track file with a fault (a non-numeric v_Vel on line 51) is listed by its pieces as
+    under exclude; its ingest stops with the reader's line under stop (nothing written), or
+    under exclude writes every listed piece, the row left out counted by its code."""
     from wavetime.errors import WavetimeInputError
-    from wavetime.pipeline.batch import ingest_records
 
     good, _ = small_file
     lines = good.read_text().splitlines()
@@ -242,24 +240,52 @@ def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp
     lines[50] = ",".join(cells)
     bad = tmp_path / "bad_section.csv"
     bad.write_text("\n".join(lines) + "\n")
+    clean, _ = batch.track_runs(good, "ngsim", LIMITS)
+    runs, summary = batch.track_runs(bad, "ngsim", LIMITS)
+    assert summary["faults"] == {"non_numeric": 1}
+    untouched = {r.replace("section_", "") for r in clean} & {
+        r.replace("bad_section_", "") for r in runs
+    }
+    assert len(runs) >= 1 and len(untouched) >= len(clean) - 1  # the rest goes on
+    canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
+    bundle = str(tmp_path / "bundle.parquet")
+    stop = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
+    with pytest.raises(WavetimeInputError, match=r"bad_section\.csv: line 51, column 'v_Vel'"):
+        split_tracks(bad, runs, canon, stop, {bundle: runs})
+    assert not any(os.path.exists(c) for c in canon) and not os.path.exists(bundle)
+    split_tracks(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
+    assert all(len(pd.read_parquet(c)) for c in canon)
+    assert read_metadata(canon[0])["pairing"]["faults"] == {"non_numeric": 1}
+
+
+def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp_path):
+    """A track file the reader refuses as a whole (no Preceding column) is listed as its one
+    run; its ingest stops with the reader's message, or under on_bad_input: exclude writes
+    that run empty with the message, in its canonical table and in the bundle, which
+    the batch steps and the input summary carry."""
+    from wavetime.errors import WavetimeInputError
+    from wavetime.io import rejection_reason
+    from wavetime.pipeline.batch import ingest_records
+
+    good, _ = small_file
+    bad = tmp_path / "bad_section.csv"
+    bad.write_text(good.read_text().replace("Preceding", "Precedin", 1))
     runs, summary = batch.track_runs(bad, "ngsim", LIMITS)
     assert runs == ["bad_section"] and summary == {"kept": 0, "rejected": 1}
     canon = [str(tmp_path / "c" / "bad_section.parquet")]
     bundle = str(tmp_path / "bundle.parquet")
     stop = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
-    with pytest.raises(WavetimeInputError, match=r"bad_section\.csv: line 51, column 'v_Vel'"):
+    with pytest.raises(WavetimeInputError, match=r"bad_section\.csv: column 'Preceding'"):
         split_tracks(bad, runs, canon, stop, {bundle: runs})
     assert not os.path.exists(canon[0]) and not os.path.exists(bundle)
     split_tracks(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
     assert pd.read_parquet(canon[0]).empty
-    assert "line 51" in read_metadata(canon[0])["rejected"]
+    assert "Precedin" in read_metadata(canon[0])["rejected"]
     recs = ingest_records([bundle])
-    assert [r["run"] for r in recs] == ["bad_section"] and "line 51" in recs[0]["rejected"]
-    from wavetime.io import rejection_reason
-
-    assert rejection_reason(recs[0]["rejected"]) == "non-numeric cell"  # its code, carried
+    assert [r["run"] for r in recs] == ["bad_section"] and "Precedin" in recs[0]["rejected"]
+    assert rejection_reason(recs[0]["rejected"]) == "missing column"  # its code, carried
     # what the batch steps get from the bundle: the empty run and its rejection, carried into
     # every batch table it writes (as for a refused run file)
     ((run, table, rejected, source),) = batch._canonical_inputs(runs, {"bundle": [bundle]})
     assert run == "bad_section" and table.empty and source.startswith(str(bad))
-    assert len(rejected) == 1 and "line 51" in rejected[0]
+    assert len(rejected) == 1 and "Precedin" in rejected[0]

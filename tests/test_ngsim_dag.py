@@ -164,12 +164,12 @@ def test_same_bytes_whatever_the_batch_size_and_cores(tmp_path):
         assert [k for k in want if want[k] != got[k]] == [], key
 
 
-def test_default_target_with_a_refused_file_excluded(tmp_path):
-    """An NGSIM data set alone, one of its two files refused (a non-numeric v_Vel), under
-    ``on_bad_input: exclude``: the default target (every table and figure) completes. The
-    refused file is one excluded run, counted in the summary; the figure picks avoid it;
-    Figs. 4-7 say that no 60 s window exists (the pieces last 30-60 s); Fig. 10 shows 4 of
-    the set's runs."""
+def test_default_target_with_a_faulty_file_excluded(tmp_path):
+    """An NGSIM data set alone, one of its two files with a fault (a non-numeric v_Vel),
+    under ``on_bad_input: exclude``: the default target (every table and figure) completes.
+    The fault costs only the row (the pieces that touch it), counted in the summary by its
+    reason; Figs. 4-7 say that no 60 s window exists (the pieces last 30-60 s); Fig. 10
+    shows 4 of the set's runs."""
     wd = make_workdir(tmp_path / "wd")
     folder = wd / "data" / "ngsim"
     folder.mkdir(parents=True)
@@ -201,11 +201,18 @@ def test_default_target_with_a_refused_file_excluded(tmp_path):
     proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=1800)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
-    assert "ngsim: 7 run(s) read, 6 kept, 1 excluded (1 non-numeric cell)" in out
-    assert "'run': 'bad'" not in out  # no default pick is the excluded run
+    from wavetime.io import pairs_from_tracks, read_ngsim_tracks
+
+    n = sum(
+        int(pairs_from_tracks(read_ngsim_tracks(f, on_bad_input="exclude")).summary["kept"])
+        for f in (folder / "good.csv", folder / "bad.csv")
+    )
+    assert 11 <= n <= 12  # 6 pieces each, the bad row costs at most the one it touches
+    assert f"ngsim: {n} run(s) read, {n} kept, 0 excluded" in out
+    assert "left out under exclude: 1 non-numeric cell" in out
     res = wd / RESULTS
     assert pd.read_parquet(res / "figures" / "pair_windows.parquet").empty
     assert pd.read_parquet(res / "tables" / "table1.parquet").shape[0] > 0
     for fig in ("fig04", "fig07", "fig10", "fig14"):
         assert (res / "figures" / f"{fig}.png").stat().st_size > 0
-    assert pd.read_parquet(res / "figures" / "fig10.parquet")["run"].nunique() == 6
+    assert pd.read_parquet(res / "figures" / "fig10.parquet")["run"].nunique() == n

@@ -79,6 +79,10 @@ $defs:
       max_jump_m: {$ref: "#/$defs/posnum"}
       max_position_gap_s: {$ref: "#/$defs/posnum"}
       vehicles: {type: array, items: {type: integer, minimum: 1}, minItems: 2}
+      vehicles_by_run:
+        description: "OpenACC: run -> the vehicles of that file to read (over vehicles:)"
+        type: object
+        additionalProperties: {type: array, items: {type: integer, minimum: 1}, minItems: 2}
       time_windows_s:
         description: "run -> [start, end] (s after the file's first row) to read"
         type: object
@@ -96,7 +100,12 @@ $defs:
           min_vehicles: {type: integer, minimum: 2}
           max_step_error_m: {$ref: "#/$defs/posnum"}
           max_backward_m: {type: number, minimum: 0}
+          negative_speed_tol_mps: {type: number, minimum: 0}
+          stationary_speed_mps: {type: number, minimum: 0}
           on_bad_input: {type: string, enum: [stop, exclude]}
+          split_at_gaps:
+            description: "cut a run around a gap longer than max_gap_s (OpenACC: a GNSS dropout longer than max_position_gap_s; a vehicle missing keeps the pairs ahead) and keep every piece of at least min_duration_s as its own run {run}_t{first step}"
+            type: boolean
           split_at_jumps:
             description: "cut a run at a position jump (or backward move) and keep its longest piece, instead of stopping"
             type: boolean
@@ -128,6 +137,16 @@ properties:
       min_vehicles: {type: integer, minimum: 2, default: 2}
       max_step_error_m: {$ref: "#/$defs/posnum", default: 5.0}
       max_backward_m: {type: number, minimum: 0, default: 0.1}
+      negative_speed_tol_mps:
+        description: "speeds in [-this, 0) (GNSS noise at standstill) are set to 0 and counted; below it the run is refused"
+        type: number
+        minimum: 0
+        default: 0.5
+      stationary_speed_mps:
+        description: "a pair whose leader's mean speed is below this (a queue at a signal) is left out at ingest and counted; 0 keeps it"
+        type: number
+        minimum: 0
+        default: 1.0
       on_bad_input: {type: string, enum: [stop, exclude], default: stop}
   datasets:
     type: object

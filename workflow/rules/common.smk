@@ -73,7 +73,11 @@ try:
     RUNS = discover_runs(config, os.getcwd(), _CONFIG_SOURCE, _list_file_runs)
     _refused = refused_runs(config, os.getcwd())
     for _note in resolve_dataset_defaults(
-        config, RUNS, _REMOVED.get("datasets", []), _refused
+        config,
+        RUNS,
+        _REMOVED.get("datasets", []),
+        _refused,
+        removed_sets=_REMOVED.get("platoon_calibration.sets", []),
     ):
         print(f"wavetime: note: {_note}", file=sys.stderr)
     check_references(config, RUNS, _CONFIG_SOURCE)
@@ -188,10 +192,15 @@ def batch_reader_params(dataset, runs):
     each run's): the data set's, and the OpenACC time windows of the batch's runs."""
     ds = S.datasets[dataset]
     windows = ds.time_windows_s if ds.format == "openacc" else {}
-    return {
+    chosen = ds.vehicles_by_run if ds.format == "openacc" else {}
+    out = {
         "base": reader_params(dataset, None),
         "windows": {r: list(windows[r]) for r in runs if windows.get(r) is not None},
     }
+    vehicles = {r: list(chosen[r]) for r in runs if chosen.get(r) is not None}
+    if vehicles:  # only when set: the ingest's params (config_hash) are otherwise as before
+        out["vehicles"] = vehicles
+    return out
 
 
 def analysis_outputs():
@@ -229,6 +238,34 @@ def table_outputs():
     ]
 
 
+def _file_summaries():
+    """Per data set, the listing summaries of its files of many runs (the sidecars in
+    {results_dir}/.pieces/{dataset}): pieces dropped as short, stationary pieces, faults
+    left out, files that yield no run, the periods/locations of an NGSIM export."""
+    import json
+    from pathlib import Path
+
+    from wavetime.workflow.discovery import pieces_dir
+
+    out = {}
+    for ds in DATASETS:
+        folder = pieces_dir(config, os.getcwd(), ds)
+        d = S.datasets[ds]
+        names = {f.name for f in Path(d.path).glob(d.pattern)}
+        recs = []
+        for side in sorted(folder.glob("*.json")) if folder.is_dir() else []:
+            name = side.name.removesuffix(".json")
+            if name in names:
+                try:
+                    summary = json.loads(side.read_text()).get("summary") or {}
+                except (OSError, ValueError):
+                    continue
+                recs.append({"file": name, **summary})
+        if recs:
+            out[ds] = recs
+    return out
+
+
 def _rejection_summary():
     """The end-of-run lines: per data set, runs read, kept, excluded by reason."""
     # after the run only: the readers' summary and the tables' metadata (pyarrow)
@@ -240,7 +277,7 @@ def _rejection_summary():
         recs = ingest_records([p for p in canonical_inputs(ds) if os.path.exists(p)])
         if recs:
             records[ds] = recs
-    lines = rejection_summary(records)
+    lines = rejection_summary(records, _file_summaries())
     if lines:
         print("wavetime: input summary (runs read at ingest):", file=sys.stderr)
         for line in lines:

@@ -170,9 +170,16 @@ rule table3:
 
 rule fig10_platoon:
     input:
-        std_profile=f"{R}/model/platoon_calibration/{PSETS[0]}_std_profile.parquet",
-        length=f"{R}/model/platoon_calibration/{PSETS[0]}_length.parquet",
-        example=f"{R}/model/platoon_calibration/{PSETS[0]}_example.parquet",
+        # no set (every one removed with null): the figure says so
+        **(
+            {
+                "std_profile": f"{R}/model/platoon_calibration/{PSETS[0]}_std_profile.parquet",
+                "length": f"{R}/model/platoon_calibration/{PSETS[0]}_length.parquet",
+                "example": f"{R}/model/platoon_calibration/{PSETS[0]}_example.parquet",
+            }
+            if PSETS
+            else {}
+        ),
     output:
         png=report(
             f"{R}/figures/fig10.png",
@@ -189,7 +196,7 @@ rule fig10_platoon:
     conda:
         "../../envs/environment.yaml"
     params:
-        pset=PSETS[0],
+        pset=PSETS[0] if PSETS else None,
     script:
         "../scripts/fig10_platoon.py"
 

@@ -110,6 +110,9 @@ class _Faults:
     zeroed: int = 0
     #: source lines of the rows left out (a hole they open is not counted again)
     dropped: list[np.ndarray] = field(default_factory=list)
+    #: ``Vehicle_ID * 2^32 + Frame_ID`` of the rows left out (a leader absent there is
+    #: that row's fault, not a second one)
+    dropped_keys: list[np.ndarray] = field(default_factory=list)
     #: the first row's period clock (frames): ``clock`` is stored relative to it
     clock_base: float | None = None
 
@@ -471,6 +474,9 @@ def _track_chunk(
     keep = ~bad
     if bad.any():
         faults.dropped.append(lines[bad])
+        v, f = values["vehicleid"][bad], values["frameid"][bad]
+        ok = np.isfinite(v) & np.isfinite(f)
+        faults.dropped_keys.append(v[ok].astype(np.int64) * 2**32 + f[ok].astype(np.int64))
     parts["vid"].append(values["vehicleid"][keep].astype(np.int64))
     parts["frame"].append(values["frameid"][keep].astype(np.int64))
     parts["lane"].append(values["laneid"][keep].astype(np.int64))
@@ -720,6 +726,7 @@ def _duplicates(p: Path, c: dict[str, np.ndarray], faults: _Faults) -> None:
         ) + int(bad_ids.size)
     if bad.any():
         faults.dropped.append(c["line"][bad])
+        faults.dropped_keys.append(c["vid"][bad] * 2**32 + c["frame"][bad])
     _select(c, ~(drop | bad))
 
 
@@ -879,7 +886,10 @@ def _absent_leaders(
             "the pair there)",
             reason=Reason.LEADER_ABSENT,
         )
+    if faults.dropped_keys:  # the leader's row was left out: counted as that row's fault
+        gone = np.concatenate(faults.dropped_keys)
+        absent &= ~np.isin(lead * 2**32 + frame, gone)
     starts = absent & ~np.r_[False, absent[:-1] & _same_record(c)]
-    faults.counts[Reason.LEADER_ABSENT.value] = faults.counts.get(
-        Reason.LEADER_ABSENT.value, 0
-    ) + int(starts.sum())
+    if starts.any():
+        code = Reason.LEADER_ABSENT.value
+        faults.counts[code] = faults.counts.get(code, 0) + int(starts.sum())

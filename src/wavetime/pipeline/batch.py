@@ -83,11 +83,16 @@ def _read_with(path: str | Path, reader: Mapping[str, Any]) -> tuple[pd.DataFram
 
 
 def _warn_excluded(message: str) -> None:
-    """The one warning line of a run left out under ``reader.on_bad_input: exclude``."""
-    print(
-        f"wavetime: warning: run excluded (reader.on_bad_input: exclude): {message}",
-        file=sys.__stderr__,
+    """The one warning line of a run left out under ``reader.on_bad_input: exclude`` (or,
+    under either policy, a stationary run: a note, not a fault)."""
+    from ..errors import Reason, reason_of
+
+    why = (
+        "stationary pair, reader.stationary_speed_mps"
+        if reason_of(message) is Reason.STATIONARY
+        else "reader.on_bad_input: exclude"
     )
+    print(f"wavetime: warning: run excluded ({why}): {message}", file=sys.__stderr__)
 
 
 def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFrame, list[str]]:
@@ -393,14 +398,19 @@ def reader_of(reader: Mapping[str, Any], run: str) -> dict[str, Any]:
     window = reader.get("windows", {}).get(run)
     if window is not None:
         out["options"] = dict(out["options"]) | {"time_window_s": window}
+    chosen = reader.get("vehicles", {}).get(run)
+    if chosen is not None:  # this file's own vehicles (datasets.X.vehicles_by_run)
+        out["options"] = dict(out["options"]) | {"vehicles": chosen}
     return out
 
 
-def _read_tracks(path: str | Path, fmt: str, limits: Any) -> pd.DataFrame:
+def _read_tracks(
+    path: str | Path, fmt: str, limits: Any, on_bad_input: str = "stop"
+) -> pd.DataFrame:
     from ..io import read_highd, read_ngsim_tracks
 
-    if fmt == "ngsim":
-        return read_ngsim_tracks(path, limits=limits)
+    if fmt == "ngsim":  # an export's faults by rule: refused (stop) or left out (exclude)
+        return read_ngsim_tracks(path, limits=limits, on_bad_input=on_bad_input)
     if fmt == "highd":
         return read_highd(path, dt_s=limits.dt_s, limits=limits)
     raise ValueError(f"not a track format: {fmt!r}")
@@ -440,16 +450,23 @@ def track_runs(
     lim = ReaderLimits(**limits)
     if fmt in TRACK_FORMATS:
         try:
-            pieces = pairs_from_tracks(_read_tracks(path, fmt, lim), source=path, limits=lim)
+            # listed as under exclude (a fault costs only what it touches): under stop the
+            # file's ingest job then stops with the reader's line, nothing left behind
+            tracks = _read_tracks(path, fmt, lim, "exclude")
+            pieces = pairs_from_tracks(tracks, source=path, limits=lim, on_bad_input="exclude")
         except WavetimeInputError:
             return [run_name(path)], {"kept": 0, "rejected": 1}
         kept = pieces.pieces.loc[pieces.pieces["kept"], "run"]
         return sorted(str(r) for r in kept), dict(pieces.summary)
     reader = {"format": fmt, "limits": limits, "options": dict(options or {})}
-    tables, rejected, _ = _file_pieces(path, reader | {"on_bad_input": "exclude"})
+    tables, rejected, split = _file_pieces(path, reader | {"on_bad_input": "exclude"})
     if rejected:
         return [run_name(path)], {"kept": 0, "rejected": 1}
-    return sorted(tables), {"kept": len(tables), "rejected": 0}
+    summary = {"kept": len(tables), "rejected": 0}
+    dropped = len((split or {}).get("pieces_s") or []) - len(tables)
+    if dropped > 0:  # pieces shorter than min_duration_s (the input summary counts them)
+        summary["dropped_short"] = dropped
+    return sorted(tables), summary
 
 
 def _file_pieces(
@@ -502,8 +519,9 @@ def split_tracks(
         return _split_run_file(path, runs, outputs, reader, bundles)
     lim = ReaderLimits(**reader["limits"])
     try:
-        tracks = _read_tracks(path, reader["format"], lim)
-        pieces = pairs_from_tracks(tracks, source=path, limits=lim)
+        policy = reader["on_bad_input"]
+        tracks = _read_tracks(path, reader["format"], lim, policy)
+        pieces = pairs_from_tracks(tracks, source=path, limits=lim, on_bad_input=policy)
     except WavetimeInputError as exc:
         if reader["on_bad_input"] != "exclude":
             raise

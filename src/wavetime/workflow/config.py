@@ -203,6 +203,7 @@ def resolve_dataset_defaults(
     runs: Mapping[str, Mapping[str, str]],
     removed: Sequence[str],
     avoid: Mapping[str, set[str]] | None = None,
+    removed_sets: Sequence[str] = (),
 ) -> list[str]:
     """Point the sections that name a data set at the data sets present, in place.
 
@@ -213,7 +214,9 @@ def resolve_dataset_defaults(
     take the first run of the first data set of Table 1 (else the first data set);
     ``ssa.fit_datasets`` and ``trajectory_calibration.datasets`` that data set; a
     ``platoon_calibration`` set on a removed data set is dropped, and with none left one
-    set is made on the first OpenACC data set (a platoon; else the first data set). A
+    set is made on the first OpenACC data set (a platoon; else the first data set), unless
+    the config removed a set itself (``removed_sets``: ``platoon_calibration.sets.X:
+    null``), which then stays removed (Table 3 and Fig. 10 say there is no set). A
     reference to a data set that was never defined is left for :func:`check_references`.
     A run in ``avoid`` (:func:`refused_runs`: a refused file) is not picked while the data
     set has another.
@@ -282,7 +285,7 @@ def resolve_dataset_defaults(
         for k in dropped:
             del sets[k]
         if dropped:
-            if not sets:
+            if not sets and not removed_sets:  # a set the user removed (null) stays removed
                 sets[platoon] = {"dataset": platoon}
             notes.append(
                 f"platoon_calibration.sets: dropped {dropped} ({why}); sets now {sorted(sets)}"

@@ -86,7 +86,8 @@ def multi_run(config: Mapping[str, Any], dataset: str) -> bool:
     format (its leader-follower pieces), or ``keep_pieces: all`` (the pieces of each run
     cut at position jumps or leader changes, :func:`wavetime.io.validate_canonical`)."""
     ds = _dataset(config, dataset)
-    return ds.format in TRACK_FORMATS or keep_pieces(ds) == "all"
+    # split_at_gaps keeps every piece of a file cut at its gaps: a file of many runs too
+    return ds.format in TRACK_FORMATS or keep_pieces(ds) == "all" or bool(ds.reader.split_at_gaps)
 
 
 def pieces_dir(config: Mapping[str, Any], base: str | os.PathLike[str], dataset: str) -> Path:

@@ -164,11 +164,13 @@ class Reader:
     min_vehicles: int | None = _unset()
     max_step_error_m: float | None = _unset()
     max_backward_m: float | None = _unset()
+    negative_speed_tol_mps: float | None = _unset()
+    stationary_speed_mps: float | None = _unset()
     on_bad_input: str = "stop"
 
 
 #: data set ``reader:`` keys that are reader options, not :class:`wavetime.io.ReaderLimits`
-READER_OPTION_KEYS = ("split_at_jumps", "time_column", "keep_pieces")
+READER_OPTION_KEYS = ("split_at_jumps", "time_column", "keep_pieces", "split_at_gaps")
 
 #: OpenACC keys of a data set entry that are reader options
 OPENACC_OPTIONS = ("position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles")
@@ -186,10 +188,13 @@ class DatasetReader:
     min_vehicles: int | None = _unset()
     max_step_error_m: float | None = _unset()
     max_backward_m: float | None = _unset()
+    negative_speed_tol_mps: float | None = _unset()
+    stationary_speed_mps: float | None = _unset()
     on_bad_input: str | None = _unset()
     split_at_jumps: bool | None = _unset()
     keep_pieces: str | None = _unset()
     time_column: str | None = _unset()
+    split_at_gaps: bool | None = _unset()
 
 
 @dataclass(frozen=True)
@@ -218,6 +223,7 @@ class Dataset:
     max_position_gap_s: float | None = _unset()
     vehicles: tuple[int, ...] | None = _unset()
     time_windows_s: dict[str, tuple[float, float]] = field(default_factory=dict)
+    vehicles_by_run: dict[str, tuple[int, ...]] = field(default_factory=dict)
     reader: DatasetReader = field(default_factory=DatasetReader)
 
 
@@ -513,6 +519,9 @@ def read_settings(reader: Reader, ds: Dataset, dt_s: float, run: str | None = No
         window = ds.time_windows_s.get(run) if run is not None else None
         if window is not None:
             opts["time_window_s"] = list(window)
+        chosen = ds.vehicles_by_run.get(run) if run is not None else None
+        if chosen is not None:  # this file's own vehicles (over the data set's)
+            opts["vehicles"] = list(chosen)
     opts.update(reader_opts)
     return ReadSettings(ds.format, merged, opts, on_bad_input)
 
