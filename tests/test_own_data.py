@@ -328,6 +328,21 @@ def test_null_removes_any_shipped_entry_and_sections_follow_the_datasets_present
     assert len(notes) == 7 and all("removed" in n for n in notes)
 
 
+def test_a_platoon_set_removed_with_null_stays_removed():
+    cfg = _base_config()
+    for name in ("hefei", "vicolungo", "zalazone"):
+        cfg["datasets"][name] = None
+    cfg["datasets"]["peachtree"] = {"format": "ngsim", "path": "x", "pattern": "*.csv"}
+    cfg["platoon_calibration"]["sets"]["peachtree"] = None  # the set made in place: not wanted
+    removed = drop_null_entries(cfg)
+    runs = {"peachtree": {"a": "x/a.csv"}}
+    notes = resolve_dataset_defaults(
+        cfg, runs, removed["datasets"], removed_sets=removed["platoon_calibration.sets"]
+    )
+    assert cfg["platoon_calibration"]["sets"] == {}  # not put back
+    assert any("sets now []" in n for n in notes)
+
+
 def test_default_picks_avoid_a_run_that_stands_for_a_refused_file(tmp_path):
     """Figs. 3/8 and the SSA leader pick the first run of a data set, but not one that stands
     for a file refused when its pieces were listed (refused_runs: the listing sidecars)."""

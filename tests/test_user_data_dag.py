@@ -149,7 +149,13 @@ def test_default_target_on_an_ngsim_export_with_a_stationary_pair_finishes_with_
         queue.append(q)
     _write(pd.concat([rows, *queue], ignore_index=True), folder / "peachtree.csv")
     ds = {"format": "ngsim", "path": "data/ngsim", "pattern": "*.csv"}
-    cfg = _config(work, {"ngsim": ds}, tables={"table1": ["ngsim"], "table2": []})
+    # no suitable platoon window: eq. 27's targets start at 90 s, after every piece ends
+    cfg = _config(
+        work,
+        {"ngsim": ds},
+        tables={"table1": ["ngsim"], "table2": []},
+        platoon_calibration={"window_start_s": 90.0},
+    )
     proc = _run(work, "--configfile", "config/smoke.yaml", cfg)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
@@ -159,3 +165,75 @@ def test_default_target_on_an_ngsim_export_with_a_stationary_pair_finishes_with_
     for art in ("fig04", "fig07", "fig10", "fig14"):
         assert (res / "figures" / f"{art}.png").stat().st_size > 0
     assert (res / "tables" / "table3.png").stat().st_size > 0
+
+
+def _readme_exports_block() -> tuple[str, str]:
+    """The README's YAML block of files as they come, and its command."""
+    import re
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    section = text.split("## Your own data", 1)[1].split("\n## ", 1)[0]
+    blocks = [b for b in re.findall(r"```yaml\n(.*?)```", section, re.S) if "ngsim" in b]
+    command = re.search(r"`(snakemake -c2 --configfile exports\.yaml)`", section)
+    assert blocks and command, "the README's example of exports moved"
+    return blocks[0], command.group(1)
+
+
+def _gnss_drive(path: Path, seed: int, n_cars: int = 3, duration_s: float = 150.0) -> None:
+    """A GNSS platoon drive as a receiver logs it: Time, Speed<i>, Lat<i>, Lon<i> (degrees),
+    10 Hz, a curving road, 2 cm GNSS noise, car 2 without a fix for 8 s."""
+    rng = np.random.default_rng(seed)
+    t = np.round(np.arange(int(duration_s * 10) + 1) * 0.1, 1)
+    lat0, lon0, r = np.radians(45.0), np.radians(8.0), 6_371_008.8
+    cols = {"Time": 1000.0 + t}
+    for i in range(1, n_cars + 1):
+        ti = t - 1.5 * (i - 1)  # each car 1.5 s behind the one ahead (Newell)
+        v = 12.0 + 3.0 * np.sin(2 * np.pi * ti / 40.0)
+        s = 12.0 * ti - 3.0 * 40.0 / (2 * np.pi) * (np.cos(2 * np.pi * ti / 40.0) - 1) - 5.0 * i
+        heading = 0.3 + s / 2000.0
+        e, n = (
+            np.cumsum(np.r_[0, np.diff(s) * np.cos(heading[1:])]),
+            np.cumsum(np.r_[0, np.diff(s) * np.sin(heading[1:])]),
+        )
+        e, n = e + s[0] * np.cos(heading[0]), n + s[0] * np.sin(heading[0])
+        lat = np.degrees(lat0 + (n + rng.normal(0, 0.02, t.size)) / r)
+        lon = np.degrees(lon0 + (e + rng.normal(0, 0.02, t.size)) / (r * np.cos(lat0)))
+        if i == 2:
+            lat[600:680] = np.nan  # 8 s without a fix
+            lon[600:680] = np.nan
+        cols[f"Speed{i}"], cols[f"Lat{i}"], cols[f"Lon{i}"] = v, lat, lon
+    pd.DataFrame(cols).to_csv(path, index=False, float_format="%.9f", na_rep="")
+
+
+def test_the_readme_exports_example_runs_the_default_target_first_time(tmp_path):
+    block, command = _readme_exports_block()
+    work = make_workdir(tmp_path / "wd")
+    (work / "exports.yaml").write_text(block)  # exactly as printed
+    cfg = yaml.safe_load(block)
+    downloads = work / cfg["datasets"]["peachtree"]["path"]
+    drives = work / cfg["datasets"]["drives"]["path"]
+    downloads.mkdir()
+    drives.mkdir()
+    rows = pd.read_csv(
+        write_ngsim(
+            synthetic_ngsim(n_per_lane=4, n_cutins=1, seed=2), tmp_path / "s.csv", layout="dot"
+        )
+    )
+    both = [
+        rows.assign(Location="peachtree"),
+        rows.assign(Location="peachtree", Global_Time=rows.Global_Time + HOURS_3_MS),
+    ]
+    _write(pd.concat(both, ignore_index=True), downloads / "NGSIM_Vehicle_Trajectories.csv")
+    for k in (1, 2):
+        _gnss_drive(drives / f"drive{k}.csv", seed=k)
+    # the README's command, on the smoke settings (a small GA: the test's only change)
+    args = command.split()[1:]
+    args = [args[0], "--configfile", "config/smoke.yaml", *args[2:]]
+    proc = _run(work, *args)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-4000:]
+    assert "NGSIM_Vehicle_Trajectories.csv split into 2 periods/locations" in out
+    assert "drives: 4 run(s) read, 4 kept, 0 excluded" in out  # each drive cut at its dropout
+    res = work / RESULTS
+    for art in ("tables/table1", "tables/table2", "tables/table3", "figures/fig10"):
+        assert (res / f"{art}.png").stat().st_size > 0, art

@@ -27,9 +27,9 @@ with user_errors(snakemake.log[0]):
     # runs eq. 27 cannot use are left out with their reason; a set with none says so (note)
     extra = {"note": out["note"], "left_out": out["left_out"]} if out["left_out"] else None
     for line in out["left_out"]:
-        print(f"wavetime: note: platoon_calibration {pset}: left out {line}", file=sys.stderr)
+        print(f"wavetime: note: platoon_calibration {pset}: left out {line}", file=sys.__stderr__)
     if out["note"]:
-        print(f"wavetime: note: {out['note']}", file=sys.stderr)
+        print(f"wavetime: note: {out['note']}", file=sys.__stderr__)
     for key, path in [
         ("table3", snakemake.output.table),
         ("std_profile", snakemake.output.std_profile),

@@ -215,7 +215,7 @@ def resolve_dataset_defaults(
     ``ssa.fit_datasets`` and ``trajectory_calibration.datasets`` that data set; a
     ``platoon_calibration`` set on a removed data set is dropped, and with none left one
     set is made on the first OpenACC data set (a platoon; else the first data set), unless
-    the config removed a set itself (``removed_sets``: ``platoon_calibration.sets.X:
+    the config removed a set of that name (``removed_sets``: ``platoon_calibration.sets.X:
     null``), which then stays removed (Table 3 and Fig. 10 say there is no set). A
     reference to a data set that was never defined is left for :func:`check_references`.
     A run in ``avoid`` (:func:`refused_runs`: a refused file) is not picked while the data
@@ -285,7 +285,7 @@ def resolve_dataset_defaults(
         for k in dropped:
             del sets[k]
         if dropped:
-            if not sets and not removed_sets:  # a set the user removed (null) stays removed
+            if not sets and platoon not in removed_sets:  # a set removed with null stays so
                 sets[platoon] = {"dataset": platoon}
             notes.append(
                 f"platoon_calibration.sets: dropped {dropped} ({why}); sets now {sorted(sets)}"
