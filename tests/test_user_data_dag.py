@@ -173,7 +173,7 @@ def _readme_exports_block() -> tuple[str, str]:
 
     text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     section = text.split("## Your own data", 1)[1].split("\n## ", 1)[0]
-    blocks = [b for b in re.findall(r"```yaml\n(.*?)```", section, re.S) if "ngsim" in b]
+    blocks = [b for b in re.findall(r"```yaml\n(.*?)```", section, re.S) if "peachtree:" in b]
     command = re.search(r"`(snakemake -c2 --configfile exports\.yaml)`", section)
     assert blocks and command, "the README's example of exports moved"
     return blocks[0], command.group(1)
