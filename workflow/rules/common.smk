@@ -198,7 +198,8 @@ def batch_reader_params(dataset, runs):
         "windows": {r: list(windows[r]) for r in runs if windows.get(r) is not None},
     }
     vehicles = {r: list(chosen[r]) for r in runs if chosen.get(r) is not None}
-    if vehicles:  # only when set: the ingest's params (config_hash) are otherwise as before
+    # only when set: the ingest's params (config_hash) are otherwise as before
+    if vehicles:
         out["vehicles"] = vehicles
     return out
 
