@@ -213,7 +213,7 @@ def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> d
 def dag_at(n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10) -> float:
     """Dry-run time of the spine on ``n_runs`` runs of ``files`` placeholder NGSIM files whose
     cached piece lists (``{results}/.pieces``) name the runs
-    (wavetime.workflow.discovery.track_runs_cached trusts a sidecar of the same size, mtime
+    (wavetime.workflow.discovery.file_runs_cached trusts a sidecar of the same size, mtime
     and limits)."""
     from wavetime.workflow import Settings
 

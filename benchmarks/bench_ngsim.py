@@ -9,7 +9,7 @@ For each size a synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthet
 pairs last 30 s or more) is written as a classic NGSIM CSV; then a
 fresh Python process times :func:`wavetime.io.read_ngsim_tracks` and
 :func:`wavetime.io.pairs_from_tracks` (``min_duration_s = 30``), gathers every kept piece's
-canonical table one at a time (as the ingest job, :func:`wavetime.pipeline.batch.split_tracks`)
+canonical table one at a time (as the ingest job, :func:`wavetime.pipeline.batch.split_file`)
 and reports its peak resident set size (``VmHWM``, the whole process: interpreter, the
 imports of the ingest job, file parse, pairing and the run tables), also as it stood after
 the imports, the read and the pairing (which step sets the peak). Times are wall clock on the
@@ -56,7 +56,7 @@ def _child(path: str) -> None:
     hwm["pair"] = _peak_rss_mib()
     n_track_rows = len(tracks)
     del tracks
-    # what the ingest job does next (wavetime.pipeline.batch.split_tracks): one canonical
+    # what the ingest job does next (wavetime.pipeline.batch.split_file): one canonical
     # table per kept piece, gathered from the track arrays (never all pieces at once)
     n_rows = sum(len(t) for _, t in res.runs())
     t3 = time.perf_counter()

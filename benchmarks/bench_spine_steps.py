@@ -6,7 +6,7 @@ Usage::
 
 A synthetic NGSIM section (:func:`wavetime.synthetic_ngsim.synthetic_ngsim`, 3 lanes,
 Newell's rule) is cut into its leader-follower pieces of >= 30 s
-(:func:`wavetime.pipeline.batch.track_runs`, :func:`~wavetime.pipeline.batch.split_tracks`),
+(:func:`wavetime.pipeline.batch.file_runs`, :func:`~wavetime.pipeline.batch.split_file`),
 and every piece goes through the functions a spine batch calls
 (:func:`wavetime.pipeline.batch.run_batch`'s chain, and the τ̃ model comparison of issue 17
 with its defaults) with the production ``newell``, ``adf`` and ``ou_robust`` sections of
@@ -63,11 +63,11 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="bench_spine_steps_") as tmp:
         data = synthetic_ngsim(n_per_lane=args.per_lane, n_cutins=args.cutins, seed=args.seed)
         path = write_ngsim(data, Path(tmp) / "section.csv")
-        runs, _ = batch.track_runs(path, "ngsim", LIMITS)
+        runs, _ = batch.file_runs(path, "ngsim", LIMITS)
         reader = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
         bundle = str(Path(tmp) / "bundle.parquet")
         canon_paths = [str(Path(tmp) / "c" / f"{r}.parquet") for r in runs]
-        batch.split_tracks(path, runs, canon_paths, reader, {bundle: runs})
+        batch.split_file(path, runs, canon_paths, reader, {bundle: runs})
         canon = batch.read_canonical([bundle])
 
     cpu: collections.Counter[str] = collections.Counter()

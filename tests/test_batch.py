@@ -1,5 +1,5 @@
 """Batching helpers (wavetime.pipeline.batch) and the cached piece listing of track files
-(wavetime.workflow.discovery.track_runs_cached)."""
+(wavetime.workflow.discovery.file_runs_cached)."""
 
 from __future__ import annotations
 
@@ -10,11 +10,11 @@ import pytest
 
 import wavetime.pipeline.batch as batch
 from wavetime.meta import config_hash, read_metadata
-from wavetime.pipeline.batch import batches_of, reader_of, run_step, split_tracks
+from wavetime.pipeline.batch import batches_of, reader_of, run_step, split_file
 from wavetime.pipeline.batch_tables import read_batch_runs
 from wavetime.pipeline.spine import calibrate_run as _REAL_CALIBRATE
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
-from wavetime.workflow.discovery import track_runs_cached
+from wavetime.workflow.discovery import file_runs_cached
 from wavetime.workflow.steps import BATCH_STEPS
 
 
@@ -46,59 +46,57 @@ READER = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "s
 
 
 @pytest.fixture()
-def split_file(small_file, tmp_path):
-    """The small section's ingest (split_tracks): ``(runs, canonical paths, bundle)``."""
+def split_section(small_file, tmp_path):
+    """The small section's ingest (split_file): ``(runs, canonical paths, bundle)``."""
     path, _ = small_file
-    runs, _ = batch.track_runs(path, "ngsim", LIMITS)
+    runs, _ = batch.file_runs(path, "ngsim", LIMITS)
     canon = [str(tmp_path / "c" / f"{r}.parquet") for r in runs]
     bundle = str(tmp_path / "bundle.parquet")
-    split_tracks(path, runs, canon, READER, {bundle: runs})
+    split_file(path, runs, canon, READER, {bundle: runs})
     return runs, canon, bundle
 
 
 def test_listing_is_cached_by_size_mtime_and_hash(small_file, tmp_path, monkeypatch):
     path, _ = small_file
     calls = []
-    real = batch.track_runs
+    real = batch.file_runs
 
     def counting(*a, **k):
         calls.append(1)
         return real(*a, **k)
 
-    monkeypatch.setattr(batch, "track_runs", counting)
+    monkeypatch.setattr(batch, "file_runs", counting)
     cache = tmp_path / "cache"
-    first = track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs)
+    first = file_runs_cached(path, "ngsim", LIMITS, cache, batch.file_runs)
     assert len(calls) == 1 and first == sorted(first) and len(first) > 0
     assert (
-        track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs) == first
-        and len(calls) == 1
+        file_runs_cached(path, "ngsim", LIMITS, cache, batch.file_runs) == first and len(calls) == 1
     )
     st = os.stat(path)
     os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns + 10**9))  # a touch: same bytes
     assert (
-        track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs) == first
-        and len(calls) == 1
+        file_runs_cached(path, "ngsim", LIMITS, cache, batch.file_runs) == first and len(calls) == 1
     )
-    fewer = track_runs_cached(
-        path, "ngsim", LIMITS | {"min_duration_s": 55.0}, cache, batch.track_runs
+    fewer = file_runs_cached(
+        path, "ngsim", LIMITS | {"min_duration_s": 55.0}, cache, batch.file_runs
     )
     assert len(calls) == 2 and set(fewer) <= set(first)  # other limits: listed again
     with open(path, "a") as fh:  # an edit: listed again
         fh.write("\n")
-    track_runs_cached(path, "ngsim", LIMITS, cache, batch.track_runs)
+    file_runs_cached(path, "ngsim", LIMITS, cache, batch.file_runs)
     assert len(calls) == 3
 
 
 @pytest.mark.slow
-def test_split_and_batch_from_the_bundle(small_file, split_file, tmp_path):
+def test_split_and_batch_from_the_bundle(small_file, split_section, tmp_path):
     path, _ = small_file
-    runs, canon, bundle = split_file
+    runs, canon, bundle = split_section
     one = pd.read_parquet(canon[0])
     from_bundle = batch.read_canonical([bundle])
     assert list(from_bundle) == runs
     pd.testing.assert_frame_equal(from_bundle[runs[0]], one)
     with pytest.raises(Exception, match="pieces"):
-        split_tracks(path, runs[:-1], canon[:-1], READER)
+        split_file(path, runs[:-1], canon[:-1], READER)
     outputs = _run_steps(runs[:2], bundle, tmp_path)
     for n in STEPS:
         tables = read_batch_runs(outputs[n])
@@ -165,7 +163,7 @@ def _raise_bad_input(*args, **kwargs):
 
 
 def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
-    small_file, split_file, tmp_path, monkeypatch
+    small_file, split_section, tmp_path, monkeypatch
 ):
     """An error found in steps 2-5 (not at ingest) stops naming the run's input file, or under
     reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata
@@ -175,7 +173,7 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     from wavetime.meta import read_metadata, rejections
 
     path, _ = small_file
-    runs, canon, bundle = split_file
+    runs, canon, bundle = split_section
     monkeypatch.setattr(spine, "calibrate_run", _raise_bad_input)
     with pytest.raises(WavetimeInputError, match=r"section\.csv \(run .*follower 2"):
         _run_steps(runs[:1], bundle, tmp_path)
@@ -202,7 +200,7 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
 
 
 def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(
-    small_file, split_file, tmp_path
+    small_file, split_section, tmp_path
 ):
     """One reader of canonical files for the input summary and the landscape: a bundle lists
     its runs (read once), a per-run table gives its own rejection and split."""
@@ -211,7 +209,7 @@ def test_ingest_records_and_landscape_runs_read_bundles_and_per_run_tables(
     from wavetime.pipeline.batch import ingest_records, is_bundle, iter_canonical
 
     path, _ = small_file
-    runs, canon, bundle = split_file
+    runs, canon, bundle = split_section
     one = str(tmp_path / "x" / "excluded_run.parquet")
     write_parquet(pd.read_parquet(canon[0]).iloc[:0], one, extra={"rejected": "bad file"})
     assert is_bundle(bundle) and not is_bundle(canon[0])
@@ -240,8 +238,8 @@ def test_a_track_file_fault_stops_its_ingest_or_costs_only_what_it_touches(small
     lines[50] = ",".join(cells)
     bad = tmp_path / "bad_section.csv"
     bad.write_text("\n".join(lines) + "\n")
-    clean, _ = batch.track_runs(good, "ngsim", LIMITS)
-    runs, summary = batch.track_runs(bad, "ngsim", LIMITS)
+    clean, _ = batch.file_runs(good, "ngsim", LIMITS)
+    runs, summary = batch.file_runs(bad, "ngsim", LIMITS)
     assert summary["faults"] == {"non_numeric": 1}
     untouched = {r.replace("section_", "") for r in clean} & {
         r.replace("bad_section_", "") for r in runs
@@ -251,9 +249,9 @@ def test_a_track_file_fault_stops_its_ingest_or_costs_only_what_it_touches(small
     bundle = str(tmp_path / "bundle.parquet")
     stop = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
     with pytest.raises(WavetimeInputError, match=r"bad_section\.csv: line 51, column 'v_Vel'"):
-        split_tracks(bad, runs, canon, stop, {bundle: runs})
+        split_file(bad, runs, canon, stop, {bundle: runs})
     assert not any(os.path.exists(c) for c in canon) and not os.path.exists(bundle)
-    split_tracks(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
+    split_file(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
     assert all(len(pd.read_parquet(c)) for c in canon)
     assert read_metadata(canon[0])["pairing"]["faults"] == {"non_numeric": 1}
 
@@ -270,15 +268,15 @@ def test_a_refused_track_file_is_its_one_run_stopped_or_excluded(small_file, tmp
     good, _ = small_file
     bad = tmp_path / "bad_section.csv"
     bad.write_text(good.read_text().replace("Preceding", "Precedin", 1))
-    runs, summary = batch.track_runs(bad, "ngsim", LIMITS)
+    runs, summary = batch.file_runs(bad, "ngsim", LIMITS)
     assert runs == ["bad_section"] and summary == {"kept": 0, "rejected": 1}
     canon = [str(tmp_path / "c" / "bad_section.parquet")]
     bundle = str(tmp_path / "bundle.parquet")
     stop = {"format": "ngsim", "limits": LIMITS, "options": {}, "on_bad_input": "stop"}
     with pytest.raises(WavetimeInputError, match=r"bad_section\.csv: column 'Preceding'"):
-        split_tracks(bad, runs, canon, stop, {bundle: runs})
+        split_file(bad, runs, canon, stop, {bundle: runs})
     assert not os.path.exists(canon[0]) and not os.path.exists(bundle)
-    split_tracks(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
+    split_file(bad, runs, canon, stop | {"on_bad_input": "exclude"}, {bundle: runs})
     assert pd.read_parquet(canon[0]).empty
     assert "Precedin" in read_metadata(canon[0])["rejected"]
     recs = ingest_records([bundle])

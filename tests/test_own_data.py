@@ -346,8 +346,8 @@ def test_a_platoon_set_removed_with_null_stays_removed():
 def test_default_picks_avoid_a_run_that_stands_for_a_refused_file(tmp_path):
     """Figs. 3/8 and the SSA leader pick the first run of a data set, but not one that stands
     for a file refused when its pieces were listed (refused_runs: the listing sidecars)."""
-    from wavetime.pipeline.batch import track_runs
-    from wavetime.workflow.discovery import refused_runs, track_runs_cached
+    from wavetime.pipeline.batch import file_runs
+    from wavetime.workflow.discovery import file_runs_cached, refused_runs
 
     cfg = _base_config()
     for name in ("hefei", "vicolungo", "zalazone"):
@@ -368,7 +368,7 @@ def test_default_picks_avoid_a_run_that_stands_for_a_refused_file(tmp_path):
     cache = tmp_path / "results" / ".pieces" / "mine"
     limits, options = {"dt_s": 0.1}, {"keep_pieces": "all"}
     for f in (bad, tmp_path / "Vehicle_2.txt"):
-        track_runs_cached(f, "pairs", limits, cache, track_runs, options)
+        file_runs_cached(f, "pairs", limits, cache, file_runs, options)
     avoid = refused_runs(cfg, tmp_path)
     assert avoid == {"mine": {"Vehicle_1"}}
     runs = {"mine": {"Vehicle_1": "x", "Vehicle_2": "y"}}

@@ -146,7 +146,7 @@ def test_report_renders_in_a_headless_browser(smoke_run):
 
 #: steps 1-5 run per batch (workflow/rules/batch.smk): rule {step}_<dataset>_<k>
 _BATCH_RULE = re.compile(
-    r"^(ingest|ingest_tracks|newell|wave_travel_time|adf_vasicek|ou_robust|ou_by_interval"
+    r"^(ingest|ingest_file|newell|wave_travel_time|adf_vasicek|ou_robust|ou_by_interval"
     r"|adequacy)_.+_\d+$"
 )
 

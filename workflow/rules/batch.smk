@@ -27,7 +27,7 @@ for _ds in DATASETS:
 
             rule:
                 name:
-                    _rule_name("ingest_tracks", _ds, _i)
+                    _rule_name("ingest_file", _ds, _i)
                 input:
                     raw=_file,
                 output:
@@ -48,7 +48,7 @@ for _ds in DATASETS:
                     reader=reader_params(_ds, run_name(_file)),
                     batch_size=BATCH_SIZE,
                 script:
-                    "../scripts/ingest_tracks.py"
+                    "../scripts/ingest_file.py"
 
     for _k, _runs in enumerate(BATCHES[_ds]):
         if not _tracks:

@@ -55,9 +55,9 @@ _REMOVED = drop_null_entries(config)
 def _list_file_runs(path, fmt, limits, options):
     """The pieces of a file of many runs whose cached list is stale: the reader is imported
     here, only then (it imports scipy)."""
-    from wavetime.pipeline.batch import track_runs
+    from wavetime.pipeline.batch import file_runs
 
-    return track_runs(path, fmt, limits, options)
+    return file_runs(path, fmt, limits, options)
 
 
 # one validation, against config/schema/config.schema.yaml (JSON schema, draft 2020-12), with

@@ -116,7 +116,7 @@ class TrackPieces:
     The canonical rows are gathered from the track arrays when asked for, one piece at a
     time (:meth:`run_table`, :meth:`runs`) or all at once (:attr:`table`): a file of 10^4
     pairs makes ~10^7 canonical rows (each leader's rows repeated for its follower), which
-    the ingest (:func:`wavetime.pipeline.batch.split_tracks`) never holds at once; measured
+    the ingest (:func:`wavetime.pipeline.batch.split_file`) never holds at once; measured
     by ``benchmarks/bench_ngsim.py`` (peak RSS).
     """
 

@@ -15,7 +15,7 @@ computed in, so the gathered tables (and everything after them) are the same byt
 the batch size and core count.
 
 :func:`run_step` runs one step over a batch (:data:`RUN_STEPS`: the pipeline function of
-each); :func:`ingest_batch` is step 1 of a batch of run files; :func:`split_tracks` is the
+each); :func:`ingest_batch` is step 1 of a batch of run files; :func:`split_file` is the
 ingest of a file of many runs (a track file, NGSIM or highD, or a run file whose pieces are
 kept, ``keep_pieces: all``): the file is read once and every kept piece written as its own
 canonical run, and each batch's pieces as one bundle; :func:`read_canonical` reads
@@ -32,9 +32,10 @@ from typing import Any
 import pandas as pd
 
 from ..errors import WavetimeInputError, carried_message
+from ..meta import read_metadata, rejections, write_parquet
 from ..results import CANONICAL_TABLE, NEWELL_TABLE, ROBUST_TABLE, WTT_TABLE, units
 from ..workflow.batching import batches_of
-from ..workflow.discovery import TRACK_FORMATS
+from ..workflow.discovery import TRACK_FORMATS, run_name
 from ..workflow.settings import from_params, to_params
 from ..workflow.steps import (
     BATCH_STEPS,
@@ -44,6 +45,12 @@ from ..workflow.steps import (
     OuByIntervalStep,
     OuRobustStep,
     WaveTravelTimeStep,
+)
+from .batch_tables import (
+    by_dataset,
+    iter_batches,
+    read_batch_runs,
+    write_batch_table,
 )
 
 __all__ = [
@@ -57,9 +64,13 @@ __all__ = [
     "read_canonical",
     "RUN_STEPS",
     "run_step",
-    "split_tracks",
-    "track_runs",
+    "split_file",
+    "file_runs",
 ]
+
+# The readers (wavetime.io: scipy, the format parsers) are imported inside the ingest
+# functions, and each step's science inside its function (RUN_STEPS): a job imports only what
+# its step needs, and job start-up is paid once per step and batch.
 
 CANONICAL_UNITS = units(CANONICAL_TABLE)
 NEWELL_UNITS = units(NEWELL_TABLE)
@@ -96,8 +107,6 @@ def _warn_excluded(message: str) -> None:
 
 
 def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFrame, list[str]]:
-    from ..meta import write_parquet
-
     df, rejected = _read_with(raw, reader)
     if rejected:
         _warn_excluded(rejected)
@@ -217,7 +226,7 @@ def run_step(
     inputs
         What the step reads (``BATCH_STEPS[step].reads``): ``{"canonical": [canonical table
         per run]}`` (aligned with ``runs``) or ``{"bundle": [path]}`` (the batch's canonical
-        tables in one batch table, written by :func:`split_tracks`), and ``{earlier step:
+        tables in one batch table, written by :func:`split_file`), and ``{earlier step:
         [its batch table]}``.
     output
         The batch table to write (:mod:`wavetime.pipeline.batch_tables`).
@@ -234,9 +243,6 @@ def run_step(
         tables count it (``exclude``). The input rejections are carried from the canonical
         tables, or from the first batch table the step reads.
     """
-    from ..meta import read_metadata
-    from .batch_tables import read_batch_runs, write_batch_table
-
     cls, fn = RUN_STEPS[step]
     settings: Any = from_params(cls, params)
     earlier = [name for name in BATCH_STEPS[step].reads if name != "canonical"]
@@ -278,8 +284,6 @@ def _canonical_inputs(
     runs: Sequence[str], inputs: Mapping[str, Sequence[str]]
 ) -> Iterator[tuple[str, pd.DataFrame, list[str], str]]:
     """``(run, canonical table, carried rejections, source file)`` of each run of a batch."""
-    from ..meta import read_metadata, rejections
-
     if "bundle" in inputs:
         path = str(inputs["bundle"][0])
         tables = read_canonical([path])
@@ -300,8 +304,6 @@ def iter_canonical(paths: Sequence[str | Path]) -> Iterator[tuple[str, pd.DataFr
     """``(run, canonical table)`` from per-run canonical tables (``canonical/{run}.parquet``)
     and canonical batch bundles (``batches/canonical/{k}.parquet``), in order, one file in
     memory at a time."""
-    from .batch_tables import read_batch_runs
-
     for p in paths:
         if is_bundle(p):
             for run, df in read_batch_runs(p).items():
@@ -318,8 +320,6 @@ def read_canonical(paths: Sequence[str | Path]) -> dict[str, pd.DataFrame]:
 
 def is_bundle(path: str | Path) -> bool:
     """Whether a canonical file is a batch bundle (several runs) rather than one run's table."""
-    from ..meta import read_metadata
-
     return "runs" in read_metadata(path)
 
 
@@ -329,8 +329,6 @@ def ingest_records(paths: Sequence[str | Path]) -> list[dict[str, Any]]:
     pieces are never rejected one by one; the pieces of a ``keep_pieces: all`` run file
     share its split record, and a refused file is its one rejected run. A bundle is read
     once, not per run."""
-    from ..meta import read_metadata
-
     out: list[dict[str, Any]] = []
     for p in paths:
         meta = read_metadata(p)
@@ -358,8 +356,6 @@ def read_pair_tables(
     The files come as the workflow passes them: one flat list per kind, cut back into data
     sets by ``[[dataset, count], ...]`` (:func:`wavetime.pipeline.batch_tables.by_dataset`).
     """
-    from .batch_tables import by_dataset, iter_batches
-
     canon: dict[tuple[str, str], pd.DataFrame] = {}
     wtt: dict[tuple[str, str], pd.DataFrame] = {}
     for d, files in by_dataset(canon_files, canon_counts).items():
@@ -416,7 +412,7 @@ def _read_tracks(
     raise ValueError(f"not a track format: {fmt!r}")
 
 
-def track_runs(
+def file_runs(
     path: str | Path,
     fmt: str,
     limits: Mapping[str, Any],
@@ -445,7 +441,7 @@ def track_runs(
         listed as its one run (:func:`wavetime.io.run_name`): its ingest job then stops or
         excludes it, by the data set's ``on_bad_input``, as for any run file.
     """
-    from ..io import ReaderLimits, pairs_from_tracks, run_name
+    from ..io import ReaderLimits, pairs_from_tracks
 
     lim = ReaderLimits(**limits)
     if fmt in TRACK_FORMATS:
@@ -482,21 +478,24 @@ def _file_pieces(
     return tables, None, df.attrs.get("split")
 
 
-def split_tracks(
+def split_file(
     path: str | Path,
     runs: Sequence[str],
     outputs: Sequence[str],
     reader: Mapping[str, Any],
     bundles: Mapping[str, Sequence[str]] | None = None,
 ) -> dict[str, int]:
-    """Ingest of a track file: read it once, write every kept pair piece as a canonical run.
+    """Ingest of a file of many runs: read it once, write every run as a canonical table.
+
+    A track file (NGSIM, highD) holds its kept leader-follower pieces, a run file read with
+    ``keep_pieces: all`` its kept pieces (:func:`file_runs`).
 
     Parameters
     ----------
     path
         The NGSIM file or highD ``*_tracks.csv``.
     runs, outputs
-        The runs the DAG expects (:func:`track_runs` at DAG-build time) and their canonical
+        The runs the DAG expects (:func:`file_runs` at DAG-build time) and their canonical
         paths, aligned. A file whose pieces differ from ``runs`` is an error (the DAG is
         stale: the file changed after its pieces were listed).
     reader
@@ -541,7 +540,7 @@ def _split_run_file(
     reader: Mapping[str, Any],
     bundles: Mapping[str, Sequence[str]],
 ) -> dict[str, int]:
-    """:func:`split_tracks` of a run file read with ``keep_pieces: all``: each kept piece
+    """:func:`split_file` of a run file read with ``keep_pieces: all``: each kept piece
     written as its own canonical run; a file refused under ``on_bad_input: exclude`` is its
     one run, empty, carrying the message (as :func:`ingest_batch` writes it)."""
     tables, rejected, split = _file_pieces(path, reader)  # raises under on_bad_input: stop
@@ -565,7 +564,7 @@ def _write_refused(
     """A file of many runs refused under ``on_bad_input: exclude``: its one run
     (:func:`wavetime.io.run_name`), empty, carrying the message, as :func:`ingest_batch`
     writes a refused run file; the bundle carries it per run (``rejected_by_run``)."""
-    from ..io import empty_canonical, run_name
+    from ..io import empty_canonical
 
     _warn_excluded(rejected)
     extra = {"source": str(path), "rejected": rejected, "units": CANONICAL_UNITS}
@@ -587,9 +586,6 @@ def _write_file_runs(
     """Write the runs ``have`` of a file of many runs (``table(run)`` gives each), after
     checking they are the runs the DAG expects; each batch's also as one bundle (a refused
     file's, ``extra["rejected"]``, also carried per run as ``rejected_by_run``)."""
-    from ..meta import write_parquet
-    from .batch_tables import write_batch_table
-
     if sorted(have) != sorted(runs):
         raise WavetimeInputError(
             f"{path}: found {len(have)} leader-follower pieces or runs, the workflow expected "

@@ -2,13 +2,14 @@
 
 :func:`discover_runs` lists the run files of every data set (``path`` + ``pattern``); a file of
 many runs (:func:`multi_run`: a track file, NGSIM or highD, or a run file whose pieces are
-kept) is listed by its pieces, cached beside the results (:func:`track_runs_cached`), so the
+kept) is listed by its pieces, cached beside the results (:func:`file_runs_cached`), so the
 DAG is built without reading the data again. Listing a file's pieces needs the reader: the
 caller passes it (``list_runs``), so this module imports nothing of the science.
 """
 
 from __future__ import annotations
 
+import glob
 import hashlib
 import json
 import os
@@ -30,7 +31,7 @@ __all__ = [
     "pieces_dir",
     "refused_runs",
     "run_name",
-    "track_runs_cached",
+    "file_runs_cached",
 ]
 
 #: formats whose file is a road section of many vehicles, cut into leader-follower runs
@@ -42,7 +43,7 @@ COMPRESSION_SUFFIXES = (".gz", ".bz2", ".xz", ".zip")
 DATA_SUFFIXES = (".csv", ".tsv", ".txt", ".dat")
 
 #: ``list_runs(path, format, limits, options) -> (runs, summary)``: the pieces of a file of
-#: many runs (:func:`wavetime.pipeline.batch.track_runs`)
+#: many runs (:func:`wavetime.pipeline.batch.file_runs`)
 ListRuns = Callable[[Path, str, Mapping[str, Any], Mapping[str, Any]], tuple[list[str], dict]]
 
 
@@ -91,7 +92,7 @@ def multi_run(config: Mapping[str, Any], dataset: str) -> bool:
 
 
 def pieces_dir(config: Mapping[str, Any], base: str | os.PathLike[str], dataset: str) -> Path:
-    """``{results_dir}/.pieces/{dataset}``: the sidecars of :func:`track_runs_cached`."""
+    """``{results_dir}/.pieces/{dataset}``: the sidecars of :func:`file_runs_cached`."""
     root = Path(config.get("results_dir", "results"))
     return (root if root.is_absolute() else Path(base) / root) / ".pieces" / dataset
 
@@ -129,8 +130,6 @@ def discover_runs(
         A dataset path that does not exist, a pattern that matches no file, or two files
         that map to the same run name.
     """
-    import glob
-
     base = Path(base_dir)
     reader = from_params(Reader, config.get("reader"))
     out: dict[str, dict[str, str]] = {}
@@ -159,7 +158,7 @@ def discover_runs(
             cache = pieces_dir(config, base, name)
             for f in files:
                 rs = read_settings(reader, ds, float(config["dt_s"]), run_name(f))
-                for run in track_runs_cached(f, ds.format, rs.limits, cache, list_runs, rs.options):
+                for run in file_runs_cached(f, ds.format, rs.limits, cache, list_runs, rs.options):
                     if run in runs:
                         raise WavetimeInputError(
                             f"{source}: dataset '{name}': found run '{run}' in two files "
@@ -202,7 +201,7 @@ def _write_text(path: Path, text: str) -> None:
             os.unlink(tmp)
 
 
-def track_runs_cached(
+def file_runs_cached(
     path: str | os.PathLike[str],
     fmt: str,
     limits: Mapping[str, Any],
@@ -213,7 +212,7 @@ def track_runs_cached(
     """The runs of a file of many runs (:func:`multi_run`), cached in a sidecar.
 
     Reading an NGSIM or highD file and cutting it into pieces takes seconds
-    (``list_runs``, :func:`wavetime.pipeline.batch.track_runs`); the workflow needs the run
+    (``list_runs``, :func:`wavetime.pipeline.batch.file_runs`); the workflow needs the run
     names every time it builds its DAG. They are kept in ``{cache_dir}/{file name}.json``
     with the file's size, mtime and SHA-256 and the reader limits and options that cut it:
     the same size and mtime (and limits, options) reuse the list; a changed mtime with the
@@ -275,7 +274,7 @@ def refused_runs(
     config: Mapping[str, Any], base_dir: str | os.PathLike[str] = "."
 ) -> dict[str, set[str]]:
     """The runs that stand for a file the reader refused when its pieces were listed
-    (:func:`track_runs_cached`'s sidecars, ``summary.rejected``), per data set of many
+    (:func:`file_runs_cached`'s sidecars, ``summary.rejected``), per data set of many
     runs per file (:func:`multi_run`): they will be empty, excluded or stopped at ingest."""
     out: dict[str, set[str]] = {}
     for name in config["datasets"]:

@@ -433,24 +433,27 @@ class RunSet:
 
 
 @dataclass(frozen=True)
-class PlatoonCalibration:
-    """``platoon_calibration``: Table 3 and Fig. 10 (eq. 27)."""
+class _Calibration:
+    """A GA calibration of the stochastic model: replications per candidate, bounds, GA."""
 
-    sets: dict[str, RunSet]
-    window_start_s: float
     n_runs: int
     bounds: ModelBounds
     ga: GA
 
 
 @dataclass(frozen=True)
-class TrajectoryCalibration:
+class PlatoonCalibration(_Calibration):
+    """``platoon_calibration``: Table 3 and Fig. 10 (eq. 27)."""
+
+    sets: dict[str, RunSet]
+    window_start_s: float
+
+
+@dataclass(frozen=True)
+class TrajectoryCalibration(_Calibration):
     """``trajectory_calibration``: Figs. 12-13 (eq. 28-29)."""
 
     datasets: tuple[str, ...]
-    n_runs: int
-    bounds: ModelBounds
-    ga: GA
 
 
 @dataclass(frozen=True)
