@@ -91,3 +91,34 @@ def test_fig10_panel_titles_do_not_overlap():
             boxes = [axes[row, j].title.get_window_extent(renderer) for j in range(k)]
             for a, b in zip(boxes[:-1], boxes[1:], strict=True):
                 assert a.x1 < b.x0, (k, row, a, b)  # each title ends before the next starts
+
+
+def test_per_file_vehicles_and_the_new_reader_keys_reach_the_reader():
+    """datasets.X.vehicles_by_run picks one file's vehicles (over vehicles:), carried per run
+    into a batch's reader parameters; the reader keys of issue 18 reach ReaderLimits and the
+    options."""
+    import copy
+    from pathlib import Path
+
+    import yaml
+
+    from wavetime.io import ReaderLimits
+    from wavetime.pipeline.batch import reader_of
+    from wavetime.workflow import Settings, to_params
+
+    repo = Path(__file__).resolve().parents[1]
+    cfg = copy.deepcopy(yaml.safe_load((repo / "config/config.yaml").read_text()))
+    cfg["datasets"]["vicolungo"]["vehicles_by_run"] = {"JRC-VC_280219_part2": [1, 2, 3]}
+    cfg["datasets"]["vicolungo"]["reader"] = {"split_at_gaps": True, "stationary_speed_mps": 0.0}
+    cfg["reader"]["negative_speed_tol_mps"] = 0.2
+    s = Settings.from_config(cfg)
+    one = to_params(s.read_settings("vicolungo", "JRC-VC_280219_part2"))
+    other = to_params(s.read_settings("vicolungo", "JRC-VC_280219_part3"))
+    assert one["options"]["vehicles"] == [1, 2, 3] and "vehicles" not in other["options"]
+    assert one["options"]["split_at_gaps"] is True
+    limits = ReaderLimits(**one["limits"])
+    assert limits.negative_speed_tol_mps == 0.2 and limits.stationary_speed_mps == 0.0
+    batch = {"base": to_params(s.read_settings("vicolungo", None)), "windows": {}}
+    batch["vehicles"] = {"JRC-VC_280219_part2": [1, 2, 3]}
+    assert reader_of(batch, "JRC-VC_280219_part2")["options"]["vehicles"] == [1, 2, 3]
+    assert "vehicles" not in reader_of(batch, "JRC-VC_280219_part3")["options"]
