@@ -193,3 +193,17 @@ sensitivity:
     BIC: {autolag: BIC}
     fixed_lag_5: {autolag: null, maxlag: 5}
     fixed_lag_40: {autolag: null, maxlag: 40}
+
+# Issue 19 - does the stochastic model predict real platoons? (wavetime.prediction) Each
+# platoon data set's followers simulated n_runs times behind the real leader, parameters from
+# the other runs (leave-one-run-out), scored by CRPS and band coverage (config/README.md)
+prediction:
+  datasets: [vicolungo, zalazone]   # platoon data sets (runs of >= 3 vehicles)
+  n_runs: 200
+  models: [paper, paper_fitted, tau_model, laval, laval_published, newell]
+  score_step_s: 0.5
+  n_boot: 1000
+  block_s: 10.0
+  laval_margin_m: 1.0
+  laval_free_headway_s: 4.0
+  laval_min_steps: 30

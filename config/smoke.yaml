@@ -102,3 +102,13 @@ sensitivity:
   w_scales: [0.8, 1.0, 1.2]
   adf_variants:
     BIC: {autolag: BIC}
+prediction:
+  datasets: [vicolungo]
+  n_runs: 20
+  models: [paper, paper_fitted, tau_model, laval, laval_published, newell]
+  score_step_s: 1.0
+  n_boot: 100
+  block_s: 10.0
+  laval_margin_m: 1.0
+  laval_free_headway_s: 4.0
+  laval_min_steps: 30

@@ -327,5 +327,22 @@ properties:
             regression: {type: string, enum: [n, c, ct, ctt]}
             maxlag: {type: [integer, "null"], minimum: 0}
             autolag: {type: [string, "null"], enum: [AIC, BIC, t-stat, null]}
+  prediction:
+    description: "issue 19: prediction of real platoons driven by the real leader, leave-one-run-out"
+    type: object
+    additionalProperties: false
+    properties:
+      datasets: {type: array, items: {type: string}}
+      n_runs: {type: integer, minimum: 1, default: 200}
+      models:
+        type: array
+        minItems: 1
+        items: {type: string, enum: [paper, paper_fitted, tau_model, laval, laval_published, newell]}
+      score_step_s: {type: number, minimum: 0, default: 0.5}
+      n_boot: {type: integer, minimum: 1, default: 1000}
+      block_s: {$ref: "#/$defs/posnum"}
+      laval_margin_m: {$ref: "#/$defs/posnum"}
+      laval_free_headway_s: {$ref: "#/$defs/posnum"}
+      laval_min_steps: {type: integer, minimum: 1, default: 30}
 required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures, model, sqrt_n,
            bottleneck, ssa, platoon_calibration, trajectory_calibration, sensitivity]

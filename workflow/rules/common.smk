@@ -312,6 +312,7 @@ def all_outputs():
         out += [f"{R}/tables/scorecard.parquet", f"{R}/tables/scorecard.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     out += [f"{R}/figures/ou_by_interval.png", f"{R}/figures/ou_by_interval.parquet"]
+    out += prediction_outputs()
     return out
 
 

@@ -21,6 +21,12 @@ rule scorecard:
         ssa=f"{R}/model/ssa.parquet",
         interval_canon=_INT_CANON,
         interval_wtt=_INT_WTT,
+        prediction_scores=[
+            f"{R}/{d}/platoon_scores.parquet" for d in prediction_datasets()
+        ],
+        prediction_growth=[
+            f"{R}/{d}/prediction_growth.parquet" for d in prediction_datasets()
+        ],
     output:
         parquet=f"{R}/tables/scorecard.parquet",
         png=report(
@@ -40,8 +46,10 @@ rule scorecard:
             "Table 2": ", ".join(S.tables.table2),
             "Table 3": ", ".join(S.platoon_calibration.sets),
             "Fig. 12": ", ".join(S.trajectory_calibration.datasets),
+            "Fig. 10": ", ".join(prediction_datasets()) or "no platoon data set",
             "*": "simulation",
         },
+        prediction_datasets=prediction_datasets(),
         canon_counts=_INT_CANON_COUNTS,
         wtt_counts=_INT_WTT_COUNTS,
     script:

@@ -23,11 +23,19 @@ with user_errors(snakemake.log[0]):
     p = snakemake.params
     canon, wtt = read_pair_tables(i.interval_canon, p.canon_counts, i.interval_wtt, p.wtt_counts)
     intervals = [interval_summary(c, wtt[k]) for k, c in canon.items()]
+    stacked = {}
+    for key in ("prediction_scores", "prediction_growth"):
+        parts = [
+            pd.read_parquet(f).assign(dataset=d)
+            for d, f in zip(p.prediction_datasets, i[key], strict=True)
+        ]
+        stacked[key] = pd.concat(parts, ignore_index=True) if parts else None
     card = build_scorecard(
         load_paper_numbers(i.paper),
         **inputs,
         intervals=pd.concat(intervals, ignore_index=True) if intervals else None,
         datasets=dict(p.datasets),
+        **stacked,
     )
     write_parquet(
         card,

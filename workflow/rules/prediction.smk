@@ -1,0 +1,74 @@
+# Issue 19 - does the stochastic model predict real platoons? Per platoon data set: every
+# model's followers behind the real leader, leave-one-run-out, scored (wavetime.prediction).
+
+
+def prediction_datasets():
+    """The platoon data sets of config `prediction.datasets` that this run reads."""
+    return [
+        d for d in (config.get("prediction") or {}).get("datasets", []) if d in DATASETS
+    ]
+
+
+def prediction_settings():
+    """Exactly the settings the prediction outputs depend on (PredictionSettings)."""
+    p = {k: v for k, v in (config.get("prediction") or {}).items() if k != "datasets"}
+    return {
+        **p,
+        "seed": config["seed"],
+        "dt_s": config["dt_s"],
+        "l_veh_m": config["model"]["l_veh_m"],
+    }
+
+
+def prediction_outputs():
+    out = []
+    for ds in prediction_datasets():
+        out += [
+            f"{R}/{ds}/speed_sd_by_position.parquet",
+            f"{R}/{ds}/platoon_scores.parquet",
+            f"{R}/tables/prediction_{ds}.png",
+            f"{R}/figures/prediction_{ds}.png",
+        ]
+    return out
+
+
+rule prediction:
+    input:
+        canon=lambda wc: canonical_inputs(wc.dataset),
+        newell=f"{R}/{{dataset}}/newell.parquet",
+        robust=f"{R}/{{dataset}}/ou_robust.parquet",
+    output:
+        speed_sd=f"{R}/{{dataset}}/speed_sd_by_position.parquet",
+        scores=f"{R}/{{dataset}}/platoon_scores.parquet",
+        growth=f"{R}/{{dataset}}/prediction_growth.parquet",
+        params=f"{R}/{{dataset}}/prediction_params.parquet",
+        table=f"{R}/tables/prediction_{{dataset}}.parquet",
+        table_png=report(
+            f"{R}/tables/prediction_{{dataset}}.png",
+            caption="../report/prediction_table.rst",
+            category="Prediction",
+            labels={"artefact": "Prediction table", "data set": "{dataset}"},
+        ),
+        fig=f"{R}/figures/prediction_{{dataset}}.parquet",
+        fig_png=report(
+            f"{R}/figures/prediction_{{dataset}}.png",
+            caption="../report/prediction.rst",
+            category="Prediction",
+            labels={"artefact": "Prediction figure", "data set": "{dataset}"},
+        ),
+    log:
+        f"{R}/logs/prediction/{{dataset}}.log",
+    benchmark:
+        f"{R}/benchmarks/prediction/{{dataset}}.tsv"
+    wildcard_constraints:
+        dataset="|".join(prediction_datasets()) or "__none__",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    params:
+        settings=prediction_settings(),
+    script:
+        "../scripts/prediction.py"
