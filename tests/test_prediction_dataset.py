@@ -146,7 +146,13 @@ def test_pipeline_tables_figure_and_scorecard_row(tmp_path):
         )
     newell, robust, tau = _tables()
     s = PredictionSettings(n_runs=20, n_boot=30, seed=2)
-    out = prediction_tables(canon, newell, robust, tau, s)
+    seg = {"min_drop_mps": 3.0, "min_interval_s": 40.0, "onset_fraction": 0.8}
+    out = prediction_tables(canon, newell, robust, tau, s, segments=seg)
+    sd = out["speed_sd_by_position"]
+    # the leader oscillates every 40 s: sigma_v per interval and pooled over the intervals
+    assert (sd["run"] == "pooled intervals").any()
+    assert sd["run"].str.match(r"a@\d+-\d+s").any()
+    assert set(sd.loc[sd["run"] == "pooled intervals", "source"]) >= {"observed", "paper"}
     summary = out["summary"]
     assert set(summary["score"]) >= {"crps_position_m", "cover90", "sd_error_mps"}
     assert summary.groupby("score")["rank"].apply(lambda r: sorted(r) == list(range(1, 7))).all()

@@ -70,5 +70,10 @@ rule prediction:
         runtime=20,
     params:
         settings=prediction_settings(),
+        segments=lambda wc: (
+            config["segments"]
+            if config["datasets"][wc.dataset].get("segments") == "oscillation"
+            else None
+        ),
     script:
         "../scripts/prediction.py"

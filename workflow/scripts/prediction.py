@@ -24,6 +24,7 @@ with user_errors(snakemake.log[0]):
         pd.read_parquet(i.robust),
         None,  # tau_models.parquet: issue 17's rule feeds it once it is in the DAG
         s,
+        segments=snakemake.params.segments,
         threads=snakemake.threads,
     )
     for key, path in (

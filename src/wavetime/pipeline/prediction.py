@@ -47,6 +47,7 @@ def prediction_tables(
     tau_models: pd.DataFrame | None,
     settings: PredictionSettings,
     *,
+    segments: Mapping[str, float] | None = None,
     threads: int | None = None,
 ) -> dict[str, pd.DataFrame]:
     """The prediction tables of one data set (module docstring).
@@ -60,6 +61,9 @@ def prediction_tables(
         τ̃ model comparison is not part of the run).
     settings
         :class:`~wavetime.prediction.PredictionSettings`.
+    segments
+        The config ``segments`` section for a data set cut into oscillation intervals (None
+        otherwise): sigma_v(n) is then reported per interval too.
     threads
         numba threads.
     """
@@ -79,7 +83,9 @@ def prediction_tables(
         out = {k: frame([], cls) for k, cls in empty.items()}
         out["bands"] = pd.DataFrame()
         return out
-    pred = predict_dataset(platoons, newell, robust, tau_models, settings, threads=threads)
+    pred = predict_dataset(
+        platoons, newell, robust, tau_models, settings, segments=segments, threads=threads
+    )
     scores = frame(pred.scores, FollowerScore)
     rng = np.random.default_rng(derive_seed(settings.seed, "prediction-table"))
     return {

@@ -9,6 +9,10 @@ platoon position ``n`` over the run, the statistic of eq. 27 / Fig. 10 (and of
 * **pooled** - ``sqrt(mean over runs of sigma_v(n)^2)`` over the runs that have position ``n``
   (the run-average variance), runs resampled, 5-95 %.
 
+**Oscillation intervals** (data sets with ``segments: oscillation``, paper section 4): the
+same per interval (labelled ``{run}@{start}-{end}s``) and pooled over the intervals of all runs
+(``pooled intervals``); over a whole run the leader's own speed changes can dominate sigma_v.
+
 **Growth shape.** ``sigma_v ~ c n^p`` fitted by least squares on ``log sigma`` against ``log
 n`` over the followers, ``n = position - 1`` (the car number of the theorem, leader 0); eq. 26
 is ``p = 1/2``. ``p`` with its bootstrap interval (the same resamples): *no growth* if the
@@ -126,9 +130,15 @@ def pooled_sd(curves: Sequence[np.ndarray], n_positions: int | None = None) -> n
 
 
 def observed_growth(
-    platoons: Sequence[Platoon], *, block_s: float, n_boot: int, rng: np.random.Generator
+    platoons: Sequence[Platoon],
+    *,
+    block_s: float,
+    n_boot: int,
+    rng: np.random.Generator,
+    pooled_label: str = "pooled",
 ) -> tuple[list[SpeedSd], list[GrowthShape]]:
-    """sigma_v(n) per run (block bootstrap) and pooled (runs resampled), with growth shapes."""
+    """sigma_v(n) per run (block bootstrap) and pooled (runs resampled), with growth shapes;
+    the pooled rows are labelled ``pooled_label``."""
     rows: list[SpeedSd] = []
     shapes: list[GrowthShape] = []
     curves = []
@@ -142,6 +152,27 @@ def observed_growth(
         sd = pooled_sd(curves)
         pick = rng.integers(0, len(curves), size=(n_boot, len(curves)))
         boot = np.array([pooled_sd([curves[i] for i in row], sd.size) for row in pick])
-        rows += _rows("pooled", "observed", sd, boot)
-        shapes.append(growth_shape("pooled", "observed", sd, boot))
+        rows += _rows(pooled_label, "observed", sd, boot)
+        shapes.append(growth_shape(pooled_label, "observed", sd, boot))
     return rows, shapes
+
+
+def interval_slices(platoon: Platoon, intervals: Sequence[tuple[float, float]]) -> list[Platoon]:
+    """The platoon cut at ``[start, end)`` (the last interval includes its end), one
+    :class:`Platoon` per interval, run labelled ``{run}@{start:.0f}-{end:.0f}s``."""
+    out = []
+    t = platoon.time_s
+    for k, (a, b) in enumerate(intervals):
+        keep = (t >= a) & ((t < b) if k < len(intervals) - 1 else (t <= b))
+        if keep.sum() < 2:
+            continue
+        out.append(
+            Platoon(
+                f"{platoon.run}@{a:.0f}-{b:.0f}s",
+                t[keep],
+                platoon.position_m[:, keep],
+                platoon.speed_mps[:, keep],
+                platoon.dt_s,
+            )
+        )
+    return out

@@ -14,7 +14,7 @@ run, model), ...)``; the bootstrap draws ``default_rng(derive_seed(seed, "predic
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,10 +24,13 @@ from ..meta import derive_seed
 from ..model import PlatoonSimulation, simulate_chain
 from ._results import FollowerScore, GrowthShape, ModelParams, SpeedSd
 from .estimate import ModelSpec, estimate_models
-from .growth import growth_shape, observed_growth, pooled_sd, speed_sd
+from .growth import growth_shape, interval_slices, observed_growth, pooled_sd, speed_sd
 from .platoons import Platoon
 from .scores import score_series
 from .settings import PredictionSettings
+
+#: Run label of sigma_v(n) pooled over the oscillation intervals of all runs.
+POOLED_INTERVALS = "pooled intervals"
 
 #: Quantiles of the figure's bands (``q05 .. q95`` columns of :attr:`Prediction.bands`).
 BAND_QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -149,6 +152,7 @@ def predict_dataset(
     settings: PredictionSettings,
     *,
     band_run: str | None = None,
+    segments: Mapping[str, float] | None = None,
     threads: int | None = None,
 ) -> Prediction:
     """Leave-one-run-out prediction and scores of every run of one data set.
@@ -164,6 +168,10 @@ def predict_dataset(
         :class:`PredictionSettings`.
     band_run
         Run whose ensemble bands go to :attr:`Prediction.bands` (default: the first).
+    segments
+        For a data set cut into oscillation intervals (paper section 4): the keyword arguments
+        of :func:`wavetime.wave.oscillation_intervals` (config ``segments``); sigma_v(n) is then
+        also reported per interval of the leader's speed and pooled over the intervals.
     threads
         numba threads.
     """
@@ -171,6 +179,19 @@ def predict_dataset(
     sd_rows, shapes = observed_growth(
         platoons, block_s=settings.block_s, n_boot=settings.n_boot, rng=rng
     )
+    cuts = {p.run: _intervals(p, segments) for p in platoons}
+    pieces = [s for p in platoons for s in interval_slices(p, cuts[p.run])]
+    if pieces:
+        piece_rows, piece_shapes = observed_growth(
+            pieces,
+            block_s=settings.block_s,
+            n_boot=settings.n_boot,
+            rng=rng,
+            pooled_label=POOLED_INTERVALS,
+        )
+        sd_rows += piece_rows
+        shapes += piece_shapes
+    piece_curves: dict[str, list[np.ndarray]] = {}
     scores: list[FollowerScore] = []
     params: list[ModelParams] = []
     bands = []
@@ -199,22 +220,22 @@ def predict_dataset(
             sd_rows += _model_sd_rows(held.run, spec.name, per_run, sd)
             curves.setdefault(spec.name, []).append(sd)
             shapes.append(growth_shape(held.run, spec.name, sd, per_run))
+            for piece in interval_slices(held, cuts[held.run]):
+                keep = np.isin(held.time_s, piece.time_s)
+                pr = sim.speed_mps[:, :, keep].std(axis=2)
+                pr[:, 0] = speed_sd(piece.speed_mps)[0]
+                psd = pr.mean(axis=0)
+                sd_rows += _model_sd_rows(piece.run, spec.name, pr, psd)
+                shapes.append(growth_shape(piece.run, spec.name, psd, pr))
+                piece_curves.setdefault(spec.name, []).append(psd)
             rec = spec.record(held.run)
             if in_sample:
                 rec = ModelParams(**{**rec.__dict__, "note": rec.note + "; in-sample (one run)"})
             params.append(rec)
             if held.run == band_run:
                 bands.append(_band_frame(held, spec.name, sim))
-    for model, cs in curves.items():
-        sd = pooled_sd(cs)
-        pick = rng.integers(0, len(cs), size=(settings.n_boot, len(cs)))
-        boot = np.array([pooled_sd([cs[i] for i in row], sd.size) for row in pick])
-        lo, hi = np.nanquantile(boot, [0.05, 0.95], axis=0)
-        sd_rows += [
-            SpeedSd("pooled", i + 1, float(sd[i]), float(lo[i]), float(hi[i]), model)
-            for i in range(sd.size)
-        ]
-        shapes.append(growth_shape("pooled", model, sd, boot))
+    for label, by_model in (("pooled", curves), (POOLED_INTERVALS, piece_curves)):
+        _pooled_rows(label, by_model, settings.n_boot, rng, sd_rows, shapes)
     return Prediction(
         scores,
         sd_rows,
@@ -222,3 +243,36 @@ def predict_dataset(
         params,
         pd.concat(bands, ignore_index=True) if bands else pd.DataFrame(),
     )
+
+
+def _intervals(platoon: Platoon, segments: Mapping[str, float] | None) -> list[tuple[float, float]]:
+    """The oscillation intervals of the leader's speed (none when the run is one interval)."""
+    if not segments:
+        return []
+    from ..wave import oscillation_intervals
+
+    cuts = oscillation_intervals(
+        platoon.time_s, platoon.speed_mps[0], **segments, source=platoon.run
+    )
+    return cuts if len(cuts) > 1 else []
+
+
+def _pooled_rows(
+    label: str,
+    by_model: Mapping[str, list[np.ndarray]],
+    n_boot: int,
+    rng: np.random.Generator,
+    sd_rows: list[SpeedSd],
+    shapes: list[GrowthShape],
+) -> None:
+    """Each model's sigma_v pooled over curves (runs or intervals), bands by resampling them."""
+    for model, cs in by_model.items():
+        sd = pooled_sd(cs)
+        pick = rng.integers(0, len(cs), size=(n_boot, len(cs)))
+        boot = np.array([pooled_sd([cs[i] for i in row], sd.size) for row in pick])
+        lo, hi = np.nanquantile(boot, [0.05, 0.95], axis=0)
+        sd_rows += [
+            SpeedSd(label, i + 1, float(sd[i]), float(lo[i]), float(hi[i]), model)
+            for i in range(sd.size)
+        ]
+        shapes.append(growth_shape(label, model, sd, boot))
