@@ -38,7 +38,7 @@ def frame(rows: Iterable[Any], cls: type) -> pd.DataFrame:
 class SpeedSd:
     """sigma_v(n): the speed standard deviation at one platoon position (one run or pooled)."""
 
-    run: str = col(doc="run identifier, or 'pooled' (all runs of the data set)")
+    run: str = col(doc="run, '{run}@{start}-{end}s' (an interval), 'pooled', 'pooled intervals'")
     position: int = col(doc="platoon position (1 = the leader)")
     sd_mps: float = col("m/s", "standard deviation over time of the speed (ddof 0)")
     sd_low_mps: float = col("m/s", "bootstrap 5 % quantile (runs: block bootstrap in time)")
