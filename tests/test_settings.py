@@ -36,6 +36,8 @@ NOT_THE_DEFAULT = {
     # the shipped tables pool the shipped data sets; a table that names none is skipped
     ("tables", "table1"),
     ("tables", "table2"),
+    # the shipped run predicts the shipped platoon data sets; without the key, none
+    ("prediction", "datasets"),
 }
 
 

@@ -332,17 +332,18 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      datasets: {type: array, items: {type: string}}
+      datasets: {type: array, items: {type: string}, default: []}
       n_runs: {type: integer, minimum: 1, default: 200}
       models:
         type: array
         minItems: 1
         items: {type: string, enum: [paper, paper_fitted, tau_model, laval, laval_published, newell]}
+        default: [paper, paper_fitted, tau_model, laval, laval_published, newell]
       score_step_s: {type: number, minimum: 0, default: 0.5}
       n_boot: {type: integer, minimum: 1, default: 1000}
-      block_s: {$ref: "#/$defs/posnum"}
-      laval_margin_m: {$ref: "#/$defs/posnum"}
-      laval_free_headway_s: {$ref: "#/$defs/posnum"}
+      block_s: {type: number, exclusiveMinimum: 0, default: 10.0}
+      laval_margin_m: {type: number, exclusiveMinimum: 0, default: 1.0}
+      laval_free_headway_s: {type: number, exclusiveMinimum: 0, default: 4.0}
       laval_min_steps: {type: integer, minimum: 1, default: 30}
 required: [results_dir, seed, dt_s, datasets, newell, adf, tables, figures, model, sqrt_n,
            bottleneck, ssa, platoon_calibration, trajectory_calibration, sensitivity]

@@ -2,27 +2,9 @@
 # model's followers behind the real leader, leave-one-run-out, scored (wavetime.prediction).
 
 
-def prediction_datasets():
-    """The platoon data sets of config `prediction.datasets` that this run reads."""
-    return [
-        d for d in (config.get("prediction") or {}).get("datasets", []) if d in DATASETS
-    ]
-
-
-def prediction_settings():
-    """Exactly the settings the prediction outputs depend on (PredictionSettings)."""
-    p = {k: v for k, v in (config.get("prediction") or {}).items() if k != "datasets"}
-    return {
-        **p,
-        "seed": config["seed"],
-        "dt_s": config["dt_s"],
-        "l_veh_m": config["model"]["l_veh_m"],
-    }
-
-
 def prediction_outputs():
     out = []
-    for ds in prediction_datasets():
+    for ds in prediction_datasets(S):
         out += [
             f"{R}/{ds}/speed_sd_by_position.parquet",
             f"{R}/{ds}/platoon_scores.parquet",
@@ -61,7 +43,7 @@ rule prediction:
     benchmark:
         f"{R}/benchmarks/prediction/{{dataset}}.tsv"
     wildcard_constraints:
-        dataset="|".join(prediction_datasets()) or "__none__",
+        dataset="|".join(prediction_datasets(S)) or "__none__",
     conda:
         "../../envs/environment.yaml"
     threads: 2
@@ -69,11 +51,6 @@ rule prediction:
         mem_mb=2000,
         runtime=20,
     params:
-        settings=prediction_settings(),
-        segments=lambda wc: (
-            config["segments"]
-            if config["datasets"][wc.dataset].get("segments") == "oscillation"
-            else None
-        ),
+        settings=lambda wc: to_params(prediction_step(S, wc.dataset)),
     script:
         "../scripts/prediction.py"

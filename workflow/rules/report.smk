@@ -22,10 +22,10 @@ rule scorecard:
         interval_canon=_INT_CANON,
         interval_wtt=_INT_WTT,
         prediction_scores=[
-            f"{R}/{d}/platoon_scores.parquet" for d in prediction_datasets()
+            f"{R}/{d}/platoon_scores.parquet" for d in prediction_datasets(S)
         ],
         prediction_growth=[
-            f"{R}/{d}/prediction_growth.parquet" for d in prediction_datasets()
+            f"{R}/{d}/prediction_growth.parquet" for d in prediction_datasets(S)
         ],
     output:
         parquet=f"{R}/tables/scorecard.parquet",
@@ -46,10 +46,10 @@ rule scorecard:
             "Table 2": ", ".join(S.tables.table2),
             "Table 3": ", ".join(S.platoon_calibration.sets),
             "Fig. 12": ", ".join(S.trajectory_calibration.datasets),
-            "Fig. 10": ", ".join(prediction_datasets()) or "no platoon data set",
+            "Fig. 10": ", ".join(prediction_datasets(S)) or "no platoon data set",
             "*": "simulation",
         },
-        prediction_datasets=prediction_datasets(),
+        prediction_datasets=prediction_datasets(S),
         canon_counts=_INT_CANON_COUNTS,
         wtt_counts=_INT_WTT_COUNTS,
     script:

@@ -8,23 +8,23 @@ from wavetime.pipeline.batch import read_canonical
 from wavetime.pipeline.prediction import prediction_tables
 from wavetime.plots.prediction import prediction_plot, prediction_table_plot
 from wavetime.prediction import PredictionSettings
+from wavetime.workflow.settings import from_params, to_params
+from wavetime.workflow.steps import PredictionStep
 
 with user_errors(snakemake.log[0]):
     i, o, ds = snakemake.input, snakemake.output, snakemake.wildcards.dataset
     settings = snakemake.params.settings
-    s = PredictionSettings.from_config(
-        {k: v for k, v in settings.items() if k not in ("seed", "dt_s", "l_veh_m")},
-        seed=settings["seed"],
-        dt_s=settings["dt_s"],
-        l_veh_m=settings["l_veh_m"],
-    )
+    step = from_params(PredictionStep, settings)
+    kw = to_params(step)
+    segments = kw.pop("segments", None)
+    s = PredictionSettings(**{**kw, "models": tuple(kw["models"])})
     out = prediction_tables(
         read_canonical(list(i.canon)),
         pd.read_parquet(i.newell),
         pd.read_parquet(i.robust),
         None,  # tau_models.parquet: issue 17's rule feeds it once it is in the DAG
         s,
-        segments=snakemake.params.segments,
+        segments=segments,
         threads=snakemake.threads,
     )
     for key, path in (

@@ -43,6 +43,7 @@ __all__ = [
     "NgsimPanels",
     "OuRobust",
     "PlatoonCalibration",
+    "Prediction",
     "ReadSettings",
     "Reader",
     "RunRef",
@@ -465,6 +466,26 @@ class Sensitivity:
     position_noise_m: tuple[float, ...] = ()
 
 
+#: the models of the prediction step (wavetime.prediction.MODEL_NAMES, in table order)
+PREDICTION_MODELS = ("paper", "paper_fitted", "tau_model", "laval", "laval_published", "newell")
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """``prediction``: issue 19, real platoons predicted from the real leader
+    (:class:`wavetime.prediction.PredictionSettings` holds the meaning of each key)."""
+
+    datasets: tuple[str, ...] = ()
+    n_runs: int = 200
+    models: tuple[str, ...] = PREDICTION_MODELS
+    score_step_s: float = 0.5
+    n_boot: int = 1000
+    block_s: float = 10.0
+    laval_margin_m: float = 1.0
+    laval_free_headway_s: float = 4.0
+    laval_min_steps: int = 30
+
+
 # ----------------------------------------------------------------------- the whole config
 @dataclass(frozen=True)
 class Settings:
@@ -489,6 +510,7 @@ class Settings:
     segments: Segments = field(default_factory=Segments)
     adf: Adf = field(default_factory=Adf)
     ou_robust: OuRobust = field(default_factory=OuRobust)
+    prediction: Prediction = field(default_factory=Prediction)
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> Settings:

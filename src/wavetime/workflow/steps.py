@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
-from .settings import GA, Adf, ModelBounds, Settings, to_params
+from .settings import GA, Adf, ModelBounds, Segments, Settings, to_params
 
 __all__ = [
     "BATCH_STEPS",
@@ -23,6 +23,7 @@ __all__ = [
     "NewellStep",
     "OuByIntervalStep",
     "OuRobustStep",
+    "PredictionStep",
     "TrajectoryCalibrationStep",
     "WaveTravelTimeStep",
     "adequacy_step",
@@ -31,6 +32,8 @@ __all__ = [
     "newell_step",
     "ou_by_interval_step",
     "ou_robust_step",
+    "prediction_datasets",
+    "prediction_step",
     "trajectory_calibration_step",
     "wave_travel_time_step",
 ]
@@ -202,3 +205,44 @@ class TrajectoryCalibrationStep:
 def trajectory_calibration_step(s: Settings) -> TrajectoryCalibrationStep:
     t = s.trajectory_calibration
     return TrajectoryCalibrationStep(n_runs=t.n_runs, bounds=t.bounds, ga=t.ga)
+class PredictionStep:
+    """Issue 19's prediction of one platoon data set: the ``prediction`` section less its
+    ``datasets``, the config's seed and ``dt_s``, ``model.l_veh_m``, and the data set's
+    oscillation-interval settings (``segments`` for a ``segments: oscillation`` data set,
+    else None). The script builds :class:`wavetime.prediction.PredictionSettings` from it."""
+
+    n_runs: int
+    models: tuple[str, ...]
+    score_step_s: float
+    n_boot: int
+    block_s: float
+    laval_margin_m: float
+    laval_free_headway_s: float
+    laval_min_steps: int
+    seed: int
+    dt_s: float
+    l_veh_m: float
+    segments: Segments | None = None
+
+
+def prediction_datasets(s: Settings) -> list[str]:
+    """The platoon data sets of ``prediction.datasets`` that the config reads."""
+    return [d for d in s.prediction.datasets if d in s.datasets]
+
+
+def prediction_step(s: Settings, dataset: str) -> PredictionStep:
+    p = s.prediction
+    return PredictionStep(
+        n_runs=p.n_runs,
+        models=p.models,
+        score_step_s=p.score_step_s,
+        n_boot=p.n_boot,
+        block_s=p.block_s,
+        laval_margin_m=p.laval_margin_m,
+        laval_free_headway_s=p.laval_free_headway_s,
+        laval_min_steps=p.laval_min_steps,
+        seed=s.seed,
+        dt_s=s.dt_s,
+        l_veh_m=s.model.l_veh_m,
+        segments=s.segment_params(dataset),
+    )
