@@ -225,6 +225,8 @@ def _render_caption(path: Path, config: dict, table: str = "table1") -> tuple[st
 
 
 EXPECTED_CAPTIONS = {
+    "prediction",
+    "prediction_table",
     "table1",
     "table2",
     "paper_table",
