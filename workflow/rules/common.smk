@@ -27,12 +27,9 @@ from wavetime.workflow.steps import (
     adf_vasicek_step,
     batch_step_settings,
     newell_step,
-<<<<<<< HEAD
-    trajectory_calibration_step,
-=======
     prediction_datasets,
     prediction_step,
->>>>>>> c29d700 (workflow: the prediction step in the typed settings form)
+    trajectory_calibration_step,
     wave_travel_time_step,
 )
 
@@ -242,7 +239,6 @@ def table_outputs():
     return [
         f"{R}/tables/{t}.{ext}" for t in table_names() for ext in ("parquet", "png")
     ]
-<<<<<<< HEAD
 
 
 def _file_summaries():
@@ -271,8 +267,6 @@ def _file_summaries():
         if recs:
             out[ds] = recs
     return out
-=======
->>>>>>> c29d700 (workflow: the prediction step in the typed settings form)
 
 
 def _rejection_summary():

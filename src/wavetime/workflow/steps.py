@@ -205,6 +205,9 @@ class TrajectoryCalibrationStep:
 def trajectory_calibration_step(s: Settings) -> TrajectoryCalibrationStep:
     t = s.trajectory_calibration
     return TrajectoryCalibrationStep(n_runs=t.n_runs, bounds=t.bounds, ga=t.ga)
+
+
+@dataclass(frozen=True)
 class PredictionStep:
     """Issue 19's prediction of one platoon data set: the ``prediction`` section less its
     ``datasets``, the config's seed and ``dt_s``, ``model.l_veh_m``, and the data set's
