@@ -97,6 +97,16 @@ ou_robust:
   n_boot: 2000            # bootstrap of the table medians (series resampled)
   ljung_box_lags: 10      # Ljung-Box on the Vasicek residuals (model adequacy)
 
+# Which stochastic process tau~ follows (issue 17, docs/TAU_MODELS.md)
+tau_models:
+  step_s: 1.0                # model step (s): tau~ subsampled every step_s
+  steps_s: [0.5, 1.0, 2.0]   # step-invariance rows (s); [] for none
+  smoothing_s: auto          # known moving-average span of the positions (s), 0, or auto
+  min_obs: 30
+  speed: true                # also each member with the follower's speed as a regressor
+  n_boot: 2000               # bootstrap of the which-process medians (series resampled)
+  variogram_boot: 100        # parametric-bootstrap replicates of the model semivariograms
+
 # Tables 1-2: which datasets each table pools
 tables:
   table1: [hefei]

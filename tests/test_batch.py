@@ -140,6 +140,14 @@ PARAMS = {
     },
     "ou_by_interval": {"dt_s": 0.1, "intervals_s": [0.1, 1.0]},
     "adequacy": {"dt_s": 0.1, "ljung_box_lags": 5, "regression": "c"},
+    "tau_models": {
+        "dt_s": 0.1,
+        "step_s": 1.0,
+        "smoothing_s": 0.0,
+        "min_obs": 20,
+        "speed": True,
+    },
+    "tau_models_steps": {"dt_s": 0.1, "steps_s": [1.0, 2.0], "min_obs": 20},
 }
 
 

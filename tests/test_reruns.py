@@ -73,6 +73,22 @@ NODES: dict[str, tuple[str, ...]] = {
     "fig10": ("figures/fig10.*",),
     "fig12-13": ("figures/fig12.*", "figures/fig13.*"),
     "scorecard": ("tables/scorecard.*",),
+    **_per_dataset("tau_models", "{d}/batches/tau_models/*"),
+    **_per_dataset("tau_models.parquet", "{d}/tau_models.parquet"),
+    **_per_dataset("tau_models_steps", "{d}/batches/tau_models_steps/*"),
+    **_per_dataset("tau_models_steps.parquet", "{d}/tau_models_steps.parquet"),
+    **_per_dataset(
+        "tau_models_dataset",
+        "{d}/tau_which_process.parquet",
+        "{d}/tau_pooled.parquet",
+        "{d}/tau_variogram.parquet",
+        "{d}/tau_steps.parquet",
+    ),
+    "fig_tau_models": (
+        "figures/tau_variogram.*",
+        "figures/tau_steps.*",
+        "tables/tau_which_process.*",
+    ),
 }
 
 
@@ -100,6 +116,15 @@ def _reads() -> dict[str, tuple[str, ...]]:
                 f"{n}/{d}" for n in ("adf_vasicek.parquet", "ou_robust.parquet", "adequacy.parquet")
             )
             + (f"newell.parquet/{d}",),
+            f"tau_models/{d}": (wtt, canon),
+            f"tau_models.parquet/{d}": (f"tau_models/{d}",),
+            f"tau_models_steps/{d}": (wtt, f"tau_models/{d}"),
+            f"tau_models_steps.parquet/{d}": (f"tau_models_steps/{d}",),
+            f"tau_models_dataset/{d}": (
+                f"tau_models.parquet/{d}",
+                f"tau_models_steps.parquet/{d}",
+                wtt,
+            ),
         }
     out |= {
         # the landscape figure shows the first data set's first pair
@@ -118,6 +143,7 @@ def _reads() -> dict[str, tuple[str, ...]]:
         # trajectory_calibration.datasets of the smoke run: hefei
         "traj/hefei": ("canonical/hefei",),
         "fig12-13": ("traj/hefei", "canonical/hefei"),
+        "fig_tau_models": tuple(f"tau_models_dataset/{d}" for d in BOTH),
         "scorecard": (
             "table1",
             "table2",
@@ -129,6 +155,8 @@ def _reads() -> dict[str, tuple[str, ...]]:
             # the dt diagnostic of Table 2's data sets, from their runs
             "canonical/vicolungo",
             "wave_travel_time/vicolungo",
+            # the claim "xi is an OU process": every data set's model comparison
+            *(f"tau_models.parquet/{d}" for d in BOTH),
         ),
     }
     return out
@@ -211,9 +239,23 @@ KEYS: dict[str, Change | Skip] = {
             "platoon",
             "traj/*",
             "sensitivity/*",
+            "tau_models_dataset/*",  # the bootstraps of the tau~ model tables
         ),
     ),
-    "dt_s": Change(0.2, ("canonical/*", "fig09", "bottleneck_*", "fig14", "platoon", "traj/*")),
+    "dt_s": Change(
+        0.2,
+        (
+            "canonical/*",
+            "fig09",
+            "bottleneck_*",
+            "fig14",
+            "platoon",
+            "traj/*",
+            "tau_models/*",
+            "tau_models_steps/*",
+            "tau_models_dataset/*",
+        ),
+    ),
     "batch_size": Change(500, ()),  # the same batches (3 runs): nothing to be done
     **{
         f"reader.{k}": Change(v, ("canonical/*",))
@@ -354,6 +396,14 @@ KEYS: dict[str, Change | Skip] = {
     **{f"trajectory_calibration.bounds.{k}": Change(v, ("traj/*",)) for k, v in _BOUNDS.items()},
     **{f"trajectory_calibration.ga.{k}": Change(v, ("traj/*",)) for k, v in _GA_KEYS.items()},
     "sensitivity.position_noise_m": Change([0.01], ("sensitivity/*",)),
+    # issue 17: the tau~ model comparison (docs/TAU_MODELS.md)
+    "tau_models.step_s": Change(2.0, ("tau_models/*", "tau_models_dataset/*")),
+    "tau_models.steps_s": Change([1.0, 2.0], ("tau_models_steps/*",)),
+    "tau_models.smoothing_s": Change(0, ("tau_models/*",)),
+    "tau_models.min_obs": Change(40, ("tau_models/*", "tau_models_steps/*")),
+    "tau_models.speed": Change(False, ("tau_models/*",)),
+    "tau_models.n_boot": Change(300, ("tau_models_dataset/*",)),
+    "tau_models.variogram_boot": Change(30, ("tau_models_dataset/*",)),
     "sensitivity.w_scales": Change([0.9, 1.0], ("sensitivity/*",)),
     "sensitivity.adf_variants.BIC.autolag": Change("t-stat", ("sensitivity/*",)),
     # the smoke run has one variant (BIC): the other variants' keys are checked on it

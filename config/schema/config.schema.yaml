@@ -207,6 +207,25 @@ properties:
         default: [0.1, 0.2, 0.5, 1.0, 2.0, 5.0]
       n_boot: {type: integer, minimum: 100, default: 2000}
       ljung_box_lags: {type: integer, minimum: 1, default: 10}
+  tau_models:
+    description: "which stochastic process tau~ follows (issue 17, docs/TAU_MODELS.md): iou (the paper's), ou, ouf, each also with the follower's speed"
+    type: object
+    additionalProperties: false
+    properties:
+      step_s: {$ref: "#/$defs/posnum", default: 1.0, description: "model step (s): tau~ subsampled every step_s"}
+      steps_s:
+        description: "steps (s) of the step-invariance rows (plain members refitted, the adopted smoothing held); [] for none"
+        type: array
+        items: {$ref: "#/$defs/posnum"}
+        default: [0.5, 1.0, 2.0]
+      smoothing_s:
+        description: "span of a known centred moving average of the positions (s), 0 for none, or auto"
+        oneOf: [{const: auto}, {type: number, minimum: 0}]
+        default: auto
+      min_obs: {type: integer, minimum: 10, default: 30, description: "fewest samples at step_s for a fit"}
+      speed: {type: boolean, default: true, description: "also fit each member with the follower's speed as a regressor"}
+      n_boot: {type: integer, minimum: 100, default: 2000, description: "bootstrap resamples of the which-process medians"}
+      variogram_boot: {type: integer, minimum: 10, default: 100, description: "parametric-bootstrap replicates of the model semivariograms"}
   tables:
     type: object
     additionalProperties: false

@@ -27,6 +27,7 @@ from wavetime.workflow.steps import (
     adf_vasicek_step,
     batch_step_settings,
     newell_step,
+    tau_models_dataset_step,
     trajectory_calibration_step,
     wave_travel_time_step,
 )
@@ -312,6 +313,19 @@ def all_outputs():
         out += [f"{R}/tables/scorecard.parquet", f"{R}/tables/scorecard.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     out += [f"{R}/figures/ou_by_interval.png", f"{R}/figures/ou_by_interval.parquet"]
+    out += tau_models_outputs()
+    return out
+
+
+def tau_models_outputs():
+    """Issue 17: which process tau~ follows (tau_models.smk)."""
+    out = [f"{R}/{ds}/tau_models.parquet" for ds in DATASETS]
+    out += [
+        f"{R}/figures/tau_{f}.{e}"
+        for f in ("variogram", "steps")
+        for e in ("png", "parquet")
+    ]
+    out += [f"{R}/tables/tau_which_process.{e}" for e in ("png", "parquet")]
     return out
 
 

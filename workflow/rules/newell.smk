@@ -8,7 +8,11 @@ GATHERED = {
     "ou_robust": ["run", "follower", "segment"],
     "ou_by_interval": ["run", "follower", "segment", "dt_s"],
     "adequacy": ["run", "follower", "segment"],
+    "tau_models": ["run", "follower", "segment"],
+    "tau_models_steps": ["run", "follower", "segment", "step_s"],
 }
+#: gathers that keep their batch tables' Parquet `units` metadata
+GATHERED_UNITS = ("tau_models",)
 
 
 rule gather:
@@ -24,6 +28,7 @@ rule gather:
         "../../envs/environment.yaml"
     params:
         sort_by=lambda wc: GATHERED[wc.step],
+        keep_units=lambda wc: wc.step in GATHERED_UNITS,
     script:
         "../scripts/gather.py"
 

@@ -21,6 +21,7 @@ rule scorecard:
         ssa=f"{R}/model/ssa.parquet",
         interval_canon=_INT_CANON,
         interval_wtt=_INT_WTT,
+        tau_models=expand(f"{R}/{{dataset}}/tau_models.parquet", dataset=DATASETS),
     output:
         parquet=f"{R}/tables/scorecard.parquet",
         png=report(
@@ -40,8 +41,10 @@ rule scorecard:
             "Table 2": ", ".join(S.tables.table2),
             "Table 3": ", ".join(S.platoon_calibration.sets),
             "Fig. 12": ", ".join(S.trajectory_calibration.datasets),
+            "Sec. 3.2": ", ".join(DATASETS),
             "*": "simulation",
         },
+        tau_datasets=DATASETS,
         canon_counts=_INT_CANON_COUNTS,
         wtt_counts=_INT_WTT_COUNTS,
     script:

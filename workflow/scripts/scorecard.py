@@ -23,10 +23,15 @@ with user_errors(snakemake.log[0]):
     p = snakemake.params
     canon, wtt = read_pair_tables(i.interval_canon, p.canon_counts, i.interval_wtt, p.wtt_counts)
     intervals = [interval_summary(c, wtt[k]) for k, c in canon.items()]
+    tau = [
+        pd.read_parquet(f).assign(dataset=d)
+        for d, f in zip(p.tau_datasets, i.tau_models, strict=True)
+    ]
     card = build_scorecard(
         load_paper_numbers(i.paper),
         **inputs,
         intervals=pd.concat(intervals, ignore_index=True) if intervals else None,
+        tau_models=pd.concat(tau, ignore_index=True) if tau else None,
         datasets=dict(p.datasets),
     )
     write_parquet(

@@ -33,7 +33,14 @@ import pandas as pd
 
 from ..errors import WavetimeInputError, carried_message
 from ..meta import read_metadata, rejections, write_parquet
-from ..results import CANONICAL_TABLE, NEWELL_TABLE, ROBUST_TABLE, WTT_TABLE, units
+from ..results import (
+    CANONICAL_TABLE,
+    NEWELL_TABLE,
+    ROBUST_TABLE,
+    TAU_MODELS_TABLE,
+    WTT_TABLE,
+    units,
+)
 from ..workflow.batching import batches_of
 from ..workflow.discovery import TRACK_FORMATS, run_name
 from ..workflow.settings import from_params, to_params
@@ -44,6 +51,8 @@ from ..workflow.steps import (
     NewellStep,
     OuByIntervalStep,
     OuRobustStep,
+    TauModelsStep,
+    TauModelsStepsStep,
     WaveTravelTimeStep,
 )
 from .batch_tables import (
@@ -119,7 +128,12 @@ def _ingest(raw: str, dest: str, reader: Mapping[str, Any]) -> tuple[pd.DataFram
 
 
 #: units of the batch tables that have some (metadata ``units``)
-_UNITS = {"newell": NEWELL_UNITS, "wave_travel_time": WTT_UNITS, "ou_robust": ROBUST_UNITS}
+_UNITS = {
+    "newell": NEWELL_UNITS,
+    "wave_travel_time": WTT_UNITS,
+    "ou_robust": ROBUST_UNITS,
+    "tau_models": units(TAU_MODELS_TABLE),
+}
 
 
 # The science of each batch step, one run at a time: (settings, {table: the run's table},
@@ -193,6 +207,36 @@ def _adequacy(step: AdequacyStep, t: Mapping[str, pd.DataFrame], run: str, _: st
     )
 
 
+def _tau_models(step: TauModelsStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
+    from .tau_models import tau_models_run
+
+    return tau_models_run(
+        t["wave_travel_time"],
+        t["canonical"],
+        run=run,
+        dt_s=step.dt_s,
+        step_s=step.step_s,
+        smoothing_s=step.smoothing_s,
+        min_obs=step.min_obs,
+        speed=step.speed,
+    )
+
+
+def _tau_models_steps(
+    step: TauModelsStepsStep, t: Mapping[str, pd.DataFrame], run: str, _: str
+) -> Any:
+    from .tau_models import tau_models_steps_run
+
+    return tau_models_steps_run(
+        t["wave_travel_time"],
+        t["tau_models"],
+        run=run,
+        dt_s=step.dt_s,
+        steps_s=list(step.steps_s),
+        min_obs=step.min_obs,
+    )
+
+
 #: each batch step of :data:`wavetime.workflow.steps.BATCH_STEPS`: its settings class and
 #: the function of one run
 RUN_STEPS: dict[str, tuple[type, Callable[..., pd.DataFrame]]] = {
@@ -202,6 +246,8 @@ RUN_STEPS: dict[str, tuple[type, Callable[..., pd.DataFrame]]] = {
     "ou_robust": (OuRobustStep, _ou_robust),
     "ou_by_interval": (OuByIntervalStep, _ou_by_interval),
     "adequacy": (AdequacyStep, _adequacy),
+    "tau_models": (TauModelsStep, _tau_models),
+    "tau_models_steps": (TauModelsStepsStep, _tau_models_steps),
 }
 
 

@@ -64,6 +64,7 @@ from .spine import (
     sensitivity_plot,
 )
 from .tables import render_table
+from .tau_models import tau_steps_plot, tau_variogram_plot
 
 __all__ = [
     "OKABE_ITO",
@@ -81,4 +82,6 @@ __all__ = [
     "rmspe_landscape_plot",
     "sensitivity_plot",
     "ou_by_interval_plot",
+    "tau_steps_plot",
+    "tau_variogram_plot",
 ]

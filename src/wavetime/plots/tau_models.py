@@ -132,7 +132,6 @@ def tau_steps_plot(table: pd.DataFrame, title: str) -> Figure:
         ax.set_yscale("log")
         sym = "α (ξ's rate)" if par == "alpha" else "κ (τ̃'s rate)"
         _style(ax, "model step (s)", f"{sym} (1/s)", None)
-        if j == 0:
-            _legend(ax)
+        _legend(ax)  # each panel: ou has a κ but no α
     _suptitle(fig, title)
     return _freeze_layout(fig)

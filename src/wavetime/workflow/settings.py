@@ -42,6 +42,7 @@ __all__ = [
     "Newell",
     "NgsimPanels",
     "OuRobust",
+    "TauModels",
     "PlatoonCalibration",
     "ReadSettings",
     "Reader",
@@ -299,6 +300,20 @@ class OuRobust:
     ljung_box_lags: int = 10
 
 
+@dataclass(frozen=True)
+class TauModels:
+    """``tau_models``: which stochastic process τ̃ follows (issue 17): the model comparison
+    of every series, its step invariance and the data-set tables."""
+
+    step_s: float = 1.0
+    steps_s: tuple[float, ...] = (0.5, 1.0, 2.0)
+    smoothing_s: float | str = "auto"
+    min_obs: int = 30
+    speed: bool = True
+    n_boot: int = 2000
+    variogram_boot: int = 100
+
+
 # ----------------------------------------------------------------------- tables, figures
 @dataclass(frozen=True)
 class Tables:
@@ -489,6 +504,7 @@ class Settings:
     segments: Segments = field(default_factory=Segments)
     adf: Adf = field(default_factory=Adf)
     ou_robust: OuRobust = field(default_factory=OuRobust)
+    tau_models: TauModels = field(default_factory=TauModels)
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> Settings:

@@ -23,6 +23,9 @@ __all__ = [
     "NewellStep",
     "OuByIntervalStep",
     "OuRobustStep",
+    "TauModelsDatasetStep",
+    "TauModelsStep",
+    "TauModelsStepsStep",
     "TrajectoryCalibrationStep",
     "WaveTravelTimeStep",
     "adequacy_step",
@@ -31,6 +34,9 @@ __all__ = [
     "newell_step",
     "ou_by_interval_step",
     "ou_robust_step",
+    "tau_models_dataset_step",
+    "tau_models_step",
+    "tau_models_steps_step",
     "trajectory_calibration_step",
     "wave_travel_time_step",
 ]
@@ -174,6 +180,67 @@ class BatchStep:
 
 
 #: the per-run steps 2-5, in order (the science of each: :data:`wavetime.pipeline.batch.RUN_STEPS`)
+@dataclass(frozen=True)
+class TauModelsStep:
+    """Issue 17, which process τ̃ follows: every member of :mod:`wavetime.tau_models` fitted to
+    each τ̃ series (with the follower's speed if ``speed``) and one selected."""
+
+    dt_s: float
+    step_s: float
+    smoothing_s: float | str
+    min_obs: int
+    speed: bool
+
+
+def tau_models_step(s: Settings) -> TauModelsStep:
+    t = s.tau_models
+    return TauModelsStep(
+        dt_s=s.dt_s,
+        step_s=t.step_s,
+        smoothing_s=t.smoothing_s,
+        min_obs=t.min_obs,
+        speed=t.speed,
+    )
+
+
+@dataclass(frozen=True)
+class TauModelsStepsStep:
+    """Issue 17, step invariance: the plain members at each of ``steps_s`` (the smoothing
+    span adopted by ``tau_models`` held)."""
+
+    dt_s: float
+    steps_s: tuple[float, ...]
+    min_obs: int
+
+
+def tau_models_steps_step(s: Settings) -> TauModelsStepsStep:
+    t = s.tau_models
+    return TauModelsStepsStep(dt_s=s.dt_s, steps_s=t.steps_s, min_obs=t.min_obs)
+
+
+@dataclass(frozen=True)
+class TauModelsDatasetStep:
+    """Issue 17, the data-set tables: pooled fits, which process (bootstrap of the medians),
+    semivariograms (parametric bootstrap; ``seed`` the config's)."""
+
+    dt_s: float
+    step_s: float
+    n_boot: int
+    variogram_boot: int
+    seed: int
+
+
+def tau_models_dataset_step(s: Settings) -> TauModelsDatasetStep:
+    t = s.tau_models
+    return TauModelsDatasetStep(
+        dt_s=s.dt_s,
+        step_s=t.step_s,
+        n_boot=t.n_boot,
+        variogram_boot=t.variogram_boot,
+        seed=s.seed,
+    )
+
+
 BATCH_STEPS: dict[str, BatchStep] = {
     "newell": BatchStep(("canonical",), lambda s, d: newell_step(s)),
     "wave_travel_time": BatchStep(("canonical", "newell"), wave_travel_time_step),
@@ -181,6 +248,10 @@ BATCH_STEPS: dict[str, BatchStep] = {
     "ou_robust": BatchStep(("wave_travel_time", "canonical", "newell"), ou_robust_step),
     "ou_by_interval": BatchStep(("wave_travel_time",), lambda s, d: ou_by_interval_step(s)),
     "adequacy": BatchStep(("wave_travel_time",), lambda s, d: adequacy_step(s)),
+    "tau_models": BatchStep(("wave_travel_time", "canonical"), lambda s, d: tau_models_step(s)),
+    "tau_models_steps": BatchStep(
+        ("wave_travel_time", "tau_models"), lambda s, d: tau_models_steps_step(s)
+    ),
 }
 
 
