@@ -233,6 +233,9 @@ EXPECTED_CAPTIONS = {
     "newell_landscape",
     "sensitivity",
     "ou_by_interval",
+    "tau_variogram",
+    "tau_steps",
+    "tau_which_process",
     *(f"fig{n:02d}" for n in range(3, 15)),
 }
 
