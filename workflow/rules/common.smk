@@ -29,6 +29,7 @@ from wavetime.workflow.steps import (
     newell_step,
     prediction_datasets,
     prediction_step,
+    tau_models_dataset_step,
     trajectory_calibration_step,
     wave_travel_time_step,
 )
@@ -314,7 +315,20 @@ def all_outputs():
         out += [f"{R}/tables/scorecard.parquet", f"{R}/tables/scorecard.png"]
     out += [f"{R}/{ds}/newell_identifiability.parquet" for ds in DATASETS]
     out += [f"{R}/figures/ou_by_interval.png", f"{R}/figures/ou_by_interval.parquet"]
+    out += tau_models_outputs()
     out += prediction_outputs()
+    return out
+
+
+def tau_models_outputs():
+    """Issue 17: which process tau~ follows (tau_models.smk)."""
+    out = [f"{R}/{ds}/tau_models.parquet" for ds in DATASETS]
+    out += [
+        f"{R}/figures/tau_{f}.{e}"
+        for f in ("variogram", "steps")
+        for e in ("png", "parquet")
+    ]
+    out += [f"{R}/tables/tau_which_process.{e}" for e in ("png", "parquet")]
     return out
 
 

@@ -19,6 +19,7 @@ rule prediction:
         canon=lambda wc: canonical_inputs(wc.dataset),
         newell=f"{R}/{{dataset}}/newell.parquet",
         robust=f"{R}/{{dataset}}/ou_robust.parquet",
+        tau_models=f"{R}/{{dataset}}/tau_models.parquet",
     output:
         speed_sd=f"{R}/{{dataset}}/speed_sd_by_position.parquet",
         scores=f"{R}/{{dataset}}/platoon_scores.parquet",

@@ -21,6 +21,7 @@ rule scorecard:
         ssa=f"{R}/model/ssa.parquet",
         interval_canon=_INT_CANON,
         interval_wtt=_INT_WTT,
+        tau_models=expand(f"{R}/{{dataset}}/tau_models.parquet", dataset=DATASETS),
         prediction_scores=[
             f"{R}/{d}/platoon_scores.parquet" for d in prediction_datasets(S)
         ],
@@ -46,9 +47,11 @@ rule scorecard:
             "Table 2": ", ".join(S.tables.table2),
             "Table 3": ", ".join(S.platoon_calibration.sets),
             "Fig. 12": ", ".join(S.trajectory_calibration.datasets),
+            "Sec. 3.2": ", ".join(DATASETS),
             "Fig. 10": ", ".join(prediction_datasets(S)) or "no platoon data set",
             "*": "simulation",
         },
+        tau_datasets=DATASETS,
         prediction_datasets=prediction_datasets(S),
         canon_counts=_INT_CANON_COUNTS,
         wtt_counts=_INT_WTT_COUNTS,

@@ -22,7 +22,7 @@ with user_errors(snakemake.log[0]):
         read_canonical(list(i.canon)),
         pd.read_parquet(i.newell),
         pd.read_parquet(i.robust),
-        None,  # tau_models.parquet: issue 17's rule feeds it once it is in the DAG
+        pd.read_parquet(i.tau_models),
         s,
         segments=segments,
         threads=snakemake.threads,
