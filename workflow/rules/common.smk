@@ -320,6 +320,19 @@ def all_outputs():
     return out
 
 
+def prediction_outputs():
+    """Issue 19: the prediction of each platoon data set (prediction.smk)."""
+    out = []
+    for ds in prediction_datasets(S):
+        out += [
+            f"{R}/{ds}/speed_sd_by_position.parquet",
+            f"{R}/{ds}/platoon_scores.parquet",
+            f"{R}/tables/prediction_{ds}.png",
+            f"{R}/figures/prediction_{ds}.png",
+        ]
+    return out
+
+
 def tau_models_outputs():
     """Issue 17: which process tau~ follows (tau_models.smk)."""
     out = [f"{R}/{ds}/tau_models.parquet" for ds in DATASETS]

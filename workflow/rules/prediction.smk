@@ -2,18 +2,6 @@
 # model's followers behind the real leader, leave-one-run-out, scored (wavetime.prediction).
 
 
-def prediction_outputs():
-    out = []
-    for ds in prediction_datasets(S):
-        out += [
-            f"{R}/{ds}/speed_sd_by_position.parquet",
-            f"{R}/{ds}/platoon_scores.parquet",
-            f"{R}/tables/prediction_{ds}.png",
-            f"{R}/figures/prediction_{ds}.png",
-        ]
-    return out
-
-
 rule prediction:
     input:
         canon=lambda wc: canonical_inputs(wc.dataset),
