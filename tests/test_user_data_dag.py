@@ -227,8 +227,8 @@ def test_the_readme_exports_example_runs_the_default_target_first_time(tmp_path)
     for k in (1, 2):
         _gnss_drive(drives / f"drive{k}.csv", seed=k)
     # the README's command, on the smoke settings (a small GA: the test's only change)
-    args = command.split()[1:]
-    args = [args[0], "--configfile", "config/smoke.yaml", *args[2:]]
+    args = command.split()[2:]  # _run gives -c2
+    args = ["--configfile", "config/smoke.yaml", *args[1:]]
     proc = _run(work, *args)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
