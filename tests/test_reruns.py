@@ -89,6 +89,15 @@ NODES: dict[str, tuple[str, ...]] = {
         "figures/tau_steps.*",
         "tables/tau_which_process.*",
     ),
+    # issue 19: the smoke run's one platoon data set (prediction.datasets: [vicolungo])
+    "prediction/vicolungo": (
+        "vicolungo/speed_sd_by_position.parquet",
+        "vicolungo/platoon_scores.parquet",
+        "vicolungo/prediction_growth.parquet",
+        "vicolungo/prediction_params.parquet",
+        "tables/prediction_vicolungo.*",
+        "figures/prediction_vicolungo.*",
+    ),
 }
 
 
@@ -144,6 +153,12 @@ def _reads() -> dict[str, tuple[str, ...]]:
         "traj/hefei": ("canonical/hefei",),
         "fig12-13": ("traj/hefei", "canonical/hefei"),
         "fig_tau_models": tuple(f"tau_models_dataset/{d}" for d in BOTH),
+        "prediction/vicolungo": (
+            "canonical/vicolungo",
+            "newell.parquet/vicolungo",
+            "ou_robust.parquet/vicolungo",
+            "tau_models.parquet/vicolungo",
+        ),
         "scorecard": (
             "table1",
             "table2",
@@ -157,6 +172,8 @@ def _reads() -> dict[str, tuple[str, ...]]:
             "wave_travel_time/vicolungo",
             # the claim "xi is an OU process": every data set's model comparison
             *(f"tau_models.parquet/{d}" for d in BOTH),
+            # the claim "the model reproduces oscillation growth" (Fig. 10)
+            "prediction/vicolungo",
         ),
     }
     return out
@@ -222,7 +239,15 @@ NOT_IN_SMOKE = "the data set is not in the smoke run; the same key is checked on
 NEWELL_GA = ("newell/*", "fig14")  # the SSA comparison calibrates Newell with the same GA
 ADF = ("adf_vasicek/*", "sensitivity/*", "fig14")
 OSCILLATION = ("wave_travel_time/vicolungo", "ou_robust/vicolungo", "sensitivity/vicolungo")
-MODEL_LENGTH = ("fig09", "bottleneck_*", "fig14", "platoon", "traj/*", "fig12-13")
+MODEL_LENGTH = (
+    "fig09",
+    "bottleneck_*",
+    "fig14",
+    "platoon",
+    "traj/*",
+    "fig12-13",
+    "prediction/*",
+)
 
 #: every leaf key of config/config.yaml: what it is changed to, and which steps read it
 KEYS: dict[str, Change | Skip] = {
@@ -413,6 +438,22 @@ KEYS: dict[str, Change | Skip] = {
         )
         for v in ("fixed_lag_5", "fixed_lag_40")
         for k, x in (("autolag", None), ("maxlag", 7))
+    },
+    # issue 19: the prediction of the platoons (docs/PREDICTION.md); the smoke run predicts
+    # vicolungo; without a platoon data set only the scorecard's Fig. 10 row changes
+    "prediction.datasets": Change([], ("scorecard",)),
+    **{
+        f"prediction.{k}": Change(v, ("prediction/*",))
+        for k, v in {
+            "n_runs": 10,
+            "models": ["paper", "newell"],
+            "score_step_s": 2.0,
+            "n_boot": 50,
+            "block_s": 5.0,
+            "laval_margin_m": 2.0,
+            "laval_free_headway_s": 5.0,
+            "laval_min_steps": 20,
+        }.items()
     },
 }
 
