@@ -140,6 +140,26 @@ _DEFAULT_LIMITS = ReaderLimits()
 
 
 # ----------------------------------------------------------------------------- text helpers
+def _without_bom(path: Path, raw: bytes) -> bytes:
+    """``raw`` without a UTF-8 byte-order mark; a UTF-16 one is refused (every reader's rule)."""
+    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise input_error(
+            path,
+            "line 1",
+            "a UTF-16 byte-order mark",
+            "UTF-8 text (a UTF-8 BOM is accepted)",
+            reason=Reason.FILE,
+        )
+    return raw[3:] if raw.startswith(b"\xef\xbb\xbf") else raw
+
+
+def _not_utf8_error(path: Path, exc: UnicodeDecodeError) -> WavetimeInputError:
+    """The one-line refusal of a file pandas could not decode as UTF-8."""
+    return input_error(
+        path, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text", reason=Reason.FILE
+    )
+
+
 def _read_text(path: str | Path) -> str:
     """Return the decoded text of ``path`` (gzip detected by its magic bytes, BOM stripped)."""
     p = Path(path)
@@ -164,16 +184,7 @@ def _read_text(path: str | Path) -> str:
                 "a valid gzip file",
                 reason=Reason.FILE,
             ) from None
-    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        raise input_error(
-            p,
-            "line 1",
-            "a UTF-16 byte-order mark",
-            "UTF-8 text (a UTF-8 BOM is accepted)",
-            reason=Reason.FILE,
-        )
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]
+    raw = _without_bom(p, raw)
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:

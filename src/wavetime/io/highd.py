@@ -49,6 +49,7 @@ from ._shared import (
     ReaderLimits,
     _closest,
     _finite,
+    _not_utf8_error,
     _numeric,
     _parser_error,
     _where,
@@ -91,9 +92,7 @@ def _read_csv(p: Path, required: Sequence[str], expected: str) -> tuple[pd.DataF
     except pd.errors.ParserError as exc:
         raise _parser_error(p, exc, expected) from None
     except UnicodeDecodeError as exc:
-        raise input_error(
-            p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text", reason=Reason.FILE
-        ) from None
+        raise _not_utf8_error(p, exc) from None
     if df.empty:
         raise input_error(
             p, "line 1", "a header row only, no data rows", expected, reason=Reason.LAYOUT

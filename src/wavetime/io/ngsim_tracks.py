@@ -71,9 +71,11 @@ from ._shared import (
     ReaderLimits,
     _drop_blank_rows,
     _finite,
+    _not_utf8_error,
     _numeric,
     _parser_error,
     _where,
+    _without_bom,
 )
 from .ngsim import (
     _NGSIM_POSITIONS,
@@ -262,16 +264,7 @@ def _read_head(p: Path) -> tuple[str, bool]:
                 raw = fh.read(_HEAD_BYTES)
         except (OSError, EOFError, zlib.error) as exc:
             raise _gzip_error(p, exc) from None
-    if raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        raise input_error(
-            p,
-            "line 1",
-            "a UTF-16 byte-order mark",
-            "UTF-8 text (a UTF-8 BOM is accepted)",
-            reason=Reason.FILE,
-        )
-    if raw.startswith(b"\xef\xbb\xbf"):
-        raw = raw[3:]
+    raw = _without_bom(p, raw)
     return raw.decode("utf-8", errors="replace"), gz
 
 
@@ -383,9 +376,7 @@ def _read_track_table(
     except pd.errors.ParserError as exc:
         raise _parser_error(p, exc, expected) from None
     except UnicodeDecodeError as exc:
-        raise input_error(
-            p, "file", f"bytes that are not UTF-8 ({exc.reason})", "UTF-8 text", reason=Reason.FILE
-        ) from None
+        raise _not_utf8_error(p, exc) from None
     except (OSError, EOFError, zlib.error) as exc:
         raise _gzip_error(p, exc) from None
     if not parts["vid"] or sum(a.size for a in parts["vid"]) == 0:
