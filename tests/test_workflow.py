@@ -184,8 +184,9 @@ def test_editing_one_raw_file_reruns_only_its_downstream(smoke_run, tmp_path):
     assert counts.get("ingest") == 1, counts
     for step in ["newell", "wave_travel_time", "adf_vasicek", "ou_robust", "adequacy"]:
         assert counts.get(step) == 1, (step, counts)
-    # the gathers of hefei's newell, ou_robust, ou_by_interval and adequacy
-    assert counts.get("gather") == 4, counts
+    # the gathers of hefei's newell, ou_robust, ou_by_interval, adequacy, and of its tau~
+    # model comparison (tau_models, tau_models_steps; issue 17)
+    assert counts.get("gather") == 6, counts
     for rule in ["adf_vasicek_gather", "newell_identifiability"]:
         assert counts.get(rule) == 1, (rule, counts)
     assert counts.get("paper_table") == 1  # table1 only: table2 is vicolungo
