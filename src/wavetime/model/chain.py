@@ -30,7 +30,7 @@ from numba import njit, prange
 from ..checks import check_seed
 from ..errors import input_error
 from ._shared import _WHERE, _check_dt, _n_steps, _numba_threads
-from .kernels import _expand, _grid_map, _leader_nodes
+from .kernels import _expand, _free_flow_speed, _grid_map, _leader_nodes, _newell_step
 from .laval import LavalParams
 from .params import StochasticNewellParams
 from .platoon import PlatoonSimulation
@@ -70,16 +70,8 @@ def _step_chain(xl_nodes, x, v, tt, z, n_k, mode, vmax, a, tau, w, ttmin, ttmax,
         if mode == 2:
             xf = xp + c[0] * tau - (1.0 - c[1]) * (c[0] - vp) / c[2] + c[3] * z[k]
         else:
-            vf = vp + a * (1.0 - vp / vmax) * tau  # eq. 17, 20
-            if vf > vmax:
-                vf = vmax
-            xf = xp + vf * tau
-        xc = xl_nodes[k] - w * tp  # eq. 18
-        xn = xf if xf < xc else xc
-        if xn < xp:  # never backwards
-            xn = xp
-        vp = (xn - xp) / tau
-        xp = xn
+            xf = xp + _free_flow_speed(vp, a, vmax, tau) * tau  # eq. 17, 20
+        xp, vp = _newell_step(xp, xf, xl_nodes[k], w, tp, tau)  # eq. 18
         if mode == 0:
             if c[0] != 0.0:
                 tp = _clip(tp + c[0] * z[k], ttmin, ttmax)  # eq. 19

@@ -22,6 +22,26 @@ def tau_steps(duration_s: float, tau_s: float, dt_s: float = 0.1) -> int:
     return _n_steps((n_t - 1) * dt_s, tau_s)
 
 
+@njit(cache=True, inline="always")
+def _free_flow_speed(vp: float, a: float, vmax: float, tau: float) -> float:
+    """The free-flow speed after one step of tau (eq. 17, 20), capped at vmax."""
+    vf = vp + a * (1.0 - vp / vmax) * tau
+    return vmax if vf > vmax else vf
+
+
+@njit(cache=True, inline="always")
+def _newell_step(
+    xp: float, xf: float, xl_node: float, w: float, tp: float, tau: float
+) -> tuple[float, float]:
+    """Newell's step from the free-flow candidate ``xf``: the congested bound of eq. 18, never
+    backwards; returns the new position and the step's speed (the one rule of every kernel)."""
+    xc = xl_node - w * tp
+    xn = xf if xf < xc else xc
+    if xn < xp:
+        xn = xp
+    return xn, (xn - xp) / tau
+
+
 @njit(cache=True)
 def _grid_map(n_t, dt_s, tau, k_max):
     """For each sample ``t_i = i dt``: the step ``k`` with ``k tau <= t_i < (k+1) tau`` and the
@@ -69,16 +89,9 @@ def _step_model(xl_nodes, x, v, tt, z, n_k, vmax, a, tau, w, eps_sd, ttmin, ttma
     tp = tt[0]
     noisy = eps_sd != 0.0
     for k in range(n_k):
-        vf = vp + a * (1.0 - vp / vmax) * tau  # eq. 17, 20
-        if vf > vmax:
-            vf = vmax
-        xf = xp + vf * tau
-        xc = xl_nodes[k] - w * tp  # eq. 18
-        xn = xf if xf < xc else xc
-        if xn < xp:  # never backwards
-            xn = xp
-        vp = (xn - xp) / tau
-        xp = xn
+        xp, vp = _newell_step(
+            xp, xp + _free_flow_speed(vp, a, vmax, tau) * tau, xl_nodes[k], w, tp, tau
+        )
         if noisy:  # eq. 19
             tn = tp + eps_sd * z[k]
             if tn < ttmin:
