@@ -4,7 +4,9 @@ For every ``N`` a synthetic NGSIM section (``wavetime.synthetic_ngsim``: 3 lanes
 rule, one cut-in per ~22 pairs, sized for at least ``N`` pairs of >= 30 s, the sizing of
 ``bench_ngsim.py``) is written as a classic NGSIM CSV and run through the spine as one data
 set (``format: ngsim``, ``batch_size`` runs per job, the production ``newell`` section):
-targets ``newell, adf, vasicek, ou_robust`` ``.parquet``. Measured:
+targets ``newell, adf, vasicek, ou_robust`` ``.parquet`` (with ``--tau-models`` also
+``tau_models`` and ``tau_models_steps``, issue 17: the job CPU target is then 0.12 s/pair and
+the report also gives the job CPU without those two steps, against issue 10's 0.1 s). Measured:
 
 * **DAG build**: ``snakemake -n`` twice (first: the file's pieces are listed and cached in
   ``{results}/.pieces``; second: from the cache);
@@ -15,7 +17,8 @@ targets ``newell, adf, vasicek, ou_robust`` ``.parquet``. Measured:
   (``snakemake.script`` for the script preamble, ``wavetime.pipeline.batch`` and the science
   its step calls: :data:`STEP_IMPORTS`), CPU measured, times the number of jobs of that kind
   in the dry run;
-* **peak RSS of any job**: ``max_rss`` of the jobs' benchmark TSVs.
+* **peak RSS of any job**: ``max_rss`` of the jobs' benchmark TSVs;
+* **CPU per rule**: the ``cpu_time`` column of the jobs' benchmark TSVs, summed by rule.
 
 The 10^5 prediction is ``DAG build at 10^5`` (a dry run on 10 placeholder files whose cached
 piece lists name 10^4 runs each: the steady state; the first listing of real files costs the
@@ -43,6 +46,10 @@ from wavetime.meta import _jsonable
 
 REPO = Path(__file__).resolve().parents[1]
 TARGETS = ("newell", "adf", "vasicek", "ou_robust")
+#: issue 17: the tau~ model comparison and its step invariance, with ``--tau-models``
+TAU_TARGETS = ("tau_models", "tau_models_steps")
+#: the tau~ steps' rules (their CPU is left out of "job CPU without tau~ models")
+TAU_RULES = ("tau_models", "tau_models_steps")
 _BASE = "import snakemake.script, pandas, pyarrow.parquet, wavetime.pipeline.batch"
 _STATS = (
     "; from statsmodels.tsa.stattools import adfuller, kpss"
@@ -59,9 +66,15 @@ STEP_IMPORTS = {
     "ou_robust": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats",
     "ou_by_interval": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats",
     "adequacy": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats{_STATS}",
+    "tau_models": f"{_BASE}, wavetime.pipeline.tau_models, wavetime.tau_models",
+    "tau_models_steps": f"{_BASE}, wavetime.pipeline.tau_models, wavetime.tau_models",
     "other": f"{_BASE}, wavetime.pipeline, wavetime.stats, wavetime.plots{_STATS}",
 }
-_KIND = re.compile(r"^(ingest|" + "|".join(k for k in STEP_IMPORTS if k != "ingest") + r")_")
+_KIND = re.compile(
+    r"^(ingest|"
+    + "|".join(sorted((k for k in STEP_IMPORTS if k != "ingest"), key=len, reverse=True))
+    + r")_"
+)
 TARGET = {
     "job CPU per pair (s)": 0.1,
     "start-up share of job CPU": 0.10,
@@ -97,9 +110,9 @@ def _workdir(root: Path, batch_size: int) -> Path:
     return wd
 
 
-def _cmd(cores: int, *extra: str) -> list[str]:
+def _cmd(cores: int, *extra: str, tau: bool = False) -> list[str]:
     exe = Path(sys.executable).with_name("snakemake")
-    tg = [f"results-smoke/ngsim/{t}.parquet" for t in TARGETS]
+    tg = [f"results-smoke/ngsim/{t}.parquet" for t in TARGETS + (TAU_TARGETS if tau else ())]
     return [
         str(exe),
         f"-c{cores}",
@@ -153,7 +166,9 @@ def job_kinds(dry_run: str) -> dict[str, int]:
     return counts
 
 
-def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> dict:
+def measure(
+    n: int, cores: int, batch_size: int, root: Path, seed: int = 1, tau: bool = False
+) -> dict:
     """One NGSIM-layout section of >= ``n`` pairs through the spine (module docstring)."""
     import pandas as pd
     import psutil
@@ -165,14 +180,16 @@ def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> d
         n_per_lane=math.ceil(1.12 * n / 3) + 1, n_cutins=max(1, n // 22), seed=seed
     )
     write_ngsim(syn, wd / "data" / "ngsim" / f"ngsim_{n}.csv")
-    dag_first, _, _ = _timed(_cmd(cores, "-n"), wd)
-    dag_cached, _, dry = _timed(_cmd(cores, "-n"), wd)
+    dag_first, _, _ = _timed(_cmd(cores, "-n", tau=tau), wd)
+    dag_cached, _, dry = _timed(_cmd(cores, "-n", tau=tau), wd)
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     log_path = root / "snakemake.log"
     with open(log_path, "w") as log:
-        p = subprocess.Popen(_cmd(cores), cwd=wd, stdout=log, stderr=subprocess.STDOUT, env=env)
+        p = subprocess.Popen(
+            _cmd(cores, tau=tau), cwd=wd, stdout=log, stderr=subprocess.STDOUT, env=env
+        )
         own = 0.0
         sp = psutil.Process(p.pid)
         while p.poll() is None:
@@ -189,8 +206,13 @@ def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> d
     tree = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     res = wd / "results-smoke"
     pairs = len(pd.read_parquet(res / "ngsim" / "newell.parquet"))
-    tsv = [pd.read_csv(f, sep="\t") for f in sorted((res / "benchmarks").rglob("*.tsv"))]
-    max_rss = max(float(pd.to_numeric(t["max_rss"], errors="coerce").max()) for t in tsv)
+    tsv = {f: pd.read_csv(f, sep="\t") for f in sorted((res / "benchmarks").rglob("*.tsv"))}
+    max_rss = max(float(pd.to_numeric(t["max_rss"], errors="coerce").max()) for t in tsv.values())
+    by_rule: dict[str, float] = {}
+    for f, t in tsv.items():
+        rule = f.relative_to(res / "benchmarks").parts[0]
+        cpu = float(pd.to_numeric(t["cpu_time"], errors="coerce").fillna(0.0).sum())
+        by_rule[rule] = by_rule.get(rule, 0.0) + cpu
     kinds = job_kinds(dry)
     n_jobs = sum(kinds.values())
     return {
@@ -207,10 +229,14 @@ def measure(n: int, cores: int, batch_size: int, root: Path, seed: int = 1) -> d
         "snakemake_cpu_s": own,
         "job_cpu_s": tree - own,
         "max_job_rss_mib": max_rss,
+        "cpu_by_rule_s": by_rule,
+        "tau": tau,
     }
 
 
-def dag_at(n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10) -> float:
+def dag_at(
+    n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10, tau: bool = False
+) -> float:
     """Dry-run time of the spine on ``n_runs`` runs of ``files`` placeholder NGSIM files whose
     cached piece lists (``{results}/.pieces``) name the runs
     (wavetime.workflow.discovery.file_runs_cached trusts a sidecar of the same size, mtime
@@ -240,7 +266,7 @@ def dag_at(n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10
             "summary": {},
         }
         (side / f"{f.name}.json").write_text(json.dumps(rec, sort_keys=True))
-    wall, _, _ = _timed(_cmd(cores, "-n"), wd)
+    wall, _, _ = _timed(_cmd(cores, "-n", tau=tau), wd)
     return wall
 
 
@@ -261,6 +287,10 @@ def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], p
             f"{share:14.1%}  {r['snakemake_cpu_s']:15.1f}  {r['max_job_rss_mib']:16.0f}"
         )
     big = max(rows, key=lambda r: r["pairs"])
+    rules = big.get("cpu_by_rule_s", {})
+    if rules:
+        shown = ", ".join(f"{k} {1000 * v / big['pairs']:.1f}" for k, v in sorted(rules.items()))
+        lines.append(f"benchmark-TSV CPU per pair by rule (ms, N = {big['pairs']}): {shown}")
     per_job = big["job_cpu_s"] / big["pairs"]
     per_snake = big["snakemake_cpu_s"] / big["pairs"]
     pred_h = ((dag_1e5 or 0.0) + predict * (per_job / big["cores"] + per_snake)) / 3600
@@ -272,15 +302,28 @@ def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], p
         "DAG build 10^5 (s)": dag_1e5 if dag_1e5 is not None else float("nan"),
         "peak job RSS (MiB)": max(r["max_job_rss_mib"] for r in rows),
     }
+    target = dict(TARGET)
+    if big.get("tau"):
+        # issue 17: the whole job CPU with the tau~ comparison, and without it issue 10's
+        tau_cpu = sum(rules.get(r, 0.0) for r in TAU_RULES)
+        got["job CPU per pair without tau~ (s)"] = (big["job_cpu_s"] - tau_cpu) / big["pairs"]
+        target["job CPU per pair without tau~ (s)"] = TARGET["job CPU per pair (s)"]
+        target["job CPU per pair (s)"] = 0.12
     lines.append(f"targets (largest N = {big['pairs']} pairs, {big['cores']} cores):")
     for k, v in got.items():
-        ok = "met" if v <= TARGET[k] else ("NOT MET" if v == v else "not measured")
-        lines.append(f"  {k:28s} {v:10.3f}   target <= {TARGET[k]:g}   {ok}")
+        ok = "met" if v <= target[k] else ("NOT MET" if v == v else "not measured")
+        lines.append(f"  {k:34s} {v:10.3f}   target <= {target[k]:g}   {ok}")
     return "\n".join(lines)
 
 
 def run(
-    sizes: list[int], cores: int, batch_size: int, dag_runs: int, predict: int, keep: bool
+    sizes: list[int],
+    cores: int,
+    batch_size: int,
+    dag_runs: int,
+    predict: int,
+    keep: bool,
+    tau: bool = False,
 ) -> int:
     import tempfile
 
@@ -291,14 +334,14 @@ def run(
             root = Path(tempfile.mkdtemp(prefix=f"wavetime_ngsim_{n}_"))
             dirs.append(root)
             print(f"NGSIM-layout section of >= {n} pairs in {root} ...", flush=True)
-            rows.append(measure(n, cores, batch_size, root))
+            rows.append(measure(n, cores, batch_size, root, tau=tau))
             print(f"  {rows[-1]['pairs']} pairs, {rows[-1]['wall_s']:.1f} s wall", flush=True)
         dag = None
         if dag_runs:
             root = Path(tempfile.mkdtemp(prefix="wavetime_ngsim_dag_"))
             dirs.append(root)
             print(f"dry run on {dag_runs} runs (cached piece lists) in {root} ...", flush=True)
-            dag = dag_at(dag_runs, cores, batch_size, root)
+            dag = dag_at(dag_runs, cores, batch_size, root, tau=tau)
     except RuntimeError as exc:
         print(f"FAILED: {exc}", file=sys.stderr)
         return 1

@@ -886,6 +886,12 @@ def main(argv: list[str] | None = None) -> int:
         "benchmarks/_scaling_ngsim.py); --batch-size is then the config's batch_size, "
         "--dag-pairs the size of the cached-listing dry run",
     )
+    ap.add_argument(
+        "--tau-models",
+        action="store_true",
+        help="with --ngsim: also run the tau~ model comparison and its step invariance "
+        "(issue 17; job CPU target 0.12 s/pair, and without them 0.1 s/pair)",
+    )
     args = ap.parse_args(argv)
     if args.ngsim:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -898,6 +904,7 @@ def main(argv: list[str] | None = None) -> int:
             args.dag_pairs,
             args.predict,
             args.keep,
+            tau=args.tau_models,
         )
     if args.platoon < 2:
         ap.error("--platoon must be at least 2 (a leader and a follower)")
