@@ -87,8 +87,9 @@ def result():
 def test_loro_parameters_and_the_selected_tau_member(result):
     pred, _, _ = result
     par = frame(pred.params, ModelParams)
-    tau = par[par["model"] == "tau_ouf"].set_index("run")
+    tau = par[par["model"] == "tau_model"].set_index("run")
     assert list(tau.index) == RUNS
+    assert (tau["process"] == "ouf").all()
     for run in RUNS:  # the median alpha of the *other* runs
         others = [ALPHA[r] for r in RUNS if r != run]
         assert tau.loc[run, "alpha"] == pytest.approx(np.median(others))
@@ -108,7 +109,7 @@ def test_outputs_have_the_issue_columns_and_are_deterministic(result):
     assert len(sc) == 3 * 4 * len(s.models)
     assert set(sc["follower"]) == {2, 3, 4, 5}
     sd = frame(pred.speed_sd, SpeedSd)
-    assert {"observed", "tau_ouf", "newell"} <= set(sd["source"])
+    assert {"observed", "tau_model", "newell"} <= set(sd["source"])
     assert set(sd.loc[sd["source"] == "observed", "run"]) == {"a", "b", "c", "pooled"}
     again = predict_dataset(_platoons(), *tables, s)
     pd.testing.assert_frame_equal(sc, frame(again.scores, FollowerScore))
@@ -122,7 +123,8 @@ def test_without_tau_models_falls_back_to_the_iou_fit():
     s = PredictionSettings(n_runs=10, n_boot=20, seed=1, models=("tau_model",))
     pred = predict_dataset(_platoons()[:2], newell, robust, None, s)
     par = frame(pred.params, ModelParams)
-    assert set(par["model"]) == {"tau_iou"}
+    assert set(par["model"]) == {"tau_model"}
+    assert set(par["process"]) == {"iou"}
     assert par["note"].str.contains("robust iou fit").all()
 
 

@@ -11,7 +11,10 @@ set other than it (leave-one-run-out) - its fits (``newell.parquet``, ``ou_robus
 * ``tau_model`` - the same, tau~ following the member of issue 17's comparison selected most
   often on the other runs (``tau_models.parquet``; its parameters the medians over that member's
   valid rows). Without ``tau_models.parquet`` the exact ``iou`` process with the robust fit's
-  alpha, sigma (the note says so);
+  alpha, sigma (the note says so). Its rows are named ``tau_model`` whatever the member, so
+  that the held-out runs of a data set form one row of the tables even where the other runs
+  select different members (Vicolungo: ``ouf`` for one, ``iou`` for the other); the member
+  of each held-out run is the ``process`` column of the parameters table;
 * ``laval`` - Laval, Toth & Zhou (2014) (:mod:`wavetime.model.laval`): tau, w as above,
   ``u = vmax``, (beta, sigma~) by :func:`wavetime.model.estimate_laval` on the other runs'
   free-flow steps (time headway above ``laval_free_headway_s`` and the Newell bound not
@@ -248,7 +251,7 @@ def estimate_models(
             newell_params(sig_tilde),
             note=f"{fitted}; sigma~ = median sigma/sqrt(2 alpha) of {len(ok)} iou fits",
         ),
-        "tau_model": ModelSpec("tau_" + process.kind, newell_params(0.0), process, note=note),
+        "tau_model": ModelSpec("tau_model", newell_params(0.0), process, note=note),
         "laval": ModelSpec(
             "laval",
             newell_params(0.0),
