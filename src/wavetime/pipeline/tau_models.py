@@ -64,18 +64,37 @@ WHICH_PARAMETERS = ("alpha", "kappa", "sigma", "sigma_tau", "tau_sd_s", "period_
 def tau_series(
     wtt: pd.DataFrame, canon: pd.DataFrame | None = None
 ) -> dict[tuple[int, int], tuple[np.ndarray, np.ndarray | None]]:
-    """``{(follower, segment): (τ̃, follower's speed or None)}`` of one run, on τ̃'s grid."""
-    speeds: dict[int, pd.Series] = {}
+    """``{(follower, segment): (τ̃, follower's speed or None)}`` of one run, on τ̃'s grid
+    (the speed matched on the time rounded to 1 µs; NaN where the follower has none).
+
+    numpy, not ``groupby``/``reindex``: pandas' per-group overhead was ~1.8 ms per NGSIM
+    pair of 1-2 series (``benchmarks/bench_spine_steps.py``)."""
+    speeds: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     if canon is not None and len(canon):
-        for veh, g in canon.groupby("vehicle", sort=True):
-            speeds[int(veh)] = g.set_index(g["time_s"].round(6))["speed_mps"]
+        veh = canon["vehicle"].to_numpy()
+        t_all = np.round(canon["time_s"].to_numpy(dtype=float), 6)
+        v_all = canon["speed_mps"].to_numpy(dtype=float)
+        for u in np.unique(veh):
+            rows = np.flatnonzero(veh == u)
+            order = np.argsort(t_all[rows], kind="stable")  # (vehicle, time) unique at ingest
+            speeds[int(u)] = (t_all[rows][order], v_all[rows][order])
+    fol = wtt["follower"].to_numpy()
+    seg = wtt["segment"].to_numpy()
+    tau_all = wtt["tau_tilde_s"].to_numpy(dtype=float)
+    tw_all = wtt["time_s"].to_numpy(dtype=float)
     out = {}
-    for (f, s), g in wtt.groupby(["follower", "segment"], sort=True):
-        tau = g["tau_tilde_s"].to_numpy(dtype=float)
+    keys = sorted({(int(f), int(s)) for f, s in zip(fol, seg, strict=True)})
+    for f, s in keys:
+        rows = np.flatnonzero((fol == f) & (seg == s))
+        tau = tau_all[rows]
         v = None
-        if int(f) in speeds:
-            v = speeds[int(f)].reindex(g["time_s"].round(6).to_numpy()).to_numpy(dtype=float)
-        out[(int(f), int(s))] = (tau, v)
+        if f in speeds:
+            t_c, v_c = speeds[f]
+            tw = np.round(tw_all[rows], 6)
+            i = np.minimum(np.searchsorted(t_c, tw), max(t_c.size - 1, 0))
+            hit = t_c[i] == tw if t_c.size else np.zeros(tw.size, dtype=bool)
+            v = np.where(hit, v_c[i] if t_c.size else np.nan, np.nan)
+        out[(f, s)] = (tau, v)
     return out
 
 

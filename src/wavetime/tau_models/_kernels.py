@@ -233,6 +233,20 @@ def negll_theta(kind, th, lam0, x, xmat, d, dt, m, h0):  # pragma: no cover - nu
 
 
 @njit(cache=True)
+def grid_best(kind, grid, lam0, x, xmat, d, dt, m, h0):  # pragma: no cover - numba
+    """The row of ``grid`` (G × k starts θ) with the smallest :func:`negll_theta` (the first
+    of equal ones); one call instead of G from Python."""
+    best = 0
+    fbest = math.inf
+    for i in range(grid.shape[0]):
+        f = negll_theta(kind, grid[i], lam0, x, xmat, d, dt, m, h0)
+        if f < fbest:
+            best = i
+            fbest = f
+    return best
+
+
+@njit(cache=True)
 def nelder_mead(  # pragma: no cover - numba
     kind, th0, step, lo, hi, lam0, x, xmat, d, dt, m, h0, xatol, fatol, maxfev
 ):

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -163,11 +164,11 @@ def _maximise(
     h0 = bandwidth(base, series.smooth, d)[0]
     kind = MEMBERS[base]
 
-    def negll(th: np.ndarray) -> float:
-        return float(_kernels.negll_theta(kind, th, lam0, x, xmat, d, dt, m, h0))
-
-    grid = _start_grid(base, p_hint) if start is None else [np.asarray(start, dtype=float)]
-    best = min(grid, key=negll)
+    if start is None:
+        grid = np.array(_start_grid(base, p_hint))
+        best = grid[_kernels.grid_best(kind, grid, lam0, x, xmat, d, dt, m, h0)]
+    else:
+        best = np.asarray(start, dtype=float)
     b = np.array(_bounds(base))
     h = 0.3 if start is None else 0.05  # a warm start needs a smaller first simplex
     step = np.where(best + h <= b[:, 1], h, -h)
@@ -284,19 +285,23 @@ def fit_member(
     """
     base, speed = model.split("+")[0], model.endswith("+speed")
     d, n = series.step_s, series.y.size
-    out = MemberFit(
-        model=model, step_s=d, n_obs=n, smoothing_s=(series.smooth[0] - 1) * series.smooth[1]
-    )
+    k_par = {"iou": 4, "ou": 3, "ouf": 4}[base] + int(speed)
+    # the row is built once from ``kw`` at each exit (a replace per stage cost ~25 µs each)
+    kw: dict[str, Any] = {
+        "model": model,
+        "step_s": d,
+        "n_obs": n,
+        "smoothing_s": (series.smooth[0] - 1) * series.smooth[1],
+        "n_params": k_par,
+    }
     x = np.ascontiguousarray(np.diff(series.y))
     xmat = _design(series, base, speed)
-    k_par = {"iou": 4, "ou": 3, "ouf": 4}[base] + int(speed)
-    out = out.replace(n_params=k_par)
     try:
         res = _maximise(series, base, xmat, x, p_hint, start, tol)
     except (ValueError, FloatingPointError, ArithmeticError) as exc:
-        return out.replace(status=f"optimizer failed: {exc}")
+        return MemberFit(**kw, status=f"optimizer failed: {exc}")
     if not (np.all(np.isfinite(res.x)) and res.fun < 1e299):
-        return out.replace(status=f"optimizer failed: {res.message}")
+        return MemberFit(**kw, status=f"optimizer failed: {res.message}")
     rates = _rates(base, res.x)
     lam0 = _lam0(base, d)
     p = float(res.x[-1])
@@ -309,47 +314,45 @@ def fit_member(
     )
     noise_var = lam0 * math.sinh(p) * sig2
     sig = math.sqrt(sig2)
-    fields: dict[str, Any] = {
-        "loglik": ll,
-        "aicc": aicc,
-        "bic": -2 * ll + k_par * math.log(nn),
-        "noise_s": math.copysign(math.sqrt(abs(noise_var)), noise_var),
-    }
-    fields.update(rate_fields(base, rates, sig))
+    kw.update(
+        loglik=ll,
+        aicc=aicc,
+        bic=-2 * ll + k_par * math.log(nn),
+        noise_s=math.copysign(math.sqrt(abs(noise_var)), noise_var),
+    )
+    kw.update(rate_fields(base, rates, sig))
     if base == "iou":
-        fields["mu"] = float(beta[0])
+        kw["mu"] = float(beta[0])
     if speed:
         b, vb = float(beta[-1]), float(inv[-1, -1]) * sig2
         assert series.v is not None
-        fields.update(
+        kw.update(
             speed_coef=b,
             speed_coef_low=b - _Z95 * math.sqrt(max(vb, 0.0)),
             speed_coef_high=b + _Z95 * math.sqrt(max(vb, 0.0)),
             speed_share=float(np.var(b * series.v) / np.var(series.y)),
         )
-    out = out.replace(**fields)
     if not res.success:
-        return out.replace(status=f"optimizer failed: {res.message}")
+        return MemberFit(**kw, status=f"optimizer failed: {res.message}")
     for v, (lo, hi) in zip(res.x[:-1], _bounds(base)[:-1], strict=True):
         if v <= lo + 1e-6 or v >= hi - 1e-6:
-            return out.replace(status="rate at the optimiser's bound (not identified)")
+            return MemberFit(**kw, status="rate at the optimiser's bound (not identified)")
     if not intervals:
-        return out.replace(status="ok (no intervals)")
+        return MemberFit(**kw, status="ok (no intervals)")
     chart, back = _report_chart(base, rates)
     cov, status = _information(series, base, x, xmat, chart, back, 0.5 * math.log(sig2), p)
     if cov is None:
-        return out.replace(status=status)
+        return MemberFit(**kw, status=status)
     se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     names = {"iou": ["alpha"], "ou": ["kappa"], "ouf": ["alpha", "kappa"]}[base]
-    ivals: dict[str, Any] = {}
     for j, name in enumerate(names):
-        ivals[f"{name}_low"], ivals[f"{name}_high"] = _wald(float(chart[j]), float(se[j]))
-    if base == "ouf" and math.isfinite(out.period_s):  # complex: (log ζ, log ω) chart
-        ivals["kappa_low"], ivals["kappa_high"] = ivals["alpha_low"], ivals["alpha_high"]
+        kw[f"{name}_low"], kw[f"{name}_high"] = _wald(float(chart[j]), float(se[j]))
+    if base == "ouf" and math.isfinite(kw["period_s"]):  # complex: (log ζ, log ω) chart
+        kw["kappa_low"], kw["kappa_high"] = kw["alpha_low"], kw["alpha_high"]
     s_name = "sigma_tau" if base == "ou" else "sigma"
-    ivals[f"{s_name}_low"], ivals[f"{s_name}_high"] = _wald(0.5 * math.log(sig2), float(se[-1]))
-    out = out.replace(**ivals)
-    return out.replace(**_validity(out, names, series.duration_s, status))
+    kw[f"{s_name}_low"], kw[f"{s_name}_high"] = _wald(0.5 * math.log(sig2), float(se[-1]))
+    kw.update(_validity(SimpleNamespace(**kw), names, series.duration_s, status))
+    return MemberFit(**kw)
 
 
 def rate_fields(base: str, rates: tuple[float, ...], sig: float) -> dict[str, Any]:
@@ -370,8 +373,9 @@ def rate_fields(base: str, rates: tuple[float, ...], sig: float) -> dict[str, An
     }
 
 
-def _validity(fit: MemberFit, names: list[str], duration_s: float, status: str) -> dict[str, Any]:
-    """``valid``/``status`` from the resolvable range and the interval spans (module docstring)."""
+def _validity(fit: Any, names: list[str], duration_s: float, status: str) -> dict[str, Any]:
+    """``valid``/``status`` from the resolvable range and the interval spans (module docstring);
+    ``fit``: a result with the rates, their intervals and ``step_s``."""
     for name in names:
         r, lo, hi = (getattr(fit, name + s) for s in ("", "_low", "_high"))
         if r * fit.step_s > _MAX_RATE_STEP:

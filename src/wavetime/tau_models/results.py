@@ -4,7 +4,6 @@ here the names this subpackage uses and a frame builder."""
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import pandas as pd
@@ -23,5 +22,6 @@ def to_frame(rows: list[Any], layout: Any) -> pd.DataFrame:
     cols = columns(layout)
     if not rows:
         return pd.DataFrame({c: pd.Series([], dtype=object) for c in cols})
-    recs = [dataclasses.asdict(r) for r in rows]
-    return pd.DataFrame([{c: rec[c] for c in cols} for rec in recs], columns=cols)
+    # flat result objects: getattr by column (dataclasses.asdict copies recursively, ~15x
+    # slower, and the frame is built by column)
+    return pd.DataFrame({c: [getattr(r, c) for r in rows] for c in cols}, columns=cols)
