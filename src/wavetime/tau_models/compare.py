@@ -25,6 +25,18 @@ plain ``ouf`` (the most general member): the spans of :func:`wavetime.stats.inte
 (0.5 - 3 s) are tried and the best adopted when its log-likelihood beats none by more than 3
 (the robust fit's rule); every member is then fitted with the same span, so their
 likelihoods stay comparable.
+
+Two stages. (1) At the model step Δ, as the robust fit. (2) If no span is adopted there, the
+spans S ≤ Δ are screened again at the **screen step** Δ_s, the largest multiple of the data
+step ≤ Δ/2 (:func:`screen_step`; skipped when that is Δ itself), with the same rule, and
+the span adopted there is fitted at Δ. Why: an average over S ≤ Δ changes only the lag-0 and
+lag-1 covariances of the increments at Δ, which the signed white error mimics, so it is not
+identifiable at Δ (a 1 s average at Δ = 1 s, 400 s of τ̃: gains ≤ 1.6, never adopted; left
+out of the model it costs σ −10 % and σ intervals covering 61 – 71 %), while at Δ/2 it spans
+two samples (gains 48 – 112; clean τ̃, 5 mm noise and the paper's model: none adopted, gains
+≤ 0.1). Spans S > Δ stay decided at Δ, where the model is fitted: on real τ̃ the best span
+at Δ/2 is often shorter than the one adopted at Δ (the processing is not exactly a moving
+average), and stage 2 answers only the question that Δ cannot.
 """
 
 from __future__ import annotations
@@ -98,27 +110,60 @@ def prepare_series(
     return Series(y, vs, k * float(dt_s), float(dt_s), smooth), status
 
 
-def _detect_smoothing(series: Series) -> tuple[tuple[int, float], MemberFit]:
-    """The span adopted by the rule of the module docstring, and the ``ouf`` fit at it."""
-    base = fit_member(series, "ouf", intervals=False, tol=_SCREEN_TOL)
-    best, best_ll, best_fit = series.smooth, base.loglik, base
-    if not math.isfinite(base.loglik):
-        return series.smooth, base
-    th = optimum(base)
+def screen_step(dt_s: float, step_s: float) -> float:
+    """The step of the smoothing screen: the largest multiple of ``dt_s`` <= ``step_s``/2
+    (``step_s`` when that is finer than the data; module docstring)."""
+    k = int(math.floor(0.5 * step_s / dt_s + 1e-9))
+    return k * dt_s if k >= 1 else step_s
+
+
+def _start(fit: MemberFit) -> np.ndarray:
     # a negative error variance that fits no smoothing can be too negative for a moving
     # average (not positive definite): start the candidates from no error instead
+    th = optimum(fit)
     th[-1] = max(float(th[-1]), 0.0)
-    for span in _AUTO_SPANS_S:
+    return th
+
+
+def _screen(
+    series: Series, spans: Sequence[float], ref: MemberFit
+) -> tuple[tuple[int, float], MemberFit, float]:
+    """The best of ``spans`` for ``ouf`` on ``series`` (started from ``ref``, its fit without
+    smoothing): ``(smooth, fit, gain over ref)``."""
+    best, best_fit, th = series.smooth, ref, _start(ref)
+    for span in spans:
         m = _ma_points(span, series.dt_s)
         if m <= 1 or (m - 1) * series.dt_s >= 0.25 * series.duration_s:
             continue
         cand = Series(series.y, series.v, series.step_s, series.dt_s, (m, series.dt_s))
         fit = fit_member(cand, "ouf", start=th, intervals=False, tol=_SCREEN_TOL)
-        if math.isfinite(fit.loglik) and fit.loglik > best_ll:
-            best, best_ll, best_fit = cand.smooth, fit.loglik, fit
-    if best_ll - base.loglik > _AUTO_GAIN:
-        return best, best_fit
-    return series.smooth, base
+        if math.isfinite(fit.loglik) and fit.loglik > best_fit.loglik:
+            best, best_fit = cand.smooth, fit
+    return best, best_fit, best_fit.loglik - ref.loglik
+
+
+def _detect_smoothing(series: Series, screen: Series) -> tuple[tuple[int, float], MemberFit]:
+    """The span adopted by the rule of the module docstring (``screen``: the series at the
+    screen step), and the ``ouf`` fit at it on ``series``."""
+    base = fit_member(series, "ouf", intervals=False, tol=_SCREEN_TOL)
+    if not math.isfinite(base.loglik):
+        return series.smooth, base
+    best, fit, gain = _screen(series, _AUTO_SPANS_S, base)
+    if gain > _AUTO_GAIN or screen.step_s == series.step_s:
+        return (best, fit) if gain > _AUTO_GAIN else (series.smooth, base)
+    ref = fit_member(screen, "ouf", intervals=False, tol=_SCREEN_TOL)
+    short = [
+        s
+        for s in _AUTO_SPANS_S
+        if _ma_points(s, series.dt_s) - 1 <= series.step_s / series.dt_s + 1e-9
+    ]
+    if not math.isfinite(ref.loglik) or not short:
+        return series.smooth, base
+    best, _, gain = _screen(screen, short, ref)
+    if gain <= _AUTO_GAIN:
+        return series.smooth, base
+    at = Series(series.y, series.v, series.step_s, series.dt_s, best)
+    return best, fit_member(at, "ouf", start=_start(base), intervals=False, tol=_SCREEN_TOL)
 
 
 def select(fits: Sequence[MemberFit], *, level: float = 0.05) -> list[MemberFit]:
@@ -192,7 +237,8 @@ def compare_series(
         return [r.replace(selected=r.model == "iou") for r in rows]
     warm: dict[str, np.ndarray] = {}
     if auto:
-        smooth, ouf0 = _detect_smoothing(series)
+        screen = prepare_series(tau_tilde_s, dt_s, screen_step(float(dt_s), series.step_s))[0]
+        smooth, ouf0 = _detect_smoothing(series, screen)
         series = Series(series.y, series.v, series.step_s, series.dt_s, smooth)
         if math.isfinite(ouf0.loglik):
             warm["ouf"] = optimum(ouf0)  # the detection's ouf optimum at the adopted span
