@@ -266,9 +266,10 @@ def test_truth_ouf_platoons(noise_m, smooth_s):
     share = np.mean([_selected(f).model.split("+")[0] == "ouf" for f in res])
     assert share >= 0.8, share
     if smooth_s > 0:
-        # a 1 s average is not detectable at a 1 s step (the signed error absorbs it, at a
-        # cost: sigma 10 % low, its intervals cover 71 %, measured); the known span is exact
+        # a 1 s average at a 1 s step is found at the 0.5 s screen step (compare.py); the
+        # known span gives the same model
         auto = [next(f for f in fits if f.model == "ouf") for fits in res]
+        assert np.mean([f.smoothing_s == pytest.approx(smooth_s) for f in auto]) >= 0.8
         assert abs(np.median([f.sigma for f in auto if f.valid]) / OUF["sigma"] - 1) <= 0.2
         res = [compare_series(tau, 0.1, speed_mps=v, smoothing_s=smooth_s) for tau, v in data]
         assert np.mean([_selected(f).model.split("+")[0] == "ouf" for f in res]) >= 0.8

@@ -5,8 +5,8 @@
 ingest → Newell GA (the pipeline's own w) → τ̃ → tau_models, and the generating member must
 be selected for >= 80 % of the series (>= 70 % for the nested iou), the OUF rates' medians
 within 25 % and σ's within 20 %, and the 95 % intervals must cover the truth for >= 80 %
-(clean and noisy; with 1 s smoothing at a 1 s step the span is not detectable: selection and
-medians are checked there). Two measured shortfalls are strict xfails (``_SHORT``).
+(clean and noisy; with 1 s smoothing selection and medians). Measured shortfalls are strict
+xfails (``_SHORT``, docs/TAU_MODELS.md).
 """
 
 from __future__ import annotations
@@ -99,8 +99,9 @@ def test_generating_member_selected_through_the_dag(tau_results, variant):
 #: measured through the DAG (seeded, deterministic), short of the issue's targets: kept as
 #: strict xfails so that they are seen, and fail loudly once they pass
 _SHORT = {
-    "ouf_smooth1s": "kappa median 0.108 (+35 %): a 1 s average is not detectable at a 1 s step "
-    "(package level, true w: +18 %)",
+    "ouf_smooth1s": "kappa median 0.107 (+34 %) with the 1 s average found in 20 of 20 series: "
+    "the 20 paths' own kappa (MLE on the exact tau~) has median 0.099 (+23 %), tau~ at the true "
+    "w 0.101 (+26 %), the pipeline's w adds the rest",
     "iou_noise5mm": "sigma intervals cover 75 % (15 of 20) with the pipeline's own w",
 }
 
