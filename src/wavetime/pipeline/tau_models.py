@@ -161,7 +161,7 @@ def tau_models_steps_run(
         :data:`STEP_COLUMNS` rows.
     """
     by = fits_from_frame(fits) if len(fits) else {}
-    rows: list[dict[str, Any]] = []
+    rows: list[tuple[Any, ...]] = []
     for (f, s), (tau, _) in tau_series(wtt).items():
         main = by.get((run, f, s), [])
         span = main[0].smoothing_s if main else 0.0
@@ -174,17 +174,19 @@ def tau_models_steps_run(
                 at = compare_series(
                     tau, dt_s, step_s=st, smoothing_s=span, min_obs=min_obs, labels=lab
                 )
-            rows += [{c: getattr(x, c) for c in STEP_COLUMNS} for x in at]
-    return pd.DataFrame(rows, columns=STEP_COLUMNS)
+            rows += [tuple(getattr(x, c) for c in STEP_COLUMNS) for x in at]
+    return pd.DataFrame.from_records(rows, columns=STEP_COLUMNS)
 
 
 def fits_from_frame(df: pd.DataFrame) -> dict[tuple[str, int, int], list[TauModelFit]]:
     """The rows of a ``tau_models`` table back as result objects, per series."""
     names = {f.name for f in dataclasses.fields(TauModelFit)}
+    cols = [c for c in df.columns if c in names]
     out: dict[tuple[str, int, int], list[TauModelFit]] = {}
-    for rec in df.to_dict("records"):
-        kw = {k: v for k, v in rec.items() if k in names}
-        key = (str(rec["run"]), int(rec["follower"]), int(rec["segment"]))
+    # itertuples, not to_dict("records"): ~3x less per run (bench_spine_steps.py)
+    for rec in df[cols].itertuples(index=False, name=None):
+        kw = dict(zip(cols, rec, strict=True))
+        key = (str(kw["run"]), int(kw["follower"]), int(kw["segment"]))
         out.setdefault(key, []).append(TauModelFit(**kw))
     return out
 

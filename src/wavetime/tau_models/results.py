@@ -22,6 +22,7 @@ def to_frame(rows: list[Any], layout: Any) -> pd.DataFrame:
     cols = columns(layout)
     if not rows:
         return pd.DataFrame({c: pd.Series([], dtype=object) for c in cols})
-    # flat result objects: getattr by column (dataclasses.asdict copies recursively, ~15x
-    # slower, and the frame is built by column)
-    return pd.DataFrame({c: [getattr(r, c) for r in rows] for c in cols}, columns=cols)
+    # flat result objects: one tuple per row by getattr (dataclasses.asdict copies
+    # recursively; a frame from dicts or from columns costs 2-4x more for a run's few rows)
+    recs = [tuple(getattr(r, c) for c in cols) for r in rows]
+    return pd.DataFrame.from_records(recs, columns=cols)
