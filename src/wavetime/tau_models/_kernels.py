@@ -50,6 +50,45 @@ def structure(kind, r1, r2, tau):  # pragma: no cover - numba
 
 
 @njit(cache=True)
+def _structure_grid(kind, r1, r2, dt, n):  # pragma: no cover - numba
+    """:func:`structure` at 0, dt, …, (n − 1) dt, the member's constants computed once (the
+    same arithmetic per point as :func:`structure`; half its cost on the smoothing grid)."""
+    out = np.empty(n)
+    if kind == 0:
+        c = r1**3
+        for i in range(n):
+            x = r1 * (i * dt)
+            out[i] = (x + math.expm1(-x)) / c
+        return out
+    if kind == 1:
+        for i in range(n):
+            out[i] = -math.expm1(-r1 * (i * dt)) / r1
+        return out
+    var2 = 2.0 * (1.0 / (2.0 * r1 * r2))
+    z = 0.5 * r2
+    nu2 = z * z - r1
+    if nu2 > 1e-12 * z * z:
+        nu = math.sqrt(nu2)
+        ka = z - nu
+        al = z + nu
+        den = al - ka
+        for i in range(n):
+            t = i * dt
+            out[i] = var2 * (1.0 - (al * math.exp(-ka * t) - ka * math.exp(-al * t)) / den)
+    elif nu2 < -1e-12 * z * z:
+        om = math.sqrt(-nu2)
+        zo = z / om
+        for i in range(n):
+            t = i * dt
+            out[i] = var2 * (1.0 - math.exp(-z * t) * (math.cos(om * t) + zo * math.sin(om * t)))
+    else:
+        for i in range(n):
+            t = i * dt
+            out[i] = var2 * (1.0 - math.exp(-z * t) * (1.0 + z * t))
+    return out
+
+
+@njit(cache=True)
 def increment_gammas(kind, r1, r2, lam, d, dt, m, nlag):  # pragma: no cover - numba
     """γ(0 … nlag−1) of the increments of the m-point moving average of τ̃ sampled every d,
     plus white error of variance λ on the samples (γ(0) += 2λ, γ(1) −= λ)."""
@@ -59,9 +98,7 @@ def increment_gammas(kind, r1, r2, lam, d, dt, m, nlag):  # pragma: no cover - n
         # every argument is on the dt grid: D once per grid point (|D| is even), not 3(2m−1)
         # times per lag
         top = (nlag - 1) * kk + (m - 1) + kk
-        dg = np.empty(top + 1)
-        for i in range(top + 1):
-            dg[i] = structure(kind, r1, r2, i * dt)
+        dg = _structure_grid(kind, r1, r2, dt, top + 1)
         for j in range(nlag):
             acc = 0.0
             for ell in range(-(m - 1), m):

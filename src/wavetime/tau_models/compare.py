@@ -126,10 +126,13 @@ def _start(fit: MemberFit) -> np.ndarray:
 
 
 def _screen(
-    series: Series, spans: Sequence[float], ref: MemberFit
+    series: Series,
+    spans: Sequence[float],
+    ref: MemberFit,
+    fitted: dict[tuple[int, float], MemberFit] | None = None,
 ) -> tuple[tuple[int, float], MemberFit, float]:
     """The best of ``spans`` for ``ouf`` on ``series`` (started from ``ref``, its fit without
-    smoothing): ``(smooth, fit, gain over ref)``."""
+    smoothing): ``(smooth, fit, gain over ref)``; each candidate's fit also into ``fitted``."""
     best, best_fit, th = series.smooth, ref, _start(ref)
     for span in spans:
         m = _ma_points(span, series.dt_s)
@@ -137,6 +140,8 @@ def _screen(
             continue
         cand = Series(series.y, series.v, series.step_s, series.dt_s, (m, series.dt_s))
         fit = fit_member(cand, "ouf", start=th, intervals=False, tol=_SCREEN_TOL)
+        if fitted is not None:
+            fitted[cand.smooth] = fit
         if math.isfinite(fit.loglik) and fit.loglik > best_fit.loglik:
             best, best_fit = cand.smooth, fit
     return best, best_fit, best_fit.loglik - ref.loglik
@@ -148,7 +153,8 @@ def _detect_smoothing(series: Series, screen: Series) -> tuple[tuple[int, float]
     base = fit_member(series, "ouf", intervals=False, tol=_SCREEN_TOL)
     if not math.isfinite(base.loglik):
         return series.smooth, base
-    best, fit, gain = _screen(series, _AUTO_SPANS_S, base)
+    at_step: dict[tuple[int, float], MemberFit] = {}
+    best, fit, gain = _screen(series, _AUTO_SPANS_S, base, at_step)
     if gain > _AUTO_GAIN or screen.step_s == series.step_s:
         return (best, fit) if gain > _AUTO_GAIN else (series.smooth, base)
     ref = fit_member(screen, "ouf", intervals=False, tol=_SCREEN_TOL)
@@ -162,6 +168,8 @@ def _detect_smoothing(series: Series, screen: Series) -> tuple[tuple[int, float]
     best, _, gain = _screen(screen, short, ref)
     if gain <= _AUTO_GAIN:
         return series.smooth, base
+    if best in at_step:  # stage 1 fitted this span at the step from the same start
+        return best, at_step[best]
     at = Series(series.y, series.v, series.step_s, series.dt_s, best)
     return best, fit_member(at, "ouf", start=_start(base), intervals=False, tol=_SCREEN_TOL)
 
