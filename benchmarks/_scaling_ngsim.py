@@ -2,7 +2,7 @@
 
 For every ``N`` a synthetic NGSIM section (``wavetime.synthetic_ngsim``: 3 lanes, Newell's
 rule, one cut-in per ~22 pairs, sized for at least ``N`` pairs of >= 30 s, the sizing of
-``bench_ngsim.py``) is written as a classic NGSIM CSV and run through the spine as one data
+``bench_ngsim.py``) is written as a classic NGSIM CSV and run through the data analysis as one data
 set (``format: ngsim``, ``batch_size`` runs per job, the production ``newell`` section):
 targets ``newell, adf, vasicek, ou_robust`` ``.parquet`` (with ``--tau-models`` also
 ``tau_models`` and ``tau_models_steps``, issue 17: the job CPU target is then 0.12 s/pair and
@@ -60,9 +60,9 @@ _STATS = (
 #: wavetime.pipeline.batch.RUN_STEPS; the ingest; the gathers and the table)
 STEP_IMPORTS = {
     "ingest": f"{_BASE}, wavetime.io",
-    "newell": f"{_BASE}, wavetime.pipeline.spine, wavetime.newell, wavetime.wave_speed",
-    "wave_travel_time": f"{_BASE}, wavetime.pipeline.spine, wavetime.wave",
-    "adf_vasicek": f"{_BASE}, wavetime.pipeline.spine, wavetime.stats{_STATS}",
+    "newell": f"{_BASE}, wavetime.pipeline.analysis, wavetime.newell, wavetime.wave_speed",
+    "wave_travel_time": f"{_BASE}, wavetime.pipeline.analysis, wavetime.wave",
+    "adf_vasicek": f"{_BASE}, wavetime.pipeline.analysis, wavetime.stats{_STATS}",
     "ou_robust": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats",
     "ou_by_interval": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats",
     "adequacy": f"{_BASE}, wavetime.pipeline.robust, wavetime.stats{_STATS}",
@@ -169,7 +169,7 @@ def job_kinds(dry_run: str) -> dict[str, int]:
 def measure(
     n: int, cores: int, batch_size: int, root: Path, seed: int = 1, tau: bool = False
 ) -> dict:
-    """One NGSIM-layout section of >= ``n`` pairs through the spine (module docstring)."""
+    """One NGSIM-layout section of >= ``n`` pairs through the data analysis (module docstring)."""
     import pandas as pd
     import psutil
 
@@ -237,8 +237,8 @@ def measure(
 def dag_at(
     n_runs: int, cores: int, batch_size: int, root: Path, files: int = 10, tau: bool = False
 ) -> float:
-    """Dry-run time of the spine on ``n_runs`` runs of ``files`` placeholder NGSIM files whose
-    cached piece lists (``{results}/.pieces``) name the runs
+    """Dry-run time of the data analysis on ``n_runs`` runs of ``files`` placeholder NGSIM
+    files whose cached piece lists (``{results}/.pieces``) name the runs
     (wavetime.workflow.discovery.file_runs_cached trusts a sidecar of the same size, mtime
     and limits)."""
     from wavetime.workflow import Settings

@@ -1,4 +1,4 @@
-"""Pairs per second of a 3-lane NGSIM section through the spine, on ``--cores`` cores.
+"""Pairs per second of a 3-lane NGSIM section through the data analysis, on ``--cores`` cores.
 
 Usage::
 

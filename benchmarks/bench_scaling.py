@@ -1,4 +1,4 @@
-"""How the spine's cost grows with the number of leader-follower pairs.
+"""How the data analysis's cost grows with the number of leader-follower pairs.
 
 Usage::
 
@@ -23,7 +23,7 @@ For every ``N`` of ``--pairs`` (``--quick``: 10 and 50) it
    ``tables: {table1: [synth], table2: []}``, every figure/model reference pointed at it,
    and the *real* ``newell`` section of ``config/config.yaml``, so the per-pair GA cost is
    the production one), and runs, as a subprocess,
-   ``snakemake -c<cores> --configfile cfg.yaml --replace-workflow-config`` on the spine
+   ``snakemake -c<cores> --configfile cfg.yaml --replace-workflow-config`` on the analysis
    targets only (``results/synth/{newell,adf,vasicek}.parquet``,
    ``results/tables/table1.parquet``), so no model-half rule runs;
 3. measures the wall time, the dry-run (DAG build) time, the CPU time of the whole
@@ -656,7 +656,7 @@ def report(
             ]
         )
     print(
-        f"\nSpine on synthetic data: {args.platoon}-vehicle platoons ({per} pairs/run), "
+        f"\nData analysis on synthetic data: {args.platoon}-vehicle platoons ({per} pairs/run), "
         f"{args.duration_s:g} s at {DT_S} s, {args.cores} cores, newell GA of "
         "config/config.yaml\n"
     )

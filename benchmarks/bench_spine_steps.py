@@ -43,8 +43,8 @@ def main() -> int:
     args = ap.parse_args()
 
     import wavetime.pipeline.batch as batch
+    from wavetime.pipeline.analysis import calibrate_run, stationarity_run, wave_travel_time_run
     from wavetime.pipeline.robust import adequacy_run, by_interval_run, robust_run
-    from wavetime.pipeline.spine import calibrate_run, stationarity_run, wave_travel_time_run
     from wavetime.pipeline.tau_models import tau_models_run, tau_models_steps_run
     from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 

@@ -5,7 +5,7 @@
 results_dir: results
 seed: 20190618            # every random draw derives from this (wavetime.meta.derive_seed)
 dt_s: 0.1                 # declared sampling step of all trajectory data
-# runs per job of each per-run spine step (start-up and imports are paid once per job;
+# runs per job of each per-run analysis step (start-up and imports are paid once per job;
 # outputs are the same bytes whatever the value; see docs/DESIGN.md, Batching)
 batch_size: 250
 
@@ -119,7 +119,7 @@ figures:
   pair_datasets: [hefei, vicolungo]   # candidate pairs for Figs. 4-7
   window_s: 60.0                      # Figs. 4-6 compare windows of this length
 
-# ---------------------------------------------------------------- model half (sections 5-7)
+# ---------------------------------------------------------- stochastic model (sections 5-7)
 # The stochastic Newell model (wavetime.model); vehicle length L_veh (sec. 6.1)
 model:
   l_veh_m: 5.0

@@ -10,9 +10,9 @@ import pytest
 
 import wavetime.pipeline.batch as batch
 from wavetime.meta import config_hash, read_metadata
+from wavetime.pipeline.analysis import calibrate_run as _REAL_CALIBRATE
 from wavetime.pipeline.batch import batches_of, reader_of, run_step, split_file
 from wavetime.pipeline.batch_tables import read_batch_runs
-from wavetime.pipeline.spine import calibrate_run as _REAL_CALIBRATE
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 from wavetime.workflow.discovery import file_runs_cached
 from wavetime.workflow.steps import BATCH_STEPS
@@ -176,13 +176,13 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
     """An error found in steps 2-5 (not at ingest) stops naming the run's input file, or under
     reader.on_bad_input: exclude leaves the run out with the message in its outputs' metadata
     (the later steps carry it)."""
-    import wavetime.pipeline.spine as spine
+    import wavetime.pipeline.analysis as analysis
     from wavetime.errors import WavetimeInputError
     from wavetime.meta import read_metadata, rejections
 
     path, _ = small_file
     runs, canon, bundle = split_section
-    monkeypatch.setattr(spine, "calibrate_run", _raise_bad_input)
+    monkeypatch.setattr(analysis, "calibrate_run", _raise_bad_input)
     with pytest.raises(WavetimeInputError, match=r"section\.csv \(run .*follower 2"):
         _run_steps(runs[:1], bundle, tmp_path)
     assert not os.path.exists(tmp_path / "newell" / "0.parquet")
@@ -194,7 +194,7 @@ def test_bad_input_after_ingest_names_the_file_and_follows_on_bad_input(
             _raise_bad_input()
         return _REAL_CALIBRATE(canon, **kwargs)
 
-    monkeypatch.setattr(spine, "calibrate_run", fake_calibrate)
+    monkeypatch.setattr(analysis, "calibrate_run", fake_calibrate)
     outputs = _run_steps(runs[:2], bundle, tmp_path, on_bad_input="exclude")
     # each run tried once, then left out with an empty table
     assert len(calls) == 4 and calls[1::2] == [0, 0] and min(calls[0::2]) > 0

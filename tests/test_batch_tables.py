@@ -19,7 +19,7 @@ from wavetime.pipeline.batch_tables import (
 
 
 def _stats(run: str, n: int, seed: int) -> pd.DataFrame:
-    """A per-run result table like the spine's: a run column, ints, floats, strings, a
+    """A per-run result table like the analysis steps': a run column, ints, floats, strings, a
     column that is all missing in some runs."""
     rng = np.random.default_rng(seed)
     return pd.DataFrame(

@@ -455,7 +455,7 @@ def _snakemake(work: Path, *args: str) -> subprocess.CompletedProcess[str]:
 @pytest.mark.slow
 def test_keep_pieces_all_through_the_dag(tmp_path):
     """``keep_pieces: all`` on a pairs data set: the pieces are listed when the DAG is built,
-    each kept piece is a run of the spine and Table 1, a file with no cut keeps its name, a
+    each kept piece is a run of the analysis steps and Table 1, a file with no cut keeps its name, a
     bad file is excluded and counted, and a second run has nothing to do."""
     work = _workdir(tmp_path)
     folder = work / "mine"

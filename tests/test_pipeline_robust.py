@@ -43,14 +43,14 @@ def platoon():
 
 
 @pytest.fixture(scope="module")
-def spine(platoon):
+def analysed(platoon):
     newell = calibrate_run(platoon, **NEWELL)
     wtt = wave_travel_time_run(platoon, newell, dt_s=0.1, segments="none", segment_params={})
     return newell, wtt
 
 
-def test_newell_columns_say_how_well_w_is_identified(spine):
-    newell, _ = spine
+def test_newell_columns_say_how_well_w_is_identified(analysed):
+    newell, _ = analysed
     assert {"w_low_mps", "w_high_mps", "w_at_bound", "m_eff", "w_pair_mps", "w_pooled"} <= set(
         newell.columns
     )
@@ -63,8 +63,8 @@ def test_newell_columns_say_how_well_w_is_identified(spine):
     assert (newell["w_pair_mps"] == newell["w_mps"]).all()
 
 
-def test_pooled_w_is_one_wave_speed_per_run(platoon, spine):
-    own, _ = spine
+def test_pooled_w_is_one_wave_speed_per_run(platoon, analysed):
+    own, _ = analysed
     pooled = calibrate_run(platoon, **NEWELL, pool_w=True)
     assert pooled["w_pooled"].all()
     assert pooled["w_mps"].nunique() == 1
@@ -77,8 +77,8 @@ def test_pooled_w_is_one_wave_speed_per_run(platoon, spine):
     np.testing.assert_allclose(pooled["delta_m"], pooled["tau_s"] * pooled["w_mps"])
 
 
-def test_robust_run_recovers_alpha_and_reports_the_w_spread(platoon, spine):
-    newell, wtt = spine
+def test_robust_run_recovers_alpha_and_reports_the_w_spread(platoon, analysed):
+    newell, wtt = analysed
     rob = robust_run(
         wtt,
         platoon,
@@ -102,8 +102,8 @@ def test_robust_run_recovers_alpha_and_reports_the_w_spread(platoon, spine):
     assert rob["alpha_at_w_low"].notna().all() and rob["alpha_at_w_high"].notna().all()
 
 
-def test_by_interval_and_adequacy_rows(platoon, spine):
-    _, wtt = spine
+def test_by_interval_and_adequacy_rows(platoon, analysed):
+    _, wtt = analysed
     bi = by_interval_run(wtt, run="synthetic", dt_s=0.1, intervals_s=(0.1, 1.0, 2.0))
     assert len(bi) == 4 * 3
     assert sorted(bi["dt_s"].unique()) == [0.1, 1.0, 2.0]
@@ -153,7 +153,7 @@ def _fake_inputs():
 
 def test_both_estimators_table_keeps_the_paper_rows(monkeypatch):
     vas, adf, rob, ad, newell = _fake_inputs()
-    import wavetime.pipeline.spine as spine_mod
+    import wavetime.pipeline.analysis as analysis
 
     # the paper's rows come from paper_table (checked on real fits below): a stand-in here
     expected = pd.DataFrame(
@@ -166,7 +166,7 @@ def test_both_estimators_table_keeps_the_paper_rows(monkeypatch):
             "mean_abs_t": [2.0, 0.5, 70.0],
         }
     )
-    monkeypatch.setattr(spine_mod, "paper_table", lambda v, a: (expected.copy(), {"excluded": []}))
+    monkeypatch.setattr(analysis, "paper_table", lambda v, a: (expected.copy(), {"excluded": []}))
     table, extra = both_estimators_table(vas, adf, rob, ad, newell, n_boot=500, seed=1)
     paper_rows = table[table["estimator"].str.startswith("paper")]
     pd.testing.assert_frame_equal(
@@ -186,8 +186,8 @@ def test_both_estimators_table_keeps_the_paper_rows(monkeypatch):
     assert "Ljung-Box passes 20 of 30" in notes
 
 
-def test_paper_estimator_rows_equal_the_paper_table_on_real_stationarity(spine):
-    _, wtt = spine
+def test_paper_estimator_rows_equal_the_paper_table_on_real_stationarity(analysed):
+    _, wtt = analysed
     stats = stationarity_run(
         wtt, run="synthetic", dt_s=0.1, adf={"regression": "c", "maxlag": 10, "autolag": "AIC"}
     )

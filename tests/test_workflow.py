@@ -254,7 +254,7 @@ def test_kill_9_then_rerun_incomplete_gives_the_same_bytes(smoke_run, tmp_path):
     import time
 
     wd = make_workdir(tmp_path)
-    # the `tables` target (ingest, spine batches, gathers, Tables 1-2): the kill lands among
+    # the `tables` target (ingest, analysis batches, gathers, Tables 1-2): the kill lands among
     # running jobs all the same, and the resume is not a second whole smoke run
     cmd = [
         *_snakemake(),

@@ -6,56 +6,18 @@ lives in the concept modules (:mod:`~wavetime.newell`, :mod:`~wavetime.wave`,
 :mod:`~wavetime.calibration`); the functions here apply it to the canonical tables the workflow
 passes around. Every function is pure: same inputs, same output rows in the same order.
 
-* :mod:`.spine` — steps 2-6 of the empirical spine: Newell calibration and its RMSPE
+* :mod:`.analysis` — steps 2-6 of the data analysis (section 3): Newell calibration and its RMSPE
   landscape, wave travel time, ADF tests and the Vasicek MLE, Tables 1-2;
 * :mod:`.figures` — figure and table data: the Figs. 4-7 window choice and panels, Table 3
   and the panels of Figs. 10, 13 and 14;
 * :mod:`.robust` — the processing-robust OU fit, the Δt diagnostic, the adequacy tests and
   Tables 1-2 with both estimators;
 * :mod:`.sensitivity` — Tables 1-2 under a scaled w, other ADF lag rules, position noise;
-* :mod:`.model_half` — the simulation experiments and calibrations of the stochastic model
+* :mod:`.stochastic_model` — the simulation experiments and calibrations of the stochastic model
   (sections 5-7: Fig. 9, Fig. 11 (c, d), Fig. 14, Table 3, Figs. 12-13).
 """
 
-from .figures import (
-    BAND_COLUMNS,
-    TABLE3_UNITS,
-    figure_windows,
-    no_window_note,
-    pair_windows,
-    panels_from_series,
-    platoon_panels,
-    select_figure_windows,
-    ssa_start_position,
-    table3_frames,
-    trajectory_panels,
-    window_series,
-)
-from .model_half import (
-    PLATOON_COLUMNS,
-    bottleneck_experiment,
-    model_params,
-    pick_trajectory_examples,
-    platoon_calibration_experiment,
-    sqrt_n_experiment,
-    ssa_experiment,
-    trajectory_band_frames,
-    trajectory_calibration_run,
-)
-from .robust import (
-    ADEQUACY_COLUMNS,
-    INTERVAL_COLUMNS,
-    ROBUST_COLUMNS,
-    adequacy_run,
-    both_estimators_table,
-    by_interval_run,
-    interval_summary,
-    robust_notes,
-    robust_run,
-    table_display,
-)
-from .sensitivity import sensitivity_run, sensitivity_summary
-from .spine import (
+from .analysis import (
     ADF_COLUMNS,
     NEWELL_COLUMNS,
     SERIES_KEYS,
@@ -75,6 +37,44 @@ from .spine import (
     table_notes,
     wave_travel_time_run,
 )
+from .figures import (
+    BAND_COLUMNS,
+    TABLE3_UNITS,
+    figure_windows,
+    no_window_note,
+    pair_windows,
+    panels_from_series,
+    platoon_panels,
+    select_figure_windows,
+    ssa_start_position,
+    table3_frames,
+    trajectory_panels,
+    window_series,
+)
+from .robust import (
+    ADEQUACY_COLUMNS,
+    INTERVAL_COLUMNS,
+    ROBUST_COLUMNS,
+    adequacy_run,
+    both_estimators_table,
+    by_interval_run,
+    interval_summary,
+    robust_notes,
+    robust_run,
+    table_display,
+)
+from .sensitivity import sensitivity_run, sensitivity_summary
+from .stochastic_model import (
+    PLATOON_COLUMNS,
+    bottleneck_experiment,
+    model_params,
+    pick_trajectory_examples,
+    platoon_calibration_experiment,
+    sqrt_n_experiment,
+    ssa_experiment,
+    trajectory_band_frames,
+    trajectory_calibration_run,
+)
 
 __all__ = [
     # robust OU fit, dt diagnostic, adequacy
@@ -88,7 +88,7 @@ __all__ = [
     "robust_notes",
     "interval_summary",
     "table_display",
-    # spine
+    # data analysis (section 3)
     "SERIES_KEYS",
     "NEWELL_COLUMNS",
     "WTT_COLUMNS",
@@ -123,7 +123,7 @@ __all__ = [
     # sensitivity
     "sensitivity_run",
     "sensitivity_summary",
-    # model half
+    # stochastic model (sections 5-7)
     "model_params",
     "sqrt_n_experiment",
     "bottleneck_experiment",

@@ -140,7 +140,7 @@ _UNITS = {
 # run, dataset) -> the run's table. Each imports its science when called: a step's job then
 # imports only what that step needs (job start-up is paid once per step and batch).
 def _newell(step: NewellStep, t: Mapping[str, pd.DataFrame], run: str, dataset: str) -> Any:
-    from .spine import calibrate_run
+    from .analysis import calibrate_run
 
     return calibrate_run(t["canonical"], dataset=dataset, **to_params(step))
 
@@ -148,7 +148,7 @@ def _newell(step: NewellStep, t: Mapping[str, pd.DataFrame], run: str, dataset: 
 def _wave_travel_time(
     step: WaveTravelTimeStep, t: Mapping[str, pd.DataFrame], run: str, _: str
 ) -> Any:
-    from .spine import wave_travel_time_run
+    from .analysis import wave_travel_time_run
 
     # a run left out by the Newell step (no pairs calibrated) has no tau~
     canon = t["canonical"] if len(t["newell"]) else t["canonical"].iloc[:0]
@@ -162,7 +162,7 @@ def _wave_travel_time(
 
 
 def _adf_vasicek(step: AdfVasicekStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
-    from .spine import stationarity_run
+    from .analysis import stationarity_run
 
     return stationarity_run(t["wave_travel_time"], run=run, dt_s=step.dt_s, adf=to_params(step.adf))
 
@@ -549,7 +549,7 @@ def split_file(
         they are each output's ``config_hash``.
     bundles
         ``{bundle path: [runs]}``: also write each batch's canonical tables as one batch table
-        (:mod:`wavetime.pipeline.batch_tables`; the spine batch's single input,
+        (:mod:`wavetime.pipeline.batch_tables`; an analysis batch's single input,
         :func:`run_step`).
 
     Returns

@@ -1,6 +1,6 @@
 """Batch tables: the per-run tables of one batch of runs stacked in one Parquet file.
 
-Steps 2-5 of the spine write, per batch of runs, one table per step (``newell``, τ̃,
+Steps 2-5 of the data analysis write, per batch of runs, one table per step (``newell``, τ̃,
 ADF/Vasicek, the robust fit, the Δt diagnostic, the adequacy tests) instead of one file per
 run and step (``docs/DESIGN.md``, "Batching": 10⁵ pairs would otherwise put 7·10⁵ paths in
 Snakemake's DAG). A batch table is the runs' tables concatenated in run order, each row

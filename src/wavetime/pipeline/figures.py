@@ -1,5 +1,5 @@
 """Figure and table data for the workflow: Figs. 3-8 windows and panels, Table 3 and the
-model half's figure panels (Figs. 10, 13, 14), tables in, tables out."""
+stochastic model's figure panels (Figs. 10, 13, 14), tables in, tables out."""
 
 from __future__ import annotations
 
@@ -149,7 +149,7 @@ def figure_windows(
     """:func:`pair_windows` of every ``(dataset, run)`` of ``pairs``, in one table sorted by
     ``dataset, run, follower, t_start_s``; with no window anywhere (every run shorter than
     ``window_s``, or excluded), an empty table with the columns :data:`WINDOW_COLUMNS`."""
-    from .spine import concat_sorted
+    from .analysis import concat_sorted
 
     windows = concat_sorted(
         [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=window_s) for k in pairs],
@@ -264,7 +264,7 @@ def panels_from_series(series: pd.DataFrame) -> list[dict[str, Any]]:
     return panels
 
 
-# --- assembling the model half's tables and figure panels ----------------------------------
+# --- assembling the stochastic model's tables and figure panels --------------------------
 
 TABLE3_UNITS = {
     "vmax_mps": "km/h",

@@ -31,7 +31,7 @@ from ..results import (
     columns,
     row,
 )
-from .spine import wave_travel_time_run
+from .analysis import wave_travel_time_run
 
 #: ou_robust.parquet's columns (:data:`wavetime.results.ROBUST_TABLE`)
 ROBUST_COLUMNS = columns(ROBUST_TABLE)
@@ -255,7 +255,7 @@ def both_estimators_table(
         ``w_at_bound`` (pairs whose w sits on a calibration bound).
     """
     from ..stats import summary_table
-    from .spine import paper_table
+    from .analysis import paper_table
 
     paper, extra = paper_table(vasicek, adf)
     paper = _with_median_intervals(

@@ -1,4 +1,4 @@
-"""Robustness of Tables 1-2: the spine rerun under a scaled w, other ADF lag rules and
+"""Robustness of Tables 1-2: the analysis steps rerun under a scaled w, other ADF lag rules and
 position noise (tables in, tables out)."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ._shared import _run_of
-from .spine import stationarity_run, wave_travel_time_run
+from .analysis import stationarity_run, wave_travel_time_run
 
 # --- robustness: Tables 1-2 under a scaled w and other ADF lag rules ------------------------
 

@@ -46,6 +46,14 @@ if "matplotlib.pyplot" not in sys.modules:  # headless pipeline; keep a user's b
     matplotlib.use("Agg")
 
 from ._shared import OKABE_ITO
+from .analysis import (
+    fig03_spatiotemporal,
+    fig07_xi,
+    fig08_oscillation,
+    fig_tau_tilde_pairs,
+    rmspe_landscape_plot,
+    sensitivity_plot,
+)
 from .model import (
     fig09_sqrt_n,
     fig10_platoon,
@@ -55,14 +63,6 @@ from .model import (
     fig14_ssa,
 )
 from .robust import ou_by_interval_plot
-from .spine import (
-    fig03_spatiotemporal,
-    fig07_xi,
-    fig08_oscillation,
-    fig_tau_tilde_pairs,
-    rmspe_landscape_plot,
-    sensitivity_plot,
-)
 from .tables import render_table
 from .tau_models import tau_steps_plot, tau_variogram_plot
 

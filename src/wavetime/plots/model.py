@@ -1,4 +1,5 @@
-"""Figures of the model half: Figs. 9-14 (simulations, calibration to trajectories, SSA)."""
+"""Figures of the stochastic model (sections 5-7): Figs. 9-14 (simulations, calibration to
+trajectories, SSA)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Does the stochastic model predict real platoons? Probabilistic validation (issue 19).
 
-The model half (sections 5-7) is checked in simulation only; this subpackage asks whether the
+The stochastic model (sections 5-7) is checked in simulation only; this subpackage asks whether the
 stochastic Newell model, with parameters estimated from a data set, predicts what that data
 set's platoons do - driven by the real leader, parameters from the other runs
 (leave-one-run-out), scored by proper scores:

@@ -92,7 +92,7 @@ with a measured leader that jitters backwards by a few cm the gap can dip below
 Parameters are supplied by the caller (e.g. :func:`fit_speed_adaptation_pairs` on the Hefei
 pairs for :math:`\\lambda, \\tau, \\alpha_\\zeta, \\sigma_\\zeta`); none is hard-coded.
 
-Wave-travel-time analysis (:func:`ssa_wave_travel_time_analysis`): the spine's own
+Wave-travel-time analysis (:func:`ssa_wave_travel_time_analysis`): the analysis steps' own
 :func:`wavetime.wave.wave_travel_time`, :func:`wavetime.wave.wave_travel_time_rate`,
 :func:`wavetime.stats.adf_test` and :func:`wavetime.stats.vasicek_mle` run on the simulated
 pair; :math:`w` is given, or calibrated with :func:`wavetime.newell.calibrate_newell`.

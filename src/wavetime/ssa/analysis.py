@@ -40,7 +40,7 @@ def ssa_wave_travel_time_analysis(
 ) -> dict[str, Any]:
     """Wave travel time, its rate and their statistics for a simulated SSA pair (Fig. 14).
 
-    Runs the spine's own functions on the simulated pair: :math:`\\tilde\\tau_n(t)` by
+    Runs the analysis steps' own functions on the simulated pair: :math:`\\tilde\\tau_n(t)` by
     :func:`wavetime.wave.wave_travel_time` (eq. 4–5, Fig. 1), :math:`\\xi_n` by
     :func:`wavetime.wave.wave_travel_time_rate`, the ADF test by
     :func:`wavetime.stats.adf_test` and the Vasicek MLE (eq. 13–16) by

@@ -1,4 +1,5 @@
-"""Figures of the empirical spine: Figs. 3-8, the Newell RMSPE landscape, the w-sensitivity plot."""
+"""Figures of the data analysis (section 3): Figs. 3-8, the Newell RMSPE landscape, the
+w-sensitivity plot."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """The paper's simulation experiments (sections 5–7) as table-in / table-out functions.
 
-Each function runs one experiment of the model half with the concept modules
+Each function runs one experiment of the stochastic model (sections 5-7) with the concept modules
 (:mod:`~wavetime.model`, :mod:`~wavetime.ssa`, :mod:`~wavetime.wave`, :mod:`~wavetime.stats`)
 and returns the tables the workflow writes, so each workflow script is a read–call–write:
 
@@ -158,7 +158,7 @@ def ssa_experiment(
        process (:func:`wavetime.ssa.fit_speed_adaptation_pairs`);
     2. simulate a follower behind the recorded ``leader = (time_s, position_m, speed_mps)``
        (:func:`wavetime.ssa.simulate_ssa_pair`, safety and free-flow ``bounds``);
-    3. calibrate Newell's w on the simulated pair and run the spine's own τ̃ → ξ → ADF →
+    3. calibrate Newell's w on the simulated pair and run the analysis steps' own τ̃ → ξ → ADF →
        Vasicek functions on it (:func:`wavetime.ssa.ssa_wave_travel_time_analysis`).
 
     Returns
@@ -367,7 +367,7 @@ def trajectory_calibration_run(
     from ..calibration import calibrate_trajectory, pair_trajectory_targets
     from ..ga import GAConfig
     from ..meta import derive_seed
-    from .spine import pairs_of
+    from .analysis import pairs_of
 
     run = str(canon["run"].iloc[0]) if len(canon) else ""
     rows = []
