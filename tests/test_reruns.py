@@ -22,7 +22,7 @@ from typing import Any
 
 import pytest
 import yaml
-from test_workflow import REPO, _snakemake, make_workdir, run_smoke
+from test_workflow import REPO, _snakemake, finished_smoke_workdir, run_smoke
 
 pytestmark = pytest.mark.slow
 
@@ -216,6 +216,11 @@ class Skip:
     reason: str
 
 
+def _each(section: str, values: dict[str, Any], reads: tuple[str, ...]) -> dict[str, Change]:
+    """One row per key of ``section``: changed to ``values[key]``, read by the steps ``reads``."""
+    return {f"{section}.{k}": Change(v, reads) for k, v in values.items()}
+
+
 _GA_KEYS = {
     "pop_size": 12,
     "generations": 9,
@@ -282,17 +287,18 @@ KEYS: dict[str, Change | Skip] = {
         ),
     ),
     "batch_size": Change(500, ()),  # the same batches (3 runs): nothing to be done
-    **{
-        f"reader.{k}": Change(v, ("canonical/*",))
-        for k, v in {
+    **_each(
+        "reader",
+        {
             "dt_tol_s": 0.002,
             "max_speed_mps": 80.0,
             "max_gap_s": 2.0,
             "min_duration_s": 25.0,
             "min_vehicles": 3,
             "on_bad_input": "exclude",
-        }.items()
-    },
+        },
+        ("canonical/*",),
+    ),
     "datasets.hefei.format": Change("tidy", ("canonical/hefei",)),
     "datasets.hefei.path": Skip("names another folder: other raw files, not a setting"),
     "datasets.hefei.pattern": Skip("names other raw files (the DAG's inputs), not a setting"),
@@ -318,7 +324,7 @@ KEYS: dict[str, Change | Skip] = {
     "newell.w_bounds_mps": Change([2.5, 8.0], NEWELL_GA),
     "newell.vmax_mps": Change(30.0, (*NEWELL_GA, "identifiability/*")),
     "newell.n_starts": Change(3, NEWELL_GA),
-    **{f"newell.ga.{k}": Change(v, NEWELL_GA) for k, v in _GA_KEYS.items()},
+    **_each("newell.ga", _GA_KEYS, NEWELL_GA),
     "newell.pool_w": Change(True, ("newell/*",)),
     "newell.w_profile_points": Change(31, ("newell/*",)),
     "newell.landscape.tau_s": Change([0.1, 3.0, 10], ("identifiability/*",)),
@@ -356,29 +362,31 @@ KEYS: dict[str, Change | Skip] = {
     "figures.pair_datasets": Change(["hefei"], ("figs04-07",)),
     "figures.window_s": Change(50.0, ("figs04-07",)),
     "model.l_veh_m": Change(4.5, MODEL_LENGTH),
-    **{f"model.paper_table3.{k}": Change(v, ("fig09", "table3")) for k, v in _PARAMS.items()},
-    **{
-        f"sqrt_n.{k}": Change(v, ("fig09",))
-        for k, v in {
+    **_each("model.paper_table3", _PARAMS, ("fig09", "table3")),
+    **_each(
+        "sqrt_n",
+        {
             "n_followers": 6,
             "leader_speed_mps": 10.0,
             "duration_s": 150.0,
             "warmup_s": 40.0,
             "n_runs": 10,
-        }.items()
-    },
-    **{f"bottleneck.params.{k}": Change(v, ("bottleneck_*",)) for k, v in _PARAMS.items()},
-    **{
-        f"bottleneck.{k}": Change(v, ("bottleneck_*",))
-        for k, v in {
+        },
+        ("fig09",),
+    ),
+    **_each("bottleneck.params", _PARAMS, ("bottleneck_*",)),
+    **_each(
+        "bottleneck",
+        {
             "road_length_m": 600.0,
             "zone_start_frac": 0.7,
             "zone_length_m": 90.0,
             "density_veh_per_km": 28.0,
             "duration_s": 150.0,
             "output_dt_s": 0.5,
-        }.items()
-    },
+        },
+        ("bottleneck_*",),
+    ),
     **{
         f"bottleneck.cases.{c}.{k}": Change(v, (f"bottleneck_{c}",))
         for c in ("c", "d")
@@ -393,17 +401,18 @@ KEYS: dict[str, Change | Skip] = {
     ),
     "ssa.leader.run": Change("dataVehicle102", ("fig14",)),
     "ssa.smooth_s": Change(1.0, ("fig14",)),
-    **{
-        f"ssa.bounds.{k}": Change(v, ("fig14",))
-        for k, v in {
+    **_each(
+        "ssa.bounds",
+        {
             "vmax_mps": 25.0,
             "a_max_mps2": 2.0,
             "b_max_mps2": 2.5,
             "s_jam_m": 2.5,
             "time_gap_s": 0.6,
             "time_gap_max_s": 2.5,
-        }.items()
-    },
+        },
+        ("fig14",),
+    ),
     # the set's runs are its inputs, not its settings
     "platoon_calibration.sets.vicolungo.dataset": Change("hefei", ("platoon",)),
     "platoon_calibration.sets.zalazone.dataset": Skip(
@@ -411,15 +420,15 @@ KEYS: dict[str, Change | Skip] = {
     ),
     "platoon_calibration.window_start_s": Change(15.0, ("platoon",)),
     "platoon_calibration.n_runs": Change(4, ("platoon",)),
-    **{f"platoon_calibration.bounds.{k}": Change(v, ("platoon",)) for k, v in _BOUNDS.items()},
-    **{f"platoon_calibration.ga.{k}": Change(v, ("platoon",)) for k, v in _GA_KEYS.items()},
+    **_each("platoon_calibration.bounds", _BOUNDS, ("platoon",)),
+    **_each("platoon_calibration.ga", _GA_KEYS, ("platoon",)),
     # a data set added: its runs are calibrated, hefei's are not calibrated again
     "trajectory_calibration.datasets": Change(
         ["hefei", "vicolungo"], ("traj/vicolungo", "fig12-13", "scorecard")
     ),
     "trajectory_calibration.n_runs": Change(8, ("traj/*", "fig12-13")),
-    **{f"trajectory_calibration.bounds.{k}": Change(v, ("traj/*",)) for k, v in _BOUNDS.items()},
-    **{f"trajectory_calibration.ga.{k}": Change(v, ("traj/*",)) for k, v in _GA_KEYS.items()},
+    **_each("trajectory_calibration.bounds", _BOUNDS, ("traj/*",)),
+    **_each("trajectory_calibration.ga", _GA_KEYS, ("traj/*",)),
     "sensitivity.position_noise_m": Change([0.01], ("sensitivity/*",)),
     # issue 17: the tau~ model comparison (docs/TAU_MODELS.md)
     "tau_models.step_s": Change(2.0, ("tau_models/*", "tau_models_dataset/*")),
@@ -442,9 +451,9 @@ KEYS: dict[str, Change | Skip] = {
     # issue 19: the prediction of the platoons (docs/PREDICTION.md); the smoke run predicts
     # vicolungo; without a platoon data set only the scorecard's Fig. 10 row changes
     "prediction.datasets": Change([], ("scorecard",)),
-    **{
-        f"prediction.{k}": Change(v, ("prediction/*",))
-        for k, v in {
+    **_each(
+        "prediction",
+        {
             "n_runs": 10,
             "models": ["paper", "newell"],
             "score_step_s": 2.0,
@@ -453,8 +462,9 @@ KEYS: dict[str, Change | Skip] = {
             "laval_margin_m": 2.0,
             "laval_free_headway_s": 5.0,
             "laval_min_steps": 20,
-        }.items()
-    },
+        },
+        ("prediction/*",),
+    ),
 }
 
 
@@ -474,10 +484,7 @@ def test_every_leaf_key_of_the_config_has_a_row():
 @pytest.fixture(scope="session")
 def finished_smoke(tmp_path_factory):
     """One finished smoke run; each key's dry run reads it (a dry run writes nothing)."""
-    wd = make_workdir(tmp_path_factory.mktemp("reruns"))
-    proc = run_smoke(wd)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    return wd
+    return finished_smoke_workdir(tmp_path_factory, "reruns")
 
 
 def _outputs(wd: Path) -> set[str]:

@@ -10,13 +10,10 @@ its τ̃ is what ``wavetime.wave.wave_travel_time`` extracts from its positions 
 
 from __future__ import annotations
 
-import subprocess
-
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
-from test_workflow import _snakemake, make_workdir
+from test_workflow import make_workdir, run_datasets
 
 from wavetime.synthetic import synthetic_platoon, write_tidy_csv
 
@@ -60,19 +57,8 @@ def robust_results(tmp_path_factory):
             "pattern": "*.csv",
             "segments": "none",
         }
-    (work / "variants.yaml").write_text(yaml.safe_dump({"datasets": datasets}))
     targets = [f"results-smoke/{v}/ou_robust.parquet" for v in VARIANTS]
-    cmd = [
-        *_snakemake(),
-        "-c2",
-        *targets,
-        "--configfile",
-        "config/smoke.yaml",
-        "variants.yaml",
-        "--replace-workflow-config",
-    ]
-    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=1500)
-    assert proc.returncode == 0, proc.stderr[-4000:]
+    run_datasets(work, datasets, targets, timeout=1500)
     return {v: pd.read_parquet(work / t) for v, t in zip(VARIANTS, targets, strict=True)}
 
 

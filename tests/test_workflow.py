@@ -68,12 +68,34 @@ def run_smoke(workdir: Path, *extra: str, cores: int = 2) -> subprocess.Complete
     return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=900)
 
 
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    wd = make_workdir(tmp_path_factory.mktemp("smoke"))
+def finished_smoke_workdir(tmp_path_factory, name: str) -> Path:
+    """A fresh work directory ``name`` with one finished smoke run (fails the test if not)."""
+    wd = make_workdir(tmp_path_factory.mktemp(name))
     proc = run_smoke(wd)
     assert proc.returncode == 0, proc.stderr[-4000:]
     return wd
+
+
+def run_datasets(work: Path, datasets: dict, targets: list[str], *, timeout: float) -> None:
+    """Make ``targets`` in ``work`` on the smoke config with ``datasets`` in place of its own
+    (a second config file, ``variants.yaml``); fails the test on a non-zero exit."""
+    (work / "variants.yaml").write_text(yaml.safe_dump({"datasets": datasets}))
+    cmd = [
+        *_snakemake(),
+        "-c2",
+        *targets,
+        "--configfile",
+        "config/smoke.yaml",
+        "variants.yaml",
+        "--replace-workflow-config",
+    ]
+    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+
+
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    return finished_smoke_workdir(tmp_path_factory, "smoke")
 
 
 #: the per-series tables of every data set and their columns, in order (wavetime.results)
