@@ -374,3 +374,64 @@ def loglik_sigma(kind, r1, r2, sig2, noise_var, x, xmat, d, dt, m, h0):  # pragm
         return -math.inf
     n = x.size
     return -0.5 * (n * math.log(2.0 * math.pi) + s_logd + n * math.log(sig2) + (s_ww - red) / sig2)
+
+
+@njit(cache=True)
+def _info_ll(kind, form, c, k, full, lam0, noise_var, x, xmat, d, dt, m, h0):  # pragma: no cover
+    """ℓ at reported coordinates ``c`` = (chart (k), log σ[, p]) (``fit._report_chart``:
+    ``form`` 0 log rate, 1 real ouf (log α, log κ), 2 complex ouf (log ζ, log ω)); ``full``:
+    p is the last coordinate, else the error variance is ``noise_var``."""
+    if form == 0:
+        r1 = math.exp(c[0])
+        r2 = 0.0
+    elif form == 1:
+        r1 = math.exp(c[0] + c[1])
+        r2 = math.exp(c[0]) + math.exp(c[1])
+    else:
+        r1 = math.exp(2 * c[0]) + math.exp(2 * c[1])
+        r2 = 2 * math.exp(c[0])
+    sig2 = math.exp(2 * c[k])
+    nv = lam0 * math.sinh(c[k + 1]) * sig2 if full else noise_var
+    return loglik_sigma(kind, r1, r2, sig2, nv, x, xmat, d, dt, m, h0)
+
+
+@njit(cache=True)
+def info_hessian(  # pragma: no cover - numba
+    kind, form, th, k, full, lam0, noise_var, x, xmat, d, dt, m, h0, h, h2, h4
+):
+    """Central-difference Hessian of :func:`_info_ll` at ``th`` (step h, ``h2`` = h², ``h4`` =
+    4h²): the arithmetic of ``stats.integrated_ou._num_hessian`` in one compiled call (~35
+    likelihoods per fit called from Python cost ~1.5 ms per NGSIM pair)."""
+    n = th.size
+    hess = np.empty((n, n))
+    f0 = _info_ll(kind, form, th, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+    for i in range(n):
+        for j in range(i, n):
+            if i == j:
+                xp = th.copy()
+                xm = th.copy()
+                xp[i] += h
+                xm[i] -= h
+                fp = _info_ll(kind, form, xp, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+                fm = _info_ll(kind, form, xm, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+                hess[i, i] = (fp - 2.0 * f0 + fm) / h2
+            else:
+                pp = th.copy()
+                pm = th.copy()
+                mp = th.copy()
+                mm = th.copy()
+                pp[i] += h
+                pp[j] += h
+                pm[i] += h
+                pm[j] -= h
+                mp[i] -= h
+                mp[j] += h
+                mm[i] -= h
+                mm[j] -= h
+                f1 = _info_ll(kind, form, pp, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+                f2 = _info_ll(kind, form, pm, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+                f3 = _info_ll(kind, form, mp, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+                f4 = _info_ll(kind, form, mm, k, full, lam0, noise_var, x, xmat, d, dt, m, h0)
+                hess[i, j] = (f1 - f2 - f3 + f4) / h4
+                hess[j, i] = hess[i, j]
+    return hess

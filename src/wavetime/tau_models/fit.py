@@ -39,7 +39,6 @@ from typing import Any
 
 import numpy as np
 
-from ..stats.integrated_ou import _num_hessian
 from . import _kernels
 from .family import MEMBERS, rates_from_car2
 from .likelihood import bandwidth, profiled
@@ -198,42 +197,44 @@ def _report_chart(base: str, rates: tuple[float, ...]) -> tuple[np.ndarray, Call
     )
 
 
+def _chart_form(base: str, rates: tuple[float, ...]) -> int:
+    """Which chart :func:`_report_chart` uses: 0 log rate, 1 real ouf roots, 2 complex."""
+    if base != "ouf":
+        return 0
+    z = 0.5 * rates[1]
+    return 1 if z * z - rates[0] > 0 else 2
+
+
+_H = 1e-3  # the central-difference step of the information (stats.integrated_ou._num_hessian)
+
+
 def _information(
     series: Series,
     base: str,
     x: np.ndarray,
     xmat: np.ndarray,
     chart: np.ndarray,
-    back: Callable[..., Any],
+    form: int,
     log_sig: float,
     p: float,
 ) -> tuple[np.ndarray | None, str]:
-    """Covariance of (chart, log σ) from the observed information; None if not PD."""
+    """Covariance of (chart, log σ) from the observed information; None if not PD.
+
+    The Hessian is one compiled call (:func:`_kernels.info_hessian`, the same central
+    differences as ``stats.integrated_ou._num_hessian``)."""
     d, lam0 = series.step_s, _lam0(base, series.step_s)
     k = chart.size
-
     m, dt = series.smooth
     h0 = bandwidth(base, series.smooth, d)[0]
     kind = MEMBERS[base]
-
-    def ll(r: tuple[float, ...], sig2: float, noise_var: float) -> float:
-        r2 = r[1] if kind == 2 else 0.0
-        return float(_kernels.loglik_sigma(kind, r[0], r2, sig2, noise_var, x, xmat, d, dt, m, h0))
-
-    def ll_full(c: np.ndarray) -> float:
-        sig2 = math.exp(2 * c[k])
-        return ll(back(c[:k]), sig2, lam0 * math.sinh(c[k + 1]) * sig2)
-
     noise_var = lam0 * math.sinh(p) * math.exp(2 * log_sig)
-
-    def ll_cond(c: np.ndarray) -> float:
-        return ll(back(c[:k]), math.exp(2 * c[k]), noise_var)
-
-    for fun, th, note in (
-        (ll_full, np.r_[chart, log_sig, p], "ok"),
-        (ll_cond, np.r_[chart, log_sig], "ok (intervals conditional on noise_s)"),
+    for full, th, note in (
+        (True, np.r_[chart, log_sig, p], "ok"),
+        (False, np.r_[chart, log_sig], "ok (intervals conditional on noise_s)"),
     ):
-        hess = -_num_hessian(fun, th)
+        hess = -_kernels.info_hessian(
+            kind, form, th, k, full, lam0, noise_var, x, xmat, d, dt, m, h0, _H, _H**2, 4 * _H * _H
+        )
         if not np.all(np.isfinite(hess)):
             continue
         try:
@@ -339,8 +340,9 @@ def fit_member(
             return MemberFit(**kw, status="rate at the optimiser's bound (not identified)")
     if not intervals:
         return MemberFit(**kw, status="ok (no intervals)")
-    chart, back = _report_chart(base, rates)
-    cov, status = _information(series, base, x, xmat, chart, back, 0.5 * math.log(sig2), p)
+    chart, _ = _report_chart(base, rates)
+    form = _chart_form(base, rates)
+    cov, status = _information(series, base, x, xmat, chart, form, 0.5 * math.log(sig2), p)
     if cov is None:
         return MemberFit(**kw, status=status)
     se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
