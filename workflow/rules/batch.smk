@@ -31,8 +31,11 @@ for _ds in DATASETS:
                 input:
                     raw=_file,
                 output:
-                    canonical=_paths("canonical", _ds, _fruns),
+                    # the bundles first: Snakemake's is_producer tries a rule's outputs in
+                    # order and the steps ask for the bundles (DAG build at 10^5 pairs:
+                    # 34 -> 24 s CPU, benchmarks/README.md)
                     bundles=list(_bundles),
+                    canonical=_paths("canonical", _ds, _fruns),
                 log:
                     f"{R}/logs/ingest/{_ds}/file_{_i}.log",
                 benchmark:
