@@ -83,7 +83,8 @@ def tau_series(
     tau_all = wtt["tau_tilde_s"].to_numpy(dtype=float)
     tw_all = wtt["time_s"].to_numpy(dtype=float)
     out = {}
-    keys = sorted({(int(f), int(s)) for f, s in zip(fol, seg, strict=True)})
+    pairs = set(zip(fol.tolist(), seg.tolist(), strict=True))  # Python scalars: fast
+    keys = sorted({(int(f), int(s)) for f, s in pairs})
     for f, s in keys:
         rows = np.flatnonzero((fol == f) & (seg == s))
         tau = tau_all[rows]
@@ -183,8 +184,9 @@ def fits_from_frame(df: pd.DataFrame) -> dict[tuple[str, int, int], list[TauMode
     names = {f.name for f in dataclasses.fields(TauModelFit)}
     cols = [c for c in df.columns if c in names]
     out: dict[tuple[str, int, int], list[TauModelFit]] = {}
-    # itertuples, not to_dict("records"): ~3x less per run (bench_spine_steps.py)
-    for rec in df[cols].itertuples(index=False, name=None):
+    # the columns as Python lists, zipped: half of to_dict("records") per run (itertuples
+    # is slower still: one iloc per column)
+    for rec in zip(*[df[c].tolist() for c in cols], strict=True):
         kw = dict(zip(cols, rec, strict=True))
         key = (str(kw["run"]), int(kw["follower"]), int(kw["segment"]))
         out.setdefault(key, []).append(TauModelFit(**kw))
