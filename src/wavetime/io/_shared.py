@@ -160,11 +160,24 @@ def _not_utf8_error(path: Path, exc: UnicodeDecodeError) -> WavetimeInputError:
     )
 
 
-def _read_text(path: str | Path) -> str:
-    """Return the decoded text of ``path`` (gzip detected by its magic bytes, BOM stripped)."""
-    p = Path(path)
+def _gzip_error(p: Path, exc: BaseException) -> WavetimeInputError:
+    """The one-line refusal of a corrupt or truncated gzip file."""
+    return input_error(
+        p,
+        "gzip stream",
+        f"a corrupt or truncated gzip file ({exc})",
+        "a valid gzip file",
+        reason=Reason.FILE,
+    )
+
+
+def _read_bytes(p: Path, size: int = -1) -> tuple[bytes, bool]:
+    """The first ``size`` bytes of ``p`` (``-1``: all), gunzipped when its magic bytes say
+    gzip, and whether they did; a missing file, a directory or a broken gzip stream is a
+    one-line refusal naming the file."""
     try:
-        raw = p.read_bytes()
+        with open(p, "rb") as fh:
+            raw = fh.read(size)
     except FileNotFoundError:
         raise input_error(
             p, "file", "no such file", "an existing trajectory file", reason=Reason.FILE
@@ -173,17 +186,23 @@ def _read_text(path: str | Path) -> str:
         raise input_error(
             p, "file", "a directory", "a trajectory file", reason=Reason.FILE
         ) from None
-    if raw[:2] == b"\x1f\x8b":
+    gz = raw[:2] == b"\x1f\x8b"
+    if gz:
         try:
-            raw = gzip.decompress(raw)
+            if size < 0:
+                raw = gzip.decompress(raw)
+            else:
+                with gzip.open(p, "rb") as fh:
+                    raw = fh.read(size)
         except (OSError, EOFError, zlib.error) as exc:
-            raise input_error(
-                p,
-                "gzip stream",
-                f"a corrupt or truncated gzip file ({exc})",
-                "a valid gzip file",
-                reason=Reason.FILE,
-            ) from None
+            raise _gzip_error(p, exc) from None
+    return raw, gz
+
+
+def _read_text(path: str | Path) -> str:
+    """Return the decoded text of ``path`` (gzip detected by its magic bytes, BOM stripped)."""
+    p = Path(path)
+    raw, _ = _read_bytes(p)
     raw = _without_bom(p, raw)
     try:
         return raw.decode("utf-8")

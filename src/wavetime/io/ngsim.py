@@ -271,16 +271,6 @@ def _header_only(p: Path, n_lead: int) -> WavetimeInputError:
     )
 
 
-def _gzip_error(p: Path, exc: BaseException) -> WavetimeInputError:
-    return input_error(
-        p,
-        "gzip stream",
-        f"a corrupt or truncated gzip file ({exc})",
-        "a valid gzip file",
-        reason=Reason.FILE,
-    )
-
-
 def _ngsim_values(
     p: Path,
     df: pd.DataFrame,

@@ -71,9 +71,11 @@ from ._shared import (
     ReaderLimits,
     _drop_blank_rows,
     _finite,
+    _gzip_error,
     _not_utf8_error,
     _numeric,
     _parser_error,
+    _read_bytes,
     _where,
     _without_bom,
 )
@@ -83,7 +85,6 @@ from .ngsim import (
     _columns_by_name,
     _conflict_error,
     _first_line_layout,
-    _gzip_error,
     _header_only,
     _too_few_fields,
     _wanted_lanes,
@@ -246,24 +247,7 @@ def _track_frame(
 
 def _read_head(p: Path) -> tuple[str, bool]:
     """The first ``_HEAD_BYTES`` of the file, decoded (lossy at the cut), and whether gzip."""
-    try:
-        with open(p, "rb") as fh:
-            raw = fh.read(_HEAD_BYTES)
-    except FileNotFoundError:
-        raise input_error(
-            p, "file", "no such file", "an existing trajectory file", reason=Reason.FILE
-        ) from None
-    except IsADirectoryError:
-        raise input_error(
-            p, "file", "a directory", "a trajectory file", reason=Reason.FILE
-        ) from None
-    gz = raw[:2] == b"\x1f\x8b"
-    if gz:
-        try:
-            with gzip.open(p, "rb") as fh:
-                raw = fh.read(_HEAD_BYTES)
-        except (OSError, EOFError, zlib.error) as exc:
-            raise _gzip_error(p, exc) from None
+    raw, gz = _read_bytes(p, _HEAD_BYTES)
     raw = _without_bom(p, raw)
     return raw.decode("utf-8", errors="replace"), gz
 
