@@ -242,6 +242,14 @@ def resolve_dataset_defaults(
     def stale(names: Sequence[Any]) -> bool:
         return any(isinstance(n, str) and n in gone for n in names)
 
+    def drop_gone(section: dict[str, Any], where: str, key: str, fallback: list[str]) -> None:
+        """A list of data sets at ``where.key`` less the removed ones (``fallback`` if none)."""
+        names = section.get(key)
+        if isinstance(names, list) and stale(names):
+            kept = [d for d in names if d not in gone] or fallback
+            section[key] = kept
+            notes.append(f"{where}.{key}: {names} -> {kept} ({why})")
+
     tables = config.get("tables") or {}
     t1 = [d for d in tables.get("table1") or [] if d in runs]
     first = (t1 or present)[0]
@@ -261,17 +269,9 @@ def resolve_dataset_defaults(
             new = {"dataset": first, "run": first_run(first)}
             figures[key] = new
             notes.append(f"figures.{key}: {dict(ref)} -> {new} ({why})")
-    pair = figures.get("pair_datasets")
-    if isinstance(pair, list) and stale(pair):
-        kept = [d for d in pair if d not in gone] or present
-        figures["pair_datasets"] = kept
-        notes.append(f"figures.pair_datasets: {pair} -> {kept} ({why})")
+    drop_gone(figures, "figures", "pair_datasets", present)
     ssa = config.get("ssa") or {}
-    fit = ssa.get("fit_datasets")
-    if isinstance(fit, list) and stale(fit):
-        kept = [d for d in fit if d not in gone] or [first]
-        ssa["fit_datasets"] = kept
-        notes.append(f"ssa.fit_datasets: {fit} -> {kept} ({why})")
+    drop_gone(ssa, "ssa", "fit_datasets", [first])
     leader = ssa.get("leader")
     if isinstance(leader, Mapping) and leader.get("dataset") in gone:
         d = (ssa.get("fit_datasets") or [first])[0]
@@ -290,12 +290,9 @@ def resolve_dataset_defaults(
             notes.append(
                 f"platoon_calibration.sets: dropped {dropped} ({why}); sets now {sorted(sets)}"
             )
-    tc = config.get("trajectory_calibration") or {}
-    tds = tc.get("datasets")
-    if isinstance(tds, list) and stale(tds):
-        kept = [d for d in tds if d not in gone] or [first]
-        tc["datasets"] = kept
-        notes.append(f"trajectory_calibration.datasets: {tds} -> {kept} ({why})")
+    drop_gone(
+        config.get("trajectory_calibration") or {}, "trajectory_calibration", "datasets", [first]
+    )
     return notes
 
 
