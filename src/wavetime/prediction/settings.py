@@ -2,21 +2,20 @@
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 from ..errors import input_error
+from ..workflow.settings import PREDICTION_MODELS, PredictionOptions
 
-#: The models of issue 19, in table order (``tau_model``: the selected member of issue 17;
-#: ``laval_published``: Laval et al.'s own beta, sigma~ beside the ones estimated here).
-MODEL_NAMES = ("paper", "paper_fitted", "tau_model", "laval", "laval_published", "newell")
+#: The models of issue 19, in table order (:data:`wavetime.workflow.settings.PREDICTION_MODELS`).
+MODEL_NAMES = PREDICTION_MODELS
 
 
 @dataclass(frozen=True)
-class PredictionSettings:
-    """Everything the prediction outputs depend on.
+class PredictionSettings(PredictionOptions):
+    """Everything the prediction outputs depend on: the ``prediction`` keys
+    (:class:`~wavetime.workflow.settings.PredictionOptions`, their defaults written there) with
+    the config's vehicle length, seed and grid step.
 
     Attributes
     ----------
@@ -30,8 +29,6 @@ class PredictionSettings:
         Bootstrap replications of the bands and of the table medians.
     block_s
         Block length (s) of the moving-block bootstrap of sigma_v within one run.
-    l_veh_m
-        Vehicle length of the model (Table 3: 5 m).
     laval_margin_m
         A recorded step is on the free branch (Laval estimation) when it stays this far short
         of the congested bound.
@@ -41,21 +38,15 @@ class PredictionSettings:
         desired acceleration).
     laval_min_steps
         Fewer free steps keep Laval et al.'s published values.
+    l_veh_m
+        Vehicle length of the model (Table 3: 5 m).
     seed
         The config seed (every draw derives from it).
     dt_s
         Grid step of the data.
     """
 
-    n_runs: int = 200
-    models: tuple[str, ...] = MODEL_NAMES
-    score_step_s: float = 0.5
-    n_boot: int = 1000
-    block_s: float = 10.0
     l_veh_m: float = 5.0
-    laval_margin_m: float = 1.0
-    laval_free_headway_s: float = 4.0
-    laval_min_steps: int = 30
     seed: int = 0
     dt_s: float = 0.1
 
@@ -76,28 +67,3 @@ class PredictionSettings:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and v > 0):
                 raise input_error(where, f"key '{name}'", repr(v), "a number > 0")
-
-    @classmethod
-    def from_config(
-        cls, section: Mapping[str, Any], *, seed: int, dt_s: float, l_veh_m: float
-    ) -> PredictionSettings:
-        """Build from the config section (unknown keys are an error)."""
-        known = {f.name for f in dataclasses.fields(cls)} - {"seed", "dt_s", "l_veh_m"}
-        extra = sorted(set(section) - known)
-        if extra:
-            raise input_error(
-                "config 'prediction'",
-                f"key '{extra[0]}'",
-                "an unknown key",
-                f"one of {sorted(known)}",
-            )
-        kw = dict(section)
-        if "models" in kw:
-            kw["models"] = tuple(kw["models"])
-        return cls(**kw, seed=int(seed), dt_s=float(dt_s), l_veh_m=float(l_veh_m))
-
-    def as_params(self) -> dict[str, Any]:
-        """The settings as plain values (a rule's params)."""
-        d = dataclasses.asdict(self)
-        d["models"] = list(self.models)
-        return d

@@ -45,6 +45,7 @@ __all__ = [
     "TauModels",
     "PlatoonCalibration",
     "Prediction",
+    "PredictionOptions",
     "ReadSettings",
     "Reader",
     "RunRef",
@@ -481,16 +482,17 @@ class Sensitivity:
     position_noise_m: tuple[float, ...] = ()
 
 
-#: the models of the prediction step (wavetime.prediction.MODEL_NAMES, in table order)
+#: the models of the prediction step (issue 19), in table order (``tau_model``: the selected
+#: member of issue 17; ``laval_published``: Laval et al.'s own beta, sigma~ beside the ones
+#: estimated here); ``wavetime.prediction.MODEL_NAMES``
 PREDICTION_MODELS = ("paper", "paper_fitted", "tau_model", "laval", "laval_published", "newell")
 
 
 @dataclass(frozen=True)
-class Prediction:
-    """``prediction``: issue 19, real platoons predicted from the real leader
-    (:class:`wavetime.prediction.PredictionSettings` holds the meaning of each key)."""
+class PredictionOptions:
+    """The ``prediction`` keys one data set's prediction depends on (all but ``datasets``;
+    :class:`wavetime.prediction.PredictionSettings` holds the meaning of each)."""
 
-    datasets: tuple[str, ...] = ()
     n_runs: int = 200
     models: tuple[str, ...] = PREDICTION_MODELS
     score_step_s: float = 0.5
@@ -499,6 +501,14 @@ class Prediction:
     laval_margin_m: float = 1.0
     laval_free_headway_s: float = 4.0
     laval_min_steps: int = 30
+
+
+@dataclass(frozen=True)
+class Prediction(PredictionOptions):
+    """``prediction``: issue 19, real platoons predicted from the real leader: the data sets
+    and their :class:`PredictionOptions`."""
+
+    datasets: tuple[str, ...] = ()
 
 
 # ----------------------------------------------------------------------- the whole config

@@ -10,10 +10,10 @@ is also the outputs' ``config_hash``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
-from .settings import GA, Adf, ModelBounds, Segments, Settings, to_params
+from .settings import GA, Adf, ModelBounds, PredictionOptions, Segments, Settings, to_params
 
 __all__ = [
     "BATCH_STEPS",
@@ -278,21 +278,14 @@ def trajectory_calibration_step(s: Settings) -> TrajectoryCalibrationStep:
     return TrajectoryCalibrationStep(n_runs=t.n_runs, bounds=t.bounds, ga=t.ga)
 
 
-@dataclass(frozen=True)
-class PredictionStep:
+@dataclass(frozen=True, kw_only=True)
+class PredictionStep(PredictionOptions):
     """Issue 19's prediction of one platoon data set: the ``prediction`` section less its
-    ``datasets``, the config's seed and ``dt_s``, ``model.l_veh_m``, and the data set's
-    oscillation-interval settings (``segments`` for a ``segments: oscillation`` data set,
-    else None). The script builds :class:`wavetime.prediction.PredictionSettings` from it."""
+    ``datasets`` (:class:`PredictionOptions`), the config's seed and ``dt_s``,
+    ``model.l_veh_m``, and the data set's oscillation-interval settings (``segments`` for a
+    ``segments: oscillation`` data set, else None). The script builds
+    :class:`wavetime.prediction.PredictionSettings` from it."""
 
-    n_runs: int
-    models: tuple[str, ...]
-    score_step_s: float
-    n_boot: int
-    block_s: float
-    laval_margin_m: float
-    laval_free_headway_s: float
-    laval_min_steps: int
     seed: int
     dt_s: float
     l_veh_m: float
@@ -305,16 +298,9 @@ def prediction_datasets(s: Settings) -> list[str]:
 
 
 def prediction_step(s: Settings, dataset: str) -> PredictionStep:
-    p = s.prediction
+    options = {f.name: getattr(s.prediction, f.name) for f in fields(PredictionOptions)}
     return PredictionStep(
-        n_runs=p.n_runs,
-        models=p.models,
-        score_step_s=p.score_step_s,
-        n_boot=p.n_boot,
-        block_s=p.block_s,
-        laval_margin_m=p.laval_margin_m,
-        laval_free_headway_s=p.laval_free_headway_s,
-        laval_min_steps=p.laval_min_steps,
+        **options,
         seed=s.seed,
         dt_s=s.dt_s,
         l_veh_m=s.model.l_veh_m,
