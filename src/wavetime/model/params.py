@@ -11,6 +11,7 @@ import numpy as np
 from ..errors import input_error
 from ..paper_values import KMH as KMH
 from ..paper_values import PAPER_FIG11, PAPER_TABLE3
+from ..workflow.settings import ModelParams
 from ._shared import _WHERE
 
 #: Column order of a parameter array ``(P, 6)`` (Table 3 order).
@@ -19,8 +20,10 @@ PARAM_NAMES = ("vmax_mps", "a_mps2", "tau_s", "sigma_tilde_s", "s0_m", "tau_tild
 
 # =========================================================================== parameters
 @dataclass(frozen=True)
-class StochasticNewellParams:
-    """Parameters of the stochastic Newell model (eq. 17-20, Table 3).
+class StochasticNewellParams(ModelParams):
+    """Parameters of the stochastic Newell model (eq. 17-20, Table 3): the six of Table 3
+    (:class:`wavetime.workflow.settings.ModelParams`, the config's ``model.paper_table3``)
+    and the vehicle length, checked.
 
     Attributes
     ----------
@@ -40,12 +43,6 @@ class StochasticNewellParams:
         Vehicle length ``L_veh`` (m), 5 m in the paper.
     """
 
-    vmax_mps: float
-    a_mps2: float
-    tau_s: float
-    sigma_tilde_s: float
-    s0_m: float
-    tau_tilde_max_s: float
     l_veh_m: float = 5.0
 
     def __post_init__(self) -> None:

@@ -346,7 +346,8 @@ class Figures:
 # ----------------------------------------------------------------------- the stochastic model
 @dataclass(frozen=True)
 class ModelParams:
-    """The stochastic Newell model's parameters in Table 3 order (SI units)."""
+    """The stochastic Newell model's parameters in Table 3 order (SI units);
+    :class:`wavetime.model.StochasticNewellParams` adds the vehicle length and checks them."""
 
     vmax_mps: float
     a_mps2: float
