@@ -11,8 +11,9 @@ one of three free/congested rules (numba kernel ``_chain_kernel``, ``prange`` ov
 * ``mode 2`` - Laval et al. (2014) (:mod:`wavetime.model.laval`): free branch ``x + xi``, xi
   Gaussian (eq. 5a-5b), congested branch ``x_{n-1}(t) - w tau~_0``.
 
-The time stepping, the leader's nodes, the dt-grid expansion and the no-reversing rule are those
-of :func:`wavetime.model.simulate_platoon` (package docstring). Initial wave travel time
+:func:`wavetime.model.simulate_platoon` is this kernel from the platoon's initial state (mode 0
+for the walk, mode 1 for a linear process); the time stepping, the leader's nodes, the dt-grid
+expansion and the no-reversing rule are the package docstring's. Initial wave travel time
 (``tau_tilde0="spacing"``): ``tau~_0 = (x_{n-1}(0) - v_{n-1}(0) tau - x_n(0))/w`` clipped, with
 ``x_{n-1}(0), v_{n-1}(0)`` the predecessor's given initial state (the leader's first-step
 speed for follower 1), as :func:`wavetime.model.simulate_followers_population` does for one

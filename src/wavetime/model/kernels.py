@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ._shared import _n_steps, _snap
 
@@ -118,51 +118,3 @@ def _expand(xn_, vn_, ttn_, kidx, fr, out_x, out_v, out_tt):
             out_x[i] = xn_[k] + f * (xn_[k + 1] - xn_[k])  # exact where the vehicle stands
             out_v[i] = vn_[k + 1]
             out_tt[i] = ttn_[k] + f * (ttn_[k + 1] - ttn_[k])
-
-
-@njit(cache=True, parallel=True)
-def _platoon_kernel(
-    out_x,
-    out_v,
-    out_tt,
-    xl,
-    vlead,
-    xl_nodes,
-    kidx,
-    fr,
-    n_k,
-    gap,
-    vf0,
-    tt0,
-    normals,
-    vmax,
-    a,
-    tau,
-    w,
-    eps_sd,
-    ttmin,
-    ttmax,
-):
-    """All runs (prange): vehicle-major step-tau recursion, then expansion onto the dt grid.
-
-    ``normals[r, n - 1, k]`` is the standard normal of follower ``n`` at step ``k`` of run ``r``.
-    """
-    n_runs = out_x.shape[0]
-    n_f = out_tt.shape[1]
-    for r in prange(n_runs):
-        xa = np.empty(n_k + 1)
-        xb = np.empty(n_k + 1)
-        vb = np.empty(n_k + 1)
-        tb = np.empty(n_k + 1)
-        out_x[r, 0, :] = xl
-        out_v[r, 0, :] = vlead
-        xa[:] = xl_nodes
-        for n in range(1, n_f + 1):
-            xb[0] = xl_nodes[0] - n * gap
-            vb[0] = vf0
-            tb[0] = tt0
-            _step_model(
-                xa, xb, vb, tb, normals[r, n - 1], n_k, vmax, a, tau, w, eps_sd, ttmin, ttmax
-            )
-            _expand(xb, vb, tb, kidx, fr, out_x[r, n], out_v[r, n], out_tt[r, n - 1])
-            xa[:] = xb

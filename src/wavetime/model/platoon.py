@@ -11,10 +11,8 @@ import pandas as pd
 
 from ..checks import check_seed
 from ..errors import input_error
-from ._shared import _WHERE, _check_dt, _n_steps, _numba_threads
-from .kernels import _grid_map, _leader_nodes, _platoon_kernel
+from ._shared import _WHERE, _check_dt, _n_steps
 from .params import StochasticNewellParams
-from .rng import standard_normals
 
 
 # =========================================================================== leader
@@ -313,13 +311,9 @@ def simulate_platoon(
     p = params
     n_k = _n_steps((n_t - 1) * dt_s, p.tau_s)
     check_seed(seed, _WHERE)
-    if tau_process is not None and tau_process.linear:
-        return _platoon_linear_tau(
-            ld, n_f, p, n_runs, seed, dt_s, n_t, initial, common_normals, threads, tau_process
-        )
-    if common_normals is None:
-        normals = standard_normals(seed, (n_runs, n_f, n_k))
-    else:
+    if tau_process is not None and not tau_process.linear:
+        tau_process = None  # the walk: the paper's eq. 19
+    if common_normals is not None and tau_process is None:
         normals = np.ascontiguousarray(common_normals, dtype=float)
         if (
             normals.ndim != 3
@@ -338,58 +332,12 @@ def simulate_platoon(
             raise input_error(
                 where, "argument 'common_normals'", "non-finite values", "finite normals"
             )
-
-    xl, vl = ld.on_grid(dt_s, n_t)
-    v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])
-    tt0 = p.tau_tilde0_s
-    if initial == "equilibrium":
-        gap = v0 * p.tau_s + p.w_mps * tt0
-        vf0 = v0
-    else:
-        gap = p.w_mps * tt0
-        vf0 = 0.0
-    xl = np.ascontiguousarray(xl)
-    xl_nodes = np.empty(n_k + 1)
-    _leader_nodes(xl, float(dt_s), p.tau_s, n_k, xl_nodes)
-    kidx, fr = _grid_map(n_t, float(dt_s), p.tau_s, n_k)
-    out_x = np.empty((n_runs, n_f + 1, n_t))
-    out_v = np.empty((n_runs, n_f + 1, n_t))
-    out_tt = np.empty((n_runs, n_f, n_t))
-    with _numba_threads(threads):
-        _platoon_kernel(
-            out_x,
-            out_v,
-            out_tt,
-            xl,
-            np.ascontiguousarray(vl),
-            xl_nodes,
-            kidx,
-            fr,
-            n_k,
-            float(gap),
-            float(vf0),
-            float(tt0),
-            normals,
-            p.vmax_mps,
-            p.a_mps2,
-            p.tau_s,
-            p.w_mps,
-            p.tau_s * p.sigma_tilde_s,
-            p.tau_tilde_min_s,
-            p.tau_tilde_max_s,
-        )
-    return PlatoonSimulation(
-        time_s=np.arange(n_t) * dt_s,
-        position_m=out_x,
-        speed_mps=out_v,
-        tau_tilde_s=out_tt,
-        params=p,
-        dt_s=float(dt_s),
-        n_tau_steps=n_k,
+    return _platoon_chain(
+        ld, n_f, p, n_runs, seed, dt_s, n_t, initial, common_normals, threads, tau_process
     )
 
 
-def _platoon_linear_tau(
+def _platoon_chain(
     ld: Leader,
     n_f: int,
     p: StochasticNewellParams,
@@ -402,12 +350,14 @@ def _platoon_linear_tau(
     threads: int | None,
     process: Any,
 ) -> PlatoonSimulation:
-    """:func:`simulate_platoon` with a linear tau~ process: the chain from its initial state."""
+    """:func:`simulate_platoon` as the chain (:func:`~wavetime.model.simulate_chain`) from the
+    platoon's initial state: the walk of eq. 19 (``process`` None, tau~_0 = ``tau~0`` of the
+    params) or a linear tau~ process (tau~_0 = its mean, or ``tau~0`` for ``iou``)."""
     from .chain import simulate_chain  # chain imports this module
 
     xl, vl = ld.on_grid(dt_s, n_t)
     v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])
-    mean = p.tau_tilde0_s if math.isnan(process.mean_s) else process.mean_s
+    mean = p.tau_tilde0_s if process is None or math.isnan(process.mean_s) else process.mean_s
     tt0 = min(max(mean, p.tau_tilde_min_s), p.tau_tilde_max_s)
     gap = v0 * p.tau_s + p.w_mps * tt0 if initial == "equilibrium" else p.w_mps * tt0
     vf0 = v0 if initial == "equilibrium" else 0.0
