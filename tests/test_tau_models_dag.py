@@ -12,13 +12,11 @@ xfails (``_SHORT``, docs/TAU_MODELS.md).
 from __future__ import annotations
 
 import math
-import subprocess
 
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
-from test_workflow import _snakemake, make_workdir
+from test_workflow import make_workdir, run_datasets
 
 from wavetime.synthetic import synthetic_platoon, write_tidy_csv
 
@@ -59,19 +57,8 @@ def tau_results(tmp_path_factory):
             write_tidy_csv(sim.trajectories, folder / f"{v}_{r}.csv")
         datasets[v] = {"format": "tidy", "path": f"data/synthetic/{v}", "pattern": "*.csv"}
         datasets[v]["segments"] = "none"
-    (work / "variants.yaml").write_text(yaml.safe_dump({"datasets": datasets}))
     targets = [f"results-smoke/{v}/tau_models.parquet" for v in VARIANTS]
-    cmd = [
-        *_snakemake(),
-        "-c2",
-        *targets,
-        "--configfile",
-        "config/smoke.yaml",
-        "variants.yaml",
-        "--replace-workflow-config",
-    ]
-    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, proc.stderr[-4000:]
+    run_datasets(work, datasets, targets, timeout=2400)
     return {v: pd.read_parquet(work / t) for v, t in zip(VARIANTS, targets, strict=True)}
 
 
