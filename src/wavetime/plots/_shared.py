@@ -144,14 +144,19 @@ def _freeze_layout(fig: Figure) -> Figure:
     return fig
 
 
+def _finish(fig: Figure, title: str) -> Figure:
+    """The end of every figure: its (wrapped) title, then the layout run once and frozen."""
+    _suptitle(fig, title)
+    return _freeze_layout(fig)
+
+
 def _note_figure(title: str, note: str) -> Figure:
     """A figure with no panel: its title and, in place of the panels, why there are none."""
     fig = _new_figure(9.0, 2.6)
     ax = fig.subplots()
     ax.set_axis_off()
     ax.text(0.5, 0.5, _wrap(note, 8.0, FS_LABEL), ha="center", va="center", fontsize=FS_LABEL)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def _style(ax: Axes, xlabel: str | None, ylabel: str | None, title: str | None = None) -> None:

@@ -27,7 +27,7 @@ from ._shared import (
     _check_title,
     _color,
     _draw_spatiotemporal,
-    _freeze_layout,
+    _finish,
     _grid,
     _legend,
     _new_figure,
@@ -38,7 +38,6 @@ from ._shared import (
     _same_length,
     _speed_norm,
     _style,
-    _suptitle,
     _vehicle_colors,
 )
 
@@ -97,8 +96,7 @@ def fig03_spatiotemporal(
     cb = fig.colorbar(ScalarMappable(norm=norm, cmap=_SPEED_CMAP), ax=list(axes.flat), shrink=0.9)
     cb.set_label(SPEED_LABEL, fontsize=FS_LABEL)
     cb.ax.tick_params(labelsize=FS_TICK)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 # --------------------------------------------------------------------------------------------
@@ -175,8 +173,7 @@ def fig_tau_tilde_pairs(
         _legend(ax2, [h1, h2, h3], loc="best")  # on the twin: it is drawn last, so on top
     for ax in list(axes.flat)[len(panels) :]:
         ax.set_axis_off()
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str, *, note: str | None = None) -> Figure:
@@ -213,8 +210,7 @@ def fig07_xi(panels: Sequence[Mapping[str, Any]], title: str, *, note: str | Non
         ax.axhline(0.0, color=OKABE_ITO["vermillion"], lw=0.8, ls="--")
         ax.plot(t, xi, color=OKABE_ITO["blue"], lw=0.8)
         _style(ax, TIME_LABEL, XI + " (s/s)", str(p["label"]))
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def fig08_oscillation(
@@ -311,8 +307,7 @@ def fig08_oscillation(
         if split_time_s is not None:
             ax.axvline(float(split_time_s), color=OKABE_ITO["black"], ls="--", lw=1.0)
         _legend(ax, loc="best", ncols=2 if len(vehicles) > 4 else 1)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 # --------------------------------------------------------------------------------------------
@@ -413,8 +408,7 @@ def rmspe_landscape_plot(
     cb = fig.colorbar(mesh, ax=ax)
     cb.set_label(r"$\log_{10}$ RMSPE (–)", fontsize=FS_LABEL)
     cb.ax.tick_params(labelsize=FS_TICK)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def sensitivity_plot(df: pd.DataFrame, title: str) -> Figure:
@@ -458,5 +452,4 @@ def sensitivity_plot(df: pd.DataFrame, title: str) -> Figure:
         ax.plot(x, y, color=_color(i), marker="o", ms=4, lw=1.2)
         ax.axvline(1.0, color=OKABE_ITO["black"], ls="--", lw=0.8)
         _style(ax, "w scaling factor (–)", f"median {sym} ({unit})", f"({chr(97 + i)}) {sym}")
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)

@@ -30,8 +30,8 @@ from ._shared import (
     _array,
     _artefact_title,
     _draw_spatiotemporal,
+    _finish,
     _format_cell,
-    _freeze_layout,
     _legend,
     _new_figure,
     _note_figure,
@@ -41,7 +41,6 @@ from ._shared import (
     _same_length,
     _speed_norm,
     _style,
-    _suptitle,
     _wrap_panel_title,
 )
 
@@ -106,8 +105,7 @@ def fig14_ssa(
         rf"(c) $\xi_n(t)$ of the follower: $\alpha$ = {float(alpha):.3g} s$^{{-1}}$, "
         rf"$\sigma$ = {float(sigma):.3g} s$^{{-1/2}}$",
     )
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 # --------------------------------------------------------------------------------------------
@@ -159,8 +157,7 @@ def fig09_sqrt_n(n: Any, sim_std_mps: Any, theory_std_mps: Any, title: str) -> F
     )
     _style(ax, "car number n (–)", "speed standard deviation (m/s)", None)
     _legend(ax, loc="upper left")
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def fig10_platoon(
@@ -274,8 +271,7 @@ def fig10_platoon(
     cb = fig.colorbar(ScalarMappable(norm=norm, cmap=_SPEED_CMAP), ax=list(axes[2, :]), shrink=0.9)
     cb.set_label(SPEED_LABEL, fontsize=FS_LABEL)
     cb.ax.tick_params(labelsize=FS_TICK)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def fig11_bottleneck(
@@ -349,8 +345,7 @@ def fig11_bottleneck(
     cb = fig.colorbar(ScalarMappable(norm=norm, cmap=_SPEED_CMAP), ax=list(axes.flat), shrink=0.9)
     cb.set_label(SPEED_LABEL, fontsize=FS_LABEL)
     cb.ax.tick_params(labelsize=FS_TICK)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def _armpse_stats_rows(
@@ -439,8 +434,7 @@ def fig12_armpse(armpse: Any, stats: pd.DataFrame | None, title: str) -> Figure:
         if r == 0:
             cell.set_facecolor("#E8E8E8")
             cell.get_text().set_fontweight("bold")
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 _FIG13_KEYS = (
@@ -512,5 +506,4 @@ def fig13_trajectory(panels: Sequence[Mapping[str, Any]], title: str) -> Figure:
             ptitle = f"({chr(97 + j)}) {p['label']}" if r == 0 else None
             _style(ax, TIME_LABEL if r == 1 else None, ylabel, ptitle)
             _legend(ax, loc="best")
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)

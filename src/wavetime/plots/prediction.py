@@ -10,12 +10,11 @@ from ._shared import (
     TIME_LABEL,
     _check_title,
     _color,
-    _freeze_layout,
+    _finish,
     _legend,
     _new_figure,
     _require_frame,
     _style,
-    _suptitle,
 )
 from .tables import render_table
 
@@ -82,8 +81,7 @@ def prediction_plot(bands: pd.DataFrame, speed_sd: pd.DataFrame, title: str) -> 
         ax.plot(x[1:], first * n**0.5, color="0.4", ls=":", label="√n (eq. 26) through car 2")
     _style(ax, "platoon position (1 = leader) (–)", "σ_v(n), speed sd (m/s)", "pooled over runs")
     _legend(ax, ncol=4)
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
 
 
 def prediction_table_plot(summary: pd.DataFrame, title: str, notes: str | None = None) -> Figure:

@@ -10,12 +10,11 @@ from ._shared import (
     OKABE_ITO,
     _check_title,
     _color,
-    _freeze_layout,
+    _finish,
     _legend,
     _new_figure,
     _require_frame,
     _style,
-    _suptitle,
 )
 
 _LABELS = {"alpha": ("α", "1/s"), "sigma": ("σ", "1/√s")}
@@ -96,5 +95,4 @@ def ou_by_interval_plot(summary: pd.DataFrame, title: str) -> Figure:
             ax, "sampling interval Δt (s)", f"{sym} ({unit})", f"({chr(97 + k)}) {sym} against Δt"
         )
     _legend(axes[0])
-    _suptitle(fig, title)
-    return _freeze_layout(fig)
+    return _finish(fig, title)
