@@ -89,7 +89,7 @@ $defs:
         additionalProperties: {$ref: "#/$defs/bounds"}
       segments: {type: string, enum: [none, oscillation], default: none}
       reader:
-        description: "overrides of the top-level reader.* for this data set, plus split_at_jumps, keep_pieces and (pairs) time_column"
+        description: "overrides of the top-level reader.* for this data set, plus split_at_jumps, keep_pieces, (pairs) time_column and (ngsim, highd) platoon_vehicles"
         type: object
         additionalProperties: false
         properties:
@@ -117,6 +117,10 @@ $defs:
             description: "pairs format: column 1 is a frame index or a time in s (auto: from its step)"
             type: string
             enum: [auto, frame, seconds]
+          platoon_vehicles:
+            description: "ngsim / highd only: cut each track file into platoon pieces of this many chained vehicles (1..K, wavetime.io.platoons_from_tracks) instead of leader-follower pairs (absent: pairs)"
+            type: integer
+            minimum: 3
 properties:
   results_dir: {type: string}
   seed: {type: integer, minimum: 0}

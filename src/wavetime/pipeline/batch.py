@@ -458,6 +458,20 @@ def _read_tracks(
     raise ValueError(f"not a track format: {fmt!r}")
 
 
+def _track_pieces(
+    tracks: pd.DataFrame, path: str | Path, lim: Any, policy: str, options: Mapping[str, Any]
+) -> Any:
+    """A track file's runs: its leader-follower pairs (:func:`wavetime.io.pairs_from_tracks`),
+    or its K-vehicle platoon pieces under ``platoon_vehicles: K``
+    (:func:`wavetime.io.platoons_from_tracks`)."""
+    from ..io import pairs_from_tracks, platoons_from_tracks
+
+    k = options.get("platoon_vehicles")
+    if k is None:
+        return pairs_from_tracks(tracks, source=path, limits=lim, on_bad_input=policy)
+    return platoons_from_tracks(tracks, n_vehicles=k, source=path, limits=lim, on_bad_input=policy)
+
+
 def file_runs(
     path: str | Path,
     fmt: str,
@@ -487,7 +501,7 @@ def file_runs(
         listed as its one run (:func:`wavetime.io.run_name`): its ingest job then stops or
         excludes it, by the data set's ``on_bad_input``, as for any run file.
     """
-    from ..io import ReaderLimits, pairs_from_tracks
+    from ..io import ReaderLimits
 
     lim = ReaderLimits(**limits)
     if fmt in TRACK_FORMATS:
@@ -495,7 +509,7 @@ def file_runs(
             # listed as under exclude (a fault costs only what it touches): under stop the
             # file's ingest job then stops with the reader's line, nothing left behind
             tracks = _read_tracks(path, fmt, lim, "exclude")
-            pieces = pairs_from_tracks(tracks, source=path, limits=lim, on_bad_input="exclude")
+            pieces = _track_pieces(tracks, path, lim, "exclude", options or {})
         except WavetimeInputError:
             return [run_name(path)], {"kept": 0, "rejected": 1}
         kept = pieces.pieces.loc[pieces.pieces["kept"], "run"]
@@ -557,7 +571,7 @@ def split_file(
     dict
         The pairing summary (pieces, kept, dropped short, ended by reason).
     """
-    from ..io import ReaderLimits, pairs_from_tracks
+    from ..io import ReaderLimits
 
     bundles = bundles or {}
     if reader["format"] not in TRACK_FORMATS:
@@ -566,7 +580,7 @@ def split_file(
     try:
         policy = reader["on_bad_input"]
         tracks = _read_tracks(path, reader["format"], lim, policy)
-        pieces = pairs_from_tracks(tracks, source=path, limits=lim, on_bad_input=policy)
+        pieces = _track_pieces(tracks, path, lim, policy, reader["options"])
     except WavetimeInputError as exc:
         if reader["on_bad_input"] != "exclude":
             raise

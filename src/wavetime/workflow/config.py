@@ -20,6 +20,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from ..errors import WavetimeInputError
+from .discovery import TRACK_FORMATS
 from .settings import READER_LIMIT_DEFAULTS, Dataset, Reader, from_params, read_settings
 
 __all__ = [
@@ -297,7 +298,8 @@ def resolve_dataset_defaults(
 
 
 def check_reader_settings(config: Mapping[str, Any], source: str = "config") -> None:
-    """A backward move the readers accept must be one the wave equation accepts.
+    """A backward move the readers accept must be one the wave equation accepts, and
+    ``platoon_vehicles`` is set only on a track format.
 
     ``wavetime.wave`` needs every leader step above ``-w dt`` (eq. 4 has a unique root);
     with ``max_backward_m`` below ``w_low dt`` (``newell.w_bounds_mps[0]``) every backward
@@ -306,13 +308,20 @@ def check_reader_settings(config: Mapping[str, Any], source: str = "config") -> 
     Raises
     ------
     WavetimeInputError
-        ``max_backward_m >= w_low * dt_s`` for some data set, naming the key.
+        ``max_backward_m >= w_low * dt_s`` for some data set, or ``platoon_vehicles`` on a
+        run-file format, naming the key.
     """
     w_low = float(config["newell"]["w_bounds_mps"][0])
     limit = w_low * float(config["dt_s"])
     reader = from_params(Reader, config.get("reader"))
     for name in sorted(config["datasets"]):
         rs = read_settings(reader, from_params(Dataset, config["datasets"][name]), config["dt_s"])
+        if "platoon_vehicles" in rs.options and rs.format not in TRACK_FORMATS:
+            raise WavetimeInputError(
+                f"{source}: key 'datasets.{name}.reader.platoon_vehicles': found it on format "
+                f"'{rs.format}'; expected it only on a track format {list(TRACK_FORMATS)} "
+                "(a run file's platoon is its vehicles already)"
+            )
         back = float(rs.limits.get("max_backward_m", READER_LIMIT_DEFAULTS["max_backward_m"]))
         if back >= limit * (1 - 1e-9):
             own = "max_backward_m" in (config["datasets"][name].get("reader") or {})

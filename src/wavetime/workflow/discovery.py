@@ -35,6 +35,7 @@ __all__ = [
 ]
 
 #: formats whose file is a road section of many vehicles, cut into leader-follower runs
+#: (or K-vehicle platoon runs, ``datasets.X.reader.platoon_vehicles``)
 TRACK_FORMATS = ("ngsim", "highd")
 
 #: compression suffixes stripped from a run file's name (at most one)
@@ -250,7 +251,8 @@ def file_runs_cached(
             old = json.loads(side.read_text())
         except (OSError, ValueError):
             old = {}
-    same = bool(old) and all(old.get(k) == v for k, v in key.items())
+    # an option set before and unset now (platoon_vehicles removed) is a change too
+    same = bool(old) and all(old.get(k) == key.get(k) for k in {*key, "options"})
     if same and old.get("mtime_ns") == st.st_mtime_ns:
         return list(old["runs"])
     digest = _sha256(path)

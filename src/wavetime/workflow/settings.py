@@ -173,7 +173,13 @@ class Reader:
 
 
 #: data set ``reader:`` keys that are reader options, not :class:`wavetime.io.ReaderLimits`
-READER_OPTION_KEYS = ("split_at_jumps", "time_column", "keep_pieces", "split_at_gaps")
+READER_OPTION_KEYS = (
+    "split_at_jumps",
+    "time_column",
+    "keep_pieces",
+    "split_at_gaps",
+    "platoon_vehicles",
+)
 
 #: OpenACC keys of a data set entry that are reader options
 OPENACC_OPTIONS = ("position_method", "latlon_unit", "max_jump_m", "max_position_gap_s", "vehicles")
@@ -198,6 +204,9 @@ class DatasetReader:
     keep_pieces: str | None = _unset()
     time_column: str | None = _unset()
     split_at_gaps: bool | None = _unset()
+    #: track formats (ngsim, highd): ``K >= 3`` cuts each file into K-vehicle platoon pieces
+    #: (:func:`wavetime.io.platoons_from_tracks`); ``None``: its leader-follower pairs
+    platoon_vehicles: int | None = _unset()
 
 
 @dataclass(frozen=True)
