@@ -159,3 +159,20 @@ def test_platoon_vehicles_on_a_run_file_format_is_refused(tmp_path):
     validate_config(cfg, SCHEMA)  # the schema allows it; the format check does not
     with pytest.raises(WavetimeInputError, match=r"datasets\.ng\.reader\.platoon_vehicles.*tidy"):
         check_reader_settings(cfg)
+
+
+def test_a_highd_file_gives_its_platoon_pieces_through_the_same_listing(tmp_path):
+    from test_highd import _newell_recording, _write
+
+    df, dirs, widths, cutter = _newell_recording()
+    cols = ["frame", "id", "x", "width", "xVelocity", "precedingId", "followingId", "laneId"]
+    f = _write(tmp_path, df[cols], dirs, widths)
+    limits = {"dt_s": 0.1, "min_duration_s": 20.0}
+    runs, summary = file_runs(f, "highd", limits, {"platoon_vehicles": K})
+    assert summary["kept"] == len(runs) >= 4
+    for run in runs:
+        vs = [int(v) for v in run.split("_p", 1)[1].split("_t")[0].split("-")]
+        if cutter not in vs:  # a lane's Newell chain: ids numbered along it, leader first
+            assert vs == [vs[0], vs[0] + 1, vs[0] + 2], run
+    pairs, _ = file_runs(f, "highd", limits, {})
+    assert all("_f" in r for r in pairs) and len(pairs) > len(runs)
