@@ -125,7 +125,7 @@ def _reads() -> dict[str, tuple[str, ...]]:
                 f"{n}/{d}" for n in ("adf_vasicek.parquet", "ou_robust.parquet", "adequacy.parquet")
             )
             + (f"newell.parquet/{d}",),
-            f"tau_models/{d}": (wtt, canon),
+            f"tau_models/{d}": (wtt, canon, newell),
             f"tau_models.parquet/{d}": (f"tau_models/{d}",),
             f"tau_models_steps/{d}": (wtt, f"tau_models/{d}"),
             f"tau_models_steps.parquet/{d}": (f"tau_models_steps/{d}",),

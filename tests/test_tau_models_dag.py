@@ -89,7 +89,6 @@ _SHORT = {
     "ouf_smooth1s": "kappa median 0.107 (+34 %) with the 1 s average found in 20 of 20 series: "
     "the 20 paths' own kappa (MLE on the exact tau~) has median 0.099 (+23 %), tau~ at the true "
     "w 0.101 (+26 %), the pipeline's w adds the rest",
-    "iou_noise5mm": "sigma intervals cover 75 % (15 of 20) with the pipeline's own w",
 }
 
 

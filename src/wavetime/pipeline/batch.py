@@ -219,6 +219,7 @@ def _tau_models(step: TauModelsStep, t: Mapping[str, pd.DataFrame], run: str, _:
         smoothing_s=step.smoothing_s,
         min_obs=step.min_obs,
         speed=step.speed,
+        newell=t["newell"],
     )
 
 

@@ -109,6 +109,7 @@ def tau_models_run(
     smoothing_s: float | str = "auto",
     min_obs: int = 30,
     speed: bool = True,
+    newell: pd.DataFrame | None = None,
 ) -> pd.DataFrame:
     """The model comparison of every τ̃ series of one run.
 
@@ -121,23 +122,38 @@ def tau_models_run(
         Run name and data step [s].
     step_s, smoothing_s, min_obs
         Passed to :func:`wavetime.tau_models.compare_series`.
+    newell
+        The run's calibration (``follower, w_low_mps, w_high_mps``): σ's intervals then
+        include the uncertainty of τ̃'s scale from the pair's 95 % w interval
+        (:func:`wavetime.tau_models.fit.w_scale_sd` at the follower's mean speed over the
+        series); None: conditional on τ̃.
 
     Returns
     -------
     pandas.DataFrame
         :data:`wavetime.results.TAU_MODELS_TABLE` rows.
     """
+    from ..tau_models.fit import w_scale_sd
+
+    w_ends: dict[int, tuple[float, float]] = {}
+    if newell is not None and len(newell):
+        for rec in newell[["follower", "w_low_mps", "w_high_mps"]].itertuples(index=False):
+            w_ends[int(rec[0])] = (float(rec[1]), float(rec[2]))
     rows: list[TauModelFit] = []
-    for (f, s), (tau, v) in tau_series(wtt, canon if speed else None).items():
+    for (f, s), (tau, v) in tau_series(wtt, canon).items():
         lab = {"run": run, "follower": f, "segment": s}
+        sd = 0.0
+        if f in w_ends and v is not None and np.any(np.isfinite(v[np.isfinite(tau)])):
+            sd = w_scale_sd(*w_ends[f], float(np.nanmean(v[np.isfinite(tau)])))
         rows += compare_series(
             tau,
             dt_s,
             step_s=step_s,
-            speed_mps=v,
+            speed_mps=v if speed else None,
             smoothing_s=smoothing_s,
             min_obs=min_obs,
             labels=lab,
+            scale_sd=sd,
         )
     return to_frame(rows, TAU_MODELS_TABLE)
 

@@ -23,7 +23,7 @@ bootstrap bands), :mod:`.results` (the row types and their columns/units).
 from .compare import compare_series, prepare_series, select
 from .critical import critical_value
 from .family import MEMBERS, Rates, rates_from_car2, simulate_member, stationary_cov, transition
-from .fit import Series, fit_member, member_names
+from .fit import Series, fit_member, member_names, w_scale_sd
 from .results import TAU_MODELS_TABLE, MemberFit, PooledFit, columns, to_frame, units
 
 __all__ = [
@@ -46,4 +46,5 @@ __all__ = [
     "to_frame",
     "transition",
     "units",
+    "w_scale_sd",
 ]

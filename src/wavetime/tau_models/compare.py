@@ -205,6 +205,7 @@ def compare_series(
     smoothing_s: float | str = "auto",
     min_obs: int = 30,
     labels: dict[str, Any] | None = None,
+    scale_sd: float = 0.0,
 ) -> list[MemberFit]:
     """Fit ``iou``, ``ou``, ``ouf`` (and their ``+speed`` variants) to one τ̃ series and select.
 
@@ -223,6 +224,10 @@ def compare_series(
         Fewer subsampled values: every row invalid, status ``"too short: …"``.
     labels
         ``run, follower, segment`` put on every row.
+    scale_sd
+        Standard deviation of log τ̃'s scale from the wave speed's uncertainty
+        (:func:`wavetime.tau_models.fit.w_scale_sd`): widens the σ / σ_τ intervals (0: the
+        intervals are conditional on τ̃).
 
     Returns
     -------
@@ -258,5 +263,6 @@ def compare_series(
         start = warm.get(m, start)
         hint = fits["iou"] if m == "ouf" and math.isfinite(fits["iou"].loglik) else None
         p_hint = float(optimum(hint)[-1]) if hint is not None else None
-        fits[m] = fit_member(series, m, start=start, p_hint=p_hint).replace(**lab)
+        fit = fit_member(series, m, start=start, p_hint=p_hint, scale_sd=scale_sd)
+        fits[m] = fit.replace(**lab)
     return select(list(fits.values()))

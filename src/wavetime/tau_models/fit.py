@@ -20,6 +20,15 @@ of the mean-profiled log-likelihood in the reported coordinates: ``(log α, log 
 the GLS one conditional on the rates. When the error variance sits at the edge of positive
 definiteness the information is taken with s² fixed (status says so).
 
+These intervals are conditional on the τ̃ series. τ̃ itself depends on the wave speed w
+calibrated before it, and a wrong w rescales τ̃ (:func:`w_scale_sd`): σ's interval adds that
+scale's log-variance (``scale_sd``, the pipeline passes it from the pair's 95 % w interval),
+the rates' intervals do not (a scale does not move a rate). Measured on the paper's model
+through the pipeline (20 series, w intervals at the search bounds [3, 8] m/s): the log-σ
+shift from the pipeline's w has sd 0.085 (its correlation with the predicted scale 0.84),
+as large as the conditional standard error (median 0.085), and the conditional intervals
+covered 15 of 20 (19 of 20 at the true w).
+
 Validity (never a silently absurd rate)
 --------------------------------------
 ``valid = False`` with a status when: the series is unusable (too short, constant,
@@ -44,7 +53,7 @@ from .family import MEMBERS, rates_from_car2
 from .likelihood import bandwidth, profiled
 from .results import MemberFit
 
-__all__ = ["Series", "fit_member", "member_names", "optimum"]
+__all__ = ["Series", "fit_member", "member_names", "optimum", "w_scale_sd"]
 
 _Z95 = 1.959963984540054
 _LOG_R = (math.log(1e-4), math.log(50.0))  # bounds of log α, log κ, log a₁ [log 1/s]
@@ -245,6 +254,19 @@ def _information(
     return None, "information not positive definite"
 
 
+def w_scale_sd(w_low_mps: float, w_high_mps: float, speed_mps: float) -> float:
+    """Standard deviation of log τ̃'s scale from a 95 % interval [w_low, w_high] of the wave
+    speed: ``(log(v̄ + w_high) − log(v̄ + w_low)) / (2 · 1.96)``, v̄ the mean speed [m/s].
+
+    With x_n(t) = x_{n−1}(t − τ̃) − w τ̃, τ̃ extracted at ŵ instead of w is, to first order,
+    τ̃ (v + w)/(v + ŵ) (v the leader's speed): a scale that σ, σ_τ and the error inherit and
+    the rates do not. 0 where the interval or the speed is not finite."""
+    lo, hi, v = float(w_low_mps), float(w_high_mps), float(speed_mps)
+    if not (math.isfinite(lo) and math.isfinite(hi) and math.isfinite(v) and v + lo > 0):
+        return 0.0
+    return abs(math.log((v + hi) / (v + lo))) / (2.0 * _Z95)
+
+
 def _wald(theta: float, se: float) -> tuple[float, float]:
     if not (math.isfinite(se) and theta + _Z95 * se < 700):
         return math.nan, math.nan
@@ -259,6 +281,7 @@ def fit_member(
     start: np.ndarray | None = None,
     intervals: bool = True,
     tol: tuple[float, float] = (1e-4, 1e-6),
+    scale_sd: float = 0.0,
 ) -> MemberFit:
     """Fit one member (``"iou"``, ``"ou"``, ``"ouf"``, optionally ``"+speed"``) to a series.
 
@@ -277,6 +300,10 @@ def fit_member(
     tol
         Nelder-Mead's ``(xatol, fatol)`` (θ and log-likelihood); a screening fit may use a
         looser one.
+    scale_sd
+        Standard deviation of the log of τ̃'s scale from outside the series (the wave speed's
+        uncertainty, :func:`w_scale_sd`): added in quadrature to the log-σ standard error
+        of σ's (σ_τ's) interval (module docstring). 0: intervals conditional on τ̃.
 
     Returns
     -------
@@ -352,7 +379,9 @@ def fit_member(
     if base == "ouf" and math.isfinite(kw["period_s"]):  # complex: (log ζ, log ω) chart
         kw["kappa_low"], kw["kappa_high"] = kw["alpha_low"], kw["alpha_high"]
     s_name = "sigma_tau" if base == "ou" else "sigma"
-    kw[f"{s_name}_low"], kw[f"{s_name}_high"] = _wald(0.5 * math.log(sig2), float(se[-1]))
+    kw[f"{s_name}_low"], kw[f"{s_name}_high"] = _wald(
+        0.5 * math.log(sig2), math.hypot(float(se[-1]), float(scale_sd))
+    )
     kw.update(_validity(SimpleNamespace(**kw), names, series.duration_s, status))
     return MemberFit(**kw)
 

@@ -251,7 +251,9 @@ BATCH_STEPS: dict[str, BatchStep] = {
     "ou_robust": BatchStep(("wave_travel_time", "canonical", "newell"), ou_robust_step),
     "ou_by_interval": BatchStep(("wave_travel_time",), lambda s, d: ou_by_interval_step(s)),
     "adequacy": BatchStep(("wave_travel_time",), lambda s, d: adequacy_step(s)),
-    "tau_models": BatchStep(("wave_travel_time", "canonical"), lambda s, d: tau_models_step(s)),
+    "tau_models": BatchStep(
+        ("wave_travel_time", "canonical", "newell"), lambda s, d: tau_models_step(s)
+    ),
     "tau_models_steps": BatchStep(
         ("wave_travel_time", "tau_models"), lambda s, d: tau_models_steps_step(s)
     ),
