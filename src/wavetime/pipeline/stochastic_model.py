@@ -220,6 +220,29 @@ def _bounds(bounds: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
     return {k: (float(v[0]), float(v[1])) for k, v in bounds.items()}
 
 
+def _ga_calibration_kwargs(
+    section: str,
+    bounds: Mapping[str, Any],
+    n_runs: int,
+    ga: Mapping[str, Any],
+    dt_s: float,
+    l_veh_m: float,
+    threads: int | None,
+) -> dict[str, Any]:
+    """The keyword arguments that eq. 27 (``calibrate_platoon``) and eq. 28-29
+    (``calibrate_trajectory``) share, from their config section ``section``."""
+    from ..ga import GAConfig
+
+    return {
+        "bounds": _bounds(bounds),
+        "n_runs": n_runs,
+        "ga": GAConfig.from_mapping(ga, f"{section}.ga"),
+        "dt_s": dt_s,
+        "l_veh_m": l_veh_m,
+        "threads": threads,
+    }
+
+
 def platoon_calibration_experiment(
     canons: list[pd.DataFrame],
     *,
@@ -253,7 +276,6 @@ def platoon_calibration_experiment(
     """
     from ..calibration import PARAM_NAMES, calibrate_platoon, platoon_targets
     from ..errors import WavetimeInputError
-    from ..ga import GAConfig
 
     runs, left_out = [], []
     for c in canons:
@@ -269,13 +291,8 @@ def platoon_calibration_experiment(
         return _no_platoon_calibration(name, len(canons), window_start_s, left_out)
     res = calibrate_platoon(
         runs,
-        bounds=_bounds(bounds),
-        n_runs=n_runs,
-        ga=GAConfig.from_mapping(ga, "platoon_calibration.ga"),
         seed=seed,
-        dt_s=dt_s,
-        l_veh_m=l_veh_m,
-        threads=threads,
+        **_ga_calibration_kwargs("platoon_calibration", bounds, n_runs, ga, dt_s, l_veh_m, threads),
     )
     table3: dict[str, Any] = {"set": name}
     table3.update({k: float(getattr(res, k)) for k in (*PARAM_NAMES, "w_mps")})
@@ -365,25 +382,18 @@ def trajectory_calibration_run(
     s0_m, tau_tilde_max_s, armpse, n_samples, n_evals, seed``.
     """
     from ..calibration import calibrate_trajectory, pair_trajectory_targets
-    from ..ga import GAConfig
     from ..meta import derive_seed
     from .analysis import pairs_of
 
     run = str(canon["run"].iloc[0]) if len(canon) else ""
+    kwargs = _ga_calibration_kwargs(
+        "trajectory_calibration", bounds, n_runs, ga, dt_s, l_veh_m, threads
+    )
     rows = []
     for follower, _, _ in pairs_of(canon):
         targets = pair_trajectory_targets(canon, follower)
         s = derive_seed(seed, dataset, run, follower)
-        res = calibrate_trajectory(
-            targets,
-            bounds=_bounds(bounds),
-            n_runs=n_runs,
-            ga=GAConfig.from_mapping(ga, "trajectory_calibration.ga"),
-            seed=s,
-            dt_s=dt_s,
-            l_veh_m=l_veh_m,
-            threads=threads,
-        )
+        res = calibrate_trajectory(targets, seed=s, **kwargs)
         rows.append({"run": run, "follower": int(follower), **row(res)})
     return pd.DataFrame(rows, columns=columns(TRAJECTORY_TABLE))
 
