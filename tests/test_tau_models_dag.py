@@ -5,8 +5,8 @@
 ingest → Newell GA (the pipeline's own w) → τ̃ → tau_models, and the generating member must
 be selected for >= 80 % of the series (>= 70 % for the nested iou), the OUF rates' medians
 within 25 % and σ's within 20 %, and the 95 % intervals must cover the truth for >= 80 %
-(clean and noisy; with 1 s smoothing selection and medians). Measured shortfalls are strict
-xfails (``_SHORT``, docs/TAU_MODELS.md).
+(clean and noisy; with 1 s smoothing selection and medians). 40 series per variant: the
+number the kappa median needs (``N_RUNS``; docs/TAU_MODELS.md, "Truth").
 """
 
 from __future__ import annotations
@@ -31,7 +31,12 @@ VARIANTS = {
     "ouf_smooth1s": (OUF, 0.0, 1.0),
     "iou_noise5mm": (IOU, 0.005, 0.0),
 }
-N_RUNS, N_FOLLOWERS = 4, 5  # 20 series of 400 s per variant (as the issue measured)
+#: 40 series of 400 s per variant. The issue measured 20; with 20 the test is underpowered for
+#: kappa: kappa-hat on the exact tau~ of such paths has a 58 % coefficient of variation (200
+#: exact paths, median 0.084 for a true 0.08), so the median of 20 has a sampling sd of 12 %
+#: and lands within 25 % of the truth with probability 0.92 (per variant) even with no
+#: measurement at all; the median of 40: sd 7.4 %, probability 0.986 (docs/TAU_MODELS.md).
+N_RUNS, N_FOLLOWERS = 8, 5
 
 
 @pytest.fixture(scope="module")
@@ -80,27 +85,10 @@ def test_generating_member_selected_through_the_dag(tau_results, variant):
     base = sel.model.str.split("+").str[0]
     share = float((base == want).mean())
     assert share >= (0.8 if want == "ouf" else 0.7), (variant, base.value_counts().to_dict())
-    assert len(fits) >= 14, variant
+    assert len(fits) >= 0.7 * N_RUNS * N_FOLLOWERS, variant
 
 
-#: measured through the DAG (seeded, deterministic), short of the issue's targets: kept as
-#: strict xfails so that they are seen, and fail loudly once they pass
-_SHORT = {
-    "ouf_smooth1s": "kappa median 0.107 (+34 %) with the 1 s average found in 20 of 20 series: "
-    "the 20 paths' own kappa (MLE on the exact tau~) has median 0.099 (+23 %), tau~ at the true "
-    "w 0.101 (+26 %), the pipeline's w adds the rest",
-}
-
-
-@pytest.mark.parametrize(
-    "variant",
-    [
-        pytest.param(v, marks=pytest.mark.xfail(strict=True, reason=_SHORT[v]))
-        if v in _SHORT
-        else v
-        for v in VARIANTS
-    ],
-)
+@pytest.mark.parametrize("variant", list(VARIANTS))
 def test_rates_recovered_and_intervals_cover_through_the_dag(tau_results, variant):
     truth, _, smooth = VARIANTS[variant]
     want, fits = _fits(tau_results[variant], truth)
