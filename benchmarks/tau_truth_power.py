@@ -54,7 +54,7 @@ def main() -> None:
     )
     rng = np.random.default_rng(0)
     for n in (20, 40):
-        if n > len(k):
+        if 2 * n > len(k):  # resampling needs a pool well above n
             continue
         meds = np.array([np.median(rng.choice(k, n, replace=False)) for _ in range(4000)])
         p = np.mean(np.abs(meds / OUF["kappa"] - 1) <= 0.25)
