@@ -137,8 +137,11 @@ def tau_models_run(
 
     w_ends: dict[int, tuple[float, float]] = {}
     if newell is not None and len(newell):
-        for rec in newell[["follower", "w_low_mps", "w_high_mps"]].itertuples(index=False):
-            w_ends[int(rec[0])] = (float(rec[1]), float(rec[2]))
+        # the three columns as lists, zipped: a frame selection + itertuples cost ~2 ms per
+        # NGSIM pair (benchmarks/bench_spine_steps.py)
+        cols = [newell[c].tolist() for c in ("follower", "w_low_mps", "w_high_mps")]
+        for f, lo, hi in zip(*cols, strict=True):
+            w_ends[int(f)] = (float(lo), float(hi))
     rows: list[TauModelFit] = []
     for (f, s), (tau, v) in tau_series(wtt, canon).items():
         lab = {"run": run, "follower": f, "segment": s}
@@ -177,7 +180,8 @@ def tau_models_steps_run(
     pandas.DataFrame
         :data:`STEP_COLUMNS` rows.
     """
-    by = fits_from_frame(fits) if len(fits) else {}
+    # only the columns the selection and the step rows read (40 -> 15 column reads)
+    by = fits_from_frame(fits, _STEP_READS) if len(fits) else {}
     rows: list[tuple[Any, ...]] = []
     for (f, s), (tau, _) in tau_series(wtt).items():
         main = by.get((run, f, s), [])
@@ -195,9 +199,19 @@ def tau_models_steps_run(
     return pd.DataFrame.from_records(rows, columns=STEP_COLUMNS)
 
 
-def fits_from_frame(df: pd.DataFrame) -> dict[tuple[str, int, int], list[TauModelFit]]:
-    """The rows of a ``tau_models`` table back as result objects, per series."""
+#: the ``tau_models`` columns :func:`tau_models_steps_run` reads back (:data:`STEP_COLUMNS`,
+#: and what :func:`wavetime.tau_models.select` and the span need)
+_STEP_READS = tuple(dict.fromkeys([*STEP_COLUMNS, "loglik", "aicc", "smoothing_s"]))
+
+
+def fits_from_frame(
+    df: pd.DataFrame, only: Sequence[str] | None = None
+) -> dict[tuple[str, int, int], list[TauModelFit]]:
+    """The rows of a ``tau_models`` table back as result objects, per series (``only``: just
+    these columns, the other fields at their defaults)."""
     names = {f.name for f in dataclasses.fields(TauModelFit)}
+    if only is not None:
+        names &= set(only)
     cols = [c for c in df.columns if c in names]
     out: dict[tuple[str, int, int], list[TauModelFit]] = {}
     # the columns as Python lists, zipped: half of to_dict("records") per run (itertuples

@@ -138,7 +138,7 @@ def _screen(
         m = _ma_points(span, series.dt_s)
         if m <= 1 or (m - 1) * series.dt_s >= 0.25 * series.duration_s:
             continue
-        cand = Series(series.y, series.v, series.step_s, series.dt_s, (m, series.dt_s))
+        cand = series.smoothed((m, series.dt_s))
         fit = fit_member(cand, "ouf", start=th, intervals=False, tol=_SCREEN_TOL)
         if fitted is not None:
             fitted[cand.smooth] = fit
@@ -170,7 +170,7 @@ def _detect_smoothing(series: Series, screen: Series) -> tuple[tuple[int, float]
         return series.smooth, base
     if best in at_step:  # stage 1 fitted this span at the step from the same start
         return best, at_step[best]
-    at = Series(series.y, series.v, series.step_s, series.dt_s, best)
+    at = series.smoothed(best)
     return best, fit_member(at, "ouf", start=_start(base), intervals=False, tol=_SCREEN_TOL)
 
 
@@ -193,7 +193,17 @@ def select(fits: Sequence[MemberFit], *, level: float = 0.05) -> list[MemberFit]
     if not pool:
         pool = [by[k] for k in keep if math.isfinite(by[k].loglik)]
     winner = min(pool, key=lambda f: f.aicc).model if pool else "iou"
-    return [f.replace(selected=f.model == winner) for f in fits]
+    return [_with_selected(f, f.model == winner) for f in fits]
+
+
+def _with_selected(fit: MemberFit, selected: bool) -> MemberFit:
+    """``fit.replace(selected=selected)`` without re-running the dataclass ``__init__`` over
+    its ~45 fields (a plain copy of the instance dict: the same object, 2 µs instead of 25;
+    MemberFit has no ``__post_init__``)."""
+    out = object.__new__(type(fit))
+    out.__dict__.update(fit.__dict__)
+    out.__dict__["selected"] = bool(selected)
+    return out
 
 
 def compare_series(
@@ -240,7 +250,7 @@ def compare_series(
     lab = dict(labels or {})
     if status == "ok" and series.y.size < max(int(min_obs), 8):
         status = f"too short: n < {max(int(min_obs), 8)}"
-    if status == "ok" and (np.ptp(series.y) == 0.0 or np.ptp(np.diff(series.y)) == 0.0):
+    if status == "ok" and (np.ptp(series.y) == 0.0 or np.ptp(series.x) == 0.0):
         status = "constant series"
     if status != "ok":
         rows = [
@@ -252,7 +262,7 @@ def compare_series(
     if auto:
         screen = prepare_series(tau_tilde_s, dt_s, screen_step(float(dt_s), series.step_s))[0]
         smooth, ouf0 = _detect_smoothing(series, screen)
-        series = Series(series.y, series.v, series.step_s, series.dt_s, smooth)
+        series = series.smoothed(smooth)
         if math.isfinite(ouf0.loglik):
             warm["ouf"] = optimum(ouf0)  # the detection's ouf optimum at the adopted span
     fits: dict[str, MemberFit] = {}
@@ -263,6 +273,5 @@ def compare_series(
         start = warm.get(m, start)
         hint = fits["iou"] if m == "ouf" and math.isfinite(fits["iou"].loglik) else None
         p_hint = float(optimum(hint)[-1]) if hint is not None else None
-        fit = fit_member(series, m, start=start, p_hint=p_hint, scale_sd=scale_sd)
-        fits[m] = fit.replace(**lab)
+        fits[m] = fit_member(series, m, start=start, p_hint=p_hint, scale_sd=scale_sd, labels=lab)
     return select(list(fits.values()))

@@ -43,6 +43,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 from types import SimpleNamespace
 from typing import Any
 
@@ -100,8 +101,42 @@ class Series:
         """Record length T = (n − 1)·step [s]."""
         return (self.y.size - 1) * self.step_s
 
+    @cached_property
+    def x(self) -> np.ndarray:
+        """The increments of ``y`` (contiguous), computed once per series."""
+        return np.ascontiguousarray(np.diff(self.y))
+
+    @cached_property
+    def y_var(self) -> np.floating[Any]:
+        """``np.var(y)``, computed once per series."""
+        return np.var(self.y)
+
+    @cached_property
+    def designs(self) -> dict[tuple[str, bool], np.ndarray]:
+        """:func:`_design` per ``(base, speed)``, filled on first use."""
+        return {}
+
+    def smoothed(self, smooth: tuple[int, float]) -> Series:
+        """The same samples with another moving average ``smooth`` (the increments and
+        designs, which do not depend on it, are shared, not recomputed)."""
+        out = Series(self.y, self.v, self.step_s, self.dt_s, smooth)
+        for name in ("x", "y_var", "designs"):
+            if name in self.__dict__:
+                out.__dict__[name] = self.__dict__[name]
+        return out
+
 
 def _design(series: Series, base: str, speed: bool) -> np.ndarray:
+    """The GLS design of the increments (``iou``: the drift μΔ; ``speed``: b Δv), cached on
+    the series (read-only: shared by the fits of one series)."""
+    key = (base, speed)
+    got = series.designs.get(key)
+    if got is None:
+        got = series.designs[key] = _new_design(series, base, speed)
+    return got
+
+
+def _new_design(series: Series, base: str, speed: bool) -> np.ndarray:
     cols = []
     n = series.y.size - 1
     if base == "iou":
@@ -122,12 +157,7 @@ def _rates(base: str, th: np.ndarray) -> tuple[float, ...]:
     return (math.exp(th[0]),)
 
 
-def _start_grid(base: str, p_hint: float | None) -> list[np.ndarray]:
-    ps = [p_hint, p_hint + 4.0, p_hint - 4.0] if p_hint is not None else [-4.0, 0.0, 4.0, 8.0]
-    if base != "ouf":
-        return [
-            np.array([lr, p]) for lr in np.linspace(math.log(2e-3), math.log(20), 9) for p in ps
-        ]
+def _ouf_grid_rates() -> list[tuple[float, float]]:
     pts = []
     for al in (0.1, 0.3, 1.0, 3.0):
         for ka in (0.003, 0.03, 0.1, 0.3):
@@ -137,11 +167,36 @@ def _start_grid(base: str, p_hint: float | None) -> list[np.ndarray]:
         for per in (20.0, 60.0):
             om = 2 * math.pi / per
             pts.append((z * z + om * om, 2 * z))
-    return [np.array([math.log(a0), math.log(a1), p]) for a0, a1 in pts for p in ps[:2]]
+    return pts
+
+
+#: the rate coordinates of the start grid (built once): log rate, or (log a₀, log a₁)
+_GRID_RATES: dict[str, list[list[float]]] = {
+    "rate": [[float(lr)] for lr in np.linspace(math.log(2e-3), math.log(20), 9)],
+    "ouf": [[math.log(a0), math.log(a1)] for a0, a1 in _ouf_grid_rates()],
+}
+
+
+def _start_grid(base: str, p_hint: float | None) -> list[np.ndarray]:
+    return list(_start_grid_array(base, p_hint))
+
+
+def _start_grid_array(base: str, p_hint: float | None) -> np.ndarray:
+    """The coarse start grid, G × k: every rate point with each start of p."""
+    ps = [p_hint, p_hint + 4.0, p_hint - 4.0] if p_hint is not None else [-4.0, 0.0, 4.0, 8.0]
+    if base != "ouf":
+        return np.array([r + [p] for r in _GRID_RATES["rate"] for p in ps])
+    return np.array([r + [p] for r in _GRID_RATES["ouf"] for p in ps[:2]])
 
 
 def _bounds(base: str) -> list[tuple[float, float]]:
     return [_LOG_A0, _LOG_R, _P] if base == "ouf" else [_LOG_R, _P]
+
+
+#: :func:`_bounds` as (lower, upper) arrays, per base
+_BOUND_ARRAYS = {
+    b: tuple(np.ascontiguousarray(c) for c in np.array(_bounds(b)).T) for b in ("iou", "ou", "ouf")
+}
 
 
 @dataclass(frozen=True)
@@ -173,15 +228,15 @@ def _maximise(
     kind = MEMBERS[base]
 
     if start is None:
-        grid = np.array(_start_grid(base, p_hint))
+        grid = _start_grid_array(base, p_hint)
         best = grid[_kernels.grid_best(kind, grid, lam0, x, xmat, d, dt, m, h0)]
     else:
         best = np.asarray(start, dtype=float)
-    b = np.array(_bounds(base))
+    lo, hi = _BOUND_ARRAYS[base]
     h = 0.3 if start is None else 0.05  # a warm start needs a smaller first simplex
-    step = np.where(best + h <= b[:, 1], h, -h)
+    step = np.where(best + h <= hi, h, -h)
     th, f, nfev, conv = _kernels.nelder_mead(
-        kind, best, step, b[:, 0], b[:, 1], lam0, x, xmat, d, dt, m, h0, tol[0], tol[1], 4000
+        kind, best, step, lo, hi, lam0, x, xmat, d, dt, m, h0, tol[0], tol[1], 4000
     )
     return _Opt(np.asarray(th), float(f), int(nfev), bool(conv))
 
@@ -237,9 +292,13 @@ def _information(
     h0 = bandwidth(base, series.smooth, d)[0]
     kind = MEMBERS[base]
     noise_var = lam0 * math.sinh(p) * math.exp(2 * log_sig)
+    th_full = np.empty(k + 2)
+    th_full[:k] = chart
+    th_full[k] = log_sig
+    th_full[k + 1] = p
     for full, th, note in (
-        (True, np.r_[chart, log_sig, p], "ok"),
-        (False, np.r_[chart, log_sig], "ok (intervals conditional on noise_s)"),
+        (True, th_full, "ok"),
+        (False, th_full[: k + 1].copy(), "ok (intervals conditional on noise_s)"),
     ):
         hess = -_kernels.info_hessian(
             kind, form, th, k, full, lam0, noise_var, x, xmat, d, dt, m, h0, _H, _H**2, 4 * _H * _H
@@ -282,6 +341,7 @@ def fit_member(
     intervals: bool = True,
     tol: tuple[float, float] = (1e-4, 1e-6),
     scale_sd: float = 0.0,
+    labels: dict[str, Any] | None = None,
 ) -> MemberFit:
     """Fit one member (``"iou"``, ``"ou"``, ``"ouf"``, optionally ``"+speed"``) to a series.
 
@@ -304,25 +364,28 @@ def fit_member(
         Standard deviation of the log of τ̃'s scale from outside the series (the wave speed's
         uncertainty, :func:`w_scale_sd`): added in quadrature to the log-σ standard error
         of σ's (σ_τ's) interval (module docstring). 0: intervals conditional on τ̃.
+    labels
+        ``run, follower, segment`` put on the row (default: none).
 
     Returns
     -------
     MemberFit
-        Without ``run, follower, segment`` and the selection (set by the caller); module
-        docstring for ``valid`` / ``status``.
+        Without the selection (set by the caller); module docstring for ``valid`` /
+        ``status``.
     """
     base, speed = model.split("+")[0], model.endswith("+speed")
     d, n = series.step_s, series.y.size
     k_par = {"iou": 4, "ou": 3, "ouf": 4}[base] + int(speed)
     # the row is built once from ``kw`` at each exit (a replace per stage cost ~25 µs each)
     kw: dict[str, Any] = {
+        **(labels or {}),
         "model": model,
         "step_s": d,
         "n_obs": n,
         "smoothing_s": (series.smooth[0] - 1) * series.smooth[1],
         "n_params": k_par,
     }
-    x = np.ascontiguousarray(np.diff(series.y))
+    x = series.x
     xmat = _design(series, base, speed)
     try:
         res = _maximise(series, base, xmat, x, p_hint, start, tol)
@@ -358,7 +421,7 @@ def fit_member(
             speed_coef=b,
             speed_coef_low=b - _Z95 * math.sqrt(max(vb, 0.0)),
             speed_coef_high=b + _Z95 * math.sqrt(max(vb, 0.0)),
-            speed_share=float(np.var(b * series.v) / np.var(series.y)),
+            speed_share=float(np.var(b * series.v) / series.y_var),
         )
     if not res.success:
         return MemberFit(**kw, status=f"optimizer failed: {res.message}")
