@@ -267,3 +267,69 @@ def test_landscape_shape_values_and_minimum(synthetic101):
     assert np.unravel_index(np.argmin(land), land.shape) == (2, 1)
     direct = newell_rmspe_population(t, xl, xn, np.array([1.1]), np.array([6.5]), vmax, 1.3)
     assert land[1, 2] == direct[0]
+
+
+# ---------------------------------------------------------------------------- compiled polish
+def _prepared(pair, t_hi=3.0):
+    from wavetime.newell import _Prepared
+
+    t, xl, xf = pair[:3]
+    return _Prepared(t, xl, xf, default_vmax_mps(t, xf), t_hi)
+
+
+def _score_of(prep):
+    def objective(pop):
+        return prep.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
+
+    return objective
+
+
+@pytest.mark.parametrize("budget", [2, 3, 4, 5, 8, 13, 40, 200])
+def test_compiled_polish_is_scipys_polish(pair101, synthetic101, budget):
+    """The numba polish visits scipy's points: same x, f and count, bytes included.
+
+    Starts inside, on and near the bounds (w on a bound is frequent on the Hefei pairs), with
+    budgets that run out inside the initial simplex, a reflection or a shrink.
+    """
+    from wavetime import ga
+    from wavetime.ga import nelder_mead_polish
+    from wavetime.newell_kernels import POLISH_FTOL, POLISH_RESTART_FTOL, POLISH_XTOL
+
+    assert (POLISH_XTOL, POLISH_FTOL, POLISH_RESTART_FTOL) == (
+        ga.POLISH_XTOL,
+        ga.POLISH_FTOL,
+        ga.POLISH_RESTART_FTOL,
+    )
+    bounds = np.array([[0.1, 3.0], [3.0, 8.0]])
+    rng = np.random.default_rng(budget)
+    starts = [[1.0, 5.0], [3.0, 8.0], [0.1, 3.0], [0.1, 8.0], [2.9999, 7.9999], [1.4, 3.0]]
+    starts += rng.uniform(bounds[:, 0], bounds[:, 1], (3, 2)).tolist()
+    for pair in (pair101, synthetic101):
+        prep = _prepared(pair)
+        obj = _score_of(prep)
+        for x0 in np.array(starts):
+            f0 = float(obj(x0[None, :])[0])
+            for step in (np.array([0.29, 0.5]), np.array([2.9e-4, 5e-4]), np.array([0.05, 0.3])):
+                ref = nelder_mead_polish(obj, x0, f0, step, bounds, budget)
+                got = prep.polish(x0, f0, step, bounds, budget)
+                assert got[0].tobytes() == ref[0].tobytes()
+                assert (got[1], got[2]) == (ref[1], ref[2])
+
+
+def test_calibration_with_compiled_polish_equals_scipy_polish(pair101, synthetic101):
+    """Whole GA runs (GA + polish): the compiled polish changes no byte of the result."""
+    from wavetime.ga import genetic_algorithm
+
+    bounds = np.array([[0.1, 3.0], [3.0, 8.0]])
+    for pair in (pair101, synthetic101):
+        prep = _prepared(pair)
+        obj = _score_of(prep)
+        for seed in range(6):
+            ref = genetic_algorithm(obj, bounds, GAConfig(), seed)
+            got = genetic_algorithm(obj, bounds, GAConfig(), seed, polish=prep.polish)
+            assert got.x.tobytes() == ref.x.tobytes()
+            assert (got.fun, got.n_evals, got.n_polish_evals) == (
+                ref.fun,
+                ref.n_evals,
+                ref.n_polish_evals,
+            )

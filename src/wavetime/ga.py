@@ -74,6 +74,11 @@ POLISH_FTOL = 1e-12
 POLISH_RESTART_FTOL = 1e-9
 
 
+#: A replacement of :func:`nelder_mead_polish` on a fixed objective:
+#: ``(x0, f0, step, bounds, max_evals) -> (x, f, n_evals)``.
+Polish = Callable[[np.ndarray, float, np.ndarray, np.ndarray, int], tuple[np.ndarray, float, int]]
+
+
 @dataclass(frozen=True)
 class GAConfig:
     """Settings of :func:`genetic_algorithm`.
@@ -411,6 +416,8 @@ def genetic_algorithm(
     bounds: np.ndarray,
     config: GAConfig,
     seed: int,
+    *,
+    polish: Polish | None = None,
 ) -> GAResult:
     """Minimise ``objective`` over the box ``bounds`` with a real-coded GA (module docstring).
 
@@ -425,6 +432,11 @@ def genetic_algorithm(
         The GA settings.
     seed
         Seed of ``numpy.random.default_rng``; the same seed gives an identical result.
+    polish
+        ``polish(x0, f0, step, bounds, max_evals) -> (x, f, n_evals)`` replacing
+        ``nelder_mead_polish(objective, ...)``: a compiled equivalent of the polish on this
+        objective (same points, same result, e.g. Newell's, :mod:`wavetime.newell_kernels`);
+        ``None`` -> :func:`nelder_mead_polish`.
 
     Returns
     -------
@@ -495,7 +507,10 @@ def genetic_algorithm(
     if config.polish_evals > 0 and math.isfinite(fun) and kind != "f":
         top = pop[np.argsort(f, kind="stable")[: max(2, P // 2)]]
         step = np.clip(np.ptp(top, axis=0), 1e-4 * width, 0.1 * width)
-        x, fun, n_polish = nelder_mead_polish(objective, x, fun, step, b, config.polish_evals)
+        if polish is None:
+            x, fun, n_polish = nelder_mead_polish(objective, x, fun, step, b, config.polish_evals)
+        else:
+            x, fun, n_polish = polish(x, fun, step, b, config.polish_evals)
         n_evals += n_polish
     return GAResult(
         x=x,

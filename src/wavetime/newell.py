@@ -53,14 +53,14 @@ import math
 from typing import Any
 
 import numpy as np
-from numba import njit
 
 from .checks import check_pair
 from .errors import input_error
 from .ga import GAConfig, genetic_algorithm
 from .grid import DT_RTOL as DT_RTOL
-from .grid import SNAP_SAMPLES, snap
+from .grid import SNAP_SAMPLES
 from .meta import derive_seed
+from .newell_kernels import _lag, _population_kernel, _simulate, polish_kernel
 from .results import NewellFit
 
 __all__ = [
@@ -145,85 +145,6 @@ def rmspe_conventional(d_obs: np.ndarray, d_model: np.ndarray) -> float:
     """
     e = _error_terms(d_obs, d_model)
     return float(math.sqrt(float(np.dot(e, e)) / e.size))
-
-
-# --------------------------------------------------------------------------- kernels
-@njit(cache=True)
-def _lag(tau_s: float, dt_s: float) -> tuple[int, float, int]:
-    """Split ``tau/dt`` into ``(k, r, start)``: ``t_i - tau`` lies between ``i-k-1`` and ``i-k``.
-
-    ``r`` is the weight of sample ``i-k-1`` (0 when ``tau`` is a multiple of ``dt``) and
-    ``start`` the first index with ``t_i >= t0 + tau``.
-    """
-    q = snap(tau_s / dt_s)
-    k = int(math.floor(q))
-    r = q - k
-    start = k if r == 0.0 else k + 1
-    return k, r, start
-
-
-@njit(cache=True, boundscheck=False)
-def _simulate(buf, x_leader, x_follower, k, r, start, delta_m, free_m):
-    """Fill ``buf`` with the Newell trajectory (eq. 1-3) for lag ``(k, r)``; see module doc.
-
-    Indices are unsigned (they are never negative: ``start >= k + (r > 0)``), which spares
-    numba's negative-index wraparound in this hot loop.
-    """
-    n = x_leader.size
-    for i in range(min(start, n)):
-        buf[i] = x_follower[i]
-    s = 1.0 - r
-    if r == 0.0:
-        for j in range(max(n - start, 0)):
-            i = np.uint64(j + start)
-            ik = np.uint64(j + start - k)
-            a = buf[ik] + free_m
-            b = x_leader[ik] - delta_m
-            buf[i] = a if a < b else b
-    else:
-        for j in range(max(n - start, 0)):
-            i = np.uint64(j + start)
-            ik = np.uint64(j + start - k)
-            ik1 = np.uint64(j + start - k - 1)
-            a = s * buf[ik] + r * buf[ik1] + free_m
-            b = s * x_leader[ik] + r * x_leader[ik1] - delta_m
-            buf[i] = a if a < b else b
-
-
-@njit(cache=True, boundscheck=False)
-def _sum_sq_rel_error(buf, x_follower, inv_d, i0):
-    """``sum_{i >= i0} ((buf_i - x_f,i) / d_i)^2`` with two interleaved accumulators."""
-    n = buf.size
-    acc0 = 0.0
-    acc1 = 0.0
-    i = i0
-    while i + 1 < n:
-        e0 = (buf[i] - x_follower[i]) * inv_d[i]
-        e1 = (buf[i + 1] - x_follower[i + 1]) * inv_d[i + 1]
-        acc0 += e0 * e0
-        acc1 += e1 * e1
-        i += 2
-    if i < n:
-        e0 = (buf[i] - x_follower[i]) * inv_d[i]
-        acc0 += e0 * e0
-    return acc0 + acc1
-
-
-@njit(cache=True)
-def _population_kernel(x_leader, x_follower, inv_d, dt_s, tau_s, w_mps, vmax_mps, i0, out):
-    """Eq. 6 (as printed) on samples ``i >= i0`` for every candidate ``(tau_s[p], w_mps[p])``."""
-    n = x_leader.size
-    buf = np.empty(n)
-    m = n - i0 - 1
-    for p in range(tau_s.size):
-        tau = tau_s[p]
-        w = w_mps[p]
-        if not (math.isfinite(tau) and math.isfinite(w)) or tau < dt_s * (1.0 - 1e-9):
-            out[p] = np.inf
-            continue
-        k, r, start = _lag(tau, dt_s)
-        _simulate(buf, x_leader, x_follower, k, r, start, w * tau, vmax_mps * tau)
-        out[p] = math.sqrt(_sum_sq_rel_error(buf, x_follower, inv_d, i0)) / m
 
 
 # --------------------------------------------------------------------------- validation
@@ -317,6 +238,27 @@ class _Prepared:
             self.xl, self.xf, self.inv_d, self.dt, tau_s, w_mps, self.vmax, self.i0, out
         )
         return out
+
+    def polish(
+        self, x0: np.ndarray, f0: float, step: np.ndarray, bounds: np.ndarray, max_evals: int
+    ) -> tuple[np.ndarray, float, int]:
+        """:func:`wavetime.ga.nelder_mead_polish` of :meth:`score`, compiled (same result)."""
+        b = np.asarray(bounds, dtype=float)
+        x, f, n = polish_kernel(
+            self.xl,
+            self.xf,
+            self.inv_d,
+            self.dt,
+            self.vmax,
+            self.i0,
+            np.asarray(x0, dtype=float),
+            float(f0),
+            np.asarray(step, dtype=float),
+            np.ascontiguousarray(b[:, 0]),
+            np.ascontiguousarray(b[:, 1]),
+            int(max_evals),
+        )
+        return x, float(f), int(n)
 
 
 # --------------------------------------------------------------------------- public API
@@ -541,7 +483,9 @@ def calibrate_newell(
         return prep.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
 
     results = [
-        genetic_algorithm(objective, bounds, ga, derive_seed(seed, "newell-start", k))
+        genetic_algorithm(
+            objective, bounds, ga, derive_seed(seed, "newell-start", k), polish=prep.polish
+        )
         for k in range(int(n_starts))
     ]
     xs = np.array([r.x for r in results])
