@@ -230,7 +230,8 @@ def _check_bounds(bounds: np.ndarray) -> np.ndarray:
     return b
 
 
-def _evaluate(objective: Callable[[np.ndarray], np.ndarray], pop: np.ndarray) -> np.ndarray:
+def _objective_values(objective: Callable[[np.ndarray], np.ndarray], pop: np.ndarray) -> np.ndarray:
+    """``objective(pop)`` as a float array of one value per individual (shape checked)."""
     f = np.asarray(objective(pop), dtype=float)
     if f.shape != (pop.shape[0],):
         raise input_error(
@@ -239,7 +240,12 @@ def _evaluate(objective: Callable[[np.ndarray], np.ndarray], pop: np.ndarray) ->
             f"shape {f.shape}",
             f"shape ({pop.shape[0]},): one value per individual",
         )
-    f = f.copy()
+    return f
+
+
+def _evaluate(objective: Callable[[np.ndarray], np.ndarray], pop: np.ndarray) -> np.ndarray:
+    """:func:`_objective_values`, non-finite values set to ``+inf`` (a copy)."""
+    f = _objective_values(objective, pop).copy()
     f[~np.isfinite(f)] = np.inf
     return f
 
@@ -292,16 +298,65 @@ def _breed(pop, f, cand, u, z, n_child, crossover_rate, mutation_rate, sigma, lo
     return out
 
 
-def _collapse_kind(pop: np.ndarray, f: np.ndarray, width: np.ndarray) -> str:
-    """``"x"`` (parameter space), ``"f"`` (objective space) or ``""`` (not collapsed)."""
-    if (np.ptp(pop, axis=0) <= COLLAPSE_X_RTOL * width).all():
-        return "x"
-    fin = np.isfinite(f)
-    if not fin.any():
-        return "f"
-    if fin.all() and float(np.ptp(f)) <= COLLAPSE_F_RTOL * max(1.0, abs(float(f.min()))):
-        return "f"
-    return ""
+#: Codes of :func:`_survive`'s collapse test (module docstring): none, parameter space,
+#: objective space.
+_COLLAPSE_KINDS = ("", "x", "f")
+
+
+@njit(cache=True)
+def _collapse_code(pop, f, width):
+    """``1`` (parameter space), ``2`` (objective space) or ``0`` (not collapsed)."""
+    n, dim = pop.shape
+    x_flat = True
+    for d in range(dim):
+        lo = pop[0, d]
+        hi = pop[0, d]
+        for i in range(1, n):
+            lo = min(lo, pop[i, d])
+            hi = max(hi, pop[i, d])
+        if not hi - lo <= COLLAPSE_X_RTOL * width[d]:
+            x_flat = False
+    if x_flat:
+        return 1
+    n_fin = 0
+    f_lo = np.inf
+    f_hi = -np.inf
+    for i in range(f.size):
+        if math.isfinite(f[i]):
+            n_fin += 1
+            f_lo = min(f_lo, f[i])
+            f_hi = max(f_hi, f[i])
+    if n_fin == 0:
+        return 2
+    if n_fin == f.size and f_hi - f_lo <= COLLAPSE_F_RTOL * max(1.0, abs(f_lo)):
+        return 2
+    return 0
+
+
+@njit(cache=True)
+def _survive(pop, f, children, f_child, elite, width):
+    """The next generation: the ``elite`` best of ``pop`` (first drawn on ties), then the
+    children; returns ``(pop, f, best value, collapse code of the new population)``.
+
+    ``f_child`` values that are not finite count as ``+inf``.
+    """
+    n_child, dim = children.shape
+    new_pop = np.empty((elite + n_child, dim))
+    new_f = np.empty(elite + n_child)
+    taken = np.zeros(f.size, dtype=np.bool_)
+    for e in range(elite):  # = np.argsort(f, kind="stable")[:elite]
+        best = -1
+        for i in range(f.size):
+            if not taken[i] and (best < 0 or f[i] < f[best]):
+                best = i
+        taken[best] = True
+        new_pop[e] = pop[best]
+        new_f[e] = f[best]
+    for i in range(n_child):
+        new_pop[elite + i] = children[i]
+        v = f_child[i]
+        new_f[elite + i] = v if math.isfinite(v) else np.inf
+    return new_pop, new_f, new_f.min(), _collapse_code(new_pop, new_f, width)
 
 
 def _nelder_mead_run(objective, x0, f0, step, lo, hi, max_evals):
@@ -464,11 +519,12 @@ def genetic_algorithm(
     f = _evaluate(objective, pop)
     n_evals = P
     history = [float(f.min())]
+    code = _collapse_code(pop, f, width)  # of the current population
     kind = ""
     gen = 0
     while gen < config.generations:
-        kind = _collapse_kind(pop, f, width)
-        if kind:
+        if code:
+            kind = _COLLAPSE_KINDS[code]
             break
         if (
             config.tol > 0
@@ -493,13 +549,11 @@ def genetic_algorithm(
             hi,
             BLX_ALPHA,
         )
-        f_child = _evaluate(objective, children)
+        f_child = _objective_values(objective, children)
         n_evals += n_child
-        elite_idx = np.argsort(f, kind="stable")[:E]
-        pop = np.concatenate([pop[elite_idx], children])
-        f = np.concatenate([f[elite_idx], f_child])
+        pop, f, f_best, code = _survive(pop, f, children, f_child, E, width)
         gen += 1
-        history.append(float(f.min()))
+        history.append(float(f_best))
 
     best = int(np.argmin(f))
     x, fun = pop[best].copy(), float(f[best])

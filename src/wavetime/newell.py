@@ -73,6 +73,7 @@ __all__ = [
     "NewellFit",
     "rmspe_landscape",
     "default_vmax_mps",
+    "RmspeObjective",
 ]
 
 
@@ -215,34 +216,117 @@ def default_vmax_mps(time_s: np.ndarray, x_follower_m: np.ndarray) -> float:
         ``1.1 * max((x(t + L) - x(t)) / L)`` with ``L`` the whole number of samples closest to
         1 s (at least one); a lower floor of 1 m/s keeps it positive for a standing follower.
     """
-    t, _, xf, dt = _checked_pair(time_s, x_follower_m, x_follower_m)
-    lag = max(1, min(int(round(1.0 / dt)), t.size - 1))
+    _, _, xf, dt = _checked_pair(time_s, x_follower_m, x_follower_m)
+    return _vmax_of(xf, dt)
+
+
+def _vmax_of(xf: np.ndarray, dt: float) -> float:
+    """:func:`default_vmax_mps` of a checked record."""
+    lag = max(1, min(int(round(1.0 / dt)), xf.size - 1))
     v = float(np.max((xf[lag:] - xf[:-lag]) / (lag * dt)))
     return max(1.1 * v, 1.0)
 
 
-class _Prepared:
-    """A validated pair, ready for repeated scoring by the numba kernel."""
+class RmspeObjective:
+    """Eq. 6 (as printed) of one pair, validated once, for repeated scoring.
 
-    __slots__ = ("xl", "xf", "inv_d", "dt", "vmax", "i0")
+    The objective of :func:`calibrate_newell` and of the ``w`` profile
+    (:mod:`wavetime.wave_speed`): the pair's arrays, ``1 / d_n`` on the scoring window and the
+    window's first index are built once; every call then goes straight to the numba kernels
+    (:mod:`wavetime.newell_kernels`).
 
-    def __init__(self, time_s, x_leader_m, x_follower_m, vmax_mps, eval_start_s):
-        _, self.xl, self.xf, self.dt = _checked_pair(time_s, x_leader_m, x_follower_m)
-        self.vmax = _check_vmax(vmax_mps)
-        self.i0 = _first_eval_index(float(eval_start_s), self.dt, self.xl.size)
-        self.inv_d = _inverse_spacing(self.xl, self.xf, self.i0)
+    Parameters
+    ----------
+    time_s, x_leader_m, x_follower_m
+        The pair on a constant grid (s, m, m).
+    vmax_mps
+        Free-flow speed of eq. 2 (m/s); ``None`` -> :func:`default_vmax_mps`.
+    eval_start_s
+        Offset of the first scored sample from ``t0`` (s).
+
+    Raises
+    ------
+    WavetimeInputError
+        Bad pair, bad ``vmax``, a window with fewer than 2 samples, or a non-positive observed
+        spacing in the window.
+    """
+
+    __slots__ = ("t", "xl", "xf", "inv_d", "dt", "vmax", "i0", "eval_start")
+
+    def __init__(
+        self,
+        time_s: Any,
+        x_leader_m: Any,
+        x_follower_m: Any,
+        vmax_mps: float | None,
+        eval_start_s: float,
+    ) -> None:
+        t, xl, xf, dt = _checked_pair(time_s, x_leader_m, x_follower_m)
+        self._set(t, xl, xf, dt, vmax_mps, eval_start_s)
+
+    @classmethod
+    def _of_checked(
+        cls,
+        t: np.ndarray,
+        xl: np.ndarray,
+        xf: np.ndarray,
+        dt: float,
+        vmax_mps: float | None,
+        eval_start_s: float,
+    ) -> RmspeObjective:
+        """The objective of arrays already checked by :func:`_checked_pair`."""
+        obj = cls.__new__(cls)
+        obj._set(t, xl, xf, dt, vmax_mps, eval_start_s)
+        return obj
+
+    def _set(self, t, xl, xf, dt, vmax_mps, eval_start_s) -> None:
+        self.t, self.xl, self.xf, self.dt = t, xl, xf, dt
+        self.vmax = _vmax_of(xf, dt) if vmax_mps is None else _check_vmax(vmax_mps)
+        self.eval_start = float(eval_start_s)
+        self.i0 = _first_eval_index(self.eval_start, dt, xl.size)
+        self.inv_d = _inverse_spacing(xl, xf, self.i0)
+
+    def check_tau(self, tau_s: np.ndarray) -> None:
+        """Every finite candidate ``tau`` within ``[dt, eval_start_s]``, or an error naming it."""
+        fin = np.isfinite(tau_s)
+        lo, hi = self.dt * (1.0 - 1e-9), self.eval_start * (1.0 + 1e-12)
+        bad = fin & ((tau_s < lo) | (tau_s > hi))
+        if bad.any():
+            p = int(np.flatnonzero(bad)[0])
+            raise input_error(
+                _WHERE,
+                f"candidate {p} of 'tau_s'",
+                f"{tau_s[p]!r} s",
+                f"dt = {self.dt} s <= tau <= eval_start_s = {self.eval_start} s",
+            )
 
     def score(self, tau_s: np.ndarray, w_mps: np.ndarray) -> np.ndarray:
+        """Eq. 6 of every candidate ``(tau_s[p], w_mps[p])`` (contiguous float arrays, unchecked);
+        ``inf`` where ``tau`` or ``w`` is not finite or ``tau < dt``."""
         out = np.empty(tau_s.size)
         _population_kernel(
             self.xl, self.xf, self.inv_d, self.dt, tau_s, w_mps, self.vmax, self.i0, out
         )
         return out
 
+    def population(self, pop: np.ndarray) -> np.ndarray:
+        """:meth:`score` of a ``(P, 2)`` population of ``(tau, w)`` (the GA's objective)."""
+        return self.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
+
+    def trajectory(self, tau_s: float, w_mps: float) -> np.ndarray:
+        """:func:`newell_trajectory` of the pair."""
+        return _trajectory(self.xl, self.xf, self.dt, tau_s, w_mps, self.vmax)
+
+    def errors(self, tau_s: float, w_mps: float) -> np.ndarray:
+        """:func:`spacing_errors` of the pair on the scoring window."""
+        xn = self.trajectory(tau_s, w_mps)
+        i0 = self.i0
+        return _error_terms((self.xl - self.xf)[i0:], (self.xl - xn)[i0:])
+
     def polish(
         self, x0: np.ndarray, f0: float, step: np.ndarray, bounds: np.ndarray, max_evals: int
     ) -> tuple[np.ndarray, float, int]:
-        """:func:`wavetime.ga.nelder_mead_polish` of :meth:`score`, compiled (same result)."""
+        """:func:`wavetime.ga.nelder_mead_polish` of :meth:`population`, compiled (same result)."""
         b = np.asarray(bounds, dtype=float)
         x, f, n = polish_kernel(
             self.xl,
@@ -298,6 +382,13 @@ def newell_trajectory(
         Bad shapes, non-finite values, a non-constant grid, ``tau < dt`` or a bad ``vmax``.
     """
     _, xl, xf, dt = _checked_pair(time_s, x_leader_m, x_follower_m)
+    return _trajectory(xl, xf, dt, tau_s, w_mps, vmax_mps)
+
+
+def _trajectory(
+    xl: np.ndarray, xf: np.ndarray, dt: float, tau_s: float, w_mps: float, vmax_mps: float
+) -> np.ndarray:
+    """:func:`newell_trajectory` of a checked pair (``tau``, ``w`` and ``vmax`` checked here)."""
     tau = float(tau_s)
     w = float(w_mps)
     if not (math.isfinite(tau) and tau >= dt * (1.0 - 1e-9)):
@@ -383,7 +474,7 @@ def newell_rmspe_population(
         Bad pair, bad ``vmax``, a finite ``tau`` outside ``[dt, eval_start_s]``, a window with
         fewer than 2 samples, or a non-positive observed spacing in the window.
     """
-    prep = _Prepared(time_s, x_leader_m, x_follower_m, vmax_mps, eval_start_s)
+    obj = RmspeObjective(time_s, x_leader_m, x_follower_m, _check_vmax(vmax_mps), eval_start_s)
     tau = np.ascontiguousarray(tau_s, dtype=float)
     w = np.ascontiguousarray(w_mps, dtype=float)
     if tau.ndim != 1 or w.shape != tau.shape:
@@ -393,18 +484,8 @@ def newell_rmspe_population(
             f"shapes {tau.shape}, {w.shape}",
             "two 1-D arrays of the same length",
         )
-    fin = np.isfinite(tau)
-    lo, hi = prep.dt * (1.0 - 1e-9), float(eval_start_s) * (1.0 + 1e-12)
-    bad = fin & ((tau < lo) | (tau > hi))
-    if bad.any():
-        p = int(np.flatnonzero(bad)[0])
-        raise input_error(
-            _WHERE,
-            f"candidate {p} of 'tau_s'",
-            f"{tau[p]!r} s",
-            f"dt = {prep.dt} s <= tau <= eval_start_s = {eval_start_s} s",
-        )
-    return prep.score(tau, w)
+    obj.check_tau(tau)
+    return obj.score(tau, w)
 
 
 def _check_bounds(name: str, b: Any) -> tuple[float, float]:
@@ -475,16 +556,12 @@ def calibrate_newell(
             f"lower bound {t_lo} s",
             f"a lower bound >= the sampling step dt = {dt} s (eq. 1 needs tau >= dt)",
         )
-    vmax = default_vmax_mps(t, xf) if vmax_mps is None else _check_vmax(vmax_mps)
-    prep = _Prepared(t, xl, xf, vmax, t_hi)
+    obj = RmspeObjective._of_checked(t, xl, xf, dt, vmax_mps, t_hi)
+    vmax = obj.vmax
     bounds = np.array([[t_lo, t_hi], [w_lo, w_hi]])
-
-    def objective(pop: np.ndarray) -> np.ndarray:
-        return prep.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
-
     results = [
         genetic_algorithm(
-            objective, bounds, ga, derive_seed(seed, "newell-start", k), polish=prep.polish
+            obj.population, bounds, ga, derive_seed(seed, "newell-start", k), polish=obj.polish
         )
         for k in range(int(n_starts))
     ]

@@ -290,7 +290,7 @@ def polish_kernel(x_leader, x_follower, inv_d, dt_s, vmax_mps, i0, x0, f0, step,
     Parameters
     ----------
     x_leader, x_follower, inv_d, dt_s, vmax_mps, i0
-        The prepared pair (:class:`wavetime.newell._Prepared`).
+        The pair as :class:`wavetime.newell.RmspeObjective` holds it.
     x0, f0, step, lo, hi, max_evals
         As :func:`wavetime.ga.nelder_mead_polish` (``lo``/``hi`` the bounds' columns).
 

@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .errors import input_error
-from .newell import newell_rmspe_population, spacing_errors
+from .newell import RmspeObjective
 from .results import NewellFit, WaveSpeedIdentification
 
 __all__ = [
@@ -122,9 +122,21 @@ def w_profile(
         ``w_mps`` (grid), ``tau_s`` (the minimising ``tau`` at each ``w``) and ``rmspe``
         (``R(w)``, eq. 6 as printed).
     """
-    t = np.asarray(time_s, dtype=float)
-    xl = np.asarray(x_leader_m, dtype=float)
-    xf = np.asarray(x_follower_m, dtype=float)
+    t_hi = float(tau_bounds_s[1])
+    obj = RmspeObjective(time_s, x_leader_m, x_follower_m, vmax_mps, t_hi)
+    return _profile(obj, tau_s, w_mps, tau_bounds_s, w_bounds_mps, n_grid)
+
+
+def _profile(
+    obj: RmspeObjective,
+    tau_s: float,
+    w_mps: float,
+    tau_bounds_s: Sequence[float],
+    w_bounds_mps: Sequence[float],
+    n_grid: int,
+) -> dict[str, np.ndarray]:
+    """:func:`w_profile` of a pair's eq. 6 objective (scoring window from ``tau_bounds_s[1]``)."""
+    t, xf = obj.t, obj.xf
     t_lo, t_hi = (float(b) for b in tau_bounds_s)
     w_lo, w_hi = (float(b) for b in w_bounds_mps)
     if int(n_grid) < 3:
@@ -141,13 +153,19 @@ def w_profile(
         offs = np.linspace(-1.0, 1.0, 9)
         grid = np.clip(tau[:, None] + half[:, None] * offs[None, :], t_lo, t_hi)
         ww = np.repeat(w[:, None], offs.size, axis=1)
-        r = newell_rmspe_population(t, xl, xf, grid.ravel(), ww.ravel(), vmax_mps, t_hi)
-        r = r.reshape(grid.shape)
+        r = _scores(obj, grid.ravel(), ww.ravel()).reshape(grid.shape)
         k = np.argmin(r, axis=1)
         tau = grid[np.arange(w.size), k]
         half = half / 4.0
-    best = newell_rmspe_population(t, xl, xf, tau, w, vmax_mps, t_hi)
+    best = _scores(obj, tau, w)
     return {"w_mps": w, "tau_s": tau, "rmspe": best}
+
+
+def _scores(obj: RmspeObjective, tau: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """:func:`wavetime.newell.newell_rmspe_population` on the objective's pair."""
+    tau = np.ascontiguousarray(tau, dtype=float)
+    obj.check_tau(tau)
+    return obj.score(tau, np.ascontiguousarray(w, dtype=float))
 
 
 def _crossing(w: np.ndarray, excess: np.ndarray, i_min: int, step: int) -> float:
@@ -230,18 +248,9 @@ def w_identification(
     """
     t_hi = float(tau_bounds_s[1])
     w_lo, w_hi = (float(b) for b in w_bounds_mps)
-    prof = w_profile(
-        time_s,
-        x_leader_m,
-        x_follower_m,
-        tau_s=fit.tau_s,
-        w_mps=fit.w_mps,
-        tau_bounds_s=tau_bounds_s,
-        w_bounds_mps=w_bounds_mps,
-        vmax_mps=fit.vmax_mps,
-        n_grid=n_grid,
-    )
-    e = spacing_errors(time_s, x_leader_m, x_follower_m, fit.tau_s, fit.w_mps, fit.vmax_mps, t_hi)
+    obj = RmspeObjective(time_s, x_leader_m, x_follower_m, fit.vmax_mps, t_hi)
+    prof = _profile(obj, fit.tau_s, fit.w_mps, tau_bounds_s, w_bounds_mps, n_grid)
+    e = obj.errors(fit.tau_s, fit.w_mps)
     m_eff, tau_int = effective_sample_size(e)
     low, high = w_interval(prof, fit.rmspe, m_eff, w_hat=fit.w_mps)
     tol = AT_BOUND_FRAC * (w_hi - w_lo)
@@ -314,13 +323,10 @@ def tau_at_w(
     (tau_s, rmspe)
     """
     t_lo, t_hi = (float(b) for b in tau_bounds_s)
+    obj = RmspeObjective(time_s, x_leader_m, x_follower_m, vmax_mps, t_hi)
 
     def f(tau: float) -> float:
-        return float(
-            newell_rmspe_population(
-                time_s, x_leader_m, x_follower_m, np.array([tau]), np.array([w_mps]), vmax_mps, t_hi
-            )[0]
-        )
+        return float(_scores(obj, np.array([tau]), np.array([w_mps]))[0])
 
     res = minimize_scalar(f, bounds=(t_lo, t_hi), method="bounded", options={"xatol": 1e-5})
     tau = float(res.x)

@@ -32,11 +32,41 @@ def pairs_of(canon: pd.DataFrame) -> Iterator[tuple[int, pd.DataFrame, pd.DataFr
     canon
         Canonical table of one run (``wavetime.io`` contract: sorted by vehicle, time).
     """
-    vehicles = sorted(int(v) for v in canon["vehicle"].unique())
     by_vehicle = {v: g for v, g in canon.groupby("vehicle", sort=True)}
-    for follower in vehicles[1:]:
-        if follower - 1 in by_vehicle:
-            yield follower, by_vehicle[follower - 1], by_vehicle[follower]
+    for follower in _followers(canon["vehicle"].unique(), by_vehicle):
+        yield follower, by_vehicle[follower - 1], by_vehicle[follower]
+
+
+def _followers(vehicles: Iterable[Any], present: Mapping[int, Any]) -> Iterator[int]:
+    """The followers of :func:`pairs_of`: every vehicle id whose predecessor id is present."""
+    ids = sorted(int(v) for v in vehicles)
+    for follower in ids[1:]:
+        if follower - 1 in present:
+            yield follower
+
+
+def _pair_arrays(
+    canon: pd.DataFrame,
+) -> Iterator[tuple[int, np.ndarray, np.ndarray, np.ndarray]]:
+    """``(follower, time_s, x_leader_m, x_follower_m)`` of every pair of :func:`pairs_of`.
+
+    The same pairs and samples as ``pairs_of`` (the leader's times; each vehicle's rows in
+    table order), cut from the columns as numpy arrays instead of grouped frames: the
+    calibration needs only these three arrays, and ``groupby`` cost more than the GA's
+    bookkeeping on 30-60 s pieces (``benchmarks/bench_spine_steps.py``).
+    """
+    veh = canon["vehicle"].to_numpy()
+    t = np.array(canon["time_s"].to_numpy(), dtype=float)
+    x = np.array(canon["position_m"].to_numpy(), dtype=float)
+    if veh.size > 1 and not (veh[1:] >= veh[:-1]).all():
+        order = np.argsort(veh, kind="stable")  # groupby keeps the table order in a group
+        veh, t, x = veh[order], t[order], x[order]
+    starts = np.flatnonzero(np.r_[True, veh[1:] != veh[:-1]]) if veh.size else veh[:0]
+    ends = np.r_[starts[1:], veh.size]
+    rows = {int(veh[a]): slice(int(a), int(b)) for a, b in zip(starts, ends, strict=True)}
+    for follower in _followers(rows, rows):
+        lead, foll = rows[follower - 1], rows[follower]
+        yield follower, t[lead], x[lead], x[foll]
 
 
 # --- step 2: Newell calibration -----------------------------------------------------------
@@ -112,12 +142,7 @@ def calibrate_run(
 
     run = _run_of(canon)
     rows, profiles, series = [], [], []
-    for follower, lead, foll in pairs_of(canon):
-        t, xl, xf = (
-            lead["time_s"].to_numpy(),
-            lead["position_m"].to_numpy(),
-            foll["position_m"].to_numpy(),
-        )
+    for follower, t, xl, xf in _pair_arrays(canon):
         res = calibrate_newell(
             t,
             xl,
@@ -147,7 +172,7 @@ def calibrate_run(
                 "run": run,
                 "follower": follower,
                 **row(res),
-                "n_samples": int(len(foll)),
+                "n_samples": int(len(xf)),
                 **row(ide),
                 "w_pair_mps": res.w_mps,
                 "w_pooled": False,
