@@ -41,7 +41,7 @@ from scipy.optimize import differential_evolution  # noqa: E402 - thread variabl
 from wavetime.ga import GAConfig  # noqa: E402 - thread variables are set before numpy/numba load
 from wavetime.meta import derive_seed  # noqa: E402 - thread variables are set before numpy/numba load
 from wavetime.newell import (  # noqa: E402 - thread variables are set before numpy/numba load
-    _Prepared,
+    RmspeObjective,
     calibrate_newell,
     default_vmax_mps,
     newell_trajectory,
@@ -75,7 +75,7 @@ def timed(fn, repeat: int):
 
 def de_lean(t, xl, xf, vmax, seed):
     """DE on the numba kernel, one candidate per call (the scalar version of the objective)."""
-    prep = _Prepared(t, xl, xf, vmax, TAU_BOUNDS[1])
+    prep = RmspeObjective(t, xl, xf, vmax, TAU_BOUNDS[1])
     tb, wb = np.empty(1), np.empty(1)
 
     def fun(x):

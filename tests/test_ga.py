@@ -241,3 +241,44 @@ def test_bad_bounds_raise(bounds):
 def test_objective_with_wrong_shape_raises():
     with pytest.raises(WavetimeInputError, match="objective"):
         genetic_algorithm(lambda X: X, np.array([[0.0, 1.0], [0.0, 1.0]]), GAConfig(), seed=0)
+
+
+def _collapse_kind_numpy(pop, f, width):
+    """The collapse test written with numpy (the GA's definition, module docstring)."""
+    from wavetime.ga import COLLAPSE_F_RTOL, COLLAPSE_X_RTOL
+
+    if (np.ptp(pop, axis=0) <= COLLAPSE_X_RTOL * width).all():
+        return "x"
+    fin = np.isfinite(f)
+    if not fin.any():
+        return "f"
+    if fin.all() and float(np.ptp(f)) <= COLLAPSE_F_RTOL * max(1.0, abs(float(f.min()))):
+        return "f"
+    return ""
+
+
+def test_survival_step_equals_stable_argsort_elitism_and_numpy_collapse_test():
+    """The compiled generation step keeps the ``elite`` best by a stable sort (first drawn on
+    ties), appends the children (non-finite -> inf) and tests the collapse as numpy would."""
+    from wavetime.ga import _COLLAPSE_KINDS, _survive
+
+    rng = np.random.default_rng(4)
+    width = np.array([2.0, 5.0])
+    for trial in range(400):
+        P, E = 16, int(rng.integers(0, 4))
+        pop = rng.uniform(0, 1, (P, 2)) * width
+        f = rng.choice([0.5, 1.0, 1.0, 2.0, np.inf], P) if trial % 2 else rng.random(P)
+        children = rng.uniform(0, 1, (P - E, 2)) * width
+        if trial % 5 == 0:
+            children[:] = children[0]  # a population collapsed in parameter space
+            pop[:E] = children[0]
+        f_child = rng.choice([0.25, 1.0, np.nan, -np.inf, np.inf], P - E)
+        if trial % 7 == 0:
+            f_child[:] = 3.0
+            f[:] = 3.0  # collapsed in objective space
+        new_pop, new_f, best, code = _survive(pop, f, children, f_child, E, width)
+        idx = np.argsort(f, kind="stable")[:E]
+        ref_f = np.concatenate([f[idx], np.where(np.isfinite(f_child), f_child, np.inf)])
+        assert new_pop.tobytes() == np.concatenate([pop[idx], children]).tobytes()
+        assert new_f.tobytes() == ref_f.tobytes() and best == ref_f.min()
+        assert _COLLAPSE_KINDS[code] == _collapse_kind_numpy(new_pop, new_f, width)

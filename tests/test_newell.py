@@ -271,17 +271,14 @@ def test_landscape_shape_values_and_minimum(synthetic101):
 
 # ---------------------------------------------------------------------------- compiled polish
 def _prepared(pair, t_hi=3.0):
-    from wavetime.newell import _Prepared
+    from wavetime.newell import RmspeObjective
 
     t, xl, xf = pair[:3]
-    return _Prepared(t, xl, xf, default_vmax_mps(t, xf), t_hi)
+    return RmspeObjective(t, xl, xf, None, t_hi)
 
 
 def _score_of(prep):
-    def objective(pop):
-        return prep.score(np.ascontiguousarray(pop[:, 0]), np.ascontiguousarray(pop[:, 1]))
-
-    return objective
+    return prep.population
 
 
 @pytest.mark.parametrize("budget", [2, 3, 4, 5, 8, 13, 40, 200])
@@ -333,3 +330,56 @@ def test_calibration_with_compiled_polish_equals_scipy_polish(pair101, synthetic
                 ref.n_evals,
                 ref.n_polish_evals,
             )
+
+
+def test_rmspe_objective_is_the_public_functions(pair101):
+    """One validation, then the same values as the public, validating functions."""
+    from wavetime.newell import RmspeObjective, spacing_errors
+
+    t, xl, xf = pair101
+    vmax = default_vmax_mps(t, xf)
+    obj = RmspeObjective(t, xl, xf, None, 3.0)
+    assert obj.vmax == vmax
+    tau = np.array([0.1, 0.55, 1.234, 3.0])
+    w = np.array([3.0, 5.5, 7.9, 8.0])
+    ref = newell_rmspe_population(t, xl, xf, tau, w, vmax, 3.0)
+    assert obj.score(tau, w).tobytes() == ref.tobytes()
+    assert obj.population(np.column_stack([tau, w])).tobytes() == ref.tobytes()
+    assert (
+        obj.trajectory(1.234, 5.5).tobytes()
+        == newell_trajectory(t, xl, xf, 1.234, 5.5, vmax).tobytes()
+    )
+    e = spacing_errors(t, xl, xf, 1.234, 5.5, vmax, 3.0)
+    assert obj.errors(1.234, 5.5).tobytes() == e.tobytes()
+    with pytest.raises(WavetimeInputError, match="candidate 1 of 'tau_s'"):
+        obj.check_tau(np.array([1.0, 3.5]))
+    with pytest.raises(WavetimeInputError, match="tau_s"):
+        obj.trajectory(0.05, 5.0)
+
+
+def test_calibration_pairs_are_pairs_of():
+    """calibrate_run's numpy pairs are pairs_of's: same followers, leader times and positions,
+    whatever the row order of the table (a missing predecessor makes no pair)."""
+    import pandas as pd
+
+    from wavetime.pipeline.analysis import _pair_arrays, pairs_of
+
+    rng = np.random.default_rng(3)
+    parts = []
+    for v, n in ((4, 5), (1, 7), (2, 7), (3, 6), (7, 4)):
+        t = 0.1 * np.arange(n) + v
+        parts.append(
+            pd.DataFrame({"run": "r", "vehicle": v, "time_s": t, "position_m": rng.random(n)})
+        )
+    canon = pd.concat(parts, ignore_index=True)
+    for table in (canon, canon.sort_values(["vehicle", "time_s"], kind="stable")):
+        ref = [
+            (f, a["time_s"].to_numpy(), a["position_m"].to_numpy(), b["position_m"].to_numpy())
+            for f, a, b in pairs_of(table)
+        ]
+        got = list(_pair_arrays(table))
+        assert [g[0] for g in got] == [r[0] for r in ref] == [2, 3, 4]
+        assert list(_pair_arrays(table.iloc[:0])) == list(pairs_of(table.iloc[:0])) == []
+        for g, r in zip(got, ref, strict=True):
+            for a, b in zip(g[1:], r[1:], strict=True):
+                assert a.tobytes() == b.tobytes()

@@ -56,12 +56,14 @@ def _pair_arrays(
     bookkeeping on 30-60 s pieces (``benchmarks/bench_spine_steps.py``).
     """
     veh = canon["vehicle"].to_numpy()
+    if veh.size == 0:
+        return
     t = np.array(canon["time_s"].to_numpy(), dtype=float)
     x = np.array(canon["position_m"].to_numpy(), dtype=float)
     if veh.size > 1 and not (veh[1:] >= veh[:-1]).all():
         order = np.argsort(veh, kind="stable")  # groupby keeps the table order in a group
         veh, t, x = veh[order], t[order], x[order]
-    starts = np.flatnonzero(np.r_[True, veh[1:] != veh[:-1]]) if veh.size else veh[:0]
+    starts = np.flatnonzero(np.r_[True, veh[1:] != veh[:-1]])
     ends = np.r_[starts[1:], veh.size]
     rows = {int(veh[a]): slice(int(a), int(b)) for a, b in zip(starts, ends, strict=True)}
     for follower in _followers(rows, rows):
