@@ -47,6 +47,35 @@ def _snakemake_runs_are_marked_slow(request, monkeypatch):
 
 
 @pytest.fixture(scope="session")
+def smoke_run(request, tmp_path_factory) -> Path:
+    """One finished smoke run (config/smoke.yaml at -c2, in a fresh work directory), read by
+    tests/test_workflow.py and tests/test_reruns.py: one whole-DAG run instead of one per module.
+
+    Its tests only read it: dry runs, byte comparisons, copies; the one file written into it
+    is the HTML report (``results-smoke/report.html``), which no other test reads or counts.
+    """
+    from test_workflow import finished_smoke_workdir
+
+    if any("one_core_run" in item.fixturenames for item in request.session.items):
+        # the one-core run (one job at a time) goes alongside this one: the second core
+        request.getfixturevalue("one_core_run")
+    return finished_smoke_workdir(tmp_path_factory, "smoke")
+
+
+@pytest.fixture(scope="session")
+def one_core_run(tmp_path_factory, request):
+    """The smoke config at -c1 and ``batch_size: 1`` in a fresh work directory, started in the
+    background (``BackgroundRun.wait()`` gives its result); ``smoke_run`` starts it first when
+    a collected test uses it, so that the two whole-DAG runs share the two cores."""
+    from test_workflow import BackgroundRun, make_workdir
+
+    wd = make_workdir(tmp_path_factory.mktemp("one_core") / "wd")
+    run = BackgroundRun(wd, "--config", "batch_size=1", cores=1)
+    request.addfinalizer(run.stop)
+    return run
+
+
+@pytest.fixture(scope="session")
 def raw_dir() -> Path:
     """The shipped raw data folder (``data/raw``)."""
     return RAW

@@ -14,15 +14,14 @@ from __future__ import annotations
 import fnmatch
 import json
 import re
-import subprocess
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
 import yaml
-from test_workflow import REPO, _snakemake, finished_smoke_workdir, run_smoke
+from dry_runs import dry_runs
+from test_workflow import REPO, run_smoke
 
 pytestmark = pytest.mark.slow
 
@@ -481,12 +480,6 @@ def test_every_leaf_key_of_the_config_has_a_row():
     assert not set(KEYS) - set(keys), sorted(set(KEYS) - set(keys))
 
 
-@pytest.fixture(scope="session")
-def finished_smoke(tmp_path_factory):
-    """One finished smoke run; each key's dry run reads it (a dry run writes nothing)."""
-    return finished_smoke_workdir(tmp_path_factory, "reruns")
-
-
 def _outputs(wd: Path) -> set[str]:
     root = wd / RESULTS
     skip = ("logs/", "benchmarks/", ".pieces/", "report.html")
@@ -504,22 +497,25 @@ def _set(cfg: dict, dotted: str, value: Any) -> None:
     cfg[parts[-1]] = value
 
 
-def _planned(wd: Path, key: str, change: Change, tmp: Path) -> set[str]:
+def _argv(wd: Path, key: str, change: Change, tmp: Path) -> list[str]:
+    """The dry run's command line (after ``snakemake``) with the key changed."""
     # a JSON round trip: the smoke file's YAML anchors (shared bounds, GA) become copies
     cfg = json.loads(json.dumps(yaml.safe_load((wd / "config/smoke.yaml").read_text())))
     _set(cfg, change.at or key, change.value)
     path = tmp / f"{re.sub(r'[^A-Za-z0-9_.-]', '_', key)}.yaml"
     path.write_text(yaml.safe_dump(cfg))
-    cmd = [*_snakemake(), "-n", "--configfile", str(path), "--replace-workflow-config"]
-    proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, (key, proc.stderr[-2000:])
+    return ["-n", "--configfile", str(path), "--replace-workflow-config"]
+
+
+def _planned(key: str, stdout: str, stderr: str) -> set[str]:
+    """The outputs a dry run plans (its jobs' ``output:`` lines)."""
     planned = set()
-    for line in proc.stdout.splitlines():
+    for line in stdout.splitlines():
         m = re.match(r"^\s+output: (.*)$", line)
         if m:
             planned |= {f.removeprefix(f"{RESULTS}/") for f in m.group(1).split(", ")}
     if not planned:
-        assert "Nothing to be done" in proc.stdout + proc.stderr, (key, proc.stdout[-2000:])
+        assert "Nothing to be done" in stdout + stderr, (key, stdout[-2000:])
     return planned
 
 
@@ -527,18 +523,20 @@ def _matches(path: str, nodes: set[str]) -> bool:
     return any(fnmatch.fnmatch(path, p) for n in nodes for p in NODES[n])
 
 
-def test_each_key_reruns_exactly_what_reads_it(finished_smoke, tmp_path):
-    wd = finished_smoke
+def test_each_key_reruns_exactly_what_reads_it(smoke_run, tmp_path):
+    wd = smoke_run
     outputs = _outputs(wd)
     assert len(outputs) > 70
     assert all(_matches(o, set(NODES)) for o in outputs), [
         o for o in outputs if not _matches(o, set(NODES))
     ]
     rows = [(k, c) for k, c in KEYS.items() if isinstance(c, Change)]
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        planned = list(pool.map(lambda kc: _planned(wd, kc[0], kc[1], tmp_path), rows))
+    # each key's `snakemake -n` a process of its own, two at a time (tests/dry_runs.py)
+    procs = dry_runs(wd, [_argv(wd, k, c, tmp_path) for k, c in rows], jobs=2)
     wrong = {}
-    for (key, change), got in zip(rows, planned, strict=True):
+    for (key, change), proc in zip(rows, procs, strict=True):
+        assert proc.returncode == 0, (key, proc.stderr[-2000:])
+        got = _planned(key, proc.stdout, proc.stderr)
         can = downstream(change.steps)
         expected = {o for o in outputs if _matches(o, can)}
         extra = sorted(p for p in got if not _matches(p, can))  # reruns it need not
@@ -548,6 +546,6 @@ def test_each_key_reruns_exactly_what_reads_it(finished_smoke, tmp_path):
     assert not wrong, json.dumps(wrong, indent=1)
 
 
-def test_a_finished_run_has_nothing_to_do(finished_smoke):
-    proc = run_smoke(finished_smoke, "-n")
+def test_a_finished_run_has_nothing_to_do(smoke_run):
+    proc = run_smoke(smoke_run, "-n")
     assert "Nothing to be done" in proc.stdout + proc.stderr

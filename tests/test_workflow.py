@@ -68,6 +68,34 @@ def run_smoke(workdir: Path, *extra: str, cores: int = 2) -> subprocess.Complete
     return subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, timeout=900)
 
 
+class BackgroundRun:
+    """``run_smoke`` started now, its stdout and stderr going to files beside the work
+    directory (a pipe nobody reads while it runs would fill and stall Snakemake)."""
+
+    def __init__(self, workdir: Path, *extra: str, cores: int = 2) -> None:
+        self.workdir = workdir
+        self._out = workdir.with_name(workdir.name + ".out")
+        self._err = workdir.with_name(workdir.name + ".err")
+        cmd = [*_snakemake(), f"-c{cores}", "--configfile", "config/smoke.yaml"]
+        cmd += ["--replace-workflow-config", *extra]
+        with open(self._out, "w") as out, open(self._err, "w") as err:
+            self.proc = subprocess.Popen(
+                cmd, cwd=workdir, stdout=out, stderr=err, start_new_session=True
+            )
+
+    def wait(self, timeout: float = 900) -> subprocess.CompletedProcess:
+        self.proc.wait(timeout=timeout)
+        return subprocess.CompletedProcess(
+            self.proc.args, self.proc.returncode, self._out.read_text(), self._err.read_text()
+        )
+
+    def stop(self) -> None:
+        """Kill the run and its jobs if it still runs (a session that never waited for it)."""
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, 9)
+            self.proc.wait()
+
+
 def finished_smoke_workdir(tmp_path_factory, name: str) -> Path:
     """A fresh work directory ``name`` with one finished smoke run (fails the test if not)."""
     wd = make_workdir(tmp_path_factory.mktemp(name))
@@ -91,11 +119,6 @@ def run_datasets(work: Path, datasets: dict, targets: list[str], *, timeout: flo
     ]
     proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout)
     assert proc.returncode == 0, proc.stderr[-4000:]
-
-
-@pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory):
-    return finished_smoke_workdir(tmp_path_factory, "smoke")
 
 
 #: the per-series tables of every data set and their columns, in order (wavetime.results)
@@ -230,14 +253,15 @@ def _hashes(root: Path) -> dict[str, str]:
     return out
 
 
-def test_same_bytes_on_one_core_at_one_run_per_job(smoke_run, tmp_path):
+def test_same_bytes_on_one_core_at_one_run_per_job(smoke_run, one_core_run):
     """The smoke config at -c1 and ``batch_size: 1`` (one job per run) against the fixture's
     -c2 run at the default batch size (one batch per data set): every output the same bytes,
     except the batch tables themselves (``batches/``: their cut is the batching;
-    tests/test_ngsim_dag.py compares them across core counts)."""
-    wd = make_workdir(tmp_path)
-    proc = run_smoke(wd, "--config", "batch_size=1", cores=1)
+    tests/test_ngsim_dag.py compares them across core counts). The -c1 run is a fresh work
+    directory of its own, started beside the -c2 run (tests/conftest.py: one_core_run)."""
+    proc = one_core_run.wait()
     assert proc.returncode == 0, proc.stderr[-3000:]
+    wd = one_core_run.workdir
     assert "newell_hefei_1" in proc.stdout + proc.stderr  # one job per Hefei run
     a, b = _hashes(smoke_run / "results-smoke"), _hashes(wd / "results-smoke")
     a, b = ({k: v for k, v in h.items() if "/batches/" not in k} for h in (a, b))
