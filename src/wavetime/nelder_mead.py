@@ -169,7 +169,7 @@ def nm_ask(st, x):  # pragma: no cover - numba
             ist[2] += 1  # the loop condition guarantees nfev < maxfev here
             x[:] = work[1]
             return True
-        if phase == _EXPAND or phase == _CONTRACT_OUT or phase == _CONTRACT_IN:
+        if _EXPAND <= phase <= _CONTRACT_IN:  # a point computed by nm_tell
             if _request(st, work[2], x):
                 return True
             continue
@@ -227,7 +227,7 @@ def nm_tell(st, f):  # pragma: no cover - numba
             sim[n] = work[1]
             fsim[n] = coef[6]
         _end_iteration(st, True)
-    elif phase == _CONTRACT_OUT or phase == _CONTRACT_IN:
+    elif _CONTRACT_OUT <= phase <= _CONTRACT_IN:
         if (f <= coef[6]) if phase == _CONTRACT_OUT else (f < fsim[n]):
             sim[n] = work[2]
             fsim[n] = f
