@@ -20,7 +20,9 @@ objective: the caller's compiled loop does ::
 The steps are scipy 1.17's ``_minimize_neldermead`` with ``bounds`` and ``initial_simplex``
 (the simplex given here is reflected into the box and clipped as scipy does): the same
 reflection, expansion, contraction and shrink arithmetic, the same clipping, vertex order by a
-stable sort (numpy's ``argsort`` on these sizes, NaN last), the same ``maxfev`` semantics (an
+stable sort, NaN last (numpy's ``argsort`` is that on at most 3 values, i.e. D <= 2; on 4 or
+more it uses a SIMD sort that is not stable, so with D >= 3 and tied values the order, and the
+path, can differ from scipy's: the callers here have D <= 2), the same ``maxfev`` semantics (an
 evaluation past ``maxfev`` ends the iteration where scipy's ``_MaxFuncCallError`` ends it) and
 ``maxiter``. ``tests/test_nelder_mead.py`` checks ``x``, ``fun`` and ``nfev`` against scipy bit
 for bit.
@@ -47,7 +49,7 @@ def _lt(a, b):  # pragma: no cover - numba
 
 @njit(cache=True)
 def _sort(sim, fsim):  # pragma: no cover - numba
-    """Vertices by ``fsim``, stable (numpy's argsort uses insertion sort below 17 values)."""
+    """Vertices by ``fsim``, stable, NaN last (numpy's argsort on <= 3 values)."""
     for i in range(1, fsim.size):
         j = i
         while j > 0 and _lt(fsim[j], fsim[j - 1]):

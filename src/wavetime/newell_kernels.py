@@ -6,19 +6,18 @@ parts:
 * :func:`_simulate` / :func:`_score_point` / :func:`_population_kernel`: the Newell trajectory
   (eq. 1-3) on the sampling grid and eq. 6 (as printed) of one candidate or a population.
 * :func:`polish_kernel`: the GA's Nelder-Mead polish (:func:`wavetime.ga.nelder_mead_polish`)
-  compiled with this objective inside. **Why hand-written:** ``benchmarks/bench_newell.py``
-  and ``bench_spine_steps.py`` showed scipy's ``minimize(method="Nelder-Mead")`` calling the
-  objective through Python at ~25 us per evaluation, 600 evaluations per pair: ~60 % of the
-  ``newell`` step's CPU, for an objective that costs ~2 us compiled. The kernel is a
-  statement-by-statement transcription of scipy 1.17's ``_minimize_neldermead`` with
-  ``adaptive=True``, ``bounds`` ``[0, 1]^D``, ``initial_simplex``, ``maxfev``, ``xatol`` and
-  ``fatol`` (the way :func:`wavetime.ga._nelder_mead_run` calls it: box-normalised
-  coordinates, the known start value not re-evaluated, the budget counted the same way, the
-  best point ever evaluated returned), followed by :func:`wavetime.ga.nelder_mead_polish`'s
-  restart rule. The vertices are ordered by a stable insertion sort: numpy's ``argsort`` is
-  stable on arrays of at most 3 values (the ``D = 2`` simplex; it is not on longer ones), so
-  the kernel visits the same points and returns the same bytes as the scipy path;
-  ``tests/test_newell.py`` checks it against ``nelder_mead_polish``.
+  compiled with this objective inside, on :mod:`wavetime.nelder_mead`. **Why compiled:**
+  ``benchmarks/bench_newell.py`` and ``bench_spine_steps.py`` showed scipy's
+  ``minimize(method="Nelder-Mead")`` calling the objective through Python at ~25 us per
+  evaluation, 600 evaluations per pair: ~60 % of the ``newell`` step's CPU, for an objective
+  that costs ~2 us compiled. The kernel runs scipy 1.17's ``_minimize_neldermead`` steps
+  (:mod:`wavetime.nelder_mead`, ``adaptive=True``, ``bounds`` ``[0, 1]^D``,
+  ``initial_simplex``, ``maxfev``, ``xatol``, ``fatol``) the way
+  :func:`wavetime.ga._nelder_mead_run` calls it (box-normalised coordinates, the known start
+  value not re-evaluated, the budget counted the same way, the best point ever evaluated
+  returned), followed by :func:`wavetime.ga.nelder_mead_polish`'s restart rule; with D = 2
+  it visits the same points and returns the same bytes as the scipy path
+  (``tests/test_newell.py`` checks it against ``nelder_mead_polish``).
 """
 
 from __future__ import annotations
@@ -29,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from .grid import snap
+from .nelder_mead import NO_MAXITER, nm_ask, nm_result, nm_state, nm_tell
 
 #: The settings of :func:`wavetime.ga.nelder_mead_polish` the kernel reproduces (kept equal to
 #: ``wavetime.ga.POLISH_*`` by ``tests/test_newell.py``).
@@ -121,130 +121,33 @@ def _population_kernel(x_leader, x_follower, inv_d, dt_s, tau_s, w_mps, vmax_mps
 
 # --------------------------------------------------------------------------- the polish
 @njit(cache=True)
-def _evaluate(data, u, lo, width, state, best_u, u0, f0, maxfun, max_evals):
-    """One objective call as scipy's wrapper and ``_nelder_mead_run.one`` make it.
+def _one(data, u, lo, width, state, best_u, u0, f0, max_evals):
+    """One objective value as ``wavetime.ga._nelder_mead_run.one`` gives it to scipy.
 
-    ``state = [fcalls, n_evals, best_f]`` (floats). Returns ``(value, budget_exceeded)``;
-    ``budget_exceeded`` is scipy's ``_MaxFuncCallError``.
+    ``state = [n_evals, best_f]`` (floats): the known start value is not re-evaluated, the
+    budget spent gives inf, the best point ever evaluated is kept in ``best_u``.
     """
-    if state[0] >= maxfun:
-        return np.inf, True
+    if state[0] == 0.0 and state[1] == f0 and u[0] == u0[0] and u[1] == u0[1]:
+        return f0  # the start vertex's value is known
+    if state[0] >= max_evals:
+        return np.inf
     state[0] += 1.0
-    if state[1] == 0.0 and state[2] == f0 and u[0] == u0[0] and u[1] == u0[1]:
-        return f0, False  # the start vertex's value is known
-    if state[1] >= max_evals:
-        return np.inf, False
-    state[1] += 1.0
     xl, xf, inv_d, dt_s, vmax_mps, i0, buf = data
     v = _score_point(
         xl, xf, inv_d, dt_s, lo[0] + u[0] * width[0], lo[1] + u[1] * width[1], vmax_mps, i0, buf
     )
     if not math.isfinite(v):
         v = np.inf
-    if v < state[2]:
-        state[2] = v
+    if v < state[1]:
+        state[1] = v
         best_u[:] = u
-    return v, False
-
-
-@njit(cache=True)
-def _sort_simplex(sim, fsim):
-    """Order the vertices by value, ties kept in place (stable insertion sort)."""
-    n = fsim.size
-    for i in range(1, n):
-        f = fsim[i]
-        row = sim[i].copy()
-        j = i - 1
-        while j >= 0 and fsim[j] > f:
-            fsim[j + 1] = fsim[j]
-            sim[j + 1] = sim[j]
-            j -= 1
-        fsim[j + 1] = f
-        sim[j + 1] = row
-
-
-@njit(cache=True)
-def _clip01(x):
-    for d in range(x.size):
-        x[d] = min(max(x[d], 0.0), 1.0)
-    return x
-
-
-@njit(cache=True)
-def _converged(sim, fsim, xatol, fatol):
-    for j in range(1, fsim.size):
-        for d in range(sim.shape[1]):
-            if not abs(sim[j, d] - sim[0, d]) <= xatol:
-                return False
-    for j in range(1, fsim.size):  # noqa: SIM110 - an explicit loop for numba
-        if not abs(fsim[0] - fsim[j]) <= fatol:
-            return False
-    return True
-
-
-@njit(cache=True)
-def _nm_iteration(data, sim, fsim, lo, width, state, best_u, u0, f0, maxfun, max_evals):
-    """One iteration of scipy's loop body; returns False where scipy raised (budget spent)."""
-    n = sim.shape[1]
-    dim = float(n)
-    chi = 1 + 2 / dim
-    psi = 0.75 - 1 / (2 * dim)
-    sigma = 1 - 1 / dim
-    xbar = sim[0].copy()
-    for j in range(1, n):
-        xbar += sim[j]
-    xbar = xbar / n
-    last = sim[n]
-    xr = _clip01(2.0 * xbar - last)
-    fxr, stop = _evaluate(data, xr, lo, width, state, best_u, u0, f0, maxfun, max_evals)
-    if stop:
-        return False
-    if fxr < fsim[0]:
-        xe = _clip01((1 + chi) * xbar - chi * last)
-        fxe, stop = _evaluate(data, xe, lo, width, state, best_u, u0, f0, maxfun, max_evals)
-        if stop:
-            return False
-        if fxe < fxr:
-            sim[n] = xe
-            fsim[n] = fxe
-        else:
-            sim[n] = xr
-            fsim[n] = fxr
-        return True
-    if fxr < fsim[n - 1]:
-        sim[n] = xr
-        fsim[n] = fxr
-        return True
-    if fxr < fsim[n]:
-        xc = _clip01((1 + psi) * xbar - psi * last)
-        fxc, stop = _evaluate(data, xc, lo, width, state, best_u, u0, f0, maxfun, max_evals)
-        if stop:
-            return False
-        if fxc <= fxr:
-            sim[n] = xc
-            fsim[n] = fxc
-            return True
-    else:
-        xcc = _clip01((1 - psi) * xbar + psi * last)
-        fxcc, stop = _evaluate(data, xcc, lo, width, state, best_u, u0, f0, maxfun, max_evals)
-        if stop:
-            return False
-        if fxcc < fsim[n]:
-            sim[n] = xcc
-            fsim[n] = fxcc
-            return True
-    for j in range(1, n + 1):  # shrink
-        sim[j] = _clip01(sim[0] + sigma * (sim[j] - sim[0]))
-        fj, stop = _evaluate(data, sim[j], lo, width, state, best_u, u0, f0, maxfun, max_evals)
-        if stop:
-            return False
-        fsim[j] = fj
-    return True
+    return v
 
 
 @njit(cache=True)
 def _nm_run(data, x0, f0, step, lo, hi, max_evals):
-    """:func:`wavetime.ga._nelder_mead_run` compiled: ``(x, f, n_evals, converged)``."""
+    """:func:`wavetime.ga._nelder_mead_run` compiled: ``(x, f, n_evals, converged)``; the
+    Nelder-Mead steps are :mod:`wavetime.nelder_mead`'s (scipy's, adaptive)."""
     width = hi - lo
     dim = lo.size
     simplex = np.empty((dim + 1, dim))
@@ -257,30 +160,17 @@ def _nm_run(data, x0, f0, step, lo, hi, max_evals):
         simplex[j] = (np.minimum(np.maximum(simplex[j], lo), hi) - lo) / width
     u0 = simplex[0].copy()
     best_u = u0.copy()
-    state = np.array([0.0, 0.0, f0])
-    maxfun = max_evals + 1
-    sim = simplex.copy()
-    for j in range(dim + 1):
-        for d in range(dim):
-            if sim[j, d] > 1.0:
-                sim[j, d] = 2.0 - sim[j, d]
-        _clip01(sim[j])
-    fsim = np.full(dim + 1, np.inf)
-    for j in range(dim + 1):
-        v, stop = _evaluate(data, sim[j], lo, width, state, best_u, u0, f0, maxfun, max_evals)
-        if stop:
-            break
-        fsim[j] = v
-    _sort_simplex(sim, fsim)
-    xatol = POLISH_XTOL
+    state = np.array([0.0, f0])
     fatol = POLISH_FTOL * max(abs(f0), 1e-300)
-    while state[0] < maxfun:
-        if _converged(sim, fsim, xatol, fatol):
-            break
-        _nm_iteration(data, sim, fsim, lo, width, state, best_u, u0, f0, maxfun, max_evals)
-        _sort_simplex(sim, fsim)
+    st = nm_state(
+        simplex, np.zeros(dim), np.ones(dim), True, POLISH_XTOL, fatol, max_evals + 1, NO_MAXITER
+    )
+    u = np.empty(dim)
+    while nm_ask(st, u):
+        nm_tell(st, _one(data, u, lo, width, state, best_u, u0, f0, max_evals))
+    flag = nm_result(st)[3]
     x = np.minimum(np.maximum(lo + best_u * width, lo), hi)
-    return x, state[2], int(state[1]), state[0] < maxfun
+    return x, state[1], int(state[0]), flag == 0
 
 
 @njit(cache=True)
