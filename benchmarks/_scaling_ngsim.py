@@ -18,7 +18,17 @@ the report also gives the job CPU without those two steps, against issue 10's 0.
   its step calls: :data:`STEP_IMPORTS`), CPU measured, times the number of jobs of that kind
   in the dry run;
 * **peak RSS of any job**: ``max_rss`` of the jobs' benchmark TSVs;
-* **CPU per rule**: the ``cpu_time`` column of the jobs' benchmark TSVs, summed by rule.
+* **CPU per rule**, exact: every Python process of the run writes its own CPU
+  (``getrusage`` at exit) and its Snakemake rule, through a ``sitecustomize`` put on the jobs'
+  ``PYTHONPATH`` (:data:`_SITE`; the gathers and the table, which have no benchmark file,
+  included); and the ``cpu_time`` column of the benchmark TSVs, summed by rule. The TSVs
+  undercount: Snakemake samples a job's CPU every 0.5 s for its first 15 s, then every
+  30 s, and keeps the last sample, so the CPU after it is lost (up to 30 s per job; at 10^4
+  pairs in batches of 2500 that was most of the 34 ms/pair the TSVs did not attribute);
+* **numba warm-up**: before the timed run the kernels are compiled into their caches by the
+  same analysis on a 60-pair section (untimed, its CPU printed): a kernel compiles once per
+  change of its source file (a fresh checkout: every kernel), which a long run pays once,
+  not per pair; ``--cold`` skips it.
 
 The 10^5 prediction is ``DAG build at 10^5`` (a dry run on 10 placeholder files whose cached
 piece lists name 10^4 runs each: the steady state; the first listing of real files costs the
@@ -75,6 +85,29 @@ _KIND = re.compile(
     + "|".join(sorted((k for k in STEP_IMPORTS if k != "ingest"), key=len, reverse=True))
     + r")_"
 )
+#: the ``sitecustomize`` of the benchmarked jobs: each Python process writes, at exit, its own
+#: CPU and its rule (a Snakemake script job's ``snakemake.rule``) to ``$WAVETIME_BENCH_CPU_DIR``
+_SITE = """\
+import os
+
+if os.environ.get("WAVETIME_BENCH_CPU_DIR"):
+    import atexit
+
+    def _wavetime_bench_cpu():
+        import json, resource, sys
+
+        job = getattr(sys.modules.get("__main__"), "snakemake", None)
+        r = resource.getrusage(resource.RUSAGE_SELF)
+        rec = {"rule": getattr(job, "rule", None), "cpu_s": r.ru_utime + r.ru_stime}
+        path = os.path.join(os.environ["WAVETIME_BENCH_CPU_DIR"], f"{os.getpid()}.json")
+        with open(path, "w") as f:
+            json.dump(rec, f)
+
+    atexit.register(_wavetime_bench_cpu)
+"""
+#: pairs of the untimed warm-up run that compiles the numba kernels into their caches
+WARM_PAIRS = 60
+
 TARGET = {
     "job CPU per pair (s)": 0.1,
     "start-up share of job CPU": 0.10,
@@ -127,8 +160,38 @@ def _cmd(cores: int, *extra: str, tau: bool = False) -> list[str]:
     ]
 
 
-def _timed(cmd: list[str], cwd: Path) -> tuple[float, float, str]:
+def _env(root: Path | None = None) -> dict[str, str]:
+    """The jobs' environment: one BLAS thread; with ``root``, the per-process CPU records
+    (:data:`_SITE`) in ``root / "cpu"``."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    if root is not None:
+        site, cpu = root / "site", root / "cpu"
+        site.mkdir(parents=True, exist_ok=True)
+        cpu.mkdir(parents=True, exist_ok=True)
+        (site / "sitecustomize.py").write_text(_SITE)
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(site), env.get("PYTHONPATH")]))
+        env["WAVETIME_BENCH_CPU_DIR"] = str(cpu)
+    return env
+
+
+def cpu_records(root: Path) -> dict[str, float]:
+    """Exact CPU seconds by job kind (ingest, each step, ``other``: the gathers and the table)
+    from the records of :data:`_SITE`; processes that are not a job (Snakemake) are left out."""
+    out: dict[str, float] = {}
+    for f in sorted((root / "cpu").glob("*.json")):
+        rec = json.loads(f.read_text())
+        if not rec.get("rule"):
+            continue
+        k = _KIND.match(rec["rule"])
+        kind = k.group(1) if k and not rec["rule"].endswith("_gather") else "other"
+        out[kind] = out.get(kind, 0.0) + float(rec["cpu_s"])
+    return out
+
+
+def _timed(
+    cmd: list[str], cwd: Path, env: dict[str, str] | None = None
+) -> tuple[float, float, str]:
+    env = env or _env()
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env)
@@ -166,13 +229,8 @@ def job_kinds(dry_run: str) -> dict[str, int]:
     return counts
 
 
-def measure(
-    n: int, cores: int, batch_size: int, root: Path, seed: int = 1, tau: bool = False
-) -> dict:
-    """One NGSIM-layout section of >= ``n`` pairs through the data analysis (module docstring)."""
-    import pandas as pd
-    import psutil
-
+def _section(root: Path, n: int, batch_size: int, seed: int) -> Path:
+    """A working directory with a synthetic NGSIM section of >= ``n`` pairs."""
     from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
 
     wd = _workdir(root, batch_size)
@@ -180,9 +238,28 @@ def measure(
         n_per_lane=math.ceil(1.12 * n / 3) + 1, n_cutins=max(1, n // 22), seed=seed
     )
     write_ngsim(syn, wd / "data" / "ngsim" / f"ngsim_{n}.csv")
+    return wd
+
+
+def warm_numba(cores: int, batch_size: int, root: Path, tau: bool = False) -> float:
+    """CPU of the untimed warm-up: the analysis of a :data:`WARM_PAIRS`-pair section, which
+    compiles every numba kernel it calls into its cache (module docstring)."""
+    wd = _section(root, WARM_PAIRS, batch_size, seed=2)
+    _, cpu, _ = _timed(_cmd(cores, tau=tau), wd)
+    return cpu
+
+
+def measure(
+    n: int, cores: int, batch_size: int, root: Path, seed: int = 1, tau: bool = False
+) -> dict:
+    """One NGSIM-layout section of >= ``n`` pairs through the data analysis (module docstring)."""
+    import pandas as pd
+    import psutil
+
+    wd = _section(root, n, batch_size, seed)
     dag_first, _, _ = _timed(_cmd(cores, "-n", tau=tau), wd)
     dag_cached, _, dry = _timed(_cmd(cores, "-n", tau=tau), wd)
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    env = _env(root)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     log_path = root / "snakemake.log"
@@ -230,6 +307,7 @@ def measure(
         "job_cpu_s": tree - own,
         "max_job_rss_mib": max_rss,
         "cpu_by_rule_s": by_rule,
+        "exact_cpu_by_rule_s": cpu_records(root),
         "tau": tau,
     }
 
@@ -291,6 +369,15 @@ def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], p
     if rules:
         shown = ", ".join(f"{k} {1000 * v / big['pairs']:.1f}" for k, v in sorted(rules.items()))
         lines.append(f"benchmark-TSV CPU per pair by rule (ms, N = {big['pairs']}): {shown}")
+    exact = big.get("exact_cpu_by_rule_s", {})
+    if exact:
+        shown = ", ".join(f"{k} {1000 * v / big['pairs']:.1f}" for k, v in sorted(exact.items()))
+        rest = big["job_cpu_s"] - sum(exact.values())
+        lines.append(
+            f"exact CPU per pair by job kind (ms, N = {big['pairs']}; 'other': the gathers and"
+            f" the table): {shown}; {1000 * sum(exact.values()) / big['pairs']:.1f} in all,"
+            f" {1000 * rest / big['pairs']:.1f} of the job CPU in no Python job"
+        )
     per_job = big["job_cpu_s"] / big["pairs"]
     per_snake = big["snakemake_cpu_s"] / big["pairs"]
     pred_h = ((dag_1e5 or 0.0) + predict * (per_job / big["cores"] + per_snake)) / 3600
@@ -305,7 +392,7 @@ def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], p
     target = dict(TARGET)
     if big.get("tau"):
         # issue 17: the whole job CPU with the tau~ comparison, and without it issue 10's
-        tau_cpu = sum(rules.get(r, 0.0) for r in TAU_RULES)
+        tau_cpu = sum((exact or rules).get(r, 0.0) for r in TAU_RULES)
         got["job CPU per pair without tau~ (s)"] = (big["job_cpu_s"] - tau_cpu) / big["pairs"]
         target["job CPU per pair without tau~ (s)"] = TARGET["job CPU per pair (s)"]
         target["job CPU per pair (s)"] = 0.12
@@ -324,12 +411,20 @@ def run(
     predict: int,
     keep: bool,
     tau: bool = False,
+    warm: bool = True,
 ) -> int:
     import tempfile
 
     rows, dirs = [], []
     try:
         startup = startup_cpu_s()
+        if warm:
+            root = Path(tempfile.mkdtemp(prefix="wavetime_ngsim_warm_"))
+            dirs.append(root)
+            cpu = warm_numba(cores, batch_size, root, tau=tau)
+            print(
+                f"numba warm-up ({WARM_PAIRS}-pair section, untimed): {cpu:.1f} s CPU", flush=True
+            )
         for n in sizes:
             root = Path(tempfile.mkdtemp(prefix=f"wavetime_ngsim_{n}_"))
             dirs.append(root)

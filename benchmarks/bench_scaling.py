@@ -93,7 +93,9 @@ run)``.
 ``--ngsim N [N ...]`` instead runs synthetic NGSIM-layout sections of ``N`` pairs (issue 10:
 ``format: ngsim``, batches of ``--batch-size`` runs) and prints the issue's throughput
 targets, measured (``benchmarks/_scaling_ngsim.py``; ``--dag-pairs`` then sizes the dry run on
-cached piece lists, e.g. ``--ngsim 1000 10000 --dag-pairs 100000 --batch-size 500``).
+cached piece lists, e.g. ``--ngsim 1000 10000 --dag-pairs 100000 --batch-size 500``; a
+60-pair run first compiles the numba kernels into their caches, untimed, unless ``--cold``;
+the CPU of every job is also recorded exactly, by rule).
 
 Temporary directories are removed at the end (also on error or Ctrl-C) unless ``--keep``.
 """
@@ -892,6 +894,12 @@ def main(argv: list[str] | None = None) -> int:
         help="with --ngsim: also run the tau~ model comparison and its step invariance "
         "(issue 17; job CPU target 0.12 s/pair, and without them 0.1 s/pair)",
     )
+    ap.add_argument(
+        "--cold",
+        action="store_true",
+        help="with --ngsim: no numba warm-up run first (a fresh checkout's first jobs then "
+        "also compile the kernels)",
+    )
     args = ap.parse_args(argv)
     if args.ngsim:
         sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -905,6 +913,7 @@ def main(argv: list[str] | None = None) -> int:
             args.predict,
             args.keep,
             tau=args.tau_models,
+            warm=not args.cold,
         )
     if args.platoon < 2:
         ap.error("--platoon must be at least 2 (a leader and a follower)")

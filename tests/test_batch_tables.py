@@ -70,6 +70,41 @@ def test_a_table_with_a_run_column_is_stacked_as_is():
     assert len(every_empty) == 0 and "alpha" in every_empty.columns
 
 
+def test_stacking_is_tagging_each_table_then_concatenating():
+    """stack_runs (one concat, the run column built once) gives the table of its definition:
+    each table tagged with its run (object dtype, in front), the non-empty ones concatenated;
+    also when only some tables have a run column and when the columns differ."""
+    frames = {
+        "a": _series(4, 1),
+        "b": _series(0, 2),
+        "c": _series(3, 3).assign(extra=1.5),
+        "d": _series(2, 4).assign(run="d"),
+    }
+    tagged = []
+    for run, f in frames.items():
+        f = f.drop(columns=["run"], errors="ignore")
+        f.insert(0, "run", pd.Series([run] * len(f), index=f.index, dtype=object))
+        tagged.append(f)
+    expected = pd.concat([f for f in tagged if len(f)], ignore_index=True)
+    table, added = stack_runs(frames)
+    assert added
+    pd.testing.assert_frame_equal(table, expected, check_exact=True)
+    empty, _ = stack_runs({"a": _series(0, 1)})
+    pd.testing.assert_frame_equal(empty, tagged[1].reset_index(drop=True), check_exact=True)
+
+
+def test_a_run_in_several_blocks_reads_back_whole(tmp_path):
+    """A table not written by stack_runs, a run's rows in two blocks: each run's table is all
+    its rows in file order (the groupby path), as for the one-block tables."""
+    table = pd.concat([_stats("a", 2, 1), _stats("b", 3, 2), _stats("a", 1, 3)], ignore_index=True)
+    path = tmp_path / "t.parquet"
+    write_parquet(table, path, params={}, extra={"runs": ["a", "b"], "run_column_added": False})
+    back = read_batch_runs(path)
+    for run, rows in (("a", [0, 1, 5]), ("b", [2, 3, 4])):
+        want = pd.read_parquet(path).iloc[rows].reset_index(drop=True)
+        pd.testing.assert_frame_equal(back[run], want, check_exact=True)
+
+
 def test_gathering_batch_tables_gives_the_per_run_gather(tmp_path):
     """The gathers (concat_sorted of the files, then Parquet) give the same bytes from batch
     tables, whatever the cut into batches, as from one file per run."""

@@ -354,7 +354,7 @@ def iter_canonical(paths: Sequence[str | Path]) -> Iterator[tuple[str, pd.DataFr
     for p in paths:
         if is_bundle(p):
             for run, df in read_batch_runs(p).items():
-                df["run"] = pd.Series([run] * len(df), dtype=str)
+                df["run"] = run  # the str dtype of pd.Series([run] * len(df), dtype=str)
                 yield run, df
         else:
             yield Path(p).name.removesuffix(".parquet"), pd.read_parquet(p)

@@ -20,6 +20,7 @@ import os
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 __all__ = [
@@ -49,20 +50,35 @@ def stack_runs(frames: Mapping[str, pd.DataFrame]) -> tuple[pd.DataFrame, bool]:
     table, added
         The stacked table (empty tables are left out; if every table is empty, the first
         one, so the columns are kept) and whether the ``run`` column was added.
+
+    Notes
+    -----
+    One ``concat`` of the tables, then the ``run`` column (object dtype) built once by
+    ``numpy.repeat`` and put in front: the same table as tagging each table before the
+    concat, in a twentieth of the time (the tau~ of 500 NGSIM pairs: 1.0-2.4 -> 0.03-0.06 s
+    CPU at a load average of 19, benchmarks/README.md).
     """
     if not frames:
         return pd.DataFrame(), False
     added = any(RUN_COLUMN not in f.columns for f in frames.values())
-    parts = []
-    for run, f in frames.items():
-        if added:
-            f = f.drop(columns=[RUN_COLUMN], errors="ignore")
-            f.insert(0, RUN_COLUMN, pd.Series([run] * len(f), index=f.index, dtype=object))
-        parts.append(f)
-    kept = [f for f in parts if len(f)]
+    kept = {run: f for run, f in frames.items() if len(f)}
     if not kept:
-        return parts[0].reset_index(drop=True), added
-    return pd.concat(kept, ignore_index=True), added
+        first = next(iter(frames.values()))
+        if added:
+            first = first.drop(columns=[RUN_COLUMN], errors="ignore")
+            first.insert(0, RUN_COLUMN, pd.Series([], index=first.index, dtype=object))
+        return first.reset_index(drop=True), added
+    parts = list(kept.values())
+    if added:
+        # drop only where present: drop(errors="ignore") costs 5 ms a table even then
+        parts = [f.drop(columns=[RUN_COLUMN]) if RUN_COLUMN in f.columns else f for f in parts]
+    table = pd.concat(parts, ignore_index=True)
+    if added:
+        names = np.empty(len(kept), dtype=object)
+        names[:] = list(kept)
+        tags = np.repeat(names, [len(f) for f in parts])
+        table.insert(0, RUN_COLUMN, pd.Series(tags, index=table.index, dtype=object))
+    return table, added
 
 
 def write_batch_table(
@@ -126,16 +142,33 @@ def read_batch_runs(
         raise KeyError(f"{path}: runs {missing} are not in this batch (it holds {members})")
     table = pd.read_parquet(path)
     drop = bool(meta.get("run_column_added"))
-    groups: dict[str, pd.DataFrame] = {}
-    if RUN_COLUMN in table.columns and len(table):
-        for run, g in table.groupby(RUN_COLUMN, sort=False):
-            groups[str(run)] = g
+    body = table.drop(columns=[RUN_COLUMN]) if drop else table
+    groups = _run_blocks(table, body)
     out = {}
     for run in wanted:
-        g = groups.get(run, table.iloc[:0])
-        g = g.drop(columns=[RUN_COLUMN]) if drop else g
+        g = groups.get(run, body.iloc[:0])
         out[run] = g.reset_index(drop=True)
     return out
+
+
+def _run_blocks(table: pd.DataFrame, body: pd.DataFrame) -> dict[str, pd.DataFrame]:
+    """``{run: its rows of body}`` by the ``run`` column of ``table`` (row-aligned).
+
+    A batch table holds each run's rows in one block (:func:`stack_runs`), so each run's
+    table is one slice, found from the run column's codes; rows of a run in several blocks
+    (a table not written by :func:`stack_runs`) are gathered by ``groupby`` as before. Both
+    give the same rows, columns and dtypes; slicing costs a quarter of ``groupby`` (reading
+    the tau~ of 500 NGSIM pairs: 0.65-1.5 -> 0.16-0.43 s CPU at a load average of 19,
+    benchmarks/README.md).
+    """
+    if RUN_COLUMN not in table.columns or not len(table):
+        return {}
+    codes, names = pd.factorize(table[RUN_COLUMN], sort=False)
+    if codes.min() < 0 or np.any(np.diff(codes) < 0):  # a missing run, or a run in pieces
+        return {str(r): body.loc[g.index] for r, g in table.groupby(RUN_COLUMN, sort=False)}
+    starts = np.flatnonzero(np.r_[True, codes[1:] != codes[:-1]])
+    ends = np.r_[starts[1:], len(table)]
+    return {str(names[codes[a]]): body.iloc[a:b] for a, b in zip(starts, ends, strict=True)}
 
 
 def iter_batches(paths: Iterable[str | os.PathLike[str]]) -> Iterator[tuple[str, pd.DataFrame]]:

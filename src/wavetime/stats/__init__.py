@@ -41,6 +41,9 @@ What is computed, and the choices made where the paper is ambiguous or inconsist
   series although 618 of 624 were mean-reverting).
 """
 
+from typing import TYPE_CHECKING
+
+from .._lazy import lazy_exports
 from ..results import (
     ADFTest,
     IntegratedOUFit,
@@ -49,14 +52,57 @@ from ..results import (
     StationarityAgreement,
     VasicekFit,
 )
-from .adequacy import ljung_box_vasicek, stationarity_agreement
-from .adf import adf_test
-from .bootstrap import median_interval
-from .by_interval import naive_alpha, vasicek_by_interval
-from .integrated_ou import integrated_ou_loglik, integrated_ou_mle, simulate_integrated_ou
-from .tables import exclusion_summary, mean_reverting_share, summary_table
-from .vasicek import simulate_vasicek, vasicek_hessian, vasicek_loglik, vasicek_mle
 
+if TYPE_CHECKING:
+    from .adequacy import ljung_box_vasicek as ljung_box_vasicek
+    from .adequacy import stationarity_agreement as stationarity_agreement
+    from .adf import adf_test as adf_test
+    from .bootstrap import median_interval as median_interval
+    from .by_interval import naive_alpha as naive_alpha
+    from .by_interval import vasicek_by_interval as vasicek_by_interval
+    from .integrated_ou import integrated_ou_loglik as integrated_ou_loglik
+    from .integrated_ou import integrated_ou_mle as integrated_ou_mle
+    from .integrated_ou import simulate_integrated_ou as simulate_integrated_ou
+    from .tables import exclusion_summary as exclusion_summary
+    from .tables import mean_reverting_share as mean_reverting_share
+    from .tables import summary_table as summary_table
+    from .vasicek import simulate_vasicek as simulate_vasicek
+    from .vasicek import vasicek_hessian as vasicek_hessian
+    from .vasicek import vasicek_loglik as vasicek_loglik
+    from .vasicek import vasicek_mle as vasicek_mle
+
+#: each public name's submodule, imported on first use (:mod:`wavetime._lazy`: a job that
+#: calls adf_test does not import the robust fit's numba kernels); the imports above, for the
+#: type checker, list the same
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "adequacy": (
+        "ljung_box_vasicek",
+        "stationarity_agreement",
+    ),
+    "adf": ("adf_test",),
+    "bootstrap": ("median_interval",),
+    "by_interval": (
+        "naive_alpha",
+        "vasicek_by_interval",
+    ),
+    "integrated_ou": (
+        "integrated_ou_loglik",
+        "integrated_ou_mle",
+        "simulate_integrated_ou",
+    ),
+    "tables": (
+        "exclusion_summary",
+        "mean_reverting_share",
+        "summary_table",
+    ),
+    "vasicek": (
+        "simulate_vasicek",
+        "vasicek_hessian",
+        "vasicek_loglik",
+        "vasicek_mle",
+    ),
+}
+_LAZY, __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
 __all__ = [
     "ADFTest",
     "IntegratedOUFit",
@@ -64,20 +110,5 @@ __all__ = [
     "MedianInterval",
     "StationarityAgreement",
     "VasicekFit",
-    "adf_test",
-    "vasicek_mle",
-    "vasicek_loglik",
-    "vasicek_hessian",
-    "simulate_vasicek",
-    "summary_table",
-    "exclusion_summary",
-    "mean_reverting_share",
-    "integrated_ou_mle",
-    "integrated_ou_loglik",
-    "simulate_integrated_ou",
-    "vasicek_by_interval",
-    "naive_alpha",
-    "ljung_box_vasicek",
-    "stationarity_agreement",
-    "median_interval",
+    *_LAZY,
 ]
