@@ -212,3 +212,91 @@ def test_estimate_is_a_local_maximum():
         assert ll0 == pytest.approx(r.loglik, abs=1e-6)
         for da in (-0.02, 0.02):
             assert _loglik_mu_profiled(y, la + da, ls, r.noise_var_s2, 1.0) < ll0
+
+
+def _scipy_maximise(y, d, smooth, signed_noise, start=None, maxfev=4000):
+    # the optimiser as it was before it was compiled: grid, then scipy's Nelder-Mead on
+    # the Python likelihood (_profiled); the reference of test_compiled_nelder_mead
+    from scipy.optimize import minimize
+
+    from wavetime.stats.integrated_ou import _LOG_ALPHA_BOUNDS, _P_BOUNDS, _profiled
+
+    lam0 = 1e-4 * d**3
+
+    def negll(p):
+        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0
+        ll = _profiled(y, math.exp(p[0]), lam, d, smooth)[0]
+        return -ll if math.isfinite(ll) else 1e300
+
+    if start is None:
+        la_grid = np.linspace(_LOG_ALPHA_BOUNDS[0] + 0.5, _LOG_ALPHA_BOUNDS[1] - 0.5, 15)
+    else:
+        la_grid = np.array([float(start[0])])
+    p_grid = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed_noise else np.array([0.0])
+    best = min((negll(np.array([a, b])), a, b) for a in la_grid for b in p_grid)
+    bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS] if signed_noise else [_LOG_ALPHA_BOUNDS]
+    x0 = np.array([best[1], best[2]] if signed_noise else [best[1]])
+    hi = np.array([b[1] for b in bounds])
+    step = np.where(x0 + 0.3 <= hi, 0.3, -0.3)
+    simplex = np.vstack([x0] + [x0 + step[i] * row for i, row in enumerate(np.eye(x0.size))])
+    opts = {"initial_simplex": simplex, "xatol": 1e-6, "fatol": 1e-9, "maxfev": maxfev}
+    return minimize(negll, x0, method="Nelder-Mead", bounds=bounds, options=opts)
+
+
+def _nm_cases():
+    # short NGSIM-like pieces (30-60 s) and a long one, unsmoothed and smoothed, with the
+    # model's moving average (m > 1) and without, signed error variance or none
+    cases = []
+    for seed, (dur, smooth_s) in enumerate([(30, 0.0), (45, 2.0), (60, 1.0), (120, 0.0)]):
+        run = synthetic_pairs(
+            1, seed=seed, duration_s=float(dur), alpha=ALPHA, sigma=SIGMA, tau0_s=2.5,
+            position_noise_m=0.005, smooth_s=smooth_s,
+        )[0]  # fmt: skip
+        tr = run.trajectories
+        t = tr.loc[tr.vehicle == 1, "time_s"].to_numpy()
+        xl = tr.loc[tr.vehicle == 1, "position_m"].to_numpy()
+        xf = tr.loc[tr.vehicle == 2, "position_m"].to_numpy()
+        tau = wave_travel_time(t, xl, xf, 5.0)
+        cases.append(np.ascontiguousarray(tau[np.isfinite(tau)][::10]))
+    return cases
+
+
+@pytest.fixture(scope="module")
+def nm_cases():
+    return _nm_cases()
+
+
+@pytest.mark.parametrize("maxfev", [4000, 5, 8, 12, 30])
+def test_compiled_nelder_mead_equals_scipy(nm_cases, maxfev):
+    # _grid_nelder_mead is scipy's Nelder-Mead compiled: same x, fun and nfev, bit for bit,
+    # including when maxfev stops it in the middle of an iteration
+    from wavetime.stats.integrated_ou import (
+        _LOG_ALPHA_BOUNDS,
+        _P_BOUNDS,
+        _grid_nelder_mead,
+    )
+
+    n_checked = 0
+    cases = nm_cases if maxfev == 4000 else nm_cases[:2]  # the stops: short series do
+    for y in cases:
+        for smooth in [(1, 0.1), (11, 0.1), (21, 0.1)]:
+            for signed in (True, False):
+                for start in (None, np.array([math.log(0.7), 0.0])):
+                    ref = _scipy_maximise(y, 1.0, smooth, signed, start, maxfev)
+                    bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS] if signed else [_LOG_ALPHA_BOUNDS]
+                    la = (
+                        np.linspace(_LOG_ALPHA_BOUNDS[0] + 0.5, _LOG_ALPHA_BOUNDS[1] - 0.5, 15)
+                        if start is None
+                        else start[:1].copy()
+                    )
+                    pg = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed else np.zeros(1)
+                    x, fun, nfev, hit = _grid_nelder_mead(
+                        y, 1.0, smooth[0], smooth[1], signed, 1e-4, la, pg,
+                        np.array([b[0] for b in bounds]), np.array([b[1] for b in bounds]),
+                        1e-6, 1e-9, maxfev,
+                    )  # fmt: skip
+                    assert np.array_equal(x, ref.x), (x, ref.x)
+                    assert fun == ref.fun and nfev == ref.nfev
+                    assert hit == (not ref.success)
+                    n_checked += 1
+    assert n_checked == len(cases) * 3 * 2 * 2

@@ -55,11 +55,25 @@ def _empty(columns: Sequence[str]) -> pd.DataFrame:
     return pd.DataFrame({c: pd.Series([], dtype=object) for c in columns})
 
 
+def _series_of(wtt: pd.DataFrame, column: str) -> dict[tuple[int, int], np.ndarray]:
+    """``{(follower, segment): values of column}``, keys sorted, rows in table order.
+
+    What ``wtt.groupby(["follower", "segment"], sort=True)`` gives, without its cost (about
+    1.7 ms per call on a one-series table, three calls per pair in :func:`robust_run`):
+    a stable lexicographic sort and cuts where a key changes."""
+    fol = wtt["follower"].to_numpy()
+    seg = wtt["segment"].to_numpy()
+    if fol.size == 0:
+        return {}
+    order = np.lexsort((seg, fol))
+    fol, seg, val = fol[order], seg[order], wtt[column].to_numpy()[order]
+    cut = np.flatnonzero((fol[1:] != fol[:-1]) | (seg[1:] != seg[:-1])) + 1
+    starts, ends = np.r_[0, cut], np.r_[cut, fol.size]
+    return {(int(fol[a]), int(seg[a])): val[a:b] for a, b in zip(starts, ends, strict=True)}
+
+
 def _tau_series(wtt: pd.DataFrame) -> dict[tuple[int, int], np.ndarray]:
-    return {
-        (int(f), int(s)): g["tau_tilde_s"].to_numpy()
-        for (f, s), g in wtt.groupby(["follower", "segment"], sort=True)
-    }
+    return _series_of(wtt, "tau_tilde_s")
 
 
 def robust_run(
@@ -111,7 +125,10 @@ def robust_run(
                 canon, moved, dt_s=dt_s, segments=segments, segment_params=segment_params
             )
         )
-    by_f = newell.set_index(newell["follower"].astype(int))
+    w_of = {
+        c: dict(zip(newell["follower"].astype(int), newell[c].astype(float), strict=True))
+        for c in ("w_mps", "w_low_mps", "w_high_mps")
+    }
     rows = []
     for (follower, segment), tau in _tau_series(wtt).items():
         res = fit(tau)
@@ -126,9 +143,9 @@ def robust_run(
                 "follower": follower,
                 "segment": segment,
                 **row(res),
-                "w_mps": float(by_f.loc[follower, "w_mps"]),
-                "w_low_mps": float(by_f.loc[follower, "w_low_mps"]),
-                "w_high_mps": float(by_f.loc[follower, "w_high_mps"]),
+                "w_mps": float(w_of["w_mps"][follower]),
+                "w_low_mps": float(w_of["w_low_mps"][follower]),
+                "w_high_mps": float(w_of["w_high_mps"][follower]),
                 "alpha_at_w_low": lo.alpha,
                 "alpha_at_w_high": hi.alpha,
                 "sigma_at_w_low": lo.sigma,
@@ -182,8 +199,7 @@ def adequacy_run(
     from ..stats import ljung_box_vasicek, stationarity_agreement
 
     rows = []
-    for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
-        xi = g["xi"].to_numpy()
+    for (follower, segment), xi in _series_of(wtt, "xi").items():
         lb = ljung_box_vasicek(xi, dt_s, lags=lags)
         st = stationarity_agreement(xi, regression=_PP_TREND.get(regression, "c"))
         rows.append(

@@ -128,6 +128,14 @@ needs no gradient and steps back from the ``-inf`` region; on the same 20 pairs 
 now α −0.1 %, σ −1.8 % (clean), +2.4 %, 0.0 % (5 mm noise), +0.5 %, −0.8 % (α = 0.25). The
 tests check that the returned α̂ is a local maximum of the likelihood.
 
+The grid and scipy's bounded Nelder-Mead (``_minimize_neldermead``, the options of
+``_NM_XATOL`` …) run as one compiled call (``_grid_nelder_mead``): on the NGSIM pieces of
+``benchmarks/bench_spine_steps.py`` (30-60 s, about 60 evaluations of a likelihood on 30-60
+values per call, about 13 calls per pair) scipy's Python loop and the Python wrappers of the
+likelihood took two thirds of ``robust_run``'s CPU (cProfile: 10.9 of 16.7 s). The tests
+check that it returns scipy's ``x``, ``fun`` and ``nfev`` bit for bit (also when ``maxfev``
+stops it).
+
 Implementation choice (measured)
 --------------------------------
 A hand-written Kalman filter in numba (``_kalman_sums``), because statsmodels' ``MLEModel``
@@ -141,6 +149,7 @@ included) against 7 µs here; a fit needs about a hundred evaluations. The whole
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -710,47 +719,213 @@ def _maximise(
     smooth: tuple[int, float],
     signed_noise: bool,
     start: np.ndarray | None = None,
-) -> Any:
+) -> _Optimum:
     """Maximise the concentrated log-likelihood over (log α, p): coarse grid (in p only
-    when ``start`` is given), then Nelder-Mead. Returns the scipy result (``fun`` = −ℓ_c)."""
-    lam0 = _LAMBDA_SCALE * d**3
-
-    def negll(p: np.ndarray) -> float:
-        lam = lam0 * math.sinh(p[1]) if signed_noise else 0.0  # p[1] absent without it
-        ll = _profiled(y, math.exp(p[0]), lam, d, smooth)[0]
-        return -ll if math.isfinite(ll) else 1e300
-
+    when ``start`` is given), then Nelder-Mead, in one compiled call (:func:`_grid_nelder_mead`).
+    Returns the optimum (``fun`` = −ℓ_c)."""
     if start is None:
         la_grid = np.linspace(_LOG_ALPHA_BOUNDS[0] + 0.5, _LOG_ALPHA_BOUNDS[1] - 0.5, 15)
     else:
         la_grid = np.array([float(start[0])])
     p_grid = np.array([-4.0, -1.0, 0.0, 1.0, 4.0, 8.0]) if signed_noise else np.array([0.0])
-    best = min((negll(np.array([a, b])), a, b) for a in la_grid for b in p_grid)
-    if signed_noise:
-        return _nelder_mead(negll, np.array([best[1], best[2]]), [_LOG_ALPHA_BOUNDS, _P_BOUNDS])
-    return _nelder_mead(negll, np.array([best[1]]), [_LOG_ALPHA_BOUNDS])
+    bounds = [_LOG_ALPHA_BOUNDS, _P_BOUNDS] if signed_noise else [_LOG_ALPHA_BOUNDS]
+    lb = np.array([b[0] for b in bounds])
+    ub = np.array([b[1] for b in bounds])
+    x, fun, nfev, hit = _grid_nelder_mead(
+        y, d, smooth[0], smooth[1], signed_noise, _LAMBDA_SCALE * d**3, la_grid, p_grid,
+        lb, ub, _NM_XATOL, _NM_FATOL, _NM_MAXFEV,
+    )  # fmt: skip
+    message = _NM_MAXFEV_MESSAGE if hit else _NM_SUCCESS_MESSAGE
+    return _Optimum(x=x, fun=np.float64(fun), nfev=int(nfev), success=not hit, message=message)
 
 
-def _nelder_mead(negll: Any, x0: np.ndarray, bounds: list[tuple[float, float]]) -> Any:
-    """Minimise ``negll`` from ``x0`` by Nelder-Mead (initial simplex steps 0.3, within bounds).
+@dataclass(frozen=True)
+class _Optimum:
+    """What :func:`_maximise` returns (the fields of scipy's ``OptimizeResult`` used here)."""
 
-    Derivative-free on purpose: the log-likelihood is ``-inf`` (``negll`` 1e300) outside the
-    positive-definite region, where L-BFGS-B's finite-difference line search fails and stops
-    at the start (module docstring, "Optimiser").
+    x: np.ndarray
+    fun: np.float64
+    nfev: int
+    success: bool
+    message: str
+
+
+#: Nelder-Mead's options: those passed to scipy before it was compiled (``_grid_nelder_mead``)
+_NM_XATOL, _NM_FATOL, _NM_MAXFEV = 1e-6, 1e-9, 4000
+#: scipy's messages (scipy.optimize._optimize._status_message), kept in the status
+_NM_SUCCESS_MESSAGE = "Optimization terminated successfully."
+_NM_MAXFEV_MESSAGE = "Maximum number of function evaluations has been exceeded."
+
+
+@njit(cache=True)
+def _negll(y, x, lam0, signed, d, m, dt):  # pragma: no cover - numba
+    """−ℓ_c at ``x`` = (log α, p) (or (log α,) without ``signed``); 1e300 where not finite.
+
+    The arithmetic of :func:`_profiled` (its tests compare the two)."""
+    lam = lam0 * math.sinh(x[1]) if signed else 0.0
+    alpha = math.exp(x[0])
+    if m <= 1:
+        s_logf, s_vv, s_vg, s_gg = _kalman_sums(y, alpha, lam, d)
+    else:
+        q = max(2, 1 + math.ceil((m - 1) * dt / d - 1e-9))
+        g = _smoothed_gammas(alpha, lam, d, dt, m, q)
+        s_logf, s_vv, s_vg, s_gg = _band_sums(y, alpha, g, d)
+    if not math.isfinite(s_logf):
+        return 1e300
+    n = y.size - 1
+    mu = s_vg / s_gg if s_gg > 0 else 0.0
+    sig2 = (s_vv - mu * s_vg) / n
+    if not (sig2 > 0 and math.isfinite(sig2)):
+        return 1e300
+    ll = -0.5 * (n * _LOG_2PI + s_logf + n * math.log(sig2) + n)
+    return -ll if math.isfinite(ll) else 1e300
+
+
+@njit(cache=True)
+def _sort_simplex(sim, fsim):  # pragma: no cover - numba
+    """Order the vertices by ``fsim``, ties kept in place (numpy's argsort on these sizes)."""
+    for i in range(1, fsim.size):
+        j = i
+        while j > 0 and fsim[j] < fsim[j - 1]:
+            fsim[j], fsim[j - 1] = fsim[j - 1], fsim[j]
+            for c in range(sim.shape[1]):
+                sim[j, c], sim[j - 1, c] = sim[j - 1, c], sim[j, c]
+            j -= 1
+
+
+@njit(cache=True)
+def _clip(x, lb, ub):  # pragma: no cover - numba
+    for j in range(x.size):
+        x[j] = min(max(x[j], lb[j]), ub[j])
+
+
+@njit(cache=True)
+def _grid_nelder_mead(
+    y, d, m, dt, signed, lam0, la_grid, p_grid, lb, ub, xatol, fatol, maxfev
+):  # pragma: no cover - numba
+    """Coarse grid, then bounded Nelder-Mead on :func:`_negll`: scipy's
+    ``minimize(method="Nelder-Mead", bounds=…, options={"initial_simplex": …, "xatol",
+    "fatol", "maxfev"})`` (scipy 1.17 ``_minimize_neldermead``, not adaptive) step for step.
+
+    Hand-written because scipy's Python loop cost more than the likelihood itself: measured
+    on ``benchmarks/bench_spine_steps.py``'s NGSIM pieces (30-60 s, about 60 evaluations per
+    call, 13 calls per pair), two thirds of ``robust_run``'s CPU were spent in
+    ``_minimize_neldermead`` and the Python wrappers of the likelihood. The grid minimum is
+    the first lowest ``(negll, log α, p)``, as Python's ``min`` of those tuples. The tests
+    check that the result (x, fun, nfev) equals scipy's bit for bit.
+
+    Returns
+    -------
+    x, fun, nfev, hit_maxfev
     """
-    from scipy.optimize import minimize
-
-    x0 = np.asarray(x0, dtype=float)
-    hi = np.array([b[1] for b in bounds])
-    step = np.where(x0 + 0.3 <= hi, 0.3, -0.3)  # stay inside the box
-    simplex = np.vstack([x0] + [x0 + step[i] * row for i, row in enumerate(np.eye(x0.size))])
-    return minimize(
-        negll,
-        x0,
-        method="Nelder-Mead",
-        bounds=bounds,
-        options={"initial_simplex": simplex, "xatol": 1e-6, "fatol": 1e-9, "maxfev": 4000},
-    )
+    nd = 2 if signed else 1
+    x = np.empty(nd)
+    best_f, best_a, best_b = np.inf, np.inf, np.inf
+    for a in la_grid:
+        for b in p_grid:
+            x[0] = a
+            if signed:
+                x[1] = b
+            f = _negll(y, x, lam0, signed, d, m, dt)
+            if f < best_f or (f == best_f and (a < best_a or (a == best_a and b < best_b))):
+                best_f, best_a, best_b = f, a, b
+    x0 = np.empty(nd)
+    x0[0] = best_a
+    if signed:
+        x0[1] = best_b
+    # the initial simplex: steps 0.3, towards the inside of the box
+    sim = np.empty((nd + 1, nd))
+    sim[0] = x0
+    for i in range(nd):
+        step = 0.3 if x0[i] + 0.3 <= ub[i] else -0.3
+        for j in range(nd):
+            sim[i + 1, j] = x0[j] + step * (1.0 if i == j else 0.0)
+    # scipy: reflect vertices above the upper bound into the box, then clip
+    for i in range(nd + 1):
+        for j in range(nd):
+            v = sim[i, j]
+            if v > ub[j]:
+                v = 2 * ub[j] - v
+            sim[i, j] = min(max(v, lb[j]), ub[j])
+    fsim = np.full(nd + 1, np.inf)
+    nfev = 0
+    for k in range(nd + 1):
+        nfev += 1
+        fsim[k] = _negll(y, sim[k], lam0, signed, d, m, dt)
+    _sort_simplex(sim, fsim)
+    xbar = np.empty(nd)
+    xr = np.empty(nd)
+    xe = np.empty(nd)
+    xc = np.empty(nd)
+    while nfev < maxfev:
+        conv = True
+        for i in range(1, nd + 1):
+            for j in range(nd):
+                if not abs(sim[i, j] - sim[0, j]) <= xatol:
+                    conv = False
+            if not abs(fsim[0] - fsim[i]) <= fatol:
+                conv = False
+        if conv:
+            break
+        for j in range(nd):
+            acc = sim[0, j]
+            for i in range(1, nd):
+                acc += sim[i, j]
+            xbar[j] = acc / nd
+        for j in range(nd):
+            xr[j] = 2 * xbar[j] - sim[nd, j]
+        _clip(xr, lb, ub)
+        nfev += 1
+        fxr = _negll(y, xr, lam0, signed, d, m, dt)
+        doshrink = False
+        if fxr < fsim[0]:
+            for j in range(nd):
+                xe[j] = 3 * xbar[j] - 2 * sim[nd, j]
+            _clip(xe, lb, ub)
+            if nfev >= maxfev:  # scipy's _MaxFuncCallError: the iteration ends here
+                _sort_simplex(sim, fsim)
+                break
+            nfev += 1
+            fxe = _negll(y, xe, lam0, signed, d, m, dt)
+            if fxe < fxr:
+                sim[nd] = xe
+                fsim[nd] = fxe
+            else:
+                sim[nd] = xr
+                fsim[nd] = fxr
+        elif fxr < fsim[nd - 1]:
+            sim[nd] = xr
+            fsim[nd] = fxr
+        else:
+            outside = fxr < fsim[nd]  # outside contraction, else inside
+            if outside:
+                for j in range(nd):
+                    xc[j] = 1.5 * xbar[j] - 0.5 * sim[nd, j]
+            else:
+                for j in range(nd):
+                    xc[j] = 0.5 * xbar[j] + 0.5 * sim[nd, j]
+            _clip(xc, lb, ub)
+            if nfev >= maxfev:
+                _sort_simplex(sim, fsim)
+                break
+            nfev += 1
+            fxc = _negll(y, xc, lam0, signed, d, m, dt)
+            if fxc <= fxr if outside else fxc < fsim[nd]:
+                sim[nd] = xc
+                fsim[nd] = fxc
+            else:
+                doshrink = True
+        if doshrink:
+            for i in range(1, nd + 1):
+                for j in range(nd):
+                    sim[i, j] = sim[0, j] + 0.5 * (sim[i, j] - sim[0, j])
+                _clip(sim[i], lb, ub)
+                if nfev >= maxfev:
+                    break
+                nfev += 1
+                fsim[i] = _negll(y, sim[i], lam0, signed, d, m, dt)
+        _sort_simplex(sim, fsim)
+    return sim[0].copy(), fsim.min(), nfev, nfev >= maxfev
 
 
 #: the largest log-parameter whose exp() is a finite float (math.log(sys.float_info.max))
