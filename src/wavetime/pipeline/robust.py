@@ -168,18 +168,16 @@ def by_interval_run(
     pandas.DataFrame
         :data:`INTERVAL_COLUMNS`, one row per series and Δt.
     """
-    from ..stats import vasicek_by_interval
+    from ..stats.by_interval import by_interval_rows
 
-    parts = []
-    for (follower, segment), tau in _tau_series(wtt).items():
-        d = vasicek_by_interval(tau, dt_s, intervals_s)
-        d.insert(0, "segment", segment)
-        d.insert(0, "follower", follower)
-        d.insert(0, "run", run)
-        parts.append(d)
-    if not parts:
+    rows = [
+        {"run": run, "follower": follower, "segment": segment, **r}
+        for (follower, segment), tau in _tau_series(wtt).items()
+        for r in by_interval_rows(tau, dt_s, intervals_s)
+    ]
+    if not rows:
         return _empty(INTERVAL_COLUMNS)
-    return pd.concat(parts, ignore_index=True).loc[:, INTERVAL_COLUMNS]
+    return pd.DataFrame(rows, columns=INTERVAL_COLUMNS)
 
 
 #: Phillips-Perron and KPSS know no quadratic trend: the ADF config's "ctt" uses "ct" there.

@@ -9,6 +9,7 @@ with Δ (α = 0.5, Δ = 1 s: 0.32).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -52,6 +53,19 @@ def vasicek_by_interval(
     pandas.DataFrame
         One row per Δt: ``dt_s, alpha, mu, sigma, n_obs, valid, status``.
     """
+    return pd.DataFrame(by_interval_rows(tau_tilde_s, dt_s, intervals_s, min_obs=min_obs))
+
+
+def by_interval_rows(
+    tau_tilde_s: np.ndarray,
+    dt_s: float,
+    intervals_s: Sequence[float] = (0.1, 0.2, 0.5, 1.0, 2.0, 5.0),
+    *,
+    min_obs: int = 20,
+) -> list[dict[str, Any]]:
+    """The rows of :func:`vasicek_by_interval` as dicts (one table per run is built from them
+    by :func:`wavetime.pipeline.by_interval_run` at once: a frame per series cost more than
+    the fits)."""
     where = "wavetime.stats.vasicek_by_interval"
     if not (np.isfinite(dt_s) and dt_s > 0):
         raise input_error(where, "argument 'dt_s'", repr(dt_s), "a finite step > 0")
@@ -82,4 +96,4 @@ def vasicek_by_interval(
                 "status": r.status,
             }
         )
-    return pd.DataFrame(rows)
+    return rows
