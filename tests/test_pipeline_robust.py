@@ -7,6 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from wavetime.errors import WavetimeInputError
 from wavetime.pipeline import (
     ROBUST_COLUMNS,
     adequacy_run,
@@ -229,3 +230,30 @@ def test_table_display_labels_one_row_per_estimator_and_parameter():
     shown = table_display(table)
     assert list(shown.index) == ["paper alpha", "paper sigma", "robust alpha", "robust sigma"]
     assert list(shown.columns) == ["median"] and list(shown["median"]) == [1.0, 2.0, 3.0, 4.0]
+
+
+@pytest.mark.parametrize("segments", ["none", "oscillation"])
+def test_tau_at_w_ends_is_the_re_extraction(platoon, analysed, segments):
+    # robust_run reads the series at w_low / w_high off tau~ at that w on the rows each
+    # series has at w: the same arrays as cutting tau~ at that w again
+    from wavetime.pipeline.robust import _tau_at_w_ends, _tau_series
+
+    newell, _ = analysed
+    seg = {"min_drop_mps": 0.3, "min_interval_s": 40.0, "onset_fraction": 0.8}
+    kw = {"dt_s": 0.1, "segments": segments, "segment_params": seg}
+    wtt = wave_travel_time_run(platoon, newell, **kw)
+    w_of = {
+        c: dict(zip(newell["follower"].astype(int), newell[c].astype(float), strict=True))
+        for c in ("w_low_mps", "w_high_mps")
+    }
+    got = _tau_at_w_ends(wtt, platoon, w_of)
+    for end in ("w_low_mps", "w_high_mps"):
+        moved = newell.assign(w_mps=newell[end].astype(float))
+        want = _tau_series(wave_travel_time_run(platoon, moved, **kw))
+        assert list(got[end]) == list(want)
+        for key, tau in want.items():
+            np.testing.assert_array_equal(got[end][key], tau)
+    n_series = len(want)
+    assert n_series == 4 if segments == "none" else n_series > 4
+    with pytest.raises(WavetimeInputError, match="times not in the canonical table"):
+        _tau_at_w_ends(wtt.assign(time_s=wtt["time_s"] + 0.05), platoon, w_of)

@@ -31,7 +31,6 @@ from ..results import (
     columns,
     row,
 )
-from .analysis import wave_travel_time_run
 
 #: ou_robust.parquet's columns (:data:`wavetime.results.ROBUST_TABLE`)
 ROBUST_COLUMNS = columns(ROBUST_TABLE)
@@ -105,7 +104,9 @@ def robust_run(
         moving-average span of the positions, 0, or ``"auto"``). With ``"auto"`` the fits at
         the ends of the w interval use the span adopted at the pair's own w: only w moves.
     segments, segment_params
-        As for :func:`wavetime.pipeline.wave_travel_time_run`.
+        Those ``wtt`` was extracted with (:func:`wavetime.pipeline.wave_travel_time_run`).
+        The series at the ends of the w interval are the same rows of τ̃ at the other w
+        (:func:`_tau_at_w_ends`), so they are not cut again.
 
     Returns
     -------
@@ -117,18 +118,11 @@ def robust_run(
     def fit(tau: np.ndarray, smoothing: float | str = smoothing_s) -> IntegratedOUFit:
         return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing)
 
-    at_w: dict[str, dict[tuple[int, int], np.ndarray]] = {}
-    for end in ("w_low_mps", "w_high_mps"):
-        moved = newell.assign(w_mps=newell[end].astype(float))
-        at_w[end] = _tau_series(
-            wave_travel_time_run(
-                canon, moved, dt_s=dt_s, segments=segments, segment_params=segment_params
-            )
-        )
     w_of = {
         c: dict(zip(newell["follower"].astype(int), newell[c].astype(float), strict=True))
         for c in ("w_mps", "w_low_mps", "w_high_mps")
     }
+    at_w = _tau_at_w_ends(wtt, canon, w_of)
     rows = []
     for (follower, segment), tau in _tau_series(wtt).items():
         res = fit(tau)
@@ -156,6 +150,53 @@ def robust_run(
     if not rows:
         return _empty(ROBUST_COLUMNS)
     return pd.DataFrame(rows, columns=ROBUST_COLUMNS)
+
+
+def _tau_at_w_ends(
+    wtt: pd.DataFrame, canon: pd.DataFrame, w_of: Mapping[str, Mapping[int, float]]
+) -> dict[str, dict[tuple[int, int], np.ndarray]]:
+    """τ̃ of every series of ``wtt`` at each pair's ``w_low_mps`` and ``w_high_mps`` (eq. 4-5).
+
+    What :func:`_tau_series` of :func:`wavetime.pipeline.wave_travel_time_run` at those w
+    gives, in one pass over the pairs: τ̃ is computed over the pair's whole record and a
+    series (segment) is a set of its rows, which depends on the leader's speed, not on w
+    (:func:`wavetime.wave.wave_travel_time_table`); so each series is τ̃ at the new w on the
+    rows (times) it has in ``wtt``. Two extractions as whole tables cost 7 ms per NGSIM pair
+    (loaded machine), mostly pandas; this costs about 2 (the tests check equality).
+    """
+    from ..errors import input_error
+    from ..wave import wave_travel_time
+    from .analysis import pairs_of
+
+    times = _series_of(wtt, "time_s")
+    by_follower: dict[int, list[tuple[int, np.ndarray]]] = {}
+    for (follower, segment), t_series in times.items():
+        by_follower.setdefault(follower, []).append((segment, t_series))
+    out: dict[str, dict[tuple[int, int], np.ndarray]] = {"w_low_mps": {}, "w_high_mps": {}}
+    run = canon["run"].iloc[0] if len(canon) else ""
+    for follower, lead, foll in pairs_of(canon):
+        if follower not in by_follower:
+            continue
+        t = lead["time_s"].to_numpy()
+        xl, xf = lead["position_m"].to_numpy(), foll["position_m"].to_numpy()
+        rows = []
+        for segment, t_series in by_follower[follower]:
+            pos = np.searchsorted(t, t_series)
+            if not (pos.size and pos.max() < t.size and np.array_equal(t[pos], t_series)):
+                raise input_error(
+                    f"run {run} follower {follower}",
+                    f"wave_travel_time rows of segment {segment}",
+                    "times not in the canonical table",
+                    "the table wave_travel_time_run made from this run",
+                )
+            rows.append((segment, pos))
+        for end, res in out.items():
+            tau = wave_travel_time(
+                t, xl, xf, w_of[end][follower], source=f"run {run} follower {follower}"
+            )
+            for segment, pos in rows:
+                res[(follower, segment)] = tau[pos]
+    return out
 
 
 def by_interval_run(
