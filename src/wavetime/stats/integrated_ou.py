@@ -129,7 +129,8 @@ now α −0.1 %, σ −1.8 % (clean), +2.4 %, 0.0 % (5 mm noise), +0.5 %, −0.8
 tests check that the returned α̂ is a local maximum of the likelihood.
 
 The grid and scipy's bounded Nelder-Mead (``_minimize_neldermead``, the options of
-``_NM_XATOL`` …) run as one compiled call (``_grid_nelder_mead``): on the NGSIM pieces of
+``_NM_XATOL`` …; the compiled copy of its steps, :mod:`wavetime.nelder_mead`) run as one
+compiled call (``_grid_nelder_mead``): on the NGSIM pieces of
 ``benchmarks/bench_spine_steps.py`` (30-60 s, about 60 evaluations of a likelihood on 30-60
 values per call, about 13 calls per pair) scipy's Python loop and the Python wrappers of the
 likelihood took two thirds of ``robust_run``'s CPU (cProfile: 10.9 of 16.7 s). The tests
@@ -156,6 +157,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import input_error
+from ..nelder_mead import NO_MAXITER, nm_ask, nm_result, nm_state, nm_tell
 from ..results import IntegratedOUFit
 
 __all__ = [
@@ -782,32 +784,14 @@ def _negll(y, x, lam0, signed, d, m, dt):  # pragma: no cover - numba
 
 
 @njit(cache=True)
-def _sort_simplex(sim, fsim):  # pragma: no cover - numba
-    """Order the vertices by ``fsim``, ties kept in place (numpy's argsort on these sizes)."""
-    for i in range(1, fsim.size):
-        j = i
-        while j > 0 and fsim[j] < fsim[j - 1]:
-            fsim[j], fsim[j - 1] = fsim[j - 1], fsim[j]
-            for c in range(sim.shape[1]):
-                sim[j, c], sim[j - 1, c] = sim[j - 1, c], sim[j, c]
-            j -= 1
-
-
-@njit(cache=True)
-def _clip(x, lb, ub):  # pragma: no cover - numba
-    for j in range(x.size):
-        x[j] = min(max(x[j], lb[j]), ub[j])
-
-
-@njit(cache=True)
 def _grid_nelder_mead(
     y, d, m, dt, signed, lam0, la_grid, p_grid, lb, ub, xatol, fatol, maxfev
 ):  # pragma: no cover - numba
-    """Coarse grid, then bounded Nelder-Mead on :func:`_negll`: scipy's
-    ``minimize(method="Nelder-Mead", bounds=…, options={"initial_simplex": …, "xatol",
-    "fatol", "maxfev"})`` (scipy 1.17 ``_minimize_neldermead``, not adaptive) step for step.
+    """Coarse grid, then scipy's bounded Nelder-Mead on :func:`_negll` (the compiled copy of
+    its steps, :mod:`wavetime.nelder_mead`): ``minimize(method="Nelder-Mead", bounds=…,
+    options={"initial_simplex": …, "xatol", "fatol", "maxfev"})`` in one call.
 
-    Hand-written because scipy's Python loop cost more than the likelihood itself: measured
+    Compiled because scipy's Python loop cost more than the likelihood itself: measured
     on ``benchmarks/bench_spine_steps.py``'s NGSIM pieces (30-60 s, about 60 evaluations per
     call, 13 calls per pair), two thirds of ``robust_run``'s CPU were spent in
     ``_minimize_neldermead`` and the Python wrappers of the likelihood. The grid minimum is
@@ -840,92 +824,11 @@ def _grid_nelder_mead(
         step = 0.3 if x0[i] + 0.3 <= ub[i] else -0.3
         for j in range(nd):
             sim[i + 1, j] = x0[j] + step * (1.0 if i == j else 0.0)
-    # scipy: reflect vertices above the upper bound into the box, then clip
-    for i in range(nd + 1):
-        for j in range(nd):
-            v = sim[i, j]
-            if v > ub[j]:
-                v = 2 * ub[j] - v
-            sim[i, j] = min(max(v, lb[j]), ub[j])
-    fsim = np.full(nd + 1, np.inf)
-    nfev = 0
-    for k in range(nd + 1):
-        nfev += 1
-        fsim[k] = _negll(y, sim[k], lam0, signed, d, m, dt)
-    _sort_simplex(sim, fsim)
-    xbar = np.empty(nd)
-    xr = np.empty(nd)
-    xe = np.empty(nd)
-    xc = np.empty(nd)
-    while nfev < maxfev:
-        conv = True
-        for i in range(1, nd + 1):
-            for j in range(nd):
-                if not abs(sim[i, j] - sim[0, j]) <= xatol:
-                    conv = False
-            if not abs(fsim[0] - fsim[i]) <= fatol:
-                conv = False
-        if conv:
-            break
-        for j in range(nd):
-            acc = sim[0, j]
-            for i in range(1, nd):
-                acc += sim[i, j]
-            xbar[j] = acc / nd
-        for j in range(nd):
-            xr[j] = 2 * xbar[j] - sim[nd, j]
-        _clip(xr, lb, ub)
-        nfev += 1
-        fxr = _negll(y, xr, lam0, signed, d, m, dt)
-        doshrink = False
-        if fxr < fsim[0]:
-            for j in range(nd):
-                xe[j] = 3 * xbar[j] - 2 * sim[nd, j]
-            _clip(xe, lb, ub)
-            if nfev >= maxfev:  # scipy's _MaxFuncCallError: the iteration ends here
-                _sort_simplex(sim, fsim)
-                break
-            nfev += 1
-            fxe = _negll(y, xe, lam0, signed, d, m, dt)
-            if fxe < fxr:
-                sim[nd] = xe
-                fsim[nd] = fxe
-            else:
-                sim[nd] = xr
-                fsim[nd] = fxr
-        elif fxr < fsim[nd - 1]:
-            sim[nd] = xr
-            fsim[nd] = fxr
-        else:
-            outside = fxr < fsim[nd]  # outside contraction, else inside
-            if outside:
-                for j in range(nd):
-                    xc[j] = 1.5 * xbar[j] - 0.5 * sim[nd, j]
-            else:
-                for j in range(nd):
-                    xc[j] = 0.5 * xbar[j] + 0.5 * sim[nd, j]
-            _clip(xc, lb, ub)
-            if nfev >= maxfev:
-                _sort_simplex(sim, fsim)
-                break
-            nfev += 1
-            fxc = _negll(y, xc, lam0, signed, d, m, dt)
-            if fxc <= fxr if outside else fxc < fsim[nd]:
-                sim[nd] = xc
-                fsim[nd] = fxc
-            else:
-                doshrink = True
-        if doshrink:
-            for i in range(1, nd + 1):
-                for j in range(nd):
-                    sim[i, j] = sim[0, j] + 0.5 * (sim[i, j] - sim[0, j])
-                _clip(sim[i], lb, ub)
-                if nfev >= maxfev:
-                    break
-                nfev += 1
-                fsim[i] = _negll(y, sim[i], lam0, signed, d, m, dt)
-        _sort_simplex(sim, fsim)
-    return sim[0].copy(), fsim.min(), nfev, nfev >= maxfev
+    st = nm_state(sim, lb, ub, False, xatol, fatol, maxfev, NO_MAXITER)
+    while nm_ask(st, x):
+        nm_tell(st, _negll(y, x, lam0, signed, d, m, dt))
+    x_best, fun, nfev, flag = nm_result(st)
+    return x_best, fun, nfev, flag == 1
 
 
 #: the largest log-parameter whose exp() is a finite float (math.log(sys.float_info.max))
