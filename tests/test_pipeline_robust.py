@@ -88,8 +88,6 @@ def test_robust_run_recovers_alpha_and_reports_the_w_spread(platoon, analysed):
         dt_s=0.1,
         step_s=1.0,
         min_obs=30,
-        segments="none",
-        segment_params={},
     )
     assert list(rob.columns) == ROBUST_COLUMNS
     assert len(rob) == 4 and rob["valid"].all()

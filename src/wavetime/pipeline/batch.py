@@ -182,8 +182,6 @@ def _ou_robust(step: OuRobustStep, t: Mapping[str, pd.DataFrame], run: str, _: s
         step_s=step.step_s,
         min_obs=step.min_obs,
         smoothing_s=step.smoothing_s,
-        segments=step.segments,
-        segment_params=dict(step.segment_params),
     )
 
 

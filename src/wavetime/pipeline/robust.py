@@ -84,8 +84,6 @@ def robust_run(
     dt_s: float,
     step_s: float,
     min_obs: int,
-    segments: str,
-    segment_params: Mapping[str, Any],
     smoothing_s: float | str = "auto",
 ) -> pd.DataFrame:
     """The robust OU fit of every τ̃ series of one run, and its spread over the w interval.
@@ -95,18 +93,16 @@ def robust_run(
     wtt
         ``wave_travel_time/{run}.parquet`` (``time_s, follower, segment, tau_tilde_s, xi``).
     canon, newell
-        The run's canonical table and calibration (with ``w_low_mps, w_high_mps``), to
-        re-extract τ̃ at the ends of each pair's w interval with the same segments.
+        The run's canonical table and calibration (with ``w_low_mps, w_high_mps``), for τ̃
+        at the ends of each pair's w interval: the same rows of τ̃ at the other w
+        (:func:`_tau_at_w_ends`), not cut into segments again, so the segment settings
+        ``wtt`` was extracted with are not needed here.
     run, dt_s
         Run name and data step.
     step_s, min_obs, smoothing_s
         Passed to :func:`wavetime.stats.integrated_ou_mle` (``smoothing_s``: a known
         moving-average span of the positions, 0, or ``"auto"``). With ``"auto"`` the fits at
         the ends of the w interval use the span adopted at the pair's own w: only w moves.
-    segments, segment_params
-        Those ``wtt`` was extracted with (:func:`wavetime.pipeline.wave_travel_time_run`).
-        The series at the ends of the w interval are the same rows of τ̃ at the other w
-        (:func:`_tau_at_w_ends`), so they are not cut again.
 
     Returns
     -------
