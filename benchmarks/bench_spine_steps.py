@@ -95,7 +95,6 @@ def main() -> int:
             step_s=rob["step_s"],
             min_obs=rob["min_obs"],
             smoothing_s=rob.get("smoothing_s", "auto"),
-            **seg,
         )
         iv = rob["intervals_s"]
         timed("dt diagnostic", by_interval_run, wtt, run=run, dt_s=0.1, intervals_s=iv)
