@@ -100,7 +100,10 @@ def write_parquet(
     extra
         Further JSON-able provenance (e.g. counts of excluded series) stored in the key.
     """
-    table = pa.Table.from_pandas(df.reset_index(drop=True), preserve_index=False)
+    # nthreads=1: pyarrow otherwise starts a thread pool per call (two threads per table,
+    # even of 100 rows); the arrays are the same. 4.3 -> 1.8 ms CPU per small table, which
+    # is a third of an NGSIM ingest's CPU (one canonical table per pair; benchmarks/README.md)
+    table = pa.Table.from_pandas(df.reset_index(drop=True), preserve_index=False, nthreads=1)
     meta = {"version": __version__, "config_hash": config_hash(params)}
     if extra:
         meta.update(_jsonable(dict(extra)))

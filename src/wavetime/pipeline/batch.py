@@ -651,13 +651,20 @@ def _write_file_runs(
             f"{len(runs)}; expected the file unchanged since its pieces were listed "
             "(rerun Snakemake to list them again)"
         )
-    for run, dest in zip(runs, outputs, strict=True):
-        write_parquet(table(run), dest, params=reader, extra=extra)
+    # each run's table built once, for its canonical file and its batch's bundle (a bundle
+    # at a time: a 10^4-piece file's tables are not all held at once)
+    dest_of = dict(zip(runs, outputs, strict=True))
     rejected = extra.get("rejected")
     for dest, members in bundles.items():
-        frames = {r: table(r) for r in members}
+        frames: dict[str, pd.DataFrame] = {}
+        for r in members:
+            frames[r] = frames_r = table(r)
+            if r in dest_of:
+                write_parquet(frames_r, dest_of.pop(r), params=reader, extra=extra)
         meta, carried = dict(extra), []
         if rejected:  # the refused file's one run
             meta["rejected_by_run"] = dict.fromkeys(members, str(rejected))
             carried = [str(rejected)]
         write_batch_table(frames, dest, reader, carried, meta)
+    for run, dest in dest_of.items():  # runs in no bundle
+        write_parquet(table(run), dest, params=reader, extra=extra)
