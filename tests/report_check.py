@@ -145,8 +145,12 @@ def _driver(user_data_dir: str, timeout_s: float) -> Any:
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     service = Service(executable_path=shutil.which("chromedriver") or CHROMEDRIVER)
     drv = webdriver.Chrome(options=opts, service=service)
-    drv.set_page_load_timeout(timeout_s)
-    drv.set_script_timeout(timeout_s)
+    # the browser's own command timeouts never below 30 s: chromedriver applies the page-load
+    # timeout to every DevTools command too, and a busy machine's renderer can take over 1 s
+    # to answer one (a check with timeout_s=1 then failed on a CDP call, not on the page);
+    # how long the app may take to render is timeout_s, waited for by _wait/_settle
+    drv.set_page_load_timeout(max(timeout_s, 30.0))
+    drv.set_script_timeout(max(timeout_s, 30.0))
     return drv
 
 
