@@ -385,12 +385,14 @@ def stationarity_run(
     :func:`wavetime.stats.vasicek_mle` (``alpha, mu, sigma, t_*, valid, status``).
     """
     from ..stats import adf_test, vasicek_mle
+    from .robust import _series_of
 
     rows = []
-    for (follower, segment), g in wtt.groupby(["follower", "segment"], sort=True):
+    # the groupby(["follower", "segment"], sort=True) groups as numpy cuts (robust._series_of)
+    taus = _series_of(wtt, "tau_tilde_s")
+    for (follower, segment), xi in _series_of(wtt, "xi").items():
         # leading/trailing NaN (undefined tau~) are stripped by the stats functions; an
         # interior gap is reported in the status, never silently joined
-        xi = g["xi"].to_numpy()
         a = adf_test(
             xi,
             regression=adf.get("regression", "c"),
@@ -403,7 +405,7 @@ def stationarity_run(
             "run": run,
             "follower": int(follower),
             "segment": int(segment),
-            "n_undefined": int(g["tau_tilde_s"].isna().sum()),
+            "n_undefined": int(np.isnan(taus[(follower, segment)]).sum()),
         }
         out.update({f"adf_{k}" if k in _SHARED else k: x for k, x in row(a).items()})
         out.update({f"vasicek_{k}" if k in _SHARED else k: x for k, x in row(v).items()})
