@@ -16,7 +16,7 @@ import pandas as pd
 
 from ..meta import derive_seed
 from ..results import ADF_TABLE, NEWELL_TABLE, VASICEK_TABLE, WTT_TABLE, columns, row
-from ._shared import _run_of
+from ._shared import _run_of, _series_of
 
 SERIES_KEYS = ["run", "follower", "segment"]
 #: newell.parquet's columns (:data:`wavetime.results.NEWELL_TABLE`)
@@ -385,10 +385,9 @@ def stationarity_run(
     :func:`wavetime.stats.vasicek_mle` (``alpha, mu, sigma, t_*, valid, status``).
     """
     from ..stats import adf_test, vasicek_mle
-    from .robust import _series_of
 
     rows = []
-    # the groupby(["follower", "segment"], sort=True) groups as numpy cuts (robust._series_of)
+    # the groupby(["follower", "segment"], sort=True) groups as numpy cuts (_shared._series_of)
     taus = _series_of(wtt, "tau_tilde_s")
     for (follower, segment), xi in _series_of(wtt, "xi").items():
         # leading/trailing NaN (undefined tau~) are stripped by the stats functions; an

@@ -31,6 +31,7 @@ from ..results import (
     columns,
     row,
 )
+from ._shared import _series_of
 
 #: ou_robust.parquet's columns (:data:`wavetime.results.ROBUST_TABLE`)
 ROBUST_COLUMNS = columns(ROBUST_TABLE)
@@ -52,23 +53,6 @@ ADEQUACY_COLUMNS = columns(ADEQUACY_TABLE)
 
 def _empty(columns: Sequence[str]) -> pd.DataFrame:
     return pd.DataFrame({c: pd.Series([], dtype=object) for c in columns})
-
-
-def _series_of(wtt: pd.DataFrame, column: str) -> dict[tuple[int, int], np.ndarray]:
-    """``{(follower, segment): values of column}``, keys sorted, rows in table order.
-
-    What ``wtt.groupby(["follower", "segment"], sort=True)`` gives, without its cost (about
-    1.7 ms per call on a one-series table, three calls per pair in :func:`robust_run`):
-    a stable lexicographic sort and cuts where a key changes."""
-    fol = wtt["follower"].to_numpy()
-    seg = wtt["segment"].to_numpy()
-    if fol.size == 0:
-        return {}
-    order = np.lexsort((seg, fol))
-    fol, seg, val = fol[order], seg[order], wtt[column].to_numpy()[order]
-    cut = np.flatnonzero((fol[1:] != fol[:-1]) | (seg[1:] != seg[:-1])) + 1
-    starts, ends = np.r_[0, cut], np.r_[cut, fol.size]
-    return {(int(fol[a]), int(seg[a])): val[a:b] for a, b in zip(starts, ends, strict=True)}
 
 
 def _tau_series(wtt: pd.DataFrame) -> dict[tuple[int, int], np.ndarray]:
