@@ -90,6 +90,8 @@ for _ds in DATASETS:
                     f"{R}/logs/{_step}/{_ds}/batch_{_k}.log",
                 benchmark:
                     f"{R}/benchmarks/{_step}/{_ds}/batch_{_k}.tsv"
+                # the longest chain of work ahead first (wavetime.workflow.steps.STEP_PRIORITY)
+                priority: STEP_PRIORITY[_step]
                 conda:
                     "../../envs/environment.yaml"
                 resources:

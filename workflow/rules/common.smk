@@ -24,6 +24,7 @@ from wavetime.workflow.config import (
 from wavetime.workflow.discovery import discover_runs, multi_run, refused_runs, run_name
 from wavetime.workflow.steps import (
     BATCH_STEPS,
+    STEP_PRIORITY,
     adf_vasicek_step,
     batch_step_settings,
     newell_step,

@@ -17,6 +17,7 @@ from .settings import GA, Adf, ModelBounds, PredictionOptions, Segments, Setting
 
 __all__ = [
     "BATCH_STEPS",
+    "STEP_PRIORITY",
     "AdequacyStep",
     "AdfVasicekStep",
     "BatchStep",
@@ -243,6 +244,25 @@ def tau_models_dataset_step(s: Settings) -> TauModelsDatasetStep:
         seed=s.seed,
     )
 
+
+#: Snakemake ``priority`` of each step's jobs (rules ``{step}_<dataset>_<k>``, batch.smk): on
+#: few cores the ready job with the longest chain of work still ahead of it runs first
+#: (critical path first), so that the long steps of the last batch do not run alone at the
+#: end while a core idles. The chains, from the job CPU per NGSIM pair of
+#: ``bench_scaling.py --ngsim`` (ms): newell 14 → wave_travel_time 6 → tau_models 31 →
+#: tau_models_steps 15, beside ou_robust 16, adf_vasicek 10, adequacy and ou_by_interval (a
+#: few each). Only the order in which ready jobs start changes: what runs, and every output,
+#: is the same (benchmarks/README.md has the wall time before and after).
+STEP_PRIORITY: dict[str, int] = {
+    "newell": 6,
+    "wave_travel_time": 5,
+    "tau_models": 4,
+    "ou_robust": 3,
+    "tau_models_steps": 2,
+    "adf_vasicek": 1,
+    "adequacy": 1,
+    "ou_by_interval": 1,
+}
 
 BATCH_STEPS: dict[str, BatchStep] = {
     "newell": BatchStep(("canonical",), lambda s, d: newell_step(s)),
