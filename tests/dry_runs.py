@@ -7,14 +7,19 @@ the rest. :func:`dry_runs` starts one process (``python tests/dry_runs.py``) tha
 ``snakemake.cli`` and then forks one child per command line, ``jobs`` at a time. Each child
 changes to the work directory, sends its stdout and stderr to files and calls
 ``snakemake.cli.main(argv)``, the entry point of the ``snakemake`` executable, and exits
-through it as that executable does: each dry run parses the Snakefile, validates its config
-and builds its DAG afresh, in a process of its own, from the same imported but otherwise
-untouched state (nothing of the workflow is imported before the fork).
+with its exit code: each dry run parses the Snakefile, validates its config and builds its
+DAG afresh, in a process of its own, from the same imported but otherwise untouched state
+(nothing of the workflow is imported before the fork). A child runs the exit handlers and
+flushes its logs and streams, then leaves by ``os._exit``: the interpreter's teardown of
+the forked image cost twice the dry run itself (about 0.3 s of CPU a dry run, not 1.1 s).
 """
 
 from __future__ import annotations
 
+import atexit
+import gc
 import json
+import logging
 import os
 import subprocess
 import sys
@@ -62,8 +67,23 @@ def _child(workdir: str, out: Path, i: int, argv: list[str]) -> None:
     sys.argv = ["snakemake", *argv]
     from snakemake.cli import main
 
-    main(argv)  # exits (sys.exit) as the snakemake executable does
-    sys.exit(0)
+    try:
+        main(argv)  # exits (sys.exit) as the snakemake executable does
+        code: object = 0
+    except SystemExit as e:
+        code = e.code
+    if not isinstance(code, int):  # sys.exit(None) is 0; sys.exit("text") prints it, is 1
+        if code is not None:
+            print(code, file=sys.stderr)
+        code = 0 if code is None else 1
+    # then the exit handlers, the log handlers and the streams, and out: the interpreter's
+    # teardown of the forked image (every module freed, ~0.7 s of CPU a dry run, more than
+    # the dry run itself) is skipped (os._exit)
+    atexit._run_exitfuncs()
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 def _warm() -> None:
@@ -81,6 +101,7 @@ def _warm() -> None:
         "snakemake.persistence",
         "snakemake.scheduling.job_scheduler",
         "smart_open",  # read by Snakemake's source cache, on the first include
+        "jsonschema",  # the Snakefile's config validation (wavetime.workflow.config)
         "wavetime.errors",
         "wavetime.workflow",
         "wavetime.workflow.batching",
@@ -93,6 +114,9 @@ def _warm() -> None:
 
 def _run_all(workdir: str, out: Path, jobs: int) -> None:
     _warm()
+    # the warm image's objects out of the garbage collector's reach: a child's collections
+    # neither walk nor touch (copy) them
+    gc.freeze()
     argvs = json.loads((out / "argvs.json").read_text())
     todo = list(enumerate(argvs))
     running: dict[int, tuple[int, float]] = {}  # pid -> (index, start)
