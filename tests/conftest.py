@@ -75,6 +75,25 @@ def one_core_run(tmp_path_factory, request):
     return run
 
 
+#: Settings, on top of config/smoke.yaml, for the tests that run the *default target* on a
+#: user's data set only to show that it completes (tests/test_ngsim_dag.py,
+#: tests/test_user_data_dag.py): the steps whose outputs those tests read nothing of beyond
+#: "they were made" at their smallest. The shared smoke run (``smoke_run``) makes them at the
+#: smoke sizes and tests/test_workflow.py, tests/test_reruns.py check them there.
+#: ``sensitivity``: one scaled w (the smoke run's BIC variant stays), no position noise (six
+#: variants per run -> two); ``trajectory_calibration``: R = 2 (each run's job simulates R
+#: platoons per GA evaluation); ``sqrt_n`` (Fig. 9) and ``bottleneck`` (Fig. 11): shorter and
+#: fewer simulations (data-free: the same figures as the smoke run's at other sizes).
+#: The platoon calibration (Table 3, Fig. 10), the SSA fit (Fig. 14) and Tables 1-2, which
+#: the tests do read, keep the smoke settings.
+UNASSERTED_SMALL: dict = {
+    "sensitivity": {"w_scales": [0.8], "position_noise_m": []},
+    "trajectory_calibration": {"n_runs": 2},
+    "sqrt_n": {"n_followers": 4, "duration_s": 100.0, "warmup_s": 25.0, "n_runs": 2},
+    "bottleneck": {"duration_s": 60.0},
+}
+
+
 @pytest.fixture(scope="session")
 def raw_dir() -> Path:
     """The shipped raw data folder (``data/raw``)."""

@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from conftest import UNASSERTED_SMALL
 from test_workflow import REPO, _snakemake, make_workdir
 
 from wavetime.synthetic_ngsim import synthetic_ngsim, write_ngsim
@@ -169,7 +170,9 @@ def test_default_target_with_a_faulty_file_excluded(tmp_path):
     under ``on_bad_input: exclude``: the default target (every table and figure) completes.
     The fault costs only the row (the pieces that touch it), counted in the summary by its
     reason; Figs. 4-7 say that no 60 s window exists (the pieces last 30-60 s); Fig. 10
-    shows 4 of the set's runs."""
+    shows 4 of the set's runs. The steps it reads nothing of (sensitivity, Figs. 9, 11-13)
+    run at their smallest (tests/conftest.py: UNASSERTED_SMALL; the smoke run makes them at
+    the smoke sizes)."""
     wd = make_workdir(tmp_path / "wd")
     folder = wd / "data" / "ngsim"
     folder.mkdir(parents=True)
@@ -194,6 +197,7 @@ def test_default_target_with_a_faulty_file_excluded(tmp_path):
             },
         },
         "tables": {"table1": ["ngsim"], "table2": []},
+        **UNASSERTED_SMALL,
     }
     (wd / "my.yaml").write_text(yaml.safe_dump(cfg))
     cmd = [*_snakemake(), "-c2", "--configfile", "config/smoke.yaml", "my.yaml"]

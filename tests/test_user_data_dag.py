@@ -19,7 +19,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
-from conftest import _openacc_text
+from conftest import UNASSERTED_SMALL, _openacc_text
 from test_ngsim_exports import FAULTS, HOURS_3_MS, _fault, _pieces, _write
 from test_workflow import _snakemake, make_workdir
 
@@ -130,6 +130,10 @@ def test_a_gnss_platoon_with_one_vehicles_dropout_is_cut_not_refused(tmp_path):
 def test_default_target_on_an_ngsim_export_with_a_stationary_pair_finishes_with_notes(
     tmp_path,
 ):
+    """The default target completes and says why it left out the stationary piece and why
+    no run serves eq. 27. The steps it reads nothing of (sensitivity, Figs. 9, 11-13) run at
+    their smallest (tests/conftest.py: UNASSERTED_SMALL; the smoke run makes them at the
+    smoke sizes)."""
     work = make_workdir(tmp_path / "wd")
     folder = work / "data" / "ngsim"
     folder.mkdir(parents=True)
@@ -155,6 +159,7 @@ def test_default_target_on_an_ngsim_export_with_a_stationary_pair_finishes_with_
         {"ngsim": ds},
         tables={"table1": ["ngsim"], "table2": []},
         platoon_calibration={"window_start_s": 90.0},
+        **UNASSERTED_SMALL,
     )
     proc = _run(work, "--configfile", "config/smoke.yaml", cfg)
     out = proc.stdout + proc.stderr
@@ -206,6 +211,10 @@ def _gnss_drive(path: Path, seed: int, n_cars: int = 3, duration_s: float = 150.
 
 
 def test_the_readme_exports_example_runs_the_default_target_first_time(tmp_path):
+    """The README's exports example, its YAML block exactly as printed, on the smoke settings,
+    and the steps the test reads nothing of (sensitivity, Figs. 9, 11-13) at their smallest
+    (a third config file, ``small.yaml``: tests/conftest.py UNASSERTED_SMALL; the smoke run
+    makes them at the smoke sizes)."""
     block, command = _readme_exports_block()
     work = make_workdir(tmp_path / "wd")
     (work / "exports.yaml").write_text(block)  # exactly as printed
@@ -226,9 +235,10 @@ def test_the_readme_exports_example_runs_the_default_target_first_time(tmp_path)
     _write(pd.concat(both, ignore_index=True), downloads / "NGSIM_Vehicle_Trajectories.csv")
     for k in (1, 2):
         _gnss_drive(drives / f"drive{k}.csv", seed=k)
-    # the README's command, on the smoke settings (a small GA: the test's only change)
+    # the README's command on the smoke settings (a small GA) and small.yaml: the test's changes
+    (work / "small.yaml").write_text(yaml.safe_dump(UNASSERTED_SMALL))
     args = command.split()[2:]  # _run gives -c2
-    args = ["--configfile", "config/smoke.yaml", *args[1:]]
+    args = ["--configfile", "config/smoke.yaml", *args[1:], "small.yaml"]
     proc = _run(work, *args)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]
