@@ -106,6 +106,8 @@ tau_models:
   speed: true                # also each member with the follower's speed as a regressor
   n_boot: 2000               # bootstrap of the which-process medians (series resampled)
   variogram_boot: 100        # parametric-bootstrap replicates of the model semivariograms
+  pooled_boot: 99            # bootstrap replicates of the pooled iou-vs-ouf test (0: AICc)
+  pooled_boot_max_work: 5000000  # its budget: replicates x samples of a group
 
 # Tables 1-2: which datasets each table pools
 tables:

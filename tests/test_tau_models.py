@@ -17,6 +17,7 @@ from wavetime.synthetic import synthetic_platoon
 from wavetime.tau_models import (
     TAU_MODELS_TABLE,
     MemberFit,
+    PooledFit,
     columns,
     compare_series,
     critical_value,
@@ -392,3 +393,117 @@ def test_auto_smoothing_detects_a_2s_average():
     ouf = [next(f for f in compare_series(t, 0.1) if f.model == "ouf") for t, _ in data]
     assert all(f.smoothing_s == pytest.approx(2.0) for f in ouf)
     assert abs(np.median([f.alpha for f in ouf]) / OUF["alpha"] - 1) < 0.3
+
+
+# --- the pooled boundary test: a parametric bootstrap of the pooled LR ------------------------
+
+
+def _iou_group(n_series, n, seed, *, noise=3e-4, mu_sd=0.002):
+    """A group from the paper's model (α 0.5, σ 0.012, κ = 0) with its own drift per series
+    and 5 mm-like white error on τ̃, prepared at a 1 s step (no smoothing)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n_series):
+        y, _ = simulate_member("iou", (0.5,), 0.012, 1.0, n, rng, mu=mu_sd * rng.standard_normal())
+        out.append(prepare_series(y[0] + noise * rng.standard_normal(n), 1.0, 1.0)[0])
+    return out
+
+
+def test_pooled_loglik_is_the_sum_of_the_series_likelihoods():
+    """The compiled summed likelihood at the pooled optimum = Σ of each series' exact
+    likelihood (likelihood.increment_loglik, its own drift by GLS) at the shared parameters,
+    with and without a moving average (paper's-model series for iou, OUF ones for ouf: at
+    ouf's κ → 0 the likelihood is too ill-conditioned for a 1e-6 comparison)."""
+    from wavetime.tau_models.fit import _design
+    from wavetime.tau_models.pooled import pooled_fit
+
+    rng = np.random.default_rng(11)
+    kern = np.ones(11) / 11
+    for model, r0, sig in (("iou", (0.5,), 0.012), ("ouf", (0.04, 0.58), 0.03)):
+        fine = simulate_member(model, r0, sig, 0.1, 1200, rng, n_series=5)[0]
+        group = [
+            prepare_series(p[::10] + 3e-4 * rng.standard_normal(120), 1.0, 1.0)[0] for p in fine[:3]
+        ]
+        group += [
+            prepare_series(np.convolve(p, kern, mode="same")[5:-5], 0.1, 1.0, None, 1.0)[0]
+            for p in fine[3:]
+        ]
+        f = pooled_fit(group, model, intervals=False)
+        noise_var = math.copysign(f.noise_s**2, f.noise_s)
+        r = (f.alpha,) if model == "iou" else (f.alpha * f.kappa, f.alpha + f.kappa)
+        if model == "ouf" and math.isfinite(f.period_s):  # complex roots: ζ ± iω
+            r = (f.alpha**2 + (2 * math.pi / f.period_s) ** 2, 2 * f.alpha)
+        total = sum(
+            increment_loglik(
+                model,
+                r,
+                f.sigma,
+                noise_var,
+                np.diff(s.y),
+                _design(s, model, False),
+                s.step_s,
+                s.smooth,
+            )
+            for s in group
+        )
+        assert f.loglik == pytest.approx(total, abs=1e-6), model
+
+
+def test_bootstrap_draws_are_the_fitted_pooled_iou():
+    """The replicates have each series' length and smoothing, its profiled drift as the mean
+    increment and the fitted model's increment autocovariances at lags 0 - 2 (the kernel's γ:
+    an independent check of the path simulator + moving average + white error; a 1 s average
+    moves γ(0) by 7 %, an error of 3 ms by 15 %; measured within 1.9 % at 1000 replicates)."""
+    from wavetime.tau_models.pooled import drifts
+    from wavetime.tau_models.pooled_boot import simulate_iou_group
+
+    rng = np.random.default_rng(3)
+    y = simulate_member("iou", (0.5,), 0.012, 0.1, 1500, rng, mu=0.004)[0][0]
+    smooth = prepare_series(y, 0.1, 1.0, None, 1.0)[0]
+    plain = _iou_group(1, 150, 8)[0]
+    # a white error, and a negative error variance (no white error has it: exact increments)
+    for noise in (3e-3, -1e-3):
+        fit = PooledFit(model="iou", alpha=0.5, sigma=0.012, noise_s=noise, step_s=1.0)
+        reps = simulate_iou_group([smooth, plain], fit, 1000, 4)
+        mus = drifts([smooth, plain], fit)
+        lam = math.copysign(noise**2, noise) / 0.012**2
+        for i, s in enumerate((smooth, plain)):
+            x = np.array([np.diff(r[i].y) for r in reps])
+            assert reps[0][i].y.size == s.y.size and reps[0][i].smooth == s.smooth
+            g = 0.012**2 * K.increment_gammas(0, 0.5, 0.0, lam, 1.0, 0.1, s.smooth[0], 3)
+            xc = x - x.mean()
+            got = [np.mean(xc[:, h:] * xc[:, : xc.shape[1] - h]) for h in range(3)]
+            np.testing.assert_allclose(got, g, rtol=0.035, err_msg=f"{noise} {i}")
+            g0 = g[0]
+            # the mean increment of one replicate has sd ≈ (σ/α)/√T (ξ's long-run variance)
+            sd = 0.012 / 0.5 / math.sqrt(s.duration_s * len(reps))
+            assert abs(x.mean() - mus[i]) < 4 * sd, (x.mean(), mus[i], sd)
+
+
+def test_pooled_rule_budget_and_determinism():
+    """Same seed, same rows; the budget and ``reps = 0`` fall back to AICc and say so; a
+    group whose LR is far inside its null law stops early (p ≥ 0.05 certain)."""
+    group = _iou_group(4, 100, 21)
+    a = pooled_compare(group, reps=20, seed=7)
+    assert to_frame(a, PooledFit).equals(
+        to_frame(pooled_compare(group, reps=20, seed=7), PooledFit)
+    )
+    assert sum(f.selected for f in a) == 1
+    assert len({(f.lr, f.lr_p, f.lr_boot, f.rule) for f in a}) == 1  # the group's test
+    t = a[0]
+    assert t.lr == pytest.approx(2 * (a[2].loglik - a[0].loglik))
+    assert 0 < t.lr_boot <= 20 and t.rule.startswith("bootstrap")
+    if t.lr_boot < 20:  # stopped at h = ⌈0.05·20⌉ = 1 exceedance: p = 1/l
+        assert t.lr_p == pytest.approx(1 / t.lr_boot) and "stopped early" in t.rule
+    else:
+        assert t.lr_p == pytest.approx(1 / 21)  # no replicate reached LR
+    over = pooled_compare(group, reps=20, seed=7, max_work=19 * 400)
+    off = pooled_compare(group, reps=0)
+    for rows in (over, off):
+        assert all(f.lr_boot == 0 and math.isnan(f.lr_p) for f in rows)
+        assert all(f.rule.startswith("aicc") for f in rows)
+        valid = [f for f in rows if f.valid]
+        assert next(f for f in rows if f.selected) == min(valid, key=lambda f: f.aicc)
+    assert "over budget" in over[0].rule and "pooled_boot = 0" in off[0].rule
+    cut = pooled_compare(group, reps=40, seed=7, max_work=25 * 400)
+    assert cut[0].lr_boot <= 25 and ("cut to 25" in cut[0].rule or "stopped" in cut[0].rule)

@@ -478,6 +478,16 @@ def _pooled_type() -> type:
     for name in _POOLED_SHARED:
         f = shared[name]
         specs.append((name, f.type, field(default=f.default, metadata=f.metadata)))
+    specs += [
+        (
+            "lr",
+            float,
+            _c("", "the group's 2(loglik_ouf - loglik_iou): the kappa = 0 boundary test"),
+        ),
+        ("lr_p", float, _c("", "parametric-bootstrap p-value of lr under pooled iou (NaN: none)")),
+        ("lr_boot", int, _c("", "bootstrap replicates used (0: no bootstrap)", 0)),
+        ("rule", str, _c("", "how 'selected' was decided (bootstrap test or AICc, and why)", "")),
+    ]
     doc = "One member fitted to a group of series sharing rates, σ and the error (summed loglik)."
     return dataclasses.make_dataclass(
         "TauPooledFit", specs, bases=(_Replace,), frozen=True, namespace={"__doc__": doc}
@@ -486,7 +496,8 @@ def _pooled_type() -> type:
 
 #: A pooled fit (:func:`wavetime.tau_models.pooled.pooled_fit`): ``group, n_series`` and the
 #: columns :data:`_POOLED_SHARED` of :class:`TauModelFit` (``n_obs``: all samples; ``n_params``:
-#: shared parameters + one drift per series for ``iou``).
+#: shared parameters + one drift per series for ``iou``), then the group's κ = 0 test
+#: (``lr, lr_p, lr_boot``: :mod:`wavetime.tau_models.pooled_boot`) and the ``rule`` applied.
 TauPooledFit: Any = _pooled_type()
 
 

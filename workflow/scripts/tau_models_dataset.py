@@ -29,6 +29,8 @@ with user_errors(snakemake.log[0]):
         n_boot=st.n_boot,
         variogram_boot=st.variogram_boot,
         seed=st.seed,
+        pooled_boot=st.pooled_boot,
+        pooled_boot_max_work=st.pooled_boot_max_work,
     )
     meta = {"units": units(TAU_MODELS_TABLE)}
     for name in ("which", "pooled", "variogram", "steps"):

@@ -249,10 +249,16 @@ def pooled_dataset(
     dt_s: float,
     step_s: float,
     group: str,
+    reps: int = 99,
+    seed: int = 0,
+    max_work: int = 5_000_000,
 ) -> pd.DataFrame:
-    """The pooled fits of a data set's series (each with its adopted smoothing span)."""
+    """The pooled fits of a data set's series (each with its adopted smoothing span), chosen
+    across κ = 0 by the parametric bootstrap of :mod:`wavetime.tau_models.pooled_boot`
+    (``reps`` replicates drawn from ``seed``, at most ``max_work`` replicates × samples)."""
     prepared, _ = _prepared(series, fits, dt_s=dt_s, step_s=step_s)
-    return to_frame(pooled_compare(prepared, group=group), PooledFit)
+    rows = pooled_compare(prepared, group=group, reps=reps, seed=seed, max_work=max_work)
+    return to_frame(rows, PooledFit)
 
 
 def variogram_dataset(
@@ -400,12 +406,27 @@ def tau_models_dataset(
     n_boot: int,
     variogram_boot: int,
     seed: int,
+    pooled_boot: int = 99,
+    pooled_boot_max_work: int = 5_000_000,
 ) -> dict[str, pd.DataFrame]:
     """The data-set tables of the comparison: ``which`` (:func:`which_process_table`, with the
-    pooled fits), ``pooled``, ``variogram`` (:func:`variogram_dataset`) and ``steps``
+    pooled fits), ``pooled`` (:func:`pooled_dataset`: ``pooled_boot`` replicates of the κ = 0
+    test, seeded by ``derive_seed(seed, "tau_pooled", dataset)``, within
+    ``pooled_boot_max_work``), ``variogram`` (:func:`variogram_dataset`) and ``steps``
     (:func:`step_invariance_table`). ``series``: the data set's τ̃ by (run, follower, segment)."""
+    from ..meta import derive_seed
+
     objs = fits_from_frame(fits)
-    pooled = pooled_dataset(series, objs, dt_s=dt_s, step_s=step_s, group=dataset)
+    pooled = pooled_dataset(
+        series,
+        objs,
+        dt_s=dt_s,
+        step_s=step_s,
+        group=dataset,
+        reps=pooled_boot,
+        seed=derive_seed(seed, "tau_pooled", dataset),
+        max_work=pooled_boot_max_work,
+    )
     return {
         "which": which_process_table(fits, pooled, dataset=dataset, n_boot=n_boot, seed=seed),
         "pooled": pooled,

@@ -4,22 +4,38 @@ What one short series cannot identify (two rates from a 30 - 60 s NGSIM piece) a
 the rates, σ and the error variance are shared, the log-likelihoods of the series'
 increments are summed (series are independent), σ² is profiled over all increments and
 ``iou``'s drift μ is profiled per series (counted in ``n_params``). Scipy's Nelder-Mead on the
-summed concentrated likelihood (a Python loop over series: a pooled fit runs once per group).
+summed concentrated likelihood.
 The intervals come from the observed information as for one series
-(:mod:`wavetime.tau_models.fit`). ``selected`` is by AICc among the valid pooled members; the
-unit-root critical values are tabulated for one series, not for a sum, so the pooled choice
-across the boundary is the AICc one and the LR is reported beside it.
+(:mod:`wavetime.tau_models.fit`).
+
+Selection (``pooled_compare``), as per series but with the boundary test of the group: (1)
+``iou`` against ``ouf`` (κ = 0, a unit root of τ̃) by a parametric bootstrap of the pooled
+LR = 2(ℓ_ouf − ℓ_iou) under the fitted pooled ``iou`` (:mod:`.pooled_boot`): ``ouf``
+survives only if p < 0.05 (the per-series critical values do not apply to a sum: with one
+drift per series in ``iou`` the null law of LR moves with the number of series); (2) AICc
+among the survivor and ``ou``, valid fits first. Where the bootstrap is off
+(``reps = 0``) or over its budget, plain AICc among the valid fits, and ``rule`` says so.
+
+Speed: the summed likelihood is one compiled call (:func:`_summed`: the series' banded sums
+and each series' drift in one loop), scipy's Nelder-Mead around it (its Python overhead is
+small next to a group's likelihood); the same arithmetic as the former Python loop, so the
+fits are unchanged to the bit, and ≈ 30 % faster (ZalaZone's three fits 1.67 → 1.11 s CPU),
+which the bootstrap's replicates need.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from ..stats.integrated_ou import _num_hessian
+from . import _kernels
+from .family import MEMBERS
 from .fit import (
     Series,
     _bounds,
@@ -32,7 +48,7 @@ from .fit import (
     _wald,
     rate_fields,
 )
-from .likelihood import _gls, sums
+from .likelihood import _gls, bandwidth, sums
 from .results import PooledFit
 
 __all__ = ["pooled_fit", "pooled_compare"]
@@ -40,26 +56,100 @@ __all__ = ["pooled_fit", "pooled_compare"]
 _LOG_2PI = math.log(2.0 * math.pi)
 
 
-def _pooled_parts(
-    series: Sequence[Series], base: str, r: tuple[float, ...], lam: float, data: list
-) -> tuple[float, float, int] | None:
-    """(Σ log d, Σ RSS, N) over the series at (rates, λ); None if any is not PD."""
-    s_log, rss, n = 0.0, 0.0, 0
-    for s, (x, xmat) in zip(series, data, strict=True):
-        s_logd, s_ww, s_xw, s_xx = sums(base, r, lam, (x, xmat), step_s=s.step_s, smooth=s.smooth)
+@dataclass(frozen=True)
+class _Group:
+    """A group's increments and designs of one base member, concatenated for the compiled
+    summed likelihood (series i is rows ``bounds[i]:bounds[i + 1]``)."""
+
+    kind: int
+    x: np.ndarray
+    xmat: np.ndarray
+    bounds: np.ndarray
+    step: np.ndarray
+    dt: np.ndarray
+    m: np.ndarray
+    h0: np.ndarray
+
+
+def _group(series: Sequence[Series], base: str) -> _Group:
+    xs = [np.diff(s.y) for s in series]
+    return _Group(
+        kind=MEMBERS[base],
+        x=np.ascontiguousarray(np.concatenate(xs)),
+        xmat=np.ascontiguousarray(np.concatenate([_design(s, base, False) for s in series])),
+        bounds=np.concatenate([[0], np.cumsum([x.size for x in xs])]).astype(np.int64),
+        step=np.array([s.step_s for s in series], dtype=np.float64),
+        dt=np.array([float(s.smooth[1]) for s in series], dtype=np.float64),
+        m=np.array([int(s.smooth[0]) for s in series], dtype=np.int64),
+        h0=np.array([bandwidth(base, s.smooth, s.step_s)[0] for s in series], dtype=np.int64),
+    )
+
+
+@njit(cache=True)
+def _summed(kind, r1, r2, lam, x, xmat, bounds, step, dt, m, h0):  # pragma: no cover - numba
+    """(Σ log d, Σ RSS, N, ok) over the series at (rates, λ): :func:`_kernels.sums_at` per
+    series, the drift (k <= 1 column) profiled per series as ``likelihood._gls`` does."""
+    s_log = 0.0
+    rss = 0.0
+    for i in range(bounds.size - 1):
+        a = bounds[i]
+        b = bounds[i + 1]
+        s_logd, s_ww, s_xw, s_xx = _kernels.sums_at(
+            kind, r1, r2, lam, x[a:b], xmat[a:b], step[i], dt[i], m[i], h0[i]
+        )
         if not math.isfinite(s_logd):
-            return None
-        try:
-            red = _gls(s_xw, s_xx)[1]
-        except np.linalg.LinAlgError:
-            return None
+            return math.nan, math.nan, x.size, False
+        red = 0.0
+        if s_xw.size == 1:
+            if s_xx[0, 0] == 0.0:  # singular: np.linalg.inv raises
+                return math.nan, math.nan, x.size, False
+            inv = 1.0 / s_xx[0, 0]
+            red = s_xw[0] * (inv * s_xw[0])
         s_log += s_logd
         rss += s_ww - red
-        n += x.size
-    return s_log, rss, n
+    return s_log, rss, x.size, True
 
 
-def pooled_fit(series: Sequence[Series], model: str, *, group: str = "") -> PooledFit:
+def _pooled_parts(grp: _Group, r: tuple[float, ...], lam: float) -> tuple[float, float, int] | None:
+    """(Σ log d, Σ RSS, N) over the series at (rates, λ); None if any is not PD."""
+    r2 = float(r[1]) if len(r) > 1 else 0.0
+    s_log, rss, n, ok = _summed(
+        grp.kind,
+        float(r[0]),
+        r2,
+        float(lam),
+        grp.x,
+        grp.xmat,
+        grp.bounds,
+        grp.step,
+        grp.dt,
+        grp.m,
+        grp.h0,
+    )
+    return (float(s_log), float(rss), int(n)) if ok else None
+
+
+def drifts(series: Sequence[Series], fit: PooledFit) -> np.ndarray:
+    """Each series' drift μ̂ (ξ's mean) profiled at a pooled ``iou`` fit's rate and error."""
+    lam = math.copysign(fit.noise_s**2, fit.noise_s) / fit.sigma**2
+    out = np.empty(len(series))
+    for i, s in enumerate(series):
+        x = np.ascontiguousarray(np.diff(s.y))
+        s_xw, s_xx = sums(
+            "iou",
+            (fit.alpha,),
+            lam,
+            (x, _design(s, "iou", False)),
+            step_s=s.step_s,
+            smooth=s.smooth,
+        )[2:]
+        out[i] = float(_gls(s_xw, s_xx)[0][0])
+    return out
+
+
+def pooled_fit(
+    series: Sequence[Series], model: str, *, group: str = "", intervals: bool = True
+) -> PooledFit:
     """Fit one plain member (``iou``, ``ou``, ``ouf``) to a group of series (module docstring).
 
     Parameters
@@ -70,6 +160,9 @@ def pooled_fit(series: Sequence[Series], model: str, *, group: str = "") -> Pool
         The member.
     group
         Label of the group (data set).
+    intervals
+        False: the optimum only (no information, no validity: status "ok (no intervals)"),
+        as the bootstrap's replicates need it.
     """
     from scipy.optimize import minimize
 
@@ -79,12 +172,12 @@ def pooled_fit(series: Sequence[Series], model: str, *, group: str = "") -> Pool
         return out.replace(status="no series")
     d = series[0].step_s
     lam0 = _lam0(base, d)
-    data = [(np.ascontiguousarray(np.diff(s.y)), _design(s, base, False)) for s in series]
+    grp = _group(series, base)
     n_means = len(series) if base == "iou" else 0
     k_par = {"iou": 3, "ou": 3, "ouf": 4}[base] + n_means
 
     def negll(th: np.ndarray) -> float:
-        parts = _pooled_parts(series, base, _rates(base, th), lam0 * math.sinh(th[-1]), data)
+        parts = _pooled_parts(grp, _rates(base, th), lam0 * math.sinh(th[-1]))
         if parts is None or not parts[1] > 0:
             return 1e300
         s_log, rss, n = parts
@@ -98,7 +191,7 @@ def pooled_fit(series: Sequence[Series], model: str, *, group: str = "") -> Pool
         bounds=_bounds(base),
         options={"xatol": 1e-5, "fatol": 1e-7, "maxfev": 4000},
     )
-    parts = _pooled_parts(series, base, _rates(base, res.x), lam0 * math.sinh(res.x[-1]), data)
+    parts = _pooled_parts(grp, _rates(base, res.x), lam0 * math.sinh(res.x[-1]))
     if parts is None or not res.fun < 1e299:
         return out.replace(status="optimizer failed")
     s_log, rss, n = parts
@@ -118,12 +211,14 @@ def pooled_fit(series: Sequence[Series], model: str, *, group: str = "") -> Pool
     fields.update(rate_fields(base, rates, math.sqrt(sig2)))
     fields.pop("a0", None)
     fields.pop("a1", None)
+    if not intervals:
+        return out.replace(**fields, status="ok (no intervals)")
     chart, back = _report_chart(base, rates)
     k = chart.size
 
     def ll_full(c: np.ndarray) -> float:
         s2 = math.exp(2 * c[k])
-        parts = _pooled_parts(series, base, back(c[:k]), lam0 * math.sinh(c[k + 1]), data)
+        parts = _pooled_parts(grp, back(c[:k]), lam0 * math.sinh(c[k + 1]))
         if parts is None:
             return -math.inf
         return -0.5 * (parts[2] * _LOG_2PI + parts[0] + parts[2] * math.log(s2) + parts[1] / s2)
@@ -150,10 +245,50 @@ def pooled_fit(series: Sequence[Series], model: str, *, group: str = "") -> Pool
     return fit.replace(**_validity(fit, names, dur, status))
 
 
-def pooled_compare(series: Sequence[Series], *, group: str = "") -> list[PooledFit]:
-    """:func:`pooled_fit` of ``iou``, ``ou``, ``ouf``; ``selected`` by AICc among valid fits."""
+def pooled_compare(
+    series: Sequence[Series],
+    *,
+    group: str = "",
+    reps: int = 99,
+    seed: int = 0,
+    max_work: int = 5_000_000,
+    level: float = 0.05,
+) -> list[PooledFit]:
+    """:func:`pooled_fit` of ``iou``, ``ou``, ``ouf`` and the selection (module docstring).
+
+    Parameters
+    ----------
+    series
+        The group's prepared series.
+    group
+        Label of the group.
+    reps, seed, max_work
+        The bootstrap of the κ = 0 test (:func:`wavetime.tau_models.pooled_boot.boundary_test`):
+        replicates B (0: plain AICc), the seed of their draws, the budget (replicates ×
+        samples; above it fewer replicates, below 20 of them plain AICc).
+    level
+        The test's level (the per-series rule's 5 %).
+
+    Returns
+    -------
+    list of PooledFit
+        ``iou, ou, ouf``, exactly one ``selected``; each row carries the group's test
+        (``lr, lr_p, lr_boot, rule``).
+    """
+    from .pooled_boot import boundary_test
 
     fits = [pooled_fit(series, m, group=group) for m in ("iou", "ou", "ouf")]
-    pool = [f for f in fits if f.valid] or [f for f in fits if math.isfinite(f.loglik)]
+    by = {f.model: f for f in fits}
+    test = boundary_test(
+        series, by["iou"], by["ouf"], reps=reps, seed=seed, max_work=max_work, level=level
+    )
+    if math.isfinite(test.p_value):
+        keep = [by["ouf" if test.p_value < level else "iou"], by["ou"]]
+        pool = [f for f in keep if f.valid] or [f for f in keep if math.isfinite(f.loglik)]
+        rule = test.rule + f": {'ouf' if test.p_value < level else 'iou'} kept, then AICc with ou"
+    else:
+        pool = [f for f in fits if f.valid] or [f for f in fits if math.isfinite(f.loglik)]
+        rule = test.rule + ": AICc among the valid fits"
     win = min(pool, key=lambda f: f.aicc).model if pool else "iou"
-    return [f.replace(selected=f.model == win) for f in fits]
+    extra = {"lr": test.lr, "lr_p": test.p_value, "lr_boot": test.reps, "rule": rule}
+    return [f.replace(selected=f.model == win, **extra) for f in fits]

@@ -323,6 +323,8 @@ class TauModels:
     speed: bool = True
     n_boot: int = 2000
     variogram_boot: int = 100
+    pooled_boot: int = 99
+    pooled_boot_max_work: int = 5_000_000
 
 
 # ----------------------------------------------------------------------- tables, figures

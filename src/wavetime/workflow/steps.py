@@ -232,6 +232,8 @@ class TauModelsDatasetStep:
     n_boot: int
     variogram_boot: int
     seed: int
+    pooled_boot: int
+    pooled_boot_max_work: int
 
 
 def tau_models_dataset_step(s: Settings) -> TauModelsDatasetStep:
@@ -242,6 +244,8 @@ def tau_models_dataset_step(s: Settings) -> TauModelsDatasetStep:
         n_boot=t.n_boot,
         variogram_boot=t.variogram_boot,
         seed=s.seed,
+        pooled_boot=t.pooled_boot,
+        pooled_boot_max_work=t.pooled_boot_max_work,
     )
 
 
