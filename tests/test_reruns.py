@@ -437,6 +437,8 @@ KEYS: dict[str, Change | Skip] = {
     "tau_models.speed": Change(False, ("tau_models/*",)),
     "tau_models.n_boot": Change(300, ("tau_models_dataset/*",)),
     "tau_models.variogram_boot": Change(30, ("tau_models_dataset/*",)),
+    "tau_models.pooled_boot": Change(39, ("tau_models_dataset/*",)),
+    "tau_models.pooled_boot_max_work": Change(10**6, ("tau_models_dataset/*",)),
     "sensitivity.w_scales": Change([0.9, 1.0], ("sensitivity/*",)),
     "sensitivity.adf_variants.BIC.autolag": Change("t-stat", ("sensitivity/*",)),
     # the smoke run has one variant (BIC): the other variants' keys are checked on it

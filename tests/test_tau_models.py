@@ -474,7 +474,6 @@ def test_bootstrap_draws_are_the_fitted_pooled_iou():
             xc = x - x.mean()
             got = [np.mean(xc[:, h:] * xc[:, : xc.shape[1] - h]) for h in range(3)]
             np.testing.assert_allclose(got, g, rtol=0.035, err_msg=f"{noise} {i}")
-            g0 = g[0]
             # the mean increment of one replicate has sd ≈ (σ/α)/√T (ξ's long-run variance)
             sd = 0.012 / 0.5 / math.sqrt(s.duration_s * len(reps))
             assert abs(x.mean() - mus[i]) < 4 * sd, (x.mean(), mus[i], sd)
@@ -491,7 +490,8 @@ def test_pooled_rule_budget_and_determinism():
     assert sum(f.selected for f in a) == 1
     assert len({(f.lr, f.lr_p, f.lr_boot, f.rule) for f in a}) == 1  # the group's test
     t = a[0]
-    assert t.lr == pytest.approx(2 * (a[2].loglik - a[0].loglik))
+    # the statistic: ouf with iou's drifts nests iou at κ = 0, so LR >= 0 (to the optimiser)
+    assert t.lr > -1e-3
     assert 0 < t.lr_boot <= 20 and t.rule.startswith("bootstrap")
     if t.lr_boot < 20:  # stopped at h = ⌈0.05·20⌉ = 1 exceedance: p = 1/l
         assert t.lr_p == pytest.approx(1 / t.lr_boot) and "stopped early" in t.rule
@@ -507,3 +507,38 @@ def test_pooled_rule_budget_and_determinism():
     assert "over budget" in over[0].rule and "pooled_boot = 0" in off[0].rule
     cut = pooled_compare(group, reps=40, seed=7, max_work=25 * 400)
     assert cut[0].lr_boot <= 25 and ("cut to 25" in cut[0].rule or "stopped" in cut[0].rule)
+
+
+@pytest.mark.slow
+def test_pooled_bootstrap_has_its_size_on_the_papers_model():
+    """50 groups of the paper's model (κ = 0; 8 series of 300 s, α 0.5, σ 0.012, ξ's mean
+    drawn per series with sd 0.002, 0.3 ms error ≈ 5 mm of position), fitted and tested as
+    the pipeline does with B = 20, fresh seeds (not the documented ones). A test of the right
+    size rejects with probability 1/21 (no replicate reaches LR): Binomial(50, 1/21) ≥ 8
+    has probability 0.3 %. 50 groups cannot pin a 5 % rate (sd 3 %), so the p-values'
+    uniformity is tested too, loosely: P(p ≤ 1/l) = 1/l, here p ≤ 0.5 and p ≤ 0.2 within
+    3 binomial sd of 0.5 and 0.2. The plain-LR bootstrap fails this (measured 0.80 and 0.49
+    over 100 groups); ``python -m wavetime.tau_models.pooled_boot 200 99`` measures the
+    rejection rate at B = 99 (docs/TAU_MODELS.md)."""
+    from wavetime.tau_models.pooled_boot import null_pvalues
+
+    p = null_pvalues(50, reps=20, seed=777)
+    assert np.sum(p < 0.05) <= 7, p
+    assert 0.29 <= np.mean(p <= 0.5) <= 0.71, p
+    assert 0.03 <= np.mean(p <= 0.2) <= 0.37, p
+
+
+@pytest.mark.slow
+def test_pooled_bootstrap_selects_ouf_for_a_shared_kappa():
+    """Groups of an OUF with one κ (0.08, α 0.5, σ 0.03; 8 series of 300 s, 0.3 ms error):
+    the test rejects κ = 0 (no replicate reaches LR: p = 1/21 at B = 20) and pooled ``ouf``
+    is selected, its κ within 50 % (measured LR 71 – 95 against null replicates of 4 – 19;
+    at κ = 0.02, 1 of 2 groups tried)."""
+    for seed in range(3):
+        rng = np.random.default_rng(900 + seed)
+        y, _ = simulate_member("ouf", (0.04, 0.58), 0.03, 1.0, 300, rng, n_series=8)
+        group = [prepare_series(p + 3e-4 * rng.standard_normal(300), 1.0, 1.0)[0] for p in y]
+        rows = {f.model: f for f in pooled_compare(group, reps=20, seed=seed)}
+        assert rows["ouf"].selected, rows["ouf"].rule
+        assert rows["ouf"].lr_p == pytest.approx(1 / 21) and rows["ouf"].lr_boot == 20
+        assert abs(rows["ouf"].kappa / 0.08 - 1) < 0.5, rows["ouf"]

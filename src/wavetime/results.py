@@ -482,7 +482,7 @@ def _pooled_type() -> type:
         (
             "lr",
             float,
-            _c("", "the group's 2(loglik_ouf - loglik_iou): the kappa = 0 boundary test"),
+            _c("", "kappa = 0 test: 2(loglik of ouf with iou's drifts - loglik_iou); NaN: none"),
         ),
         ("lr_p", float, _c("", "parametric-bootstrap p-value of lr under pooled iou (NaN: none)")),
         ("lr_boot", int, _c("", "bootstrap replicates used (0: no bootstrap)", 0)),

@@ -9,12 +9,13 @@ The intervals come from the observed information as for one series
 (:mod:`wavetime.tau_models.fit`).
 
 Selection (``pooled_compare``), as per series but with the boundary test of the group: (1)
-``iou`` against ``ouf`` (κ = 0, a unit root of τ̃) by a parametric bootstrap of the pooled
-LR = 2(ℓ_ouf − ℓ_iou) under the fitted pooled ``iou`` (:mod:`.pooled_boot`): ``ouf``
-survives only if p < 0.05 (the per-series critical values do not apply to a sum: with one
-drift per series in ``iou`` the null law of LR moves with the number of series); (2) AICc
-among the survivor and ``ou``, valid fits first. Where the bootstrap is off
-(``reps = 0``) or over its budget, plain AICc among the valid fits, and ``rule`` says so.
+``iou`` against ``ouf`` (κ = 0, a unit root of τ̃) by a parametric bootstrap under the
+fitted pooled ``iou`` of LR = 2(ℓ(ouf+drift) − ℓ(iou)), ``ouf`` with ``iou``'s per-series
+drifts so that the two are nested (:mod:`.pooled_boot`, which says why): ``ouf`` survives
+only if p < 0.05 (the per-series critical values do not apply to a sum: the null law of LR
+moves with the number of series); (2) AICc among the survivor and ``ou``, valid fits first.
+Where the bootstrap is off (``reps = 0``) or over its budget, plain AICc among the valid
+fits, and ``rule`` says so.
 
 Speed: the summed likelihood is one compiled call (:func:`_summed`: the series' banded sums
 and each series' drift in one loop), scipy's Nelder-Mead around it (its Python overhead is
@@ -71,12 +72,13 @@ class _Group:
     h0: np.ndarray
 
 
-def _group(series: Sequence[Series], base: str) -> _Group:
+def _group(series: Sequence[Series], base: str, drift: bool) -> _Group:
     xs = [np.diff(s.y) for s in series]
+    cols = "iou" if drift else base  # the design: iou's drift μΔ, or none
     return _Group(
         kind=MEMBERS[base],
         x=np.ascontiguousarray(np.concatenate(xs)),
-        xmat=np.ascontiguousarray(np.concatenate([_design(s, base, False) for s in series])),
+        xmat=np.ascontiguousarray(np.concatenate([_design(s, cols, False) for s in series])),
         bounds=np.concatenate([[0], np.cumsum([x.size for x in xs])]).astype(np.int64),
         step=np.array([s.step_s for s in series], dtype=np.float64),
         dt=np.array([float(s.smooth[1]) for s in series], dtype=np.float64),
@@ -148,7 +150,13 @@ def drifts(series: Sequence[Series], fit: PooledFit) -> np.ndarray:
 
 
 def pooled_fit(
-    series: Sequence[Series], model: str, *, group: str = "", intervals: bool = True
+    series: Sequence[Series],
+    model: str,
+    *,
+    group: str = "",
+    intervals: bool = True,
+    drift: bool = False,
+    starts: Sequence[np.ndarray] = (),
 ) -> PooledFit:
     """Fit one plain member (``iou``, ``ou``, ``ouf``) to a group of series (module docstring).
 
@@ -163,17 +171,24 @@ def pooled_fit(
     intervals
         False: the optimum only (no information, no validity: status "ok (no intervals)"),
         as the bootstrap's replicates need it.
+    drift
+        ``ouf`` with one drift per series, as ``iou`` has (labelled ``ouf+drift``): the
+        alternative of the κ = 0 test (:mod:`.pooled_boot`), which nests ``iou`` at κ = 0.
+    starts
+        Further starting points θ = (rates chart, p) besides the coarse grid; the best of
+        all by likelihood starts Nelder-Mead (:func:`ouf_start`).
     """
     from scipy.optimize import minimize
 
     base = model
-    out = PooledFit(group=group, model=model, n_series=len(series))
+    drift = drift and base == "ouf"
+    out = PooledFit(group=group, model=model + "+drift" * drift, n_series=len(series))
     if not series:
         return out.replace(status="no series")
     d = series[0].step_s
     lam0 = _lam0(base, d)
-    grp = _group(series, base)
-    n_means = len(series) if base == "iou" else 0
+    grp = _group(series, base, drift)
+    n_means = len(series) if base == "iou" or drift else 0
     k_par = {"iou": 3, "ou": 3, "ouf": 4}[base] + n_means
 
     def negll(th: np.ndarray) -> float:
@@ -183,7 +198,7 @@ def pooled_fit(
         s_log, rss, n = parts
         return 0.5 * (n * _LOG_2PI + s_log + n * math.log(rss / n) + n)
 
-    best = min(_start_grid(base, None), key=negll)
+    best = min([*_start_grid(base, None), *starts], key=negll)
     res = minimize(
         negll,
         best,
@@ -243,6 +258,24 @@ def pooled_fit(
     fit = fit.replace(**iv)
     dur = float(np.median([s.duration_s for s in series]))
     return fit.replace(**_validity(fit, names, dur, status))
+
+
+def ouf_start(fit: PooledFit) -> np.ndarray:
+    """An ``ouf`` θ = (log a₀, log a₁, p) from a pooled fit: a pooled ``ouf``'s own optimum,
+    or for a pooled ``iou`` its α and error with κ ≈ 0 (a₀ = 10⁻⁸, the optimiser's bound),
+    where ``ouf+drift`` equals ``iou``. The starts of the nested fit of the κ = 0 test
+    (:mod:`.pooled_boot`): its coarse grid alone misses both basins (on ZalaZone it ended at
+    α = 50 s⁻¹, 4700 below ``iou``; from ``iou``'s point alone at κ ≈ 0, 144 below plain
+    ``ouf``, which it nests)."""
+    lam = math.copysign(fit.noise_s**2, fit.noise_s) / fit.sigma**2
+    p = math.asinh(lam / _lam0("ouf", fit.step_s))
+    if fit.model == "iou":
+        return np.array([math.log(1e-8) + 1e-6, math.log(fit.alpha), p])
+    if math.isfinite(fit.period_s):  # complex roots ζ ± iω
+        a0, a1 = fit.alpha**2 + (2 * math.pi / fit.period_s) ** 2, 2 * fit.alpha
+    else:
+        a0, a1 = fit.alpha * fit.kappa, fit.alpha + fit.kappa
+    return np.array([math.log(a0), math.log(a1), p])
 
 
 def pooled_compare(

@@ -1,31 +1,43 @@
 """The pooled choice across κ = 0: a parametric bootstrap of the pooled likelihood ratio.
 
-Why not the per-series critical values
---------------------------------------
-``iou`` against ``ouf`` is κ = 0, a unit root of τ̃ on the boundary of ``ouf``'s parameter
-space, so LR = 2(ℓ_ouf − ℓ_iou) is not χ² (:mod:`wavetime.tau_models.critical`). For a group
-the tabulated per-series values do not apply either: pooled ``iou`` profiles one drift μ per
-series and ``ouf`` has none, so the null law of the summed LR moves with the number of series
-(on the shipped data LR is −93 for Hefei's 10 series and −75 for Vicolungo's 20, where ``ouf``
-ends at κ → 0; plain AICc, the former pooled rule, has the wrong size there).
+Why a bootstrap, and which ratio
+--------------------------------
+``iou`` against ``ouf`` is κ = 0, a unit root of τ̃ on the boundary, where LR is not χ²; the
+per-series critical values (:mod:`wavetime.tau_models.critical`) are tabulated for one series
+and do not apply to a sum over a group: its null law moves with the number of series (the
+Dickey–Fuller-type bias of κ̂ towards mean reversion adds up over the series instead of
+averaging out; on 8 series of 300 s of the paper's model LR* is 4 – 19). So B groups are
+simulated from the fitted pooled ``iou`` and refitted, and p = (1 + #{LR* ≥ LR}) / (B + 1).
 
-The test
---------
-B groups are simulated from the fitted pooled ``iou`` — each series with its own length,
-step, adopted moving average, the pooled error variance, the pooled α and σ and its own
-profiled drift μ̂ᵢ (:func:`wavetime.tau_models.pooled.drifts`): exact paths of the paper's
-model (:func:`wavetime.tau_models.family.simulate_member`) on the data grid, the m-point
-moving average, subsampled every step, plus white error (the recipe of the truth tests and
-the critical-value generator). Where the fitted error variance is negative (a moving average
-the model's span does not quite match: no white error has it) the increments are drawn
-instead from their exact Gaussian law under the fit (the variogram bootstrap's
-``_draw_increments``; the likelihood's own covariance). Each replicate is refitted by pooled
-``iou`` and ``ouf`` exactly as the data (:func:`wavetime.tau_models.pooled.pooled_fit`,
-same start grid and optimiser, no intervals), and
-``p = (1 + #{LR* ≥ LR}) / (B + 1)`` (a replicate whose ``iou`` fit fails counts as
-exceeding: conservative). ``ouf`` survives against ``iou`` only if p < 0.05, the level of
-the per-series rule; then AICc among the survivor and ``ou``
-(:func:`wavetime.tau_models.pooled.pooled_compare`).
+The statistic is **LR = 2(ℓ(ouf+drift) − ℓ(iou))**: ``ouf`` with the same per-series drift
+μᵢ that pooled ``iou`` profiles (:func:`wavetime.tau_models.pooled.pooled_fit`,
+``drift=True``), so the two are nested (κ = 0 is ``iou``) and, both profiling the same mean
+columns, LR is exactly invariant to the drifts: its null law depends only on the shared α, σ
+and error, which a group estimates well. The plain LR of the reported ``ouf`` (no drift)
+against ``iou`` compares non-nested models: its null law is dominated by ``ouf``'s failure to
+fit each series' drift, a function of μ̂ᵢ/(σ/α) that shifts by its own spread when α̂, σ̂ or
+μ̂ᵢ (se ≈ (σ/α)/√T, as large as typical drifts) move, so a parametric bootstrap of it does
+not have its size. Measured on 100 groups of the paper's model (8 × 300 s, ξ's mean drawn
+per series with sd 0.002, B = 20: ``python -m wavetime.tau_models.pooled_boot 100 20
+plain|nested``): plain p ≤ 0.2 / 0.5 in 49 / 80 % of the groups (uniform: 20 / 50 %),
+nested 14 / 44 %, rejections at 5 % 3 and 3 of 100 (4.8 expected). The reported ``ouf`` row
+stays the plain stationary member; ``ouf+drift`` is only the test's alternative.
+
+The replicates
+--------------
+Each series with its own length, step, adopted moving average and drift μ̂ᵢ (profiled at the
+fit, :func:`wavetime.tau_models.pooled.drifts`; the statistic does not depend on it), the
+pooled α, σ and error: exact paths of the paper's model
+(:func:`wavetime.tau_models.family.simulate_member`) on the data grid, the m-point moving
+average, subsampled every step, plus white error (the recipe of the truth tests and the
+critical-value generator). Where the fitted error variance is negative (a moving average the
+model's span does not quite match: no white error has it) the increments are drawn from
+their exact Gaussian law under the fit instead (the variogram bootstrap's
+``_draw_increments``, the likelihood's own covariance). Each replicate is refitted by pooled
+``iou`` and ``ouf+drift`` exactly as the data (same start grids and optimiser, no
+intervals); a replicate whose fit fails counts as exceeding (conservative). ``ouf``
+survives against ``iou`` only if p < 0.05, the level of the per-series rule; then AICc among
+the survivor and ``ou`` (:func:`wavetime.tau_models.pooled.pooled_compare`).
 
 Stopping early (Besag & Clifford 1991)
 -------------------------------------
@@ -63,7 +75,7 @@ import numpy as np
 
 from .family import simulate_member
 from .fit import Series
-from .pooled import drifts, pooled_fit
+from .pooled import drifts, ouf_start, pooled_fit
 from .results import MemberFit, PooledFit
 
 __all__ = ["MIN_REPS", "BoundaryTest", "boundary_test", "simulate_iou_group"]
@@ -84,7 +96,7 @@ class BoundaryTest:
 
 
 def _paths(s: Series, fit: PooledFit, mu: float, reps: int, rng: np.random.Generator) -> np.ndarray:
-    """``reps`` simulated τ̃ of series ``s`` under the pooled ``iou`` ``fit`` (drift ``mu``)."""
+    """``reps`` simulated τ̃ of series ``s`` under the pooled ``iou`` ``fit``, ξ's mean ``mu``."""
     n, (m, dt) = s.y.size, s.smooth
     if fit.noise_s < 0:  # a negative error variance: the exact law of the increments
         from .variogram import _draw_increments
@@ -118,8 +130,9 @@ def simulate_iou_group(
     series: Sequence[Series], fit: PooledFit, reps: int, seed: int
 ) -> list[list[Series]]:
     """``reps`` groups like ``series`` drawn from the pooled ``iou`` ``fit`` (module
-    docstring): ``out[r][i]`` is replicate r of series i (same step, smoothing, length).
-    Series i draws all its replicates from the i-th child of ``SeedSequence(seed)``."""
+    docstring): ``out[r][i]`` is replicate r of series i (same step, smoothing, length; ξ's
+    mean its drift μ̂ᵢ at the fit). Series i draws all its replicates from the i-th child of
+    ``SeedSequence(seed)``."""
     mus = drifts(series, fit)
     kids = np.random.SeedSequence(int(seed)).spawn(len(series))
     sims = [
@@ -135,21 +148,23 @@ def simulate_iou_group(
     ]
 
 
-def _lr(iou: PooledFit, ouf: PooledFit) -> float:
+def _lr(iou: PooledFit, alt: PooledFit) -> float:
+    """2(ℓ_alt − ℓ_iou); +inf when iou failed (counts as exceeding), −inf when alt did."""
     if not math.isfinite(iou.loglik):
         return math.inf
-    return 2.0 * (ouf.loglik - iou.loglik) if math.isfinite(ouf.loglik) else -math.inf
+    return 2.0 * (alt.loglik - iou.loglik) if math.isfinite(alt.loglik) else -math.inf
 
 
 def boundary_test(
     series: Sequence[Series],
     iou: PooledFit,
-    ouf: PooledFit,
+    ouf: PooledFit | None = None,
     *,
     reps: int,
     seed: int,
     max_work: int,
     level: float = 0.05,
+    nested: bool = True,
 ) -> BoundaryTest:
     """The parametric-bootstrap test of κ = 0 for a group (module docstring).
 
@@ -158,7 +173,9 @@ def boundary_test(
     series
         The group's prepared series (as fitted).
     iou, ouf
-        The group's pooled fits of the two members.
+        The group's pooled ``iou`` fit (the null model the replicates are drawn from) and
+        its plain ``ouf`` fit (its optimum one start of every nested fit, data and replicates;
+        None: no such start).
     reps
         Replicates B (0: no bootstrap, the AICc fallback).
     seed
@@ -167,39 +184,96 @@ def boundary_test(
         Budget: at most this many replicates × samples of the group.
     level
         The test's level.
+    nested
+        The statistic: True (the pipeline's) LR of ``ouf+drift`` over ``iou``; False the
+        plain ``ouf`` over ``iou`` (kept to measure why not: module docstring).
     """
-    lr = _lr(iou, ouf) if math.isfinite(iou.loglik) else math.nan
     n_obs = int(sum(s.y.size for s in series))
+    nan = math.nan
     if reps <= 0:
-        return BoundaryTest(lr, math.nan, 0, "aicc (pooled_boot = 0: no bootstrap)")
+        return BoundaryTest(nan, nan, 0, "aicc (pooled_boot = 0: no bootstrap)")
     if not (math.isfinite(iou.loglik) and math.isfinite(iou.alpha) and iou.sigma > 0):
-        return BoundaryTest(lr, math.nan, 0, "aicc (pooled iou not fitted: no bootstrap)")
+        return BoundaryTest(nan, nan, 0, "aicc (pooled iou not fitted: no bootstrap)")
     b = min(int(reps), int(max_work) // max(n_obs, 1))
     if b < MIN_REPS:
-        return BoundaryTest(
-            lr,
-            math.nan,
-            0,
-            f"aicc (over budget: {MIN_REPS} replicates x {n_obs} samples > "
-            f"pooled_boot_max_work {int(max_work)}: no bootstrap)",
-        )
+        why = f"{MIN_REPS} replicates x {n_obs} samples > pooled_boot_max_work {int(max_work)}"
+        return BoundaryTest(nan, nan, 0, f"aicc (over budget: {why}: no bootstrap)")
+
+    ok = ouf is not None and math.isfinite(ouf.loglik) and ouf.sigma > 0
+    warm = [ouf_start(ouf)] if ok and ouf is not None else []
+
+    def stat(group: Sequence[Series], null: PooledFit) -> float:
+        if not math.isfinite(null.loglik):
+            return math.inf
+        start = [ouf_start(null), *warm] if nested else []
+        return _lr(null, pooled_fit(group, "ouf", intervals=False, drift=nested, starts=start))
+
+    lr = stat(series, iou)
     stop = max(1, math.ceil(level * b - 1e-9))  # h: then h/l >= h/b >= level
     hits, used = 0, 0
     for group in simulate_iou_group(series, iou, b, seed):
         used += 1
-        f0 = pooled_fit(group, "iou", intervals=False)
-        f1 = pooled_fit(group, "ouf", intervals=False)
-        lr_star = _lr(f0, f1)
-        if not lr_star < lr:  # >= , and NaN counts as exceeding
+        if not stat(group, pooled_fit(group, "iou", intervals=False)) < lr:  # NaN: exceeds
             hits += 1
         if hits >= stop and used < b:
-            return BoundaryTest(
-                lr,
-                hits / used,
-                used,
-                f"bootstrap (stopped early: {hits} of {used} replicates >= LR)",
-            )
+            note = f"bootstrap (stopped early: {hits} of {used} replicates >= LR)"
+            return BoundaryTest(lr, hits / used, used, note)
     note = f"bootstrap ({hits} of {used} replicates >= LR)"
     if b < reps:
         note += f"; B cut to {b} by pooled_boot_max_work"
     return BoundaryTest(lr, (1 + hits) / (used + 1), used, note)
+
+
+#: seed of :func:`null_pvalues`' groups (the documented size measurement)
+SEED = 20261222
+
+
+def null_pvalues(
+    n_groups: int,
+    *,
+    reps: int,
+    n_series: int = 8,
+    n_obs: int = 300,
+    alpha: float = 0.5,
+    sigma: float = 0.012,
+    noise_s: float = 3e-4,
+    mu_sd: float = 0.002,
+    seed: int = SEED,
+    nested: bool = True,
+) -> np.ndarray:
+    """The test's p-values on ``n_groups`` groups of the paper's model (κ = 0): each of
+    ``n_series`` series of ``n_obs`` samples at 1 s (exact paths, ξ's mean drawn N(0, mu_sd²)
+    per series, white error ``noise_s``: 5 mm of position ≈ 0.3 ms of τ̃), fitted and tested
+    as the pipeline does. Under a test of the right size ``P(p < level) ≈ level``. Run as
+    ``python -m wavetime.tau_models.pooled_boot [groups] [reps] [nested|plain]`` (the size
+    in the docs)."""
+    out = np.empty(n_groups)
+    for g in range(n_groups):
+        rng = np.random.default_rng([int(seed), g])
+        group = []
+        for _ in range(n_series):
+            mu = mu_sd * float(rng.standard_normal())
+            y, _ = simulate_member("iou", (alpha,), sigma, 1.0, n_obs, rng, mu=mu)
+            y = y[0] + noise_s * rng.standard_normal(n_obs)
+            group.append(Series(np.ascontiguousarray(y), None, 1.0, 1.0, (1, 1.0)))
+        iou, ouf = (pooled_fit(group, m, intervals=False) for m in ("iou", "ouf"))
+        test = boundary_test(
+            group, iou, ouf, reps=reps, seed=int(seed) + 1 + g, max_work=2**62, nested=nested
+        )
+        out[g] = test.p_value
+    return out
+
+
+if __name__ == "__main__":  # pragma: no cover - the documented measurement
+    import sys
+    import time
+
+    args = sys.argv[1:] + ["200", "99", "nested"][len(sys.argv[1:]) :]
+    groups, b, stat = int(args[0]), int(args[1]), args[2]
+    t0 = time.process_time()
+    p = null_pvalues(groups, reps=b, nested=stat == "nested")
+    print(
+        f"{stat}: {groups} groups, B = {b}: rejected at 5 % {int(np.sum(p < 0.05))} "
+        f"({np.mean(p < 0.05):.3f}); P(p <= 0.2) {np.mean(p <= 0.2):.3f}, "
+        f"P(p <= 0.5) {np.mean(p <= 0.5):.3f}; {time.process_time() - t0:.0f} s CPU"
+    )
