@@ -340,8 +340,10 @@ def test_pooled_fit_identifies_rates_from_short_series():
         prepare_series(_series_of("ouf", (0.04, 0.58), 0.03, 60, 40 + i), 1.0, 1.0)[0]
         for i in range(60)
     ]
-    fits = {f.model: f for f in pooled_compare(series, group="g")}
+    # the κ = 0 test by the bootstrap (20 replicates: p = 1/21 < 0.05 when none reaches LR)
+    fits = {f.model: f for f in pooled_compare(series, group="g", reps=20, seed=1)}
     f = fits["ouf"]
+    assert f.lr_p < 0.05 and f.rule.startswith("bootstrap"), f.rule
     assert f.valid, f.status
     assert fits["ouf"].selected
     assert abs(f.alpha / 0.5 - 1) < 0.25 and abs(f.kappa / 0.08 - 1) < 0.25, f

@@ -23,6 +23,15 @@ plain|nested``): plain p ≤ 0.2 / 0.5 in 49 / 80 % of the groups (uniform: 20 /
 nested 14 / 44 %, rejections at 5 % 3 and 3 of 100 (4.8 expected). The reported ``ouf`` row
 stays the plain stationary member; ``ouf+drift`` is only the test's alternative.
 
+**At the boundary LR is 0.** Under κ = 0 the nested fit often ends at κ̂ ≈ 0, where
+LR has a point mass at 0 in theory and, in floating point, a jitter of ~10⁻⁵ of the
+log-likelihood (``ouf``'s likelihood near a₀ → 0 is the difference of two huge terms: LR 0.07
+on Vicolungo at κ̂ = 8·10⁻⁸, 0.7 on ZalaZone from one start). Left as it is, a data LR of
+0.07 beat 97 of 99 replicates on Vicolungo and "rejected" κ = 0 for an ``ouf`` with κ·T =
+3·10⁻⁵. So LR is set to 0 when κ̂·T < :data:`BOUNDARY_KT` (T the median record; a relaxation
+time of 100 records), and clipped at 0 (the nested model contains ``iou``), for the data
+and the replicates alike: ties at 0 count as LR* ≥ LR.
+
 The replicates
 --------------
 Each series with its own length, step, adopted moving average and drift μ̂ᵢ (profiled at the
@@ -34,8 +43,11 @@ critical-value generator). Where the fitted error variance is negative (a moving
 model's span does not quite match: no white error has it) the increments are drawn from
 their exact Gaussian law under the fit instead (the variogram bootstrap's
 ``_draw_increments``, the likelihood's own covariance). Each replicate is refitted by pooled
-``iou`` and ``ouf+drift`` exactly as the data (same start grids and optimiser, no
-intervals); a replicate whose fit fails counts as exceeding (conservative). ``ouf``
+``iou`` and ``ouf+drift`` exactly as the data (same optimiser, no intervals): ``ouf+drift``
+starts from the best of its coarse grid, its own group's ``iou`` point at κ ≈ 0 and the
+data's plain ``ouf`` optimum (:func:`wavetime.tau_models.pooled.ouf_start`: the grid alone
+missed both basins on ZalaZone); a replicate whose fit fails counts as exceeding
+(conservative). ``ouf``
 survives against ``iou`` only if p < 0.05, the level of the per-series rule; then AICc among
 the survivor and ``ou`` (:func:`wavetime.tau_models.pooled.pooled_compare`).
 
@@ -78,10 +90,12 @@ from .fit import Series
 from .pooled import drifts, ouf_start, pooled_fit
 from .results import MemberFit, PooledFit
 
-__all__ = ["MIN_REPS", "BoundaryTest", "boundary_test", "simulate_iou_group"]
+__all__ = ["BOUNDARY_KT", "MIN_REPS", "BoundaryTest", "boundary_test", "simulate_iou_group"]
 
 #: fewest replicates that can give p < 0.05: 1/(B + 1) < 0.05
 MIN_REPS = 20
+#: κ̂·T below which the nested fit is on the boundary κ = 0 and LR is 0 (module docstring)
+BOUNDARY_KT = 0.01
 
 
 @dataclass(frozen=True)
@@ -199,14 +213,20 @@ def boundary_test(
         why = f"{MIN_REPS} replicates x {n_obs} samples > pooled_boot_max_work {int(max_work)}"
         return BoundaryTest(nan, nan, 0, f"aicc (over budget: {why}: no bootstrap)")
 
-    ok = ouf is not None and math.isfinite(ouf.loglik) and ouf.sigma > 0
-    warm = [ouf_start(ouf)] if ok and ouf is not None else []
+    warm = []
+    if ouf is not None and math.isfinite(ouf.loglik) and ouf.sigma > 0 and ouf.kappa > 0:
+        warm = [ouf_start(ouf)]
+
+    dur = float(np.median([s.duration_s for s in series]))
 
     def stat(group: Sequence[Series], null: PooledFit) -> float:
         if not math.isfinite(null.loglik):
             return math.inf
         start = [ouf_start(null), *warm] if nested else []
-        return _lr(null, pooled_fit(group, "ouf", intervals=False, drift=nested, starts=start))
+        alt = pooled_fit(group, "ouf", intervals=False, drift=nested, starts=start)
+        if nested and math.isfinite(alt.loglik) and not alt.kappa * dur >= BOUNDARY_KT:
+            return 0.0  # κ̂ on the boundary: the nested fit is iou's (module docstring)
+        return max(_lr(null, alt), 0.0) if nested else _lr(null, alt)
 
     lr = stat(series, iou)
     stop = max(1, math.ceil(level * b - 1e-9))  # h: then h/l >= h/b >= level
