@@ -175,8 +175,8 @@ def pooled_fit(
         ``ouf`` with one drift per series, as ``iou`` has (labelled ``ouf+drift``): the
         alternative of the κ = 0 test (:mod:`.pooled_boot`), which nests ``iou`` at κ = 0.
     starts
-        Further starting points θ = (rates chart, p) besides the coarse grid; the best of
-        all by likelihood starts Nelder-Mead (:func:`ouf_start`).
+        Further starting points θ = (rates chart, p): Nelder-Mead runs from the coarse
+        grid's best and from each, and the best optimum is kept (:func:`ouf_start`).
     """
     from scipy.optimize import minimize
 
@@ -198,14 +198,18 @@ def pooled_fit(
         s_log, rss, n = parts
         return 0.5 * (n * _LOG_2PI + s_log + n * math.log(rss / n) + n)
 
-    best = min([*_start_grid(base, None), *starts], key=negll)
-    res = minimize(
-        negll,
-        best,
-        method="Nelder-Mead",
-        bounds=_bounds(base),
-        options={"xatol": 1e-5, "fatol": 1e-7, "maxfev": 4000},
-    )
+    best = min(_start_grid(base, None), key=negll)
+    runs = [
+        minimize(
+            negll,
+            th0,
+            method="Nelder-Mead",
+            bounds=_bounds(base),
+            options={"xatol": 1e-5, "fatol": 1e-7, "maxfev": 4000},
+        )
+        for th0 in [best, *starts]
+    ]
+    res = min(runs, key=lambda r: r.fun)  # the first of equal optima: the grid's
     parts = _pooled_parts(grp, _rates(base, res.x), lam0 * math.sinh(res.x[-1]))
     if parts is None or not res.fun < 1e299:
         return out.replace(status="optimizer failed")
@@ -261,16 +265,12 @@ def pooled_fit(
 
 
 def ouf_start(fit: PooledFit) -> np.ndarray:
-    """An ``ouf`` θ = (log a₀, log a₁, p) from a pooled fit: a pooled ``ouf``'s own optimum,
-    or for a pooled ``iou`` its α and error with κ ≈ 0 (a₀ = 10⁻⁸, the optimiser's bound),
-    where ``ouf+drift`` equals ``iou``. The starts of the nested fit of the κ = 0 test
-    (:mod:`.pooled_boot`): its coarse grid alone misses both basins (on ZalaZone it ended at
-    α = 50 s⁻¹, 4700 below ``iou``; from ``iou``'s point alone at κ ≈ 0, 144 below plain
-    ``ouf``, which it nests)."""
+    """A pooled ``ouf`` fit's optimum θ = (log a₀, log a₁, p): the second start of the nested
+    fit of the κ = 0 test (:mod:`.pooled_boot`), whose coarse grid alone misses that basin
+    (on ZalaZone it ended at α = 50 s⁻¹, 4700 below ``iou``; from the ``ouf`` optimum it
+    reaches 73 above plain ``ouf``, which it nests)."""
     lam = math.copysign(fit.noise_s**2, fit.noise_s) / fit.sigma**2
     p = math.asinh(lam / _lam0("ouf", fit.step_s))
-    if fit.model == "iou":
-        return np.array([math.log(1e-8) + 1e-6, math.log(fit.alpha), p])
     if math.isfinite(fit.period_s):  # complex roots ζ ± iω
         a0, a1 = fit.alpha**2 + (2 * math.pi / fit.period_s) ** 2, 2 * fit.alpha
     else:

@@ -44,10 +44,11 @@ model's span does not quite match: no white error has it) the increments are dra
 their exact Gaussian law under the fit instead (the variogram bootstrap's
 ``_draw_increments``, the likelihood's own covariance). Each replicate is refitted by pooled
 ``iou`` and ``ouf+drift`` exactly as the data (same optimiser, no intervals): ``ouf+drift``
-starts from the best of its coarse grid, its own group's ``iou`` point at κ ≈ 0 and the
-data's plain ``ouf`` optimum (:func:`wavetime.tau_models.pooled.ouf_start`: the grid alone
-missed both basins on ZalaZone); a replicate whose fit fails counts as exceeding
-(conservative). ``ouf``
+runs Nelder-Mead from the best of its coarse grid and from the data's plain ``ouf`` optimum
+and keeps the better (:func:`wavetime.tau_models.pooled.ouf_start`: the grid alone missed
+that basin on ZalaZone, LR −9451). Not from ``iou``'s point at κ ≈ 0: in log a₀ the
+likelihood is flat there and Nelder-Mead stays (tried: the size fell to 1 %, most LR* = 0).
+A replicate whose fit fails counts as exceeding (conservative). ``ouf``
 survives against ``iou`` only if p < 0.05, the level of the per-series rule; then AICc among
 the survivor and ``ou`` (:func:`wavetime.tau_models.pooled.pooled_compare`).
 
@@ -68,13 +69,15 @@ All B replicates of series i are drawn first, from the i-th child of
 dataset)``), so the draws do not depend on where the test stops: same config, same bytes
 (and the exact-increment path factors each series' covariance once). Their memory is
 bounded by the budget: B × samples floats.
-One replicate costs two pooled fits, ≈ 64 µs CPU per increment of the group (ZalaZone, 75
-series, 12 842 samples: 0.8 s per replicate, B = 99 in ≈ 85 s). The **budget**
+One replicate costs two pooled fits (``iou``, ``ouf+drift``) and its simulation, ≈ 30 µs CPU
+per sample of the group (ZalaZone, 75 series, 12 842 samples, all 99 replicates: 37 s; Hefei
+and Vicolungo stop after 5: 3 and 2 s, the data's three fits included). The **budget**
 ``max_work`` bounds B × (samples in the group): a group too large for B replicates gets
 B' = ⌊max_work / samples⌋, and when B' < :data:`MIN_REPS` (no p below 0.05 is possible with
 fewer than 20 replicates) the bootstrap is skipped and the choice falls back to plain AICc
 among the valid fits, with ``rule`` saying so (an NGSIM-sized group of 10⁴ pieces of 30–60 s,
-≈ 4·10⁵ samples, needs 4·10⁷ for B = 99: ≈ 40 min CPU; over the default budget of 5·10⁶).
+≈ 4.5·10⁵ samples: 11 replicates within the default budget of 5·10⁶; B = 99 would need
+4.5·10⁷, ≈ 20 min CPU at that rate).
 """
 
 from __future__ import annotations
@@ -222,7 +225,7 @@ def boundary_test(
     def stat(group: Sequence[Series], null: PooledFit) -> float:
         if not math.isfinite(null.loglik):
             return math.inf
-        start = [ouf_start(null), *warm] if nested else []
+        start = warm if nested else []
         alt = pooled_fit(group, "ouf", intervals=False, drift=nested, starts=start)
         if nested and math.isfinite(alt.loglik) and not alt.kappa * dur >= BOUNDARY_KT:
             return 0.0  # κ̂ on the boundary: the nested fit is iou's (module docstring)
