@@ -31,7 +31,7 @@ from wavetime.tau_models import (
 )
 from wavetime.tau_models import _kernels as K
 from wavetime.tau_models.likelihood import increment_loglik, statsmodels_loglik
-from wavetime.tau_models.pooled import pooled_compare
+from wavetime.tau_models.pooled_boot import pooled_compare
 from wavetime.tau_models.variogram import (
     empirical_semivariogram,
     model_semivariogram,

@@ -21,7 +21,7 @@ import pandas as pd
 
 from ..results import TAU_MODELS_TABLE, TauModelFit
 from ..tau_models import compare_series, prepare_series, select, to_frame
-from ..tau_models.pooled import pooled_compare
+from ..tau_models.pooled_boot import pooled_compare
 from ..tau_models.results import PooledFit
 from ..tau_models.variogram import variogram_table
 

@@ -8,14 +8,14 @@ summed concentrated likelihood.
 The intervals come from the observed information as for one series
 (:mod:`wavetime.tau_models.fit`).
 
-Selection (``pooled_compare``), as per series but with the boundary test of the group: (1)
-``iou`` against ``ouf`` (κ = 0, a unit root of τ̃) by a parametric bootstrap under the
-fitted pooled ``iou`` of LR = 2(ℓ(ouf+drift) − ℓ(iou)), ``ouf`` with ``iou``'s per-series
-drifts so that the two are nested (:mod:`.pooled_boot`, which says why): ``ouf`` survives
-only if p < 0.05 (the per-series critical values do not apply to a sum: the null law of LR
-moves with the number of series); (2) AICc among the survivor and ``ou``, valid fits first.
-Where the bootstrap is off (``reps = 0``) or over its budget, plain AICc among the valid
-fits, and ``rule`` says so.
+Selection (:func:`wavetime.tau_models.pooled_boot.pooled_compare`), as per series but with
+the boundary test of the group: (1) ``iou`` against ``ouf`` (κ = 0, a unit root of τ̃) by a
+parametric bootstrap under the fitted pooled ``iou`` of LR = 2(ℓ(ouf+drift) − ℓ(iou)),
+``ouf`` with ``iou``'s per-series drifts so that the two are nested (:mod:`.pooled_boot`
+says why): ``ouf`` survives only if p < 0.05 (the per-series critical values do not apply
+to a sum: the null law of LR moves with the number of series); (2) AICc among the
+survivor and ``ou``, valid fits first. Where the bootstrap is off (``reps = 0``) or over
+its budget, plain AICc among the valid fits, and ``rule`` says so.
 
 Speed: the summed likelihood is one compiled call (:func:`_summed`: the series' banded sums
 and each series' drift in one loop), scipy's Nelder-Mead around it (its Python overhead is
@@ -52,7 +52,7 @@ from .fit import (
 from .likelihood import _gls, bandwidth, sums
 from .results import PooledFit
 
-__all__ = ["pooled_fit", "pooled_compare"]
+__all__ = ["drifts", "ouf_start", "pooled_fit"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 
@@ -276,52 +276,3 @@ def ouf_start(fit: PooledFit) -> np.ndarray:
     else:
         a0, a1 = fit.alpha * fit.kappa, fit.alpha + fit.kappa
     return np.array([math.log(a0), math.log(a1), p])
-
-
-def pooled_compare(
-    series: Sequence[Series],
-    *,
-    group: str = "",
-    reps: int = 99,
-    seed: int = 0,
-    max_work: int = 5_000_000,
-    level: float = 0.05,
-) -> list[PooledFit]:
-    """:func:`pooled_fit` of ``iou``, ``ou``, ``ouf`` and the selection (module docstring).
-
-    Parameters
-    ----------
-    series
-        The group's prepared series.
-    group
-        Label of the group.
-    reps, seed, max_work
-        The bootstrap of the κ = 0 test (:func:`wavetime.tau_models.pooled_boot.boundary_test`):
-        replicates B (0: plain AICc), the seed of their draws, the budget (replicates ×
-        samples; above it fewer replicates, below 20 of them plain AICc).
-    level
-        The test's level (the per-series rule's 5 %).
-
-    Returns
-    -------
-    list of PooledFit
-        ``iou, ou, ouf``, exactly one ``selected``; each row carries the group's test
-        (``lr, lr_p, lr_boot, rule``).
-    """
-    from .pooled_boot import boundary_test
-
-    fits = [pooled_fit(series, m, group=group) for m in ("iou", "ou", "ouf")]
-    by = {f.model: f for f in fits}
-    test = boundary_test(
-        series, by["iou"], by["ouf"], reps=reps, seed=seed, max_work=max_work, level=level
-    )
-    if math.isfinite(test.p_value):
-        keep = [by["ouf" if test.p_value < level else "iou"], by["ou"]]
-        pool = [f for f in keep if f.valid] or [f for f in keep if math.isfinite(f.loglik)]
-        rule = test.rule + f": {'ouf' if test.p_value < level else 'iou'} kept, then AICc with ou"
-    else:
-        pool = [f for f in fits if f.valid] or [f for f in fits if math.isfinite(f.loglik)]
-        rule = test.rule + ": AICc among the valid fits"
-    win = min(pool, key=lambda f: f.aicc).model if pool else "iou"
-    extra = {"lr": test.lr, "lr_p": test.p_value, "lr_boot": test.reps, "rule": rule}
-    return [f.replace(selected=f.model == win, **extra) for f in fits]

@@ -6,7 +6,7 @@ Why a bootstrap, and which ratio
 per-series critical values (:mod:`wavetime.tau_models.critical`) are tabulated for one series
 and do not apply to a sum over a group: its null law moves with the number of series (the
 Dickey–Fuller-type bias of κ̂ towards mean reversion adds up over the series instead of
-averaging out; on 8 series of 300 s of the paper's model LR* is 4 – 19). So B groups are
+averaging out). So B groups are
 simulated from the fitted pooled ``iou`` and refitted, and p = (1 + #{LR* ≥ LR}) / (B + 1).
 
 The statistic is **LR = 2(ℓ(ouf+drift) − ℓ(iou))**: ``ouf`` with the same per-series drift
@@ -19,9 +19,9 @@ fit each series' drift, a function of μ̂ᵢ/(σ/α) that shifts by its own spr
 μ̂ᵢ (se ≈ (σ/α)/√T, as large as typical drifts) move, so a parametric bootstrap of it does
 not have its size. Measured on 100 groups of the paper's model (8 × 300 s, ξ's mean drawn
 per series with sd 0.002, B = 20: ``python -m wavetime.tau_models.pooled_boot 100 20
-plain|nested``): plain p ≤ 0.2 / 0.5 in 49 / 80 % of the groups (uniform: 20 / 50 %),
-nested 14 / 44 %, rejections at 5 % 3 and 3 of 100 (4.8 expected). The reported ``ouf`` row
-stays the plain stationary member; ``ouf+drift`` is only the test's alternative.
+plain``): plain p ≤ 0.2 / 0.5 in 49 / 80 % of the groups (uniform: 20 / 50 %); the nested
+statistic's size: docs/TAU_MODELS.md. The reported ``ouf`` row stays the plain stationary
+member; ``ouf+drift`` is only the test's alternative.
 
 **At the boundary LR is 0.** Under κ = 0 the nested fit often ends at κ̂ ≈ 0, where
 LR has a point mass at 0 in theory and, in floating point, a jitter of ~10⁻⁵ of the
@@ -50,7 +50,7 @@ that basin on ZalaZone, LR −9451). Not from ``iou``'s point at κ ≈ 0: in lo
 likelihood is flat there and Nelder-Mead stays (tried: the size fell to 1 %, most LR* = 0).
 A replicate whose fit fails counts as exceeding (conservative). ``ouf``
 survives against ``iou`` only if p < 0.05, the level of the per-series rule; then AICc among
-the survivor and ``ou`` (:func:`wavetime.tau_models.pooled.pooled_compare`).
+the survivor and ``ou`` (:func:`pooled_compare`).
 
 Stopping early (Besag & Clifford 1991)
 -------------------------------------
@@ -93,7 +93,14 @@ from .fit import Series
 from .pooled import drifts, ouf_start, pooled_fit
 from .results import MemberFit, PooledFit
 
-__all__ = ["BOUNDARY_KT", "MIN_REPS", "BoundaryTest", "boundary_test", "simulate_iou_group"]
+__all__ = [
+    "BOUNDARY_KT",
+    "MIN_REPS",
+    "BoundaryTest",
+    "boundary_test",
+    "pooled_compare",
+    "simulate_iou_group",
+]
 
 #: fewest replicates that can give p < 0.05: 1/(B + 1) < 0.05
 MIN_REPS = 20
@@ -245,6 +252,53 @@ def boundary_test(
     if b < reps:
         note += f"; B cut to {b} by pooled_boot_max_work"
     return BoundaryTest(lr, (1 + hits) / (used + 1), used, note)
+
+
+def pooled_compare(
+    series: Sequence[Series],
+    *,
+    group: str = "",
+    reps: int = 99,
+    seed: int = 0,
+    max_work: int = 5_000_000,
+    level: float = 0.05,
+) -> list[PooledFit]:
+    """:func:`pooled_fit` of ``iou``, ``ou``, ``ouf`` and the selection (module docstring).
+
+    Parameters
+    ----------
+    series
+        The group's prepared series.
+    group
+        Label of the group.
+    reps, seed, max_work
+        The bootstrap of the κ = 0 test (:func:`wavetime.tau_models.pooled_boot.boundary_test`):
+        replicates B (0: plain AICc), the seed of their draws, the budget (replicates ×
+        samples; above it fewer replicates, below 20 of them plain AICc).
+    level
+        The test's level (the per-series rule's 5 %).
+
+    Returns
+    -------
+    list of PooledFit
+        ``iou, ou, ouf``, exactly one ``selected``; each row carries the group's test
+        (``lr, lr_p, lr_boot, rule``).
+    """
+    fits = [pooled_fit(series, m, group=group) for m in ("iou", "ou", "ouf")]
+    by = {f.model: f for f in fits}
+    test = boundary_test(
+        series, by["iou"], by["ouf"], reps=reps, seed=seed, max_work=max_work, level=level
+    )
+    if math.isfinite(test.p_value):
+        keep = [by["ouf" if test.p_value < level else "iou"], by["ou"]]
+        pool = [f for f in keep if f.valid] or [f for f in keep if math.isfinite(f.loglik)]
+        rule = test.rule + f": {'ouf' if test.p_value < level else 'iou'} kept, then AICc with ou"
+    else:
+        pool = [f for f in fits if f.valid] or [f for f in fits if math.isfinite(f.loglik)]
+        rule = test.rule + ": AICc among the valid fits"
+    win = min(pool, key=lambda f: f.aicc).model if pool else "iou"
+    extra = {"lr": test.lr, "lr_p": test.p_value, "lr_boot": test.reps, "rule": rule}
+    return [f.replace(selected=f.model == win, **extra) for f in fits]
 
 
 #: seed of :func:`null_pvalues`' groups (the documented size measurement)
