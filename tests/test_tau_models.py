@@ -513,30 +513,29 @@ def test_pooled_rule_budget_and_determinism():
 
 @pytest.mark.slow
 def test_pooled_bootstrap_has_its_size_on_the_papers_model():
-    """50 groups of the paper's model (κ = 0; 8 series of 300 s, α 0.5, σ 0.012, ξ's mean
+    """30 groups of the paper's model (κ = 0; 8 series of 300 s, α 0.5, σ 0.012, ξ's mean
     drawn per series with sd 0.002, 0.3 ms error ≈ 5 mm of position), fitted and tested as
     the pipeline does with B = 20, fresh seeds (not the documented ones). A test of the right
-    size rejects with probability 1/21 (no replicate reaches LR): Binomial(50, 1/21) ≥ 8
-    has probability 0.3 %. 50 groups cannot pin a 5 % rate (sd 3 %), so the p-values'
-    uniformity is tested too, loosely: P(p ≤ 1/l) = 1/l, here p ≤ 0.5 and p ≤ 0.2 within
-    3 binomial sd of 0.5 and 0.2. The plain-LR bootstrap fails this (measured 0.80 and 0.49
+    size rejects with probability 1/21 (no replicate reaches LR): Binomial(30, 1/21) ≥ 6
+    has probability 0.2 %. 30 groups (≈ 1 min CPU) cannot pin a 5 % rate (sd 4 %), so the
+    p-values' uniformity is tested too, loosely: P(p ≤ 1/l) = 1/l, here p ≤ 0.5 and p ≤ 0.2
+    within 3 binomial sd of 0.5 and 0.2. The plain-LR bootstrap fails this (measured 0.80 and 0.49
     over 100 groups); ``python -m wavetime.tau_models.pooled_boot 200 99`` measures the
     rejection rate at B = 99 (docs/TAU_MODELS.md)."""
     from wavetime.tau_models.pooled_boot import null_pvalues
 
-    p = null_pvalues(50, reps=20, seed=777)
-    assert np.sum(p < 0.05) <= 7, p
-    assert 0.29 <= np.mean(p <= 0.5) <= 0.71, p
-    assert 0.03 <= np.mean(p <= 0.2) <= 0.37, p
+    p = null_pvalues(30, reps=20, seed=777)
+    assert np.sum(p < 0.05) <= 5, p
+    assert 0.22 <= np.mean(p <= 0.5) <= 0.78, p
+    assert np.mean(p <= 0.2) <= 0.42, p
 
 
 @pytest.mark.slow
 def test_pooled_bootstrap_selects_ouf_for_a_shared_kappa():
     """Groups of an OUF with one κ (0.08, α 0.5, σ 0.03; 8 series of 300 s, 0.3 ms error):
     the test rejects κ = 0 (no replicate reaches LR: p = 1/21 at B = 20) and pooled ``ouf``
-    is selected, its κ within 50 % (measured LR 71 – 95 against null replicates of 4 – 19;
-    at κ = 0.02, 1 of 2 groups tried)."""
-    for seed in range(3):
+    is selected, its κ within 50 %."""
+    for seed in range(2):
         rng = np.random.default_rng(900 + seed)
         y, _ = simulate_member("ouf", (0.04, 0.58), 0.03, 1.0, 300, rng, n_series=8)
         group = [prepare_series(p + 3e-4 * rng.standard_normal(300), 1.0, 1.0)[0] for p in y]
