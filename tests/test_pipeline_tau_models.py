@@ -92,8 +92,13 @@ def test_dataset_tables_and_figures(run_tables):
     assert set(var.curve) == {"empirical", "selected", "iou"}
     for fig in (tau_variogram_plot(var, "τ̃ semivariogram"), tau_steps_plot(steps, "steps")):
         assert fig.axes
+    pool_rows = which[which.kind == "pooled"]
+    assert pool_rows.rule.str.len().gt(0).all() and ser.rule.eq("").all()
+    assert (pool_rows.lr_p.isna() | pool_rows.lr_p.between(0, 1)).all()
     shown = which_process_display(which)
     assert "syn: ouf (pooled)" in shown.index and "won" in shown.columns
+    test_cells = shown.loc[[i for i in shown.index if i.endswith("(pooled)")], "kappa = 0 test"]
+    assert test_cells.str.match(r"^(LR \S+, bootstrap p \S+|not run: AICc)$").all()
     every = tau_models_dataset(
         fits,
         pd.concat(s_parts),

@@ -298,7 +298,9 @@ def which_process_table(
         ``dataset, kind ("series" | "pooled"), model, n_series, n_won, share`` and
         ``{p}, {p}_low, {p}_high`` for p in :data:`WHICH_PARAMETERS` (series rows: the median
         over the series the member wins, with its 95 % bootstrap interval; pooled rows: the
-        pooled estimate, its Wald interval where there is one), ``aicc`` (pooled), ``valid``.
+        pooled estimate, its Wald interval where there is one), ``aicc`` (pooled), ``valid``,
+        and the pooled κ = 0 test ``lr, lr_p, rule`` (:mod:`wavetime.tau_models.pooled_boot`;
+        NaN / empty on series rows).
     """
     from ..stats import median_interval
 
@@ -322,6 +324,7 @@ def which_process_table(
         row.update(
             aicc=math.nan, valid=bool(won["valid"].astype(bool).all()) if len(won) else False
         )
+        row.update(lr=math.nan, lr_p=math.nan, rule="")
         rows.append(row)
     for rec in pooled.to_dict("records"):
         row = {
@@ -337,6 +340,10 @@ def which_process_table(
             row[f"{p}_low"] = rec.get(f"{p}_low", math.nan)
             row[f"{p}_high"] = rec.get(f"{p}_high", math.nan)
         row.update(aicc=rec["aicc"], valid=bool(rec["valid"]))
+        # the pooled κ = 0 test that decided iou against ouf (tau_models.pooled_boot)
+        row.update(
+            lr=rec.get("lr", math.nan), lr_p=rec.get("lr_p", math.nan), rule=rec.get("rule", "")
+        )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -360,6 +367,17 @@ def step_invariance_table(steps: pd.DataFrame, *, dataset: str) -> pd.DataFrame:
             row.update({p: float(q[1]), f"{p}_q25": float(q[0]), f"{p}_q75": float(q[2])})
         rows.append(row)
     return pd.DataFrame(rows)
+
+
+def _boundary_cell(r: Mapping[str, Any]) -> str:
+    """The pooled κ = 0 test of a which-process row: ``LR …, p …`` (bootstrap), or ``AICc``
+    when it did not run; ``–`` for a per-series row (their test is per series)."""
+    if r.get("kind") != "pooled":
+        return "–"
+    lr, p = r.get("lr", math.nan), r.get("lr_p", math.nan)
+    if isinstance(p, float) and math.isfinite(p):
+        return f"LR {lr:.3g}, bootstrap p {p:.2g}"
+    return "not run: AICc"
 
 
 def which_process_display(which: pd.DataFrame) -> pd.DataFrame:
@@ -391,6 +409,7 @@ def which_process_display(which: pd.DataFrame) -> pd.DataFrame:
             "sigma": cell(r, "sigma"),
             "period (s)": cell(r, "period_s"),
             "sd of tau~ (s)": cell(r, "tau_sd_s"),
+            "kappa = 0 test": _boundary_cell(r),
         }
     return pd.DataFrame.from_dict(rows, orient="index")
 
