@@ -543,3 +543,14 @@ def test_pooled_bootstrap_selects_ouf_for_a_shared_kappa():
         assert rows["ouf"].selected, rows["ouf"].rule
         assert rows["ouf"].lr_p == pytest.approx(1 / 21) and rows["ouf"].lr_boot == 20
         assert abs(rows["ouf"].kappa / 0.08 - 1) < 0.5, rows["ouf"]
+
+
+def test_pooled_boot_defaults_are_the_configs():
+    """The library's κ = 0 test defaults are the config defaults (one value, two homes)."""
+    from wavetime.tau_models import pooled_boot
+    from wavetime.workflow.settings import TauModels
+
+    assert (TauModels().pooled_boot, TauModels().pooled_boot_max_work) == (
+        pooled_boot.REPS,
+        pooled_boot.MAX_WORK,
+    )

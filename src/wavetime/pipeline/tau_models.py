@@ -21,7 +21,7 @@ import pandas as pd
 
 from ..results import TAU_MODELS_TABLE, TauModelFit
 from ..tau_models import compare_series, prepare_series, select, to_frame
-from ..tau_models.pooled_boot import pooled_compare
+from ..tau_models.pooled_boot import MAX_WORK, REPS, pooled_compare
 from ..tau_models.results import PooledFit
 from ..tau_models.variogram import variogram_table
 
@@ -249,9 +249,9 @@ def pooled_dataset(
     dt_s: float,
     step_s: float,
     group: str,
-    reps: int = 99,
+    reps: int = REPS,
     seed: int = 0,
-    max_work: int = 5_000_000,
+    max_work: int = MAX_WORK,
 ) -> pd.DataFrame:
     """The pooled fits of a data set's series (each with its adopted smoothing span), chosen
     across κ = 0 by the parametric bootstrap of :mod:`wavetime.tau_models.pooled_boot`
@@ -425,8 +425,8 @@ def tau_models_dataset(
     n_boot: int,
     variogram_boot: int,
     seed: int,
-    pooled_boot: int = 99,
-    pooled_boot_max_work: int = 5_000_000,
+    pooled_boot: int = REPS,
+    pooled_boot_max_work: int = MAX_WORK,
 ) -> dict[str, pd.DataFrame]:
     """The data-set tables of the comparison: ``which`` (:func:`which_process_table`, with the
     pooled fits), ``pooled`` (:func:`pooled_dataset`: ``pooled_boot`` replicates of the κ = 0

@@ -95,7 +95,9 @@ from .results import MemberFit, PooledFit
 
 __all__ = [
     "BOUNDARY_KT",
+    "MAX_WORK",
     "MIN_REPS",
+    "REPS",
     "BoundaryTest",
     "boundary_test",
     "pooled_compare",
@@ -104,6 +106,10 @@ __all__ = [
 
 #: fewest replicates that can give p < 0.05: 1/(B + 1) < 0.05
 MIN_REPS = 20
+#: the κ = 0 test's library defaults: replicates B, and the budget in replicates × samples
+#: (config ``tau_models.pooled_boot`` / ``pooled_boot_max_work`` carry the same values)
+REPS = 99
+MAX_WORK = 5_000_000
 #: κ̂·T below which the nested fit is on the boundary κ = 0 and LR is 0 (module docstring)
 BOUNDARY_KT = 0.01
 
@@ -258,9 +264,9 @@ def pooled_compare(
     series: Sequence[Series],
     *,
     group: str = "",
-    reps: int = 99,
+    reps: int = REPS,
     seed: int = 0,
-    max_work: int = 5_000_000,
+    max_work: int = MAX_WORK,
     level: float = 0.05,
 ) -> list[PooledFit]:
     """:func:`pooled_fit` of ``iou``, ``ou``, ``ouf`` and the selection (module docstring).
