@@ -13,10 +13,12 @@ the report also gives the job CPU without those two steps, against issue 10's 0.
 * **wall** and **CPU** of the run: the whole process tree (``RUSAGE_CHILDREN``), Snakemake's
   own (psutil), and *job CPU* = tree - Snakemake;
 * **start-up + imports per job**: for each kind of job (ingest, each batch step, the
-  gathers and the table) a fresh interpreter importing what its script imports
-  (``snakemake.script`` for the script preamble, ``wavetime.pipeline.batch`` and the science
-  its step calls: :data:`STEP_IMPORTS`), CPU measured, times the number of jobs of that kind
-  in the dry run;
+  gathers and the table) a fresh interpreter importing every module that kind's first job
+  had loaded when it exited (:func:`replayed_startup_cpu_s`), CPU measured, times the number
+  of jobs of that kind in the dry run; also printed, the former estimate from hand-listed
+  imports (``snakemake.script`` for the script preamble, ``wavetime.pipeline.batch`` and the
+  science its step calls: :data:`STEP_IMPORTS`), which over-counted the jobs that import
+  less than the list (a gather: 1.80 s listed, 0.31 s CPU for the whole job);
 * **peak RSS of any job**: ``max_rss`` of the jobs' benchmark TSVs;
 * **CPU per rule**, exact: every Python process of the run writes its own CPU
   (``getrusage`` at exit) and its Snakemake rule, through a ``sitecustomize`` put on the jobs'
@@ -99,6 +101,8 @@ if os.environ.get("WAVETIME_BENCH_CPU_DIR"):
         job = getattr(sys.modules.get("__main__"), "snakemake", None)
         r = resource.getrusage(resource.RUSAGE_SELF)
         rec = {"rule": getattr(job, "rule", None), "cpu_s": r.ru_utime + r.ru_stime}
+        # what the process had imported, for the replayed start-up (replayed_startup_cpu_s)
+        rec["modules"] = sorted(m for m in sys.modules if not m.startswith("__"))
         path = os.path.join(os.environ["WAVETIME_BENCH_CPU_DIR"], f"{os.getpid()}.json")
         with open(path, "w") as f:
             json.dump(rec, f)
@@ -182,8 +186,7 @@ def cpu_records(root: Path) -> dict[str, float]:
         rec = json.loads(f.read_text())
         if not rec.get("rule"):
             continue
-        k = _KIND.match(rec["rule"])
-        kind = k.group(1) if k and not rec["rule"].endswith("_gather") else "other"
+        kind = _kind_of(rec["rule"])
         out[kind] = out.get(kind, 0.0) + float(rec["cpu_s"])
     return out
 
@@ -217,14 +220,59 @@ def startup_cpu_s() -> dict[str, float]:
     return out
 
 
+#: a fresh interpreter importing the modules listed in the file ``sys.argv[1]``, in order (a
+#: module that fails to import alone is skipped)
+_REPLAY = """\
+import importlib, sys
+for m in open(sys.argv[1]).read().split():
+    try:
+        importlib.import_module(m)
+    except BaseException:
+        pass
+"""
+
+
+def _kind_of(rule: str) -> str:
+    k = _KIND.match(rule)
+    return k.group(1) if k and not rule.endswith("_gather") else "other"
+
+
+def replayed_startup_cpu_s(root: Path) -> dict[str, float]:
+    """Start-up + imports per job kind, from what the jobs really imported: for each kind, a
+    fresh interpreter imports every module its first job (by rule name) had loaded at exit
+    (:data:`_SITE`), CPU measured (median of 3). Unlike :func:`startup_cpu_s` (hand-listed
+    imports) this counts each step's lazy science imports exactly and no more: the hand list
+    gave the gathers 1.80 s of start-up where the whole gather job took 0.31 s CPU."""
+    first: dict[str, dict] = {}
+    for f in sorted((root / "cpu").glob("*.json")):
+        rec = json.loads(f.read_text())
+        if not rec.get("rule") or not rec.get("modules"):
+            continue
+        kind = _kind_of(rec["rule"])
+        if kind not in first or rec["rule"] < first[kind]["rule"]:
+            first[kind] = rec
+    out = {}
+    env = _env()
+    for kind, rec in sorted(first.items()):
+        mods = root / f"modules_{kind}.txt"
+        mods.write_text("\n".join(rec["modules"]))
+        vals = []
+        for _ in range(3):
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            subprocess.run([sys.executable, "-c", _REPLAY, str(mods)], check=True, env=env)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            vals.append((after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+        out[kind] = sorted(vals)[1]
+    return out
+
+
 def job_kinds(dry_run: str) -> dict[str, int]:
     """Jobs of each kind of :data:`STEP_IMPORTS` in a dry run's log."""
     counts: dict[str, int] = {}
     for line in dry_run.splitlines():
         m = re.match(r"^\s*(?:local)?rule (\w+):", line)
         if m:
-            k = _KIND.match(m.group(1))
-            kind = k.group(1) if k else "other"
+            kind = _kind_of(m.group(1))
             counts[kind] = counts.get(kind, 0) + 1
     return counts
 
@@ -308,6 +356,7 @@ def measure(
         "max_job_rss_mib": max_rss,
         "cpu_by_rule_s": by_rule,
         "exact_cpu_by_rule_s": cpu_records(root),
+        "startup_replayed_s": replayed_startup_cpu_s(root),
         "tau": tau,
     }
 
@@ -348,6 +397,18 @@ def dag_at(
     return wall
 
 
+def _startup_share(r: dict, startup: dict[str, float]) -> tuple[float, float]:
+    """``(share, hand-listed share)`` of a row: start-up CPU over job CPU, from the replayed
+    imports when every kind has them, else from the hand-listed ones (both stored in ``r``)."""
+    listed = sum(startup[k] * n for k, n in r["kinds"].items()) / r["job_cpu_s"]
+    replayed = r.get("startup_replayed_s") or {}
+    share = listed
+    if replayed and all(k in replayed for k in r["kinds"]):
+        share = sum(replayed[k] * n for k, n in r["kinds"].items()) / r["job_cpu_s"]
+    r["startup_share"], r["startup_share_listed"] = share, listed
+    return share, listed
+
+
 def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], predict: int) -> str:
     shown = ", ".join(f"{k} {v:.2f}" for k, v in startup.items())
     lines = [
@@ -356,8 +417,13 @@ def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], p
         "  start-up share  Snakemake CPU s  peak job RSS MiB",
     ]
     for r in rows:
-        share = sum(startup[k] * n for k, n in r["kinds"].items()) / r["job_cpu_s"]
-        r["startup_share"] = share
+        share, listed = _startup_share(r, startup)
+        if share != listed:
+            shown = ", ".join(f"{k} {v:.2f}" for k, v in r["startup_replayed_s"].items())
+            lines[1:1] = [
+                f"start-up replayed (the modules each kind's job imported), s CPU: {shown}",
+                f"  start-up share of job CPU: replayed {share:.1%}, hand-listed {listed:.1%}",
+            ]
         lines.append(
             f"{r['pairs']:5d}  {r['cores']:5d}  {r['batch_size']:5d}  {r['jobs']:4d}  "
             f"{r['dag_first_s']:8.1f} / {r['dag_cached_s']:5.1f}  {r['wall_s']:6.1f}  "
