@@ -152,7 +152,7 @@ def _fake_inputs():
 
 def test_both_estimators_table_keeps_the_paper_rows(monkeypatch):
     vas, adf, rob, ad, newell = _fake_inputs()
-    import wavetime.pipeline.analysis as analysis
+    import wavetime.pipeline.robust as robust
 
     # the paper's rows come from paper_table (checked on real fits below): a stand-in here
     expected = pd.DataFrame(
@@ -165,7 +165,7 @@ def test_both_estimators_table_keeps_the_paper_rows(monkeypatch):
             "mean_abs_t": [2.0, 0.5, 70.0],
         }
     )
-    monkeypatch.setattr(analysis, "paper_table", lambda v, a: (expected.copy(), {"excluded": []}))
+    monkeypatch.setattr(robust, "paper_table", lambda v, a: (expected.copy(), {"excluded": []}))
     table, extra = both_estimators_table(vas, adf, rob, ad, newell, n_boot=500, seed=1)
     paper_rows = table[table["estimator"].str.startswith("paper")]
     pd.testing.assert_frame_equal(

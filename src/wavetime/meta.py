@@ -125,7 +125,7 @@ def save_png(fig: Any, path: str | os.PathLike[str], dpi: int = 120) -> None:
     The ``Software`` chunk is dropped (it carries the matplotlib version), so identical
     figures give identical bytes.
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib (~0.35 s) only where a figure is saved
 
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=dpi, metadata={"Software": None})

@@ -149,6 +149,7 @@ def _ouf_fine(
     rng: np.random.Generator, n: int, alpha: float, kappa: float, sigma: float, h: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact draw of the OUF state (y, u) on a grid of step ``h``, stationary start."""
+    # lazy: wavetime.tau_models loads only for an OUF truth
     from .tau_models.family import stationary_cov, transition
 
     rates = (alpha * kappa, alpha + kappa)

@@ -143,7 +143,7 @@ def estimate_laval(
     -------
     LavalFit
     """
-    from scipy.optimize import minimize  # only the estimation needs it (import cost)
+    from scipy.optimize import minimize  # lazy: scipy.optimize (~0.4 s) loads only for this fit
 
     xi = np.asarray(xi_m, dtype=float).ravel()
     v = np.asarray(speed_prev_mps, dtype=float).ravel()

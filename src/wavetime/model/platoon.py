@@ -353,7 +353,7 @@ def _platoon_chain(
     """:func:`simulate_platoon` as the chain (:func:`~wavetime.model.simulate_chain`) from the
     platoon's initial state: the walk of eq. 19 (``process`` None, tau~_0 = ``tau~0`` of the
     params) or a linear tau~ process (tau~_0 = its mean, or ``tau~0`` for ``iou``)."""
-    from .chain import simulate_chain  # chain imports this module
+    from .chain import simulate_chain  # cycle: chain imports PlatoonSimulation from this module
 
     xl, vl = ld.on_grid(dt_s, n_t)
     v0 = ld.speed0_mps if ld.kind == "recorded" else float(vl[0])

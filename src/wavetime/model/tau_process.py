@@ -143,7 +143,8 @@ class TauProcess:
             raise input_error(
                 f"{_WHERE}.TauProcess.transition", "field 'kind'", "'walk'", "a linear member"
             )
-        from ..tau_models.family import transition as _van_loan  # not at import: its package
+        # lazy: wavetime.tau_models loads only for a linear law
+        from ..tau_models.family import transition as _van_loan
 
         if self.kind == "ou":
             f1, q1 = _van_loan("ou", (self.kappa,), self.sigma_tau, step_s)

@@ -16,6 +16,7 @@ import pandas as pd
 
 from ..meta import derive_seed
 from ..results import ADF_TABLE, NEWELL_TABLE, VASICEK_TABLE, WTT_TABLE, columns, row
+from ..stats import adf_test, exclusion_summary, mean_reverting_share, summary_table, vasicek_mle
 from ._shared import _run_of, _series_of
 
 SERIES_KEYS = ["run", "follower", "segment"]
@@ -87,7 +88,7 @@ def newell_calibration_kwargs(
 
     ``ga`` holds :class:`wavetime.ga.GAConfig` fields; ``seed`` is the pair's own seed.
     """
-    from ..ga import GAConfig
+    from ..ga import GAConfig  # lazy: numba GA (~0.5 s), Newell jobs only
 
     return {
         "tau_bounds_s": tuple(tau_bounds_s),
@@ -139,6 +140,7 @@ def calibrate_run(
         number of independent spacing errors), ``w_pair_mps`` (the pair's own w) and
         ``w_pooled`` (whether ``w_mps`` is the run's pooled w).
     """
+    # lazy: the Newell GA and w profile (numba, ~0.5 s) load only in the Newell jobs
     from ..newell import calibrate_newell
     from ..wave_speed import pooled_w, tau_at_w, w_identification
 
@@ -210,7 +212,7 @@ def landscape_run(
     ``tau_grid``/``w_grid`` are ``[start, stop, count]`` linspaces. Returns long form
     ``run, follower, tau_s, w_mps, rmspe``.
     """
-    from ..newell import rmspe_landscape
+    from ..newell import rmspe_landscape  # lazy: numba (~0.5 s), this job only
 
     taus = np.linspace(float(tau_grid[0]), float(tau_grid[1]), int(tau_grid[2]))
     ws = np.linspace(float(w_grid[0]), float(w_grid[1]), int(w_grid[2]))
@@ -336,6 +338,7 @@ def wave_travel_time_run(
     pandas.DataFrame
         ``time_s, follower, segment, tau_tilde_s, xi`` sorted by follower, time.
     """
+    # lazy: wave (numba, ~0.2 s) loads only in the tau~ jobs
     from ..wave import oscillation_intervals, wave_travel_time_table
 
     w_of = dict(zip(newell["follower"].astype(int), newell["w_mps"].astype(float), strict=True))
@@ -384,8 +387,6 @@ def stationarity_run(
     as in :func:`wavetime.stats.adf_test` and the Vasicek ones of
     :func:`wavetime.stats.vasicek_mle` (``alpha, mu, sigma, t_*, valid, status``).
     """
-    from ..stats import adf_test, vasicek_mle
-
     rows = []
     # the groupby(["follower", "segment"], sort=True) groups as numpy cuts (_shared._series_of)
     taus = _series_of(wtt, "tau_tilde_s")
@@ -452,8 +453,6 @@ def paper_table(vasicek: pd.DataFrame, adf: pd.DataFrame) -> tuple[pd.DataFrame,
         ``mean_reverting`` (the paper's "618 of 624, 99.04 %" text and counts) and
         ``excluded`` (series left out of the table, by reason).
     """
-    from ..stats import exclusion_summary, mean_reverting_share, summary_table
-
     table = summary_table(vasicek)
     share = mean_reverting_share(adf)
     excl = exclusion_summary(adf, vasicek)
@@ -480,6 +479,7 @@ def table_notes(extra: Mapping[str, Any]) -> str:
     )
     rejected = extra.get("rejected_runs") or []
     if rejected:
+        # lazy: the readers (~0.4 s) load only when a table names rejected runs
         from ..io import rejection_counts
 
         counts = ", ".join(f"{n} {r}" for r, n in rejection_counts(rejected).items())

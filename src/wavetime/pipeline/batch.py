@@ -31,7 +31,7 @@ from typing import Any
 
 import pandas as pd
 
-from ..errors import WavetimeInputError, carried_message
+from ..errors import Reason, WavetimeInputError, carried_message, reason_of
 from ..meta import read_metadata, rejections, write_parquet
 from ..results import (
     CANONICAL_TABLE,
@@ -91,6 +91,7 @@ def _read_with(path: str | Path, reader: Mapping[str, Any]) -> tuple[pd.DataFram
     """:func:`wavetime.io.read_or_reject` of a run file with its reader parameters
     (``format, limits, options, on_bad_input``: ``Settings.read_settings``,
     :mod:`wavetime.workflow.settings`)."""
+    # lazy: the readers (~0.4 s), ingest jobs only
     from ..io import ReaderLimits, read_or_reject
 
     return read_or_reject(
@@ -105,8 +106,6 @@ def _read_with(path: str | Path, reader: Mapping[str, Any]) -> tuple[pd.DataFram
 def _warn_excluded(message: str) -> None:
     """The one warning line of a run left out under ``reader.on_bad_input: exclude`` (or,
     under either policy, a stationary run: a note, not a fault)."""
-    from ..errors import Reason, reason_of
-
     why = (
         "stationary pair, reader.stationary_speed_mps"
         if reason_of(message) is Reason.STATIONARY
@@ -137,10 +136,11 @@ _UNITS = {
 
 
 # The science of each batch step, one run at a time: (settings, {table: the run's table},
-# run, dataset) -> the run's table. Each imports its science when called: a step's job then
-# imports only what that step needs (job start-up is paid once per step and batch).
+# run, dataset) -> the run's table. Each imports its step's module when called, so a step's
+# job imports only that step's code: the tau~ comparison's costs ~0.2 s at start-up, the
+# others a few ms, and the heavy libraries load inside the science functions.
 def _newell(step: NewellStep, t: Mapping[str, pd.DataFrame], run: str, dataset: str) -> Any:
-    from .analysis import calibrate_run
+    from .analysis import calibrate_run  # lazy: see the comment above _newell
 
     return calibrate_run(t["canonical"], dataset=dataset, **to_params(step))
 
@@ -148,6 +148,7 @@ def _newell(step: NewellStep, t: Mapping[str, pd.DataFrame], run: str, dataset: 
 def _wave_travel_time(
     step: WaveTravelTimeStep, t: Mapping[str, pd.DataFrame], run: str, _: str
 ) -> Any:
+    # lazy: see the comment above _newell
     from .analysis import wave_travel_time_run
 
     # a run left out by the Newell step (no pairs calibrated) has no tau~
@@ -162,13 +163,13 @@ def _wave_travel_time(
 
 
 def _adf_vasicek(step: AdfVasicekStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
-    from .analysis import stationarity_run
+    from .analysis import stationarity_run  # lazy: see the comment above _newell
 
     return stationarity_run(t["wave_travel_time"], run=run, dt_s=step.dt_s, adf=to_params(step.adf))
 
 
 def _ou_robust(step: OuRobustStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
-    from .robust import robust_run
+    from .robust import robust_run  # lazy: see the comment above _newell
 
     wtt, canon, newell = t["wave_travel_time"], t["canonical"], t["newell"]
     if not len(wtt):  # no tau~ (a run left out by an earlier step): no series to fit
@@ -186,7 +187,7 @@ def _ou_robust(step: OuRobustStep, t: Mapping[str, pd.DataFrame], run: str, _: s
 
 
 def _ou_by_interval(step: OuByIntervalStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
-    from .robust import by_interval_run
+    from .robust import by_interval_run  # lazy: see the comment above _newell
 
     return by_interval_run(
         t["wave_travel_time"], run=run, dt_s=step.dt_s, intervals_s=list(step.intervals_s)
@@ -194,7 +195,7 @@ def _ou_by_interval(step: OuByIntervalStep, t: Mapping[str, pd.DataFrame], run: 
 
 
 def _adequacy(step: AdequacyStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
-    from .robust import adequacy_run
+    from .robust import adequacy_run  # lazy: see the comment above _newell
 
     return adequacy_run(
         t["wave_travel_time"],
@@ -206,7 +207,7 @@ def _adequacy(step: AdequacyStep, t: Mapping[str, pd.DataFrame], run: str, _: st
 
 
 def _tau_models(step: TauModelsStep, t: Mapping[str, pd.DataFrame], run: str, _: str) -> Any:
-    from .tau_models import tau_models_run
+    from .tau_models import tau_models_run  # lazy: see the comment above _newell
 
     return tau_models_run(
         t["wave_travel_time"],
@@ -224,6 +225,7 @@ def _tau_models(step: TauModelsStep, t: Mapping[str, pd.DataFrame], run: str, _:
 def _tau_models_steps(
     step: TauModelsStepsStep, t: Mapping[str, pd.DataFrame], run: str, _: str
 ) -> Any:
+    # lazy: see the comment above _newell
     from .tau_models import tau_models_steps_run
 
     return tau_models_steps_run(
@@ -448,6 +450,7 @@ def reader_of(reader: Mapping[str, Any], run: str) -> dict[str, Any]:
 def _read_tracks(
     path: str | Path, fmt: str, limits: Any, on_bad_input: str = "stop"
 ) -> pd.DataFrame:
+    # lazy: the readers (~0.4 s), ingest jobs only
     from ..io import read_highd, read_ngsim_tracks
 
     if fmt == "ngsim":  # an export's faults by rule: refused (stop) or left out (exclude)
@@ -463,6 +466,7 @@ def _track_pieces(
     """A track file's runs: its leader-follower pairs (:func:`wavetime.io.pairs_from_tracks`),
     or its K-vehicle platoon pieces under ``platoon_vehicles: K``
     (:func:`wavetime.io.platoons_from_tracks`)."""
+    # lazy: the readers (~0.4 s), ingest jobs only
     from ..io import pairs_from_tracks, platoons_from_tracks
 
     k = options.get("platoon_vehicles")
@@ -500,7 +504,7 @@ def file_runs(
         listed as its one run (:func:`wavetime.io.run_name`): its ingest job then stops or
         excludes it, by the data set's ``on_bad_input``, as for any run file.
     """
-    from ..io import ReaderLimits
+    from ..io import ReaderLimits  # lazy: the readers (~0.4 s), ingest jobs only
 
     lim = ReaderLimits(**limits)
     if fmt in TRACK_FORMATS:
@@ -570,7 +574,7 @@ def split_file(
     dict
         The pairing summary (pieces, kept, dropped short, ended by reason).
     """
-    from ..io import ReaderLimits
+    from ..io import ReaderLimits  # lazy: the readers (~0.4 s), ingest jobs only
 
     bundles = bundles or {}
     if reader["format"] not in TRACK_FORMATS:
@@ -623,7 +627,7 @@ def _write_refused(
     """A file of many runs refused under ``on_bad_input: exclude``: its one run
     (:func:`wavetime.io.run_name`), empty, carrying the message, as :func:`ingest_batch`
     writes a refused run file; the bundle carries it per run (``rejected_by_run``)."""
-    from ..io import empty_canonical
+    from ..io import empty_canonical  # lazy: the readers (~0.4 s), ingest jobs only
 
     _warn_excluded(rejected)
     extra = {"source": str(path), "rejected": rejected, "units": CANONICAL_UNITS}

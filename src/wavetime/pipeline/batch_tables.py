@@ -23,6 +23,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..meta import read_metadata, write_parquet
+
 __all__ = [
     "RUN_COLUMN",
     "by_dataset",
@@ -103,8 +105,6 @@ def write_batch_table(
     extra
         Further metadata (e.g. ``units``).
     """
-    from ..meta import write_parquet
-
     table, added = stack_runs(frames)
     meta = dict(extra or {}) | {
         "runs": list(frames),
@@ -132,8 +132,6 @@ def read_batch_runs(
     KeyError
         A requested run is not in the batch.
     """
-    from ..meta import read_metadata
-
     meta = read_metadata(path)
     members = list(meta.get("runs", []))
     wanted = members if runs is None else list(runs)

@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 
 from ._shared import _run_of
+from .analysis import concat_sorted
 
 # --- step 7: figure data (Figs. 3-8) -------------------------------------------------------
 
@@ -149,8 +150,6 @@ def figure_windows(
     """:func:`pair_windows` of every ``(dataset, run)`` of ``pairs``, in one table sorted by
     ``dataset, run, follower, t_start_s``; with no window anywhere (every run shorter than
     ``window_s``, or excluded), an empty table with the columns :data:`WINDOW_COLUMNS`."""
-    from .analysis import concat_sorted
-
     windows = concat_sorted(
         [pair_windows(canon[k], wtt[k], dataset=k[0], window_s=window_s) for k in pairs],
         ["dataset", "run", "follower", "t_start_s"],

@@ -23,6 +23,7 @@ from typing import Any, Literal
 import numpy as np
 import pandas as pd
 
+from ..errors import input_error
 from ..results import (
     ADEQUACY_TABLE,
     LJUNG_BOX_RENAME,
@@ -31,7 +32,10 @@ from ..results import (
     columns,
     row,
 )
+from ..stats import ljung_box_vasicek, median_interval, stationarity_agreement, summary_table
+from ..stats.by_interval import by_interval_rows
 from ._shared import _series_of
+from .analysis import pairs_of, paper_table
 
 #: ou_robust.parquet's columns (:data:`wavetime.results.ROBUST_TABLE`)
 ROBUST_COLUMNS = columns(ROBUST_TABLE)
@@ -93,7 +97,7 @@ def robust_run(
     pandas.DataFrame
         :data:`ROBUST_COLUMNS`, one row per series.
     """
-    from ..stats import integrated_ou_mle
+    from ..stats import integrated_ou_mle  # lazy: numba kernels (~0.15 s)
 
     def fit(tau: np.ndarray, smoothing: float | str = smoothing_s) -> IntegratedOUFit:
         return integrated_ou_mle(tau, dt_s, step_s=step_s, min_obs=min_obs, smoothing_s=smoothing)
@@ -144,9 +148,7 @@ def _tau_at_w_ends(
     rows (times) it has in ``wtt``. Two extractions as whole tables cost 7 ms per NGSIM pair
     (loaded machine), mostly pandas; this costs about 2 (the tests check equality).
     """
-    from ..errors import input_error
-    from ..wave import wave_travel_time
-    from .analysis import pairs_of
+    from ..wave import wave_travel_time  # lazy: wave (numba, ~0.14 s)
 
     times = _series_of(wtt, "time_s")
     by_follower: dict[int, list[tuple[int, np.ndarray]]] = {}
@@ -189,8 +191,6 @@ def by_interval_run(
     pandas.DataFrame
         :data:`INTERVAL_COLUMNS`, one row per series and Δt.
     """
-    from ..stats.by_interval import by_interval_rows
-
     rows = [
         {"run": run, "follower": follower, "segment": segment, **r}
         for (follower, segment), tau in _tau_series(wtt).items()
@@ -215,8 +215,6 @@ def adequacy_run(
     pandas.DataFrame
         :data:`ADEQUACY_COLUMNS`, one row per series.
     """
-    from ..stats import ljung_box_vasicek, stationarity_agreement
-
     rows = []
     for (follower, segment), xi in _series_of(wtt, "xi").items():
         lb = ljung_box_vasicek(xi, dt_s, lags=lags)
@@ -242,8 +240,6 @@ ROBUST_ESTIMATOR = "robust: integrated OU + measurement error"
 def _with_median_intervals(
     table: pd.DataFrame, fits: pd.DataFrame, *, n_boot: int, seed: int
 ) -> pd.DataFrame:
-    from ..stats import median_interval
-
     lows, highs = [], []
     for k, p in enumerate(table["parameter"]):
         ci = median_interval(fits[p].to_numpy(dtype=float), n_boot, seed + k)
@@ -289,9 +285,6 @@ def both_estimators_table(
         intervals), ``adequacy`` (Ljung–Box pass share, ADF/PP/KPSS agreement shares) and
         ``w_at_bound`` (pairs whose w sits on a calibration bound).
     """
-    from ..stats import summary_table
-    from .analysis import paper_table
-
     paper, extra = paper_table(vasicek, adf)
     paper = _with_median_intervals(
         paper, vasicek[vasicek["valid"].astype(bool)], n_boot=n_boot, seed=seed

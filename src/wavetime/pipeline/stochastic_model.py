@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..errors import WavetimeInputError
+from ..meta import derive_seed
 from ..model import (
     Leader,
     StochasticNewellParams,
@@ -25,6 +27,13 @@ from ..model import (
     speed_std_theory,
 )
 from ..results import TRAJECTORY_TABLE, columns, row
+from ..ssa import (
+    SSAParams,
+    fit_speed_adaptation_pairs,
+    simulate_ssa_pair,
+    ssa_wave_travel_time_analysis,
+)
+from .analysis import pairs_of
 
 
 def model_params(values: Mapping[str, float], l_veh_m: float = 5.0) -> StochasticNewellParams:
@@ -168,13 +177,6 @@ def ssa_experiment(
     summary
         λ, τ, R², ζ's OU parameters, the SSA bounds, w, the ADF result and α, μ, σ of ξ.
     """
-    from ..ssa import (
-        SSAParams,
-        fit_speed_adaptation_pairs,
-        simulate_ssa_pair,
-        ssa_wave_travel_time_analysis,
-    )
-
     fit = fit_speed_adaptation_pairs(list(pairs), dt_s=dt_s, smooth_s=smooth_s)
     params = SSAParams.from_fit(fit, **{k: float(v) for k, v in bounds.items()})
     t, xl, vl = leader
@@ -231,6 +233,7 @@ def _ga_calibration_kwargs(
 ) -> dict[str, Any]:
     """The keyword arguments that eq. 27 (``calibrate_platoon``) and eq. 28-29
     (``calibrate_trajectory``) share, from their config section ``section``."""
+    # lazy: the numba GA (~0.4 s), calibration jobs only
     from ..ga import GAConfig
 
     return {
@@ -274,8 +277,8 @@ def platoon_calibration_experiment(
         ``left_out`` (one line per run left out, with its reason) and ``note`` (None, or,
         when no run is usable, the one-line reason; the tables are then empty).
     """
+    # lazy: numba calibration code (~0.4 s), calibration jobs only
     from ..calibration import PARAM_NAMES, calibrate_platoon, platoon_targets
-    from ..errors import WavetimeInputError
 
     runs, left_out = [], []
     for c in canons:
@@ -381,9 +384,8 @@ def trajectory_calibration_run(
     Returns one row per follower: ``run, follower, vmax_mps, a_mps2, tau_s, sigma_tilde_s,
     s0_m, tau_tilde_max_s, armpse, n_samples, n_evals, seed``.
     """
+    # lazy: numba calibration code (~0.4 s), calibration jobs only
     from ..calibration import calibrate_trajectory, pair_trajectory_targets
-    from ..meta import derive_seed
-    from .analysis import pairs_of
 
     run = str(canon["run"].iloc[0]) if len(canon) else ""
     kwargs = _ga_calibration_kwargs(
@@ -423,6 +425,7 @@ def trajectory_band_frames(
     Re-simulates each pair with its calibrated parameters and its calibration seed, so the
     band is made of exactly the runs the ARMPSE was computed on.
     """
+    # lazy: numba calibration code (~0.4 s), calibration jobs only
     from ..calibration import pair_trajectory_targets, simulate_trajectory_band
 
     parts = []

@@ -19,8 +19,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from ..meta import derive_seed
 from ..results import TAU_MODELS_TABLE, TauModelFit
+from ..stats import median_interval
 from ..tau_models import compare_series, prepare_series, select, to_frame
+from ..tau_models.fit import w_scale_sd
 from ..tau_models.pooled_boot import MAX_WORK, REPS, pooled_compare
 from ..tau_models.results import PooledFit
 from ..tau_models.variogram import variogram_table
@@ -133,8 +136,6 @@ def tau_models_run(
     pandas.DataFrame
         :data:`wavetime.results.TAU_MODELS_TABLE` rows.
     """
-    from ..tau_models.fit import w_scale_sd
-
     w_ends: dict[int, tuple[float, float]] = {}
     if newell is not None and len(newell):
         # the three columns as lists, zipped: a frame selection + itertuples cost ~2 ms per
@@ -302,8 +303,6 @@ def which_process_table(
         and the pooled κ = 0 test ``lr, lr_p, rule`` (:mod:`wavetime.tau_models.pooled_boot`;
         NaN / empty on series rows).
     """
-    from ..stats import median_interval
-
     sel = fits[fits["selected"].astype(bool)]
     n = int(len(sel))
     rows = []
@@ -433,8 +432,6 @@ def tau_models_dataset(
     test, seeded by ``derive_seed(seed, "tau_pooled", dataset)``, within
     ``pooled_boot_max_work``), ``variogram`` (:func:`variogram_dataset`) and ``steps``
     (:func:`step_invariance_table`). ``series``: the data set's τ̃ by (run, follower, segment)."""
-    from ..meta import derive_seed
-
     objs = fits_from_frame(fits)
     pooled = pooled_dataset(
         series,

@@ -22,6 +22,7 @@ import pandas as pd
 
 from ..meta import derive_seed
 from ..model import PlatoonSimulation, simulate_chain
+from ..wave import oscillation_intervals
 from ._results import FollowerScore, GrowthShape, ModelParams, SpeedSd
 from .estimate import ModelSpec, estimate_models
 from .growth import growth_shape, interval_slices, observed_growth, pooled_sd, speed_sd
@@ -249,8 +250,6 @@ def _intervals(platoon: Platoon, segments: Mapping[str, float] | None) -> list[t
     """The oscillation intervals of the leader's speed (none when the run is one interval)."""
     if not segments:
         return []
-    from ..wave import oscillation_intervals
-
     cuts = oscillation_intervals(
         platoon.time_s, platoon.speed_mps[0], **segments, source=platoon.run
     )

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import input_error
+from ..meta import read_metadata
 from ._shared import (
     _WHERE,
     _require,
@@ -98,8 +99,6 @@ def _read_ssa(path: Path) -> dict[str, Any] | None:
                 path, "file", f"invalid JSON ({exc})", "a JSON object with alpha_per_s, sigma"
             ) from None
         return data if isinstance(data, dict) else None
-    from ..meta import read_metadata
-
     meta = read_metadata(path)
     for cand in (meta.get("ssa"), meta):
         if isinstance(cand, Mapping) and ("alpha_per_s" in cand or "alpha" in cand):
@@ -137,8 +136,6 @@ def read_scorecard_inputs(paths: Mapping[str, str | os.PathLike[str] | None]) ->
     WavetimeInputError
         An unknown key.
     """
-    from ..meta import read_metadata
-
     known = set(_FRAME_INPUTS) | {"ssa"}
     out: dict[str, Any] = {}
     for key, value in paths.items():

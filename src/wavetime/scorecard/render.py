@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import math
 
 import pandas as pd
@@ -101,8 +102,6 @@ def scorecard_html(df: pd.DataFrame, title: str = "Paper vs ours") -> str:
         lambda v: "–" if not math.isfinite(v) else f"{100.0 * v:+.1f} %"
     )
     table = show.to_html(index=False, escape=True, border=0, classes="scorecard")
-    import html
-
     return (
         '<!doctype html>\n<html><head><meta charset="utf-8">'
         f"<title>{html.escape(title)}</title><style>"

@@ -99,6 +99,7 @@ def ssa_wave_travel_time_analysis(
     dt = _positive(dt_s, "dt_s", src)
     newell = None
     if w_mps is None:
+        # lazy: the Newell GA (~0.5 s) only for the SSA's tau~ analysis
         from ..newell import calibrate_newell
 
         newell = calibrate_newell(t, xl, xf, **dict(newell_kwargs or {}))

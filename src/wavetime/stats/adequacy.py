@@ -35,7 +35,7 @@ def ljung_box_vasicek(
         ``statistic, p_value, lags, passes`` (p >= ``level``: residuals white), ``status``
         (that of the Vasicek fit; NaN and ``passes=False`` when it is not valid).
     """
-    from statsmodels.stats.diagnostic import acorr_ljungbox
+    from statsmodels.stats.diagnostic import acorr_ljungbox  # lazy: statsmodels (~1 s)
 
     fit = vasicek_mle(xi, dt_s)
     out: dict[str, Any] = {
@@ -66,6 +66,7 @@ def stationarity_agreement(
     StationarityAgreement
         ``adf_p, pp_p, kpss_p, adf_rejects, pp_rejects, kpss_rejects, verdict, status``.
     """
+    # lazy: arch (~1.6 s, it loads numba) and statsmodels (~1 s), adequacy jobs only
     from arch.unitroot import PhillipsPerron
     from statsmodels.tsa.stattools import kpss
 

@@ -59,6 +59,7 @@ def adf_test(
         ``"too short: n < …"``, ``"non-finite: …"`` or ``"adf failed: …"``; when not ``"ok"``
         the numbers are NaN, ``used_lag`` is -1 and ``mean_reverting`` is False.
     """
+    # lazy: arch (~1.7 s, it loads numba) and statsmodels (~1 s), ADF jobs only
     from arch.unitroot.unitroot import mackinnonp
     from statsmodels.tsa.stattools import adfuller
 
@@ -118,7 +119,7 @@ def _ic_lag(x: np.ndarray, maxlag: int | None, regression: str, autolag: str | N
     nor BIC, the design is near rank-deficient, or the best two criteria are within
     ``1e-7`` (relative), where rounding could flip the choice.
     """
-    from statsmodels.tsa.tsatools import add_trend, lagmat
+    from statsmodels.tsa.tsatools import add_trend, lagmat  # lazy: statsmodels (~0.5 s)
 
     if autolag is None or autolag.lower() not in ("aic", "bic"):
         return None

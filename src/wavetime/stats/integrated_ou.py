@@ -451,6 +451,7 @@ def statsmodels_loglik(
     diffuse period, so it equals :func:`integrated_ou_loglik` ``− ½ log 2π`` (measured to
     1e-5 with ``noise_s > 0``); used by the tests and the benchmark.
     """
+    # lazy: statsmodels (~1 s) only for this cross-check of the numba filter
     from statsmodels.tsa.statespace.initialization import Initialization
     from statsmodels.tsa.statespace.mlemodel import MLEModel
 

@@ -30,6 +30,9 @@ from typing import Any
 
 import numpy as np
 
+from .family import simulate_member
+from .fit import Series, _design, _maximise
+
 __all__ = ["critical_value", "simulate_lr", "N_GRID", "ALPHA_STEP_GRID", "SEED", "LEVELS"]
 
 N_GRID = (30, 60, 120, 250, 500)
@@ -40,9 +43,6 @@ SEED = 20261221
 
 def simulate_lr(n_obs: int, alpha_step: float, reps: int, rng: np.random.Generator) -> np.ndarray:
     """LR = 2(ℓ_ouf − ℓ_iou) on ``reps`` simulated series of the paper's model (step 1 s)."""
-    from .family import simulate_member
-    from .fit import Series, _design, _maximise
-
     y, _ = simulate_member("iou", (float(alpha_step),), 1.0, 1.0, int(n_obs), rng, n_series=reps)
     sd = float(np.std(np.diff(y, axis=1)))
     y = y + 0.01 * sd * rng.standard_normal(y.shape)
@@ -57,7 +57,7 @@ def simulate_lr(n_obs: int, alpha_step: float, reps: int, rng: np.random.Generat
 
 
 def _table() -> dict[str, object]:
-    from . import _critical_table
+    from . import _critical_table  # lazy: main() regenerates the table; read it when asked
 
     return _critical_table.TABLE
 

@@ -98,6 +98,7 @@ def transition(
     member: str, rates: tuple[float, ...], sigma: float, step_s: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """Exact ``(F, Q)`` over one step Δ by Van Loan's matrix exponential (module docstring)."""
+    # lazy: scipy.linalg (~0.25 s) loads only when a transition is computed
     from scipy.linalg import expm
 
     a, b = drift_matrices(member, rates, sigma)

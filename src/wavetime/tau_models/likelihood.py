@@ -47,7 +47,7 @@ from typing import Any
 import numpy as np
 
 from . import _kernels
-from .family import MEMBERS
+from .family import MEMBERS, stationary_cov, transition
 
 __all__ = ["ar_filter", "bandwidth", "increment_loglik", "profiled", "statsmodels_loglik"]
 
@@ -170,10 +170,9 @@ def statsmodels_loglik(
     stationary at μ = 0). statsmodels keeps ``−½ log 2π`` for the diffuse period, so the result
     equals :func:`increment_loglik` ``− ½ log 2π``.
     """
+    # lazy: statsmodels (~1 s) only for this cross-check of the numba filter
     from statsmodels.tsa.statespace.initialization import Initialization
     from statsmodels.tsa.statespace.mlemodel import MLEModel
-
-    from .family import stationary_cov, transition
 
     f, q = transition(member, r, sigma, step_s)
     k = f.shape[0]

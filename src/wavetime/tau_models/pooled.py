@@ -178,7 +178,7 @@ def pooled_fit(
         Further starting points θ = (rates chart, p): Nelder-Mead runs from the coarse
         grid's best and from each, and the best optimum is kept (:func:`ouf_start`).
     """
-    from scipy.optimize import minimize
+    from scipy.optimize import minimize  # lazy: scipy.optimize (~0.4 s) loads only for this fit
 
     base = model
     drift = drift and base == "ouf"

@@ -92,6 +92,7 @@ from .family import simulate_member
 from .fit import Series
 from .pooled import drifts, ouf_start, pooled_fit
 from .results import MemberFit, PooledFit
+from .variogram import _draw_increments
 
 __all__ = [
     "BOUNDARY_KT",
@@ -129,8 +130,6 @@ def _paths(s: Series, fit: PooledFit, mu: float, reps: int, rng: np.random.Gener
     """``reps`` simulated τ̃ of series ``s`` under the pooled ``iou`` ``fit``, ξ's mean ``mu``."""
     n, (m, dt) = s.y.size, s.smooth
     if fit.noise_s < 0:  # a negative error variance: the exact law of the increments
-        from .variogram import _draw_increments
-
         member = MemberFit(
             model="iou",
             alpha=fit.alpha,

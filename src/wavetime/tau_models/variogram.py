@@ -69,6 +69,7 @@ def _draw_increments(
     lam = math.copysign(fit.noise_s**2, fit.noise_s) / sig**2
     m = int(round(fit.smoothing_s / dt_s)) + 1 if fit.smoothing_s > 0 else 1
     g = _kernels.increment_gammas(kind, r1, r2, lam, fit.step_s, float(dt_s), m, n - 1)
+    # lazy: scipy.linalg (~0.25 s) only for the variogram bands
     from scipy.linalg import toeplitz
 
     cov = toeplitz(g * sig**2)

@@ -68,8 +68,8 @@ def validate_config(
         missing required key, wrong type or out-of-range value.
     """
     # only the Snakefile validates (jobs import this package for its settings alone)
-    import jsonschema
-    import yaml
+    import jsonschema  # lazy: only the Snakefile validates; jobs import the settings
+    import yaml  # lazy: only the Snakefile validates; jobs import the settings
 
     with open(schema_path) as fh:
         schema = yaml.safe_load(fh)
