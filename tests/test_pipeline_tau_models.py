@@ -98,7 +98,8 @@ def test_dataset_tables_and_figures(run_tables):
     shown = which_process_display(which)
     assert "syn: ouf (pooled)" in shown.index and "won" in shown.columns
     test_cells = shown.loc[[i for i in shown.index if i.endswith("(pooled)")], "kappa = 0 test"]
-    assert test_cells.str.match(r"^(LR \S+, bootstrap p \S+|not run: AICc)$").all()
+    cell_form = r"^(LR \S+, bootstrap p \S+( on \d+ of \d+ series)?|not run: AICc)$"
+    assert test_cells.str.match(cell_form).all()
     every = tau_models_dataset(
         fits,
         pd.concat(s_parts),
@@ -138,3 +139,16 @@ def test_scorecard_row_for_the_papers_ou_claim():
         .loc[("Sec. 3.2", "xi_ou_process")]
     )
     assert np.isnan(row2.ours) and row2.why.startswith("not computed")
+
+
+def test_kappa_test_cell_names_a_subsample():
+    """The printed κ = 0 test says when it ran on a subsample of the group (over budget)."""
+    from wavetime.pipeline.tau_models import _boundary_cell
+
+    rule = "bootstrap (0 of 99 replicates >= LR); subsample of 1100 of 10089 series (over"
+    row = {"kind": "pooled", "lr": 31.6, "lr_p": 0.01, "rule": rule + " budget): ouf kept"}
+    assert _boundary_cell(row) == "LR 31.6, bootstrap p 0.01 on 1100 of 10089 series"
+    assert _boundary_cell({**row, "rule": "bootstrap (0 of 99 replicates >= LR)"}) == (
+        "LR 31.6, bootstrap p 0.01"
+    )
+    assert _boundary_cell({**row, "lr_p": float("nan")}) == "not run: AICc"

@@ -482,8 +482,9 @@ def test_bootstrap_draws_are_the_fitted_pooled_iou():
 
 
 def test_pooled_rule_budget_and_determinism():
-    """Same seed, same rows; the budget and ``reps = 0`` fall back to AICc and say so; a
-    group whose LR is far inside its null law stops early (p ≥ 0.05 certain)."""
+    """Same seed, same rows; ``reps = 0``, and a budget that not one series fits, fall back
+    to AICc and say so; a group whose LR is far inside its null law stops early (p ≥ 0.05
+    certain)."""
     group = _iou_group(4, 100, 21)
     a = pooled_compare(group, reps=20, seed=7)
     assert to_frame(a, PooledFit).equals(
@@ -499,7 +500,7 @@ def test_pooled_rule_budget_and_determinism():
         assert t.lr_p == pytest.approx(1 / t.lr_boot) and "stopped early" in t.rule
     else:
         assert t.lr_p == pytest.approx(1 / 21)  # no replicate reached LR
-    over = pooled_compare(group, reps=20, seed=7, max_work=19 * 400)
+    over = pooled_compare(group, reps=20, seed=7, max_work=20 * 99)  # 99 < 100 samples
     off = pooled_compare(group, reps=0)
     for rows in (over, off):
         assert all(f.lr_boot == 0 and math.isnan(f.lr_p) for f in rows)
@@ -509,6 +510,36 @@ def test_pooled_rule_budget_and_determinism():
     assert "over budget" in over[0].rule and "pooled_boot = 0" in off[0].rule
     cut = pooled_compare(group, reps=40, seed=7, max_work=25 * 400)
     assert cut[0].lr_boot <= 25 and ("cut to 25" in cut[0].rule or "stopped" in cut[0].rule)
+
+
+def test_pooled_test_over_budget_runs_on_a_blind_subsample():
+    """Over the budget (fewer than 20 replicates of the whole group) the κ = 0 test is the
+    same bootstrap on a subsample of the series: at most budget / B samples, the series
+    chosen by the seed alone (the same indices for another group of the same lengths), its
+    LR, p and replicates exactly those of ``boundary_test`` on that subsample; the pooled
+    fits stay the whole group's."""
+    from wavetime.tau_models.pooled import pooled_fit
+    from wavetime.tau_models.pooled_boot import boundary_test, subsample
+
+    group, other = _iou_group(4, 100, 21), _iou_group(4, 100, 99)
+    keep = subsample(group, 380, 7)
+    assert len(keep) == 3 and keep == subsample(other, 380, 7)
+    assert subsample(group, 380, 8) != keep or subsample(group, 380, 9) != keep  # the seed's
+    rows = pooled_compare(group, reps=20, seed=7, max_work=19 * 400)  # 19 replicates: over
+    part = [group[i] for i in keep]
+    iou, ouf = (pooled_fit(part, m, intervals=False) for m in ("iou", "ouf"))
+    direct = boundary_test(part, iou, ouf, reps=20, seed=7, max_work=19 * 400)
+    assert math.isfinite(direct.p_value) and direct.reps > 0
+    for f in rows:
+        assert (f.lr, f.lr_p, f.lr_boot) == (direct.lr, direct.p_value, direct.reps)
+        assert f.rule.startswith("bootstrap") and "subsample of 3 of 4 series" in f.rule
+    whole = {f.model: f for f in pooled_compare(group, reps=20, seed=7)}
+    for f in rows:
+        assert (f.alpha, f.kappa, f.loglik) == (
+            whole[f.model].alpha,
+            whole[f.model].kappa,
+            whole[f.model].loglik,
+        )
 
 
 @pytest.mark.slow

@@ -231,7 +231,7 @@ properties:
       n_boot: {type: integer, minimum: 100, default: 2000, description: "bootstrap resamples of the which-process medians"}
       variogram_boot: {type: integer, minimum: 10, default: 100, description: "parametric-bootstrap replicates of the model semivariograms"}
       pooled_boot: {type: integer, minimum: 0, default: 99, description: "parametric-bootstrap replicates of the pooled iou-vs-ouf likelihood ratio (0: plain AICc)"}
-      pooled_boot_max_work: {type: integer, minimum: 0, default: 5000000, description: "budget of that bootstrap, replicates x samples of a group; fewer replicates above it, plain AICc below 20"}
+      pooled_boot_max_work: {type: integer, minimum: 0, default: 5000000, description: "budget of that bootstrap, replicates x samples of a group; fewer replicates above it, below 20 the test on a seeded subsample of the series"}
   tables:
     type: object
     additionalProperties: false

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -369,13 +370,15 @@ def step_invariance_table(steps: pd.DataFrame, *, dataset: str) -> pd.DataFrame:
 
 
 def _boundary_cell(r: Mapping[str, Any]) -> str:
-    """The pooled κ = 0 test of a which-process row: ``LR …, p …`` (bootstrap), or ``AICc``
-    when it did not run; ``–`` for a per-series row (their test is per series)."""
+    """The pooled κ = 0 test of a which-process row: ``LR …, p …`` (bootstrap; with ``on k of
+    N series`` when it ran on a subsample, over the budget), or ``AICc`` when it did not run;
+    ``–`` for a per-series row (their test is per series)."""
     if r.get("kind") != "pooled":
         return "–"
     lr, p = r.get("lr", math.nan), r.get("lr_p", math.nan)
     if isinstance(p, float) and math.isfinite(p):
-        return f"LR {lr:.3g}, bootstrap p {p:.2g}"
+        part = re.search(r"subsample of (\d+ of \d+) series", str(r.get("rule", "")))
+        return f"LR {lr:.3g}, bootstrap p {p:.2g}" + (f" on {part[1]} series" if part else "")
     return "not run: AICc"
 
 

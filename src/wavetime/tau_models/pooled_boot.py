@@ -74,10 +74,18 @@ per sample of the group (ZalaZone, 75 series, 12 842 samples, all 99 replicates:
 and Vicolungo stop after 5: 3 and 2 s, the data's three fits included). The **budget**
 ``max_work`` bounds B × (samples in the group): a group too large for B replicates gets
 B' = ⌊max_work / samples⌋, and when B' < :data:`MIN_REPS` (no p below 0.05 is possible with
-fewer than 20 replicates) the bootstrap is skipped and the choice falls back to plain AICc
-among the valid fits, with ``rule`` saying so (an NGSIM-sized group of 10⁴ pieces of 30–60 s,
-≈ 4.5·10⁵ samples: 11 replicates within the default budget of 5·10⁶; B = 99 would need
-4.5·10⁷, ≈ 20 min CPU at that rate).
+fewer than 20 replicates) the test runs on a **subsample** of the group's series instead: the
+series in the order of a permutation drawn from the test's seed (never from their values),
+each taken while the subsample stays within ⌊max_work / B⌋ samples, then the same test with
+all B replicates on that subsample (its own pooled ``iou`` and ``ouf`` fits). Under κ = 0 for
+the group every subset has κ = 0 too, and a subset chosen without looking at the data keeps
+the bootstrap's size; it spends power, not size, where plain AICc, the former fallback, had
+the wrong size (it picks ``ouf`` for most series of the paper's model). The pooled fits and
+the choice after the test stay those of the whole group; ``rule`` names the subsample
+("subsample of k of N series"). An NGSIM-sized group (10⁴ pieces of 30–60 s, ≈ 4.5·10⁵
+samples) gets ⌊5·10⁶ / 99⌋ = 50 505 samples, ≈ 1100 pieces (B = 99 on all of it would need
+4.5·10⁷, ≈ 20 min CPU at that rate). Plain AICc is left only where not one series fits the
+subsample's budget, or B < 20.
 """
 
 from __future__ import annotations
@@ -103,6 +111,7 @@ __all__ = [
     "boundary_test",
     "pooled_compare",
     "simulate_iou_group",
+    "subsample",
 ]
 
 #: fewest replicates that can give p < 0.05: 1/(B + 1) < 0.05
@@ -111,6 +120,8 @@ MIN_REPS = 20
 #: (config ``tau_models.pooled_boot`` / ``pooled_boot_max_work`` carry the same values)
 REPS = 99
 MAX_WORK = 5_000_000
+#: the stream (with the test's seed) of the over-budget subsample's permutation
+SUBSAMPLE_STREAM = 0x5B5
 #: κ̂·T below which the nested fit is on the boundary κ = 0 and LR is 0 (module docstring)
 BOUNDARY_KT = 0.01
 
@@ -225,8 +236,7 @@ def boundary_test(
         return BoundaryTest(nan, nan, 0, "aicc (pooled iou not fitted: no bootstrap)")
     b = min(int(reps), int(max_work) // max(n_obs, 1))
     if b < MIN_REPS:
-        why = f"{MIN_REPS} replicates x {n_obs} samples > pooled_boot_max_work {int(max_work)}"
-        return BoundaryTest(nan, nan, 0, f"aicc (over budget: {why}: no bootstrap)")
+        return _subsample_test(series, reps=reps, seed=seed, max_work=max_work, level=level)
 
     warm = []
     if ouf is not None and math.isfinite(ouf.loglik) and ouf.sigma > 0 and ouf.kappa > 0:
@@ -257,6 +267,40 @@ def boundary_test(
     if b < reps:
         note += f"; B cut to {b} by pooled_boot_max_work"
     return BoundaryTest(lr, (1 + hits) / (used + 1), used, note)
+
+
+def subsample(series: Sequence[Series], cap: int, seed: int) -> list[int]:
+    """Indices of the series the over-budget test uses: the group's series in the order of a
+    permutation drawn from ``seed`` (never from the data's values), each taken while the
+    samples taken stay within ``cap``; sorted."""
+    order = np.random.default_rng([int(seed), SUBSAMPLE_STREAM]).permutation(len(series))
+    keep, total = [], 0
+    for i in order:
+        n = int(series[int(i)].y.size)
+        if total + n <= cap:
+            keep.append(int(i))
+            total += n
+    return sorted(keep)
+
+
+def _subsample_test(
+    series: Sequence[Series], *, reps: int, seed: int, max_work: int, level: float
+) -> BoundaryTest:
+    """The κ = 0 test of a group over the budget, on a subsample of its series (module
+    docstring): B = ``reps`` replicates of at most ``max_work // reps`` samples; plain AICc
+    when B < 20 or not one series fits."""
+    n_obs = int(sum(s.y.size for s in series))
+    nan = math.nan
+    cap = int(max_work) // max(int(reps), 1)
+    keep = subsample(series, cap, seed) if int(reps) >= MIN_REPS else []
+    if not keep:
+        why = f"{MIN_REPS} replicates x {n_obs} samples > pooled_boot_max_work {int(max_work)}"
+        return BoundaryTest(nan, nan, 0, f"aicc (over budget: {why}: no bootstrap)")
+    part = [series[i] for i in keep]
+    iou, ouf = (pooled_fit(part, m, intervals=False) for m in ("iou", "ouf"))
+    test = boundary_test(part, iou, ouf, reps=reps, seed=seed, max_work=max_work, level=level)
+    head = f"subsample of {len(part)} of {len(series)} series (over budget: pooled_boot_max_work)"
+    return BoundaryTest(test.lr, test.p_value, test.reps, f"{test.rule}; {head}")
 
 
 def pooled_compare(
