@@ -82,9 +82,10 @@ the group every subset has κ = 0 too, and a subset chosen without looking at th
 the bootstrap's size; it spends power, not size, where plain AICc, the former fallback, had
 the wrong size (it picks ``ouf`` for most series of the paper's model). The pooled fits and
 the choice after the test stay those of the whole group; ``rule`` names the subsample
-("subsample of k of N series"). An NGSIM-sized group (10⁴ pieces of 30–60 s, ≈ 4.5·10⁵
-samples) gets ⌊5·10⁶ / 99⌋ = 50 505 samples, ≈ 1100 pieces (B = 99 on all of it would need
-4.5·10⁷, ≈ 20 min CPU at that rate). Plain AICc is left only where not one series fits the
+("subsample of k of N series"). An NGSIM-sized group (10⁴ pieces of 45 s, 4.5·10⁵
+samples) gets ⌊5·10⁶ / 99⌋ = 50 505 samples, 1122 pieces: 252 s CPU when the test rejects
+(all 99 replicates, ≈ 47 µs per replicate-sample), 29 s when it stops early
+(``benchmarks/bench_pooled.py``); B = 99 on all of it would need 4.5·10⁷, ≈ 35 min. Plain AICc is left only where not one series fits the
 subsample's budget, or B < 20.
 """
 
