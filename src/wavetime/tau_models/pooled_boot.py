@@ -85,8 +85,8 @@ the choice after the test stay those of the whole group; ``rule`` names the subs
 ("subsample of k of N series"). An NGSIM-sized group (10⁴ pieces of 45 s, 4.5·10⁵
 samples) gets ⌊5·10⁶ / 99⌋ = 50 505 samples, 1122 pieces: 252 s CPU when the test rejects
 (all 99 replicates, ≈ 47 µs per replicate-sample), 29 s when it stops early
-(``benchmarks/bench_pooled.py``); B = 99 on all of it would need 4.5·10⁷, ≈ 35 min. Plain AICc is left only where not one series fits the
-subsample's budget, or B < 20.
+(``benchmarks/bench_pooled.py``); B = 99 on all of it would need 4.5·10⁷, ≈ 35 min.
+Plain AICc is left only where not one series fits the subsample's budget, or B < 20.
 """
 
 from __future__ import annotations
