@@ -518,6 +518,7 @@ def test_pooled_test_over_budget_runs_on_a_blind_subsample():
     chosen by the seed alone (the same indices for another group of the same lengths), its
     LR, p and replicates exactly those of ``boundary_test`` on that subsample; the pooled
     fits stay the whole group's."""
+    from wavetime.pipeline.tau_models import _boundary_cell
     from wavetime.tau_models.pooled import pooled_fit
     from wavetime.tau_models.pooled_boot import boundary_test, subsample
 
@@ -533,6 +534,11 @@ def test_pooled_test_over_budget_runs_on_a_blind_subsample():
     for f in rows:
         assert (f.lr, f.lr_p, f.lr_boot) == (direct.lr, direct.p_value, direct.reps)
         assert f.rule.startswith("bootstrap") and "subsample of 3 of 4 series" in f.rule
+    # the printed table reads the rule this test produced
+    cell = _boundary_cell(
+        {"kind": "pooled", "lr": rows[0].lr, "lr_p": rows[0].lr_p, **{"rule": rows[0].rule}}
+    )
+    assert cell.endswith(" on 3 of 4 series"), cell
     whole = {f.model: f for f in pooled_compare(group, reps=20, seed=7)}
     for f in rows:
         assert (f.alpha, f.kappa, f.loglik) == (

@@ -237,7 +237,7 @@ def boundary_test(
         return BoundaryTest(nan, nan, 0, "aicc (pooled iou not fitted: no bootstrap)")
     b = min(int(reps), int(max_work) // max(n_obs, 1))
     if b < MIN_REPS:
-        return _subsample_test(series, reps=reps, seed=seed, max_work=max_work, level=level)
+        return _subsample_test(series, n_obs, reps, seed, max_work, level=level, nested=nested)
 
     warm = []
     if ouf is not None and math.isfinite(ouf.loglik) and ouf.sigma > 0 and ouf.kappa > 0:
@@ -285,12 +285,18 @@ def subsample(series: Sequence[Series], cap: int, seed: int) -> list[int]:
 
 
 def _subsample_test(
-    series: Sequence[Series], *, reps: int, seed: int, max_work: int, level: float
+    series: Sequence[Series],
+    n_obs: int,
+    reps: int,
+    seed: int,
+    max_work: int,
+    *,
+    level: float,
+    nested: bool,
 ) -> BoundaryTest:
-    """The κ = 0 test of a group over the budget, on a subsample of its series (module
-    docstring): B = ``reps`` replicates of at most ``max_work // reps`` samples; plain AICc
-    when B < 20 or not one series fits."""
-    n_obs = int(sum(s.y.size for s in series))
+    """The κ = 0 test of a group of ``n_obs`` samples over the budget, on a subsample of its
+    series (module docstring): B = ``reps`` replicates of at most ``max_work // reps``
+    samples; plain AICc when B < 20 or not one series fits."""
     nan = math.nan
     cap = int(max_work) // max(int(reps), 1)
     keep = subsample(series, cap, seed) if int(reps) >= MIN_REPS else []
@@ -299,7 +305,9 @@ def _subsample_test(
         return BoundaryTest(nan, nan, 0, f"aicc (over budget: {why}: no bootstrap)")
     part = [series[i] for i in keep]
     iou, ouf = (pooled_fit(part, m, intervals=False) for m in ("iou", "ouf"))
-    test = boundary_test(part, iou, ouf, reps=reps, seed=seed, max_work=max_work, level=level)
+    test = boundary_test(
+        part, iou, ouf, reps=reps, seed=seed, max_work=max_work, level=level, nested=nested
+    )
     head = f"subsample of {len(part)} of {len(series)} series (over budget: pooled_boot_max_work)"
     return BoundaryTest(test.lr, test.p_value, test.reps, f"{test.rule}; {head}")
 
