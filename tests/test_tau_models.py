@@ -535,9 +535,8 @@ def test_pooled_test_over_budget_runs_on_a_blind_subsample():
         assert (f.lr, f.lr_p, f.lr_boot) == (direct.lr, direct.p_value, direct.reps)
         assert f.rule.startswith("bootstrap") and "subsample of 3 of 4 series" in f.rule
     # the printed table reads the rule this test produced
-    cell = _boundary_cell(
-        {"kind": "pooled", "lr": rows[0].lr, "lr_p": rows[0].lr_p, **{"rule": rows[0].rule}}
-    )
+    r = rows[0]
+    cell = _boundary_cell({"kind": "pooled", "lr": r.lr, "lr_p": r.lr_p, "rule": r.rule})
     assert cell.endswith(" on 3 of 4 series"), cell
     whole = {f.model: f for f in pooled_compare(group, reps=20, seed=7)}
     for f in rows:
