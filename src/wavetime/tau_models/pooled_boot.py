@@ -375,13 +375,15 @@ def null_pvalues(
     mu_sd: float = 0.002,
     seed: int = SEED,
     nested: bool = True,
+    max_work: int = 2**62,
 ) -> np.ndarray:
     """The test's p-values on ``n_groups`` groups of the paper's model (κ = 0): each of
     ``n_series`` series of ``n_obs`` samples at 1 s (exact paths, ξ's mean drawn N(0, mu_sd²)
     per series, white error ``noise_s``: 5 mm of position ≈ 0.3 ms of τ̃), fitted and tested
-    as the pipeline does. Under a test of the right size ``P(p < level) ≈ level``. Run as
-    ``python -m wavetime.tau_models.pooled_boot [groups] [reps] [nested|plain]`` (the size
-    in the docs)."""
+    as the pipeline does, within the budget ``max_work`` (unbounded by default; a budget below
+    20 × the group's samples takes the over-budget subsample path). Under a test of the right
+    size ``P(p < level) ≈ level``. Run as ``python -m wavetime.tau_models.pooled_boot [groups]
+    [reps] [nested|plain] [series] [samples] [max_work]`` (the sizes in the docs)."""
     out = np.empty(n_groups)
     for g in range(n_groups):
         rng = np.random.default_rng([int(seed), g])
@@ -393,7 +395,7 @@ def null_pvalues(
             group.append(Series(np.ascontiguousarray(y), None, 1.0, 1.0, (1, 1.0)))
         iou, ouf = (pooled_fit(group, m, intervals=False) for m in ("iou", "ouf"))
         test = boundary_test(
-            group, iou, ouf, reps=reps, seed=int(seed) + 1 + g, max_work=2**62, nested=nested
+            group, iou, ouf, reps=reps, seed=int(seed) + 1 + g, max_work=max_work, nested=nested
         )
         out[g] = test.p_value
     return out
@@ -403,12 +405,16 @@ if __name__ == "__main__":  # pragma: no cover - the documented measurement
     import sys
     import time
 
-    args = sys.argv[1:] + ["200", "99", "nested"][len(sys.argv[1:]) :]
+    args = sys.argv[1:] + ["200", "99", "nested", "8", "300", str(2**62)][len(sys.argv[1:]) :]
     groups, b, stat = int(args[0]), int(args[1]), args[2]
+    n_series, n_obs, work = int(args[3]), int(args[4]), int(args[5])
     t0 = time.process_time()
-    p = null_pvalues(groups, reps=b, nested=stat == "nested")
+    p = null_pvalues(
+        groups, reps=b, nested=stat == "nested", n_series=n_series, n_obs=n_obs, max_work=work
+    )
     print(
-        f"{stat}: {groups} groups, B = {b}: rejected at 5 % {int(np.sum(p < 0.05))} "
+        f"{stat}: {groups} groups of {n_series} x {n_obs} samples, B = {b}, budget {work}: "
+        f"rejected at 5 % {int(np.sum(p < 0.05))} "
         f"({np.mean(p < 0.05):.3f}); P(p <= 0.2) {np.mean(p <= 0.2):.3f}, "
         f"P(p <= 0.5) {np.mean(p <= 0.5):.3f}; {time.process_time() - t0:.0f} s CPU"
     )
