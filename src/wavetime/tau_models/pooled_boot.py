@@ -87,6 +87,9 @@ samples) gets ⌊5·10⁶ / 99⌋ = 50 505 samples, 1122 pieces: 252 s CPU when 
 (all 99 replicates, ≈ 47 µs per replicate-sample), 29 s when it stops early
 (``benchmarks/bench_pooled.py``); B = 99 on all of it would need 4.5·10⁷, ≈ 35 min.
 Plain AICc is left only where not one series fits the subsample's budget, or B < 20.
+Size on that path (``python -m wavetime.tau_models.pooled_boot 200 99 nested 250 45 178200``:
+200 null groups of 250 series of 45 s, each tested on 40 of them): 9 of 200 rejected at 5 %,
+p ≤ 0.2 in 22 %, p ≤ 0.5 in 51 %.
 """
 
 from __future__ import annotations
