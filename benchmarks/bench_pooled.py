@@ -23,18 +23,16 @@ import numpy as np
 
 from wavetime.tau_models import prepare_series, simulate_member
 from wavetime.tau_models.pooled import pooled_fit
-from wavetime.tau_models.pooled_boot import MAX_WORK, REPS, pooled_compare
+from wavetime.tau_models.pooled_boot import MAX_WORK, REPS, null_group, pooled_compare
 
 
 def _group(truth: str, n_series: int, n_obs: int = 45) -> list:
     rng = np.random.default_rng(5)
+    if truth == "iou":  # the paper's model, as the size measurements draw it
+        return null_group(rng, n_series, n_obs)
     out = []
     for _ in range(n_series):
-        if truth == "ouf":
-            y, _ = simulate_member("ouf", (0.04, 0.58), 0.03, 1.0, n_obs, rng)
-        else:
-            mu = 0.002 * float(rng.standard_normal())
-            y, _ = simulate_member("iou", (0.5,), 0.012, 1.0, n_obs, rng, mu=mu)
+        y, _ = simulate_member("ouf", (0.04, 0.58), 0.03, 1.0, n_obs, rng)
         out.append(prepare_series(y[0] + 3e-4 * rng.standard_normal(n_obs), 1.0, 1.0)[0])
     return out
 

@@ -403,12 +403,9 @@ def test_auto_smoothing_detects_a_2s_average():
 def _iou_group(n_series, n, seed, *, noise=3e-4, mu_sd=0.002):
     """A group from the paper's model (α 0.5, σ 0.012, κ = 0) with its own drift per series
     and 5 mm-like white error on τ̃, prepared at a 1 s step (no smoothing)."""
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(n_series):
-        y, _ = simulate_member("iou", (0.5,), 0.012, 1.0, n, rng, mu=mu_sd * rng.standard_normal())
-        out.append(prepare_series(y[0] + noise * rng.standard_normal(n), 1.0, 1.0)[0])
-    return out
+    from wavetime.tau_models.pooled_boot import null_group
+
+    return null_group(np.random.default_rng(seed), n_series, n, noise_s=noise, mu_sd=mu_sd)
 
 
 def test_pooled_loglik_is_the_sum_of_the_series_likelihoods():

@@ -113,6 +113,7 @@ __all__ = [
     "REPS",
     "BoundaryTest",
     "boundary_test",
+    "null_group",
     "pooled_compare",
     "simulate_iou_group",
     "subsample",
@@ -366,6 +367,29 @@ def pooled_compare(
 SEED = 20261222
 
 
+def null_group(
+    rng: np.random.Generator,
+    n_series: int,
+    n_obs: int,
+    *,
+    alpha: float = 0.5,
+    sigma: float = 0.012,
+    noise_s: float = 3e-4,
+    mu_sd: float = 0.002,
+) -> list[Series]:
+    """A group of the paper's model (κ = 0) as the size measurements draw it: ``n_series``
+    exact ``iou`` paths of ``n_obs`` samples at 1 s, ξ's mean N(0, ``mu_sd``²) per series,
+    white error ``noise_s`` (5 mm of position ≈ 0.3 ms of τ̃), each drawn from ``rng`` in
+    that order (mean, path, error)."""
+    group = []
+    for _ in range(int(n_series)):
+        mu = mu_sd * float(rng.standard_normal())
+        y, _ = simulate_member("iou", (alpha,), sigma, 1.0, n_obs, rng, mu=mu)
+        y = y[0] + noise_s * rng.standard_normal(n_obs)
+        group.append(Series(np.ascontiguousarray(y), None, 1.0, 1.0, (1, 1.0)))
+    return group
+
+
 def null_pvalues(
     n_groups: int,
     *,
@@ -390,12 +414,9 @@ def null_pvalues(
     out = np.empty(n_groups)
     for g in range(n_groups):
         rng = np.random.default_rng([int(seed), g])
-        group = []
-        for _ in range(n_series):
-            mu = mu_sd * float(rng.standard_normal())
-            y, _ = simulate_member("iou", (alpha,), sigma, 1.0, n_obs, rng, mu=mu)
-            y = y[0] + noise_s * rng.standard_normal(n_obs)
-            group.append(Series(np.ascontiguousarray(y), None, 1.0, 1.0, (1, 1.0)))
+        group = null_group(
+            rng, n_series, n_obs, alpha=alpha, sigma=sigma, noise_s=noise_s, mu_sd=mu_sd
+        )
         iou, ouf = (pooled_fit(group, m, intervals=False) for m in ("iou", "ouf"))
         test = boundary_test(
             group, iou, ouf, reps=reps, seed=int(seed) + 1 + g, max_work=max_work, nested=nested
