@@ -421,7 +421,8 @@ def report(rows: list[dict], dag_1e5: float | None, startup: dict[str, float], p
         if share != listed:
             shown = ", ".join(f"{k} {v:.2f}" for k, v in r["startup_replayed_s"].items())
             lines[1:1] = [
-                f"start-up replayed (the modules each kind's job imported), s CPU: {shown}",
+                f"start-up replayed (the modules each kind's job imported), N = {r['pairs']}, "
+                f"s CPU: {shown}",
                 f"  start-up share of job CPU: replayed {share:.1%}, hand-listed {listed:.1%}",
             ]
         lines.append(
@@ -478,7 +479,11 @@ def run(
     keep: bool,
     tau: bool = False,
     warm: bool = True,
+    json_path: Path | None = None,
 ) -> int:
+    """Measure every size, print the report and, with ``json_path``, write its rows there
+    (each size's measurements with its start-up shares, the DAG build at ``dag_runs``, the
+    hand-listed start-up per kind)."""
     import tempfile
 
     rows, dirs = [], []
@@ -511,4 +516,7 @@ def run(
             for d in dirs:
                 shutil.rmtree(d, ignore_errors=True)
     print(report(rows, dag, startup, predict))
+    if json_path is not None:
+        saved = {"rows": rows, "dag_s": dag, "dag_runs": dag_runs, "startup_listed_s": startup}
+        json_path.write_text(json.dumps(_jsonable(saved), indent=1, sort_keys=True))
     return 0

@@ -902,6 +902,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
     if args.ngsim:
+        if args.from_json is not None:
+            ap.error("--from-json re-prints the synthetic-pairs runs only, not --ngsim")
         sys.path.insert(0, str(Path(__file__).resolve().parent))
         from _scaling_ngsim import run as run_ngsim
 
@@ -914,6 +916,7 @@ def main(argv: list[str] | None = None) -> int:
             args.keep,
             tau=args.tau_models,
             warm=not args.cold,
+            json_path=args.json,
         )
     if args.platoon < 2:
         ap.error("--platoon must be at least 2 (a leader and a follower)")
